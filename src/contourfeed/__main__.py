@@ -1,0 +1,7 @@
+"""``python -m contourfeed`` runs the command line."""
+
+import sys
+
+from contourfeed.cli import main
+
+sys.exit(main())

@@ -1,0 +1,93 @@
+"""The ``contourfeed`` command line: a thin layer over the library.
+
+Each subcommand lives in its own module in this package and defines ``command`` (a
+:class:`click.Command`); :data:`COMMAND_MODULES` lists them. Anticipated errors
+(:class:`contourfeed.errors.ContourfeedError`) print ``file:line:col: error: message`` on
+stderr and exit with status 2; anything else is a bug: a short notice, the traceback only with
+``--debug``, exit status 3.
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+import traceback
+
+import click
+
+from contourfeed import __version__
+from contourfeed.errors import ContourfeedError
+
+#: Subcommand modules, in the order ``--help`` lists them.
+COMMAND_MODULES: tuple[str, ...] = (
+)
+
+EXIT_USER_ERROR = 2
+EXIT_BUG = 3
+
+
+class _ContourfeedGroup(click.Group):
+    """A group that turns our errors into one line on stderr and bugs into a notice."""
+
+    def invoke(self, ctx: click.Context) -> object:
+        debug = bool(ctx.params.get("debug"))
+        try:
+            return super().invoke(ctx)
+        except ContourfeedError as error:
+            click.echo(error.format(), err=True)
+            ctx.exit(EXIT_USER_ERROR)
+        except (click.exceptions.Exit, click.exceptions.Abort, click.ClickException):
+            raise
+        except KeyboardInterrupt:
+            click.echo("interrupted", err=True)
+            ctx.exit(130)
+        except Exception as error:  # noqa: BLE001 - the last line of defence
+            if debug:
+                traceback.print_exc()
+            click.echo(
+                f"contourfeed: internal error ({type(error).__name__}: {error}). This is a bug; "
+                "please report it with the input and the command. Run with --debug for the traceback.",
+                err=True,
+            )
+            ctx.exit(EXIT_BUG)
+        return None
+
+
+@click.group(
+    cls=_ContourfeedGroup,
+    context_settings={"help_option_names": ["-h", "--help"], "max_content_width": 100},
+    epilog="Example: contourfeed demo --out demo_out",
+)
+@click.version_option(__version__, prog_name="contourfeed")
+@click.option("--debug", is_flag=True, help="Show the traceback of an internal error.")
+def cli(debug: bool) -> None:
+    """Time-optimal contour feed for machine tools with nonlinear dynamics.
+
+    Reads an RS274/NGC program, models the machine (default: a Hexaglide parallel kinematic
+    machine) and computes the fastest feed along the programmed path that keeps every actuator
+    speed and force limit.
+    """
+
+
+for _module_name in COMMAND_MODULES:
+    cli.add_command(importlib.import_module(_module_name).command)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the console script; returns the exit status."""
+    try:
+        # With standalone_mode=False click returns ctx.exit()'s code, or the callback's value.
+        result = cli.main(args=argv, prog_name="contourfeed", standalone_mode=False)
+    except click.exceptions.Exit as done:
+        return int(done.exit_code or 0)
+    except click.ClickException as error:
+        error.show()
+        return EXIT_USER_ERROR
+    except click.exceptions.Abort:
+        click.echo("aborted", err=True)
+        return 1
+    return result if isinstance(result, int) else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,51 @@
+"""Shared fixtures: LinuxCNC's rs274 as a test oracle, the repository's paths."""
+
+from __future__ import annotations
+
+import os
+import shutil
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+LINUXCNC_NCFILES = Path("/usr/share/linuxcnc/ncfiles")
+
+
+def in_ci() -> bool:
+    """True when running under CI (``CI=true``), where missing oracles are failures."""
+    return os.environ.get("CI", "").lower() in ("1", "true", "yes")
+
+
+def require_tool(name: str) -> str:
+    """Return the path of an external oracle program; fail under CI, skip elsewhere, if absent."""
+    path = shutil.which(name)
+    if path is None:
+        message = f"{name} not found (install the Debian package linuxcnc-uspace)"
+        if in_ci():
+            pytest.fail(message)
+        pytest.skip(message)
+    return path
+
+
+@pytest.fixture(scope="session")
+def rs274() -> str:
+    """Path of LinuxCNC's standalone interpreter ``rs274``."""
+    return require_tool("rs274")
+
+
+@pytest.fixture(scope="session")
+def linuxcnc_ncfiles() -> Path:
+    """LinuxCNC's example programs (installed with linuxcnc-uspace)."""
+    if not LINUXCNC_NCFILES.is_dir():
+        message = f"{LINUXCNC_NCFILES} missing (install the Debian package linuxcnc-uspace)"
+        if in_ci():
+            pytest.fail(message)
+        pytest.skip(message)
+    return LINUXCNC_NCFILES
+
+
+@pytest.fixture(scope="session")
+def repo_root() -> Path:
+    """The repository's top folder."""
+    return REPO
