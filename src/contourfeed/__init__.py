@@ -9,4 +9,6 @@ The pipeline (see ``docs/architecture.md``)::
 
 __version__ = "0.1.0"
 
-__all__ = ["__version__"]
+from contourfeed.machines.definition import load_machine  # noqa: E402
+
+__all__ = ["__version__", "load_machine"]

@@ -1,0 +1,74 @@
+"""Pointwise dynamic capacity of a machine: what it can do at a pose, in a direction.
+
+These are the figures that show how a PKM's capacity changes with position and direction
+(and that the conventional constant limits must take as their worst case over the working
+volume). Directions are pose-space vectors (6,): (x, y, z, a, b, c) components; the result is
+the magnitude along the direction in its units (m/s^2 and m/s for a unit translation).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from contourfeed.machines.base import FloatArray, Machine, as_poses
+
+
+def _direction(direction: FloatArray, n: int) -> FloatArray:
+    e = np.asarray(direction, dtype=float)
+    if e.shape != (6,) or not np.any(e):
+        raise ValueError(f"direction must be a non-zero (6,) vector, got {e!r}")
+    return np.broadcast_to(e, (n, 6))
+
+
+def max_acceleration_from_standstill(
+    machine: Machine, x: FloatArray, direction: FloatArray, *, breakaway_friction: bool = True
+) -> FloatArray:
+    """Largest acceleration ``a >= 0`` along ``direction`` from rest at poses x (N, 6).
+
+    At rest ``tau = g(x) + a * m(x) + w`` with ``g = ID(x, 0, 0)`` and ``m = ID(x, 0, e) - g``
+    (friction off). Viscous friction is zero at rest. Coulomb friction ``w``: with
+    ``breakaway_friction`` (default) the drives must overcome it to start moving, so it takes
+    the sign of the starting motion, ``w = coulomb * sign(J e)`` (the limit of qdot -> 0+
+    along the motion); without, ``w = 0`` at ``qdot = 0`` as in the paper's eq. 6 (the
+    convention of the path dynamics at sd = 0). The result is the largest a with
+    ``|tau_i| <= force_i`` for every actuator (and ``|qdd_i| <= acceleration_i`` where the
+    machine has actuator acceleration limits): 0 where gravity alone exceeds a limit.
+
+    Returns
+    -------
+    (N,) array, in units of the direction per s^2 (m/s^2 for a unit translation).
+    """
+    x = as_poses(x)
+    e = _direction(direction, len(x))
+    zero = np.zeros_like(x)
+    g = machine.inverse_dynamics(x, zero, zero, friction=False)
+    m = machine.inverse_dynamics(x, zero, e, friction=False) - g
+    if breakaway_friction:
+        g = g + machine.friction.coulomb * np.sign(np.einsum("nij,nj->ni", machine.jacobian(x), e))
+    limit = machine.limits.force
+    with np.errstate(divide="ignore", invalid="ignore"):
+        bound = np.where(m > 0, (limit - g) / m, np.where(m < 0, (-limit - g) / m, np.inf))
+    bound = np.where(np.abs(g) > limit, 0.0, bound)
+    best = np.min(bound, axis=1)
+    if machine.limits.acceleration is not None:
+        qdd = np.abs(np.einsum("nij,nj->ni", machine.jacobian(x), e))
+        with np.errstate(divide="ignore"):
+            best = np.minimum(best, np.min(np.where(qdd > 0, machine.limits.acceleration / qdd, np.inf), axis=1))
+    return np.maximum(best, 0.0)
+
+
+def max_feed_from_speed_limit(machine: Machine, x: FloatArray, direction: FloatArray) -> FloatArray:
+    """Largest speed along ``direction`` that keeps every actuator within its speed limit.
+
+    ``qdot = J e v``, so ``v = min_i speed_i / |J_i e|`` at each pose x (N, 6).
+
+    Returns
+    -------
+    (N,) array, in units of the direction per s (m/s for a unit translation; inf if no
+    actuator moves).
+    """
+    x = as_poses(x)
+    e = _direction(direction, len(x))
+    rate = np.abs(np.einsum("nij,nj->ni", machine.jacobian(x), e))
+    with np.errstate(divide="ignore"):
+        return np.min(np.where(rate > 0, machine.limits.speed / rate, np.inf), axis=1)

@@ -1,0 +1,110 @@
+"""Acceptance checks 2-4 for every built-in machine: Jacobian, power balance, Lagrange.
+
+The reference quantities come from tests/machines/energy.py, which shares no code with the
+models' inverse dynamics: body energies from body positions and complex-step velocities.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from contourfeed import load_machine
+from contourfeed.machines import builtin_names
+
+from .energy import actuator_jacobian, energy
+from .trajectories import random_poses, random_trajectory
+
+MACHINES = builtin_names()
+
+
+def _rotates(machine) -> bool:
+    """Whether the machine can change the tool orientation (cartesian without rotaries cannot)."""
+    return len(machine.actuator_names) == 6
+
+
+@pytest.mark.parametrize("name", MACHINES)
+def test_jacobian_matches_finite_differences(name: str) -> None:
+    machine = load_machine(name)
+    rng = np.random.default_rng(3)
+    x = random_poses(machine, rng, 40, 8.0 if _rotates(machine) else 0.0)
+    analytic = machine.jacobian(x)
+    h = 1e-5
+    numeric = np.empty_like(analytic)
+    for j in range(6):
+        e = np.zeros(6)
+        e[j] = h
+        if not _rotates(machine) and j >= 3:
+            numeric[:, :, j] = 0.0  # no actuator moves the orientation
+            continue
+        # fourth-order central difference: error ~ h^4, rounding ~ 1e-16 / h
+        numeric[:, :, j] = (-machine.inverse_kinematics(x + 2 * e) + 8 * machine.inverse_kinematics(x + e)
+                            - 8 * machine.inverse_kinematics(x - e) + machine.inverse_kinematics(x - 2 * e)) / (12 * h)
+    error = np.max(np.abs(analytic - numeric)) / np.max(np.abs(analytic))
+    assert error < 1e-7, error
+
+
+def _energy_rate(machine, trajectory, t: float, h: float = 1e-3) -> float:
+    def total(time: float) -> float:
+        x, xd, _ = trajectory(np.array([time]))
+        kinetic, potential = energy(machine, x[0], xd[0])
+        return kinetic + potential
+    return (-total(t + 2 * h) + 8 * total(t + h) - 8 * total(t - h) + total(t - 2 * h)) / (12 * h)
+
+
+@pytest.mark.parametrize("name", MACHINES)
+def test_power_balance(name: str) -> None:
+    """sum_i tau_i qdot_i = d/dt (T + V) with friction off (relative 1e-6)."""
+    machine = load_machine(name)
+    rng = np.random.default_rng(11)
+    power, rate = [], []
+    for _ in range(3):
+        trajectory = random_trajectory(machine, rng, rotation=_rotates(machine))
+        times = rng.uniform(0.0, 2.0, 8)
+        x, xd, xdd = trajectory(times)
+        tau = machine.inverse_dynamics(x, xd, xdd, friction=False)
+        for k, t in enumerate(times):
+            qd = actuator_jacobian(machine, x[k]) @ xd[k]
+            power.append(tau[k] @ qd)
+            rate.append(_energy_rate(machine, trajectory, t))
+    power, rate = np.array(power), np.array(rate)
+    error = np.max(np.abs(power - rate)) / np.max(np.abs(power))
+    assert error < 1e-6, error
+
+
+def _lagrange_forces(machine, trajectory, t: float, h: float = 1e-3, dx: float = 1e-4) -> np.ndarray:
+    """J^-T (d/dt dT/dxd - dT/dx + dV/dx) by numerical differentiation of T(x, xd), V(x)."""
+    def momentum(time: float) -> np.ndarray:
+        x, xd, _ = trajectory(np.array([time]))
+        # T is quadratic in xd: the central difference is exact for any step
+        return np.array([(energy(machine, x[0], xd[0] + 0.1 * e)[0] - energy(machine, x[0], xd[0] - 0.1 * e)[0]) / 0.2
+                         for e in np.eye(6)])
+    dmomentum = (-momentum(t + 2 * h) + 8 * momentum(t + h) - 8 * momentum(t - h) + momentum(t - 2 * h)) / (12 * h)
+    x, xd, _ = trajectory(np.array([t]))
+    x, xd = x[0], xd[0]
+
+    def lagrangian(pose: np.ndarray) -> float:
+        kinetic, potential = energy(machine, pose, xd)
+        return kinetic - potential
+    dlagrangian = np.array([(-lagrangian(x + 2 * dx * e) + 8 * lagrangian(x + dx * e) - 8 * lagrangian(x - dx * e)
+                             + lagrangian(x - 2 * dx * e)) / (12 * dx) for e in np.eye(6)])
+    generalised = dmomentum - dlagrangian
+    jacobian = actuator_jacobian(machine, x)
+    return np.linalg.lstsq(jacobian.T, generalised, rcond=None)[0]
+
+
+@pytest.mark.parametrize("name", MACHINES)
+def test_lagrange_cross_check(name: str) -> None:
+    """tau = J^-T (d/dt dT/dxd - dT/dx + dV/dx) with friction off (relative 1e-5)."""
+    machine = load_machine(name)
+    rng = np.random.default_rng(5)
+    expected, actual = [], []
+    for _ in range(2):
+        trajectory = random_trajectory(machine, rng, rotation=_rotates(machine))
+        times = rng.uniform(0.0, 2.0, 4)
+        x, xd, xdd = trajectory(times)
+        actual.append(machine.inverse_dynamics(x, xd, xdd, friction=False))
+        expected.append(np.array([_lagrange_forces(machine, trajectory, t) for t in times]))
+    actual, expected = np.concatenate(actual), np.concatenate(expected)
+    error = np.max(np.abs(actual - expected)) / np.max(np.abs(expected))
+    assert error < 1e-5, error
