@@ -16,7 +16,7 @@ HEXAGLIDE = (resources.files("contourfeed.machines") / "data" / "hexaglide.toml"
 
 
 def test_builtins_are_listed_and_load() -> None:
-    assert {"hexaglide"} <= set(builtin_names())
+    assert {"hexaglide", "hexapod", "cartesian"} <= set(builtin_names())
     for name in builtin_names():
         machine = contourfeed.load_machine(name)
         assert isinstance(machine, Machine)

@@ -13,28 +13,29 @@ from contourfeed import load_machine
 from contourfeed.machines import builtin_names
 
 from .energy import actuator_jacobian, energy
-from .trajectories import random_poses, random_trajectory
+from .trajectories import driven, random_poses, random_trajectory, with_rotary_axes
 
-MACHINES = builtin_names()
+MACHINES = builtin_names() + ("cartesian with A and C",)
 
 
-def _rotates(machine) -> bool:
-    """Whether the machine can change the tool orientation (cartesian without rotaries cannot)."""
-    return len(machine.actuator_names) == 6
+def _load(name: str, tmp_path_factory):
+    if name == "cartesian with A and C":
+        return load_machine(with_rotary_axes(tmp_path_factory.mktemp("machine")))
+    return load_machine(name)
 
 
 @pytest.mark.parametrize("name", MACHINES)
-def test_jacobian_matches_finite_differences(name: str) -> None:
-    machine = load_machine(name)
+def test_jacobian_matches_finite_differences(name: str, tmp_path_factory) -> None:
+    machine = _load(name, tmp_path_factory)
     rng = np.random.default_rng(3)
-    x = random_poses(machine, rng, 40, 8.0 if _rotates(machine) else 0.0)
+    x = random_poses(machine, rng, 40)
     analytic = machine.jacobian(x)
     h = 1e-5
     numeric = np.empty_like(analytic)
     for j in range(6):
         e = np.zeros(6)
         e[j] = h
-        if not _rotates(machine) and j >= 3:
+        if not driven(machine)[j]:
             numeric[:, :, j] = 0.0  # no actuator moves the orientation
             continue
         # fourth-order central difference: error ~ h^4, rounding ~ 1e-16 / h
@@ -53,13 +54,13 @@ def _energy_rate(machine, trajectory, t: float, h: float = 1e-3) -> float:
 
 
 @pytest.mark.parametrize("name", MACHINES)
-def test_power_balance(name: str) -> None:
+def test_power_balance(name: str, tmp_path_factory) -> None:
     """sum_i tau_i qdot_i = d/dt (T + V) with friction off (relative 1e-6)."""
-    machine = load_machine(name)
+    machine = _load(name, tmp_path_factory)
     rng = np.random.default_rng(11)
     power, rate = [], []
     for _ in range(3):
-        trajectory = random_trajectory(machine, rng, rotation=_rotates(machine))
+        trajectory = random_trajectory(machine, rng)
         times = rng.uniform(0.0, 2.0, 8)
         x, xd, xdd = trajectory(times)
         tau = machine.inverse_dynamics(x, xd, xdd, friction=False)
@@ -94,13 +95,13 @@ def _lagrange_forces(machine, trajectory, t: float, h: float = 1e-3, dx: float =
 
 
 @pytest.mark.parametrize("name", MACHINES)
-def test_lagrange_cross_check(name: str) -> None:
+def test_lagrange_cross_check(name: str, tmp_path_factory) -> None:
     """tau = J^-T (d/dt dT/dxd - dT/dx + dV/dx) with friction off (relative 1e-5)."""
-    machine = load_machine(name)
+    machine = _load(name, tmp_path_factory)
     rng = np.random.default_rng(5)
     expected, actual = [], []
     for _ in range(2):
-        trajectory = random_trajectory(machine, rng, rotation=_rotates(machine))
+        trajectory = random_trajectory(machine, rng)
         times = rng.uniform(0.0, 2.0, 4)
         x, xd, xdd = trajectory(times)
         actual.append(machine.inverse_dynamics(x, xd, xdd, friction=False))
