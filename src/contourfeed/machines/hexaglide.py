@@ -95,8 +95,10 @@ class Hexaglide:
 
     def reachable(self, x: FloatArray) -> BoolArray:
         """(N, n) mask: strut i reaches its rail (positive radicand) within slider travel."""
-        x = as_poses(x)
-        joints, _, radicand = self._radicand(x)
+        joints, _, radicand = self._radicand(as_poses(x))
+        return self._reachable(joints, radicand)
+
+    def _reachable(self, joints: FloatArray, radicand: FloatArray) -> BoolArray:
         ok = radicand > 0.0
         q = joints[..., 0] + self.branches * np.sqrt(np.where(ok, radicand, 0.0))
         if self.limits.travel_min is not None:
@@ -107,8 +109,8 @@ class Hexaglide:
 
     def _solve(self, x: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         """Joints P (N, 6, 3), offsets r = P - TCP, slider positions q (N, 6), struts d = P - A."""
-        ok = self.reachable(x)
         joints, offset, radicand = self._radicand(x)
+        ok = self._reachable(joints, radicand)
         if not ok.all():
             point, strut = np.argwhere(~ok)[0]
             if radicand[point, strut] <= 0.0:

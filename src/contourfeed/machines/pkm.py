@@ -20,7 +20,7 @@ def pose_jacobian(twist_jacobian: FloatArray, x: FloatArray) -> FloatArray:
     """``J = J_t @ blockdiag(I, E)`` (N, n, 6) from the twist Jacobian (N, n, 6)."""
     rate = angular_rate_matrix(x[:, 3:6])
     return np.concatenate(
-        (twist_jacobian[:, :, 0:3], np.einsum("nij,njk->nik", twist_jacobian[:, :, 3:6], rate)), axis=2
+        (twist_jacobian[:, :, 0:3], twist_jacobian[:, :, 3:6] @ rate), axis=2
     )
 
 

@@ -98,7 +98,7 @@ def platform_points(x: FloatArray, points_from_tcp: FloatArray) -> tuple[FloatAr
     ``points_from_tcp`` (m, 3): the points in the platform frame relative to the TCP, m.
     """
     rotation = rotation_matrix(x[:, 3:6])
-    offset = np.einsum("nij,mj->nmi", rotation, points_from_tcp)
+    offset = points_from_tcp @ np.swapaxes(rotation, -1, -2)  # (N, m, 3); matmul beats einsum here
     return x[:, None, 0:3] + offset, offset
 
 
@@ -158,8 +158,8 @@ def body_wrench_about_tcp(
     """
     com, omega, alpha = platform_point_motion(x, xd, xdd, body.center_of_mass[None, :])
     rotation = rotation_matrix(x[:, 3:6])
-    inertia_world = np.einsum("nij,jk,nlk->nil", rotation, body.inertia, rotation)
+    inertia_world = rotation @ body.inertia @ np.swapaxes(rotation, -1, -2)
     force = body.mass * (com.acceleration[..., 0, :] - gravity)
-    spin = (np.einsum("nij,...nj->...ni", inertia_world, alpha)
-            + cross(omega, np.einsum("nij,...nj->...ni", inertia_world, omega)))
+    spin = ((inertia_world @ alpha[..., None])[..., 0]
+            + cross(omega, (inertia_world @ omega[..., None])[..., 0]))
     return force, cross(com.offset[:, 0, :], force) + spin
