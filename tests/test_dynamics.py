@@ -138,3 +138,18 @@ def test_bad_shapes_are_configuration_errors() -> None:
         path_dynamics(machine, np.zeros((3, 6)), np.zeros((4, 6)), np.zeros((3, 6)))
     with pytest.raises(ConfigurationError, match="not finite at sample 1"):
         path_dynamics(machine, np.array([[0.0] * 6, [np.nan] + [0.0] * 5]), np.zeros((2, 6)), np.zeros((2, 6)))
+
+
+def test_compiled_hexaglide_terms_equal_the_inverse_dynamics_route() -> None:
+    """The Hexaglide's fused kernel against three numpy inverse-dynamics evaluations."""
+    machine = load_machine("hexaglide")
+    rng = np.random.default_rng(2)
+    x, dx, ddx = TiltedHelix(machine, radius=0.15)(rng.uniform(0.0, 1.0, 300))
+    dx[:, 3:] += rng.normal(0.0, 0.3, (300, 3))  # any direction, not only the helix's
+    ddx += rng.normal(0.0, 1.0, (300, 6))
+    compiled = machine.path_terms(x, dx, ddx)
+    reference = dynamics.terms_from_inverse_dynamics(machine, x, dx, ddx)
+    for name in ("q", "dq", "ddq", "m", "b", "g", "condition"):
+        scale = np.max(np.abs(reference[name]))
+        assert np.max(np.abs(compiled[name] - reference[name])) <= 1e-12 * scale, name
+    assert compiled["reachable"].all()

@@ -135,6 +135,28 @@ def _unreachable(machine: Machine, x: FloatArray, context: SampleContext, k: int
                            location=context.location(k))
 
 
+def terms_from_inverse_dynamics(
+    machine: Machine, x: FloatArray, dx: FloatArray, ddx: FloatArray
+) -> dict[str, FloatArray]:
+    """q, dq, ddq, m, b, g (N, n), condition (N,) and reachable (N, n) by the generic route.
+
+    Three inverse-dynamics evaluations without friction, in one stacked call where the machine
+    accepts (K, N, 6) motions: ``g = ID(x, 0, 0)``, ``m = ID(x, 0, x') - g``,
+    ``b = ID(x, x', x'') - g``. Returns early (only ``reachable``) if a pose is unreachable.
+    """
+    reachable = machine.reachable(x)
+    if not reachable.all():
+        return {"reachable": reachable}
+    zero = np.zeros_like(x)
+    if getattr(machine, "accepts_stacked_motion", False):
+        g, mg, bg = machine.inverse_dynamics(x, np.stack((zero, zero, dx)), np.stack((zero, dx, ddx)), friction=False)
+    else:
+        g, mg, bg = (machine.inverse_dynamics(x, v, a, friction=False) for v, a in ((zero, zero), (zero, dx), (dx, ddx)))
+    q, dq, ddq = machine.actuator_motion(x, dx, ddx)
+    return {"q": q, "dq": dq, "ddq": ddq, "m": mg - g, "b": bg - g, "g": g,
+            "condition": condition_number(machine.jacobian(x)), "reachable": reachable}
+
+
 def path_dynamics(
     machine: Machine,
     x: FloatArray,
@@ -173,31 +195,23 @@ def path_dynamics(
         if friction_sign.shape != (len(x), n) or not np.isin(friction_sign, (-1.0, 0.0, 1.0)).all():
             raise ConfigurationError(f"path_dynamics: friction_sign must be an ({len(x)}, {n}) array of "
                                      f"-1, 0, +1, got shape {friction_sign.shape}")
-    names = ("q", "dq", "ddq", "m", "b", "g")
-    out = {name: np.empty((len(x), n)) for name in names}
+    out = {name: np.empty((len(x), n)) for name in ("q", "dq", "ddq", "m", "b", "g")}
     condition = np.empty(len(x))
-    stacked = getattr(machine, "accepts_stacked_motion", False)
+    terms_of = getattr(machine, "path_terms", None) or (lambda *a: terms_from_inverse_dynamics(machine, *a))
     for start in range(0, len(x), CHUNK):
         part = slice(start, start + CHUNK)
-        xs, dxs, ddxs = x[part], dx[part], ddx[part]
-        ok = machine.reachable(xs).all(axis=1)
+        terms = terms_of(x[part], dx[part], ddx[part])
+        ok = terms["reachable"].all(axis=1)
         if not ok.all():
             raise _unreachable(machine, x, context, start + int(np.argmin(ok)))
-        condition[part] = condition_number(machine.jacobian(xs))
+        condition[part] = terms["condition"]
         if not np.all(condition[part] <= jacobian_condition_limit):
             k = start + int(np.argmax(~(condition[part] <= jacobian_condition_limit)))
             raise KinematicsError(f"{context.describe(k)}: pose {format_pose(x[k])} is near-singular "
                                   f"(Jacobian condition number {condition[k]:.4g} > {jacobian_condition_limit:g})",
                                   location=context.location(k))
-        out["q"][part], out["dq"][part], out["ddq"][part] = machine.actuator_motion(xs, dxs, ddxs)
-        zero = np.zeros_like(xs)
-        if stacked:
-            g, mg, bg = machine.inverse_dynamics(xs, np.stack((zero, zero, dxs)), np.stack((zero, dxs, ddxs)),
-                                                 friction=False)
-        else:
-            g, mg, bg = (machine.inverse_dynamics(xs, v, a, friction=False)
-                         for v, a in ((zero, zero), (zero, dxs), (dxs, ddxs)))
-        out["g"][part], out["m"][part], out["b"][part] = g, mg - g, bg - g
+        for name in out:
+            out[name][part] = terms[name]
     sign = np.sign(out["dq"]) if friction_sign is None else friction_sign
     return PathDynamics(
         q=out["q"], dq=out["dq"], ddq=out["ddq"], m=out["m"], b=out["b"],

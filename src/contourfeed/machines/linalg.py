@@ -13,7 +13,7 @@ import numpy as np
 from contourfeed.machines.base import FloatArray
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _lu_inplace(a: np.ndarray, perm: np.ndarray) -> bool:
     n = a.shape[0]
     for i in range(n):
@@ -39,7 +39,7 @@ def _lu_inplace(a: np.ndarray, perm: np.ndarray) -> bool:
     return True
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _lu_solve_columns(lu: np.ndarray, perm: np.ndarray, rhs: np.ndarray, out: np.ndarray) -> None:
     n = lu.shape[0]
     for col in range(rhs.shape[1]):
@@ -55,7 +55,7 @@ def _lu_solve_columns(lu: np.ndarray, perm: np.ndarray, rhs: np.ndarray, out: np
             out[i, col] = total / lu[i, i]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _solve_transposed(matrices: np.ndarray, rhs: np.ndarray, out: np.ndarray, ok: np.ndarray) -> None:
     n = matrices.shape[1]
     a = np.empty((n, n))
@@ -71,7 +71,7 @@ def _solve_transposed(matrices: np.ndarray, rhs: np.ndarray, out: np.ndarray, ok
             out[p, :, :] = np.nan
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _frobenius_condition(matrices: np.ndarray, out: np.ndarray) -> None:
     n = matrices.shape[1]
     a = np.empty((n, n))
