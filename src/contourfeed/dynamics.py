@@ -30,7 +30,8 @@ from contourfeed.machines.linalg import condition_number
 #: pose is treated as near-singular and every limit there as meaningless.
 JACOBIAN_CONDITION_LIMIT = 1e4
 
-#: Grid points per vectorised chunk (bounds the scratch memory; keeps it in cache).
+#: Grid points per vectorised chunk of the generic route (bounds the scratch memory; keeps it
+#: in cache). A machine's compiled ``path_terms`` (the Hexaglide's) runs on all points at once.
 CHUNK = 2048
 
 
@@ -197,9 +198,11 @@ def path_dynamics(
                                      f"-1, 0, +1, got shape {friction_sign.shape}")
     out = {name: np.empty((len(x), n)) for name in ("q", "dq", "ddq", "m", "b", "g")}
     condition = np.empty(len(x))
-    terms_of = getattr(machine, "path_terms", None) or (lambda *a: terms_from_inverse_dynamics(machine, *a))
-    for start in range(0, len(x), CHUNK):
-        part = slice(start, start + CHUNK)
+    compiled = getattr(machine, "path_terms", None)
+    terms_of = compiled or (lambda *a: terms_from_inverse_dynamics(machine, *a))
+    chunk = max(len(x), 1) if compiled else CHUNK  # compiled terms need no scratch arrays
+    for start in range(0, len(x), chunk):
+        part = slice(start, start + chunk)
         terms = terms_of(x[part], dx[part], ddx[part])
         ok = terms["reachable"].all(axis=1)
         if not ok.all():

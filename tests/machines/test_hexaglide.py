@@ -84,3 +84,14 @@ def test_acceleration_over_the_yz_plane_ranges_from_zero(hexaglide) -> None:
     a = max_acceleration_from_standstill(hexaglide, x, np.r_[0.0, 1.0, 0.0, 0.0, 0.0, 0.0])
     assert a.min() == 0.0
     assert 20.0 < a.max() < 27.0
+
+
+def test_feed_limits_that_hold_over_the_working_volume(hexaglide) -> None:
+    """hexaglide description: about 94 m/min along Y and 57 m/min along Z everywhere in the volume."""
+    grid = np.meshgrid(np.linspace(-0.3, 0.3, 13), np.linspace(-0.3, 0.3, 13), np.linspace(-1.2, -0.8, 9))
+    x = np.zeros((grid[0].size, 6))
+    x[:, :3] = np.stack([axis.ravel() for axis in grid], axis=1)
+    along_y = 60.0 * max_feed_from_speed_limit(hexaglide, x, np.r_[0.0, 1.0, 0, 0, 0, 0]).min()
+    along_z = 60.0 * max_feed_from_speed_limit(hexaglide, x, np.r_[0.0, 0.0, 1.0, 0, 0, 0]).min()
+    assert along_y == pytest.approx(94.0, rel=0.02)
+    assert along_z == pytest.approx(57.0, rel=0.02)

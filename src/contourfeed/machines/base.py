@@ -18,7 +18,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import NDArray
 
-from contourfeed.errors import KinematicsError
+from contourfeed.errors import ConfigurationError, KinematicsError
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -167,6 +167,15 @@ class Machine(Protocol):
     ) -> FloatArray: ...
 
 
+def freeze_arrays(instance: object) -> None:
+    """Make every numpy array attribute of a (frozen dataclass) machine read-only."""
+    for name, value in vars(instance).items():
+        if isinstance(value, np.ndarray):
+            frozen = np.array(value, dtype=float if value.dtype.kind in "iuf" else value.dtype)
+            frozen.setflags(write=False)
+            object.__setattr__(instance, name, frozen)
+
+
 def format_pose(pose: FloatArray) -> str:
     """A pose as ``(x, y, z) m, (a, b, c) deg`` for messages."""
     p = np.asarray(pose, dtype=float)
@@ -191,11 +200,11 @@ def as_poses(x: FloatArray) -> FloatArray:
     if x.ndim == 1:
         x = x[None, :]
     if x.ndim != 2 or x.shape[1] != 6:
-        raise ValueError(f"poses must have shape (N, 6), got {x.shape}")
+        raise ConfigurationError(f"poses must have shape (N, 6), got {x.shape}")
     return x
 
 
 __all__ = [
     "ActuatorLimits", "Box", "Friction", "Machine", "as_poses", "format_pose",
-    "raise_unreachable",
+    "freeze_arrays", "raise_unreachable",
 ]

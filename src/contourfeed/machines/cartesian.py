@@ -15,13 +15,13 @@ import numpy as np
 
 from contourfeed.errors import KinematicsError
 from contourfeed.machines.base import (
-    ActuatorLimits, BoolArray, Box, FloatArray, Friction, as_poses, format_pose, raise_unreachable,
+    ActuatorLimits, BoolArray, Box, FloatArray, Friction, freeze_arrays, as_poses, format_pose, raise_unreachable,
 )
 
 ROTARY = "ABC"
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Cartesian:
     """An XYZ gantry with optional rotary axes.
 
@@ -52,6 +52,9 @@ class Cartesian:
     gravity: float = 9.81
 
     accepts_stacked_motion = True
+
+    def __post_init__(self) -> None:
+        freeze_arrays(self)
 
     @property
     def coordinate_indices(self) -> list[int]:

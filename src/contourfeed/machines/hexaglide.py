@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from contourfeed.machines.base import (
-    ActuatorLimits, BoolArray, Box, FloatArray, Friction, as_poses, raise_unreachable,
+    ActuatorLimits, BoolArray, Box, FloatArray, Friction, freeze_arrays, as_poses, raise_unreachable,
 )
 from contourfeed.machines.pkm import pose_jacobian, project_wrench
 from contourfeed.machines.rigid import (
@@ -28,7 +28,7 @@ from contourfeed.machines.rigid import (
 )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Hexaglide:
     """A Hexaglide parallel kinematic machine (six sliders on rails parallel to X).
 
@@ -82,6 +82,9 @@ class Hexaglide:
 
     #: inverse_dynamics accepts motions with a leading stack axis (K, N, 6).
     accepts_stacked_motion = True
+
+    def __post_init__(self) -> None:
+        freeze_arrays(self)
 
     # --- kinematics -------------------------------------------------------------------------
     def _joints_from_tcp(self) -> FloatArray:

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from contourfeed.machines.base import (
-    ActuatorLimits, BoolArray, Box, FloatArray, Friction, as_poses, raise_unreachable,
+    ActuatorLimits, BoolArray, Box, FloatArray, Friction, freeze_arrays, as_poses, raise_unreachable,
 )
 from contourfeed.machines.pkm import pose_jacobian, project_wrench
 from contourfeed.machines.rigid import (
@@ -27,7 +27,7 @@ from contourfeed.machines.rigid import (
 )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Hexapod:
     """A 6-UPS Stewart-Gough platform.
 
@@ -74,6 +74,9 @@ class Hexapod:
     gravity: float = 9.81
 
     accepts_stacked_motion = True
+
+    def __post_init__(self) -> None:
+        freeze_arrays(self)
 
     def _joints_from_tcp(self) -> FloatArray:
         return self.platform_joints - self.tcp
