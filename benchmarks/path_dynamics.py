@@ -60,13 +60,20 @@ class NumpyRoute:
         return getattr(self._machine, name)
 
 
-def best_of(repeats: int, run) -> float:
-    times = []
+def best_of(repeats: int, run) -> tuple[float, float]:
+    """Best wall-clock and process CPU time (s) of ``repeats`` runs (CPU time is less disturbed
+    by other processes on a shared machine)."""
+    wall, cpu = [], []
     for _ in range(repeats):
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         run()
-        times.append(time.perf_counter() - start)
-    return min(times)
+        wall.append(time.perf_counter() - start)
+        cpu.append(time.process_time() - start_cpu)
+    return min(wall), min(cpu)
+
+
+def row(n: int, label: str, wall: float, cpu: float, note: str = "") -> str:
+    return f"| {n} | {label} | {wall:.3f} | {wall / n * 1e6:.2f} | {cpu / n * 1e6:.2f}{note} |"
 
 
 def compiled_point_inverse_dynamics(machine):
@@ -129,8 +136,8 @@ def main() -> None:
     path = Loop()
     warm = np.linspace(0.0, path.length, 16)
     dynamics.path_dynamics(machine, path(warm), path(warm, 1), path(warm, 2))  # compile / load cache
-    print("| grid points | method | total s | us per grid point |")
-    print("|---|---|---|---|")
+    print("| grid points | method | wall s | us per grid point (wall) | us per grid point (CPU) |")
+    print("|---|---|---|---|---|")
     results = {}
     for n in sorted(set(args.sizes) | set(args.peer_sizes) | set(args.numpy_peer_sizes)):
         s = np.linspace(0.0, path.length, n)
@@ -139,27 +146,25 @@ def main() -> None:
             ours = best_of(args.repeats, lambda: dynamics.path_dynamics(machine, x, dx, ddx))
             numpy_route = best_of(1, lambda: dynamics.path_dynamics(NumpyRoute(machine), x, dx, ddx))
             results[n] = ours
-            print(f"| {n} | contourfeed path_dynamics (compiled kernel) | {ours:.3f} | {ours / n * 1e6:.2f} |")
-            print(f"| {n} | contourfeed path_dynamics (numpy route, 3 stacked ID) | {numpy_route:.3f} | "
-                  f"{numpy_route / n * 1e6:.2f} |")
+            print(row(n, "contourfeed path_dynamics (compiled kernel)", *ours))
+            print(row(n, "contourfeed path_dynamics (numpy route, 3 stacked ID)", *numpy_route))
         peers = []
         if n in args.peer_sizes:
             peers.append(("compiled single-pose ID", compiled_point_inverse_dynamics(machine)))
         if n in args.numpy_peer_sizes:
             peers.append(("numpy ID, one pose per call", numpy_point_inverse_dynamics(machine)))
         for label, inv_dyn in peers:
-            start = time.perf_counter()
+            start, start_cpu = time.perf_counter(), time.process_time()
             a, b, c, *_ = toppra_peer(machine, inv_dyn, path, s)
-            peer = time.perf_counter() - start
+            peer = time.perf_counter() - start, time.process_time() - start_cpu
             ours = results.get(n)
-            ratio = f" (x{peer / ours:.0f} ours)" if ours else ""
-            print(f"| {n} | toppra SecondOrderConstraint, per-point callbacks: {label} | {peer:.3f} | "
-                  f"{peer / n * 1e6:.2f}{ratio} |")
+            ratio = f" (x{peer[1] / ours[1]:.0f} ours)" if ours else ""
+            print(row(n, f"toppra SecondOrderConstraint, per-point callbacks: {label}", *peer, ratio))
             ref = dynamics.path_dynamics(machine, x, dx, ddx)
             diff = max(np.max(np.abs(a - ref.m)) / np.max(np.abs(ref.m)),
                        np.max(np.abs(b - ref.b)) / np.max(np.abs(ref.b)),
                        np.max(np.abs(c - ref.g)) / np.max(np.abs(ref.g)))
-            print(f"|   | (m, b, g of this peer agree with ours to {diff:.1e} relative) | | |")
+            print(f"|   | (m, b, g of this peer agree with ours to {diff:.1e} relative) | | | |")
 
 if __name__ == "__main__":
     main()

@@ -119,7 +119,7 @@ def test_unreachable_pose_names_block_line_s_pose_and_strut() -> None:
     message = caught.value.format()
     assert message.startswith("part.ngc:17: error: block 4, line 17, s = ")
     assert f"s = {s[k]:.6g} m" in message and f"y, z) = (0, {s[k]:.6g}, -1) m" in message
-    assert "slider 1" in message and "strut 1 cannot reach its rail" in message
+    assert "is unreachable for actuator 'slider 1': strut 1 cannot reach its rail" in message
 
 
 def test_near_singular_pose_is_an_error_naming_the_place() -> None:

@@ -24,10 +24,11 @@ import numpy as np
 
 from contourfeed.errors import ConfigurationError, KinematicsError, SourceLocation
 from contourfeed.machines.base import FloatArray, Machine, format_pose
-from contourfeed.machines.linalg import condition_number
+from contourfeed.machines.linalg import jacobian_condition
 
-#: Default bound on the Jacobian's condition number (Frobenius norm, SI units): beyond it a
-#: pose is treated as near-singular and every limit there as meaningless.
+#: Default bound on the Jacobian's condition number (Frobenius norm, SI units; the twist
+#: Jacobian where the machine has one, see ``machines.linalg.jacobian_condition``): beyond it
+#: a pose is treated as near-singular and every limit there as meaningless.
 JACOBIAN_CONDITION_LIMIT = 1e4
 
 #: Grid points per vectorised chunk of the generic route (bounds the scratch memory; keeps it
@@ -86,7 +87,8 @@ class PathDynamics:
         (s in m): inertia along the path, centripetal/Coriolis, viscous friction
         (``viscous * q'``), gravity, Coulomb friction (applies where sd > 0 only).
     condition : (N,) array
-        Condition number of the Jacobian (Frobenius norm) at each sample.
+        Condition number of the Jacobian (Frobenius norm) at each sample
+        (:func:`contourfeed.machines.linalg.jacobian_condition`).
     actuator_names : tuple of str
     """
 
@@ -126,14 +128,16 @@ def _check_inputs(x: FloatArray, dx: FloatArray, ddx: FloatArray) -> tuple[Float
 
 
 def _unreachable(machine: Machine, x: FloatArray, context: SampleContext, k: int) -> KinematicsError:
+    """The error for sample k, naming the place, the pose and the actuator (with the model's reason)."""
+    actuator = machine.actuator_names[int(np.argmin(machine.reachable(x[k:k + 1])[0]))]
+    reason = ""
     try:
         machine.inverse_kinematics(x[k:k + 1])
-        why = "unreachable"
     except KinematicsError as error:
-        why = error.message.split(" is unreachable for ", 1)[-1]
-        why = f"unreachable for actuator {why}" if why != error.message else error.message
-    return KinematicsError(f"{context.describe(k)}: pose {format_pose(x[k])} is {why}",
-                           location=context.location(k))
+        actuator = getattr(error, "actuator", actuator)
+        reason = getattr(error, "reason", error.message)
+    return KinematicsError(f"{context.describe(k)}: pose {format_pose(x[k])} is unreachable for actuator "
+                           f"{actuator!r}{': ' + reason if reason else ''}", location=context.location(k))
 
 
 def terms_from_inverse_dynamics(
@@ -155,7 +159,7 @@ def terms_from_inverse_dynamics(
         g, mg, bg = (machine.inverse_dynamics(x, v, a, friction=False) for v, a in ((zero, zero), (zero, dx), (dx, ddx)))
     q, dq, ddq = machine.actuator_motion(x, dx, ddx)
     return {"q": q, "dq": dq, "ddq": ddq, "m": mg - g, "b": bg - g, "g": g,
-            "condition": condition_number(machine.jacobian(x)), "reachable": reachable}
+            "condition": jacobian_condition(machine, x), "reachable": reachable}
 
 
 def path_dynamics(
@@ -213,11 +217,14 @@ def path_dynamics(
             raise KinematicsError(f"{context.describe(k)}: pose {format_pose(x[k])} is near-singular "
                                   f"(Jacobian condition number {condition[k]:.4g} > {jacobian_condition_limit:g})",
                                   location=context.location(k))
+        if chunk >= len(x):
+            out = terms  # one chunk: no copy
+            break
         for name in out:
             out[name][part] = terms[name]
     sign = np.sign(out["dq"]) if friction_sign is None else friction_sign
     return PathDynamics(
         q=out["q"], dq=out["dq"], ddq=out["ddq"], m=out["m"], b=out["b"],
         c=machine.friction.viscous * out["dq"], g=out["g"], w=machine.friction.coulomb * sign,
-        condition=condition, actuator_names=tuple(machine.actuator_names),
+        condition=out.get("condition", condition), actuator_names=tuple(machine.actuator_names),
     )

@@ -188,10 +188,14 @@ def raise_unreachable(machine_name: str, actuator_names: tuple[str, ...], x: Flo
                       ok: BoolArray, why: str = "") -> None:
     """Raise :class:`KinematicsError` for the first pose (row of ``x``) with a false ``ok``."""
     point, actuator = np.argwhere(~ok)[0]
-    raise KinematicsError(
+    error = KinematicsError(
         f"{machine_name}: pose {point} {format_pose(x[point])} is unreachable for actuator "
         f"{actuator_names[actuator]!r}{': ' + why if why else ''}"
     )
+    # for callers that rephrase the place (the path dynamics names block, line and s)
+    error.actuator = actuator_names[actuator]  # type: ignore[attr-defined]
+    error.reason = why  # type: ignore[attr-defined]
+    raise error
 
 
 def as_poses(x: FloatArray) -> FloatArray:

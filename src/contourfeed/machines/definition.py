@@ -206,14 +206,14 @@ def read_definition(name_or_path: str | Path) -> MachineDefinition:
 
 def check_home_pose(reader: Reader, machine: Machine) -> None:
     """The home pose must be reachable and the geometry non-singular there."""
-    from contourfeed.machines.linalg import condition_number
+    from contourfeed.machines.linalg import jacobian_condition
 
     home = machine.home_pose[None, :]
     try:
         machine.inverse_kinematics(home)
     except ContourfeedError as error:
         raise reader.error("home.pose", f"the home pose is unreachable: {error.message}") from None
-    condition = float(condition_number(machine.jacobian(home))[0])
+    condition = float(jacobian_condition(machine, home)[0])
     if not condition < SINGULAR_CONDITION:
         raise reader.error("geometry", f"the geometry is singular at the home pose (Jacobian condition "
                                        f"number {condition:.3g} >= {SINGULAR_CONDITION:g})")

@@ -1,4 +1,4 @@
-"""Compiled path terms of the Hexaglide: g, m, b, q, q', q'' and the Jacobian's condition number.
+"""Compiled path terms of the Hexaglide: g, m, b, q, q', q'' and the twist Jacobian's condition.
 
 The same virtual-power model as :meth:`Hexaglide.inverse_dynamics` (the numpy reference,
 which the energy and Lagrange checks verify), fused per grid point so that the three
@@ -24,11 +24,10 @@ def _cross(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _motion(v, rates, acc, accels, angles, offsets, struts, rotation_com, inertia_world, lu, perm,
+def _motion(v, rates, acc, accels, trig, offsets, struts, rotation_com, inertia_world, lu, perm,
             strut_mass, slider_mass, platform_mass, gravity, tau, qd, qdd, scratch, wrench, solved):
     """Slider forces (friction off) for one pose and one motion; fills tau, qd, qdd (6,)."""
-    b, c = angles[1], angles[2]
-    sb, cb, sc, cc = np.sin(b), np.cos(b), np.sin(c), np.cos(c)
+    sb, cb, sc, cc = trig[0], trig[1], trig[2], trig[3]
     ad, bd, cd = rates[0], rates[1], rates[2]
     omega = scratch[0]
     alpha = scratch[1]
@@ -100,11 +99,9 @@ def hexaglide_path_terms(x, dx, ddx, joints, rails, branches, length, travel_min
     (6,) may be -inf/inf. Stops at the first unreachable sample (its row of ``reachable``).
     """
     rotation = np.empty((3, 3))
-    rate_matrix = np.empty((3, 3))
     offsets = np.empty((6, 3))
     struts = np.empty((6, 3))
     twist = np.empty((6, 6))
-    pose_j = np.empty((6, 6))
     lu = np.empty((6, 6))
     perm = np.empty(6, dtype=np.int64)
     inverse = np.empty((6, 6))
@@ -115,6 +112,7 @@ def hexaglide_path_terms(x, dx, ddx, joints, rails, branches, length, travel_min
     wrench = np.empty((6, 1))
     solved = np.empty((6, 1))
     zero3 = np.zeros(3)
+    trig = np.empty(4)
     tau = np.empty(6)
     rate = np.empty(6)
     rate2 = np.empty(6)
@@ -124,9 +122,6 @@ def hexaglide_path_terms(x, dx, ddx, joints, rails, branches, length, travel_min
         rotation[0, 0], rotation[0, 1], rotation[0, 2] = cc * cb, cc * sb * sa - sc * ca, cc * sb * ca + sc * sa
         rotation[1, 0], rotation[1, 1], rotation[1, 2] = sc * cb, sc * sb * sa + cc * ca, sc * sb * ca - cc * sa
         rotation[2, 0], rotation[2, 1], rotation[2, 2] = -sb, cb * sa, cb * ca
-        rate_matrix[0, 0], rate_matrix[0, 1], rate_matrix[0, 2] = cc * cb, -sc, 0.0
-        rate_matrix[1, 0], rate_matrix[1, 1], rate_matrix[1, 2] = sc * cb, cc, 0.0
-        rate_matrix[2, 0], rate_matrix[2, 1], rate_matrix[2, 2] = -sb, 0.0, 1.0
         all_ok = True
         for i in range(6):
             for k in range(3):
@@ -146,35 +141,25 @@ def hexaglide_path_terms(x, dx, ddx, joints, rails, branches, length, travel_min
             return
         for i in range(6):
             d, r = struts[i], offsets[i]
-            twist[i, 0], twist[i, 1], twist[i, 2] = d[0] / d[0], d[1] / d[0], d[2] / d[0]
+            twist[i, 0], twist[i, 1], twist[i, 2] = 1.0, d[1] / d[0], d[2] / d[0]
             twist[i, 3] = (r[1] * d[2] - r[2] * d[1]) / d[0]
             twist[i, 4] = (r[2] * d[0] - r[0] * d[2]) / d[0]
             twist[i, 5] = (r[0] * d[1] - r[1] * d[0]) / d[0]
-            for k in range(3):
-                pose_j[i, k] = twist[i, k]
-                pose_j[i, 3 + k] = (twist[i, 3] * rate_matrix[0, k] + twist[i, 4] * rate_matrix[1, k]
-                                    + twist[i, 5] * rate_matrix[2, k])
-        # condition number (Frobenius) of the pose Jacobian
         norm = 0.0
         for i in range(6):
             for k in range(6):
-                lu[i, k] = pose_j[i, k]
-                norm += pose_j[i, k] * pose_j[i, k]
-        if _lu_inplace(lu, perm):
-            _lu_solve_columns(lu, perm, eye, inverse)
-            inverse_norm = 0.0
-            for i in range(6):
-                for k in range(6):
-                    inverse_norm += inverse[i, k] * inverse[i, k]
-            condition[p] = np.sqrt(norm * inverse_norm)
-        else:
-            condition[p] = np.inf
-        for i in range(6):
-            for k in range(6):
                 lu[i, k] = twist[k, i]
+                norm += twist[k, i] * twist[k, i]
         if not _lu_inplace(lu, perm):
             condition[p] = np.inf
             return
+        # condition number (Frobenius) of the twist Jacobian from the LU factors of its transpose
+        _lu_solve_columns(lu, perm, eye, inverse)
+        inverse_norm = 0.0
+        for i in range(6):
+            for k in range(6):
+                inverse_norm += inverse[i, k] * inverse[i, k]
+        condition[p] = np.sqrt(norm * inverse_norm)
         for k in range(3):
             rotation_com[k] = rotation[k, 0] * com[0] + rotation[k, 1] * com[1] + rotation[k, 2] * com[2]
         for i in range(3):
@@ -184,16 +169,16 @@ def hexaglide_path_terms(x, dx, ddx, joints, rails, branches, length, travel_min
                     for l in range(3):
                         total += rotation[i, j] * inertia[j, l] * rotation[k, l]
                 inertia_world[i, k] = total
-        angles = x[p, 3:6]
-        _motion(zero3, zero3, zero3, zero3, angles, offsets, struts, rotation_com, inertia_world, lu, perm,
+        trig[0], trig[1], trig[2], trig[3] = sb, cb, sc, cc
+        _motion(zero3, zero3, zero3, zero3, trig, offsets, struts, rotation_com, inertia_world, lu, perm,
                 strut_mass, slider_mass, platform_mass, gravity, tau, rate, rate2, scratch, wrench, solved)
         for i in range(6):
             g[p, i] = tau[i]
-        _motion(zero3, zero3, dx[p, 0:3], dx[p, 3:6], angles, offsets, struts, rotation_com, inertia_world,
+        _motion(zero3, zero3, dx[p, 0:3], dx[p, 3:6], trig, offsets, struts, rotation_com, inertia_world,
                 lu, perm, strut_mass, slider_mass, platform_mass, gravity, tau, rate, rate2, scratch, wrench, solved)
         for i in range(6):
             m[p, i] = tau[i] - g[p, i]
-        _motion(dx[p, 0:3], dx[p, 3:6], ddx[p, 0:3], ddx[p, 3:6], angles, offsets, struts, rotation_com,
+        _motion(dx[p, 0:3], dx[p, 3:6], ddx[p, 0:3], ddx[p, 3:6], trig, offsets, struts, rotation_com,
                 inertia_world, lu, perm, strut_mass, slider_mass, platform_mass, gravity, tau, rate, rate2, scratch, wrench, solved)
         for i in range(6):
             b[p, i] = tau[i] - g[p, i]

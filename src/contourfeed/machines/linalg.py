@@ -129,3 +129,16 @@ def condition_number(matrices: FloatArray) -> FloatArray:
     out = np.empty(matrices.shape[0])
     _frobenius_condition(np.ascontiguousarray(matrices), out)
     return np.sqrt(out) if squared else out
+
+
+def jacobian_condition(machine: object, x: FloatArray) -> FloatArray:
+    """Condition number (N,) of a machine's Jacobian at poses x (N, 6), Frobenius norm.
+
+    For a machine with a ``twist_jacobian`` (the PKMs: actuator speeds from the platform's
+    TCP velocity and angular velocity, in SI units) that one: it measures the machine's
+    nearness to a singularity independently of the angle convention (the pose Jacobian is
+    also singular at b = +-90 deg, where nothing physical happens). Otherwise the pose
+    Jacobian ``jacobian(x)``.
+    """
+    jacobian = getattr(machine, "twist_jacobian", None) or machine.jacobian  # type: ignore[attr-defined]
+    return condition_number(jacobian(x))
