@@ -24,7 +24,7 @@ def _cross(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _motion(v, rates, acc, accels, trig, offsets, struts, rotation_com, inertia_world, lu, perm,
+def _motion(v, rates, acc, accels, trig, offsets, struts, rotation_com, inertia_world, lu, perm, recip,
             strut_mass, slider_mass, platform_mass, gravity, tau, qd, qdd, scratch, wrench, solved):
     """Slider forces (friction off) for one pose and one motion; fills tau, qd, qdd (6,)."""
     sb, cb, sc, cc = trig[0], trig[1], trig[2], trig[3]
@@ -84,7 +84,7 @@ def _motion(v, rates, acc, accels, trig, offsets, struts, rotation_com, inertia_
         moment[k] += t1[k] + accel[k] + t2[k]
         wrench[k, 0] = force[k]
         wrench[3 + k, 0] = moment[k]
-    _lu_solve_columns(lu, perm, wrench, solved)
+    _lu_solve_columns(lu, perm, recip, wrench, solved)
     for i in range(6):
         tau[i] += solved[i, 0]
 
@@ -104,6 +104,7 @@ def hexaglide_path_terms(x, dx, ddx, joints, rails, branches, length, travel_min
     twist = np.empty((6, 6))
     lu = np.empty((6, 6))
     perm = np.empty(6, dtype=np.int64)
+    recip = np.empty(6)
     inverse = np.empty((6, 6))
     eye = np.eye(6)
     rotation_com = np.empty(3)
@@ -150,11 +151,11 @@ def hexaglide_path_terms(x, dx, ddx, joints, rails, branches, length, travel_min
             for k in range(6):
                 lu[i, k] = twist[k, i]
                 norm += twist[k, i] * twist[k, i]
-        if not _lu_inplace(lu, perm):
+        if not _lu_inplace(lu, perm, recip):
             condition[p] = np.inf
             return
         # condition number (Frobenius) of the twist Jacobian from the LU factors of its transpose
-        _lu_solve_columns(lu, perm, eye, inverse)
+        _lu_solve_columns(lu, perm, recip, eye, inverse)
         inverse_norm = 0.0
         for i in range(6):
             for k in range(6):
@@ -171,15 +172,18 @@ def hexaglide_path_terms(x, dx, ddx, joints, rails, branches, length, travel_min
                 inertia_world[i, k] = total
         trig[0], trig[1], trig[2], trig[3] = sb, cb, sc, cc
         _motion(zero3, zero3, zero3, zero3, trig, offsets, struts, rotation_com, inertia_world, lu, perm,
-                strut_mass, slider_mass, platform_mass, gravity, tau, rate, rate2, scratch, wrench, solved)
+                recip, strut_mass, slider_mass, platform_mass, gravity, tau, rate, rate2, scratch, wrench,
+                solved)
         for i in range(6):
             g[p, i] = tau[i]
         _motion(zero3, zero3, dx[p, 0:3], dx[p, 3:6], trig, offsets, struts, rotation_com, inertia_world,
-                lu, perm, strut_mass, slider_mass, platform_mass, gravity, tau, rate, rate2, scratch, wrench, solved)
+                lu, perm, recip, strut_mass, slider_mass, platform_mass, gravity, tau, rate, rate2, scratch,
+                wrench, solved)
         for i in range(6):
             m[p, i] = tau[i] - g[p, i]
         _motion(dx[p, 0:3], dx[p, 3:6], ddx[p, 0:3], ddx[p, 3:6], trig, offsets, struts, rotation_com,
-                inertia_world, lu, perm, strut_mass, slider_mass, platform_mass, gravity, tau, rate, rate2, scratch, wrench, solved)
+                inertia_world, lu, perm, recip, strut_mass, slider_mass, platform_mass, gravity, tau, rate, rate2,
+                scratch, wrench, solved)
         for i in range(6):
             b[p, i] = tau[i] - g[p, i]
             dq[p, i] = rate[i]

@@ -14,7 +14,9 @@ from contourfeed.machines.base import FloatArray
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _lu_inplace(a: np.ndarray, perm: np.ndarray) -> bool:
+def _lu_inplace(a: np.ndarray, perm: np.ndarray, recip: np.ndarray) -> bool:
+    """Partially pivoted LU of ``a`` in place; ``recip`` gets the pivots' reciprocals (divisions
+    are the slow part of these small solves, so each pivot is divided only once)."""
     n = a.shape[0]
     for i in range(n):
         perm[i] = i
@@ -31,8 +33,9 @@ def _lu_inplace(a: np.ndarray, perm: np.ndarray) -> bool:
             for j in range(n):
                 a[k, j], a[pivot, j] = a[pivot, j], a[k, j]
             perm[k], perm[pivot] = perm[pivot], perm[k]
+        recip[k] = 1.0 / a[k, k]
         for i in range(k + 1, n):
-            a[i, k] /= a[k, k]
+            a[i, k] *= recip[k]
             factor = a[i, k]
             for j in range(k + 1, n):
                 a[i, j] -= factor * a[k, j]
@@ -40,7 +43,8 @@ def _lu_inplace(a: np.ndarray, perm: np.ndarray) -> bool:
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _lu_solve_columns(lu: np.ndarray, perm: np.ndarray, rhs: np.ndarray, out: np.ndarray) -> None:
+def _lu_solve_columns(lu: np.ndarray, perm: np.ndarray, recip: np.ndarray, rhs: np.ndarray,
+                      out: np.ndarray) -> None:
     n = lu.shape[0]
     for col in range(rhs.shape[1]):
         for i in range(n):
@@ -52,7 +56,7 @@ def _lu_solve_columns(lu: np.ndarray, perm: np.ndarray, rhs: np.ndarray, out: np
             total = out[i, col]
             for j in range(i + 1, n):
                 total -= lu[i, j] * out[j, col]
-            out[i, col] = total / lu[i, i]
+            out[i, col] = total * recip[i]
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -60,13 +64,14 @@ def _solve_transposed(matrices: np.ndarray, rhs: np.ndarray, out: np.ndarray, ok
     n = matrices.shape[1]
     a = np.empty((n, n))
     perm = np.empty(n, dtype=np.int64)
+    recip = np.empty(n)
     for p in range(matrices.shape[0]):
         for i in range(n):
             for j in range(n):
                 a[i, j] = matrices[p, j, i]
-        ok[p] = _lu_inplace(a, perm)
+        ok[p] = _lu_inplace(a, perm, recip)
         if ok[p]:
-            _lu_solve_columns(a, perm, rhs[p], out[p])
+            _lu_solve_columns(a, perm, recip, rhs[p], out[p])
         else:
             out[p, :, :] = np.nan
 
@@ -76,6 +81,7 @@ def _frobenius_condition(matrices: np.ndarray, out: np.ndarray) -> None:
     n = matrices.shape[1]
     a = np.empty((n, n))
     perm = np.empty(n, dtype=np.int64)
+    recip = np.empty(n)
     eye = np.eye(n)
     inverse = np.empty((n, n))
     for p in range(matrices.shape[0]):
@@ -84,10 +90,10 @@ def _frobenius_condition(matrices: np.ndarray, out: np.ndarray) -> None:
             for j in range(n):
                 a[i, j] = matrices[p, i, j]
                 norm += a[i, j] * a[i, j]
-        if not _lu_inplace(a, perm):
+        if not _lu_inplace(a, perm, recip):
             out[p] = np.inf
             continue
-        _lu_solve_columns(a, perm, eye, inverse)
+        _lu_solve_columns(a, perm, recip, eye, inverse)
         inverse_norm = 0.0
         for i in range(n):
             for j in range(n):
