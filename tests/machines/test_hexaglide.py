@@ -9,6 +9,7 @@ from contourfeed import load_machine
 from contourfeed.errors import KinematicsError
 from contourfeed.machines.capability import max_acceleration_from_standstill, max_feed_from_speed_limit
 from contourfeed.machines.forward import forward_kinematics
+from contourfeed.machines.linalg import jacobian_condition
 
 from .trajectories import random_poses
 
@@ -75,15 +76,19 @@ def test_max_feed_from_speed_limit(hexaglide, direction, expected_m_per_min) -> 
     assert value == pytest.approx(expected_m_per_min, rel=0.02)
 
 
-def test_acceleration_over_the_yz_plane_ranges_from_zero(hexaglide) -> None:
-    y, z = np.meshgrid(np.linspace(-0.9, 0.9, 91), np.linspace(-1.5, 0.0, 76))
+def test_acceleration_over_the_yz_plane(hexaglide) -> None:
+    """+Y from standstill over the reachable Y-Z plane at X = 0 ranges from 0 (where gravity
+    alone saturates a slider) to a recorded 22.09 m/s^2 at (0, -0.5, -0.88) (the description says
+    "about 26"; without breakaway friction the maximum is 23.97: see docs/machines.md)."""
+    y, z = np.meshgrid(np.linspace(-1.2, 1.2, 241), np.linspace(-1.6, 1.2, 281))
     x = np.zeros((y.size, 6))
     x[:, 1], x[:, 2] = y.ravel(), z.ravel()
     x = x[hexaglide.reachable(x).all(axis=1)]
-    x = x[np.linalg.cond(hexaglide.jacobian(x)) < 1e6]
+    x = x[jacobian_condition(hexaglide, x) < 1e4]
     a = max_acceleration_from_standstill(hexaglide, x, np.r_[0.0, 1.0, 0.0, 0.0, 0.0, 0.0])
     assert a.min() == 0.0
-    assert 20.0 < a.max() < 27.0
+    assert a.max() == pytest.approx(22.087, abs=1e-3)
+    np.testing.assert_allclose(x[np.argmax(a), :3], [0.0, -0.5, -0.88], atol=1e-9)
 
 
 def test_feed_limits_that_hold_over_the_working_volume(hexaglide) -> None:
