@@ -112,3 +112,24 @@ def test_python_class_implementing_the_protocol() -> None:
     assert contourfeed.load_machine(machine) is machine
     with pytest.raises(MachineDefinitionError, match="cannot import"):
         contourfeed.load_machine(f"{__name__}:NoSuchMachine")
+
+
+HEXAPOD = (resources.files("contourfeed.machines") / "data" / "hexapod.toml").read_text()
+
+
+def test_a_users_hexapod_file(tmp_path: Path) -> None:
+    """A user's file of the hexapod family: changed numbers change the model, bad ones are named."""
+    heavier = HEXAPOD.replace("piston_mass = 5.0", "piston_mass = 7.5")
+    machine = contourfeed.load_machine(_write(tmp_path, heavier))
+    builtin = contourfeed.load_machine("hexapod")
+    zero = np.zeros((1, 6))
+    home = machine.home_pose[None, :]
+    assert machine.piston_mass == 7.5
+    # heavier pistons hang on the platform: every strut pulls harder at standstill
+    assert np.all(machine.inverse_dynamics(home, zero, zero) < builtin.inverse_dynamics(home, zero, zero))
+    with pytest.raises(MachineDefinitionError, match="must not be negative") as caught:
+        contourfeed.load_machine(_write(tmp_path, HEXAPOD.replace("cylinder_com = 0.25", "cylinder_com = -0.25")))
+    assert caught.value.key == "struts.cylinder_com"
+    with pytest.raises(MachineDefinitionError, match="expected a list of 6 lists of 3 numbers") as caught:
+        contourfeed.load_machine(_write(tmp_path, HEXAPOD.replace("    [-0.1941, -0.7244, 0.0],\n]", "]")))
+    assert caught.value.key == "geometry.base_joints"

@@ -109,3 +109,14 @@ def test_lagrange_cross_check(name: str, tmp_path_factory) -> None:
     actual, expected = np.concatenate(actual), np.concatenate(expected)
     error = np.max(np.abs(actual - expected)) / np.max(np.abs(expected))
     assert error < 1e-5, error
+
+
+@pytest.mark.parametrize("name", ["hexaglide", "hexapod"])
+def test_round_trip_inverse_forward_inverse(name: str) -> None:
+    """IK -> forward kinematics (Newton) -> IK on random poses with rotations: 1e-10 m."""
+    from contourfeed.machines.forward import forward_kinematics
+
+    machine = load_machine(name)
+    x = random_poses(machine, np.random.default_rng(4), 100, max_angle_deg=10.0)
+    q = machine.inverse_kinematics(x)
+    assert np.max(np.abs(machine.inverse_kinematics(forward_kinematics(machine, q)) - q)) < 1e-10
