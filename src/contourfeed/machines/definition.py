@@ -55,7 +55,8 @@ class Reader:
     def error(self, key: str, message: str) -> MachineDefinitionError:
         return MachineDefinitionError(message, file=self.file, key=key)
 
-    def _raw(self, key: str, required: bool) -> Any:
+    def raw(self, key: str, required: bool) -> Any:
+        """The value at a dotted key (None if absent and not required), marked as used."""
         node: Any = self.data
         parts = key.split(".")
         for depth, part in enumerate(parts):
@@ -69,16 +70,17 @@ class Reader:
         self._used.add(key)
         return node
 
-    def _record(self, key: str, value: Any, unit: str, meaning: str) -> None:
+    def record(self, key: str, value: Any, unit: str, meaning: str) -> None:
+        """Remember a value read, with its unit and meaning (for ``contourfeed machines NAME``)."""
         self.entries.append(Entry(key, value, unit, meaning))
 
     def string(self, key: str, meaning: str, default: str | None = None) -> str:
-        raw = self._raw(key, default is None)
+        raw = self.raw(key, default is None)
         if raw is None:
             raw = default
         if not isinstance(raw, str):
             raise self.error(key, f"expected a string, got {type(raw).__name__} {raw!r}")
-        self._record(key, raw, "", meaning)
+        self.record(key, raw, "", meaning)
         return raw
 
     def array(self, key: str, shape: tuple[int, ...], unit: str, meaning: str, *,
@@ -87,7 +89,7 @@ class Reader:
 
         With ``scalar_ok`` a single number stands for all entries.
         """
-        raw = self._raw(key, required)
+        raw = self.raw(key, required)
         if raw is None:
             return None
         if scalar_ok and _is_number(raw):
@@ -97,13 +99,13 @@ class Reader:
             raise self.error(key, f"must be positive, got {_show(value)}")
         if sign == "nonnegative" and np.any(value < 0):
             raise self.error(key, f"must not be negative, got {_show(value)}")
-        self._record(key, value, unit, meaning)
+        self.record(key, value, unit, meaning)
         return value
 
     def number(self, key: str, unit: str, meaning: str, *, sign: str = "any",
                default: float | None = None) -> float:
-        if default is not None and self._raw(key, False) is None:
-            self._record(key, np.array(default), unit, meaning + " (default)")
+        if default is not None and self.raw(key, False) is None:
+            self.record(key, np.array(default), unit, meaning + " (default)")
             return default
         return float(self.array(key, (), unit, meaning, sign=sign))  # type: ignore[arg-type]
 
@@ -248,12 +250,12 @@ def load_machine(name_or_path: str | Path | Machine) -> Machine:
 
 
 def read_actuator_names(reader: Reader, n: int) -> tuple[str, ...]:
-    raw = reader._raw("actuators.names", True)
+    raw = reader.raw("actuators.names", True)
     if not isinstance(raw, list) or len(raw) != n or not all(isinstance(v, str) for v in raw):
         raise reader.error("actuators.names", f"expected a list of {n} strings, got {raw!r}")
     if len(set(raw)) != n:
         raise reader.error("actuators.names", f"names must be distinct, got {raw!r}")
-    reader._record("actuators.names", tuple(raw), "", "actuator names, in order")
+    reader.record("actuators.names", tuple(raw), "", "actuator names, in order")
     return tuple(raw)
 
 
