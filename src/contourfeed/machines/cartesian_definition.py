@@ -24,4 +24,4 @@ def build(reader: Reader, name: str) -> Cartesian:
                                sign="positive", scalar_ok=True)
     gravity = reader.number("environment.gravity", "m/s^2", "gravity along -Z", sign="nonnegative", default=9.81)
     return Cartesian(name=name, stage_masses=masses, rotary_axes=axes, rotary_inertia=inertia, gravity=gravity,
-                     **read_common(reader, 3 + len(axes)))
+                     **read_common(reader, 3 + len(axes), rotary=bool(axes)))

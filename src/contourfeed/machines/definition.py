@@ -259,21 +259,24 @@ def read_actuator_names(reader: Reader, n: int) -> tuple[str, ...]:
     return tuple(raw)
 
 
-def read_common(reader: Reader, n: int, linear_unit: str = "m") -> dict[str, Any]:
+def read_common(reader: Reader, n: int, rotary: bool = False) -> dict[str, Any]:
     """The sections every family shares: actuators, friction, working volume, home, conventional.
 
-    ``linear_unit`` is the actuators' position unit for messages ("m" for linear drives).
+    With ``rotary`` some actuators are rotary axes (their values in rad and N m).
     """
     from contourfeed.machines.base import ActuatorLimits, Box, Friction
 
-    u = linear_unit
+    u = "m (rad for rotary axes)" if rotary else "m"
+    speed = "m/s (rad/s for rotary axes)" if rotary else "m/s"
+    acceleration = "m/s^2 (rad/s^2 for rotary axes)" if rotary else "m/s^2"
     names = read_actuator_names(reader, n)
     limits = ActuatorLimits(
-        speed=reader.array("actuators.speed_limit", (n,), f"{u}/s", "actuator speed limit (+-)",
+        speed=reader.array("actuators.speed_limit", (n,), speed, "actuator speed limit (+-)",
                            sign="positive", scalar_ok=True),
-        force=reader.array("actuators.force_limit", (n,), "N", "actuator force limit (+-)",
+        force=reader.array("actuators.force_limit", (n,), "N (N m for rotary axes)" if rotary else "N",
+                           "actuator force limit (+-)",
                            sign="positive", scalar_ok=True),
-        acceleration=reader.array("actuators.acceleration_limit", (n,), f"{u}/s^2",
+        acceleration=reader.array("actuators.acceleration_limit", (n,), acceleration,
                                   "actuator acceleration limit (+-), optional", sign="positive",
                                   required=False, scalar_ok=True),
         travel_min=reader.array("actuators.travel_min", (n,), u, "lower end of actuator travel",
@@ -292,9 +295,11 @@ def read_common(reader: Reader, n: int, linear_unit: str = "m") -> dict[str, Any
             and np.any(limits.travel_min >= limits.travel_max):
         raise reader.error("actuators.travel_max", "must exceed actuators.travel_min")
     friction = Friction(
-        coulomb=reader.array("friction.coulomb", (n,), "N", "Coulomb friction per actuator",
+        coulomb=reader.array("friction.coulomb", (n,), "N (N m for rotary axes)" if rotary else "N",
+                             "Coulomb friction per actuator",
                              sign="nonnegative", scalar_ok=True),
-        viscous=reader.array("friction.viscous", (n,), f"N s/{u}", "viscous friction per actuator",
+        viscous=reader.array("friction.viscous", (n,), "N s/m (N m s/rad for rotary axes)" if rotary else "N s/m",
+                             "viscous friction per actuator",
                              sign="nonnegative", scalar_ok=True),
     )
     lower = reader.array("working_volume.lower", (3,), "m", "working volume, lower corner (x, y, z)")
