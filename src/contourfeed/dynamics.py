@@ -103,6 +103,10 @@ class PathDynamics:
     condition: FloatArray
     actuator_names: tuple[str, ...]
 
+    def __post_init__(self) -> None:
+        for name in ("q", "dq", "ddq", "m", "b", "c", "g", "w", "condition"):
+            getattr(self, name).setflags(write=False)
+
     def force(self, sdd: FloatArray, sd: FloatArray) -> FloatArray:
         """Actuator forces (N, n) for path accelerations sdd (N,) (m/s^2) and speeds sd >= 0 (N,) (m/s).
 
