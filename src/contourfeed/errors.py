@@ -110,3 +110,8 @@ class ConfigurationError(ContourfeedError):
 
 class OutputError(ContourfeedError):
     """An output that cannot or must not be written (exists without --force, failed verification)."""
+
+
+class FeedProfileError(ContourfeedError):
+    """A feed profile that cannot be fitted or executed (malformed grid, zero feed over an
+    interval, a polynomial that stalls the interpolator); the message names the s position."""
