@@ -97,7 +97,7 @@ def _horner_d(c: NDArray[np.float64], x: float) -> float:
 
 @numba.njit(cache=True)
 def _step_kernel(breaks, coefficients, period, max_samples, t_out, s_out, w_out, a_out, part_out):
-    """Returns (number of samples, duration, status); status 0 ok, 1 buffer full, 2 stall."""
+    """Returns (samples, duration, status, s); status 0 ok, 1 buffer full, 2 stall at s."""
     n_parts = coefficients.shape[0]
     i = 0
     a = breaks[0]
@@ -105,6 +105,8 @@ def _step_kernel(breaks, coefficients, period, max_samples, t_out, s_out, w_out,
     c = coefficients[0]
     s = a
     w = np.sqrt(max(_horner(c, 0.0), 0.0))
+    if w == 0.0 and _horner_d(c, 0.0) <= 0.0:
+        return 0, 0.0, 2, s
     n = 0
     t = 0.0
     t_out[0] = 0.0
@@ -141,51 +143,49 @@ def _step_kernel(breaks, coefficients, period, max_samples, t_out, s_out, w_out,
                 w = np.sqrt(p_new)
                 rem = 0.0
                 break
-            # the step reaches the end of the part (or the feed would reach zero first)
+            # the step reaches the end of the part (or the feed would reach zero first): the
+            # time to the end from the constant-acceleration model at the step's start
             acc = k1w
             d = b - s
+            tau = np.inf
             if d <= 0.0:
                 tau = 0.0
             elif abs(acc) * d <= 1e-12 * w * w:
-                tau = d / w if w > 0.0 else np.inf
+                if w > 0.0:
+                    tau = d / w
             else:
                 disc = w * w + 2.0 * acc * d
                 if disc >= 0.0 and w + np.sqrt(disc) > 0.0:
                     tau = 2.0 * d / (w + np.sqrt(disc))
                 elif acc < 0.0 and -disc <= 1e-3 * (w * w + 2.0 * abs(acc) * d):
                     tau = -w / acc  # the feed reaches zero at the part end: a stop there
-                else:
-                    return n, t + period - rem, 2
             if tau > rem:
-                # the model says the end is not reached in this step: accept the step
-                if w_new > 0.0 and p_new > 0.0 and s_new < b:
-                    s = s_new
-                    w = np.sqrt(p_new)
-                    rem = 0.0
-                    break
-                tau = rem
+                if s_new >= b and s_new > s:
+                    tau = rem * d / (s_new - s)  # the model and RK4 disagree at the end
+                else:
+                    return n, t + period - rem, 2, s  # zero feed before the end: a stall
             rem -= tau
             i += 1
             if i == n_parts:
                 duration = t + period - rem
                 if n >= max_samples:
-                    return n, duration, 1
+                    return n, duration, 1, s
                 t_out[n] = duration
                 s_out[n] = b
                 w_out[n] = np.sqrt(max(_horner(coefficients[n_parts - 1], 1.0), 0.0))
                 a_out[n] = 0.5 * _horner_d(coefficients[n_parts - 1], 1.0) / length
                 part_out[n] = n_parts - 1
-                return n + 1, duration, 0
+                return n + 1, duration, 0, s
             a = b
             length = breaks[i + 1] - breaks[i]
             c = coefficients[i]
             s = a
             w = np.sqrt(max(_horner(c, 0.0), 0.0))
             if w == 0.0 and _horner_d(c, 0.0) <= 0.0:
-                return n, t + period - rem, 2
+                return n, t + period - rem, 2, s
         t += period
         if n >= max_samples:
-            return n, t, 1
+            return n, t, 1, s
         t_out[n] = t
         s_out[n] = s
         w_out[n] = w
@@ -233,11 +233,11 @@ def execute(feed: PiecewiseSquaredFeed, period: float = DEFAULT_PERIOD) -> Execu
         w = np.empty(capacity)
         acc = np.empty(capacity)
         part = np.empty(capacity, dtype=np.intp)
-        n, duration, status = _step_kernel(breaks, coefficients, float(period), capacity, t, s, w, acc, part)
+        n, duration, status, s_last = _step_kernel(breaks, coefficients, float(period), capacity, t, s, w, acc, part)
         if status == 1:
             capacity *= 2
             continue
         if status == 2:
-            raise FeedProfileError(f"the interpolator stalls at s = {s[n - 1]!r} m (t = {duration!r} s): zero feed")
+            raise FeedProfileError(f"the interpolator stalls at s = {s_last!r} m (t = {duration!r} s): zero feed")
         return Execution(t=t[:n], s=s[:n], sd=w[:n], sdd=acc[:n], part=part[:n], duration=float(duration),
                          period=float(period))

@@ -299,13 +299,29 @@ def _part_duration(c: NDArray[np.float64], length: float) -> float:
 
 
 def _pin_end(c: NDArray[np.float64], value: float) -> NDArray[np.float64]:
-    """Adjust c1 so that P(1) evaluated by Horner's rule is ``value`` to the last bit."""
+    """Adjust c1..c5 (by a few ulps) so that P(1) by Horner's rule is ``value`` to the last bit:
+    the next part starts with c0 = value, so the feed is continuous exactly."""
     c = c.copy()
-    for _ in range(6):
-        r = value - float(polyval_sigma(c, np.float64(1.0)))
-        if r == 0.0:
-            break
-        c[1] += r
+
+    def residual() -> float:
+        return value - float(polyval_sigma(c, np.float64(1.0)))
+
+    order = 1 + np.argsort(np.abs(c[1:]))  # smallest ulp first (the sum may not reach every float)
+    for k in order:
+        for _ in range(4):
+            r = residual()
+            if r == 0.0:
+                return c
+            c[k] += r
+        for _ in range(16):
+            r = residual()
+            if r == 0.0:
+                return c
+            c[k] = np.nextafter(c[k], np.inf if r > 0 else -np.inf)
+    # not reachable to the bit: end just below it (the next part starts from this end value)
+    k = order[0]
+    while residual() < 0.0:
+        c[k] = np.nextafter(c[k], -np.inf)
     return c
 
 
@@ -349,10 +365,11 @@ class _Fitter:
 
     # -- one part --------------------------------------------------------------------------
 
-    def linear_part(self, i0: int, i1: int) -> tuple[NDArray[np.float64], float]:
+    def linear_part(self, i0: int, i1: int, v0: float) -> tuple[NDArray[np.float64], float]:
         g = self.g
         c = np.zeros(DEGREE + 1)
-        c[0], c[1] = g.v[i0], g.v[i1] - g.v[i0]
+        c[0], c[1] = v0, g.v[i1] - v0
+        c = _pin_end(c, g.v[i1])
         util = np.nan
         if self.check is not None:
             L = g.s[i1] - g.s[i0]
@@ -382,11 +399,12 @@ class _Fitter:
             allowed = np.concatenate([al_n, self.sub_allowed[i0:i1].ravel()])
         return s_d, sig, v_d, allowed
 
-    def fit_part(self, i0: int, i1: int) -> tuple[NDArray[np.float64], float, float] | None:
-        """Fit nodes i0..i1; None when the part must be split."""
+    def fit_part(self, i0: int, i1: int, v0: float) -> tuple[NDArray[np.float64], float, float] | None:
+        """Fit nodes i0..i1 starting from v0 (the previous part's end value, v_opt there to the
+        last bit or just below); None when the part must be split."""
         g, o = self.g, self.o
         a, L = g.s[i0], g.s[i1] - g.s[i0]
-        v0, v1 = g.v[i0], g.v[i1]
+        v1 = g.v[i1]
         vs = float(max(g.v[i0 : i1 + 1].max(), 1e-300))
         s_d, sig, v_d, allowed = self._samples(i0, i1)
         n_nodes = i1 - i0 + 1
@@ -510,19 +528,24 @@ class _Fitter:
         nodes = np.flatnonzero(g.forced)
         stack = [(int(a), int(b)) for a, b in zip(nodes[:-1], nodes[1:])][::-1]
         done: list[tuple[int, int, NDArray[np.float64], float, float]] = []
+        # parts complete in path order (the leftmost pending part is always on top), so each
+        # starts from the exact end value of the one before
+        start_value = float(g.v[0])
         while stack:
             i0, i1 = stack.pop()
             if i1 - i0 == 1:
-                c, util = self.linear_part(i0, i1)
+                c, util = self.linear_part(i0, i1, start_value)
                 L = g.s[i1] - g.s[i0]
                 done.append((i0, i1, c, _part_duration(c, L), util))
+                start_value = float(polyval_sigma(c, np.float64(1.0)))
                 continue
-            result = self.fit_part(i0, i1)
+            result = self.fit_part(i0, i1, start_value)
             if result is not None:
                 c, time, util = result
                 t_opt = self._time_optimal(i0, i1)
                 if time <= (1.0 + self.o.max_time_loss) * t_opt:
                     done.append((i0, i1, c, time, util))
+                    start_value = float(polyval_sigma(c, np.float64(1.0)))
                     continue
             mid = self._split_node(i0, i1)
             stack.append((mid, i1))
