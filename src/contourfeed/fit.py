@@ -47,7 +47,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from contourfeed.errors import FeedProfileError
 from contourfeed.feedpoly import PiecewiseFeed, polyder_sigma, polyval_sigma
-from contourfeed.qp import solve_qp
+from contourfeed.qp import DualActiveSetQP
 
 #: ``check(s, v, u) -> utilisation``, all (M,): <= 1 where every limit holds with sdot^2 = v
 #: and sddot = u at s.
@@ -431,12 +431,14 @@ class _Fitter:
 
         interior = (sig > 0) & (sig < 1)
         margin = 1e-12
-        G_rows = [Phi[interior], -Phi[interior]]
-        h_rows = [target[interior] - lin[interior] - margin,
-                  lin[interior] - o.min_fraction * target[interior]]
+        qp = DualActiveSetQP(Hm, fv)
+        qp.add(np.vstack([Phi[interior], -Phi[interior]]),
+               np.concatenate([target[interior] - lin[interior] - margin,
+                               lin[interior] - o.min_fraction * target[interior]]))
         sig_nodes = sig[:n_nodes]
+        xs: tuple[NDArray[np.float64], ...] = tuple(np.empty(0) for _ in range(5))  # s, sigma, v, u, allowed
         for _round in range(o.max_rounds):
-            res = solve_qp(Hm, fv, np.vstack(G_rows), np.concatenate(h_rows))
+            res = qp.solve()  # resumes from the previous round's solution
             if res.y is None:
                 return None
             y = res.y
@@ -448,29 +450,67 @@ class _Fitter:
             if extra.size:
                 lin_e = (v0 * (1 - extra) + v1 * extra) / vs
                 v_e = np.interp(extra, sig_nodes, g.v[i0 : i1 + 1]) / vs
-                G_rows.append(_phi(extra))
-                h_rows.append(v_e - lin_e - margin)
+                qp.add(_phi(extra), v_e - lin_e - margin)
                 continue
             util_max = np.nan
             if self.check is not None:
-                P = polyval_sigma(c, sig)
-                u_fit = polyval_sigma(polyder_sigma(c), sig) / (2 * L)
-                util = self._check(s_d, P, u_fit)
-                bad = np.flatnonzero(util > allowed + o.util_tol)
+                # the dense sample plus the points added by gap refinement
+                cs, csig, cv, cu, cal = (np.concatenate([s_d, xs[0]]), np.concatenate([sig, xs[1]]),
+                                         np.concatenate([v_d, xs[2]]), np.concatenate([u_opt, xs[3]]),
+                                         np.concatenate([allowed, xs[4]]))
+                P = polyval_sigma(c, csig)
+                u_fit = polyval_sigma(polyder_sigma(c), csig) / (2 * L)
+                util = self._check(cs, P, u_fit)
+                bad = np.flatnonzero(util > cal + o.util_tol)
                 util_max = float(util.max())
-                if bad.size:
-                    rows = self._probe(s_d[bad], P[bad], u_fit[bad], v_d[bad], u_opt[bad], allowed[bad])
+                if bad.size == 0:
+                    # between samples: where the fit is near its limit, check 3 more points in
+                    # each neighbouring gap; points that break it join the sample
+                    gap = self._gap_points(c, csig, util, cal, i0, i1)
+                    if gap is not None:
+                        xs = tuple(np.concatenate([x, gx]) for x, gx in zip(xs, gap))
+                        continue
+                else:
+                    rows = self._probe(cs[bad], P[bad], u_fit[bad], cv[bad], cu[bad], cal[bad])
                     if rows is None:
                         return None
                     sign, bound = rows
-                    dphi = _dphi(sig[bad])
+                    dphi = _dphi(csig[bad])
                     # sign * P'/(2L) <= sign * bound  <=>  sign * dphi y <= sign * (2 L bound / vs - dlin)
-                    G_rows.append(sign[:, None] * dphi)
-                    h_rows.append(sign * (2 * L * bound / vs - dlin))
+                    qp.add(sign[:, None] * dphi, sign * (2 * L * bound / vs - dlin))
                     continue
             time = _part_duration(c, L)
             return c, time, util_max
         return None
+
+    def _gap_points(self, c, sig, util, allowed, i0, i1):
+        """Points in the gaps next to near-active samples whose utilisation breaks the limit:
+        (s, sigma, v_opt, u_opt, allowed) arrays, or None when there are none."""
+        g = self.g
+        order = np.argsort(sig, kind="stable")
+        ss = sig[order]
+        near = np.flatnonzero(util[order] > allowed[order] - 1e-3)
+        if near.size == 0:
+            return None
+        gaps = np.unique(np.concatenate([near - 1, near]))
+        gaps = gaps[(gaps >= 0) & (gaps < ss.size - 1)]
+        gaps = gaps[ss[gaps + 1] > ss[gaps]]
+        if gaps.size == 0:
+            return None
+        frac = np.array([0.25, 0.5, 0.75])
+        gs = (ss[gaps, None] + (ss[gaps + 1] - ss[gaps])[:, None] * frac[None, :]).ravel()
+        a, L = g.s[i0], g.s[i1] - g.s[i0]
+        s = a + gs * L
+        k = np.clip(np.searchsorted(g.s, s, side="right") - 1, i0, i1 - 1)
+        v_opt = np.interp(s, g.s[i0 : i1 + 1], g.v[i0 : i1 + 1])
+        u_opt = g.u[k]
+        allowed_g = np.maximum(self._check(s, v_opt, u_opt), 1.0)
+        P = polyval_sigma(c, gs)
+        u_fit = polyval_sigma(polyder_sigma(c), gs) / (2 * L)
+        bad = self._check(s, P, u_fit) > allowed_g + self.o.util_tol
+        if not np.any(bad):
+            return None
+        return s[bad], gs[bad], v_opt[bad], u_opt[bad], allowed_g[bad]
 
     def _excess(self, c, sig, sig_nodes, v_nodes, vs) -> NDArray[np.float64]:
         """sigma of interval maxima of P - v_opt that exceed zero (after Newton polishing)."""

@@ -1,10 +1,13 @@
-"""A small dense convex QP: min 1/2 y'Hy + f'y subject to G y <= h, for a handful of unknowns.
+"""A small dense strictly convex QP: min 1/2 y'Hy + f'y subject to G y <= h.
 
 The feed fit solves one such problem per part with 4 unknowns and up to a few thousand
-inequality rows (the dense samples), many times. A primal active-set method is exact at its
-solution (active rows hold to rounding, which matters for "the fit never exceeds the optimum")
-and fast for so few unknowns; the feasible start comes from a phase-1 LP (HiGHS through
-:func:`scipy.optimize.linprog`), which also proves infeasibility.
+inequality rows (the dense samples), and then re-solves it with a few rows added (cutting
+planes). The dual active-set method of Goldfarb and Idnani (Math. Programming 27, 1983) suits
+this exactly: it starts from the unconstrained minimiser, needs no feasible start, adds the most
+violated row at a time while keeping the multipliers non-negative, proves infeasibility when a
+violated row cannot be satisfied, and resumes from the previous solution when rows are added.
+Active rows hold to rounding at the solution, which matters for "the fit never exceeds the
+optimum". With n <= 6 every step is a few tiny dense solves.
 """
 
 from __future__ import annotations
@@ -13,12 +16,11 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import linprog
 
 
 @dataclass(frozen=True, slots=True)
 class QPResult:
-    """Outcome of :func:`solve_qp`.
+    """Outcome of :meth:`DualActiveSetQP.solve` or :func:`solve_qp`.
 
     Parameters
     ----------
@@ -27,12 +29,104 @@ class QPResult:
     status : {"optimal", "infeasible", "max_iter"}
         What happened.
     iterations : int
-        Active-set iterations.
+        Active-set changes.
     """
 
     y: NDArray[np.float64] | None
     status: str
     iterations: int
+
+
+class DualActiveSetQP:
+    """Goldfarb-Idnani dual active-set solver that keeps its state between added rows.
+
+    Parameters
+    ----------
+    H : (n, n) array
+        Symmetric positive definite.
+    f : (n,) array
+    feasibility_tol : float
+        Allowed violation of a row normalised to unit length.
+    max_iter : int
+        Active-set changes per :meth:`solve` before giving up.
+    """
+
+    def __init__(self, H: NDArray[np.float64], f: NDArray[np.float64], *, feasibility_tol: float = 1e-12,
+                 max_iter: int = 500) -> None:
+        self.n = H.shape[0]
+        self.Hinv = np.linalg.inv(H)
+        self.Hinv = 0.5 * (self.Hinv + self.Hinv.T)
+        self.y = -self.Hinv @ f
+        self.G = np.empty((0, self.n))
+        self.h = np.empty(0)
+        self.active: list[int] = []
+        self.lam = np.empty(0)
+        self.tol = feasibility_tol
+        self.max_iter = max_iter
+        self.infeasible = False
+
+    def add(self, G: NDArray[np.float64], h: NDArray[np.float64]) -> None:
+        """Add rows G y <= h (rows of zero norm must have h >= 0, else the problem is infeasible)."""
+        norms = np.linalg.norm(G, axis=1)
+        keep = norms > 0.0
+        if np.any(h[~keep] < -self.tol):
+            self.infeasible = True
+        self.G = np.vstack([self.G, G[keep] / norms[keep, None]])
+        self.h = np.concatenate([self.h, h[keep] / norms[keep]])
+
+    def solve(self) -> QPResult:
+        """Minimise over all rows added so far, from the previous solution."""
+        if self.infeasible:
+            return QPResult(None, "infeasible", 0)
+        y, Hinv, G, h = self.y, self.Hinv, self.G, self.h
+        active, lam = list(self.active), self.lam.copy()
+        for iteration in range(self.max_iter):
+            violation = G @ y - h
+            if active:
+                violation[active] = -np.inf
+            p = int(np.argmax(violation)) if violation.size else -1
+            if p < 0 or violation[p] <= self.tol:
+                self.y, self.active, self.lam = y, active, lam
+                return QPResult(y.copy(), "optimal", iteration)
+            lam_p = 0.0
+            gp = G[p]
+            while True:  # raise the multiplier of row p until it is active
+                if active:
+                    N = G[active]  # (q, n)
+                    NH = N @ Hinv
+                    r = np.linalg.solve(NH @ N.T, NH @ gp)
+                    z = Hinv @ (gp - N.T @ r)
+                else:
+                    r = np.empty(0)
+                    z = Hinv @ gp
+                gz = float(gp @ z)
+                slack = float(gp @ y - h[p])
+                # largest step keeping the active multipliers >= 0
+                t1, drop = np.inf, -1
+                pos = np.flatnonzero(r > 1e-14 * (1.0 + np.abs(r).max(initial=0.0)))
+                if pos.size:
+                    ratios = lam[pos] / r[pos]
+                    j = int(np.argmin(ratios))
+                    t1, drop = float(ratios[j]), int(pos[j])
+                full = gz > 1e-14 * float(gp @ Hinv @ gp)
+                t2 = slack / gz if full else np.inf
+                if not np.isfinite(t1) and not full:
+                    self.infeasible = True
+                    return QPResult(None, "infeasible", iteration)
+                t = min(t1, t2)
+                if full:
+                    y = y - t * z
+                lam = lam - t * r
+                lam_p += t
+                if t2 <= t1:
+                    active = active + [p]
+                    lam = np.append(lam, lam_p)
+                    break
+                # partial step: drop the row whose multiplier reached zero, keep raising lam_p
+                del active[drop]
+                lam = np.delete(lam, drop)
+        self.y, self.active, self.lam = y, active, lam
+        return QPResult(None, "max_iter", self.max_iter)
 
 
 def solve_qp(
@@ -42,7 +136,7 @@ def solve_qp(
     h: NDArray[np.float64],
     *,
     feasibility_tol: float = 1e-12,
-    max_iter: int = 200,
+    max_iter: int = 500,
 ) -> QPResult:
     """Minimise ``1/2 y'Hy + f'y`` subject to ``G y <= h`` (H symmetric positive definite).
 
@@ -53,107 +147,7 @@ def solve_qp(
     G : (m, n) array
         Inequality rows; rows are normalised internally, so ``feasibility_tol`` is a distance.
     h : (m,) array
-    feasibility_tol : float
-        Allowed violation of a normalised row.
-    max_iter : int
-        Active-set iterations before giving up.
     """
-    n = H.shape[0]
-    norms = np.linalg.norm(G, axis=1)
-    keep = norms > 0.0
-    if np.any(h[~keep] < -feasibility_tol):
-        return QPResult(None, "infeasible", 0)
-    G = G[keep] / norms[keep, None]
-    h = h[keep] / norms[keep]
-
-    y = np.linalg.solve(H, -f)
-    m = G.shape[0]
-    if m == 0 or np.all(G @ y <= h + feasibility_tol):
-        return QPResult(y, "optimal", 0)
-
-    # Constraint generation: solve on a subset of the rows (an even spread plus the rows the
-    # unconstrained minimiser breaks most), add the rows the result breaks, repeat. The subset
-    # problem is a relaxation, so a minimiser that keeps every row is the full minimiser.
-    step = max(1, m // 256)
-    subset = np.zeros(m, dtype=bool)
-    subset[::step] = True
-    subset[np.argsort(h - G @ y)[:64]] = True
-    iterations = 0
-    for _ in range(m):
-        Gs, hs = G[subset], h[subset]
-        y0 = _phase1(Gs, hs, n, feasibility_tol)
-        if y0 is None:
-            return QPResult(None, "infeasible", iterations)
-        res = _active_set(H, f, Gs, hs, y0, feasibility_tol, max_iter)
-        iterations += res.iterations
-        if res.y is None:
-            return QPResult(None, res.status, iterations)
-        y = res.y
-        excess = G @ y - h
-        broken = np.flatnonzero(excess > feasibility_tol)
-        if broken.size == 0:
-            return QPResult(y, "optimal", iterations)
-        subset[broken[np.argsort(-excess[broken])[:64]]] = True
-    return QPResult(None, "max_iter", iterations)
-
-
-def _phase1(G: NDArray[np.float64], h: NDArray[np.float64], n: int, tol: float) -> NDArray[np.float64] | None:
-    """A point of {G y <= h} as deep inside as an LP finds it (min t s.t. G y - t <= h)."""
-    m = G.shape[0]
-    cost = np.zeros(n + 1)
-    cost[-1] = 1.0
-    A = np.hstack([G, -np.ones((m, 1))])
-    scale = max(1.0, float(np.max(np.abs(h))))
-    bounds = [(-1e6 * scale, 1e6 * scale)] * n + [(-scale, None)]
-    res = linprog(cost, A_ub=A, b_ub=h, bounds=bounds, method="highs")
-    if res.status != 0 or res.x[-1] > tol:
-        return None
-    return np.asarray(res.x[:n])
-
-
-def _active_set(
-    H: NDArray[np.float64],
-    f: NDArray[np.float64],
-    G: NDArray[np.float64],
-    h: NDArray[np.float64],
-    y: NDArray[np.float64],
-    tol: float,
-    max_iter: int,
-) -> QPResult:
-    """Primal active-set iterations (Nocedal & Wright, algorithm 16.3) from a feasible y."""
-    n = H.shape[0]
-    working: list[int] = []
-    scale = 1.0 + float(np.max(np.abs(np.diag(H))))
-    for iteration in range(1, max_iter + 1):
-        gradient = H @ y + f
-        nw = len(working)
-        kkt = np.zeros((n + nw, n + nw))
-        kkt[:n, :n] = H
-        if nw:
-            A = G[working]
-            kkt[:n, n:] = A.T
-            kkt[n:, :n] = A
-        rhs = np.concatenate([-gradient, np.zeros(nw)])
-        sol = np.linalg.lstsq(kkt, rhs, rcond=None)[0]
-        p, lam = sol[:n], sol[n:]
-        if np.linalg.norm(p) <= 1e-13 * (1.0 + np.linalg.norm(y)):
-            if nw == 0 or lam.min() >= -1e-12 * scale:
-                return QPResult(y, "optimal", iteration)
-            working.pop(int(np.argmin(lam)))
-            continue
-        Gp = G @ p
-        slack = h - G @ y
-        candidates = Gp > 1e-15
-        if working:
-            candidates[working] = False
-        alpha, blocking = 1.0, -1
-        if np.any(candidates):
-            idx = np.flatnonzero(candidates)
-            ratios = np.maximum(slack[idx], 0.0) / Gp[idx]
-            j = int(np.argmin(ratios))
-            if ratios[j] < 1.0:
-                alpha, blocking = float(ratios[j]), int(idx[j])
-        y = y + alpha * p
-        if blocking >= 0:
-            working.append(blocking)
-    return QPResult(None, "max_iter", max_iter)
+    qp = DualActiveSetQP(H, f, feasibility_tol=feasibility_tol, max_iter=max_iter)
+    qp.add(G, h)
+    return qp.solve()

@@ -71,54 +71,62 @@ def acceleration_problem(seed: int, n: int = 300, length: float = 0.4, accel: fl
     return Problem(s, v, vm, check)
 
 
-def force_problem(seed: int, n: int = 250, length: float = 0.3) -> Problem:
+def force_problem(seed: int, n: int = 250, length: float = 0.3, n_rows: int = 3) -> Problem:
     rng = np.random.default_rng(seed)
-    fm, fb, fg = _smooth(rng, length), _smooth(rng, length), _smooth(rng, length)
     force = 100.0
-    vcap = rng.uniform(0.05, 0.1)
+    vcap = rng.uniform(0.08, 0.2)
+    shapes = [[_smooth(rng, length) for _ in range(3)] for _ in range(n_rows)]
+    offsets = rng.uniform(-0.6, 0.6, n_rows)
 
-    def m(x):
-        return 40.0 * (1.0 + 0.4 * fm(x))
-
-    def b(x):
-        return 300.0 * fb(x)
-
-    def g(x):
-        return 30.0 * fg(x)
+    def coefficients(x):
+        # per row: m (may change sign, like an actuator reversing), b, g; shape (R, M)
+        m = np.array([40.0 * (offsets[j] + fm(x)) for j, (fm, _, _) in enumerate(shapes)])
+        b = np.array([300.0 * fb(x) for _, fb, _ in shapes])
+        g = np.array([30.0 * fg(x) for _, _, fg in shapes])
+        return m, b, g
 
     s = np.linspace(0.0, length, n + 1)
     h = np.diff(s)
-    M, B, Gr = m(s), b(s), g(s)
-    # backward: K_k = max v0 s.t. rows at both ends with v1 in [0, K_k+1]
+    M, B, Gr = coefficients(s)
+
+    def rows(k):
+        """A_ub, b_ub over (v_k, v_k+1) for interval k: every row at both ends, u = (v1 - v0) / 2h."""
+        c2 = 1.0 / (2 * h[k])
+        r0 = np.stack([B[:, k] - M[:, k] * c2, M[:, k] * c2], axis=1)
+        r1 = np.stack([-M[:, k + 1] * c2, M[:, k + 1] * c2 + B[:, k + 1]], axis=1)
+        A = np.vstack([r0, -r0, r1, -r1])
+        bb = np.concatenate([force - Gr[:, k], force + Gr[:, k], force - Gr[:, k + 1], force + Gr[:, k + 1]])
+        return A, bb
+
+    # backward: K_k = largest v_k from which the end can still be reached at rest
     K = np.empty(n + 1)
     K[-1] = 0.0
     for k in range(n - 1, -1, -1):
-        c2 = 1.0 / (2 * h[k])
-        # variables (v0, v1); row_k = M_k c2 (v1 - v0) + B_k v0 + G_k ; row_k+1 = M_k+1 c2 (v1 - v0) + B_k+1 v1 + G_k+1
-        r0 = np.array([B[k] - M[k] * c2, M[k] * c2])
-        r1 = np.array([-M[k + 1] * c2, M[k + 1] * c2 + B[k + 1]])
-        A_ub = np.vstack([r0, -r0, r1, -r1])
-        b_ub = np.array([force - Gr[k], force + Gr[k], force - Gr[k + 1], force + Gr[k + 1]])
-        res = linprog([-1.0, 0.0], A_ub=A_ub, b_ub=b_ub, bounds=[(0, vcap), (0, K[k + 1])], method="highs")
+        A, bb = rows(k)
+        res = linprog([-1.0, 0.0], A_ub=A, b_ub=bb, bounds=[(0, vcap), (0, K[k + 1])], method="highs")
         assert res.status == 0
         K[k] = res.x[0]
+    # forward: greedy largest v_k+1 inside the controllable set
     v = np.empty(n + 1)
     v[0] = 0.0
     for k in range(n):
-        c2 = 1.0 / (2 * h[k])
-        v0 = v[k]
-        hi = K[k + 1]
-        # row k: M_k c2 v1 <= F - G_k - (B_k - M_k c2) v0
-        hi = min(hi, (force - Gr[k] - (B[k] - M[k] * c2) * v0) / (M[k] * c2))
-        a1 = M[k + 1] * c2 + B[k + 1]
-        assert a1 > 0
-        hi = min(hi, (force - Gr[k + 1] + M[k + 1] * c2 * v0) / a1)
-        v[k + 1] = max(hi, 0.0)
+        A, bb = rows(k)
+        res = linprog([0.0, -1.0], A_ub=A, b_ub=bb, bounds=[(v[k], v[k]), (0, K[k + 1])], method="highs")
+        assert res.status == 0
+        v[k + 1] = min(res.x[1], K[k + 1])
+    # step-1 boundary: the largest v at a node for which some u keeps every row
+    boundary = np.empty(n + 1)
+    for k in range(n + 1):
+        A = np.vstack([np.stack([M[:, k], B[:, k]], axis=1), -np.stack([M[:, k], B[:, k]], axis=1)])
+        bb = np.concatenate([force - Gr[:, k], force + Gr[:, k]])
+        res = linprog([0.0, -1.0], A_ub=A, b_ub=bb, bounds=[(None, None), (0, vcap)], method="highs")
+        boundary[k] = res.x[1] if res.status == 0 else vcap
 
     def check(x, vv, u):
-        return np.maximum(np.abs(m(x) * u + b(x) * vv + g(x)) / force, vv / vcap)
+        m, b, g = coefficients(x)
+        return np.maximum(np.max(np.abs(m * u + b * vv + g), axis=0) / force, vv / vcap)
 
-    return Problem(s, v, np.full(n + 1, vcap), check)
+    return Problem(s, v, boundary, check)
 
 
 def dense_sample(s: np.ndarray, per_interval: int = 37) -> tuple[np.ndarray, np.ndarray]:
