@@ -238,16 +238,27 @@ def _prepare(s: ArrayLike, v: ArrayLike, boundary: ArrayLike | None, blocks: Arr
         raise FeedProfileError(f"zero feed over the whole interval [{s[k]!r}, {s[k + 1]!r}] m: the path never moves")
     u = np.diff(v) / (2.0 * h)
 
+    if block_s is not None:
+        # a block boundary between grid nodes becomes a node (v is linear there, so the
+        # optimum is unchanged); one within rounding of a node is that node
+        inside = block_s[(block_s > s[0]) & (block_s < s[-1])]
+        idx = np.searchsorted(s, inside)
+        near = np.minimum(np.abs(s[idx] - inside), np.abs(s[idx - 1] - inside))
+        new = inside[near > 1e-12 * (s[-1] - s[0])]
+        if new.size:
+            v_new = np.interp(new, s, v)
+            at = np.searchsorted(s, new)
+            if bnd is not None:
+                bnd = np.insert(bnd, at, np.interp(new, s, bnd))
+            s, v = np.insert(s, at, new), np.insert(v, at, v_new)
+            h = np.diff(s)
+            u = np.diff(v) / (2.0 * h)
     forced = np.zeros(s.size, dtype=bool)
     forced[np.searchsorted(s, forced_s)] = True
     if block_s is not None:
-        idx = np.searchsorted(s, block_s)
-        idx = idx[idx < s.size]
-        # a block boundary between grid nodes would put the boundary inside an interval: take the
-        # nearest node (the solver puts block joins on nodes)
-        nearest = np.where((idx > 0) & (np.abs(s[np.maximum(idx - 1, 0)] - block_s[: idx.size])
-                                        < np.abs(s[idx] - block_s[: idx.size])), idx - 1, idx)
-        forced[nearest] = True
+        inside = block_s[(block_s > s[0]) & (block_s < s[-1])]
+        idx = np.searchsorted(s, inside)
+        forced[np.where(np.abs(s[idx - 1] - inside) < np.abs(s[idx] - inside), idx - 1, idx)] = True
     forced |= v == 0.0
     u_ref = float(np.max(np.abs(u)))
     if u_ref > 0:
@@ -335,7 +346,6 @@ class _Fitter:
         self.g = grid
         self.check = check
         self.o = options
-        n_int = grid.u.size
         ns = options.samples_per_interval
         frac = (np.arange(ns) + 0.5) / ns
         h = np.diff(grid.s)
@@ -351,7 +361,6 @@ class _Fitter:
             left = self._check(grid.s[1:], grid.v[1:], grid.u)  # node k+1 with interval k
             self.node_right = np.maximum(right, 1.0)
             self.node_left = np.maximum(left, 1.0)
-        del n_int
 
     def _check(self, s: NDArray[np.float64], v: NDArray[np.float64], u: NDArray[np.float64]) -> NDArray[np.float64]:
         assert self.check is not None

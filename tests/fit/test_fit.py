@@ -179,3 +179,15 @@ def test_evaluate_matches_parts() -> None:
 def test_bad_grids_raise_clear_errors(s, v, message) -> None:
     with pytest.raises(FeedProfileError, match=message):
         fit_feed(s, v)
+
+
+def test_block_boundary_between_grid_nodes_becomes_a_node() -> None:
+    problem = acceleration_problem(2, n=200)
+    join = 0.5 * (problem.s[90] + problem.s[91])
+    fit = fit_feed(problem.s, problem.v, problem.check, boundary=problem.boundary, blocks=[join])
+    assert join in fit.breaks
+    k = int(np.flatnonzero(fit.breaks == join)[0])
+    assert fit.coefficients[k, 0] == pytest.approx(np.interp(join, problem.s, problem.v), rel=1e-15)
+    assert [p.block for p in fit.parts[:k]] == [0] * k and {p.block for p in fit.parts[k:]} == {1}
+    assert_safe(problem, fit)
+    assert_time_loss(problem, fit)
