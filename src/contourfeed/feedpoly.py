@@ -180,6 +180,7 @@ class PiecewiseFeed:
             integrand = np.where(value > 0.0, weights / np.sqrt(np.where(value > 0.0, value, 1.0)), np.inf)
         # A sample exactly at a stop (tau -> 0 has weight*jac -> 0) cannot occur: GL nodes are interior.
         durations = self.lengths * integrand.sum(axis=1)
+        durations[self.stalls()] = np.inf
         linear = np.all(self.coefficients[:, 2:] == 0.0, axis=1)
         if np.any(linear):
             # exact: 2 L / (sqrt(P(0)) + sqrt(P(1)))
@@ -193,6 +194,28 @@ class PiecewiseFeed:
                 )
             durations[linear] = exact
         return durations
+
+    def stalls(self) -> NDArray[np.bool_]:
+        """Parts (K,) on which an interpolator would never arrive: P not positive inside (below
+        1e-12 of its largest value: a root or a touch), or a stop at the start that does not
+        accelerate (P(0) = 0, P'(0) <= 0) or at the end that is approached with P'(1) >= 0."""
+        c = self.coefficients
+        d1, d2 = polyder_sigma(c), polyder_sigma(polyder_sigma(c))
+        sigma = np.broadcast_to(np.linspace(0.0, 1.0, 257)[1:-1], (c.shape[0], 255)).copy()
+        value = polyval_sigma(c[:, None, :], sigma)
+        scale = np.maximum(np.abs(value).max(axis=1), np.abs(c).sum(axis=1)) * 1e-12
+        # Newton on P' = 0 from the lowest sample of each part
+        x = sigma[np.arange(c.shape[0]), np.argmin(value, axis=1)]
+        for _ in range(8):
+            f1 = polyval_sigma(d1, x)
+            f2 = polyval_sigma(d2, x)
+            x = np.clip(x - np.where(f2 > 0, f1 / np.where(f2 > 0, f2, 1.0), 0.0), 1e-9, 1 - 1e-9)
+        low = np.minimum(value.min(axis=1), polyval_sigma(c, x))
+        start, end = c[:, 0], c.sum(axis=1)
+        bad = low <= scale
+        bad |= (start <= scale) & (polyval_sigma(d1, np.zeros(c.shape[0])) <= 0)
+        bad |= (end <= scale) & (polyval_sigma(d1, np.ones(c.shape[0])) >= 0)
+        return bad
 
     def duration(self) -> float:
         """Total traversal time in s (inf when the feed stalls inside a part)."""

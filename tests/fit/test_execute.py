@@ -58,7 +58,8 @@ def test_triangle_with_a_stop_inside() -> None:
     )
     run = execute(feed)
     one = 2 * np.sqrt(2 * 0.01 / ACCEL)
-    assert abs(run.duration - 2 * one) <= 1e-9
+    # at a stop, one ulp of s (3.5e-18 m) is sqrt(2 ulp / A) ~ 2e-9 s of time
+    assert abs(run.duration - 2 * one) <= 1e-8
     # it passes the stop at s = 0.02 at t = one
     assert abs(np.interp(one, run.t, run.s) - 0.02) <= 1e-12
     assert np.all(np.diff(run.s) >= 0)
@@ -84,8 +85,11 @@ def test_fitted_profiles_execute_in_their_time(seed: int) -> None:
     problem = force_problem(seed) if seed % 2 else acceleration_problem(seed)
     fit = fit_feed(problem.s, problem.v, problem.check, boundary=problem.boundary)
     run = execute(fit)
-    assert abs(run.duration / fit.duration - 1) <= 1e-3
+    assert abs(run.duration / fit.duration - 1) <= 1e-6  # the requirement is 1e-3
     assert run.s[-1] == problem.s[-1]
+    # the law holds at every sample
+    value, derivative = fit.evaluate(run.s)
+    np.testing.assert_allclose(run.sd, np.sqrt(np.maximum(value, 0)), rtol=1e-12, atol=1e-12)
 
 
 def test_stall_raises() -> None:
@@ -99,3 +103,13 @@ def test_stall_raises() -> None:
         execute(feed)
     with pytest.raises(FeedProfileError, match="period"):
         execute(PiecewiseFeed([0.0, 0.1], [[0.0, 0.01]]), period=0.0)
+
+
+def test_fourth_order_convergence() -> None:
+    # a part with curvature everywhere, from a stop to a stop: P = sigma (1 - sigma) (1 + sigma^2)
+    c = 0.05 * np.array([0.0, 1.0, -1.0, 1.0, -1.0, 0.0])
+    feed = PiecewiseFeed([0.0, 0.02, 0.05], [c, 1.5 * c])
+    exact = feed.duration()
+    errors = [abs(execute(feed, period).duration - exact) for period in (4e-3, 2e-3, 1e-3)]
+    assert errors[2] <= 1e-7 * exact
+    assert errors[0] / errors[1] > 6 and errors[1] / errors[2] > 6  # at least ~3rd order

@@ -45,6 +45,13 @@ def test_random_quintics_against_quad() -> None:
 def test_stalling_part_has_infinite_duration() -> None:
     feed = PiecewiseFeed([0.0, 1.0], [[0.01, -0.04, 0.0]])  # negative beyond sigma = 0.25
     assert feed.duration() == np.inf
+    # touching zero inside (a double root: the time integral diverges like a logarithm)
+    feed = PiecewiseFeed([0.0, 1.0, 2.0], [[0.0, 0.04, 0.0], [0.04, -0.16, 0.16]])
+    np.testing.assert_array_equal(feed.stalls(), [False, True])
+    assert np.isinf(feed.part_durations()[1]) and np.isfinite(feed.part_durations()[0])
+    # a stop at the start that does not accelerate stalls; a stop at the end with P'(1) < 0 is fine
+    feed = PiecewiseFeed([0.0, 1.0, 2.0], [[0.0, 0.0, 0.01], [0.01, 0.0, -0.01]])
+    np.testing.assert_array_equal(feed.stalls(), [True, False])
 
 
 def test_restrict_is_exact_composition() -> None:
