@@ -27,14 +27,24 @@ conditioned) subject to
   it is *probed*: the admissible sddot at (s, P) is bracketed by bisection between the current
   sddot and a known admissible one (the optimum's sddot scaled by P / v_opt, admissible when the
   limits are convex in (sddot, sdot^2) and standstill is admissible), and the bound becomes a
-  linear constraint on P' there.
+  linear constraint on P' there. Between samples, the gaps next to samples within 1e-3 of their
+  limit are checked at three more points each, and a point that breaks it joins the sample.
+
+Each part's problem has 4 unknowns (P minus the chord through its end values is
+sigma (1 - sigma) times a cubic in a Chebyshev basis) and is solved by the dual active-set QP of
+:mod:`contourfeed.qp`, resumed from the previous solution after each round of added rows.
 
 A part that cannot be fitted so, or that loses more than ``max_time_loss`` of its time against
 the optimum, is split at an interior grid node (its largest kink, else its middle node). A part
 of a single grid interval is the optimum itself (linear), so the refinement always ends.
 
 Grids may repeat a point (s_k = s_k+1, e.g. at a block join): the repeated point is merged
-(the smaller v kept) and becomes a part boundary.
+(the smaller v kept) and becomes a part boundary. A block boundary between grid nodes becomes a
+node (v interpolated linearly, so the optimum is unchanged).
+
+The limits are kept as well as the optimum keeps them between its grid nodes: the solver
+enforces them at the nodes only, and where the piecewise-linear optimum itself exceeds 1
+slightly between nodes, the fit may too (never by more than ``util_tol`` beyond it).
 """
 
 from __future__ import annotations
@@ -309,15 +319,16 @@ def _part_duration(c: NDArray[np.float64], length: float) -> float:
     return float(PiecewiseFeed(np.array([0.0, length]), c[None, :]).part_durations()[0])
 
 
-def _pin_end(c: NDArray[np.float64], value: float) -> NDArray[np.float64]:
-    """Adjust c1..c5 (by a few ulps) so that P(1) by Horner's rule is ``value`` to the last bit:
-    the next part starts with c0 = value, so the feed is continuous exactly."""
+def _pin_end(c: NDArray[np.float64], value: float, free: tuple[int, ...] = (1, 2, 3, 4, 5)) -> NDArray[np.float64]:
+    """Adjust the coefficients ``free`` (by a few ulps) so that P(1) by Horner's rule is
+    ``value`` to the last bit: the next part starts with c0 = value, so the feed is continuous
+    exactly. When no float sum reaches it, P(1) ends just below (and the next part starts there)."""
     c = c.copy()
 
     def residual() -> float:
         return value - float(polyval_sigma(c, np.float64(1.0)))
 
-    order = 1 + np.argsort(np.abs(c[1:]))  # smallest ulp first (the sum may not reach every float)
+    order = sorted(free, key=lambda k: abs(c[k]))  # smallest ulp first
     for k in order:
         for _ in range(4):
             r = residual()
@@ -329,10 +340,13 @@ def _pin_end(c: NDArray[np.float64], value: float) -> NDArray[np.float64]:
             if r == 0.0:
                 return c
             c[k] = np.nextafter(c[k], np.inf if r > 0 else -np.inf)
-    # not reachable to the bit: end just below it (the next part starts from this end value)
-    k = order[0]
-    while residual() < 0.0:
-        c[k] = np.nextafter(c[k], -np.inf)
+    k = order[-1]
+    step = float(np.spacing(abs(value))) if value != 0.0 else float(np.spacing(abs(c[k])))
+    for _ in range(64):
+        if residual() >= 0.0:
+            break
+        c[k] -= step
+        step *= 2.0
     return c
 
 
@@ -378,7 +392,7 @@ class _Fitter:
         g = self.g
         c = np.zeros(DEGREE + 1)
         c[0], c[1] = v0, g.v[i1] - v0
-        c = _pin_end(c, g.v[i1])
+        c = _pin_end(c, g.v[i1], free=(1,))
         util = np.nan
         if self.check is not None:
             L = g.s[i1] - g.s[i0]
