@@ -119,3 +119,14 @@ def test_blocks_to_feed_and_back_through_text() -> None:
     np.testing.assert_array_equal(back.breaks, si.breaks)
     with pytest.raises(NCError, match="as many lengths"):
         blocks_to_feed(si.coefficients, [0.01], "mm")
+
+
+@given(st.text(alphabet=st.sampled_from(list("(CFPOLYcfpoly )0123456789.eE+-x;\t")), max_size=60))
+def test_any_line_parses_or_raises_ncerror(text: str) -> None:
+    try:
+        comment = parse_cfpoly_line(text, line=3)
+    except NCError as err:
+        assert err.location is not None and err.location.line == 3
+        assert 1 <= (err.location.col or 0) <= len(text) + 1
+    else:
+        assert comment is None or len(comment.coefficients) == 6

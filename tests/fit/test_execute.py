@@ -113,3 +113,18 @@ def test_fourth_order_convergence() -> None:
     errors = [abs(execute(feed, period).duration - exact) for period in (4e-3, 2e-3, 1e-3)]
     assert errors[2] <= 1e-7 * exact
     assert errors[0] / errors[1] > 6 and errors[1] / errors[2] > 6  # at least ~3rd order
+
+
+def test_round_trip_through_cfpoly_text() -> None:
+    """fit -> CFPOLY comments in mm/min -> parsed -> executed: the duration is the fit's."""
+    from contourfeed.nc.cfpoly import blocks_to_feed, find_cfpoly, format_cfpoly, to_program_units
+
+    problem = acceleration_problem(11, n=200)
+    fit = fit_feed(problem.s, problem.v, problem.check, boundary=problem.boundary)
+    text = "\n".join(f"G1 X{p.s_end * 1e3:.4f} {format_cfpoly(to_program_units(p.coefficients, 'mm'))}"
+                     for p in fit.parts)
+    comments = find_cfpoly(text)
+    feed = blocks_to_feed([c.coefficients for c in comments], fit.feed.lengths, "mm")
+    run = execute(feed)
+    assert abs(run.duration / fit.duration - 1) <= 1e-9
+    assert abs(run.duration / execute(fit).duration - 1) <= 1e-12

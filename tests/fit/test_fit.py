@@ -191,3 +191,11 @@ def test_block_boundary_between_grid_nodes_becomes_a_node() -> None:
     assert [p.block for p in fit.parts[:k]] == [0] * k and {p.block for p in fit.parts[k:]} == {1}
     assert_safe(problem, fit)
     assert_time_loss(problem, fit)
+
+
+def test_checker_errors_are_reported() -> None:
+    problem = acceleration_problem(0, n=50)
+    with pytest.raises(FeedProfileError, match="shape"):
+        fit_feed(problem.s, problem.v, lambda s, v, u: np.zeros(3))
+    with pytest.raises(FeedProfileError, match="non-finite utilisation"):
+        fit_feed(problem.s, problem.v, lambda s, v, u: np.full(s.shape, np.nan))
