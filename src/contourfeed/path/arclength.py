@@ -1,0 +1,86 @@
+"""Exact arc-length parameterisation of a smooth parametric curve.
+
+A curve given in a parameter ``t`` (a spiral arc's angle, a blend's polynomial parameter) is
+turned into a function of its arc length ``s`` by a table of cumulative lengths at panel
+breakpoints (Gauss-Legendre quadrature per panel, panels doubled until the total converges
+to ``1e-15`` relative) and, for each requested ``s``, Newton's method on
+``s(t) - s = 0`` started from the table's linear interpolation. Both the quadrature and the
+inversion converge to machine precision, so ``x(t(s))`` is an arc-length parameterisation to
+about ``1e-13`` relative, enough for finite-difference checks at ``1e-7``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+from numpy.typing import NDArray
+
+from contourfeed.errors import GeometryError
+
+FloatArray = NDArray[np.float64]
+
+_NODES, _WEIGHTS = np.polynomial.legendre.leggauss(16)
+_MAX_PANELS = 1024
+_NEWTON_ITERATIONS = 40
+
+
+class ArcLengthTable:
+    """Cumulative arc length of a curve with speed ``|dx/dt| > 0`` on ``[t0, t1]``.
+
+    Parameters
+    ----------
+    speed : callable
+        ``speed(t) -> |dx/dt|`` (translational part), vectorised over any array shape, in m
+        per unit of ``t``; must be positive on ``[t0, t1]``.
+    t0, t1 : float
+        Parameter range, ``t0 < t1``.
+    """
+
+    def __init__(self, speed: Callable[[FloatArray], FloatArray], t0: float, t1: float) -> None:
+        self._speed = speed
+        panels = 4
+        breaks, lengths = self._table(t0, t1, panels)
+        while True:
+            finer_breaks, finer_lengths = self._table(t0, t1, 2 * panels)
+            total, finer_total = lengths.sum(), finer_lengths.sum()
+            breaks, lengths, panels = finer_breaks, finer_lengths, 2 * panels
+            if abs(finer_total - total) <= 1e-15 * finer_total or panels >= _MAX_PANELS:
+                break
+        if not np.all(lengths > 0.0):
+            raise GeometryError("curve with a stationary point: its arc length cannot parameterise it")
+        self.breaks: FloatArray = breaks
+        self.cumulative: FloatArray = np.concatenate(([0.0], np.cumsum(lengths)))
+        self.length = float(self.cumulative[-1])
+
+    def _table(self, t0: float, t1: float, panels: int) -> tuple[FloatArray, FloatArray]:
+        breaks = np.linspace(t0, t1, panels + 1)
+        return breaks, self._integral(breaks[:-1], breaks[1:])
+
+    def _integral(self, a: FloatArray, b: FloatArray) -> FloatArray:
+        """Gauss-Legendre integral of the speed over [a, b], elementwise; a, b (N,)."""
+        half = 0.5 * (b - a)
+        nodes = (0.5 * (a + b))[:, None] + half[:, None] * _NODES[None, :]
+        return half * (self._speed(nodes) @ _WEIGHTS)
+
+    def s_of_t(self, t: FloatArray) -> FloatArray:
+        """Arc length from ``t0`` to ``t`` (N,) in m."""
+        t = np.asarray(t, dtype=float)
+        panel = np.clip(np.searchsorted(self.breaks, t, side="right") - 1, 0, len(self.breaks) - 2)
+        return self.cumulative[panel] + self._integral(self.breaks[panel], t)
+
+    def t_of_s(self, s: FloatArray) -> FloatArray:
+        """The parameter at arc length ``s`` (N,), in ``[t0, t1]``; ``s`` is clipped to [0, length]."""
+        s = np.clip(np.asarray(s, dtype=float), 0.0, self.length)
+        panel = np.clip(np.searchsorted(self.cumulative, s, side="right") - 1, 0, len(self.breaks) - 2)
+        t_lo, t_hi = self.breaks[panel], self.breaks[panel + 1]
+        s_lo, s_hi = self.cumulative[panel], self.cumulative[panel + 1]
+        t = t_lo + (s - s_lo) / (s_hi - s_lo) * (t_hi - t_lo)
+        scale = max(self.length, 1e-300)
+        for _ in range(_NEWTON_ITERATIONS):
+            residual = s_lo + self._integral(t_lo, t) - s
+            step = residual / self._speed(t)
+            t = np.clip(t - step, t_lo, t_hi)
+            if np.all(np.abs(residual) <= 4e-16 * scale):
+                break
+        return t

@@ -1,0 +1,121 @@
+"""Smoothing block: a curvature-continuous quintic blend parameterised by its exact arc length.
+
+Choice of curve. A blend must match position, tangent and curvature (G2) of *any* two
+neighbours -- lines, and helical arcs in any plane, whose curvature vectors need not lie in
+the corner's plane -- and carry the orientation (a, b, c) across with a continuous rate.
+Clothoid pairs are curvature-continuous only against zero-curvature neighbours in one plane,
+so they cannot meet a helix. A quintic Hermite polynomial q(u), u in [0, 1], in all six
+coordinates meets any such end data exactly:
+
+    q(0) = A,  q'(0) = lam x'_A,  q''(0) = lam^2 x''_A,
+    q(1) = B,  q'(1) = lam x'_B,  q''(1) = lam^2 x''_B,
+
+where A, B are the trim points on the adjoining blocks, x', x'' their derivatives w.r.t. arc
+length (x' has a unit translational part, x'' a translational part normal to it), and
+``lam = |B - A|`` (translational chord). With q'' having no tangential component the
+derivatives w.r.t. arc length at the ends equal x'_A, x''_A and x'_B, x''_B exactly (G2 in
+position, tangent, curvature; orientation rate and its derivative continuous too). The chord
+as the parameter speed keeps |q'| within a few percent of ``lam`` for every corner up to
+near-reversals (measured: min |q'| / lam >= 0.97 for turns up to 179.9 degrees), so the curve
+never approaches a cusp and its arc length is a well-conditioned function of u.
+
+The blend's parameter is its arc length: s(u) is tabulated by Gauss-Legendre quadrature and
+inverted by Newton's method (``contourfeed.path.arclength``, exact to about 1e-13), and
+
+    x'(s) = q' / |q'_xyz|,   x''(s) = (q'' - q' (q'_xyz . q''_xyz) / |q'_xyz|^2) / |q'_xyz|^2
+
+are analytic given u(s).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from contourfeed.errors import GeometryError
+from contourfeed.path.arclength import ArcLengthTable
+from contourfeed.path.segments import FloatArray, Segment, SegmentInfo
+
+_HERMITE = np.array([[1.0, 1.0, 1.0], [3.0, 4.0, 5.0], [6.0, 12.0, 20.0]])
+_POWERS = np.arange(6)
+
+
+def quintic_coefficients(
+    a: FloatArray, da: FloatArray, dda: FloatArray, b: FloatArray, db: FloatArray, ddb: FloatArray
+) -> FloatArray:
+    """Coefficients (6, D) of q(u) = sum_k c_k u^k with q, q', q'' given at u = 0 and u = 1."""
+    c0, c1, c2 = a, da, 0.5 * dda
+    rhs = np.stack([b - c0 - c1 - c2, db - c1 - 2.0 * c2, ddb - 2.0 * c2])
+    return np.vstack([c0, c1, c2, np.linalg.solve(_HERMITE, rhs)])
+
+
+def polynomial_derivatives(coefficients: FloatArray, u: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """q(u), q'(u), q''(u) for coefficients (6, D) at u (N,): 3 x (N, D)."""
+    u = np.asarray(u, dtype=float).reshape(-1)[:, None]
+    k = _POWERS
+    q = (u ** k) @ coefficients
+    dq = (k * u ** np.maximum(k - 1, 0)) @ coefficients
+    ddq = (k * (k - 1) * u ** np.maximum(k - 2, 0)) @ coefficients
+    return q, dq, ddq
+
+
+class Blend(Segment):
+    """Quintic G2 smoothing block between two trim points.
+
+    Parameters
+    ----------
+    start_state, end_state : tuple of 3 arrays (6,)
+        (x, x', x'') w.r.t. arc length of the adjoining blocks at the trim points A and B.
+    info : SegmentInfo
+        ``kind`` must be ``"blend"``.
+    trim : tuple of 2 floats
+        Length (m) taken from the end of the block before and the start of the block after.
+    """
+
+    __slots__ = ("coefficients", "chord", "length", "info", "trim", "_table", "_offset")
+
+    def __init__(
+        self,
+        start_state: tuple[FloatArray, FloatArray, FloatArray],
+        end_state: tuple[FloatArray, FloatArray, FloatArray],
+        info: SegmentInfo,
+        trim: tuple[float, float] = (0.0, 0.0),
+    ) -> None:
+        a, da, dda = (np.asarray(v, dtype=float).reshape(6) for v in start_state)
+        b, db, ddb = (np.asarray(v, dtype=float).reshape(6) for v in end_state)
+        chord = float(np.linalg.norm(b[:3] - a[:3]))
+        if chord <= 0.0:
+            raise GeometryError(f"blend between coincident points (block {info.block})")
+        self.chord = chord
+        self.coefficients = quintic_coefficients(a, chord * da, chord**2 * dda, b, chord * db, chord**2 * ddb)
+        self._table = ArcLengthTable(self._speed, 0.0, 1.0)
+        self.length = self._table.length
+        self.info = info
+        self.trim = trim
+        self._offset = 0.0
+
+    def _speed(self, u: FloatArray) -> FloatArray:
+        shape = np.shape(u)
+        _, dq, _ = polynomial_derivatives(self.coefficients[:, :3], np.reshape(u, -1))
+        return np.linalg.norm(dq, axis=1).reshape(shape)
+
+    def parameter(self, s: FloatArray) -> FloatArray:
+        """Polynomial parameter u (N,) at local arc length s (N,)."""
+        return self._table.t_of_s(np.asarray(s, dtype=float).reshape(-1) + self._offset)
+
+    def evaluate(self, s: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        q, dq, ddq = polynomial_derivatives(self.coefficients, self.parameter(s))
+        speed2 = np.einsum("ij,ij->i", dq[:, :3], dq[:, :3])[:, None]
+        along = np.einsum("ij,ij->i", dq[:, :3], ddq[:, :3])[:, None] / speed2
+        return q, dq / np.sqrt(speed2), (ddq - dq * along) / speed2
+
+    def polynomial(self, u: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """q(u), q'(u), q''(u) in the polynomial parameter (for deviation checks)."""
+        return polynomial_derivatives(self.coefficients, u)
+
+    def trimmed(self, s0: float, s1: float) -> Blend:
+        part = object.__new__(Blend)
+        for name in Blend.__slots__:
+            setattr(part, name, getattr(self, name))
+        part._offset = self._offset + s0
+        part.length = s1 - s0
+        return part

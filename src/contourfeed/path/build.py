@@ -1,0 +1,114 @@
+"""Program -> Path: SI units and placement, once, here.
+
+Lengths are converted from each block's own program units (``mm``, or ``inch`` = 25.4 mm),
+angles A/B/C from degrees to rad, feeds from units (or degrees, for rotary-only moves) per
+minute to m/s (rad/s). Program zero is placed at ``origin`` (machine coordinates, m; the
+caller passes e.g. the machine's working-volume centre -- this module knows no machines).
+Zero-length blocks are skipped and recorded in ``Path.skipped``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from contourfeed.errors import GeometryError, SourceLocation
+from contourfeed.nc.program import Motion, PathControl, Program
+from contourfeed.path.path import Path, SkippedBlock
+from contourfeed.path.segments import ZERO_LENGTH, Control, FloatArray, HelicalArc, Line, Segment, SegmentInfo
+
+METRES_PER_UNIT = {"mm": 1e-3, "inch": 25.4e-3}
+
+
+def unit_scale(units: str) -> float:
+    """Metres per program length unit."""
+    try:
+        return METRES_PER_UNIT[units]
+    except KeyError:
+        raise GeometryError(f"unknown length units {units!r} (expected 'mm' or 'inch')") from None
+
+
+def _pose(values: tuple[float, ...], scale: float, origin: FloatArray) -> FloatArray:
+    pose = np.asarray(values, dtype=float)
+    out = np.empty(6)
+    out[:3] = pose[:3] * scale + origin
+    out[3:] = np.radians(pose[3:])
+    return out
+
+
+def _control(control: PathControl, scale: float) -> Control:
+    return Control(
+        mode=control.mode,
+        tolerance=None if control.tolerance is None else control.tolerance * scale,
+        naive_cam_tolerance=None if control.naive_cam_tolerance is None else control.naive_cam_tolerance * scale,
+    )
+
+
+def segment_from_motion(motion: Motion, block: int, origin: FloatArray, source: str | None = None) -> Segment | None:
+    """The segment of one motion block in SI machine coordinates, or ``None`` if of zero length.
+
+    Parameters
+    ----------
+    motion : Motion
+        The block (program units, degrees, units per minute).
+    block : int
+        Its index in ``Program.motions``.
+    origin : ndarray (3,)
+        Machine position of program zero (m).
+    source : str, optional
+        Program file name for messages.
+    """
+    scale = unit_scale(motion.units)
+    start = _pose(motion.start, scale, origin)
+    end = _pose(motion.end, scale, origin)
+    if not (np.all(np.isfinite(start)) and np.all(np.isfinite(end))):
+        raise GeometryError("non-finite coordinate", location=SourceLocation(source, motion.line))
+    kind = "rapid" if motion.kind == "rapid" else motion.kind
+    delta = end - start
+    rotary_only = float(np.linalg.norm(delta[:3])) <= ZERO_LENGTH
+    feed = None
+    if motion.feed is not None and kind != "rapid":
+        per_minute = math.radians(1.0) if rotary_only and kind == "line" else scale
+        feed = motion.feed * per_minute / 60.0
+        if not feed > 0.0:
+            raise GeometryError(f"feed {motion.feed} is not positive", location=SourceLocation(source, motion.line))
+    info = SegmentInfo(
+        block=block, line=motion.line, kind=kind, feed=feed, control=_control(motion.path_control, scale), source=source
+    )
+    if motion.kind == "arc":
+        if motion.center is None or motion.normal is None:
+            raise GeometryError("arc without centre or axis", location=SourceLocation(source, motion.line))
+        center = np.asarray(motion.center, dtype=float) * scale + origin
+        return HelicalArc(start, end, center, np.asarray(motion.normal, dtype=float), motion.turns, info)
+    if float(np.linalg.norm(delta[:3])) <= ZERO_LENGTH and float(np.linalg.norm(delta[3:])) <= ZERO_LENGTH:
+        return None
+    return Line(start, end, info)
+
+
+def build_path(program: Program, origin: FloatArray | tuple[float, float, float] = (0.0, 0.0, 0.0)) -> Path:
+    """The exact geometry of a program's motions.
+
+    Parameters
+    ----------
+    program : Program
+        Interpreted program.
+    origin : array_like (3,)
+        Machine coordinates in m of program zero (default: machine zero; callers pass the
+        machine's working-volume centre).
+
+    Returns
+    -------
+    Path
+        One segment per motion block of non-zero length (rapids included, kind "rapid").
+    """
+    origin = np.asarray(origin, dtype=float).reshape(3)
+    segments: list[Segment] = []
+    skipped: list[SkippedBlock] = []
+    for block, motion in enumerate(program.motions):
+        segment = segment_from_motion(motion, block, origin, program.source)
+        if segment is None:
+            skipped.append(SkippedBlock(block, motion.line, "zero length"))
+        else:
+            segments.append(segment)
+    return Path(segments, origin, skipped, program.source)

@@ -1,0 +1,406 @@
+"""Block transitions: classify every join, merge nearly collinear lines, smooth corners.
+
+Classification (:func:`classify_joins`), at the join of segments j and j+1, one-sided with
+each neighbour's own geometry:
+
+- ``"corner"``: the translational tangent turns by more than ``angle_tolerance``
+  (default 1e-5 rad), or the orientation rate d(a, b, c)/ds jumps by more than
+  ``rate_tolerance`` (default 1e-5 rad/m), or one neighbour is rotary-only and the other is not
+  (the path parameter changes from m to rad: always a stop, reported with angle pi);
+- ``"c2"``: tangent continuous, but the curvature vector x'' (translational part) jumps by
+  more than ``curvature_rtol`` * max(|x''|) + ``curvature_atol`` (defaults 1e-6 and
+  1e-9 1/m);
+- ``"smooth"`` otherwise.
+
+Smoothing (:func:`smooth_corners`, G64 P): each corner whose tolerance is given is replaced
+by a :class:`~contourfeed.path.blend.Blend` between trim points at distance ``d`` before and
+after the corner, chosen as large as the tolerance allows, measured as the two-sided
+(Hausdorff) distance between the blend and the programmed path it replaces, kept below
+``0.98 * tol`` (the 2 % margin covers the sampling of that measure). Safe shares of short
+blocks: a blend takes at most half of an adjoining line and a quarter of an adjoining arc
+(so with blends at both ends a line may be used up, an arc keeps at least half of itself
+and stays an arc). Joins turning by more than ``max_blend_angle`` (default pi - 2e-3 rad,
+179.89 degrees) stay corners: a blend within tol there would need a curvature above about
+3000 / tol, which forces the same stop. Joins with a rapid stay corners unless
+``blend_rapids``; joins with a rotary-only segment always stay corners.
+
+Merging (:func:`merge_collinear`, G64 Q, LinuxCNC's "naive CAM detector"): runs of
+consecutive feed lines with the same feed and fixed orientation whose intermediate vertices
+lie within Q of the chord from the run's first start to its last end (and project onto it in
+order) become one line.
+
+G64 without P blends with :data:`DEFAULT_BLEND_TOLERANCE`. G61 and G61.1 never blend; their
+corners, and every corner left unblended, are the joins of kind ``"corner"`` that
+:func:`classify_joins` reports on the smoothed path (with their s and angle), where the
+solver limits the feed (0 by default).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+from typing import Literal
+
+import numpy as np
+
+from contourfeed.errors import GeometryError
+from contourfeed.path.blend import Blend, polynomial_derivatives
+from contourfeed.path.path import Path
+from contourfeed.path.segments import FloatArray, HelicalArc, Line, Segment
+
+DEFAULT_BLEND_TOLERANCE = 0.02e-3
+"""Blend tolerance (m) for G64 without P: 0.02 mm, a common finishing tolerance."""
+
+LINE_SHARE = 0.5
+ARC_SHARE = 0.25
+MAX_BLEND_ANGLE = np.pi - 2e-3
+TOLERANCE_MARGIN = 0.98
+_SAMPLES = 257
+_MIN_TRIM = 1e-12
+
+JoinKind = Literal["smooth", "c2", "corner"]
+
+
+@dataclass(frozen=True, slots=True)
+class Join:
+    """The transition between segment ``index`` and ``index + 1``.
+
+    Parameters
+    ----------
+    index : int
+        Index of the segment before the join.
+    s : float
+        Global path parameter of the join (m).
+    kind : {"smooth", "c2", "corner"}
+        Classification.
+    angle : float
+        Turn of the translational tangent (rad, 0..pi); pi for a rotary-only neighbour change.
+    curvature_jump : float
+        |x''_after - x''_before| of the translational part (1/m).
+    rate_jump : float
+        |d(a,b,c)/ds after - before| (rad/m).
+    position : ndarray (3,)
+        Machine coordinates of the join (m).
+    block_before, block_after : int
+        Program blocks on either side; ``line_before``, ``line_after`` their source lines.
+    """
+
+    index: int
+    s: float
+    kind: JoinKind
+    angle: float
+    curvature_jump: float
+    rate_jump: float
+    position: FloatArray
+    block_before: int
+    block_after: int
+    line_before: int
+    line_after: int
+
+
+def turn_angle(t0: FloatArray, t1: FloatArray) -> FloatArray:
+    """Angle (rad) between direction vectors t0, t1 (..., 3), robust near 0 and pi."""
+    cross = np.linalg.norm(np.cross(t0, t1), axis=-1)
+    return np.arctan2(cross, np.einsum("...i,...i->...", t0, t1))
+
+
+def classify_joins(
+    path: Path,
+    *,
+    angle_tolerance: float = 1e-5,
+    rate_tolerance: float = 1e-5,
+    curvature_rtol: float = 1e-6,
+    curvature_atol: float = 1e-9,
+) -> tuple[Join, ...]:
+    """Classify every join of ``path`` as smooth, C2 discontinuity, or corner (see module doc)."""
+    m = len(path)
+    if m < 2:
+        return ()
+    t_in, t_out = path.end_tangent[:-1], path.start_tangent[1:]
+    k_in, k_out = path.end_curvature[:-1, :3], path.start_curvature[1:, :3]
+    rotary = np.array([seg.rotary_only for seg in path.segments])
+    angle = turn_angle(t_in[:, :3], t_out[:, :3])
+    rate_jump = np.linalg.norm(t_out[:, 3:] - t_in[:, 3:], axis=1)
+    curvature_jump = np.linalg.norm(k_out - k_in, axis=1)
+    scale = np.maximum(np.linalg.norm(k_in, axis=1), np.linalg.norm(k_out, axis=1))
+    both_rotary = rotary[:-1] & rotary[1:]
+    mixed = rotary[:-1] != rotary[1:]
+    angle = np.where(both_rotary, turn_angle(t_in[:, 3:], t_out[:, 3:]), angle)
+    angle = np.where(mixed, np.pi, angle)
+    corner = mixed | (angle > angle_tolerance) | (~both_rotary & (rate_jump > rate_tolerance))
+    c2 = ~corner & ~both_rotary & (curvature_jump > curvature_rtol * scale + curvature_atol)
+    joins = []
+    for j in range(m - 1):
+        kind: JoinKind = "corner" if corner[j] else ("c2" if c2[j] else "smooth")
+        before, after = path.segments[j], path.segments[j + 1]
+        joins.append(
+            Join(
+                index=j,
+                s=float(path.offsets[j + 1]),
+                kind=kind,
+                angle=float(angle[j]),
+                curvature_jump=float(curvature_jump[j]),
+                rate_jump=float(rate_jump[j]),
+                position=path.end_pose[j, :3].copy(),
+                block_before=before.info.last_block,
+                block_after=after.block,
+                line_before=before.line,
+                line_after=after.line,
+            )
+        )
+    return tuple(joins)
+
+
+# -- G64 Q: naive CAM merging ---------------------------------------------------------------
+def _mergeable(seg: Segment) -> bool:
+    return (
+        isinstance(seg, Line)
+        and seg.kind == "line"
+        and not seg.rotary_only
+        and seg.info.control.mode == "G64"
+        and seg.info.control.naive_cam_tolerance is not None
+        and bool(np.all(seg.start[3:] == seg.end[3:]))
+    )
+
+
+def _run_fits(vertices: FloatArray, tolerance: float) -> bool:
+    """Whether inner vertices (K, 3) lie within tolerance of the chord vertices[0] -> vertices[-1], in order."""
+    a, b = vertices[0], vertices[-1]
+    chord = b - a
+    length2 = float(chord @ chord)
+    if length2 == 0.0:
+        return False
+    t = (vertices[1:-1] - a) @ chord / length2
+    if np.any(t < 0.0) or np.any(t > 1.0) or np.any(np.diff(t) < 0.0):
+        return False
+    foot = a + t[:, None] * chord
+    return bool(np.all(np.linalg.norm(vertices[1:-1] - foot, axis=1) <= tolerance))
+
+
+def merge_collinear(path: Path) -> Path:
+    """Merge runs of nearly collinear feed lines within each block's G64 Q tolerance.
+
+    Returns a new Path; a merged line keeps the first block (``block``) and records the last
+    (``info.last_block``).
+    """
+    segments = path.segments
+    out: list[Segment] = []
+    i = 0
+    while i < len(segments):
+        seg = segments[i]
+        if not _mergeable(seg):
+            out.append(seg)
+            i += 1
+            continue
+        assert isinstance(seg, Line)
+        tol = seg.info.control.naive_cam_tolerance
+        assert tol is not None
+        vertices = [seg.start[:3], seg.end[:3]]
+        j = i
+        while j + 1 < len(segments):
+            nxt = segments[j + 1]
+            if not (_mergeable(nxt) and nxt.feed == seg.feed and isinstance(nxt, Line)):
+                break
+            if not np.array_equal(nxt.start[3:], seg.start[3:]):
+                break
+            candidate = np.array(vertices + [nxt.end[:3]])
+            if not _run_fits(candidate, tol):
+                break
+            vertices.append(nxt.end[:3])
+            j += 1
+        if j == i:
+            out.append(seg)
+        else:
+            last = segments[j]
+            assert isinstance(last, Line)
+            merged_info = replace(seg.info, last_block=last.info.last_block)
+            out.append(Line(seg.start, last.end, merged_info))
+        i = j + 1
+    return Path(out, path.origin, path.skipped, path.source)
+
+
+# -- G64 P: smoothing blocks ----------------------------------------------------------------
+def tolerance_from_program(join: Join, before: Segment, after: Segment, *, blend_rapids: bool = False) -> float | None:
+    """The blend tolerance (m) the program asks for at a join, or ``None`` for no blending.
+
+    The path control of the block *before* the join decides, as in LinuxCNC (a block's
+    termination condition): G64 P tol -> tol; G64 without P -> DEFAULT_BLEND_TOLERANCE;
+    G61 / G61.1 -> None. Joins with a rapid get None unless ``blend_rapids``.
+    """
+    if not blend_rapids and (before.kind == "rapid" or after.kind == "rapid"):
+        return None
+    control = before.info.control
+    if control.mode != "G64":
+        return None
+    return DEFAULT_BLEND_TOLERANCE if control.tolerance is None else control.tolerance
+
+
+def _point_segment_distance(points: FloatArray, a: FloatArray, b: FloatArray) -> FloatArray:
+    """Distance of points (P, 3) to the nearest of segments a[k] -> b[k] (S, 3): (P,)."""
+    ab = b - a
+    length2 = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
+    t = np.clip(np.einsum("pij,ij->pi", points[:, None, :] - a[None], ab) / length2, 0.0, 1.0)
+    foot = a[None] + t[..., None] * ab[None]
+    return np.min(np.linalg.norm(points[:, None, :] - foot, axis=2), axis=1)
+
+
+def _programmed_samples(seg: Segment, s0: float, s1: float) -> FloatArray:
+    """Points (K, 3) along seg on [s0, s1]: the two ends for a line, dense for an arc."""
+    count = 2 if isinstance(seg, Line) else _SAMPLES
+    x, _, _ = seg.evaluate(np.linspace(s0, s1, count))
+    return x[:, :3]
+
+
+def _nearest_on_blend(blend: Blend, points: FloatArray, u_grid: FloatArray, q_grid: FloatArray) -> FloatArray:
+    """Exact distance (Newton-refined) from points (P, 3) to the blend curve."""
+    d2 = np.linalg.norm(points[:, None, :] - q_grid[None], axis=2)
+    u = u_grid[np.argmin(d2, axis=1)]
+    coefficients = blend.coefficients[:, :3]
+    for _ in range(8):
+        q, dq, ddq = polynomial_derivatives(coefficients, u)
+        r = q - points
+        g = np.einsum("ij,ij->i", r, dq)
+        h = np.einsum("ij,ij->i", dq, dq) + np.einsum("ij,ij->i", r, ddq)
+        u = np.clip(u - g / np.where(h > 0, h, np.inf), 0.0, 1.0)
+    q, _, _ = polynomial_derivatives(coefficients, u)
+    return np.minimum(np.linalg.norm(q - points, axis=1), np.min(d2, axis=1))
+
+
+def blend_deviation(blend: Blend, before: Segment, s_before: float, after: Segment, s_after: float) -> float:
+    """Two-sided distance (m) between a blend and the programmed path it replaces.
+
+    The programmed path is ``before`` on [s_before, end] and ``after`` on [0, s_after].
+    """
+    u = np.linspace(0.0, 1.0, _SAMPLES)
+    q, _, _ = blend.polynomial(u)
+    q = q[:, :3]
+    prog_in = _programmed_samples(before, s_before, before.length)
+    prog_out = _programmed_samples(after, 0.0, s_after)
+    polyline = np.vstack([prog_in, prog_out[1:]])
+    blend_to_prog = float(np.max(_point_segment_distance(q, polyline[:-1], polyline[1:])))
+    prog_to_blend = float(np.max(_nearest_on_blend(blend, polyline, u, q)))
+    return max(blend_to_prog, prog_to_blend)
+
+
+def _share(seg: Segment) -> float:
+    return seg.length * (ARC_SHARE if isinstance(seg, HelicalArc) else LINE_SHARE)
+
+
+def _blend_info(before: Segment, after: Segment):  # type: ignore[no-untyped-def]
+    feeds = [f for f in (before.feed, after.feed) if f is not None]
+    return replace(
+        before.info,
+        kind="blend",
+        feed=min(feeds) if feeds else None,
+        last_block=after.block,
+        rotary_only=False,
+    )
+
+
+def design_blend(before: Segment, after: Segment, tolerance: float) -> tuple[Blend, float] | None:
+    """The largest blend within ``tolerance`` at the join of ``before`` and ``after``.
+
+    Returns the blend and its trim length d (m, taken from both neighbours), or ``None``
+    when no valid blend exists (then the join stays a corner).
+    """
+    d_max = min(_share(before), _share(after))
+    d = d_max
+    for _ in range(60):
+        if d <= _MIN_TRIM:
+            return None
+        start = before.evaluate(np.array([before.length - d]))
+        end = after.evaluate(np.array([d]))
+        try:
+            blend = Blend(
+                tuple(v[0] for v in start), tuple(v[0] for v in end), _blend_info(before, after), (d, d)
+            )
+        except GeometryError:  # a stationary point: shrink and retry
+            d *= 0.5
+            continue
+        deviation = blend_deviation(blend, before, before.length - d, after, d)
+        if deviation <= TOLERANCE_MARGIN * tolerance:
+            return blend, d
+        d *= min(0.95, max(0.1, TOLERANCE_MARGIN * tolerance / deviation * 0.999))
+    return None
+
+
+ToleranceForJoin = Callable[[Join, Segment, Segment], "float | None"]
+
+
+def smooth_corners(
+    path: Path,
+    tolerance_for_join: ToleranceForJoin | float | None = None,
+    *,
+    blend_rapids: bool = False,
+    max_blend_angle: float = MAX_BLEND_ANGLE,
+    merge: bool = True,
+) -> Path:
+    """Replace corners by G2 smoothing blocks within their tolerance (G64 P).
+
+    Parameters
+    ----------
+    path : Path
+        Path from :func:`~contourfeed.path.build.build_path`.
+    tolerance_for_join : callable or float, optional
+        ``f(join, before, after) -> tol (m) or None`` (no blend); a float applies one
+        tolerance at every corner (``--blend-tolerance``); default: the program's own
+        path control (:func:`tolerance_from_program`).
+    blend_rapids : bool
+        Also blend joins with a rapid (default: rapids stop at their ends).
+    max_blend_angle : float
+        Corners turning by more (rad) stay corners.
+    merge : bool
+        First merge collinear lines per G64 Q (:func:`merge_collinear`).
+
+    Returns
+    -------
+    Path
+        New path with blends (kind ``"blend"``) and trimmed neighbours; the joins it still has
+        of kind ``"corner"`` (see :func:`classify_joins`) are where the feed must be limited.
+    """
+    if merge:
+        path = merge_collinear(path)
+    if tolerance_for_join is None:
+
+        def tolerance_for_join(join: Join, before: Segment, after: Segment) -> float | None:
+            return tolerance_from_program(join, before, after, blend_rapids=blend_rapids)
+
+    elif not callable(tolerance_for_join):
+        constant = float(tolerance_for_join)
+
+        def tolerance_for_join(join: Join, before: Segment, after: Segment) -> float | None:
+            if not blend_rapids and (before.kind == "rapid" or after.kind == "rapid"):
+                return None
+            return constant
+
+    segments = path.segments
+    m = len(segments)
+    trim_start = np.zeros(m)
+    trim_end = np.zeros(m)
+    blends: dict[int, Blend] = {}
+    for join in classify_joins(path):
+        if join.kind != "corner" or join.angle > max_blend_angle:
+            continue
+        before, after = segments[join.index], segments[join.index + 1]
+        if before.rotary_only or after.rotary_only:
+            continue
+        if not isinstance(before, (Line, HelicalArc)) or not isinstance(after, (Line, HelicalArc)):
+            continue
+        tol = tolerance_for_join(join, before, after)
+        if tol is None or not tol > 0.0:
+            continue
+        designed = design_blend(before, after, tol)
+        if designed is None:
+            continue
+        blend, d = designed
+        blends[join.index] = blend
+        trim_end[join.index] = d
+        trim_start[join.index + 1] = d
+    out: list[Segment] = []
+    for i, seg in enumerate(segments):
+        s0, s1 = trim_start[i], seg.length - trim_end[i]
+        if s1 - s0 > _MIN_TRIM:
+            out.append(seg if (s0 == 0.0 and trim_end[i] == 0.0) else seg.trimmed(s0, s1))
+        if i in blends:
+            out.append(blends[i])
+    return Path(out, path.origin, path.skipped, path.source)

@@ -1,0 +1,134 @@
+"""A Path: segments concatenated with a global arc length, placed in machine coordinates."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from contourfeed.errors import GeometryError
+from contourfeed.path.segments import FloatArray, Segment
+
+
+@dataclass(frozen=True, slots=True)
+class SkippedBlock:
+    """A block that produced no segment (zero length).
+
+    Parameters
+    ----------
+    block : int
+        Index in ``Program.motions``.
+    line : int
+        Source line.
+    reason : str
+        Why it was skipped.
+    """
+
+    block: int
+    line: int
+    reason: str
+
+
+class Path:
+    """Segments in order with a global arc length ``s``.
+
+    Parameters
+    ----------
+    segments : sequence of Segment
+        In path order; consecutive segments must meet (checked to ``join_tolerance`` m).
+    origin : array_like (3,)
+        Machine coordinates (m) of program zero; the segments are already placed there.
+    skipped : sequence of SkippedBlock
+        Blocks that produced no segment.
+    source : str or None
+        Program file name, for messages.
+
+    Attributes
+    ----------
+    offsets : ndarray (M+1,)
+        Global s at the start of every segment and at the end of the path.
+    start_pose, end_pose, start_tangent, end_tangent, start_curvature, end_curvature : ndarray (M, 6)
+        x, x' and x'' at both ends of every segment (one-sided: each segment's own geometry).
+    """
+
+    def __init__(
+        self,
+        segments: list[Segment] | tuple[Segment, ...],
+        origin: FloatArray | tuple[float, float, float] = (0.0, 0.0, 0.0),
+        skipped: list[SkippedBlock] | tuple[SkippedBlock, ...] = (),
+        source: str | None = None,
+        *,
+        join_tolerance: float = 1e-9,
+    ) -> None:
+        self.segments: tuple[Segment, ...] = tuple(segments)
+        self.origin = np.asarray(origin, dtype=float).reshape(3)
+        self.skipped: tuple[SkippedBlock, ...] = tuple(skipped)
+        self.source = source
+        lengths = np.array([seg.length for seg in self.segments], dtype=float)
+        self.lengths = lengths
+        self.offsets = np.concatenate(([0.0], np.cumsum(lengths)))
+        m = len(self.segments)
+        ends = [seg.ends() for seg in self.segments]
+        shape = (m, 6)
+        self.start_pose = np.array([e[0][0] for e in ends]).reshape(shape)
+        self.end_pose = np.array([e[0][1] for e in ends]).reshape(shape)
+        self.start_tangent = np.array([e[1][0] for e in ends]).reshape(shape)
+        self.end_tangent = np.array([e[1][1] for e in ends]).reshape(shape)
+        self.start_curvature = np.array([e[2][0] for e in ends]).reshape(shape)
+        self.end_curvature = np.array([e[2][1] for e in ends]).reshape(shape)
+        if m > 1:
+            gap = np.linalg.norm(self.end_pose[:-1, :3] - self.start_pose[1:, :3], axis=1)
+            bad = np.flatnonzero(gap > join_tolerance)
+            if bad.size:
+                j = int(bad[0])
+                raise GeometryError(
+                    f"segments of blocks {self.segments[j].block} and {self.segments[j + 1].block} "
+                    f"do not meet (gap {gap[j]:.3g} m)"
+                )
+
+    def __len__(self) -> int:
+        return len(self.segments)
+
+    @property
+    def length(self) -> float:
+        """Total path parameter length (m, with rad for rotary-only segments)."""
+        return float(self.offsets[-1])
+
+    def locate(self, s: FloatArray) -> np.ndarray:
+        """Segment index (N,) for global s (N,); a join point belongs to the following segment."""
+        s = np.asarray(s, dtype=float)
+        return np.clip(np.searchsorted(self.offsets, s, side="right") - 1, 0, len(self.segments) - 1)
+
+    def evaluate(self, s: FloatArray, segment: np.ndarray | None = None) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Pose, x' and x'' at global s (N,), each sample with the geometry of ``segment`` (N,).
+
+        Parameters
+        ----------
+        s : array_like (N,)
+            Global path parameter in m.
+        segment : array_like of int (N,), optional
+            Segment index per sample (default: :meth:`locate`); a join point may be evaluated
+            with either neighbour (one-sided).
+
+        Returns
+        -------
+        x, dx, ddx : ndarray (N, 6)
+            Machine-coordinate pose (m, rad) and its derivatives w.r.t. s.
+        """
+        s = np.asarray(s, dtype=float).reshape(-1)
+        index = self.locate(s) if segment is None else np.asarray(segment, dtype=np.int64).reshape(-1)
+        if index.shape != s.shape:
+            raise ValueError("s and segment must have the same shape")
+        x = np.empty((len(s), 6))
+        dx = np.empty((len(s), 6))
+        ddx = np.empty((len(s), 6))
+        order = np.argsort(index, kind="stable")
+        sorted_index = index[order]
+        bounds = np.flatnonzero(np.diff(sorted_index)) + 1
+        for chunk in np.split(order, bounds):
+            if chunk.size == 0:
+                continue
+            j = int(index[chunk[0]])
+            local = s[chunk] - self.offsets[j]
+            x[chunk], dx[chunk], ddx[chunk] = self.segments[j].evaluate(local)
+        return x, dx, ddx
