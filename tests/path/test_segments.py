@@ -110,7 +110,7 @@ def test_orientation_is_linear_in_arc_length() -> None:
 def test_line_derivatives_and_orientation() -> None:
     line = Line(np.r_[0.1, 0.2, 0.3, 0.0, 0.1, 0.0], np.r_[0.11, 0.19, 0.35, 0.2, 0.1, -0.3], LINE_INFO)
     err1, err2 = derivative_errors(line)
-    assert err1 < 1e-9 and err2 == 0.0
+    assert err1 < 1e-12 and err2 == 0.0
     assert speed_error(line) < 1e-15
     assert not line.rotary_only
     assert line.length == pytest.approx(np.sqrt(0.01**2 + 0.01**2 + 0.05**2), rel=1e-15)

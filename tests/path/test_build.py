@@ -1,0 +1,125 @@
+"""Program -> Path: units, placement, feeds, zero-length blocks, joins and one-sided evaluation."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from contourfeed.errors import GeometryError
+from contourfeed.nc.program import Event, Motion, PathControl, Program
+from contourfeed.path.build import build_path
+
+ORIGIN = (0.25, -0.1, 0.6)
+
+
+def _program(*motions: Motion) -> Program:
+    return Program("test.ngc", tuple(motions))
+
+
+def square_with_arc(units: str = "mm", scale: float = 1.0) -> Program:
+    k = scale
+    return _program(
+        Motion(1, "rapid", (0, 0, 5 * k, 0, 0, 0), (0, 0, 0, 0, 0, 0), None, units),
+        Motion(2, "line", (0, 0, 0, 0, 0, 0), (10 * k, 0, 0, 0, 0, 0), 600.0, units),
+        Motion(3, "arc", (10 * k, 0, 0, 0, 0, 0), (10 * k, 10 * k, 0, 0, 0, 90), 600.0, units,
+               center=(10 * k, 5 * k, 0), normal=(0, 0, 1)),
+        Motion(4, "line", (10 * k, 10 * k, 0, 0, 0, 90), (10 * k, 10 * k, 0, 0, 0, 90), 600.0, units),
+        Event(5, "dwell", 1.0),
+        Motion(6, "line", (10 * k, 10 * k, 0, 0, 0, 90), (10 * k, 10 * k, 0, 30, 0, 90), 360.0, units),
+    )
+
+
+def test_units_placement_and_feeds_mm() -> None:
+    path = build_path(square_with_arc(), ORIGIN)
+    assert [seg.kind for seg in path.segments] == ["rapid", "line", "arc", "line"]
+    assert [(s.block, s.line, s.reason) for s in path.skipped] == [(3, 4, "zero length")]
+    assert np.allclose(path.start_pose[0], [0.25, -0.1, 0.605, 0, 0, 0], atol=1e-15)
+    assert np.allclose(path.end_pose[1, :3], [0.26, -0.1, 0.6], atol=1e-15)
+    assert path.segments[0].feed is None
+    assert path.segments[1].feed == pytest.approx(0.01)  # 600 mm/min
+    arc = path.segments[2]
+    assert arc.length == pytest.approx(math.pi * 0.005, rel=1e-14)
+    assert np.allclose(path.end_pose[2], [0.26, -0.09, 0.6, 0, 0, math.pi / 2], atol=1e-15)
+    # counter-clockwise about +z from the bottom of the circle: a half circle bulging to +x
+    x, _, _ = path.evaluate(np.array([path.offsets[2] + arc.length / 2]))
+    assert np.allclose(x[0, :3], [0.265, -0.095, 0.6], atol=1e-15)
+    rotary = path.segments[3]
+    assert rotary.rotary_only and rotary.length == pytest.approx(math.radians(30))
+    assert rotary.feed == pytest.approx(math.radians(360.0) / 60.0)  # degrees per minute -> rad/s
+    assert path.offsets.shape == (5,)
+
+
+def test_inch_program_matches_mm_program() -> None:
+    inch = build_path(square_with_arc("inch", 1.0 / 25.4), ORIGIN)
+    mm = build_path(square_with_arc("mm", 1.0), ORIGIN)
+    assert np.allclose(inch.offsets, mm.offsets, rtol=1e-14, atol=1e-16)
+    s = np.linspace(0, mm.length, 50)
+    for a, b in zip(inch.evaluate(s), mm.evaluate(s)):
+        assert np.abs(a - b).max() < 1e-12
+    assert inch.segments[1].feed == pytest.approx(600.0 * 0.0254 / 60.0)  # 600 inch/min
+
+
+def test_units_switch_mid_program_is_continuous() -> None:
+    program = _program(
+        Motion(1, "line", (0, 0, 0, 0, 0, 0), (25.4, 0, 0, 0, 0, 0), 100.0, "mm"),
+        Motion(2, "line", (1, 0, 0, 0, 0, 0), (1, 1, 0, 0, 0, 0), 10.0, "inch"),
+    )
+    path = build_path(program)
+    assert np.allclose(path.end_pose[0], path.start_pose[1], atol=1e-16)
+    assert path.segments[1].length == pytest.approx(0.0254)
+
+
+def test_segments_meet_exactly_and_evaluate_is_one_sided() -> None:
+    path = build_path(square_with_arc(), ORIGIN)
+    gaps = np.abs(path.end_pose[:-1] - path.start_pose[1:]).max()
+    assert gaps < 1e-15
+    join = path.offsets[2]  # line -> tangent arc: same tangent, curvature jumps from 0 to 200 1/m
+    x_before, dx_before, ddx_before = path.evaluate(np.array([join]), np.array([1]))
+    x_after, dx_after, ddx_after = path.evaluate(np.array([join]), np.array([2]))
+    assert np.abs(x_before - x_after).max() < 1e-15
+    assert np.allclose(dx_before[0, :3], [1, 0, 0]) and np.allclose(dx_after[0, :3], [1, 0, 0], atol=1e-15)
+    assert np.allclose(dx_after[0, 3:], [0, 0, (math.pi / 2) / (math.pi * 0.005)], rtol=1e-14)
+    assert np.allclose(ddx_before, 0.0) and np.allclose(ddx_after[0, :3], [0, 200.0, 0], rtol=1e-12, atol=1e-12)
+    assert path.locate(np.array([0.0, join, path.length]))[1] == 2
+    assert np.array_equal(path.locate(np.array([0.0, path.length])), [0, 3])
+    # the per-end arrays equal one-sided evaluations
+    assert np.abs(path.end_tangent[1] - dx_before[0]).max() == 0.0
+    assert np.abs(path.start_curvature[2] - ddx_after[0]).max() == 0.0
+
+
+def test_evaluate_matches_segment_geometry_in_any_order() -> None:
+    path = build_path(square_with_arc(), ORIGIN)
+    rng = np.random.default_rng(1)
+    s = rng.uniform(0, path.length, 300)
+    x, dx, ddx = path.evaluate(s)
+    index = path.locate(s)
+    for k in range(0, 300, 37):
+        seg = path.segments[index[k]]
+        ref = seg.evaluate(np.array([s[k] - path.offsets[index[k]]]))
+        assert np.abs(ref[0][0] - x[k]).max() == 0.0 and np.abs(ref[1][0] - dx[k]).max() == 0.0
+
+
+def test_path_control_is_converted_to_metres() -> None:
+    control = PathControl("G64", 0.004, 0.001)
+    program = _program(Motion(1, "line", (0, 0, 0, 0, 0, 0), (1, 0, 0, 0, 0, 0), 10.0, "inch", path_control=control))
+    seg = build_path(program).segments[0]
+    assert seg.info.control.tolerance == pytest.approx(0.004 * 0.0254)
+    assert seg.info.control.naive_cam_tolerance == pytest.approx(0.001 * 0.0254)
+
+
+def test_discontinuous_program_is_a_geometry_error() -> None:
+    program = _program(
+        Motion(1, "line", (0, 0, 0, 0, 0, 0), (1, 0, 0, 0, 0, 0), 10.0, "mm"),
+        Motion(7, "line", (2, 0, 0, 0, 0, 0), (3, 0, 0, 0, 0, 0), 10.0, "mm"),
+    )
+    with pytest.raises(GeometryError, match="do not meet"):
+        build_path(program)
+
+
+def test_bad_feed_names_the_line() -> None:
+    program = _program(Motion(9, "line", (0, 0, 0, 0, 0, 0), (1, 0, 0, 0, 0, 0), 0.0, "mm"))
+    with pytest.raises(GeometryError) as info:
+        build_path(program)
+    assert info.value.format().startswith("test.ngc:9: error:")
