@@ -37,16 +37,20 @@ def _perpendicular(t: np.ndarray, rng: np.random.Generator) -> np.ndarray:
 
 def _arc_motion(line: int, corner: np.ndarray, tangent: np.ndarray, radius: float, sweep: float, arriving: bool,
                 rng: np.random.Generator, abc0: np.ndarray, abc1: np.ndarray, control: PathControl) -> Motion:
-    """A planar arc of the given sweep that arrives at (or leaves) ``corner`` with ``tangent``."""
-    n = _perpendicular(tangent, rng)
-    centre = corner + radius * np.cross(n, tangent)
-    r = corner - centre
+    """An arc (helical half of the time) of the given sweep arriving at (or leaving) ``corner`` with ``tangent``."""
+    pitch_angle = rng.uniform(-0.3, 0.3) if rng.random() < 0.5 else 0.0
+    n = math.cos(pitch_angle) * _perpendicular(tangent, rng) + math.sin(pitch_angle) * tangent
+    e_t = _unit(tangent - (tangent @ n) * n)  # circular part of the tangent
+    e_r = np.cross(e_t, n)  # radial direction at the corner (n x e_r = e_t)
+    centre = corner - radius * e_r
+    rise = radius * math.tan(pitch_angle) * sweep  # axial advance over the sweep
     sign = -1.0 if arriving else 1.0
     c, s = math.cos(sign * sweep), math.sin(sign * sweep)
-    other = centre + c * r + s * np.cross(n, r)
+    other = centre + radius * (c * e_r + s * np.cross(n, e_r)) + sign * rise * n
     start, end = (other, corner) if arriving else (corner, other)
-    return Motion(line, "arc", (*start, *abc0), (*end, *abc1), 600.0, "mm", center=tuple(centre), normal=tuple(n),
-                  path_control=control)
+    axis_point = centre - rise * n if arriving else centre
+    return Motion(line, "arc", (*start, *abc0), (*end, *abc1), 600.0, "mm", center=tuple(axis_point),
+                  normal=tuple(n), path_control=control)
 
 
 def random_corner(rng: np.random.Generator, angle: float, *, tiny: bool = False,
@@ -288,3 +292,25 @@ def test_naive_cam_merges_nearly_collinear_lines_within_q() -> None:
     assert len(merge_collinear(build_path(_polyline_program(points, None)))) == 300
     feeds = [600.0] * 100 + [300.0] * 200
     assert len(merge_collinear(build_path(_polyline_program(points, q, feeds)))) >= 3
+
+
+def test_line_blend_deviation_formula_matches_the_sampled_measure() -> None:
+    from contourfeed.path.blend import Blend as _Blend
+    from contourfeed.path.corners import blend_deviation, line_blend_deviation
+    from contourfeed.path.segments import Line, SegmentInfo
+
+    info = SegmentInfo(block=0, line=1, kind="line", feed=0.01)
+    worst = 0.0
+    for angle in np.linspace(0.001, MAX_BLEND_ANGLE, 60):
+        t0 = np.array([1.0, 0.0, 0.0])
+        t1 = np.array([math.cos(angle), math.sin(angle), 0.0])
+        before = Line(np.r_[-t0, 0, 0, 0], np.zeros(6), info)
+        after = Line(np.zeros(6), np.r_[t1, 0, 0, 0], info)
+        d = 0.5
+        a, b = before.evaluate(np.array([1 - d])), after.evaluate(np.array([d]))
+        blend = _Blend(tuple(v[0] for v in a), tuple(v[0] for v in b), info, (d, d))
+        sampled = blend_deviation(blend, before, 1 - d, after, d)
+        formula = d * line_blend_deviation(angle)
+        assert sampled <= formula * (1 + 1e-6)
+        worst = max(worst, abs(sampled / formula - 1))
+    assert worst < 1e-3

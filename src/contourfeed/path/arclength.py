@@ -40,22 +40,20 @@ class ArcLengthTable:
     def __init__(self, speed: Callable[[FloatArray], FloatArray], t0: float, t1: float) -> None:
         self._speed = speed
         panels = 4
-        breaks, lengths = self._table(t0, t1, panels)
         while True:
-            finer_breaks, finer_lengths = self._table(t0, t1, 2 * panels)
-            total, finer_total = lengths.sum(), finer_lengths.sum()
-            breaks, lengths, panels = finer_breaks, finer_lengths, 2 * panels
-            if abs(finer_total - total) <= 1e-15 * finer_total or panels >= _MAX_PANELS:
+            # this table (panels) and the next finer one (2 panels) in one quadrature call
+            coarse = np.linspace(t0, t1, panels + 1)
+            fine = np.linspace(t0, t1, 2 * panels + 1)
+            both = self._integral(np.concatenate((coarse[:-1], fine[:-1])), np.concatenate((coarse[1:], fine[1:])))
+            total, finer = both[:panels].sum(), both[panels:]
+            breaks, lengths, panels = fine, finer, 2 * panels
+            if abs(finer.sum() - total) <= 1e-15 * finer.sum() or panels >= _MAX_PANELS:
                 break
         if not np.all(lengths > 0.0):
             raise GeometryError("curve with a stationary point: its arc length cannot parameterise it")
         self.breaks: FloatArray = breaks
         self.cumulative: FloatArray = np.concatenate(([0.0], np.cumsum(lengths)))
         self.length = float(self.cumulative[-1])
-
-    def _table(self, t0: float, t1: float, panels: int) -> tuple[FloatArray, FloatArray]:
-        breaks = np.linspace(t0, t1, panels + 1)
-        return breaks, self._integral(breaks[:-1], breaks[1:])
 
     def _integral(self, a: FloatArray, b: FloatArray) -> FloatArray:
         """Gauss-Legendre integral of the speed over [a, b], elementwise; a, b (N,)."""

@@ -35,7 +35,7 @@ from contourfeed.errors import GeometryError
 from contourfeed.path.arclength import ArcLengthTable
 from contourfeed.path.segments import FloatArray, Segment, SegmentInfo
 
-_HERMITE = np.array([[1.0, 1.0, 1.0], [3.0, 4.0, 5.0], [6.0, 12.0, 20.0]])
+_HERMITE_INVERSE = np.linalg.inv(np.array([[1.0, 1.0, 1.0], [3.0, 4.0, 5.0], [6.0, 12.0, 20.0]]))
 _POWERS = np.arange(6)
 
 
@@ -45,7 +45,7 @@ def quintic_coefficients(
     """Coefficients (6, D) of q(u) = sum_k c_k u^k with q, q', q'' given at u = 0 and u = 1."""
     c0, c1, c2 = a, da, 0.5 * dda
     rhs = np.stack([b - c0 - c1 - c2, db - c1 - 2.0 * c2, ddb - 2.0 * c2])
-    return np.vstack([c0, c1, c2, np.linalg.solve(_HERMITE, rhs)])
+    return np.vstack([c0, c1, c2, _HERMITE_INVERSE @ rhs])
 
 
 def polynomial_derivatives(coefficients: FloatArray, u: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -71,7 +71,7 @@ class Blend(Segment):
         Length (m) taken from the end of the block before and the start of the block after.
     """
 
-    __slots__ = ("coefficients", "chord", "length", "info", "trim", "_table", "_offset")
+    __slots__ = ("coefficients", "chord", "length", "info", "trim", "_table", "_offset", "_ends", "_velocity")
 
     def __init__(
         self,
@@ -87,16 +87,27 @@ class Blend(Segment):
             raise GeometryError(f"blend between coincident points (block {info.block})")
         self.chord = chord
         self.coefficients = quintic_coefficients(a, chord * da, chord**2 * dda, b, chord * db, chord**2 * ddb)
+        # coefficients of q'_xyz(u), highest power first, for Horner's scheme in _speed
+        self._velocity = (np.arange(1, 6)[:, None] * self.coefficients[1:, :3])[::-1].copy()
         self._table = ArcLengthTable(self._speed, 0.0, 1.0)
         self.length = self._table.length
         self.info = info
         self.trim = trim
         self._offset = 0.0
+        # the end states are the neighbours' own (G2 by construction): no Newton solve needed
+        self._ends = (np.stack([a, b]), np.stack([da, db]), np.stack([dda, ddb]))
 
     def _speed(self, u: FloatArray) -> FloatArray:
-        shape = np.shape(u)
-        _, dq, _ = polynomial_derivatives(self.coefficients[:, :3], np.reshape(u, -1))
-        return np.linalg.norm(dq, axis=1).reshape(shape)
+        u = np.asarray(u, dtype=float)
+        c = self._velocity
+        x = c[0, 0] * u + c[1, 0]
+        y = c[0, 1] * u + c[1, 1]
+        z = c[0, 2] * u + c[1, 2]
+        for k in range(2, 5):
+            x = x * u + c[k, 0]
+            y = y * u + c[k, 1]
+            z = z * u + c[k, 2]
+        return np.sqrt(x * x + y * y + z * z)
 
     def parameter(self, s: FloatArray) -> FloatArray:
         """Polynomial parameter u (N,) at local arc length s (N,)."""
@@ -108,6 +119,11 @@ class Blend(Segment):
         along = np.einsum("ij,ij->i", dq[:, :3], ddq[:, :3])[:, None] / speed2
         return q, dq / np.sqrt(speed2), (ddq - dq * along) / speed2
 
+    def ends(self) -> tuple[FloatArray, FloatArray, FloatArray]:
+        if self._ends is not None:
+            return self._ends
+        return self.evaluate(np.array([0.0, self.length]))
+
     def polynomial(self, u: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
         """q(u), q'(u), q''(u) in the polynomial parameter (for deviation checks)."""
         return polynomial_derivatives(self.coefficients, u)
@@ -118,4 +134,5 @@ class Blend(Segment):
             setattr(part, name, getattr(self, name))
         part._offset = self._offset + s0
         part.length = s1 - s0
+        part._ends = None
         return part

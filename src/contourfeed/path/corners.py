@@ -100,7 +100,12 @@ class Join:
 
 def turn_angle(t0: FloatArray, t1: FloatArray) -> FloatArray:
     """Angle (rad) between direction vectors t0, t1 (..., 3), robust near 0 and pi."""
-    cross = np.linalg.norm(np.cross(t0, t1), axis=-1)
+    t0, t1 = np.asarray(t0, dtype=float), np.asarray(t1, dtype=float)
+    cross = np.sqrt(
+        (t0[..., 1] * t1[..., 2] - t0[..., 2] * t1[..., 1]) ** 2
+        + (t0[..., 2] * t1[..., 0] - t0[..., 0] * t1[..., 2]) ** 2
+        + (t0[..., 0] * t1[..., 1] - t0[..., 1] * t1[..., 0]) ** 2
+    )
     return np.arctan2(cross, np.einsum("...i,...i->...", t0, t1))
 
 
@@ -282,6 +287,21 @@ def blend_deviation(blend: Blend, before: Segment, s_before: float, after: Segme
     return max(blend_to_prog, prog_to_blend)
 
 
+def line_blend_deviation(angle: float | FloatArray) -> float | FloatArray:
+    """Deviation of the blend between two lines per unit trim length d, for a turn ``angle`` (rad).
+
+    With A = C - d t0, B = C + d t1, lam = |B - A| = 2 d cos(angle/2) and zero end curvature,
+    the quintic's midpoint is q(1/2) = (A + B)/2 + (5/32) lam (t0 - t1), so
+
+        |q(1/2) - C| / d = 2 sin(angle/2) (1/2 - (5/16) cos(angle/2)),
+
+    and by the blend's mirror symmetry about the corner's bisector this is the two-sided
+    distance to the corner (checked against the sampled measure in the tests).
+    """
+    half = np.asarray(angle, dtype=float) / 2.0
+    return 2.0 * np.sin(half) * (0.5 - (5.0 / 16.0) * np.cos(half))
+
+
 def _share(seg: Segment) -> float:
     return seg.length * (ARC_SHARE if isinstance(seg, HelicalArc) else LINE_SHARE)
 
@@ -305,6 +325,22 @@ def design_blend(before: Segment, after: Segment, tolerance: float) -> tuple[Ble
     """
     d_max = min(_share(before), _share(after))
     d = d_max
+    if isinstance(before, Line) and isinstance(after, Line):
+        # Scale-invariant: the blend between two lines is d times a shape that depends only on
+        # the turn angle, and its largest deviation is at the midpoint (see line_blend_deviation).
+        angle = float(turn_angle(before.end[:3] - before.start[:3], after.end[:3] - after.start[:3]))
+        ratio = line_blend_deviation(angle)
+        if ratio > 0.0:
+            d = min(d_max, TOLERANCE_MARGIN * tolerance / ratio)
+        if d <= _MIN_TRIM:
+            return None
+        start = before.evaluate(np.array([before.length - d]))
+        end = after.evaluate(np.array([d]))
+        try:
+            blend = Blend(tuple(v[0] for v in start), tuple(v[0] for v in end), _blend_info(before, after), (d, d))
+        except GeometryError:
+            return None
+        return blend, d
     for _ in range(60):
         if d <= _MIN_TRIM:
             return None

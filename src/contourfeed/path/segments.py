@@ -177,6 +177,10 @@ class Line(Segment):
         dx = np.broadcast_to(self._rate, x.shape).copy()
         return x, dx, np.zeros_like(x)
 
+    def ends(self) -> tuple[FloatArray, FloatArray, FloatArray]:
+        rate = np.stack([self._rate, self._rate])
+        return np.stack([self.start, self.start + self.length * self._rate]), rate, np.zeros((2, 6))
+
     def trimmed(self, s0: float, s1: float) -> Line:
         x, _, _ = self.evaluate(np.array([s0, s1]))
         return Line(x[0], x[1], self.info)
