@@ -89,16 +89,33 @@ def test_segments_meet_exactly_and_evaluate_is_one_sided() -> None:
     assert np.abs(path.start_curvature[2] - ddx_after[0]).max() == 0.0
 
 
-def test_evaluate_matches_segment_geometry_in_any_order() -> None:
-    path = build_path(square_with_arc(), ORIGIN)
+@pytest.mark.parametrize("smoothed", [False, True])
+def test_vectorised_evaluate_matches_each_segment_in_any_order(smoothed: bool) -> None:
+    program = square_with_arc()
+    motions = list(program.motions) + [
+        Motion(7, "line", (10, 10, 0, 30, 0, 90), (15, 12, 1, 30, 0, 90), 600.0, "mm"),
+        Motion(8, "arc", (15, 12, 1, 30, 0, 90), (15, 12.2, 4, 30, 10, 90), 600.0, "mm", center=(15, 14, 0),
+               normal=(0, 0, -1), turns=1),  # helix with a radius mismatch: a spiral, own evaluation
+        Motion(9, "arc", (15, 12.2, 4, 30, 10, 90), (17, 14.2, 2, 30, 10, 90), 600.0, "mm", center=(15, 14.2, 0),
+               normal=(0, 1, 0)),
+        Motion(10, "line", (17, 14.2, 2, 30, 10, 90), (12, 14, 3, 0, 0, 0), 600.0, "mm"),
+    ]
+    path = build_path(Program("v.ngc", tuple(motions)), ORIGIN)
+    if smoothed:
+        from contourfeed.path.corners import smooth_corners
+
+        path = smooth_corners(path, 0.01e-3)
+        assert any(seg.kind == "blend" for seg in path.segments)
     rng = np.random.default_rng(1)
-    s = rng.uniform(0, path.length, 300)
-    x, dx, ddx = path.evaluate(s)
-    index = path.locate(s)
-    for k in range(0, 300, 37):
+    s = rng.uniform(0, path.length, 3000)
+    index = rng.integers(0, len(path), 3000)
+    s = path.offsets[index] + rng.uniform(0, 1, 3000) * path.lengths[index]
+    x, dx, ddx = path.evaluate(s, index)
+    for k in range(3000):
         seg = path.segments[index[k]]
         ref = seg.evaluate(np.array([s[k] - path.offsets[index[k]]]))
-        assert np.abs(ref[0][0] - x[k]).max() == 0.0 and np.abs(ref[1][0] - dx[k]).max() == 0.0
+        for got, want in zip((x[k], dx[k], ddx[k]), ref):
+            assert np.abs(got - want[0]).max() <= 1e-11 * max(1.0, np.abs(want).max())
 
 
 def test_path_control_is_converted_to_metres() -> None:

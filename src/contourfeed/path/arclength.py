@@ -23,6 +23,8 @@ FloatArray = NDArray[np.float64]
 _NODES, _WEIGHTS = np.polynomial.legendre.leggauss(16)
 _MAX_PANELS = 1024
 _NEWTON_ITERATIONS = 40
+_NEWTON_TOLERANCE = 1e-15
+"""Newton stops once |s(t) - s| <= this times the curve length (then one more step is taken)."""
 
 
 class ArcLengthTable:
@@ -74,11 +76,13 @@ class ArcLengthTable:
         t_lo, t_hi = self.breaks[panel], self.breaks[panel + 1]
         s_lo, s_hi = self.cumulative[panel], self.cumulative[panel + 1]
         t = t_lo + (s - s_lo) / (s_hi - s_lo) * (t_hi - t_lo)
-        scale = max(self.length, 1e-300)
-        for _ in range(_NEWTON_ITERATIONS):
-            residual = s_lo + self._integral(t_lo, t) - s
-            step = residual / self._speed(t)
-            t = np.clip(t - step, t_lo, t_hi)
-            if np.all(np.abs(residual) <= 4e-16 * scale):
+        tolerance = _NEWTON_TOLERANCE * self.length
+        active = np.arange(len(s))
+        for _ in range(_NEWTON_ITERATIONS):  # Newton on the samples not yet converged
+            a = t[active]
+            residual = s_lo[active] + self._integral(t_lo[active], a) - s[active]
+            t[active] = np.clip(a - residual / self._speed(a), t_lo[active], t_hi[active])
+            active = active[np.abs(residual) > tolerance]
+            if active.size == 0:
                 break
         return t

@@ -7,7 +7,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from contourfeed.errors import GeometryError
-from contourfeed.path.segments import FloatArray, Segment
+from contourfeed.path.batch import BlendBatch, HelixBatch, LineBatch
+from contourfeed.path.blend import Blend
+from contourfeed.path.segments import FloatArray, HelicalArc, Line, Segment
+
+_OWN, _LINES, _HELICES, _BLENDS = 0, 1, 2, 3
 
 
 @dataclass(frozen=True, slots=True)
@@ -76,6 +80,7 @@ class Path:
         self.end_tangent = np.array([e[1][1] for e in ends]).reshape(shape)
         self.start_curvature = np.array([e[2][0] for e in ends]).reshape(shape)
         self.end_curvature = np.array([e[2][1] for e in ends]).reshape(shape)
+        self._build_batches()
         if m > 1:
             gap = np.linalg.norm(self.end_pose[:-1, :3] - self.start_pose[1:, :3], axis=1)
             bad = np.flatnonzero(gap > join_tolerance)
@@ -85,6 +90,25 @@ class Path:
                     f"segments of blocks {self.segments[j].block} and {self.segments[j + 1].block} "
                     f"do not meet (gap {gap[j]:.3g} m)"
                 )
+
+    def _build_batches(self) -> None:
+        """Group segments by form for vectorised evaluation (see ``contourfeed.path.batch``)."""
+        lines, helices, blends = [], [], []
+        self._batch_kind = np.full(len(self.segments), _OWN, dtype=np.int8)
+        self._batch_row = np.zeros(len(self.segments), dtype=np.int64)
+        for j, seg in enumerate(self.segments):
+            if type(seg) is Line:
+                group, kind = lines, _LINES
+            elif type(seg) is HelicalArc and seg._table is None:
+                group, kind = helices, _HELICES
+            elif type(seg) is Blend and seg._offset == 0.0 and seg._ends is not None:
+                group, kind = blends, _BLENDS
+            else:
+                continue
+            self._batch_kind[j] = kind
+            self._batch_row[j] = len(group)
+            group.append(seg)
+        self._batches = {_LINES: LineBatch(lines), _HELICES: HelixBatch(helices), _BLENDS: BlendBatch(blends)}
 
     def __len__(self) -> int:
         return len(self.segments)
@@ -119,16 +143,22 @@ class Path:
         index = self.locate(s) if segment is None else np.asarray(segment, dtype=np.int64).reshape(-1)
         if index.shape != s.shape:
             raise ValueError("s and segment must have the same shape")
+        if index.size and (index.min() < 0 or index.max() >= len(self.segments)):
+            raise IndexError("segment index out of range")
         x = np.empty((len(s), 6))
         dx = np.empty((len(s), 6))
         ddx = np.empty((len(s), 6))
-        order = np.argsort(index, kind="stable")
-        sorted_index = index[order]
-        bounds = np.flatnonzero(np.diff(sorted_index)) + 1
-        for chunk in np.split(order, bounds):
-            if chunk.size == 0:
-                continue
-            j = int(index[chunk[0]])
-            local = s[chunk] - self.offsets[j]
-            x[chunk], dx[chunk], ddx[chunk] = self.segments[j].evaluate(local)
+        local = s - self.offsets[index]
+        kinds = self._batch_kind[index]
+        for kind, batch in self._batches.items():
+            chosen = np.flatnonzero(kinds == kind)
+            if chosen.size:
+                x[chosen], dx[chosen], ddx[chosen] = batch.evaluate(self._batch_row[index[chosen]], local[chosen])
+        own = np.flatnonzero(kinds == _OWN)
+        if own.size:
+            order = own[np.argsort(index[own], kind="stable")]
+            bounds = np.flatnonzero(np.diff(index[order])) + 1
+            for chunk in np.split(order, bounds):
+                j = int(index[chunk[0]])
+                x[chunk], dx[chunk], ddx[chunk] = self.segments[j].evaluate(local[chunk])
         return x, dx, ddx

@@ -1,0 +1,137 @@
+"""Vectorised evaluation of many segments of one kind at once.
+
+A path of a CAM program has tens of thousands of segments; evaluating them one Python call
+at a time costs more than the arithmetic. These batches gather the parameters of all lines,
+all circular helices and all blends of a path into arrays and evaluate any samples of them in
+a few numpy operations, with the same formulas as the segment classes (results agree to
+rounding, ~1e-16 relative). Segments of other forms (spiral arcs, trimmed blends) are
+evaluated by their own class.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from contourfeed.path.arclength import _NEWTON_ITERATIONS, _NEWTON_TOLERANCE, _NODES, _WEIGHTS
+from contourfeed.path.blend import Blend
+from contourfeed.path.segments import FloatArray, HelicalArc, Line
+
+Evaluation = tuple[FloatArray, FloatArray, FloatArray]
+
+
+class LineBatch:
+    """All lines of a path: x = start + rate * s."""
+
+    def __init__(self, lines: list[Line]) -> None:
+        self.start = np.array([seg.start for seg in lines]).reshape(-1, 6)
+        self.rate = np.array([seg._rate for seg in lines]).reshape(-1, 6)
+
+    def evaluate(self, row: np.ndarray, s: FloatArray) -> Evaluation:
+        rate = self.rate[row]
+        return self.start[row] + s[:, None] * rate, rate, np.zeros_like(rate)
+
+
+class HelixBatch:
+    """All circular helical arcs (equal start and end radius) of a path."""
+
+    def __init__(self, arcs: list[HelicalArc]) -> None:
+        def gather(name: str) -> np.ndarray:
+            return np.array([getattr(seg, name) for seg in arcs], dtype=float)
+
+        self.center, self.u, self.v, self.normal = (gather(n).reshape(-1, 3) for n in ("center", "u", "v", "normal"))
+        self.radius = gather("r0")
+        self.theta = gather("theta")
+        self.full_length = gather("full_length")
+        self.offset = gather("offset")
+        self.h = gather("h")
+        self.abc0 = np.array([seg.start[3:] for seg in arcs]).reshape(-1, 3)
+        self.abc_rate = np.array([(seg.end[3:] - seg.start[3:]) / seg.full_length for seg in arcs]).reshape(-1, 3)
+
+    def evaluate(self, row: np.ndarray, s: FloatArray) -> Evaluation:
+        s_full = s + self.offset[row]
+        scale = self.theta[row] / self.full_length[row]
+        phi = s_full * scale
+        cos, sin = np.cos(phi)[:, None], np.sin(phi)[:, None]
+        u, v, n = self.u[row], self.v[row], self.normal[row]
+        radius = self.radius[row][:, None]
+        pitch = (self.h[row] / self.theta[row])[:, None]
+        e_r = cos * u + sin * v
+        e_t = -sin * u + cos * v
+        m = len(s)
+        x, dx, ddx = np.empty((m, 6)), np.empty((m, 6)), np.zeros((m, 6))
+        x[:, :3] = self.center[row] + radius * e_r + pitch * phi[:, None] * n
+        dx[:, :3] = (radius * e_t + pitch * n) * scale[:, None]
+        ddx[:, :3] = -radius * e_r * (scale**2)[:, None]
+        rate = self.abc_rate[row]
+        x[:, 3:] = self.abc0[row] + s_full[:, None] * rate
+        dx[:, 3:] = rate
+        return x, dx, ddx
+
+
+class BlendBatch:
+    """All untrimmed blends of a path: vectorised Newton inversion of their arc-length tables."""
+
+    def __init__(self, blends: list[Blend]) -> None:
+        self.coefficients = np.array([seg.coefficients for seg in blends]).reshape(-1, 6, 6)
+        self.velocity = np.array([seg._velocity for seg in blends]).reshape(-1, 5, 3)
+        panels = np.array([len(seg._table.breaks) - 1 for seg in blends], dtype=np.int64)
+        width = int(panels.max(initial=1)) + 1
+        self.panels = panels
+        self.breaks = np.ones((len(blends), width))
+        self.cumulative = np.full((len(blends), width), np.inf)
+        for r, seg in enumerate(blends):
+            self.breaks[r, : panels[r] + 1] = seg._table.breaks
+            self.cumulative[r, : panels[r] + 1] = seg._table.cumulative
+        self.length = np.array([seg._table.length for seg in blends], dtype=float)
+        self._steps = int(np.ceil(np.log2(width))) + 1
+
+    def _speed(self, row: np.ndarray, u: FloatArray) -> FloatArray:
+        """|q'_xyz(u)| for u (N, K) of blends row (N,)."""
+        c = self.velocity[row]  # (N, 5, 3)
+        xyz = [c[:, 0, j, None] * u + c[:, 1, j, None] for j in range(3)]
+        for k in range(2, 5):
+            xyz = [p * u + c[:, k, j, None] for j, p in enumerate(xyz)]
+        return np.sqrt(xyz[0] ** 2 + xyz[1] ** 2 + xyz[2] ** 2)
+
+    def _integral(self, row: np.ndarray, a: FloatArray, b: FloatArray) -> FloatArray:
+        half = 0.5 * (b - a)
+        nodes = (0.5 * (a + b))[:, None] + half[:, None] * _NODES[None, :]
+        return half * (self._speed(row, nodes) @ _WEIGHTS)
+
+    def parameter(self, row: np.ndarray, s: FloatArray) -> FloatArray:
+        """Polynomial parameter u at arc length s (N,) of blends row (N,)."""
+        s = np.clip(s, 0.0, self.length[row])
+        lo = np.zeros(len(s), dtype=np.int64)
+        hi = self.panels[row].copy()
+        for _ in range(self._steps):  # binary search: cumulative[lo] <= s < cumulative[hi]
+            mid = (lo + hi) // 2
+            below = self.cumulative[row, mid] <= s
+            lo = np.where(below & (mid > lo), mid, lo)
+            hi = np.where(below, hi, mid)
+        t_lo, t_hi = self.breaks[row, lo], self.breaks[row, lo + 1]
+        s_lo, s_hi = self.cumulative[row, lo], self.cumulative[row, lo + 1]
+        t = t_lo + (s - s_lo) / (s_hi - s_lo) * (t_hi - t_lo)
+        tolerance = _NEWTON_TOLERANCE * self.length[row]
+        active = np.arange(len(s))
+        for _ in range(_NEWTON_ITERATIONS):  # Newton on the samples not yet converged
+            r, a = row[active], t[active]
+            residual = s_lo[active] + self._integral(r, t_lo[active], a) - s[active]
+            t[active] = np.clip(a - residual / self._speed(r, a[:, None])[:, 0], t_lo[active], t_hi[active])
+            active = active[np.abs(residual) > tolerance[active]]
+            if active.size == 0:
+                break
+        return t
+
+    def evaluate(self, row: np.ndarray, s: FloatArray) -> Evaluation:
+        u = self.parameter(row, s)
+        k = np.arange(6)
+        powers = u[:, None] ** k
+        d_powers = k * u[:, None] ** np.maximum(k - 1, 0)
+        dd_powers = k * (k - 1) * u[:, None] ** np.maximum(k - 2, 0)
+        c = self.coefficients[row]
+        q = np.einsum("nk,nkd->nd", powers, c)
+        dq = np.einsum("nk,nkd->nd", d_powers, c)
+        ddq = np.einsum("nk,nkd->nd", dd_powers, c)
+        speed2 = np.einsum("ij,ij->i", dq[:, :3], dq[:, :3])[:, None]
+        along = np.einsum("ij,ij->i", dq[:, :3], ddq[:, :3])[:, None] / speed2
+        return q, dq / np.sqrt(speed2), (ddq - dq * along) / speed2
