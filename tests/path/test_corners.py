@@ -54,9 +54,13 @@ def _arc_motion(line: int, corner: np.ndarray, tangent: np.ndarray, radius: floa
 
 
 def random_corner(rng: np.random.Generator, angle: float, *, tiny: bool = False,
-                  control: PathControl = G64) -> Program:
-    """Two blocks (line or arc each) meeting at a corner that turns by ``angle`` (rad), in mm."""
-    corner = rng.uniform(-50, 50, 3)
+                  control: PathControl = G64, at_origin: bool = False) -> Program:
+    """Two blocks (line or arc each) meeting at a corner that turns by ``angle`` (rad), in mm.
+
+    ``tiny``: blocks of 1 um to 0.1 mm; ``at_origin``: the corner at program zero (so that
+    finite differences of sub-micrometre segments are not drowned by coordinate rounding).
+    """
+    corner = np.zeros(3) if at_origin else rng.uniform(-50, 50, 3)
     t_in = _unit(rng.normal(size=3))
     t_out = math.cos(angle) * t_in + math.sin(angle) * _perpendicular(t_in, rng)
     abc = [np.zeros(3), rng.uniform(-5, 5, 3) * (rng.random() < 0.5), rng.uniform(-5, 5, 3) * (rng.random() < 0.5)]
@@ -158,10 +162,13 @@ def test_random_corners_blend_within_tolerance_and_g2(seed: int, tiny: bool) -> 
 
 
 @pytest.mark.parametrize("seed", range(3))
-def test_blend_derivatives_and_arc_length(seed: int) -> None:
+@pytest.mark.parametrize("tiny", [False, True], ids=["blocks", "tiny"])
+def test_blend_derivatives_and_arc_length(seed: int, tiny: bool) -> None:
     rng = np.random.default_rng(77 + seed)
     for angle in np.radians([5.0, 60.0, 120.0, 175.0, 179.5]):
-        path = build_path(random_corner(rng, float(angle)))
+        # at program zero: a near-reversal blend is ~0.1 um wide, finer than differences of
+        # coordinates of ~50 mm can resolve
+        path = build_path(random_corner(rng, float(angle), tiny=tiny, at_origin=True))
         blend = next(seg for seg in smooth_corners(path).segments if isinstance(seg, Blend))
         err1, err2 = derivative_errors(blend)
         assert err1 < 1e-7 and err2 < 1e-7, (math.degrees(angle), err1, err2)
