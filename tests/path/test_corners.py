@@ -23,7 +23,7 @@ from contourfeed.path.segments import HelicalArc
 
 from .checks import derivative_errors, speed_error
 
-G64 = PathControl("G64", 0.01, None)  # P0.01 mm
+G64 = PathControl("G64", 0.01, 0.0)  # P0.01 Q0 (mm): blending, no merging
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
@@ -207,7 +207,7 @@ def test_tiny_cam_polyline_is_blended_everywhere_within_tolerance() -> None:
     radius, count, tol = 5.0, 200, 0.001
     phi = np.linspace(0, count * 0.01, count + 1)
     pts = np.c_[radius * np.cos(phi), radius * np.sin(phi), np.zeros_like(phi)]
-    control = PathControl("G64", tol, None)
+    control = PathControl("G64", tol, 0.0)  # Q0: no merging
     motions = tuple(Motion(k + 1, "line", (*pts[k], 0, 0, 0), (*pts[k + 1], 0, 0, 0), 900.0, "mm",
                            path_control=control) for k in range(count))
     path = build_path(Program("cam.ngc", motions))
@@ -275,8 +275,8 @@ def test_classification_of_joins() -> None:
     assert joins[4].angle == pytest.approx(math.pi)
 
 
-def _polyline_program(points: np.ndarray, q: float | None, feeds=None) -> Program:
-    control = PathControl("G64", 0.01, q)
+def _polyline_program(points: np.ndarray, q: float | None, feeds=None, p: float | None = 0.01) -> Program:
+    control = PathControl("G64", p, q)
     feeds = feeds if feeds is not None else [600.0] * (len(points) - 1)
     return Program("q.ngc", tuple(Motion(k + 1, "line", (*points[k], 0, 0, 0), (*points[k + 1], 0, 0, 0), feeds[k],
                                          "mm", path_control=control) for k in range(len(points) - 1)))
@@ -295,8 +295,10 @@ def test_naive_cam_merges_nearly_collinear_lines_within_q() -> None:
     dist = _polyline_distance(points * 1e-3, poly, cKDTree(poly))
     assert dist.max() <= q * 1e-3
     assert merged.segments[0].block == 0 and merged.segments[-1].info.last_block == 299
-    # without Q, or across a feed change, nothing merges there
-    assert len(merge_collinear(build_path(_polyline_program(points, None)))) == 300
+    # G64 P without Q merges with Q = P (LinuxCNC); plain G64, or across a feed change, does not
+    with_p = merge_collinear(build_path(_polyline_program(points, None, p=q)))
+    assert [seg.info.last_block for seg in with_p.segments] == [seg.info.last_block for seg in merged.segments]
+    assert len(merge_collinear(build_path(_polyline_program(points, None, p=None)))) == 300
     feeds = [600.0] * 100 + [300.0] * 200
     assert len(merge_collinear(build_path(_polyline_program(points, q, feeds)))) >= 3
 

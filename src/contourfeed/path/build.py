@@ -38,10 +38,15 @@ def _pose(values: tuple[float, ...], scale: float, origin: FloatArray) -> FloatA
 
 
 def _control(control: PathControl, scale: float) -> Control:
+    """Path control in m. G64 P without Q merges with Q = P, as LinuxCNC does (its ``rs274``
+    prints ``SET_NAIVECAM_TOLERANCE(P)`` for ``G64 P``; for plain G64 it sets 0, no merging)."""
+    naive = control.naive_cam_tolerance
+    if naive is None and control.mode == "G64":
+        naive = control.tolerance
     return Control(
         mode=control.mode,
         tolerance=None if control.tolerance is None else control.tolerance * scale,
-        naive_cam_tolerance=None if control.naive_cam_tolerance is None else control.naive_cam_tolerance * scale,
+        naive_cam_tolerance=None if naive is None or naive <= 0.0 else naive * scale,
     )
 
 

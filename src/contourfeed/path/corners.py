@@ -24,10 +24,10 @@ and stays an arc). Joins turning by more than ``max_blend_angle`` (default pi - 
 3000 / tol, which forces the same stop. Joins with a rapid stay corners unless
 ``blend_rapids``; joins with a rotary-only segment always stay corners.
 
-Merging (:func:`merge_collinear`, G64 Q, LinuxCNC's "naive CAM detector"): runs of
-consecutive feed lines with the same feed and fixed orientation whose intermediate vertices
-lie within Q of the chord from the run's first start to its last end (and project onto it in
-order) become one line.
+Merging (:func:`merge_collinear`, G64 Q, LinuxCNC's "naive CAM detector"; Q defaults to P
+as in LinuxCNC): runs of consecutive feed lines with the same feed and fixed orientation
+whose intermediate vertices lie within Q of the chord from the run's first start to its last
+end (and project onto it in order) become one line.
 
 G64 without P blends with :data:`DEFAULT_BLEND_TOLERANCE`. G61 and G61.1 never blend; their
 corners, and every corner left unblended, are the joins of kind ``"corner"`` that
@@ -230,14 +230,17 @@ def tolerance_from_program(join: Join, before: Segment, after: Segment, *, blend
 
     The path control of the block *before* the join decides, as in LinuxCNC (a block's
     termination condition): G64 P tol -> tol; G64 without P -> DEFAULT_BLEND_TOLERANCE;
-    G61 / G61.1 -> None. Joins with a rapid get None unless ``blend_rapids``.
+    G64 P0 -> None (zero tolerance: the corner is kept); G61 / G61.1 -> None. Joins with a
+    rapid get None unless ``blend_rapids``.
     """
     if not blend_rapids and (before.kind == "rapid" or after.kind == "rapid"):
         return None
     control = before.info.control
     if control.mode != "G64":
         return None
-    return DEFAULT_BLEND_TOLERANCE if control.tolerance is None else control.tolerance
+    if control.tolerance is None:
+        return DEFAULT_BLEND_TOLERANCE
+    return control.tolerance if control.tolerance > 0.0 else None
 
 
 def _point_segment_distance(points: FloatArray, a: FloatArray, b: FloatArray) -> FloatArray:
