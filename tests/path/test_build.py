@@ -140,3 +140,13 @@ def test_bad_feed_names_the_line() -> None:
     with pytest.raises(GeometryError) as info:
         build_path(program)
     assert info.value.format().startswith("test.ngc:9: error:")
+
+
+def test_zero_radius_arc_is_a_plunge_along_its_axis() -> None:
+    # rs274 prints such an arc (centre on the start point) for a small circle rounded to 4 decimals
+    program = _program(Motion(39, "arc", (0, 0, 0.01, 0, 0, 0), (0, 0, -0.0212, 0, 0, 0), 10.0, "inch",
+                              center=(0, 0, 0), normal=(0, 0, 1)))
+    path = build_path(program)
+    (seg,) = path.segments
+    assert seg.kind == "line" and seg.length == pytest.approx(0.0312 * 0.0254)
+    assert np.allclose(path.end_pose[0, :3], [0, 0, -0.0212 * 0.0254], atol=1e-16)

@@ -10,6 +10,7 @@ Zero-length blocks are skipped and recorded in ``Path.skipped``.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -50,6 +51,13 @@ def _control(control: PathControl, scale: float) -> Control:
     )
 
 
+def _on_axis(pose: FloatArray, center: FloatArray, normal: FloatArray) -> bool:
+    """Whether a pose lies on the arc axis (within ZERO_LENGTH)."""
+    n = normal / max(float(np.linalg.norm(normal)), 1e-300)
+    radial = pose[:3] - center
+    return float(np.linalg.norm(radial - (radial @ n) * n)) <= ZERO_LENGTH
+
+
 def segment_from_motion(motion: Motion, block: int, origin: FloatArray, source: str | None = None) -> Segment | None:
     """The segment of one motion block in SI machine coordinates, or ``None`` if of zero length.
 
@@ -85,7 +93,14 @@ def segment_from_motion(motion: Motion, block: int, origin: FloatArray, source: 
         if motion.center is None or motion.normal is None:
             raise GeometryError("arc without centre or axis", location=SourceLocation(source, motion.line))
         center = np.asarray(motion.center, dtype=float) * scale + origin
-        return HelicalArc(start, end, center, np.asarray(motion.normal, dtype=float), motion.turns, info)
+        normal = np.asarray(motion.normal, dtype=float)
+        if _on_axis(start, center, normal) and _on_axis(end, center, normal):
+            # a "helix" of zero radius (e.g. rs274's rounded output of a plunge circle): a line
+            # along the axis is the same motion
+            if float(np.linalg.norm(delta)) <= ZERO_LENGTH:
+                return None
+            return Line(start, end, replace(info, kind="line"))
+        return HelicalArc(start, end, center, normal, motion.turns, info)
     if float(np.linalg.norm(delta[:3])) <= ZERO_LENGTH and float(np.linalg.norm(delta[3:])) <= ZERO_LENGTH:
         return None
     return Line(start, end, info)
