@@ -15,6 +15,7 @@ from contourfeed.path.corners import (
     DEFAULT_BLEND_TOLERANCE,
     MAX_BLEND_ANGLE,
     classify_joins,
+    corner_joins,
     merge_collinear,
     smooth_corners,
 )
@@ -229,7 +230,7 @@ def test_exact_path_modes_keep_corners_and_list_them() -> None:
         path = build_path(program)
         smoothed = smooth_corners(path)
         assert len(smoothed) == 2
-        (join,) = [j for j in classify_joins(smoothed) if j.kind == "corner"]
+        (join,) = corner_joins(smoothed)
         assert join.angle == pytest.approx(math.radians(60.0), abs=1e-9)
         assert join.s == pytest.approx(path.segments[0].length)
         assert (join.line_before, join.line_after) == (1, 2)

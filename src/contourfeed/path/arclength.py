@@ -57,6 +57,18 @@ class ArcLengthTable:
         self.cumulative: FloatArray = np.concatenate(([0.0], np.cumsum(lengths)))
         self.length = float(self.cumulative[-1])
 
+    @classmethod
+    def from_table(
+        cls, speed: Callable[[FloatArray], FloatArray], breaks: FloatArray, cumulative: FloatArray
+    ) -> ArcLengthTable:
+        """A table computed elsewhere (e.g. for many curves at once) with the same accuracy."""
+        table = object.__new__(cls)
+        table._speed = speed
+        table.breaks = breaks
+        table.cumulative = cumulative
+        table.length = float(cumulative[-1])
+        return table
+
     def _integral(self, a: FloatArray, b: FloatArray) -> FloatArray:
         """Gauss-Legendre integral of the speed over [a, b], elementwise; a, b (N,)."""
         half = 0.5 * (b - a)

@@ -32,6 +32,8 @@ from __future__ import annotations
 import numpy as np
 
 from contourfeed.errors import GeometryError
+from contourfeed.path.arclength import _NODES as _GAUSS_NODES
+from contourfeed.path.arclength import _WEIGHTS as _GAUSS_WEIGHTS
 from contourfeed.path.arclength import ArcLengthTable
 from contourfeed.path.segments import FloatArray, Segment, SegmentInfo
 
@@ -56,6 +58,15 @@ def polynomial_derivatives(coefficients: FloatArray, u: FloatArray) -> tuple[Flo
     dq = (k * u ** np.maximum(k - 1, 0)) @ coefficients
     ddq = (k * (k - 1) * u ** np.maximum(k - 2, 0)) @ coefficients
     return q, dq, ddq
+
+
+def _horner_speed(velocity: FloatArray, u: FloatArray) -> FloatArray:
+    """|q'_xyz(u)| for K curves with velocity coefficients (K, 5, 3) (highest power first) at u (N,): (K, N)."""
+    c = velocity[:, :, :, None]
+    xyz = c[:, 0] * u + c[:, 1]
+    for k in range(2, 5):
+        xyz = xyz * u + c[:, k]
+    return np.sqrt(np.einsum("kdn,kdn->kn", xyz, xyz))
 
 
 class Blend(Segment):
@@ -96,6 +107,70 @@ class Blend(Segment):
         self._offset = 0.0
         # the end states are the neighbours' own (G2 by construction): no Newton solve needed
         self._ends = (np.stack([a, b]), np.stack([da, db]), np.stack([dda, ddb]))
+
+    @classmethod
+    def many(
+        cls,
+        start_states: tuple[FloatArray, FloatArray, FloatArray],
+        end_states: tuple[FloatArray, FloatArray, FloatArray],
+        infos: list[SegmentInfo],
+        trims: FloatArray,
+    ) -> list[Blend]:
+        """Blends for K corners at once (same result as K constructor calls, vectorised).
+
+        Parameters
+        ----------
+        start_states, end_states : tuple of 3 arrays (K, 6)
+            (x, x', x'') at the trim points A and B of every corner.
+        infos : list of K SegmentInfo
+        trims : ndarray (K, 2)
+            Trim lengths before and after each corner (m).
+        """
+        a, da, dda = (np.asarray(v, dtype=float).reshape(-1, 6) for v in start_states)
+        b, db, ddb = (np.asarray(v, dtype=float).reshape(-1, 6) for v in end_states)
+        k = len(a)
+        chord = np.linalg.norm(b[:, :3] - a[:, :3], axis=1)
+        if np.any(chord <= 0.0):
+            raise GeometryError(f"blend between coincident points (block {infos[int(np.argmin(chord))].block})")
+        lam = chord[:, None]
+        rhs = np.stack([b - a - lam * da - 0.5 * lam**2 * dda, lam * db - lam * da - lam**2 * dda,
+                        lam**2 * ddb - lam**2 * dda], axis=1)  # (K, 3, 6)
+        coefficients = np.concatenate(
+            [a[:, None], (lam * da)[:, None], (0.5 * lam**2 * dda)[:, None], np.einsum("ij,kjd->kid", _HERMITE_INVERSE, rhs)],
+            axis=1,
+        )
+        velocity = (np.arange(1, 6)[None, :, None] * coefficients[:, 1:, :3])[:, ::-1].copy()
+        # arc-length tables of 8 and 16 panels for all at once; the few whose totals disagree get
+        # the adaptive table of their own
+        lengths = {}
+        for panels in (8, 16):
+            edges = np.linspace(0.0, 1.0, panels + 1)
+            half = 0.5 / panels
+            nodes = (0.5 * (edges[:-1] + edges[1:]))[:, None] + half * _GAUSS_NODES[None, :]  # (P, G)
+            speed = _horner_speed(velocity, nodes.reshape(-1)).reshape(k, panels, -1)
+            lengths[panels] = half * (speed @ _GAUSS_WEIGHTS)  # (K, P)
+        fine = lengths[16]
+        total_fine, total_coarse = fine.sum(axis=1), lengths[8].sum(axis=1)
+        converged = np.abs(total_fine - total_coarse) <= 1e-15 * total_fine
+        breaks = np.linspace(0.0, 1.0, 17)
+        cumulative = np.concatenate([np.zeros((k, 1)), np.cumsum(fine, axis=1)], axis=1)
+        blends = []
+        for j in range(k):
+            blend = object.__new__(cls)
+            blend.coefficients = coefficients[j]
+            blend.chord = float(chord[j])
+            blend._velocity = velocity[j]
+            if converged[j] and np.all(fine[j] > 0.0):
+                blend._table = ArcLengthTable.from_table(blend._speed, breaks, cumulative[j])
+            else:
+                blend._table = ArcLengthTable(blend._speed, 0.0, 1.0)
+            blend.length = blend._table.length
+            blend.info = infos[j]
+            blend.trim = (float(trims[j, 0]), float(trims[j, 1]))
+            blend._offset = 0.0
+            blend._ends = (np.stack([a[j], b[j]]), np.stack([da[j], db[j]]), np.stack([dda[j], ddb[j]]))
+            blends.append(blend)
+        return blends
 
     def _speed(self, u: FloatArray) -> FloatArray:
         u = np.asarray(u, dtype=float)

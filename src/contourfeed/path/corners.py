@@ -27,7 +27,7 @@ and stays an arc). Joins turning by more than ``max_blend_angle`` (default pi - 
 Merging (:func:`merge_collinear`, G64 Q, LinuxCNC's "naive CAM detector"; Q defaults to P
 as in LinuxCNC): runs of consecutive feed lines with the same feed and fixed orientation
 whose intermediate vertices lie within Q of the chord from the run's first start to its last
-end (and project onto it in order) become one line.
+end (and project onto it in order) become one line, at most MAX_MERGED_BLOCKS (100) at a time.
 
 G64 without P blends with :data:`DEFAULT_BLEND_TOLERANCE`. G61 and G61.1 never blend; their
 corners, and every corner left unblended, are the joins of kind ``"corner"`` that
@@ -50,6 +50,9 @@ from contourfeed.path.segments import FloatArray, HelicalArc, Line, Segment
 
 DEFAULT_BLEND_TOLERANCE = 0.02e-3
 """Blend tolerance (m) for G64 without P: 0.02 mm, a common finishing tolerance."""
+
+MAX_MERGED_BLOCKS = 100
+"""A G64 Q run merges at most this many blocks (keeps the all-vertices check linear overall)."""
 
 LINE_SHARE = 0.5
 ARC_SHARE = 0.25
@@ -156,6 +159,12 @@ def classify_joins(
     return tuple(joins)
 
 
+def corner_joins(path: Path, **tolerances: float) -> tuple[Join, ...]:
+    """The joins of kind ``"corner"`` (positions, s and angles) where the feed must be bounded:
+    every corner under G61 / G61.1, and those :func:`smooth_corners` left (rapids, reversals)."""
+    return tuple(join for join in classify_joins(path, **tolerances) if join.kind == "corner")
+
+
 # -- G64 Q: naive CAM merging ---------------------------------------------------------------
 def _mergeable(seg: Segment) -> bool:
     return (
@@ -202,7 +211,7 @@ def merge_collinear(path: Path) -> Path:
         assert tol is not None
         vertices = [seg.start[:3], seg.end[:3]]
         j = i
-        while j + 1 < len(segments):
+        while j + 1 < len(segments) and j + 1 - i < MAX_MERGED_BLOCKS:
             nxt = segments[j + 1]
             if not (_mergeable(nxt) and nxt.feed == seg.feed and isinstance(nxt, Line)):
                 break
@@ -363,6 +372,44 @@ def design_blend(before: Segment, after: Segment, tolerance: float) -> tuple[Ble
     return None
 
 
+def _line_line_blends(segments: tuple[Segment, ...], corners: list[tuple[int, float, float]]) -> dict[int, Blend]:
+    """Blends for corners between two lines, sized by the exact deviation formula, all at once.
+
+    ``corners`` holds (index of the line before, turn angle, tolerance) per corner.
+    """
+    if not corners:
+        return {}
+    index = np.array([c[0] for c in corners], dtype=np.int64)
+    angle = np.array([c[1] for c in corners])
+    tol = np.array([c[2] for c in corners])
+    before = [segments[i] for i in index]
+    after = [segments[i + 1] for i in index]
+    length_in = np.array([seg.length for seg in before])
+    length_out = np.array([seg.length for seg in after])
+    ratio = line_blend_deviation(angle)
+    d = np.minimum(LINE_SHARE * length_in, LINE_SHARE * length_out)
+    d = np.where(ratio > 0.0, np.minimum(d, TOLERANCE_MARGIN * tol / np.where(ratio > 0.0, ratio, 1.0)), d)
+    keep = d > _MIN_TRIM
+    start_in = np.array([seg.start for seg in before])
+    rate_in = np.array([seg._rate for seg in before])  # type: ignore[attr-defined]
+    start_out = np.array([seg.start for seg in after])
+    rate_out = np.array([seg._rate for seg in after])  # type: ignore[attr-defined]
+    a = start_in + (length_in - d)[:, None] * rate_in
+    b = start_out + d[:, None] * rate_out
+    chord = np.linalg.norm(b[:, :3] - a[:, :3], axis=1)
+    keep &= chord > 0.0
+    chosen = np.flatnonzero(keep)
+    if chosen.size == 0:
+        return {}
+    zeros = np.zeros((chosen.size, 6))
+    infos = [_blend_info(before[k], after[k]) for k in chosen]
+    blends = Blend.many(
+        (a[chosen], rate_in[chosen], zeros), (b[chosen], rate_out[chosen], zeros), infos,
+        np.stack([d[chosen], d[chosen]], axis=1),
+    )
+    return {int(index[k]): blend for k, blend in zip(chosen, blends)}
+
+
 ToleranceForJoin = Callable[[Join, Segment, Segment], "float | None"]
 
 
@@ -417,6 +464,7 @@ def smooth_corners(
     trim_start = np.zeros(m)
     trim_end = np.zeros(m)
     blends: dict[int, Blend] = {}
+    line_corners: list[tuple[int, float, float]] = []
     for join in classify_joins(path):
         if join.kind != "corner" or join.angle > max_blend_angle:
             continue
@@ -428,6 +476,9 @@ def smooth_corners(
         tol = tolerance_for_join(join, before, after)
         if tol is None or not tol > 0.0:
             continue
+        if type(before) is Line and type(after) is Line:
+            line_corners.append((join.index, join.angle, tol))
+            continue
         designed = design_blend(before, after, tol)
         if designed is None:
             continue
@@ -435,6 +486,11 @@ def smooth_corners(
         blends[join.index] = blend
         trim_end[join.index] = d
         trim_start[join.index + 1] = d
+    for index, blend in _line_line_blends(segments, line_corners).items():
+        d = blend.trim[0]
+        blends[index] = blend
+        trim_end[index] = d
+        trim_start[index + 1] = d
     out: list[Segment] = []
     for i, seg in enumerate(segments):
         s0, s1 = trim_start[i], seg.length - trim_end[i]
