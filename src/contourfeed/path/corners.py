@@ -353,6 +353,12 @@ def design_blend(before: Segment, after: Segment, tolerance: float) -> tuple[Ble
         except GeometryError:
             return None
         return blend, d
+    # start from the size a corner of the same turn between lines would get
+    _, t_in, _ = before.evaluate(np.array([before.length]))
+    _, t_out, _ = after.evaluate(np.array([0.0]))
+    ratio = float(line_blend_deviation(float(turn_angle(t_in[0, :3], t_out[0, :3]))))
+    if ratio > 0.0:
+        d = min(d_max, TOLERANCE_MARGIN * tolerance / ratio)
     for _ in range(60):
         if d <= _MIN_TRIM:
             return None
