@@ -6,7 +6,8 @@ breakpoints (Gauss-Legendre quadrature per panel, panels doubled until the total
 to ``1e-15`` relative) and, for each requested ``s``, Newton's method on
 ``s(t) - s = 0`` started from the table's linear interpolation. Both the quadrature and the
 inversion converge to machine precision, so ``x(t(s))`` is an arc-length parameterisation to
-about ``1e-13`` relative, enough for finite-difference checks at ``1e-7``.
+about ``1e-13`` relative (|x'| = 1 to 1e-15 by construction), enough for finite-difference
+checks at ``1e-7``.
 """
 
 from __future__ import annotations
@@ -23,8 +24,10 @@ FloatArray = NDArray[np.float64]
 _NODES, _WEIGHTS = np.polynomial.legendre.leggauss(16)
 _MAX_PANELS = 1024
 _NEWTON_ITERATIONS = 40
-_NEWTON_TOLERANCE = 1e-15
-"""Newton stops once |s(t) - s| <= this times the curve length (then one more step is taken)."""
+_NEWTON_TOLERANCE = 1e-8
+"""Newton takes a last step once |s(t) - s| <= this times the curve length: with quadratic
+convergence (the speed varies by O(1) over the parameter range) that step leaves an error of
+order 1e-16 of the length."""
 
 
 class ArcLengthTable:

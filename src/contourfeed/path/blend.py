@@ -60,6 +60,12 @@ def polynomial_derivatives(coefficients: FloatArray, u: FloatArray) -> tuple[Flo
     return q, dq, ddq
 
 
+_BATCH_PANELS = 4
+"""Batched tables compare 4 and 8 Gauss-Legendre panels; a blend whose totals differ by more
+than 1e-15 relative gets an adaptive table of its own."""
+_BATCH_CHUNK = 512
+
+
 def _horner_speed(velocity: FloatArray, u: FloatArray) -> FloatArray:
     """|q'_xyz(u)| for K curves with velocity coefficients (K, 5, 3) (highest power first) at u (N,): (K, N)."""
     c = velocity[:, :, :, None]
@@ -142,25 +148,34 @@ class Blend(Segment):
         velocity = (np.arange(1, 6)[None, :, None] * coefficients[:, 1:, :3])[:, ::-1].copy()
         # arc-length tables of 8 and 16 panels for all at once; the few whose totals disagree get
         # the adaptive table of their own
-        lengths = {}
-        for panels in (8, 16):
+        coarse_panels, fine_panels = _BATCH_PANELS, 2 * _BATCH_PANELS
+        fine = np.empty((k, fine_panels))
+        coarse_total = np.empty(k)
+        node_sets = {}
+        for panels in (coarse_panels, fine_panels):
             edges = np.linspace(0.0, 1.0, panels + 1)
-            half = 0.5 / panels
-            nodes = (0.5 * (edges[:-1] + edges[1:]))[:, None] + half * _GAUSS_NODES[None, :]  # (P, G)
-            speed = _horner_speed(velocity, nodes.reshape(-1)).reshape(k, panels, -1)
-            lengths[panels] = half * (speed @ _GAUSS_WEIGHTS)  # (K, P)
-        fine = lengths[16]
-        total_fine, total_coarse = fine.sum(axis=1), lengths[8].sum(axis=1)
-        converged = np.abs(total_fine - total_coarse) <= 1e-15 * total_fine
-        breaks = np.linspace(0.0, 1.0, 17)
+            node_sets[panels] = ((0.5 * (edges[:-1] + edges[1:]))[:, None] + (0.5 / panels) * _GAUSS_NODES).reshape(-1)
+        for lo in range(0, k, _BATCH_CHUNK):  # chunks keep the node arrays in cache
+            hi = min(k, lo + _BATCH_CHUNK)
+            for panels, nodes in node_sets.items():
+                speed = _horner_speed(velocity[lo:hi], nodes).reshape(hi - lo, panels, -1)
+                lengths = (0.5 / panels) * (speed @ _GAUSS_WEIGHTS)
+                if panels == fine_panels:
+                    fine[lo:hi] = lengths
+                else:
+                    coarse_total[lo:hi] = lengths.sum(axis=1)
+        total_fine = fine.sum(axis=1)
+        converged = (np.abs(total_fine - coarse_total) <= 1e-15 * total_fine) & np.all(fine > 0.0, axis=1)
+        breaks = np.linspace(0.0, 1.0, fine_panels + 1)
         cumulative = np.concatenate([np.zeros((k, 1)), np.cumsum(fine, axis=1)], axis=1)
+        end_x, end_dx, end_ddx = np.stack([a, b], axis=1), np.stack([da, db], axis=1), np.stack([dda, ddb], axis=1)
         blends = []
         for j in range(k):
             blend = object.__new__(cls)
             blend.coefficients = coefficients[j]
             blend.chord = float(chord[j])
             blend._velocity = velocity[j]
-            if converged[j] and np.all(fine[j] > 0.0):
+            if converged[j]:
                 blend._table = ArcLengthTable.from_table(blend._speed, breaks, cumulative[j])
             else:
                 blend._table = ArcLengthTable(blend._speed, 0.0, 1.0)
@@ -168,7 +183,7 @@ class Blend(Segment):
             blend.info = infos[j]
             blend.trim = (float(trims[j, 0]), float(trims[j, 1]))
             blend._offset = 0.0
-            blend._ends = (np.stack([a[j], b[j]]), np.stack([da[j], db[j]]), np.stack([dda[j], ddb[j]]))
+            blend._ends = (end_x[j], end_dx[j], end_ddx[j])
             blends.append(blend)
         return blends
 

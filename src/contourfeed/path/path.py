@@ -72,15 +72,8 @@ class Path:
         self.lengths = lengths
         self.offsets = np.concatenate(([0.0], np.cumsum(lengths)))
         m = len(self.segments)
-        ends = [seg.ends() for seg in self.segments]
-        shape = (m, 6)
-        self.start_pose = np.array([e[0][0] for e in ends]).reshape(shape)
-        self.end_pose = np.array([e[0][1] for e in ends]).reshape(shape)
-        self.start_tangent = np.array([e[1][0] for e in ends]).reshape(shape)
-        self.end_tangent = np.array([e[1][1] for e in ends]).reshape(shape)
-        self.start_curvature = np.array([e[2][0] for e in ends]).reshape(shape)
-        self.end_curvature = np.array([e[2][1] for e in ends]).reshape(shape)
         self._build_batches()
+        self._end_states()
         if m > 1:
             gap = np.linalg.norm(self.end_pose[:-1, :3] - self.start_pose[1:, :3], axis=1)
             bad = np.flatnonzero(gap > join_tolerance)
@@ -109,6 +102,24 @@ class Path:
             self._batch_row[j] = len(group)
             group.append(seg)
         self._batches = {_LINES: LineBatch(lines), _HELICES: HelixBatch(helices), _BLENDS: BlendBatch(blends)}
+
+    def _end_states(self) -> None:
+        """x, x', x'' at both ends of every segment; lines in one vectorised step."""
+        m = len(self.segments)
+        pose, tangent, curvature = np.zeros((2, m, 6)), np.zeros((2, m, 6)), np.zeros((2, m, 6))
+        lines = np.flatnonzero(self._batch_kind == _LINES)
+        if lines.size:
+            batch = self._batches[_LINES]
+            rows = self._batch_row[lines]
+            pose[0, lines] = batch.start[rows]
+            pose[1, lines] = batch.start[rows] + self.lengths[lines, None] * batch.rate[rows]
+            tangent[:, lines] = batch.rate[rows]
+        for j in np.flatnonzero(self._batch_kind != _LINES):
+            x, dx, ddx = self.segments[j].ends()
+            pose[:, j], tangent[:, j], curvature[:, j] = x, dx, ddx
+        self.start_pose, self.end_pose = pose[0], pose[1]
+        self.start_tangent, self.end_tangent = tangent[0], tangent[1]
+        self.start_curvature, self.end_curvature = curvature[0], curvature[1]
 
     def __len__(self) -> int:
         return len(self.segments)

@@ -168,7 +168,7 @@ class Line(Segment):
                 f"zero-length {info.kind} (block {info.block})", location=_location(info)
             )
         self.length = length
-        self.info = replace(info, rotary_only=rotary_only)
+        self.info = info if info.rotary_only == rotary_only else replace(info, rotary_only=rotary_only)
         self._rate = delta / length
 
     def evaluate(self, s: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
