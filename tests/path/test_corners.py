@@ -157,6 +157,9 @@ def test_random_corners_blend_within_tolerance_and_g2(seed: int, tiny: bool) -> 
         gap, tangent, curvature = _joins_are_g2(smoothed)
         assert gap < 1e-12 and tangent < 1e-9 and curvature <= 1e-6
         assert all(j.kind != "corner" for j in classify_joins(smoothed))
+        # trimmed neighbours keep their form: an arc stays an arc
+        kept = [seg for seg in smoothed.segments if not isinstance(seg, Blend)]
+        assert [type(seg) for seg in kept] == [type(seg) for seg in path.segments]
         current = {"ratio": ratio, "gap": gap, "tangent": tangent, "curvature": curvature}
         worst = {k: max(v, current[k]) for k, v in worst.items()}
     print(f"seed {seed} tiny {tiny}: " + ", ".join(f"{k} {v:.3g}" for k, v in worst.items()))
@@ -324,3 +327,24 @@ def test_line_blend_deviation_formula_matches_the_sampled_measure() -> None:
         assert sampled <= formula * (1 + 1e-6)
         worst = max(worst, abs(sampled / formula - 1))
     assert worst < 1e-3
+
+
+def test_merged_and_smoothed_polyline_stays_within_p_plus_q() -> None:
+    rng = np.random.default_rng(21)
+    x = np.linspace(0, 20, 401)
+    points = np.c_[x, 3 * np.sin(x / 3) + rng.uniform(-2e-3, 2e-3, x.size), 0.1 * np.cos(x)]
+    p_tol, q_tol = 0.01, 0.005
+    path = build_path(_polyline_program(points, q_tol, p=p_tol))
+    smoothed = smooth_corners(path)
+    assert len(merge_collinear(path)) < len(path)
+    gap, tangent, curvature = _joins_are_g2(smoothed)
+    assert gap < 1e-12 and tangent < 1e-9 and curvature <= 1e-6
+    assert not corner_joins(smoothed)
+    s = np.linspace(0, smoothed.length, 40001)
+    pts, _, _ = smoothed.evaluate(s)
+    programmed = points * 1e-3
+    dense = np.vstack([np.linspace(programmed[k], programmed[k + 1], 20, endpoint=False)
+                       for k in range(len(programmed) - 1)] + [programmed[-1:]])
+    there = _polyline_distance(pts[:, :3], dense, cKDTree(dense))
+    back = _polyline_distance(programmed, pts[:, :3], cKDTree(pts[:, :3]))
+    assert max(there.max(), back.max()) <= (p_tol + q_tol) * 1e-3

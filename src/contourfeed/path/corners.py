@@ -46,7 +46,7 @@ import numpy as np
 from contourfeed.errors import GeometryError
 from contourfeed.path.blend import Blend, polynomial_derivatives
 from contourfeed.path.path import Path
-from contourfeed.path.segments import FloatArray, HelicalArc, Line, Segment
+from contourfeed.path.segments import FloatArray, HelicalArc, Line, Segment, SegmentInfo
 
 DEFAULT_BLEND_TOLERANCE = 0.02e-3
 """Blend tolerance (m) for G64 without P: 0.02 mm, a common finishing tolerance."""
@@ -318,7 +318,7 @@ def _share(seg: Segment) -> float:
     return seg.length * (ARC_SHARE if isinstance(seg, HelicalArc) else LINE_SHARE)
 
 
-def _blend_info(before: Segment, after: Segment):  # type: ignore[no-untyped-def]
+def _blend_info(before: Segment, after: Segment) -> SegmentInfo:
     feeds = [f for f in (before.feed, after.feed) if f is not None]
     return replace(
         before.info,
