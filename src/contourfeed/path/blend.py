@@ -15,9 +15,11 @@ length (x' has a unit translational part, x'' a translational part normal to it)
 ``lam = |B - A|`` (translational chord). With q'' having no tangential component the
 derivatives w.r.t. arc length at the ends equal x'_A, x''_A and x'_B, x''_B exactly (G2 in
 position, tangent, curvature; orientation rate and its derivative continuous too). The chord
-as the parameter speed keeps |q'| within a few percent of ``lam`` for every corner up to
-near-reversals (measured: min |q'| / lam >= 0.97 for turns up to 179.9 degrees), so the curve
-never approaches a cusp and its arc length is a well-conditioned function of u.
+as the parameter speed keeps |q'| close to ``lam`` for every corner up to near-reversals
+(between two lines: min |q'| / lam >= 0.97 for turns up to 179.9 degrees, where the other
+choices tried, lam = 0.5 d ... 2 d, fall below 0.01 and reach curvatures 50 to 250 times
+higher), so the curve never approaches a cusp and its arc length is a well-conditioned
+function of u. A blend's feed is the lower of its neighbours' feeds.
 
 The blend's parameter is its arc length: s(u) is tabulated by Gauss-Legendre quadrature and
 inverted by Newton's method (``contourfeed.path.arclength``, exact to about 1e-13), and

@@ -16,7 +16,11 @@ Smoothing (:func:`smooth_corners`, G64 P): each corner whose tolerance is given 
 by a :class:`~contourfeed.path.blend.Blend` between trim points at distance ``d`` before and
 after the corner, chosen as large as the tolerance allows, measured as the two-sided
 (Hausdorff) distance between the blend and the programmed path it replaces, kept below
-``0.98 * tol`` (the 2 % margin covers the sampling of that measure). Safe shares of short
+``0.98 * tol`` (the 2 % margin covers the sampling of that measure). Between two lines the
+deviation is d times a closed-form function of the turn angle (:func:`line_blend_deviation`),
+so those blends are sized and built for all corners at once; next to an arc, d shrinks
+from that estimate until the sampled deviation fits. The deviation bound is on the tool
+centre point (x, y, z); the orientation follows the same blend. Safe shares of short
 blocks: a blend takes at most half of an adjoining line and a quarter of an adjoining arc
 (so with blends at both ends a line may be used up, an arc keeps at least half of itself
 and stays an arc). Joins turning by more than ``max_blend_angle`` (default pi - 2e-3 rad,
