@@ -46,6 +46,7 @@ from dataclasses import dataclass, replace
 from typing import Literal
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from contourfeed.errors import GeometryError
 from contourfeed.path.blend import Blend, polynomial_derivatives
@@ -256,12 +257,22 @@ def tolerance_from_program(join: Join, before: Segment, after: Segment, *, blend
     return control.tolerance if control.tolerance > 0.0 else None
 
 
-def _point_segment_distance(points: FloatArray, a: FloatArray, b: FloatArray) -> FloatArray:
-    """Distance of points (P, 3) to the nearest of segments a[k] -> b[k] (S, 3): (P,)."""
+def _point_polyline_distance(points: FloatArray, polyline: FloatArray) -> FloatArray:
+    """Distance of points (P, 3) to a polyline (K, 3) with K >= 2: (P,).
+
+    Exact projection onto the edges next to each point's 4 nearest vertices (a k-d tree);
+    for the densely sampled, smooth polylines used here the nearest edge is always among them.
+    """
+    if len(polyline) == 2:
+        candidates = np.zeros((len(points), 1), dtype=np.int64)
+    else:
+        _, nearest = cKDTree(polyline).query(points, k=min(4, len(polyline)))
+        candidates = np.concatenate([nearest - 1, nearest], axis=1)
+    edge = np.clip(candidates, 0, len(polyline) - 2)
+    a, b = polyline[edge], polyline[edge + 1]  # (P, C, 3)
     ab = b - a
-    length2 = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
-    t = np.clip(np.einsum("pij,ij->pi", points[:, None, :] - a[None], ab) / length2, 0.0, 1.0)
-    foot = a[None] + t[..., None] * ab[None]
+    t = np.einsum("pcj,pcj->pc", points[:, None, :] - a, ab) / np.maximum(np.einsum("pcj,pcj->pc", ab, ab), 1e-300)
+    foot = a + np.clip(t, 0.0, 1.0)[..., None] * ab
     return np.min(np.linalg.norm(points[:, None, :] - foot, axis=2), axis=1)
 
 
@@ -274,8 +285,8 @@ def _programmed_samples(seg: Segment, s0: float, s1: float) -> FloatArray:
 
 def _nearest_on_blend(blend: Blend, points: FloatArray, u_grid: FloatArray, q_grid: FloatArray) -> FloatArray:
     """Exact distance (Newton-refined) from points (P, 3) to the blend curve."""
-    d2 = np.linalg.norm(points[:, None, :] - q_grid[None], axis=2)
-    u = u_grid[np.argmin(d2, axis=1)]
+    nearest_distance, nearest = cKDTree(q_grid).query(points)
+    u = u_grid[nearest]
     coefficients = blend.coefficients[:, :3]
     for _ in range(8):
         q, dq, ddq = polynomial_derivatives(coefficients, u)
@@ -284,7 +295,7 @@ def _nearest_on_blend(blend: Blend, points: FloatArray, u_grid: FloatArray, q_gr
         h = np.einsum("ij,ij->i", dq, dq) + np.einsum("ij,ij->i", r, ddq)
         u = np.clip(u - g / np.where(h > 0, h, np.inf), 0.0, 1.0)
     q, _, _ = polynomial_derivatives(coefficients, u)
-    return np.minimum(np.linalg.norm(q - points, axis=1), np.min(d2, axis=1))
+    return np.minimum(np.linalg.norm(q - points, axis=1), nearest_distance)
 
 
 def blend_deviation(blend: Blend, before: Segment, s_before: float, after: Segment, s_after: float) -> float:
@@ -298,7 +309,7 @@ def blend_deviation(blend: Blend, before: Segment, s_before: float, after: Segme
     prog_in = _programmed_samples(before, s_before, before.length)
     prog_out = _programmed_samples(after, 0.0, s_after)
     polyline = np.vstack([prog_in, prog_out[1:]])
-    blend_to_prog = float(np.max(_point_segment_distance(q, polyline[:-1], polyline[1:])))
+    blend_to_prog = float(np.max(_point_polyline_distance(q, polyline)))
     prog_to_blend = float(np.max(_nearest_on_blend(blend, polyline, u, q)))
     return max(blend_to_prog, prog_to_blend)
 
