@@ -131,8 +131,9 @@ def test_discontinuous_program_is_a_geometry_error() -> None:
         Motion(1, "line", (0, 0, 0, 0, 0, 0), (1, 0, 0, 0, 0, 0), 10.0, "mm"),
         Motion(7, "line", (2, 0, 0, 0, 0, 0), (3, 0, 0, 0, 0, 0), 10.0, "mm"),
     )
-    with pytest.raises(GeometryError, match="do not meet"):
+    with pytest.raises(GeometryError, match="do not meet") as info:
         build_path(program)
+    assert info.value.format().startswith("test.ngc:7: error:")
 
 
 def test_bad_feed_names_the_line() -> None:
