@@ -119,7 +119,7 @@ def test_unreachable_pose_names_block_line_s_pose_and_strut() -> None:
     message = caught.value.format()
     assert message.startswith("part.ngc:17: error: block 4, line 17, s = ")
     assert f"s = {s[k]:.6g} m" in message and f"y, z) = (0, {s[k]:.6g}, -1) m" in message
-    assert "slider 1" in message and "strut 1 cannot reach its rail" in message
+    assert "is unreachable for actuator 'slider 1': strut 1 cannot reach its rail" in message
 
 
 def test_near_singular_pose_is_an_error_naming_the_place() -> None:
@@ -138,3 +138,18 @@ def test_bad_shapes_are_configuration_errors() -> None:
         path_dynamics(machine, np.zeros((3, 6)), np.zeros((4, 6)), np.zeros((3, 6)))
     with pytest.raises(ConfigurationError, match="not finite at sample 1"):
         path_dynamics(machine, np.array([[0.0] * 6, [np.nan] + [0.0] * 5]), np.zeros((2, 6)), np.zeros((2, 6)))
+
+
+def test_compiled_hexaglide_terms_equal_the_inverse_dynamics_route() -> None:
+    """The Hexaglide's fused kernel against three numpy inverse-dynamics evaluations."""
+    machine = load_machine("hexaglide")
+    rng = np.random.default_rng(2)
+    x, dx, ddx = TiltedHelix(machine, radius=0.15)(rng.uniform(0.0, 1.0, 300))
+    dx[:, 3:] += rng.normal(0.0, 0.3, (300, 3))  # any direction, not only the helix's
+    ddx += rng.normal(0.0, 1.0, (300, 6))
+    compiled = machine.path_terms(x, dx, ddx)
+    reference = dynamics.terms_from_inverse_dynamics(machine, x, dx, ddx)
+    for name in ("q", "dq", "ddq", "m", "b", "g", "condition"):
+        scale = np.max(np.abs(reference[name]))
+        assert np.max(np.abs(compiled[name] - reference[name])) <= 1e-12 * scale, name
+    assert compiled["reachable"].all()

@@ -24,13 +24,15 @@ import numpy as np
 
 from contourfeed.errors import ConfigurationError, KinematicsError, SourceLocation
 from contourfeed.machines.base import FloatArray, Machine, format_pose
-from contourfeed.machines.linalg import condition_number
+from contourfeed.machines.linalg import jacobian_condition
 
-#: Default bound on the Jacobian's condition number (Frobenius norm, SI units): beyond it a
-#: pose is treated as near-singular and every limit there as meaningless.
+#: Default bound on the Jacobian's condition number (Frobenius norm, SI units; the twist
+#: Jacobian where the machine has one, see ``machines.linalg.jacobian_condition``): beyond it
+#: a pose is treated as near-singular and every limit there as meaningless.
 JACOBIAN_CONDITION_LIMIT = 1e4
 
-#: Grid points per vectorised chunk (bounds the scratch memory; keeps it in cache).
+#: Grid points per vectorised chunk of the generic route (bounds the scratch memory; keeps it
+#: in cache). A machine's compiled ``path_terms`` (the Hexaglide's) runs on all points at once.
 CHUNK = 2048
 
 
@@ -85,7 +87,8 @@ class PathDynamics:
         (s in m): inertia along the path, centripetal/Coriolis, viscous friction
         (``viscous * q'``), gravity, Coulomb friction (applies where sd > 0 only).
     condition : (N,) array
-        Condition number of the Jacobian (Frobenius norm) at each sample.
+        Condition number of the Jacobian (Frobenius norm) at each sample
+        (:func:`contourfeed.machines.linalg.jacobian_condition`).
     actuator_names : tuple of str
     """
 
@@ -99,6 +102,10 @@ class PathDynamics:
     w: FloatArray
     condition: FloatArray
     actuator_names: tuple[str, ...]
+
+    def __post_init__(self) -> None:
+        for name in ("q", "dq", "ddq", "m", "b", "c", "g", "w", "condition"):
+            getattr(self, name).setflags(write=False)
 
     def force(self, sdd: FloatArray, sd: FloatArray) -> FloatArray:
         """Actuator forces (N, n) for path accelerations sdd (N,) (m/s^2) and speeds sd >= 0 (N,) (m/s).
@@ -125,14 +132,38 @@ def _check_inputs(x: FloatArray, dx: FloatArray, ddx: FloatArray) -> tuple[Float
 
 
 def _unreachable(machine: Machine, x: FloatArray, context: SampleContext, k: int) -> KinematicsError:
+    """The error for sample k, naming the place, the pose and the actuator (with the model's reason)."""
+    actuator = machine.actuator_names[int(np.argmin(machine.reachable(x[k:k + 1])[0]))]
+    reason = ""
     try:
         machine.inverse_kinematics(x[k:k + 1])
-        why = "unreachable"
     except KinematicsError as error:
-        why = error.message.split(" is unreachable for ", 1)[-1]
-        why = f"unreachable for actuator {why}" if why != error.message else error.message
-    return KinematicsError(f"{context.describe(k)}: pose {format_pose(x[k])} is {why}",
-                           location=context.location(k))
+        actuator = getattr(error, "actuator", actuator)
+        reason = getattr(error, "reason", error.message)
+    return KinematicsError(f"{context.describe(k)}: pose {format_pose(x[k])} is unreachable for actuator "
+                           f"{actuator!r}{': ' + reason if reason else ''}", location=context.location(k))
+
+
+def terms_from_inverse_dynamics(
+    machine: Machine, x: FloatArray, dx: FloatArray, ddx: FloatArray
+) -> dict[str, FloatArray]:
+    """q, dq, ddq, m, b, g (N, n), condition (N,) and reachable (N, n) by the generic route.
+
+    Three inverse-dynamics evaluations without friction, in one stacked call where the machine
+    accepts (K, N, 6) motions: ``g = ID(x, 0, 0)``, ``m = ID(x, 0, x') - g``,
+    ``b = ID(x, x', x'') - g``. Returns early (only ``reachable``) if a pose is unreachable.
+    """
+    reachable = machine.reachable(x)
+    if not reachable.all():
+        return {"reachable": reachable}
+    zero = np.zeros_like(x)
+    if getattr(machine, "accepts_stacked_motion", False):
+        g, mg, bg = machine.inverse_dynamics(x, np.stack((zero, zero, dx)), np.stack((zero, dx, ddx)), friction=False)
+    else:
+        g, mg, bg = (machine.inverse_dynamics(x, v, a, friction=False) for v, a in ((zero, zero), (zero, dx), (dx, ddx)))
+    q, dq, ddq = machine.actuator_motion(x, dx, ddx)
+    return {"q": q, "dq": dq, "ddq": ddq, "m": mg - g, "b": bg - g, "g": g,
+            "condition": jacobian_condition(machine, x), "reachable": reachable}
 
 
 def path_dynamics(
@@ -173,34 +204,31 @@ def path_dynamics(
         if friction_sign.shape != (len(x), n) or not np.isin(friction_sign, (-1.0, 0.0, 1.0)).all():
             raise ConfigurationError(f"path_dynamics: friction_sign must be an ({len(x)}, {n}) array of "
                                      f"-1, 0, +1, got shape {friction_sign.shape}")
-    names = ("q", "dq", "ddq", "m", "b", "g")
-    out = {name: np.empty((len(x), n)) for name in names}
+    out = {name: np.empty((len(x), n)) for name in ("q", "dq", "ddq", "m", "b", "g")}
     condition = np.empty(len(x))
-    stacked = getattr(machine, "accepts_stacked_motion", False)
-    for start in range(0, len(x), CHUNK):
-        part = slice(start, start + CHUNK)
-        xs, dxs, ddxs = x[part], dx[part], ddx[part]
-        ok = machine.reachable(xs).all(axis=1)
+    compiled = getattr(machine, "path_terms", None)
+    terms_of = compiled or (lambda *a: terms_from_inverse_dynamics(machine, *a))
+    chunk = max(len(x), 1) if compiled else CHUNK  # compiled terms need no scratch arrays
+    for start in range(0, len(x), chunk):
+        part = slice(start, start + chunk)
+        terms = terms_of(x[part], dx[part], ddx[part])
+        ok = terms["reachable"].all(axis=1)
         if not ok.all():
             raise _unreachable(machine, x, context, start + int(np.argmin(ok)))
-        condition[part] = condition_number(machine.jacobian(xs))
+        condition[part] = terms["condition"]
         if not np.all(condition[part] <= jacobian_condition_limit):
             k = start + int(np.argmax(~(condition[part] <= jacobian_condition_limit)))
             raise KinematicsError(f"{context.describe(k)}: pose {format_pose(x[k])} is near-singular "
                                   f"(Jacobian condition number {condition[k]:.4g} > {jacobian_condition_limit:g})",
                                   location=context.location(k))
-        out["q"][part], out["dq"][part], out["ddq"][part] = machine.actuator_motion(xs, dxs, ddxs)
-        zero = np.zeros_like(xs)
-        if stacked:
-            g, mg, bg = machine.inverse_dynamics(xs, np.stack((zero, zero, dxs)), np.stack((zero, dxs, ddxs)),
-                                                 friction=False)
-        else:
-            g, mg, bg = (machine.inverse_dynamics(xs, v, a, friction=False)
-                         for v, a in ((zero, zero), (zero, dxs), (dxs, ddxs)))
-        out["g"][part], out["m"][part], out["b"][part] = g, mg - g, bg - g
+        if chunk >= len(x):
+            out = terms  # one chunk: no copy
+            break
+        for name in out:
+            out[name][part] = terms[name]
     sign = np.sign(out["dq"]) if friction_sign is None else friction_sign
     return PathDynamics(
         q=out["q"], dq=out["dq"], ddq=out["ddq"], m=out["m"], b=out["b"],
         c=machine.friction.viscous * out["dq"], g=out["g"], w=machine.friction.coulomb * sign,
-        condition=condition, actuator_names=tuple(machine.actuator_names),
+        condition=out.get("condition", condition), actuator_names=tuple(machine.actuator_names),
     )

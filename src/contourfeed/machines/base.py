@@ -18,7 +18,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import NDArray
 
-from contourfeed.errors import KinematicsError
+from contourfeed.errors import ConfigurationError, KinematicsError
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -167,6 +167,15 @@ class Machine(Protocol):
     ) -> FloatArray: ...
 
 
+def freeze_arrays(instance: object) -> None:
+    """Make every numpy array attribute of a (frozen dataclass) machine read-only."""
+    for name, value in vars(instance).items():
+        if isinstance(value, np.ndarray):
+            frozen = np.array(value, dtype=float if value.dtype.kind in "iuf" else value.dtype)
+            frozen.setflags(write=False)
+            object.__setattr__(instance, name, frozen)
+
+
 def format_pose(pose: FloatArray) -> str:
     """A pose as ``(x, y, z) m, (a, b, c) deg`` for messages."""
     p = np.asarray(pose, dtype=float)
@@ -179,10 +188,14 @@ def raise_unreachable(machine_name: str, actuator_names: tuple[str, ...], x: Flo
                       ok: BoolArray, why: str = "") -> None:
     """Raise :class:`KinematicsError` for the first pose (row of ``x``) with a false ``ok``."""
     point, actuator = np.argwhere(~ok)[0]
-    raise KinematicsError(
+    error = KinematicsError(
         f"{machine_name}: pose {point} {format_pose(x[point])} is unreachable for actuator "
         f"{actuator_names[actuator]!r}{': ' + why if why else ''}"
     )
+    # for callers that rephrase the place (the path dynamics names block, line and s)
+    error.actuator = actuator_names[actuator]  # type: ignore[attr-defined]
+    error.reason = why  # type: ignore[attr-defined]
+    raise error
 
 
 def as_poses(x: FloatArray) -> FloatArray:
@@ -191,11 +204,11 @@ def as_poses(x: FloatArray) -> FloatArray:
     if x.ndim == 1:
         x = x[None, :]
     if x.ndim != 2 or x.shape[1] != 6:
-        raise ValueError(f"poses must have shape (N, 6), got {x.shape}")
+        raise ConfigurationError(f"poses must have shape (N, 6), got {x.shape}")
     return x
 
 
 __all__ = [
     "ActuatorLimits", "Box", "Friction", "Machine", "as_poses", "format_pose",
-    "raise_unreachable",
+    "freeze_arrays", "raise_unreachable",
 ]

@@ -55,7 +55,8 @@ class Reader:
     def error(self, key: str, message: str) -> MachineDefinitionError:
         return MachineDefinitionError(message, file=self.file, key=key)
 
-    def _raw(self, key: str, required: bool) -> Any:
+    def raw(self, key: str, required: bool) -> Any:
+        """The value at a dotted key (None if absent and not required), marked as used."""
         node: Any = self.data
         parts = key.split(".")
         for depth, part in enumerate(parts):
@@ -69,16 +70,17 @@ class Reader:
         self._used.add(key)
         return node
 
-    def _record(self, key: str, value: Any, unit: str, meaning: str) -> None:
+    def record(self, key: str, value: Any, unit: str, meaning: str) -> None:
+        """Remember a value read, with its unit and meaning (for ``contourfeed machines NAME``)."""
         self.entries.append(Entry(key, value, unit, meaning))
 
     def string(self, key: str, meaning: str, default: str | None = None) -> str:
-        raw = self._raw(key, default is None)
+        raw = self.raw(key, default is None)
         if raw is None:
             raw = default
         if not isinstance(raw, str):
             raise self.error(key, f"expected a string, got {type(raw).__name__} {raw!r}")
-        self._record(key, raw, "", meaning)
+        self.record(key, raw, "", meaning)
         return raw
 
     def array(self, key: str, shape: tuple[int, ...], unit: str, meaning: str, *,
@@ -87,7 +89,7 @@ class Reader:
 
         With ``scalar_ok`` a single number stands for all entries.
         """
-        raw = self._raw(key, required)
+        raw = self.raw(key, required)
         if raw is None:
             return None
         if scalar_ok and _is_number(raw):
@@ -97,13 +99,13 @@ class Reader:
             raise self.error(key, f"must be positive, got {_show(value)}")
         if sign == "nonnegative" and np.any(value < 0):
             raise self.error(key, f"must not be negative, got {_show(value)}")
-        self._record(key, value, unit, meaning)
+        self.record(key, value, unit, meaning)
         return value
 
     def number(self, key: str, unit: str, meaning: str, *, sign: str = "any",
                default: float | None = None) -> float:
-        if default is not None and self._raw(key, False) is None:
-            self._record(key, np.array(default), unit, meaning + " (default)")
+        if default is not None and self.raw(key, False) is None:
+            self.record(key, np.array(default), unit, meaning + " (default)")
             return default
         return float(self.array(key, (), unit, meaning, sign=sign))  # type: ignore[arg-type]
 
@@ -206,14 +208,14 @@ def read_definition(name_or_path: str | Path) -> MachineDefinition:
 
 def check_home_pose(reader: Reader, machine: Machine) -> None:
     """The home pose must be reachable and the geometry non-singular there."""
-    from contourfeed.machines.linalg import condition_number
+    from contourfeed.machines.linalg import jacobian_condition
 
     home = machine.home_pose[None, :]
     try:
         machine.inverse_kinematics(home)
     except ContourfeedError as error:
         raise reader.error("home.pose", f"the home pose is unreachable: {error.message}") from None
-    condition = float(condition_number(machine.jacobian(home))[0])
+    condition = float(jacobian_condition(machine, home)[0])
     if not condition < SINGULAR_CONDITION:
         raise reader.error("geometry", f"the geometry is singular at the home pose (Jacobian condition "
                                        f"number {condition:.3g} >= {SINGULAR_CONDITION:g})")
@@ -248,30 +250,33 @@ def load_machine(name_or_path: str | Path | Machine) -> Machine:
 
 
 def read_actuator_names(reader: Reader, n: int) -> tuple[str, ...]:
-    raw = reader._raw("actuators.names", True)
+    raw = reader.raw("actuators.names", True)
     if not isinstance(raw, list) or len(raw) != n or not all(isinstance(v, str) for v in raw):
         raise reader.error("actuators.names", f"expected a list of {n} strings, got {raw!r}")
     if len(set(raw)) != n:
         raise reader.error("actuators.names", f"names must be distinct, got {raw!r}")
-    reader._record("actuators.names", tuple(raw), "", "actuator names, in order")
+    reader.record("actuators.names", tuple(raw), "", "actuator names, in order")
     return tuple(raw)
 
 
-def read_common(reader: Reader, n: int, linear_unit: str = "m") -> dict[str, Any]:
+def read_common(reader: Reader, n: int, rotary: bool = False) -> dict[str, Any]:
     """The sections every family shares: actuators, friction, working volume, home, conventional.
 
-    ``linear_unit`` is the actuators' position unit for messages ("m" for linear drives).
+    With ``rotary`` some actuators are rotary axes (their values in rad and N m).
     """
     from contourfeed.machines.base import ActuatorLimits, Box, Friction
 
-    u = linear_unit
+    u = "m (rad for rotary axes)" if rotary else "m"
+    speed = "m/s (rad/s for rotary axes)" if rotary else "m/s"
+    acceleration = "m/s^2 (rad/s^2 for rotary axes)" if rotary else "m/s^2"
     names = read_actuator_names(reader, n)
     limits = ActuatorLimits(
-        speed=reader.array("actuators.speed_limit", (n,), f"{u}/s", "actuator speed limit (+-)",
+        speed=reader.array("actuators.speed_limit", (n,), speed, "actuator speed limit (+-)",
                            sign="positive", scalar_ok=True),
-        force=reader.array("actuators.force_limit", (n,), "N", "actuator force limit (+-)",
+        force=reader.array("actuators.force_limit", (n,), "N (N m for rotary axes)" if rotary else "N",
+                           "actuator force limit (+-)",
                            sign="positive", scalar_ok=True),
-        acceleration=reader.array("actuators.acceleration_limit", (n,), f"{u}/s^2",
+        acceleration=reader.array("actuators.acceleration_limit", (n,), acceleration,
                                   "actuator acceleration limit (+-), optional", sign="positive",
                                   required=False, scalar_ok=True),
         travel_min=reader.array("actuators.travel_min", (n,), u, "lower end of actuator travel",
@@ -290,9 +295,11 @@ def read_common(reader: Reader, n: int, linear_unit: str = "m") -> dict[str, Any
             and np.any(limits.travel_min >= limits.travel_max):
         raise reader.error("actuators.travel_max", "must exceed actuators.travel_min")
     friction = Friction(
-        coulomb=reader.array("friction.coulomb", (n,), "N", "Coulomb friction per actuator",
+        coulomb=reader.array("friction.coulomb", (n,), "N (N m for rotary axes)" if rotary else "N",
+                             "Coulomb friction per actuator",
                              sign="nonnegative", scalar_ok=True),
-        viscous=reader.array("friction.viscous", (n,), f"N s/{u}", "viscous friction per actuator",
+        viscous=reader.array("friction.viscous", (n,), "N s/m (N m s/rad for rotary axes)" if rotary else "N s/m",
+                             "viscous friction per actuator",
                              sign="nonnegative", scalar_ok=True),
     )
     lower = reader.array("working_volume.lower", (3,), "m", "working volume, lower corner (x, y, z)")
