@@ -21,6 +21,8 @@ from contourfeed.errors import ContourfeedError
 #: Subcommand modules, in the order ``--help`` lists them.
 COMMAND_MODULES: tuple[str, ...] = (
     "contourfeed.cli.machines_cmd",
+    "contourfeed.cli.polar_cmd",
+    "contourfeed.cli.accel_map_cmd",
 )
 
 EXIT_USER_ERROR = 2
