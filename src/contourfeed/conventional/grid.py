@@ -52,8 +52,7 @@ class VolumeGrid:
         lo, hi = self.lower * 1e3, self.upper * 1e3
         return (f"{self.points_per_axis}^3 regular grid over X {lo[0]:g}..{hi[0]:g}, Y {lo[1]:g}..{hi[1]:g}, "
                 f"Z {lo[2]:g}..{hi[2]:g} mm at orientation (a, b, c) = "
-                f"({', '.join(f'{v:g}' for v in np.degrees(self.orientation))}) deg, plus a zoom around the "
-                "8 worst samples (4 levels of 5^3 local points, halving the step)")
+                f"({', '.join(f'{v:g}' for v in np.degrees(self.orientation))}) deg")
 
 
 def volume_grid(machine: Machine, points_per_axis: int = POINTS_PER_AXIS) -> VolumeGrid:

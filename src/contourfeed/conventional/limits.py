@@ -33,14 +33,28 @@ of axis motions the controller may command, so they are the worst case of the mo
 
 ``conventional_actuator`` (:func:`actuator_limits`)
     The actuator speed limit is the machine's; the acceleration limit is the machine's if it
-    has one, else derived the same way in actuator space, for *any* actuator motion within
-    ``|qd_k| <= speed_k``, ``|qdd_k| <= Aq_k`` (all six pose coordinates free, so it also holds
-    for motions that turn the platform): ``Aq = mu * Aq_single`` with ``Aq_single`` the worst
-    single-actuator acceleration from standstill, and ``tau = K qdd + Q_q(qd) + viscous * qd +
-    coulomb * sign(qd) + g`` with the actuator-space inertia ``K`` and velocity terms ``Q_q``
-    (including the ``-J^+ Jdot xd`` acceleration that keeps qdd fixed), extremes as above.
+    has one, else ``Aq = mu * reference`` (see :attr:`ActuatorConstantLimits.single_acceleration`)
+    with the largest mu such that every motion of the derived axes the method allows,
+    ``|qd| <= speed`` and ``|qdd| <= Aq``, keeps every force limit at every sample. With
+    ``qd = J xd`` and ``qdd = J xdd + r(xd)`` (r = Jdot xd, quadratic in xd), write
+    ``xdd = -J^+ r + delta``; then ``|J delta + P r| <= Aq`` (P projects orthogonally to the range
+    of J) and
 
-Both derivations are exact at each sample position; between samples the zoom of
+    - the speeds are those in the velocity polytope ``|J xd| <= speed`` for which ``P r(xd)`` lies
+      in the projection of the box ``|u| <= Aq`` (a zonotope, tested exactly by its facets): at
+      high speed the acceleration limit itself forbids motions whose centripetal actuator
+      accelerations no pose acceleration can cancel;
+    - delta lies in ``(mu + rho v^2)`` times the polytope ``|J delta| <= reference``
+      (``rho = max_k |(P r_e)_k| / reference_k``, a safe enlargement, exact where P r = 0);
+      its worst inertial force comes from that polytope's vertices;
+    - ``tau = M delta + (Q - M J^+ r) + viscous qd + coulomb sign(qd) + g`` is bounded per
+      velocity direction e (sampled: ``VELOCITY_DIRECTIONS`` on the sphere plus the speed
+      polytope's vertex directions and the axes) exactly over the feasible speeds 0..v_max(e).
+
+    On a Cartesian machine (r = 0, J = I) this is exact and gives the closed form.
+
+The tool derivation is exact at each sample position (the actuator one up to the sampled
+velocity directions); between samples the zoom of
 :func:`~contourfeed.conventional.worstcase.refine_minimum` searches for lower values.
 """
 
@@ -55,11 +69,18 @@ from contourfeed.errors import ConfigurationError
 from contourfeed.machines.base import FloatArray, Machine
 from contourfeed.machines.capability import max_acceleration_from_standstill, max_feed_from_speed_limit
 from contourfeed.conventional.grid import POINTS_PER_AXIS, VolumeGrid, volume_grid
-from contourfeed.conventional.worstcase import (
-    quadratic_box_extrema, quadratic_slab_extrema, refine_minimum, velocity_quadratic,
-)
+from contourfeed.conventional.worstcase import quadratic_box_extrema, refine_minimum, velocity_quadratic
 
 AXES = "XYZABC"
+
+#: Zoom between grid samples (worst samples kept, levels) for the tool and actuator limits.
+TOOL_ZOOM = (8, 4)
+ACTUATOR_ZOOM = (2, 3)
+
+
+def _zoom_text(zoom: tuple[int, int]) -> str:
+    return (f"plus a zoom around the {zoom[0]} worst samples ({zoom[1]} levels of 5^3 local points spanning "
+            "one step either side, halving the step)")
 _UNIT_V = ("m/s", "m/s", "m/s", "rad/s", "rad/s", "rad/s")
 _UNIT_A = ("m/s^2", "m/s^2", "m/s^2", "rad/s^2", "rad/s^2", "rad/s^2")
 
@@ -107,7 +128,7 @@ class ToolLimits:
         """The method, grid and values as printable text."""
         lines = [f"conventional_tool limits ({self.source})"]
         if self.source == "derived":
-            lines += [f"  grid: {self.grid.describe()}",
+            lines += [f"  grid: {self.grid.describe()}, {_zoom_text(TOOL_ZOOM)}",
                       f"  derived axes: {' '.join(self.axes)} (others 0: not to be moved)",
                       f"  velocity box = {self.velocity_scale:.4f} x single-axis feeds (worst vertex at "
                       f"{_mm(self.worst_velocity_position)})",
@@ -137,7 +158,10 @@ class ActuatorConstantLimits:
         ``"machine file"`` or ``"derived"``.
     actuator_names : tuple of str
     single_acceleration : (n,) array
-        Worst single-actuator acceleration from standstill over the volume (NaN if not derived).
+        The reference shape the limits scale, m/s^2: where each actuator drives one derived
+        axis, its worst acceleration from standstill over the volume; for coupled actuators
+        (a PKM, where one cannot move alone) ``force_k / max(force)`` (1 m/s^2 for identical
+        drives). NaN when the limits come from the machine file.
     acceleration_scale : float
         mu of the derivation.
     grid : VolumeGrid or None
@@ -159,14 +183,15 @@ class ActuatorConstantLimits:
         """The method, grid and values as printable text."""
         lines = [f"conventional_actuator limits ({self.source})"]
         if self.source == "derived":
-            lines += [f"  grid: {self.grid.describe()}",
-                      f"  acceleration = {self.acceleration_scale:.4f} x single-actuator accelerations from "
-                      f"standstill, for any actuator motion within the speed and acceleration limits "
-                      f"(worst at {_mm(self.worst_position)})"]
-        lines.append("  actuator      speed   single acc   acceleration")
+            lines += [f"  grid: {self.grid.describe()}, {_zoom_text(ACTUATOR_ZOOM)}",
+                      f"  motions of the axes {' '.join(self.axes)}; velocity directions: {VELOCITY_DIRECTIONS} on "
+                      "the sphere plus the speed polytope's vertices and the axes",
+                      f"  acceleration = {self.acceleration_scale:.4g} x reference, for any motion within the "
+                      f"actuator speed and acceleration limits (worst at {_mm(self.worst_position)})"]
+        lines.append("  actuator      speed (m/s)  reference (m/s^2)  acceleration (m/s^2)")
         for k, name in enumerate(self.actuator_names):
-            lines.append(f"  {name:10s} {self.speed[k]:8.3f}  {self.single_acceleration[k]:10.3f}   "
-                         f"{self.acceleration[k]:10.3f}")
+            lines.append(f"  {name:10s} {self.speed[k]:12.4g}  {self.single_acceleration[k]:17.4g}  "
+                         f"{self.acceleration[k]:20.4g}")
         return "\n".join(lines)
 
 
@@ -246,14 +271,14 @@ def derive_tool_limits(machine: Machine, *, axes: str = "XYZ", points_per_axis: 
             return np.min(np.where(rate > 0, speed / rate, np.inf), axis=1)
 
     lam, worst_v = refine_minimum(velocity_scale, positions, velocity_scale(positions),
-                                  grid.lower, grid.upper, grid.step)
+                                  grid.lower, grid.upper, grid.step, keep=TOOL_ZOOM[0], levels=TOOL_ZOOM[1])
     velocity = lam * ref_v
 
     def acceleration_scale(p: FloatArray) -> FloatArray:
         return _tool_acceleration_scale(machine, grid.poses(p), index, velocity, ref_a)
 
     mu, worst_a = refine_minimum(acceleration_scale, positions, acceleration_scale(positions),
-                                 grid.lower, grid.upper, grid.step)
+                                 grid.lower, grid.upper, grid.step, keep=TOOL_ZOOM[0], levels=TOOL_ZOOM[1])
     if not mu > 0:
         raise ConfigurationError(
             f"{machine.name}: at {_mm(worst_a)} the velocity terms and friction at the velocity box alone reach "
@@ -456,28 +481,36 @@ def _actuator_scale_chunk(machine: Machine, x: FloatArray, index: list[int], sin
         v_speed = np.min(np.where(np.abs(rate) > 0, speed / np.abs(rate), np.inf), axis=2)  # (N, D)
     v_speed = np.where(valid, v_speed, 0.0)
 
-    def extreme(quad_coeff: FloatArray, top: FloatArray, largest: bool) -> FloatArray:
-        """Max (or min) over v in [0, top] of quad_coeff v^2 + linear v, over directions (N, n)."""
-        at_top = quad_coeff * top * top + linear * top
+    def turning(quad_coeff: FloatArray, largest: bool) -> tuple[FloatArray, FloatArray]:
+        """Speed (N, D, n) of the interior extremum of quad_coeff v^2 + linear v (inf if none) and its value."""
+        inward = quad_coeff < 0 if largest else quad_coeff > 0
         with np.errstate(divide="ignore", invalid="ignore"):
-            turn = np.clip(np.where(quad_coeff != 0, -linear / (2.0 * quad_coeff), 0.0), 0.0, top)
-        at_turn = quad_coeff * turn * turn + linear * turn
+            speed_at = np.where(inward, -linear / (2.0 * quad_coeff), np.inf)
+            value = np.where(inward, -linear * linear / (4.0 * quad_coeff), 0.0)
+        return np.where(speed_at > 0, speed_at, np.inf), value
+
+    upper_turn, lower_turn = turning(upper_quad, True), turning(lower_quad, False)
+
+    def extreme(quad_coeff: FloatArray, turn: tuple[FloatArray, FloatArray], top: FloatArray,
+                largest: bool) -> FloatArray:
+        """Max (or min) over v in [0, top] of quad_coeff v^2 + linear v, over directions (N, n)."""
+        at_top = (quad_coeff * top + linear) * top
         if largest:
-            return np.maximum(np.maximum(at_top, at_turn), 0.0).max(axis=1)
-        return np.minimum(np.minimum(at_top, at_turn), 0.0).min(axis=1)
+            return np.where(turn[0] <= top, turn[1], np.maximum(at_top, 0.0)).max(axis=1)
+        return np.where(turn[0] <= top, turn[1], np.minimum(at_top, 0.0)).min(axis=1)
 
     def worst(mu: FloatArray) -> FloatArray:
         """Smallest force margin (N,) at scale mu over directions, speeds and actuators."""
         with np.errstate(divide="ignore", invalid="ignore"):
             reach = np.where(gauge > 0, np.sqrt(mu[:, None] / gauge), np.inf)
         top = np.minimum(v_speed, reach)[:, :, None]  # (N, D, 1): the largest feasible speed
-        up = force - (g + mu[:, None] * inertial + extreme(upper_quad, top, True) + coulomb)
-        down = (g - mu[:, None] * inertial + extreme(lower_quad, top, False) - coulomb) + force
+        up = force - (g + mu[:, None] * inertial + extreme(upper_quad, upper_turn, top, True) + coulomb)
+        down = (g - mu[:, None] * inertial + extreme(lower_quad, lower_turn, top, False) - coulomb) + force
         return np.minimum(up, down).min(axis=1)
 
-    spread = inertial
+    # An upper bound of mu: the standstill condition without friction, |g| + mu inertial <= force.
     with np.errstate(divide="ignore"):
-        high = np.min(np.where(spread > 0, (force - np.abs(g)) / spread, np.inf), axis=1)
+        high = np.min(np.where(inertial > 0, (force - np.abs(g)) / inertial, np.inf), axis=1)
     high = np.where(np.isfinite(high), np.maximum(high, 0.0), 1e6)
     low = np.zeros(n_points)
     ok_low = worst(low) >= 0
@@ -511,7 +544,8 @@ def derive_actuator_limits(machine: Machine, *, axes: str = "XYZ",
     def scale(p: FloatArray) -> FloatArray:
         return _actuator_acceleration_scale(machine, grid.poses(p), index, single)
 
-    mu, worst = refine_minimum(scale, positions, scale(positions), grid.lower, grid.upper, grid.step, keep=4)
+    mu, worst = refine_minimum(scale, positions, scale(positions), grid.lower, grid.upper, grid.step,
+                                keep=ACTUATOR_ZOOM[0], levels=ACTUATOR_ZOOM[1])
     if not mu > 0:
         raise ConfigurationError(
             f"{machine.name}: at {_mm(worst)} the velocity terms and friction at the actuator speed limits alone "
