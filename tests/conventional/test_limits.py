@@ -159,6 +159,13 @@ def test_limits_from_the_machine_file_are_used_as_given() -> None:
     assert tool_limits(machine, derive=True, points_per_axis=3).source == "derived"
 
 
+def test_half_given_tool_limits_are_an_error() -> None:
+    machine = load_machine("cartesian")
+    machine = dataclasses.replace(machine, limits=dataclasses.replace(machine.limits, axis_velocity=[0.2] * 6))
+    with pytest.raises(ConfigurationError, match="without axis_acceleration"):
+        tool_limits(machine)
+
+
 def test_describe_prints_method_grid_and_values(hexaglide_tool) -> None:
     text = hexaglide_tool.describe()
     assert "9^3 regular grid over X -300..300, Y -300..300, Z -1200..-800 mm" in text

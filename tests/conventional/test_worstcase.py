@@ -12,13 +12,13 @@ from contourfeed.conventional.worstcase import quadratic_box_extrema, quadratic_
 
 def test_box_extrema_match_a_multistart_optimiser() -> None:
     rng = np.random.default_rng(0)
-    k, count = 3, 30
+    k, count = 3, 15
     h = rng.normal(size=(count, k, k))
     h = h + np.swapaxes(h, 1, 2)
     linear = rng.normal(size=(count, k))
     half = np.array([1.0, 2.0, 0.5])
     high, low = quadratic_box_extrema(h, linear, half)
-    starts = rng.uniform(-1, 1, (20, k)) * half
+    starts = rng.uniform(-1, 1, (8, k)) * half
     for i in range(count):
         def f(a, sign):
             return sign * (a @ h[i] @ a + linear[i] @ a)

@@ -24,7 +24,7 @@ def _range_mm(text: str | None, option: str) -> tuple[float, float] | None:
     return low, high
 
 
-@click.command("accel-map", epilog="Example: contourfeed accel-map --machine hexaglide --direction +y --plane yz "
+@click.command("accel-map", epilog="\b\nExample: contourfeed accel-map --machine hexaglide --direction +y --plane yz "
                                    "--at 0 --out figures")
 @click.option("--machine", "machine_name", default="hexaglide", show_default=True,
               help="Built-in machine name or machine definition file (TOML).")

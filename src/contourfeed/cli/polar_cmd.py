@@ -13,7 +13,7 @@ from contourfeed.errors import OutputError
 from contourfeed.machines.definition import load_machine
 
 
-@click.command("polar", epilog="Example: contourfeed polar --machine hexaglide --at 0,0,-1000 --plane yz --out figures")
+@click.command("polar", epilog="\b\nExample: contourfeed polar --machine hexaglide --at 0,0,-1000 --plane yz --out figures")
 @click.option("--machine", "machine_name", default="hexaglide", show_default=True,
               help="Built-in machine name or machine definition file (TOML).")
 @click.option("--at", "at", default=None, metavar="X,Y,Z",

@@ -238,6 +238,10 @@ def tool_limits(machine: Machine, *, axes: str = "XYZ", points_per_axis: int = P
         Derive even when the machine file gives tool-space axis limits.
     """
     given = machine.limits
+    if not derive and (given.axis_velocity is None) != (given.axis_acceleration is None):
+        missing = "axis_acceleration" if given.axis_acceleration is None else "axis_velocity"
+        raise ConfigurationError(f"{machine.name}: the machine gives tool-space axis limits without {missing}; "
+                                 "give both, or neither to derive them from the model")
     if not derive and given.axis_velocity is not None and given.axis_acceleration is not None:
         nan = np.full(6, np.nan)
         return ToolLimits(np.array(given.axis_velocity, float), np.array(given.axis_acceleration, float),
