@@ -100,3 +100,18 @@ def test_feed_limits_that_hold_over_the_working_volume(hexaglide) -> None:
     along_z = 60.0 * max_feed_from_speed_limit(hexaglide, x, np.r_[0.0, 0.0, 1.0, 0, 0, 0]).min()
     assert along_y == pytest.approx(94.0, rel=0.02)
     assert along_z == pytest.approx(57.0, rel=0.02)
+
+
+def test_breakaway_friction_ignores_a_slider_that_does_not_move() -> None:
+    """At TCP (0, 0.3, -1) slider 4 does not move along +Y (J_4 e is round-off) and its force
+    limit binds: it must not be charged Coulomb friction (which would change the result by
+    about 10 % depending on the sign of the round-off)."""
+    machine = load_machine("hexaglide")
+    x = np.array([[0.0, 0.3, -1.0, 0.0, 0.0, 0.0]])
+    e = np.array([0.0, 1.0, 0.0, 0.0, 0.0, 0.0])
+    assert abs((machine.jacobian(x)[0] @ e)[3]) < 1e-12
+    zero = np.zeros_like(x)
+    g = machine.inverse_dynamics(x, zero, zero, friction=False)[0, 3]
+    m = machine.inverse_dynamics(x, zero, e[None], friction=False)[0, 3] - g
+    expected = (machine.limits.force[3] - g) / m  # slider 4 at its limit, no friction
+    assert max_acceleration_from_standstill(machine, x, e)[0] == pytest.approx(expected, rel=1e-12)

@@ -44,7 +44,10 @@ def max_acceleration_from_standstill(
     g = machine.inverse_dynamics(x, zero, zero, friction=False)
     m = machine.inverse_dynamics(x, zero, e, friction=False) - g
     if breakaway_friction:
-        g = g + machine.friction.coulomb * np.sign(np.einsum("nij,nj->ni", machine.jacobian(x), e))
+        rate = np.einsum("nij,nj->ni", machine.jacobian(x), e)
+        # A slider whose rate along e is round-off (|J_i e| ~ 1e-17) does not start moving.
+        still = np.abs(rate) <= 1e-12 * np.max(np.abs(rate), axis=1, keepdims=True)
+        g = g + machine.friction.coulomb * np.where(still, 0.0, np.sign(rate))
     limit = machine.limits.force
     with np.errstate(divide="ignore", invalid="ignore"):
         bound = np.where(m > 0, (limit - g) / m, np.where(m < 0, (-limit - g) / m, np.inf))
