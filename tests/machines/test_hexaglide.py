@@ -103,13 +103,13 @@ def test_feed_limits_that_hold_over_the_working_volume(hexaglide) -> None:
 
 
 def test_breakaway_friction_ignores_a_slider_that_does_not_move() -> None:
-    """At TCP (0, 0.3, -1) slider 4 does not move along +Y (J_4 e is round-off) and its force
-    limit binds: it must not be charged Coulomb friction (which would change the result by
-    about 10 % depending on the sign of the round-off)."""
+    """At TCP (0, 0.3, -1) slider 4 does not move along +Y, and its force limit binds: it
+    must not be charged Coulomb friction, whatever the sign of the round-off in J_4 e (y is
+    0.1 * 3 = 0.30000000000000004, as a grid produces it, where J_4 e = -6e-17)."""
     machine = load_machine("hexaglide")
-    x = np.array([[0.0, 0.3, -1.0, 0.0, 0.0, 0.0]])
+    x = np.array([[0.0, 0.1 * 3, -1.0, 0.0, 0.0, 0.0]])
     e = np.array([0.0, 1.0, 0.0, 0.0, 0.0, 0.0])
-    assert abs((machine.jacobian(x)[0] @ e)[3]) < 1e-12
+    assert 0 < abs((machine.jacobian(x)[0] @ e)[3]) < 1e-12
     zero = np.zeros_like(x)
     g = machine.inverse_dynamics(x, zero, zero, friction=False)[0, 3]
     m = machine.inverse_dynamics(x, zero, e[None], friction=False)[0, 3] - g
