@@ -1,0 +1,95 @@
+"""The result of the feed optimisation."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Location:
+    """Where a problem is infeasible.
+
+    Attributes
+    ----------
+    index : int
+        Grid index k (0..N) or interval index, as the message says.
+    s : float
+        Path parameter s_k (m).
+    row : str
+        Name of the row (limit) or boundary condition responsible (``"sd_start"``,
+        ``"sd_end"``, ``"sd_max"``).
+    """
+
+    index: int
+    s: float
+    row: str
+
+    def __str__(self) -> str:
+        return f"grid point {self.index} (s = {self.s:.6g} m), {self.row}"
+
+
+@dataclass(frozen=True)
+class FeedProfile:
+    """Time-optimal feed along the path (scipy-style result).
+
+    Attributes
+    ----------
+    s : ndarray, shape (N + 1,)
+        Grid (m).
+    sd : ndarray, shape (N + 1,)
+        Path speed at the grid points (m/s); zeros when infeasible.
+    sdd : ndarray, shape (N,)
+        Path acceleration on every interval (m/s^2), constant per interval.
+    t : ndarray, shape (N + 1,)
+        Time at the grid points (s), t[0] = 0.
+    duration : float
+        t[-1] (s); ``inf`` when infeasible.
+    boundary_feed : ndarray, shape (N, 2)
+        Step 1: the largest sd with sdd = 0 meeting every row, at both ends of every interval.
+    max_velocity : ndarray, shape (N, 2)
+        The maximum-velocity curve: the largest sd at which some sdd is admissible.
+    controllable : ndarray, shape (N + 1,)
+        Largest sd from which the end can still be reached (sqrt of max K_k); zeros past an
+        infeasible point.
+    active : tuple of str, length N + 1
+        Name of the tightest row at every grid point (``""`` if none within 1e-7).
+    status : str
+        ``"optimal"`` or ``"infeasible"``.
+    message : str
+        What happened, with the location when infeasible.
+    location : Location or None
+        Where the problem is infeasible.
+    """
+
+    s: FloatArray
+    sd: FloatArray
+    sdd: FloatArray
+    t: FloatArray
+    duration: float
+    boundary_feed: FloatArray
+    max_velocity: FloatArray
+    controllable: FloatArray
+    active: tuple[str, ...]
+    status: str
+    message: str
+    location: Location | None = None
+
+    @property
+    def success(self) -> bool:
+        """True when an optimal feed was found."""
+        return self.status == "optimal"
+
+    def plot(self, ax: Axes | None = None, **kwargs: Any) -> Axes:
+        """Plot sd(s) with the step-1 curves (see :func:`contourfeed.topp.plotting.plot_feed`)."""
+        from contourfeed.topp.plotting import plot_feed
+
+        return plot_feed(self, ax=ax, **kwargs)
