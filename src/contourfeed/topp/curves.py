@@ -20,7 +20,6 @@ from numpy.typing import NDArray
 from contourfeed.topp.constraints import ConstraintRows
 
 FloatArray = NDArray[np.float64]
-_CHUNK = 2048
 
 
 def quadratic_set(qa: FloatArray, qb: FloatArray, qc: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -79,25 +78,10 @@ def boundary_feed(rows: ConstraintRows) -> FloatArray:
 
 def max_velocity_curve(rows: ConstraintRows) -> FloatArray:
     """The largest sd at which some sdd meets every row, shape (N, 2) (0 where none)."""
-    n = rows.n_intervals
-    out = np.zeros((n, 2))
-    for start in range(0, n, _CHUNK):
-        sl = slice(start, min(start + _CHUNK, n))
-        sa, sb, sc, se = _sides(rows, sl)
-        pos, neg, zero = sa > 0, sa < 0, sa == 0
-        inv = np.where(zero, 1.0, 1.0 / np.abs(np.where(zero, 1.0, sa)))
-        nb, nc, ne = sb * inv, sc * inv, se * inv
-        pair = lambda x, mask_i, mask_j: (  # noqa: E731
-            np.where(mask_i, x, 0.0)[..., :, None] + np.where(mask_j, x, 0.0)[..., None, :]
-        )
-        valid = pos[..., :, None] & neg[..., None, :]
-        qa = np.where(valid, pair(nb, pos, neg), 0.0)
-        qb = np.where(valid, pair(nc, pos, neg), 0.0)
-        qc = np.where(valid, pair(ne, pos, neg), -1.0)
-        lo_p, hi_p = quadratic_set(qa, qb, qc)
-        lo_z, hi_z = quadratic_set(np.where(zero, sb, 0.0), np.where(zero, sc, 0.0),
-                                   np.where(zero, se, -1.0))
-        lo = np.maximum(lo_p.max(axis=(2, 3)), lo_z.max(axis=2))
-        hi = np.minimum(hi_p.min(axis=(2, 3)), hi_z.min(axis=2))
-        out[sl] = np.where(lo <= hi, np.minimum(hi, np.finfo(float).max), 0.0)
-    return out
+    from contourfeed.topp.kernels import max_velocity
+
+    sa, sb, sc, se = _sides(rows, slice(None))
+    n, _, m = sa.shape
+    flat = [np.ascontiguousarray(x.reshape(2 * n, m)) for x in (sa, sb, sc, se)]
+    out = max_velocity(*flat).reshape(n, 2)
+    return np.minimum(out, np.finfo(float).max)

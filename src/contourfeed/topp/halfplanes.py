@@ -11,11 +11,11 @@ and at end 1
 Each side of a row is one constraint ``alpha v + beta v' + C sqrt(x) <= gamma`` with ``x = v``
 (end 0) or ``x = v'`` (end 1); the whole interval is the set P_k of admissible pairs.  Every
 constraint is scaled to unit size (max of |alpha|, |beta|, |C|), which changes nothing but the
-rounding.  Two more constraints say v >= 0 and v' >= 0.
+rounding.  Four more constraints bound v and v' (v >= 0, v' >= 0 at least).
 
 For intervals without sqrt terms P_k is a convex polygon, and its projection onto v (the speeds
 from which *some* admissible step exists) is computed exactly by Fourier-Motzkin elimination of
-v', vectorised over intervals.
+v' (:func:`contourfeed.topp.kernels.linear_projection`).
 """
 
 from __future__ import annotations
@@ -31,7 +31,6 @@ FloatArray = NDArray[np.float64]
 
 #: |beta| below this (after scaling to unit size) counts as zero: the constraint is on v alone.
 BETA_ZERO = 1e-12
-_CHUNK = 4096
 
 
 @dataclass(frozen=True)
@@ -41,8 +40,9 @@ class HalfPlanes:
     Attributes
     ----------
     alpha, beta, csq, gamma : ndarray, shape (N, M)
-        M = 4 R + 2 constraints per interval (two sides of R rows at two ends, v >= 0, v' >= 0);
-        an absent side (infinite bound) is ``0 <= +inf``.
+        Up to 4 R + 4 constraints per interval (two sides of R rows at two ends, then the
+        bounds v >= vlo, v <= vhi, v' >= wlo, v' <= whi into which constraints on v alone or
+        v' alone are folded); an absent side (infinite bound) is ``0 <= +inf``.
     end : ndarray of int, shape (M,)
         0 where the sqrt term is sqrt(v), 1 where it is sqrt(v').
     row : ndarray of int, shape (M,)
@@ -60,7 +60,7 @@ class HalfPlanes:
     has_sqrt: NDArray[np.bool_]
 
 
-def half_planes(rows: ConstraintRows, delta: FloatArray) -> HalfPlanes:
+def half_planes(rows: ConstraintRows, delta: FloatArray, compact: bool = True) -> HalfPlanes:
     """Turn rows into constraints on (v_k, v_k+1).
 
     Parameters
@@ -69,85 +69,31 @@ def half_planes(rows: ConstraintRows, delta: FloatArray) -> HalfPlanes:
         Rows of shape (N, 2, R).
     delta : ndarray, shape (N,)
         Interval lengths s_k+1 - s_k (> 0).
+    compact : bool
+        Fold rows with a = c = 0 on every interval (bounds on v alone or v' alone) into four
+        bounds per interval; their row identity is lost (use False to find which row makes an
+        interval infeasible).
     """
-    n, _, r = rows.a.shape
-    h = (0.5 / delta)[:, None]
-    a0, a1 = rows.a[:, 0], rows.a[:, 1]
-    alpha = np.concatenate([rows.b[:, 0] - a0 * h, -a1 * h], axis=1)
-    beta = np.concatenate([a0 * h, rows.b[:, 1] + a1 * h], axis=1)
-    csq = np.concatenate([rows.c[:, 0], rows.c[:, 1]], axis=1)
-    up = np.concatenate([rows.upper[:, 0] - rows.d[:, 0], rows.upper[:, 1] - rows.d[:, 1]], axis=1)
-    lo = np.concatenate([rows.d[:, 0] - rows.lower[:, 0], rows.d[:, 1] - rows.lower[:, 1]], axis=1)
-    end = np.repeat([0, 1], r)
-    row = np.tile(np.arange(r), 2)
-    al = np.concatenate([alpha, -alpha], axis=1)
-    be = np.concatenate([beta, -beta], axis=1)
-    cs = np.concatenate([csq, -csq], axis=1)
-    ga = np.concatenate([up, lo], axis=1)
-    absent = ~np.isfinite(ga)
-    al[absent] = be[absent] = cs[absent] = 0.0
-    ga[absent] = np.inf
-    scale = np.maximum(np.maximum(np.abs(al), np.abs(be)), np.abs(cs))
-    scale[scale == 0.0] = 1.0
-    al /= scale
-    be /= scale
-    cs /= scale
-    ga /= scale
-    be[np.abs(be) < BETA_ZERO] = 0.0
-    # v >= 0 and v' >= 0
-    extra_al = np.tile([-1.0, 0.0], (n, 1))
-    extra_be = np.tile([0.0, -1.0], (n, 1))
-    al = np.concatenate([al, extra_al], axis=1)
-    be = np.concatenate([be, extra_be], axis=1)
-    cs = np.concatenate([cs, np.zeros((n, 2))], axis=1)
-    ga = np.concatenate([ga, np.zeros((n, 2))], axis=1)
-    end = np.concatenate([np.tile(end, 2), [0, 1]]).astype(np.int64)
-    row = np.concatenate([np.tile(row, 2), [-1, -1]]).astype(np.int64)
-    has_sqrt = np.any(cs != 0.0, axis=1)
-    return HalfPlanes(
-        np.ascontiguousarray(al), np.ascontiguousarray(be), np.ascontiguousarray(cs),
-        np.ascontiguousarray(ga), end, row, has_sqrt,
+    from contourfeed.topp.kernels import build_half_planes
+
+    r = rows.n_rows
+    present = np.isfinite(rows.upper).any(axis=0) | np.isfinite(rows.lower).any(axis=0)  # (2, R)
+    pure = np.all((rows.a == 0.0) & (rows.c == 0.0), axis=0) if compact else np.zeros((2, r), bool)
+    keep_e, keep_r = np.nonzero(present & ~pure)
+    fold_e, fold_r = np.nonzero(present & pure)
+    al, be, cs, ga = build_half_planes(
+        rows.a, rows.b, rows.c, rows.d, rows.lower, rows.upper, np.ascontiguousarray(delta, float),
+        keep_e.astype(np.int64), keep_r.astype(np.int64), fold_e.astype(np.int64),
+        fold_r.astype(np.int64), BETA_ZERO,
     )
+    end = np.concatenate([np.repeat(keep_e, 2), [0, 0, 1, 1]]).astype(np.int64)
+    row = np.concatenate([np.repeat(keep_r, 2), [-1, -1, -1, -1]]).astype(np.int64)
+    has_sqrt = np.any(cs != 0.0, axis=1)
+    return HalfPlanes(al, be, cs, ga, end, row, has_sqrt)
 
 
 def linear_projection(hp: HalfPlanes) -> tuple[FloatArray, FloatArray]:
-    """Exact projection onto v of every interval's polygon P_k (sqrt terms ignored).
+    """Exact projection onto v of every interval's polygon (see :func:`kernels.linear_projection`)."""
+    from contourfeed.topp.kernels import linear_projection as kernel
 
-    Fourier-Motzkin: every pair of an upper bound ``v' <= q_U - p_U v`` (beta > 0) and a lower
-    bound ``v' >= p_L v - q_L`` (beta < 0) gives ``(p_U + p_L) v <= q_U + q_L``; constraints
-    with beta = 0 bound v directly.  The projection of a polygon is exactly the intersection of
-    these (the elimination is exact for one variable).
-
-    Returns
-    -------
-    lo, hi : ndarray, shape (N,)
-        The projection is [lo, hi] (empty where lo > hi).
-    """
-    n = hp.alpha.shape[0]
-    lo = np.zeros(n)
-    hi = np.full(n, np.inf)
-    for start in range(0, n, _CHUNK):
-        sl = slice(start, min(start + _CHUNK, n))
-        al, be, ga = hp.alpha[sl], hp.beta[sl], hp.gamma[sl]
-        pos, neg, zero = be > 0, be < 0, be == 0
-        absb = np.where(zero, 1.0, np.abs(be))
-        p = al / absb
-        q = ga / absb
-        p_u = np.where(pos, p, 0.0)
-        q_u = np.where(pos, q, np.inf)
-        p_l = np.where(neg, p, 0.0)
-        q_l = np.where(neg, q, np.inf)
-        kappa = np.concatenate(
-            [(p_u[:, :, None] + p_l[:, None, :]).reshape(al.shape[0], -1),
-             np.where(zero, al, 0.0)], axis=1)
-        rho = np.concatenate(
-            [(q_u[:, :, None] + q_l[:, None, :]).reshape(al.shape[0], -1),
-             np.where(zero, ga, np.inf)], axis=1)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            bound = rho / kappa
-        up = np.where(kappa > 0, bound, np.inf).min(axis=1)
-        down = np.where(kappa < 0, bound, -np.inf).max(axis=1)
-        impossible = np.any((kappa == 0) & (rho < 0), axis=1)
-        lo[sl] = np.maximum(down, 0.0)
-        hi[sl] = np.where(impossible, -1.0, up)
-    return lo, hi
+    return kernel(hp.alpha, hp.beta, hp.gamma)

@@ -161,21 +161,9 @@ def _culprit(hp: HalfPlanes, rows: ConstraintRows, k: int, lo_n: float, hi_n: fl
     return "+".join(rows.names) if rows.n_rows <= 3 else "several rows"
 
 
-def _active(s, rows: ConstraintRows, u, v, cap, boundary) -> tuple[str, ...]:
-    viol = rows.violation(u, v)  # (N, 2, R), <= 0 where held; ~0 where tight
-    slack = -viol
-    n = rows.n_intervals
-    best = np.full(n + 1, np.inf)
-    name_idx = np.full(n + 1, -1)
-    if rows.n_rows:
-        for end, offset in ((0, 0), (1, 1)):
-            idx = np.argmin(slack[:, end, :], axis=1)
-            val = slack[np.arange(n), end, idx]
-            pts = np.arange(n) + offset
-            better = val < best[pts]
-            best[pts[better]] = val[better]
-            name_idx[pts[better]] = idx[better]
-    names = [rows.names[i] if i >= 0 and best[k] <= ACTIVE_TOL else "" for k, i in enumerate(name_idx)]
+def _active(rows: ConstraintRows, u, v, cap) -> tuple[str, ...]:
+    idx, best = kernels.tightest_rows(rows.a, rows.b, rows.c, rows.d, rows.lower, rows.upper, u, v)
+    names = [rows.names[i] if i >= 0 and b <= ACTIVE_TOL else "" for i, b in zip(idx, best)]
     at_cap = np.isfinite(cap) & (v >= cap * (1 - ACTIVE_TOL))
     for k in np.flatnonzero(at_cap):
         names[k] = "sd_max"
@@ -225,11 +213,33 @@ def _golden(f, lo: float, hi: float, iterations: int) -> tuple[float, float]:
 
 
 #: Golden-section steps per defect and the largest number of sweeps over all defects.
-DEFECT_ITERATIONS = 48
+DEFECT_ITERATIONS = 40
 DEFECT_SWEEPS = 6
 
 
-def _resolve_defects(hp, plo, phi, qlo, qhi, cap, v_start, v_end, delta, v, khi):
+def caps_for(cap, theta, al, be, ga) -> FloatArray:
+    """The caps with the box of every defect (k, i) at its theta."""
+    c = cap.copy()
+    for (k, i), th in theta.items():
+        c[k] = min(c[k], th)
+        c[k + 1] = min(c[k + 1], max((ga[k, i] - al[k, i] * th) / be[k, i], 0.0))
+    return c
+
+
+def _caps_at(cap, theta, al, be, ga, k: int) -> tuple[float, float]:
+    """Caps at grid points k and k + 1 from the user's caps and the boxes in theta."""
+    c_low, c_high = float(cap[k]), float(cap[k + 1])
+    for (j, i), th in theta.items():
+        y = max((ga[j, i] - al[j, i] * th) / be[j, i], 0.0)
+        for point, value in ((j, th), (j + 1, y)):
+            if point == k:
+                c_low = min(c_low, value)
+            elif point == k + 1:
+                c_high = min(c_high, value)
+    return c_low, c_high
+
+
+def _resolve_defects(hp, plo, phi, qlo, qhi, cap, v_start, v_end, delta, v_greedy, khi_greedy):
     """Exact optimum where some interval breaks the lattice property.
 
     A defect ``alpha v_k + beta v_k+1 <= gamma`` (alpha, beta > 0; next to a dynamic
@@ -241,8 +251,9 @@ def _resolve_defects(hp, plo, phi, qlo, qhi, cap, v_start, v_end, delta, v, khi)
     theta, in sweeps (block coordinate descent) until the duration stops improving.
     """
     mask = _defect_mask(hp)
+    v = v_greedy
     if not mask.any():
-        return v, khi
+        return v, khi_greedy
     al, be, ga = hp.alpha, hp.beta, hp.gamma
     n = delta.size
     k_idx, i_idx = np.nonzero(mask)
@@ -250,46 +261,48 @@ def _resolve_defects(hp, plo, phi, qlo, qhi, cap, v_start, v_end, delta, v, khi)
     scale = np.abs(al[k_idx, i_idx] * v[k_idx]) + np.abs(be[k_idx, i_idx] * v[k_idx + 1]) + np.abs(ga[k_idx, i_idx])
     tight = lhs >= ga[k_idx, i_idx] - 1e-9 * scale - 1e-300
     if not tight.any():
-        return v, khi
+        return v, khi_greedy
     defects = list(zip(k_idx[tight].tolist(), i_idx[tight].tolist()))
     theta = {d: float(v[d[0]]) for d in defects}
+    klo, khi, _, _, _ = _passes(hp, plo, phi, qlo, qhi, cap, v_start, v_end)
+    base_caps = caps_for(cap, theta, al, be, ga)
+    klo, khi, code, _, v = _passes(hp, plo, phi, qlo, qhi, base_caps, v_start, v_end)
+    if code != kernels.OK:  # cannot happen: the greedy solution meets these caps
+        return v_greedy, khi_greedy
+    scratch = [np.empty(n + 1) for _ in range(3)]
     best_t = _duration(v, delta)
-    best = (v, khi)
-
-    def caps_for(values: dict) -> FloatArray:
-        c = cap.copy()
-        for (k, i), th in values.items():
-            c[k] = min(c[k], th)
-            c[k + 1] = min(c[k + 1], max((ga[k, i] - al[k, i] * th) / be[k, i], 0.0))
-        return c
-
-    def evaluate(values: dict):
-        klo2, khi2, code, _, v2 = _passes(hp, plo, phi, qlo, qhi, caps_for(values), v_start, v_end)
-        if code != kernels.OK:
-            return np.inf, None
-        return _duration(v2, delta), (v2, khi2)
-
     for _ in range(DEFECT_SWEEPS):
         start_t = best_t
         for d in defects:
             k, i = d
-            top = min(float(khi[k]), ga[k, i] / al[k, i])
-            bottom = max(0.0, (ga[k, i] - be[k, i] * float(khi[k + 1])) / al[k, i])
+            top = min(float(khi_greedy[k]), ga[k, i] / al[k, i])
+            bottom = max(0.0, (ga[k, i] - be[k, i] * float(khi_greedy[k + 1])) / al[k, i])
             if not top > bottom:
                 continue
 
-            def f(th: float, d=d) -> float:
-                trial = dict(theta)
-                trial[d] = th
-                return evaluate(trial)[0]
+            others = {e: th for e, th in theta.items() if e != d and e[0] in (k - 1, k, k + 1)}
 
-            th, value = _golden(f, bottom, top, DEFECT_ITERATIONS)
-            if value < best_t:
+            def change(th: float, d=d, others=others) -> float:
+                trial = dict(others)
+                trial[d] = th
+                c_low, c_high = _caps_at(cap, trial, al, be, ga, k)
+                return kernels.window_trial(
+                    al, be, hp.csq, ga, hp.end, hp.has_sqrt, plo, phi, qlo, qhi, base_caps,
+                    klo, khi, v, delta, v_start, k, c_low, c_high, *scratch)
+
+            here = min(max(theta[d], bottom), top)
+            step = 1e-7 * (top - bottom)
+            if change(max(here - step, bottom)) >= 0.0 and change(min(here + step, top)) >= 0.0:
+                continue  # g is convex: a local minimum within the step
+            th, value = _golden(change, bottom, top, DEFECT_ITERATIONS)
+            if value < -1e-15 * best_t:
                 theta[d] = th
-                best_t, best = value, evaluate(theta)[1]
+                base_caps = caps_for(cap, theta, al, be, ga)
+                klo, khi, code, _, v = _passes(hp, plo, phi, qlo, qhi, base_caps, v_start, v_end)
+                best_t = _duration(v, delta)
         if best_t >= start_t * (1 - 1e-13):
             break
-    return best
+    return v, khi
 
 
 def _infeasible(s, bf, mvc, message: str, location: Location) -> FeedProfile:
@@ -353,7 +366,7 @@ def solve(
     empty = plo > phi + kernels.REL_TOL * np.maximum(np.abs(plo), np.abs(np.where(np.isfinite(phi), phi, 0))) + kernels.ABS_TOL
     if np.any(empty):
         k = int(np.flatnonzero(empty)[0])
-        row = _culprit(hp, rows, k, 0.0, np.inf, np.inf)
+        row = _culprit(half_planes(rows, delta, compact=False), rows, k, 0.0, np.inf, np.inf)
         return _infeasible(s, bf, mvc, f"no admissible motion on interval {k}",
                            Location(k, float(s[k]), row))
 
@@ -363,7 +376,7 @@ def solve(
                            Location(n, float(s[n]), "sd_end"))
     if code == kernels.EMPTY_CONTROLLABLE:
         k = where
-        row = _culprit(hp, rows, k, klo[k + 1], khi[k + 1], cap[k])
+        row = _culprit(half_planes(rows, delta, compact=False), rows, k, klo[k + 1], khi[k + 1], cap[k])
         return _infeasible(
             s, bf, mvc, "no speed here from which the rest of the path can be followed",
             Location(k, float(s[k]), row),
@@ -380,7 +393,7 @@ def solve(
     u = np.diff(v) / (2.0 * delta)
     sd = np.sqrt(v)
     speed_sum = sd[:-1] + sd[1:]
-    active = _active(s, rows, u, v, cap, boundary)
+    active = _active(rows, u, v, cap)
     if np.any(speed_sum <= 0.0):
         k = int(np.flatnonzero(speed_sum <= 0.0)[0])
         limit = active[k] if active[k] not in ("", "sd_start") else active[k + 1]
