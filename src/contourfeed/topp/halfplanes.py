@@ -15,7 +15,7 @@ rounding.  Four more constraints bound v and v' (v >= 0, v' >= 0 at least).
 
 For intervals without sqrt terms P_k is a convex polygon, and its projection onto v (the speeds
 from which *some* admissible step exists) is computed exactly by Fourier-Motzkin elimination of
-v' (:func:`contourfeed.topp.kernels.linear_projection`).
+v' (:func:`contourfeed.topp.kernels.linear_projection`), interval by interval inside the passes.
 """
 
 from __future__ import annotations
@@ -29,24 +29,66 @@ from contourfeed.topp.constraints import ConstraintRows
 
 FloatArray = NDArray[np.float64]
 
-#: |beta| below this (after scaling to unit size) counts as zero: the constraint is on v alone.
-BETA_ZERO = 1e-12
+
+
+Layout = tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]
+
+
+def rows_tuple(rows: ConstraintRows, compact: bool = True) -> tuple[tuple, Layout, NDArray[np.int64]]:
+    """The kernels' view of the rows: ((a, b, c, d, lower, upper, bounds), layout, row)."""
+    layout, row, fold_e, fold_r = stage_layout(rows, compact)
+    from contourfeed.topp.kernels import fold_bounds
+
+    bounds = fold_bounds(rows.b, rows.d, rows.lower, rows.upper, fold_e, fold_r)
+    return (rows.a, rows.b, rows.c, rows.d, rows.lower, rows.upper, bounds), layout, row
+
+
+def stage_layout(rows: ConstraintRows, compact: bool = True):
+    """Which (end, row) pairs become constraints and which fold into bounds on v or v'.
+
+    Parameters
+    ----------
+    rows : ConstraintRows
+    compact : bool
+        Fold rows with a = c = 0 on every interval (bounds on v alone or v' alone) into four
+        bounds per interval; their identity is lost (use False to find which row makes an
+        interval infeasible).
+
+    Returns
+    -------
+    layout : tuple
+        (keep_e, keep_r, end) for :func:`contourfeed.topp.kernels.fill_stage`.
+    row : ndarray of int, shape (2 K + 4,)
+        Row index of every constraint column (-1 for the four bounds).
+    fold_e, fold_r : ndarray of int
+        The folded (end, row) pairs.
+    """
+    r = rows.n_rows
+    present = np.isfinite(rows.upper).any(axis=0) | np.isfinite(rows.lower).any(axis=0)
+    if compact:
+        pure = np.all((rows.a == 0.0) & (rows.c == 0.0), axis=0)
+    else:
+        pure = np.zeros((2, r), bool)
+    keep_e, keep_r = (x.astype(np.int64) for x in np.nonzero(present & ~pure))
+    fold_e, fold_r = (x.astype(np.int64) for x in np.nonzero(present & pure))
+    end = np.concatenate([np.repeat(keep_e, 2), [0, 0, 1, 1]]).astype(np.int64)
+    row = np.concatenate([np.repeat(keep_r, 2), [-1, -1, -1, -1]]).astype(np.int64)
+    return (keep_e, keep_r, end), row, fold_e, fold_r
 
 
 @dataclass(frozen=True)
 class HalfPlanes:
-    """Constraints ``alpha v + beta v' + csq sqrt(x) <= gamma`` of every interval.
+    """Constraints ``alpha v + beta v' + csq sqrt(x) <= gamma`` of every interval (diagnostics).
 
     Attributes
     ----------
     alpha, beta, csq, gamma : ndarray, shape (N, M)
-        Up to 4 R + 4 constraints per interval (two sides of R rows at two ends, then the
-        bounds v >= vlo, v <= vhi, v' >= wlo, v' <= whi into which constraints on v alone or
-        v' alone are folded); an absent side (infinite bound) is ``0 <= +inf``.
+        M = 2 K + 4: two sides of K kept (end, row) pairs, then the bounds v >= vlo, v <= vhi,
+        v' >= wlo, v' <= whi; an absent side (infinite bound) is ``0 <= +inf``.
     end : ndarray of int, shape (M,)
         0 where the sqrt term is sqrt(v), 1 where it is sqrt(v').
     row : ndarray of int, shape (M,)
-        Row index of every constraint (-1 for v >= 0, v' >= 0).
+        Row index of every constraint (-1 for the bounds).
     has_sqrt : ndarray of bool, shape (N,)
         Intervals with a viscous (sqrt) term.
     """
@@ -61,39 +103,16 @@ class HalfPlanes:
 
 
 def half_planes(rows: ConstraintRows, delta: FloatArray, compact: bool = True) -> HalfPlanes:
-    """Turn rows into constraints on (v_k, v_k+1).
-
-    Parameters
-    ----------
-    rows : ConstraintRows
-        Rows of shape (N, 2, R).
-    delta : ndarray, shape (N,)
-        Interval lengths s_k+1 - s_k (> 0).
-    compact : bool
-        Fold rows with a = c = 0 on every interval (bounds on v alone or v' alone) into four
-        bounds per interval; their row identity is lost (use False to find which row makes an
-        interval infeasible).
-    """
+    """All intervals' constraints on (v_k, v_k+1) as arrays (see :func:`stage_layout`)."""
     from contourfeed.topp.kernels import build_half_planes
 
-    r = rows.n_rows
-    present = np.isfinite(rows.upper).any(axis=0) | np.isfinite(rows.lower).any(axis=0)  # (2, R)
-    pure = np.all((rows.a == 0.0) & (rows.c == 0.0), axis=0) if compact else np.zeros((2, r), bool)
-    keep_e, keep_r = np.nonzero(present & ~pure)
-    fold_e, fold_r = np.nonzero(present & pure)
-    al, be, cs, ga = build_half_planes(
-        rows.a, rows.b, rows.c, rows.d, rows.lower, rows.upper, np.ascontiguousarray(delta, float),
-        keep_e.astype(np.int64), keep_r.astype(np.int64), fold_e.astype(np.int64),
-        fold_r.astype(np.int64), BETA_ZERO,
-    )
-    end = np.concatenate([np.repeat(keep_e, 2), [0, 0, 1, 1]]).astype(np.int64)
-    row = np.concatenate([np.repeat(keep_r, 2), [-1, -1, -1, -1]]).astype(np.int64)
-    has_sqrt = np.any(cs != 0.0, axis=1)
-    return HalfPlanes(al, be, cs, ga, end, row, has_sqrt)
+    kernel_rows, layout, row = rows_tuple(rows, compact)
+    al, be, cs, ga, sq = build_half_planes(kernel_rows, layout, np.ascontiguousarray(delta, float))
+    return HalfPlanes(al, be, cs, ga, layout[2], row, sq)
 
 
-def linear_projection(hp: HalfPlanes) -> tuple[FloatArray, FloatArray]:
-    """Exact projection onto v of every interval's polygon (see :func:`kernels.linear_projection`)."""
-    from contourfeed.topp.kernels import linear_projection as kernel
+def projections(hp: HalfPlanes) -> tuple[FloatArray, FloatArray]:
+    """Exact projection [lo, hi] onto v of every interval's admissible set, shapes (N,)."""
+    from contourfeed.topp.kernels import all_projections
 
-    return kernel(hp.alpha, hp.beta, hp.gamma)
+    return all_projections(hp.alpha, hp.beta, hp.csq, hp.gamma, hp.end, hp.has_sqrt)

@@ -20,6 +20,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+#: |beta| below this (constraints scaled to unit size) counts as zero: a bound on v alone.
+BETA_ZERO = 1e-12
 #: Relative tolerance of the emptiness tests on v (m^2/s^2).
 REL_TOL = 1e-10
 #: Absolute floor of the emptiness tests.
@@ -93,81 +95,202 @@ def quad_clip(lo, hi, qa, qb, r):
     return max(lo, g2), hi
 
 
+# --------------------------------------------------------------------------------------------
+# One interval ("stage"): its constraints alpha v + beta v' + csq sqrt(x) <= gamma in small
+# arrays, built on the fly from the rows (no N x M arrays: the passes stay in cache).
+# ``rows`` = (a, b, c, d, lower, upper, bounds): the rows (N, 2, R) and the bounds (N, 4)
+# vlo <= v <= vhi, wlo <= v' <= whi from the rows folded into them (rows with a = c = 0
+# everywhere: the last four columns); ``layout`` = (keep_e, keep_r, end): the (end, row) pairs
+# kept as constraints (two sides each, upper first) and the end (0: sqrt(v), 1: sqrt(v')) of
+# every column.
+# --------------------------------------------------------------------------------------------
+
+
 @njit(cache=True)
-def forward_range(al, be, cs, ga, end, k, v, lo, hi):
-    """The admissible v' after v on interval k, intersected with [lo, hi] (empty: lo > hi)."""
+def fill_stage(rows, layout, delta, k, al, be, cs, ga):
+    """Write the constraints of interval k into al, be, cs, ga (length 2 K + 4); has sqrt?"""
+    a, b, c, d, lower, upper, bounds = rows
+    keep_e, keep_r, _ = layout
+    h = 0.5 / delta[k]
+    nk = keep_e.size
+    has_sqrt = False
+    for j in range(nk):
+        e = keep_e[j]
+        r = keep_r[j]
+        ak = a[k, e, r]
+        if e == 0:
+            alpha = b[k, e, r] - ak * h
+            beta = ak * h
+        else:
+            alpha = -ak * h
+            beta = b[k, e, r] + ak * h
+        cc = c[k, e, r]
+        if abs(beta) < BETA_ZERO * max(abs(alpha), abs(cc)):
+            beta = 0.0
+        if cc != 0.0:
+            has_sqrt = True
+        up = upper[k, e, r]
+        lo = lower[k, e, r]
+        i = 2 * j
+        if up < np.inf:
+            al[i] = alpha
+            be[i] = beta
+            cs[i] = cc
+            ga[i] = up - d[k, e, r]
+        else:
+            al[i] = 0.0
+            be[i] = 0.0
+            cs[i] = 0.0
+            ga[i] = np.inf
+        if lo > -np.inf:
+            al[i + 1] = -alpha
+            be[i + 1] = -beta
+            cs[i + 1] = -cc
+            ga[i + 1] = d[k, e, r] - lo
+        else:
+            al[i + 1] = 0.0
+            be[i + 1] = 0.0
+            cs[i + 1] = 0.0
+            ga[i + 1] = np.inf
+    i = 2 * nk
+    al[i], be[i], cs[i], ga[i] = -1.0, 0.0, 0.0, -bounds[k, 0]
+    al[i + 1], be[i + 1], cs[i + 1], ga[i + 1] = 1.0, 0.0, 0.0, bounds[k, 1]
+    al[i + 2], be[i + 2], cs[i + 2], ga[i + 2] = 0.0, -1.0, 0.0, -bounds[k, 2]
+    al[i + 3], be[i + 3], cs[i + 3], ga[i + 3] = 0.0, 1.0, 0.0, bounds[k, 3]
+    return has_sqrt
+
+
+@njit(cache=True)
+def forward_range(al, be, cs, ga, end, v, lo, hi):
+    """The admissible v' after v on one interval, intersected with [lo, hi] (empty: lo > hi)."""
     sv = np.sqrt(max(v, 0.0))
-    for i in range(al.shape[1]):
-        b = be[k, i]
-        c = cs[k, i]
+    for i in range(al.size):
+        b = be[i]
+        c = cs[i]
         if c != 0.0 and end[i] == 1:
-            lo, hi = quad_clip(lo, hi, b, c, ga[k, i] - al[k, i] * v)
+            lo, hi = quad_clip(lo, hi, b, c, ga[i] - al[i] * v)
             continue
         if b == 0.0:
             continue
-        g = ga[k, i] - al[k, i] * v - c * sv
+        g = ga[i] - al[i] * v - c * sv
         if b > 0.0:
-            hi = min(hi, g / b)
-        else:
-            lo = max(lo, g / b)
+            if g < hi * b:
+                hi = g / b
+        elif g < lo * b:
+            lo = g / b
     return lo, hi
 
 
 @njit(cache=True)
-def reverse_range(al, be, cs, ga, end, k, vp, lo, hi):
-    """The admissible v before v' on interval k, intersected with [lo, hi] (empty: lo > hi)."""
+def reverse_range(al, be, cs, ga, end, vp, lo, hi):
+    """The admissible v before v' on one interval, intersected with [lo, hi] (empty: lo > hi)."""
     sv = np.sqrt(max(vp, 0.0))
-    for i in range(al.shape[1]):
-        a = al[k, i]
-        c = cs[k, i]
+    for i in range(al.size):
+        a = al[i]
+        c = cs[i]
         if c != 0.0 and end[i] == 0:
-            lo, hi = quad_clip(lo, hi, a, c, ga[k, i] - be[k, i] * vp)
+            lo, hi = quad_clip(lo, hi, a, c, ga[i] - be[i] * vp)
             continue
-        g = ga[k, i] - be[k, i] * vp - c * sv
+        g = ga[i] - be[i] * vp - c * sv
         if a > 0.0:
             hi = min(hi, g / a)
         elif a < 0.0:
             lo = max(lo, g / a)
-        elif g < -_tol(ga[k, i], be[k, i] * vp):
+        elif g < -_tol(ga[i], be[i] * vp):
             return 1.0, -1.0
     return lo, hi
 
 
 @njit(cache=True)
-def _pure_v_bound(al, be, cs, ga, k, which):
-    """Upper bound on v (which = 0) or v' (which = 1) from rows on that variable alone."""
+def linear_projection(al, be, ga, pu, qu, pl, ql):
+    """Exact projection onto v of one interval's polygon (sqrt terms ignored): (lo, hi).
+
+    Fourier-Motzkin elimination of v': every pair of an upper bound ``v' <= q_U - p_U v``
+    (beta > 0) and a lower bound ``v' >= p_L v - q_L`` (beta < 0) gives
+    ``(p_U + p_L) v <= q_U + q_L``; constraints with beta = 0 bound v directly.  The projection
+    of a polygon onto one axis is exactly the intersection of these.  pu, qu, pl, ql: scratch.
+    """
+    low = 0.0
+    high = np.inf
+    nu = 0
+    nl = 0
+    for i in range(al.size):
+        bi = be[i]
+        g = ga[i]
+        if not g < np.inf:
+            continue
+        a = al[i]
+        if bi == 0.0:
+            if a > 0.0:
+                high = min(high, g / a)
+            elif a < 0.0:
+                low = max(low, g / a)
+            elif g < 0.0:
+                high = -1.0
+        elif bi > 0.0:
+            inv = 1.0 / bi
+            pu[nu] = a * inv
+            qu[nu] = g * inv
+            nu += 1
+        else:
+            inv = -1.0 / bi
+            pl[nl] = a * inv
+            ql[nl] = g * inv
+            nl += 1
+    for i in range(nu):
+        p1 = pu[i]
+        q1 = qu[i]
+        for j in range(nl):
+            kappa = p1 + pl[j]
+            rho = q1 + ql[j]
+            if kappa > 0.0:
+                if rho < high * kappa:
+                    high = rho / kappa
+            elif kappa < 0.0:
+                if rho < low * kappa:
+                    low = rho / kappa
+            elif rho < 0.0:
+                high = -1.0
+    return low, high
+
+
+@njit(cache=True)
+def _pure_bound(al, be, cs, ga, which):
+    """Upper bound on v (which = 0) or v' (which = 1) from constraints on that variable alone."""
     ub = np.inf
-    for i in range(al.shape[1]):
-        coef = al[k, i] if which == 0 else be[k, i]
-        other = be[k, i] if which == 0 else al[k, i]
-        if other == 0.0 and cs[k, i] == 0.0 and coef > 0.0:
-            ub = min(ub, ga[k, i] / coef)
+    for i in range(al.size):
+        coef = al[i] if which == 0 else be[i]
+        other = be[i] if which == 0 else al[i]
+        if other == 0.0 and cs[i] == 0.0 and coef > 0.0:
+            ub = min(ub, ga[i] / coef)
     return ub
 
 
 @njit(cache=True)
-def _nonempty(al, be, cs, ga, end, k, x, which):
+def _nonempty(al, be, cs, ga, end, x, which):
     if which == 0:
-        lo, hi = forward_range(al, be, cs, ga, end, k, x, 0.0, np.inf)
-        # rows on v alone are not seen by forward_range: check them here
-        for i in range(al.shape[1]):
-            if be[k, i] == 0.0 and not (cs[k, i] != 0.0 and end[i] == 1):
-                g = al[k, i] * x + cs[k, i] * np.sqrt(max(x, 0.0))
-                if g > ga[k, i] + _tol(g, ga[k, i]):
+        lo, hi = forward_range(al, be, cs, ga, end, x, 0.0, np.inf)
+        # constraints on v alone are not seen by forward_range: check them here
+        sx = np.sqrt(max(x, 0.0))
+        for i in range(al.size):
+            if be[i] == 0.0 and not (cs[i] != 0.0 and end[i] == 1):
+                g = al[i] * x + cs[i] * sx
+                if g > ga[i] + _tol(g, ga[i]):
                     return False
     else:
-        lo, hi = reverse_range(al, be, cs, ga, end, k, x, 0.0, np.inf)
+        lo, hi = reverse_range(al, be, cs, ga, end, x, 0.0, np.inf)
     return lo <= hi + _tol(lo, hi)
 
 
 @njit(cache=True)
-def _projection_1d(al, be, cs, ga, end, k, which):
-    """Projection of P_k onto v (which = 0) or v' (which = 1) for an interval with sqrt terms.
+def sqrt_projection(al, be, cs, ga, end, which):
+    """Projection onto v (which = 0) or v' (which = 1) of an interval with sqrt terms.
 
-    A geometric scan from the largest bound from rows on that variable alone finds admissible
-    points; bisection then locates the ends of the admissible interval to machine precision.
+    A geometric scan down from the bound of the constraints on that variable alone finds
+    admissible points; bisection on the exact one-step maps then locates the ends of the
+    admissible interval to machine precision.
     """
-    ub = _pure_v_bound(al, be, cs, ga, k, which)
+    ub = _pure_bound(al, be, cs, ga, which)
     if not ub < np.inf:
         ub = 1e12
     n_scan = 64
@@ -175,7 +298,7 @@ def _projection_1d(al, be, cs, ga, end, k, which):
     best_lo = -1
     for j in range(n_scan + 1):
         x = 0.0 if j == n_scan else ub * 0.5**j
-        if _nonempty(al, be, cs, ga, end, k, x, which):
+        if _nonempty(al, be, cs, ga, end, x, which):
             if best_hi < 0:
                 best_hi = j
             best_lo = j
@@ -183,118 +306,180 @@ def _projection_1d(al, be, cs, ga, end, k, which):
         return 1.0, -1.0
     x_hi = 0.0 if best_hi == n_scan else ub * 0.5**best_hi
     if best_hi > 0:
-        a, b = x_hi, ub * 0.5 ** (best_hi - 1)
+        lo, hi = x_hi, ub * 0.5 ** (best_hi - 1)
         for _ in range(200):
-            mid = 0.5 * (a + b)
-            if mid <= a or mid >= b:
+            mid = 0.5 * (lo + hi)
+            if mid <= lo or mid >= hi:
                 break
-            if _nonempty(al, be, cs, ga, end, k, mid, which):
-                a = mid
+            if _nonempty(al, be, cs, ga, end, mid, which):
+                lo = mid
             else:
-                b = mid
-        x_hi = a
+                hi = mid
+        x_hi = lo
     if best_lo == n_scan:
         x_lo = 0.0
     else:
-        a = 0.0 if best_lo == n_scan - 1 else ub * 0.5 ** (best_lo + 1)
-        b = ub * 0.5**best_lo
+        lo = 0.0 if best_lo == n_scan - 1 else ub * 0.5 ** (best_lo + 1)
+        hi = ub * 0.5**best_lo
         for _ in range(200):
-            mid = 0.5 * (a + b)
-            if mid <= a or mid >= b:
+            mid = 0.5 * (lo + hi)
+            if mid <= lo or mid >= hi:
                 break
-            if _nonempty(al, be, cs, ga, end, k, mid, which):
-                b = mid
+            if _nonempty(al, be, cs, ga, end, mid, which):
+                hi = mid
             else:
-                a = mid
-        x_lo = b
+                lo = mid
+        x_lo = hi
     return x_lo, x_hi
 
 
 @njit(cache=True)
-def sqrt_projections(al, be, cs, ga, end, has_sqrt, plo, phi):
-    """Projections onto v and v' of the intervals with sqrt terms (others: left as given).
-
-    Returns
-    -------
-    plo, phi, qlo, qhi : ndarray, shape (N,)
-        [plo, phi] the projection onto v, [qlo, qhi] onto v' (the latter only where has_sqrt).
-    """
-    n = al.shape[0]
-    qlo = np.zeros(n)
-    qhi = np.full(n, np.inf)
-    for k in range(n):
-        if has_sqrt[k]:
-            plo[k], phi[k] = _projection_1d(al, be, cs, ga, end, k, 0)
-            qlo[k], qhi[k] = _projection_1d(al, be, cs, ga, end, k, 1)
-    return plo, phi, qlo, qhi
+def stage_projections(al, be, cs, ga, end, has_sqrt, pu, qu, pl, ql):
+    """(plo, phi, qlo, qhi): projections of one interval onto v and (sqrt case) onto v'."""
+    if has_sqrt:
+        plo, phi = sqrt_projection(al, be, cs, ga, end, 0)
+        qlo, qhi = sqrt_projection(al, be, cs, ga, end, 1)
+        return plo, phi, qlo, qhi
+    plo, phi = linear_projection(al, be, ga, pu, qu, pl, ql)
+    return plo, phi, 0.0, np.inf
 
 
 @njit(cache=True)
-def backward_pass(al, be, cs, ga, end, has_sqrt, plo, phi, qlo, qhi, cap, vlo_end, vhi_end):
+def stage_backward(al, be, cs, ga, end, has_sqrt, qlo, qhi, plo, phi, lo_n, hi_n, capk,
+                   pu, qu, pl, ql):
+    """K_k = [lo, hi] from K_k+1 = [lo_n, hi_n] on one interval; (lo, hi, ok).
+
+    Linear interval (exact): the pairs of every constraint with the bounds of K_k+1 and the
+    constraints on v alone give bounds lo <= v <= hi that every admissible v meets; where the
+    one-step map admits a v' in K_k+1 at hi (at lo) that bound is attained, otherwise the
+    remaining pairs of the Fourier-Motzkin elimination (:func:`linear_projection`) are added.
+    Interval with sqrt terms: P_k is a lattice (see :mod:`contourfeed.topp.solver`), so the
+    largest v is the largest v before the largest admissible v' in K_k+1 (and likewise for the
+    smallest), with the precomputed projections [plo, phi] onto v and [qlo, qhi] onto v'.
+    """
+    if has_sqrt:
+        top = min(hi_n, qhi)
+        bottom = max(lo_n, qlo)
+        if bottom > top + _tol(bottom, top):
+            return 0.0, 0.0, False
+        bottom = min(bottom, top)
+        _, hi = reverse_range(al, be, cs, ga, end, top, plo, phi)
+        lo, _ = reverse_range(al, be, cs, ga, end, bottom, plo, phi)
+    else:
+        lo = 0.0
+        hi = capk
+        for i in range(al.size):
+            b = be[i]
+            g = ga[i]
+            if not g < np.inf:
+                continue
+            if b > 0.0:
+                rhs = g - b * lo_n
+            elif b < 0.0:
+                rhs = g - b * hi_n
+            else:
+                rhs = g
+            a = al[i]
+            if a > 0.0:
+                if rhs < hi * a:
+                    hi = rhs / a
+            elif a < 0.0:
+                if rhs < lo * a:
+                    lo = rhs / a
+            elif rhs < -_tol(g, b * hi_n if b < 0.0 else b * lo_n):
+                return 0.0, 0.0, False
+        if lo > hi + _tol(lo, hi):
+            return 0.0, 0.0, False
+        full = False
+        x_lo, x_hi = forward_range(al, be, cs, ga, end, hi, lo_n, hi_n)
+        if x_lo > x_hi + _tol(x_lo, x_hi):
+            full = True
+        else:
+            x_lo, x_hi = forward_range(al, be, cs, ga, end, lo, lo_n, hi_n)
+            if x_lo > x_hi + _tol(x_lo, x_hi):
+                full = True
+        if full:
+            p_lo, p_hi = linear_projection(al, be, ga, pu, qu, pl, ql)
+            lo = max(lo, p_lo)
+            hi = min(hi, p_hi)
+    hi = min(hi, capk)
+    lo = max(lo, 0.0)
+    if lo > hi + _tol(lo, hi):
+        return 0.0, 0.0, False
+    return min(lo, hi), hi, True
+
+
+@njit(cache=True)
+def _scratch(layout):  # noqa: D401 - eight work arrays of one stage
+    m = 2 * layout[0].size + 4
+    return (np.empty(m), np.empty(m), np.empty(m), np.empty(m),
+            np.empty(m), np.empty(m), np.empty(m), np.empty(m))
+
+
+@njit(cache=True)
+def _is_defect(al, be, ga):
+    for i in range(al.size):
+        if al[i] > 0.0 and be[i] > 0.0 and ga[i] < np.inf:
+            return True
+    return False
+
+
+@njit(cache=True)
+def backward_pass(rows, layout, delta, cap, v_end):
     """Controllable sets K_k = [klo_k, khi_k]: speeds from which the end can be reached.
 
-    K_N = [vlo_end, vhi_end] (the end condition); K_k is the projection onto v of P_k with v' restricted to K_k+1 and v to
-    v <= cap_k.  Linear intervals: Fourier-Motzkin with the two bounds of K_k+1 added to the
-    precomputed pairs of P_k (exact).  Intervals with sqrt terms: P_k is a lattice (see
-    :mod:`contourfeed.topp.solver`), so the largest v is the largest v before the largest
-    admissible v' in K_k+1, and likewise for the smallest.
+    K_N = {v_end}; K_k is the projection onto v of P_k with v' restricted to K_k+1 and v to
+    v <= cap_k (:func:`stage_backward`).
 
     Returns
     -------
     klo, khi : ndarray, shape (N + 1,)
+    stage : ndarray, shape (N, 4)
+        For intervals with sqrt terms: qlo, qhi, plo, phi (projections onto v' and v).
+    flags : ndarray of int8, shape (N,)
+        Bit 1: the interval has sqrt terms; bit 2: a non-lattice constraint (alpha, beta > 0).
     code : int
-        OK, END_CAP (vlo_end > cap_N) or EMPTY_CONTROLLABLE.
+        OK, END_CAP (v_end > cap_N) or EMPTY_CONTROLLABLE.
     where : int
         Grid index of the failure (-1 if none).
     """
-    n = al.shape[0]
+    n = delta.size
+    end = layout[2]
     klo = np.zeros(n + 1)
     khi = np.zeros(n + 1)
-    if vlo_end > cap[n] + _tol(vlo_end, cap[n]):
-        return klo, khi, END_CAP, n
-    klo[n] = vlo_end
-    khi[n] = min(vhi_end, cap[n])
-    m = al.shape[1]
+    stage = np.zeros((n, 4))
+    flags = np.zeros(n, np.int8)
+    if v_end > cap[n] + _tol(v_end, cap[n]):
+        return klo, khi, stage, flags, END_CAP, n
+    klo[n] = v_end
+    khi[n] = v_end
+    al, be, cs, ga, pu, qu, pl, ql = _scratch(layout)
     for k in range(n - 1, -1, -1):
-        lo_n = klo[k + 1]
-        hi_n = khi[k + 1]
-        if has_sqrt[k]:
-            top = min(hi_n, qhi[k])
-            bottom = max(lo_n, qlo[k])
-            if bottom > top + _tol(bottom, top):
-                return klo, khi, EMPTY_CONTROLLABLE, k
-            bottom = min(bottom, top)
-            _, hi = reverse_range(al, be, cs, ga, end, k, top, plo[k], phi[k])
-            lo, _ = reverse_range(al, be, cs, ga, end, k, bottom, plo[k], phi[k])
-        else:
-            lo = plo[k]
-            hi = phi[k]
-            for i in range(m):
-                b = be[k, i]
-                if b > 0.0:
-                    rhs = ga[k, i] - b * lo_n
-                elif b < 0.0:
-                    rhs = ga[k, i] - b * hi_n
-                else:
-                    continue
-                a = al[k, i]
-                if a > 0.0:
-                    hi = min(hi, rhs / a)
-                elif a < 0.0:
-                    lo = max(lo, rhs / a)
-                elif rhs < -_tol(ga[k, i], b * hi_n if b < 0.0 else b * lo_n):
-                    return klo, khi, EMPTY_CONTROLLABLE, k
-        hi = min(hi, cap[k])
-        lo = max(lo, 0.0)
-        if lo > hi + _tol(lo, hi):
-            return klo, khi, EMPTY_CONTROLLABLE, k
-        klo[k] = min(lo, hi)
+        sq = fill_stage(rows, layout, delta, k, al, be, cs, ga)
+        if sq:
+            plo, phi, qlo, qhi = stage_projections(al, be, cs, ga, end, sq, pu, qu, pl, ql)
+            stage[k, 0], stage[k, 1], stage[k, 2], stage[k, 3] = qlo, qhi, plo, phi
+        flags[k] = (1 if sq else 0) + (2 if (not sq and _is_defect(al, be, ga)) else 0)
+        st = stage[k]
+        lo, hi, ok = stage_backward(al, be, cs, ga, end, sq, st[0], st[1], st[2], st[3],
+                                    klo[k + 1], khi[k + 1], cap[k], pu, qu, pl, ql)
+        if not ok:
+            return klo, khi, stage, flags, EMPTY_CONTROLLABLE, k
+        klo[k] = lo
         khi[k] = hi
-    return klo, khi, OK, -1
+    return klo, khi, stage, flags, OK, -1
 
 
 @njit(cache=True)
-def forward_pass(al, be, cs, ga, end, klo, khi, v_start):
+def _forward_value(lo, hi, lo_n, hi_n):
+    # lo > hi only by rounding here (v_k is in K_k): keep the value inside K_k+1
+    if lo <= hi:
+        return max(min(hi, hi_n), lo_n)
+    return min(max(lo, lo_n), hi_n)
+
+
+@njit(cache=True)
+def forward_pass(rows, layout, delta, klo, khi, v_start):
     """Greedy forward pass: v_k+1 = the largest admissible v' after v_k inside K_k+1.
 
     Returns
@@ -303,85 +488,131 @@ def forward_pass(al, be, cs, ga, end, klo, khi, v_start):
     code : int
         OK or START_NOT_CONTROLLABLE.
     """
-    n = al.shape[0]
+    n = delta.size
+    end = layout[2]
     v = np.zeros(n + 1)
     if v_start > khi[0] + _tol(v_start, khi[0]) or v_start < klo[0] - _tol(v_start, klo[0]):
         return v, START_NOT_CONTROLLABLE
     v[0] = v_start
+    al, be, cs, ga, _, _, _, _ = _scratch(layout)
     for k in range(n):
-        lo, hi = forward_range(al, be, cs, ga, end, k, v[k], klo[k + 1], khi[k + 1])
-        # lo > hi only by rounding here (v_k is in K_k): keep the value inside K_k+1
-        v[k + 1] = max(min(hi, khi[k + 1]), klo[k + 1]) if lo <= hi else min(max(lo, klo[k + 1]), khi[k + 1])
+        fill_stage(rows, layout, delta, k, al, be, cs, ga)
+        lo, hi = forward_range(al, be, cs, ga, end, v[k], klo[k + 1], khi[k + 1])
+        v[k + 1] = _forward_value(lo, hi, klo[k + 1], khi[k + 1])
     return v, OK
 
 
 @njit(cache=True)
-def linear_projection(al, be, ga):
-    """Exact projection onto v of every interval's polygon P_k (sqrt terms ignored).
+def window_trial(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, k_low, cap_low,
+                 cap_high, wlo, whi, wv, commit):
+    """Change in duration when the caps at grid points k_low, k_low + 1 become cap_low, cap_high.
 
-    Fourier-Motzkin elimination of v': every pair of an upper bound ``v' <= q_U - p_U v``
-    (beta > 0) and a lower bound ``v' >= p_L v - q_L`` (beta < 0) gives
-    ``(p_U + p_L) v <= q_U + q_L``; constraints with beta = 0 bound v directly.  The projection
-    of a polygon onto one axis is exactly the intersection of these.  Independent per interval
-    (compiled because the pairwise step would need N x M x M temporaries in numpy).
+    The base (klo, khi, v) solves the problem with the caps ``cap`` (read elsewhere only).
+    K_j changes only for j <= k_low + 1 and only until it agrees with the base again going
+    backward; v changes only from there until it agrees with the base again going forward.
+    Only that window is recomputed (scratch arrays wlo, whi, wv of length N + 1).  With
+    ``commit`` the window is written into klo, khi, v.
 
     Returns
     -------
-    lo, hi : ndarray, shape (N,)
-        The projection is [lo, hi] (empty where lo > hi).
+    change : float
+        New duration minus base duration (s); +inf if the new caps make it infeasible.
     """
-    n, m = al.shape
-    lo = np.zeros(n)
-    hi = np.full(n, np.inf)
-    pu = np.empty(m)
-    qu = np.empty(m)
-    pl = np.empty(m)
-    ql = np.empty(m)
+    n = delta.size
+    end = layout[2]
+    al, be, cs, ga, pu, qu, pl, ql = _scratch(layout)
+    k_high = k_low + 1
+    if k_high == n:
+        if cap_high < klo[n] - _tol(cap_high, klo[n]):
+            return np.inf
+        wlo[n] = klo[n]
+        whi[n] = klo[n]  # K_N = {v_end}
+    else:
+        fill_stage(rows, layout, delta, k_high, al, be, cs, ga)
+        st = stage[k_high]
+        lo, hi, ok = stage_backward(al, be, cs, ga, end, flags[k_high] & 1 == 1, st[0], st[1],
+                                    st[2], st[3], klo[k_high + 1], khi[k_high + 1], cap_high,
+                                    pu, qu, pl, ql)
+        if not ok:
+            return np.inf
+        wlo[k_high] = lo
+        whi[k_high] = hi
+    j_stop = -1
+    j = k_low
+    while j >= 0:
+        capj = cap_low if j == k_low else cap[j]
+        fill_stage(rows, layout, delta, j, al, be, cs, ga)
+        st = stage[j]
+        lo, hi, ok = stage_backward(al, be, cs, ga, end, flags[j] & 1 == 1, st[0], st[1], st[2],
+                                    st[3], wlo[j + 1], whi[j + 1], capj, pu, qu, pl, ql)
+        if not ok:
+            return np.inf
+        wlo[j] = lo
+        whi[j] = hi
+        if j < k_low and abs(lo - klo[j]) <= MERGE_TOL * hi and abs(hi - khi[j]) <= MERGE_TOL * hi:
+            j_stop = j
+            break
+        j -= 1
+    if j_stop < 0:
+        if v_start > whi[0] + _tol(v_start, whi[0]) or v_start < wlo[0] - _tol(v_start, wlo[0]):
+            return np.inf
+        j_stop = 0
+    change = 0.0
+    wv[j_stop] = v[j_stop]
+    k_last = n
+    for k in range(j_stop, n):
+        if k + 1 <= k_high:
+            lo_n, hi_n = wlo[k + 1], whi[k + 1]
+        else:
+            lo_n, hi_n = klo[k + 1], khi[k + 1]
+        fill_stage(rows, layout, delta, k, al, be, cs, ga)
+        lo, hi = forward_range(al, be, cs, ga, end, wv[k], lo_n, hi_n)
+        x = _forward_value(lo, hi, lo_n, hi_n)
+        wv[k + 1] = x
+        s_new = np.sqrt(max(wv[k], 0.0)) + np.sqrt(max(x, 0.0))
+        s_old = np.sqrt(max(v[k], 0.0)) + np.sqrt(max(v[k + 1], 0.0))
+        if s_new <= 0.0:
+            return np.inf
+        change += 2.0 * delta[k] / s_new - (2.0 * delta[k] / s_old if s_old > 0.0 else np.inf)
+        if k + 1 > k_high and abs(x - v[k + 1]) <= MERGE_TOL * x:
+            k_last = k + 1
+            break
+    if commit:
+        for j in range(j_stop + 1, k_high + 1):
+            klo[j] = wlo[j]
+            khi[j] = whi[j]
+        for j in range(j_stop + 1, k_last + 1):
+            v[j] = wv[j]
+    return change
+
+
+@njit(cache=True)
+def build_half_planes(rows, layout, delta):
+    """All intervals' constraints as arrays (N, 2 K + 4), plus has_sqrt (N,) (diagnostics)."""
+    n = delta.size
+    m = 2 * layout[0].size + 4
+    al = np.zeros((n, m))
+    be = np.zeros((n, m))
+    cs = np.zeros((n, m))
+    ga = np.zeros((n, m))
+    sq = np.zeros(n, np.bool_)
     for k in range(n):
-        low = 0.0
-        high = np.inf
-        nu = 0
-        nl = 0
-        for i in range(m):
-            bi = be[k, i]
-            g = ga[k, i]
-            if not g < np.inf:
-                continue
-            a = al[k, i]
-            if bi == 0.0:
-                if a > 0.0:
-                    high = min(high, g / a)
-                elif a < 0.0:
-                    low = max(low, g / a)
-                elif g < 0.0:
-                    high = -1.0
-            elif bi > 0.0:
-                inv = 1.0 / bi
-                pu[nu] = a * inv
-                qu[nu] = g * inv
-                nu += 1
-            else:
-                inv = -1.0 / bi
-                pl[nl] = a * inv
-                ql[nl] = g * inv
-                nl += 1
-        for i in range(nu):
-            p1 = pu[i]
-            q1 = qu[i]
-            for j in range(nl):
-                kappa = p1 + pl[j]
-                rho = q1 + ql[j]
-                if kappa > 0.0:
-                    if rho < high * kappa:
-                        high = rho / kappa
-                elif kappa < 0.0:
-                    if rho < low * kappa:
-                        low = rho / kappa
-                elif rho < 0.0:
-                    high = -1.0
-        lo[k] = low
-        hi[k] = high
-    return lo, hi
+        sq[k] = fill_stage(rows, layout, delta, k, al[k], be[k], cs[k], ga[k])
+    return al, be, cs, ga, sq
+
+
+@njit(cache=True)
+def all_projections(al, be, cs, ga, end, has_sqrt):
+    """Projections onto v of every interval, (plo, phi) of shape (N,) (diagnostics)."""
+    n, m = al.shape
+    plo = np.zeros(n)
+    phi = np.zeros(n)
+    pu, qu, pl, ql = np.empty(m), np.empty(m), np.empty(m), np.empty(m)
+    for k in range(n):
+        a, b, c, d = stage_projections(al[k], be[k], cs[k], ga[k], end, has_sqrt[k], pu, qu, pl, ql)
+        plo[k] = a
+        phi[k] = b
+    return plo, phi
 
 
 @njit(cache=True)
@@ -419,94 +650,6 @@ def max_velocity(sa, sb, sc, se):
 
 
 @njit(cache=True)
-def build_half_planes(a, b, c, d, lower, upper, delta, keep_e, keep_r, fold_e, fold_r, beta_zero):
-    """Rows (N, 2, R) as constraints on (v, v'), fused (see :mod:`contourfeed.topp.halfplanes`).
-
-    ``keep_e, keep_r`` list the (end, row) pairs kept as constraints (two sides each, upper
-    first); ``fold_e, fold_r`` those with a = c = 0 on every interval, folded into the bounds
-    vlo <= v <= vhi, wlo <= v' <= whi (the last four columns).
-
-    Returns
-    -------
-    al, be, cs, ga : ndarray, shape (N, 2 len(keep) + 4)
-    """
-    n = a.shape[0]
-    nk = keep_e.size
-    m = 2 * nk + 4
-    al = np.zeros((n, m))
-    be = np.zeros((n, m))
-    cs = np.zeros((n, m))
-    ga = np.full((n, m), np.inf)
-    for k in range(n):
-        h = 0.5 / delta[k]
-        for j in range(nk):
-            e = keep_e[j]
-            r = keep_r[j]
-            ak = a[k, e, r]
-            if e == 0:
-                alpha = b[k, e, r] - ak * h
-                beta = ak * h
-            else:
-                alpha = -ak * h
-                beta = b[k, e, r] + ak * h
-            cc = c[k, e, r]
-            scale = max(abs(alpha), abs(beta), abs(cc))
-            if scale == 0.0:
-                scale = 1.0
-            alpha /= scale
-            beta /= scale
-            cc /= scale
-            if abs(beta) < beta_zero:
-                beta = 0.0
-            up = upper[k, e, r]
-            lo = lower[k, e, r]
-            if up < np.inf:
-                al[k, 2 * j] = alpha
-                be[k, 2 * j] = beta
-                cs[k, 2 * j] = cc
-                ga[k, 2 * j] = (up - d[k, e, r]) / scale
-            if lo > -np.inf:
-                al[k, 2 * j + 1] = -alpha
-                be[k, 2 * j + 1] = -beta
-                cs[k, 2 * j + 1] = -cc
-                ga[k, 2 * j + 1] = (d[k, e, r] - lo) / scale
-        vlo = 0.0
-        vhi = np.inf
-        wlo = 0.0
-        whi = np.inf
-        for j in range(fold_e.size):
-            e = fold_e[j]
-            r = fold_r[j]
-            coef = b[k, e, r]
-            up = upper[k, e, r] - d[k, e, r]
-            lo = lower[k, e, r] - d[k, e, r]
-            if coef > 0.0:
-                x_hi, x_lo = up / coef, lo / coef
-            elif coef < 0.0:
-                x_hi, x_lo = lo / coef, up / coef
-            else:
-                x_hi, x_lo = np.inf, -np.inf
-                if up < 0.0 or lo > 0.0:
-                    x_hi = -1.0
-            if e == 0:
-                vhi = min(vhi, x_hi)
-                vlo = max(vlo, x_lo)
-            else:
-                whi = min(whi, x_hi)
-                wlo = max(wlo, x_lo)
-        base = 2 * nk
-        al[k, base] = -1.0
-        ga[k, base] = -vlo
-        al[k, base + 1] = 1.0
-        ga[k, base + 1] = vhi
-        be[k, base + 2] = -1.0
-        ga[k, base + 2] = -wlo
-        be[k, base + 3] = 1.0
-        ga[k, base + 3] = whi
-    return al, be, cs, ga
-
-
-@njit(cache=True)
 def tightest_rows(a, b, c, d, lower, upper, u, v):
     """Per grid point the row with the least relative slack and that slack, shapes (N + 1,).
 
@@ -538,108 +681,44 @@ def tightest_rows(a, b, c, d, lower, upper, u, v):
     return idx, best
 
 
-@njit(cache=True)
-def _backward_step(al, be, cs, ga, end, has_sqrt, plo, phi, qlo, qhi, k, lo_n, hi_n, capk):
-    """One stage of :func:`backward_pass`: K_k from K_k+1 = [lo_n, hi_n]; (lo, hi, ok)."""
-    if has_sqrt[k]:
-        top = min(hi_n, qhi[k])
-        bottom = max(lo_n, qlo[k])
-        if bottom > top + _tol(bottom, top):
-            return 0.0, 0.0, False
-        bottom = min(bottom, top)
-        _, hi = reverse_range(al, be, cs, ga, end, k, top, plo[k], phi[k])
-        lo, _ = reverse_range(al, be, cs, ga, end, k, bottom, plo[k], phi[k])
-    else:
-        lo = plo[k]
-        hi = phi[k]
-        for i in range(al.shape[1]):
-            b = be[k, i]
-            if b > 0.0:
-                rhs = ga[k, i] - b * lo_n
-            elif b < 0.0:
-                rhs = ga[k, i] - b * hi_n
-            else:
-                continue
-            a = al[k, i]
-            if a > 0.0:
-                hi = min(hi, rhs / a)
-            elif a < 0.0:
-                lo = max(lo, rhs / a)
-            elif rhs < -_tol(ga[k, i], b * hi_n if b < 0.0 else b * lo_n):
-                return 0.0, 0.0, False
-    hi = min(hi, capk)
-    lo = max(lo, 0.0)
-    if lo > hi + _tol(lo, hi):
-        return 0.0, 0.0, False
-    return min(lo, hi), hi, True
 
 
 @njit(cache=True)
-def window_trial(al, be, cs, ga, end, has_sqrt, plo, phi, qlo, qhi, cap, klo, khi, v, delta,
-                 v_start, k_low, cap_low, cap_high, wlo, whi, wv):
-    """Change in duration when the caps at grid points k_low, k_low + 1 become cap_low, cap_high.
+def fold_bounds(b, d, lower, upper, fold_e, fold_r):
+    """Bounds vlo, vhi, wlo, whi (N, 4) on v and v' from the rows ``b x + d`` with a = c = 0.
 
-    The base (klo, khi, v) solves the problem with the caps ``cap`` (only read elsewhere).  K_j changes only for
-    j <= k_low + 1 and only until it agrees with the base again going backward; v changes only
-    from there until it agrees with the base again going forward.  Only that window is
-    recomputed (scratch arrays wlo, whi, wv of length N + 1; entries outside it are not read).
-
-    Returns
-    -------
-    change : float
-        New duration minus base duration (s); +inf if the new caps make it infeasible.
+    Elementwise over intervals; compiled because the rows are gathered with strides.  An
+    impossible row (b = 0, d outside [lower, upper]) gives vhi = -1 (empty).
     """
-    n = al.shape[0]
-    k_high = k_low + 1
-    # K_k_high: only its cap changes (K_k_high+1 is the base one)
-    if k_high == n:
-        if cap_high < klo[n] - _tol(cap_high, klo[n]):
-            return np.inf
-        wlo[n] = klo[n]
-        whi[n] = klo[n]  # K_N = {v_end}
-    else:
-        lo, hi, ok = _backward_step(al, be, cs, ga, end, has_sqrt, plo, phi, qlo, qhi, k_high,
-                                    klo[k_high + 1], khi[k_high + 1], cap_high)
-        if not ok:
-            return np.inf
-        wlo[k_high] = lo
-        whi[k_high] = hi
-    j_stop = -1
-    j = k_low
-    while j >= 0:
-        capj = cap_low if j == k_low else cap[j]
-        lo, hi, ok = _backward_step(al, be, cs, ga, end, has_sqrt, plo, phi, qlo, qhi, j,
-                                    wlo[j + 1], whi[j + 1], capj)
-        if not ok:
-            return np.inf
-        wlo[j] = lo
-        whi[j] = hi
-        if j < k_low and abs(lo - klo[j]) <= MERGE_TOL * hi and abs(hi - khi[j]) <= MERGE_TOL * hi:
-            j_stop = j
-            break
-        j -= 1
-    if j_stop < 0:
-        if v_start > whi[0] + _tol(v_start, whi[0]) or v_start < wlo[0] - _tol(v_start, wlo[0]):
-            return np.inf
-        j_stop = 0
-    change = 0.0
-    wv[j_stop] = v[j_stop]
-    for k in range(j_stop, n):
-        if k + 1 <= k_high:
-            lo_n, hi_n = wlo[k + 1], whi[k + 1]
-        else:
-            lo_n, hi_n = klo[k + 1], khi[k + 1]
-        lo, hi = forward_range(al, be, cs, ga, end, k, wv[k], lo_n, hi_n)
-        if lo <= hi:
-            x = max(min(hi, hi_n), lo_n)
-        else:
-            x = min(max(lo, lo_n), hi_n)
-        wv[k + 1] = x
-        s_new = np.sqrt(max(wv[k], 0.0)) + np.sqrt(max(x, 0.0))
-        s_old = np.sqrt(max(v[k], 0.0)) + np.sqrt(max(v[k + 1], 0.0))
-        if s_new <= 0.0:
-            return np.inf
-        change += 2.0 * delta[k] / s_new - (2.0 * delta[k] / s_old if s_old > 0.0 else np.inf)
-        if k + 1 > k_high and abs(x - v[k + 1]) <= MERGE_TOL * x:
-            break
-    return change
+    n = b.shape[0]
+    out = np.empty((n, 4))
+    for k in range(n):
+        vlo = 0.0
+        vhi = np.inf
+        wlo = 0.0
+        whi = np.inf
+        for j in range(fold_e.size):
+            e = fold_e[j]
+            r = fold_r[j]
+            coef = b[k, e, r]
+            up = upper[k, e, r] - d[k, e, r]
+            lo = lower[k, e, r] - d[k, e, r]
+            if coef > 0.0:
+                x_hi, x_lo = up / coef, lo / coef
+            elif coef < 0.0:
+                x_hi, x_lo = lo / coef, up / coef
+            else:
+                x_hi, x_lo = np.inf, -np.inf
+                if up < 0.0 or lo > 0.0:
+                    x_hi = -1.0
+            if e == 0:
+                vhi = min(vhi, x_hi)
+                vlo = max(vlo, x_lo)
+            else:
+                whi = min(whi, x_hi)
+                wlo = max(wlo, x_lo)
+        out[k, 0] = vlo
+        out[k, 1] = vhi
+        out[k, 2] = wlo
+        out[k, 3] = whi
+    return out

@@ -60,8 +60,10 @@ class FeedProfile:
     controllable : ndarray, shape (N + 1,)
         Largest sd from which the end can still be reached (sqrt of max K_k); zeros past an
         infeasible point.
-    active : tuple of str, length N + 1
-        Name of the tightest row at every grid point (``""`` if none within 1e-7).
+    active_index : ndarray of int, shape (N + 1,)
+        Index into ``names`` of the tightest row at every grid point (-1: none within 1e-7).
+    names : tuple of str
+        The rows' names followed by ``"sd_start"``, ``"sd_end"``, ``"sd_max"``.
     status : str
         ``"optimal"`` or ``"infeasible"``.
     message : str
@@ -78,10 +80,16 @@ class FeedProfile:
     boundary_feed: FloatArray
     max_velocity: FloatArray
     controllable: FloatArray
-    active: tuple[str, ...]
+    active_index: NDArray[np.int64]
+    names: tuple[str, ...]
     status: str
     message: str
     location: Location | None = None
+
+    @property
+    def active(self) -> tuple[str, ...]:
+        """Name of the tightest row (limit) at every grid point, ``""`` where none."""
+        return tuple(self.names[i] if i >= 0 else "" for i in self.active_index)
 
     @property
     def success(self) -> bool:

@@ -53,7 +53,12 @@ from contourfeed.errors import ConfigurationError
 from contourfeed.topp import kernels
 from contourfeed.topp.constraints import ConstraintRows
 from contourfeed.topp.curves import boundary_feed, max_velocity_curve
-from contourfeed.topp.halfplanes import HalfPlanes, half_planes, linear_projection
+from contourfeed.topp.halfplanes import (
+    HalfPlanes,
+    half_planes,
+    projections,
+    rows_tuple,
+)
 from contourfeed.topp.result import FeedProfile, Location
 
 FloatArray = NDArray[np.float64]
@@ -62,6 +67,8 @@ __all__ = ["BoundaryConditions", "solve", "lattice_defects"]
 
 #: Rows within this relative slack of their bound are reported as active.
 ACTIVE_TOL = 1e-7
+#: Extra names after the rows' names in ``FeedProfile.active_index``.
+SPECIAL_NAMES = ("sd_start", "sd_end", "sd_max")
 
 
 @dataclass(frozen=True)
@@ -113,21 +120,46 @@ def _check_grid(s: ArrayLike, rows: ConstraintRows) -> FloatArray:
 
 
 def lattice_defects(s: ArrayLike, rows: ConstraintRows) -> NDArray[np.bool_]:
-    """Intervals with a linear constraint coupling v and v' with the same sign, shape (N,).
+    """Intervals with a constraint ``alpha v + beta v' <= gamma``, alpha > 0 and beta > 0, (N,).
 
-    The greedy pass is provably optimal where this is all False (see the module docstring).
+    Only these break closure under componentwise max (a lower bound on a positive combination,
+    alpha < 0 and beta < 0, keeps it); the greedy pass alone is provably optimal where this is
+    all False, and :func:`solve` resolves the active ones exactly.
     """
     hp = half_planes(rows, np.diff(np.asarray(s, float)))
     return np.any(_defect_mask(hp), axis=1)
 
 
 def _defect_mask(hp: HalfPlanes) -> NDArray[np.bool_]:
-    """Constraints ``alpha v + beta v' <= gamma`` with alpha > 0 and beta > 0, shape (N, M).
-
-    Only these break closure under componentwise max (a lower bound on a positive combination,
-    alpha < 0 and beta < 0, keeps it).
-    """
     return (hp.alpha > 0) & (hp.beta > 0) & np.isfinite(hp.gamma) & ~hp.has_sqrt[:, None]
+
+
+class _Problem:
+    """The compiled kernels' view of one problem (rows, layout, grid, caps)."""
+
+    def __init__(self, rows: ConstraintRows, delta: FloatArray, cap: FloatArray,
+                 v_start: float, v_end: float) -> None:
+        self.rows, self.layout, self.row_of_column = rows_tuple(rows)
+        self.delta = delta
+        self.cap = cap
+        self.v_start = v_start
+        self.v_end = v_end
+
+    def passes(self, cap: FloatArray):
+        """Backward then forward pass: klo, khi, stage, flags, code, where, v."""
+        klo, khi, stage, flags, code, where = kernels.backward_pass(
+            self.rows, self.layout, self.delta, cap, self.v_end)
+        if code != kernels.OK:
+            return klo, khi, stage, flags, code, where, np.zeros(cap.size)
+        v, code = kernels.forward_pass(self.rows, self.layout, self.delta, klo, khi, self.v_start)
+        return klo, khi, stage, flags, code, (0 if code != kernels.OK else -1), v
+
+    def stage(self, k: int) -> tuple[FloatArray, ...]:
+        """Constraint arrays (alpha, beta, csq, gamma) of interval k."""
+        m = self.layout[2].size
+        arrays = tuple(np.empty(m) for _ in range(4))
+        kernels.fill_stage(self.rows, self.layout, self.delta, k, *arrays)
+        return arrays
 
 
 def _sub(hp: HalfPlanes, k: int, drop_row: int = -2) -> HalfPlanes:
@@ -139,20 +171,22 @@ def _sub(hp: HalfPlanes, k: int, drop_row: int = -2) -> HalfPlanes:
 
 
 def _stage_ok(hp: HalfPlanes, lo_n: float, hi_n: float, cap: float) -> bool:
-    plo, phi = linear_projection(hp)
-    plo, phi, qlo, qhi = kernels.sqrt_projections(
-        hp.alpha, hp.beta, hp.csq, hp.gamma, hp.end, hp.has_sqrt, plo, phi
-    )
-    *_, code, _ = kernels.backward_pass(
-        hp.alpha, hp.beta, hp.csq, hp.gamma, hp.end, hp.has_sqrt, plo, phi, qlo, qhi,
-        np.array([cap, np.inf]), lo_n, hi_n,
-    )
-    return code == kernels.OK
+    m = hp.end.size
+    scratch = [np.empty(m) for _ in range(4)]
+    al, be, cs, ga = hp.alpha[0], hp.beta[0], hp.csq[0], hp.gamma[0]
+    sq = bool(hp.has_sqrt[0])
+    plo, phi, qlo, qhi = kernels.stage_projections(al, be, cs, ga, hp.end, sq, *scratch)
+    if plo > phi + kernels.REL_TOL * max(abs(plo), abs(phi) if np.isfinite(phi) else 0) + kernels.ABS_TOL:
+        return False
+    *_, ok = kernels.stage_backward(al, be, cs, ga, hp.end, sq, qlo, qhi, plo, phi, lo_n, hi_n,
+                                    cap, *scratch)
+    return bool(ok)
 
 
-def _culprit(hp: HalfPlanes, rows: ConstraintRows, k: int, lo_n: float, hi_n: float,
+def _culprit(rows: ConstraintRows, delta: FloatArray, k: int, lo_n: float, hi_n: float,
              cap: float) -> str:
-    """Name of the row whose removal makes stage k admissible (first such), or a summary."""
+    """Name of the first row whose removal makes stage k admissible, or a summary."""
+    hp = half_planes(rows, delta, compact=False)
     for r in range(rows.n_rows):
         if _stage_ok(_sub(hp, k, r), lo_n, hi_n, cap):
             return rows.names[r]
@@ -161,27 +195,12 @@ def _culprit(hp: HalfPlanes, rows: ConstraintRows, k: int, lo_n: float, hi_n: fl
     return "+".join(rows.names) if rows.n_rows <= 3 else "several rows"
 
 
-def _active(rows: ConstraintRows, u, v, cap) -> tuple[str, ...]:
-    idx, best = kernels.tightest_rows(rows.a, rows.b, rows.c, rows.d, rows.lower, rows.upper, u, v)
-    names = [rows.names[i] if i >= 0 and b <= ACTIVE_TOL else "" for i, b in zip(idx, best)]
-    at_cap = np.isfinite(cap) & (v >= cap * (1 - ACTIVE_TOL))
-    for k in np.flatnonzero(at_cap):
-        names[k] = "sd_max"
-    names[0] = names[0] or "sd_start"
-    names[-1] = names[-1] or "sd_end"
-    return tuple(names)
-
-
-def _passes(hp, plo, phi, qlo, qhi, cap, v_start, v_end):
-    """Backward then forward pass; returns klo, khi, code, where, v."""
-    klo, khi, code, where = kernels.backward_pass(
-        hp.alpha, hp.beta, hp.csq, hp.gamma, hp.end, hp.has_sqrt, plo, phi, qlo, qhi,
-        cap, v_end, v_end,
-    )
-    if code != kernels.OK:
-        return klo, khi, code, where, np.zeros(cap.size)
-    v, code = kernels.forward_pass(hp.alpha, hp.beta, hp.csq, hp.gamma, hp.end, klo, khi, v_start)
-    return klo, khi, code, 0 if code != kernels.OK else -1, v
+def _first_empty_interval(rows: ConstraintRows, delta: FloatArray) -> int:
+    """First interval without any admissible step (-1 if none)."""
+    plo, phi = projections(half_planes(rows, delta))
+    tol = kernels.REL_TOL * np.maximum(np.abs(plo), np.abs(np.where(np.isfinite(phi), phi, 0.0)))
+    empty = plo > phi + tol + kernels.ABS_TOL
+    return int(np.flatnonzero(empty)[0]) if empty.any() else -1
 
 
 def _duration(v: FloatArray, delta: FloatArray) -> float:
@@ -217,20 +236,14 @@ DEFECT_ITERATIONS = 40
 DEFECT_SWEEPS = 6
 
 
-def caps_for(cap, theta, al, be, ga) -> FloatArray:
-    """The caps with the box of every defect (k, i) at its theta."""
-    c = cap.copy()
-    for (k, i), th in theta.items():
-        c[k] = min(c[k], th)
-        c[k + 1] = min(c[k + 1], max((ga[k, i] - al[k, i] * th) / be[k, i], 0.0))
-    return c
+def _caps_at(cap, theta, k: int) -> tuple[float, float]:
+    """Caps at grid points k and k + 1 from the user's caps and the boxes in theta.
 
-
-def _caps_at(cap, theta, al, be, ga, k: int) -> tuple[float, float]:
-    """Caps at grid points k and k + 1 from the user's caps and the boxes in theta."""
+    theta maps a defect (k, al, be, ga) to its theta.
+    """
     c_low, c_high = float(cap[k]), float(cap[k + 1])
-    for (j, i), th in theta.items():
-        y = max((ga[j, i] - al[j, i] * th) / be[j, i], 0.0)
+    for (j, al, be, ga), th in theta.items():
+        y = max((ga - al * th) / be, 0.0)
         for point, value in ((j, th), (j + 1, y)):
             if point == k:
                 c_low = min(c_low, value)
@@ -239,7 +252,7 @@ def _caps_at(cap, theta, al, be, ga, k: int) -> tuple[float, float]:
     return c_low, c_high
 
 
-def _resolve_defects(hp, plo, phi, qlo, qhi, cap, v_start, v_end, delta, v_greedy, khi_greedy):
+def _resolve_defects(problem: _Problem, klo, khi, stage, flags, v_greedy):
     """Exact optimum where some interval breaks the lattice property.
 
     A defect ``alpha v_k + beta v_k+1 <= gamma`` (alpha, beta > 0; next to a dynamic
@@ -248,71 +261,100 @@ def _resolve_defects(hp, plo, phi, qlo, qhi, cap, v_start, v_end, delta, v_greed
     the greedy passes give its exact optimum g(theta), and g is convex in theta (the optimal
     value of a convex problem whose constraints are jointly convex in (v, theta)).  The defects
     that are active in the greedy solution are resolved by golden-section search on their
-    theta, in sweeps (block coordinate descent) until the duration stops improving.
+    theta, evaluated on the window of the grid that changes (:func:`kernels.window_trial`), in
+    sweeps (block coordinate descent) until the duration stops improving.
+
+    Returns
+    -------
+    v, khi : the resolved solution and its controllable upper bounds.
     """
-    mask = _defect_mask(hp)
     v = v_greedy
-    if not mask.any():
-        return v, khi_greedy
-    al, be, ga = hp.alpha, hp.beta, hp.gamma
-    n = delta.size
-    k_idx, i_idx = np.nonzero(mask)
-    lhs = al[k_idx, i_idx] * v[k_idx] + be[k_idx, i_idx] * v[k_idx + 1]
-    scale = np.abs(al[k_idx, i_idx] * v[k_idx]) + np.abs(be[k_idx, i_idx] * v[k_idx + 1]) + np.abs(ga[k_idx, i_idx])
-    tight = lhs >= ga[k_idx, i_idx] - 1e-9 * scale - 1e-300
-    if not tight.any():
-        return v, khi_greedy
-    defects = list(zip(k_idx[tight].tolist(), i_idx[tight].tolist()))
+    candidates = np.flatnonzero(flags & 2)
+    if candidates.size == 0:
+        return v, khi
+    defects = []
+    for k in candidates.tolist():
+        al, be, _, ga = problem.stage(k)
+        for i in np.flatnonzero((al > 0) & (be > 0) & np.isfinite(ga)):
+            lhs = al[i] * v[k] + be[i] * v[k + 1]
+            scale = abs(al[i] * v[k]) + abs(be[i] * v[k + 1]) + abs(ga[i])
+            if lhs >= ga[i] - 1e-9 * scale:
+                defects.append((k, float(al[i]), float(be[i]), float(ga[i])))
+    if not defects:
+        return v, khi
+    khi_greedy = khi
     theta = {d: float(v[d[0]]) for d in defects}
-    klo, khi, _, _, _ = _passes(hp, plo, phi, qlo, qhi, cap, v_start, v_end)
-    base_caps = caps_for(cap, theta, al, be, ga)
-    klo, khi, code, _, v = _passes(hp, plo, phi, qlo, qhi, base_caps, v_start, v_end)
-    if code != kernels.OK:  # cannot happen: the greedy solution meets these caps
-        return v_greedy, khi_greedy
+    base_caps = problem.cap.copy()
+    n = problem.delta.size
     scratch = [np.empty(n + 1) for _ in range(3)]
-    best_t = _duration(v, delta)
+    klo, khi = klo.copy(), khi.copy()
+    v = v.copy()
+
+    def trial(k: int, c_low: float, c_high: float, commit: bool) -> float:
+        return kernels.window_trial(problem.rows, problem.layout, problem.delta, stage, flags,
+                                    base_caps, klo, khi, v, problem.v_start, k, c_low, c_high,
+                                    *scratch, commit)
+
+    # A box at the greedy values is not installed until it moves: the greedy solution meets it,
+    # and on its own interval it adds nothing the row does not already say.
+    best_t = _duration(v, problem.delta)
+
     for _ in range(DEFECT_SWEEPS):
         start_t = best_t
         for d in defects:
-            k, i = d
-            top = min(float(khi_greedy[k]), ga[k, i] / al[k, i])
-            bottom = max(0.0, (ga[k, i] - be[k, i] * float(khi_greedy[k + 1])) / al[k, i])
+            k, al, be, ga = d
+            # theta above the greedy v_k only lowers the cap on v_k+1
+            top = min(float(v_greedy[k]), ga / al)
+            bottom = max(0.0, (ga - be * float(khi_greedy[k + 1])) / al)
             if not top > bottom:
                 continue
-
             others = {e: th for e, th in theta.items() if e != d and e[0] in (k - 1, k, k + 1)}
 
-            def change(th: float, d=d, others=others) -> float:
-                trial = dict(others)
-                trial[d] = th
-                c_low, c_high = _caps_at(cap, trial, al, be, ga, k)
-                return kernels.window_trial(
-                    al, be, hp.csq, ga, hp.end, hp.has_sqrt, plo, phi, qlo, qhi, base_caps,
-                    klo, khi, v, delta, v_start, k, c_low, c_high, *scratch)
+            def change(th: float, d=d, others=others, k=k) -> float:
+                trial_theta = dict(others)
+                trial_theta[d] = th
+                return trial(k, *_caps_at(problem.cap, trial_theta, k), False)
 
             here = min(max(theta[d], bottom), top)
             step = 1e-7 * (top - bottom)
-            if change(max(here - step, bottom)) >= 0.0 and change(min(here + step, top)) >= 0.0:
-                continue  # g is convex: a local minimum within the step
+            if change(max(here - step, bottom)) >= 0.0 and (
+                here >= top or change(min(here + step, top)) >= 0.0
+            ):
+                continue  # g is convex: its minimum is within a step of theta
             th, value = _golden(change, bottom, top, DEFECT_ITERATIONS)
             if value < -1e-15 * best_t:
                 theta[d] = th
-                base_caps = caps_for(cap, theta, al, be, ga)
-                klo, khi, code, _, v = _passes(hp, plo, phi, qlo, qhi, base_caps, v_start, v_end)
-                best_t = _duration(v, delta)
+                others[d] = th
+                c_low, c_high = _caps_at(problem.cap, others, k)
+                trial(k, c_low, c_high, True)
+                base_caps[k], base_caps[k + 1] = c_low, c_high
+                best_t = _duration(v, problem.delta)
         if best_t >= start_t * (1 - 1e-13):
             break
     return v, khi
 
 
-def _infeasible(s, bf, mvc, message: str, location: Location) -> FeedProfile:
+def _infeasible(s, bf, mvc, message: str, location: Location, names) -> FeedProfile:
     n = s.size - 1
     return FeedProfile(
         s=s, sd=np.zeros(n + 1), sdd=np.zeros(n), t=np.zeros(n + 1), duration=np.inf,
         boundary_feed=bf, max_velocity=mvc, controllable=np.zeros(n + 1),
-        active=tuple("" for _ in range(n + 1)), status="infeasible",
+        active_index=np.full(n + 1, -1), names=names, status="infeasible",
         message=f"{message} at {location}", location=location,
     )
+
+
+def _active(rows: ConstraintRows, u, v, cap) -> NDArray[np.int64]:
+    """Index (into rows.names + SPECIAL_NAMES) of the tightest row per grid point, -1 none."""
+    idx, best = kernels.tightest_rows(rows.a, rows.b, rows.c, rows.d, rows.lower, rows.upper, u, v)
+    idx = np.where(best <= ACTIVE_TOL, idx, -1)
+    r = rows.n_rows
+    idx[np.isfinite(cap) & (v >= cap * (1 - ACTIVE_TOL))] = r + 2
+    if idx[0] < 0:
+        idx[0] = r
+    if idx[-1] < 0:
+        idx[-1] = r + 1
+    return idx
 
 
 def solve(
@@ -354,41 +396,35 @@ def solve(
     n = s.size - 1
     delta = np.diff(s)
     cap = boundary.caps(n + 1)
+    names = rows.names + SPECIAL_NAMES
     bf = boundary_feed(rows) if curves else np.zeros((n, 2))
     mvc = max_velocity_curve(rows) if curves else np.zeros((n, 2))
-    hp = half_planes(rows, delta)
-    plo, phi = linear_projection(hp)
-    plo, phi, qlo, qhi = kernels.sqrt_projections(
-        hp.alpha, hp.beta, hp.csq, hp.gamma, hp.end, hp.has_sqrt, plo, phi
-    )
     v_start, v_end = boundary.sd_start**2, boundary.sd_end**2
+    problem = _Problem(rows, delta, cap, v_start, v_end)
+    fail = lambda msg, k, row: _infeasible(s, bf, mvc, msg, Location(k, float(s[k]), row), names)  # noqa: E731
 
-    empty = plo > phi + kernels.REL_TOL * np.maximum(np.abs(plo), np.abs(np.where(np.isfinite(phi), phi, 0))) + kernels.ABS_TOL
-    if np.any(empty):
-        k = int(np.flatnonzero(empty)[0])
-        row = _culprit(half_planes(rows, delta, compact=False), rows, k, 0.0, np.inf, np.inf)
-        return _infeasible(s, bf, mvc, f"no admissible motion on interval {k}",
-                           Location(k, float(s[k]), row))
-
-    klo, khi, code, where, v = _passes(hp, plo, phi, qlo, qhi, cap, v_start, v_end)
+    klo, khi, stage, flags, code, where, v = problem.passes(cap)
     if code == kernels.END_CAP:
-        return _infeasible(s, bf, mvc, "the end speed exceeds the bound there",
-                           Location(n, float(s[n]), "sd_end"))
+        return fail("the end speed exceeds the bound there", n, "sd_end")
     if code == kernels.EMPTY_CONTROLLABLE:
+        k = _first_empty_interval(rows, delta)
+        if k >= 0:
+            return fail(f"no admissible motion on interval {k}", k,
+                        _culprit(rows, delta, k, 0.0, np.inf, np.inf))
         k = where
-        row = _culprit(half_planes(rows, delta, compact=False), rows, k, klo[k + 1], khi[k + 1], cap[k])
-        return _infeasible(
-            s, bf, mvc, "no speed here from which the rest of the path can be followed",
-            Location(k, float(s[k]), row),
-        )
+        return fail("no speed here from which the rest of the path can be followed", k,
+                    _culprit(rows, delta, k, klo[k + 1], khi[k + 1], cap[k]))
     if code == kernels.START_NOT_CONTROLLABLE:
+        k = _first_empty_interval(rows, delta)
+        if k >= 0:
+            return fail(f"no admissible motion on interval {k}", k,
+                        _culprit(rows, delta, k, 0.0, np.inf, np.inf))
         what = "too fast to be followed" if v_start > khi[0] else "too slow to be followed"
-        return _infeasible(s, bf, mvc, f"the start speed is {what}", Location(0, float(s[0]), "sd_start"))
+        return fail(f"the start speed is {what}", 0, "sd_start")
     if not np.all(np.isfinite(v)):
         k = int(np.flatnonzero(~np.isfinite(v))[0])
-        return _infeasible(s, bf, mvc, "the speed is unbounded (no row limits it)",
-                           Location(k, float(s[k]), "none"))
-    v, khi = _resolve_defects(hp, plo, phi, qlo, qhi, cap, v_start, v_end, delta, v, khi)
+        return fail("the speed is unbounded (no row limits it)", k, "none")
+    v, khi = _resolve_defects(problem, klo, khi, stage, flags, v)
     v = np.maximum(v, 0.0)
     u = np.diff(v) / (2.0 * delta)
     sd = np.sqrt(v)
@@ -396,13 +432,13 @@ def solve(
     active = _active(rows, u, v, cap)
     if np.any(speed_sum <= 0.0):
         k = int(np.flatnonzero(speed_sum <= 0.0)[0])
-        limit = active[k] if active[k] not in ("", "sd_start") else active[k + 1]
-        return _infeasible(s, bf, mvc, f"the speed is zero over the whole interval {k}",
-                           Location(k, float(s[k]), limit or "sd_max"))
+        j = active[k] if active[k] >= 0 and names[active[k]] != "sd_start" else active[k + 1]
+        return fail(f"the speed is zero over the whole interval {k}", k,
+                    names[j] if j >= 0 else "sd_max")
     dt = 2.0 * delta / speed_sum
     t = np.concatenate([[0.0], np.cumsum(dt)])
     return FeedProfile(
         s=s, sd=sd, sdd=u, t=t, duration=float(t[-1]), boundary_feed=bf, max_velocity=mvc,
-        controllable=np.sqrt(np.maximum(khi, 0.0)), active=active, status="optimal",
-        message="optimal feed of the discretised problem", location=None,
+        controllable=np.sqrt(np.maximum(khi, 0.0)), active_index=active, names=names,
+        status="optimal", message="optimal feed of the discretised problem", location=None,
     )
