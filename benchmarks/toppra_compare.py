@@ -120,6 +120,7 @@ def run(sizes, repeat):
             solve(s, rows)  # compile / warm caches
             t_ours, prof = best_time(lambda: solve(s, rows, curves=False), rep)
             t_curves, _ = best_time(lambda: solve(s, rows), rep)
+            t_greedy, prof_g = best_time(lambda: solve(s, rows, curves=False, resolve_defects=False), rep)
             t0 = time.perf_counter()
             inst = toppra_instance(problem, path, s)
             t_setup = time.perf_counter() - t0
@@ -130,12 +131,15 @@ def run(sizes, repeat):
             viol_t = rows.violation(res[0], sd_t**2).max() if ok_t else np.nan
             rows_out.append(dict(
                 problem=problem, n=n, ours=t_ours, ours_curves=t_curves, toppra=t_toppra,
+                greedy=t_greedy, speedup_greedy=t_toppra / t_greedy,
+                ratio_greedy=prof_g.duration / d_t,
                 toppra_setup=t_setup, speedup=t_toppra / t_ours, d_ours=prof.duration, d_toppra=d_t,
                 ratio=prof.duration / d_t, status=prof.status,
                 viol_ours=rows.violation(prof.sdd, prof.sd**2).max(), viol_toppra=viol_t,
             ))
             r = rows_out[-1]
-            print(f"{problem} N={n:>6}: ours {r['ours']*1e3:8.2f} ms (with curves {r['ours_curves']*1e3:8.2f})"
+            print(f"{problem} N={n:>6}: ours {r['ours']*1e3:8.2f} ms (with curves {r['ours_curves']*1e3:8.2f},"
+                  f" greedy only {r['greedy']*1e3:8.2f})"
                   f"  toppra {r['toppra']*1e3:9.2f} ms (+ setup {r['toppra_setup']*1e3:8.1f})"
                   f"  speed-up {r['speedup']:6.1f}x  duration ours/toppra {r['ratio']:.6f}"
                   f"  max row violation ours {r['viol_ours']:.1e} toppra {r['viol_toppra']:.1e}",
@@ -166,12 +170,14 @@ def main() -> None:
     args = parser.parse_args()
     print(machine())
     results = run(args.sizes, args.repeat)
-    print("\n| problem | N | ours [ms] | ours + curves [ms] | toppra seidel [ms] | speed-up | "
-          "duration ours / toppra | max violation ours | max violation toppra |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("\n| problem | N | ours [ms] | speed-up | duration ours / toppra | greedy only [ms] |"
+          " speed-up | duration / toppra | ours + curves [ms] | toppra seidel [ms] |"
+          " max violation ours | toppra |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in results:
-        print(f"| {r['problem']} | {r['n']} | {r['ours']*1e3:.2f} | {r['ours_curves']*1e3:.2f} | "
-              f"{r['toppra']*1e3:.1f} | {r['speedup']:.1f}x | {r['ratio']:.6f} | "
+        print(f"| {r['problem']} | {r['n']} | {r['ours']*1e3:.2f} | {r['speedup']:.1f}x | "
+              f"{r['ratio']:.7f} | {r['greedy']*1e3:.2f} | {r['speedup_greedy']:.1f}x | "
+              f"{r['ratio_greedy']:.7f} | {r['ours_curves']*1e3:.1f} | {r['toppra']*1e3:.1f} | "
               f"{r['viol_ours']:.1e} | {r['viol_toppra']:.1e} |")
 
 

@@ -508,8 +508,11 @@ def window_trial(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, k
     """Change in duration when the caps at grid points k_low, k_low + 1 become cap_low, cap_high.
 
     The base (klo, khi, v) solves the problem with the caps ``cap`` (read elsewhere only).
-    K_j changes only for j <= k_low + 1 and only until it agrees with the base again going
-    backward; v changes only from there until it agrees with the base again going forward.
+    K_j changes only for j <= k_low + 1; going backward it is recomputed until it holds the
+    base v_j again (before that, the base profile stays inside the new sets, so the new
+    greedy profile is the base one); v changes only from there until it agrees with the base
+    again going forward.  K_j below the window are not updated by ``commit`` (they may be
+    larger than the new ones; the caller recomputes the final profile with full passes).
     Only that window is recomputed (scratch arrays wlo, whi, wv of length N + 1).  With
     ``commit`` the window is written into klo, khi, v.
 
@@ -549,7 +552,9 @@ def window_trial(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, k
             return np.inf
         wlo[j] = lo
         whi[j] = hi
-        if j < k_low and abs(lo - klo[j]) <= MERGE_TOL * hi and abs(hi - khi[j]) <= MERGE_TOL * hi:
+        # the base profile up to j stays inside the new sets (they are the pre-images of the
+        # new K_j, which holds v_j), so the new greedy profile equals it up to j
+        if j < k_low and lo <= v[j] <= hi:
             j_stop = j
             break
         j -= 1
@@ -722,3 +727,31 @@ def fold_bounds(b, d, lower, upper, fold_e, fold_r):
         out[k, 2] = wlo
         out[k, 3] = whi
     return out
+
+
+@njit(cache=True)
+def tight_defects(rows, layout, delta, flags, v, rel):
+    """Non-lattice constraints (alpha, beta > 0) that are tight in v: arrays k, alpha, beta, gamma."""
+    n = delta.size
+    al, be, cs, ga, _, _, _, _ = _scratch(layout)
+    count = 0
+    out_k = np.zeros(16, np.int64)
+    out = np.zeros((16, 3))
+    for k in range(n):
+        if flags[k] & 2 == 0:
+            continue
+        fill_stage(rows, layout, delta, k, al, be, cs, ga)
+        for i in range(al.size):
+            if al[i] > 0.0 and be[i] > 0.0 and ga[i] < np.inf:
+                lhs = al[i] * v[k] + be[i] * v[k + 1]
+                scale = abs(al[i] * v[k]) + abs(be[i] * v[k + 1]) + abs(ga[i])
+                if lhs >= ga[i] - rel * scale:
+                    if count == out_k.size:
+                        out_k = np.concatenate((out_k, np.zeros(count, np.int64)))
+                        out = np.concatenate((out, np.zeros((count, 3))))
+                    out_k[count] = k
+                    out[count, 0] = al[i]
+                    out[count, 1] = be[i]
+                    out[count, 2] = ga[i]
+                    count += 1
+    return out_k[:count], out[:count]

@@ -241,14 +241,15 @@ def _caps_at(cap, theta, k: int) -> tuple[float, float]:
 
     theta maps a defect (k, al, be, ga) to its theta.
     """
-    c_low, c_high = float(cap[k]), float(cap[k + 1])
+    c_low, c_high = cap[k], cap[k + 1]
     for (j, al, be, ga), th in theta.items():
-        y = max((ga - al * th) / be, 0.0)
-        for point, value in ((j, th), (j + 1, y)):
-            if point == k:
-                c_low = min(c_low, value)
-            elif point == k + 1:
-                c_high = min(c_high, value)
+        if j == k:
+            c_low = min(c_low, th)
+            c_high = min(c_high, max((ga - al * th) / be, 0.0))
+        elif j == k + 1:
+            c_high = min(c_high, th)
+        elif j == k - 1:
+            c_low = min(c_low, max((ga - al * th) / be, 0.0))
     return c_low, c_high
 
 
@@ -272,19 +273,14 @@ def _resolve_defects(problem: _Problem, klo, khi, stage, flags, v_greedy):
     candidates = np.flatnonzero(flags & 2)
     if candidates.size == 0:
         return v, khi
-    defects = []
-    for k in candidates.tolist():
-        al, be, _, ga = problem.stage(k)
-        for i in np.flatnonzero((al > 0) & (be > 0) & np.isfinite(ga)):
-            lhs = al[i] * v[k] + be[i] * v[k + 1]
-            scale = abs(al[i] * v[k]) + abs(be[i] * v[k + 1]) + abs(ga[i])
-            if lhs >= ga[i] - 1e-9 * scale:
-                defects.append((k, float(al[i]), float(be[i]), float(ga[i])))
+    ks, coef = kernels.tight_defects(problem.rows, problem.layout, problem.delta, flags, v, 1e-9)
+    defects = [(k, al, be, ga) for k, (al, be, ga) in zip(ks.tolist(), coef.tolist())]
     if not defects:
         return v, khi
     khi_greedy = khi
     theta = {d: float(v[d[0]]) for d in defects}
     base_caps = problem.cap.copy()
+    user_caps = problem.cap.tolist()
     n = problem.delta.size
     scratch = [np.empty(n + 1) for _ in range(3)]
     klo, khi = klo.copy(), khi.copy()
@@ -313,7 +309,7 @@ def _resolve_defects(problem: _Problem, klo, khi, stage, flags, v_greedy):
             def change(th: float, d=d, others=others, k=k) -> float:
                 trial_theta = dict(others)
                 trial_theta[d] = th
-                return trial(k, *_caps_at(problem.cap, trial_theta, k), False)
+                return trial(k, *_caps_at(user_caps, trial_theta, k), False)
 
             here = min(max(theta[d], bottom), top)
             step = 1e-7 * (top - bottom)
@@ -325,12 +321,18 @@ def _resolve_defects(problem: _Problem, klo, khi, stage, flags, v_greedy):
             if value < -1e-15 * best_t:
                 theta[d] = th
                 others[d] = th
-                c_low, c_high = _caps_at(problem.cap, others, k)
+                c_low, c_high = _caps_at(user_caps, others, k)
                 trial(k, c_low, c_high, True)
                 base_caps[k], base_caps[k + 1] = c_low, c_high
                 best_t = _duration(v, problem.delta)
         if best_t >= start_t * (1 - 1e-13):
             break
+    if np.array_equal(base_caps, problem.cap):
+        return v_greedy, khi_greedy
+    # the exact profile for the chosen boxes (the windows leave stale sets below them)
+    _, khi, _, _, code, _, v = problem.passes(base_caps)
+    if code != kernels.OK or _duration(v, problem.delta) > _duration(v_greedy, problem.delta):
+        return v_greedy, khi_greedy
     return v, khi
 
 
@@ -363,6 +365,7 @@ def solve(
     boundary: BoundaryConditions | None = None,
     *,
     curves: bool = True,
+    resolve_defects: bool = True,
 ) -> FeedProfile:
     """Time-optimal feed of the discretised problem.
 
@@ -376,6 +379,10 @@ def solve(
         Default: start and stop at rest, no bounds at inner points.
     curves : bool
         Compute the step-1 curves (boundary feed, maximum-velocity curve); zeros when False.
+    resolve_defects : bool
+        Resolve the rows that break the lattice property next to dynamic singularities
+        (:func:`_resolve_defects`); False gives the plain greedy profile (feasible, and optimal
+        wherever :func:`lattice_defects` is False), as toppra computes it.
 
     Returns
     -------
@@ -424,7 +431,8 @@ def solve(
     if not np.all(np.isfinite(v)):
         k = int(np.flatnonzero(~np.isfinite(v))[0])
         return fail("the speed is unbounded (no row limits it)", k, "none")
-    v, khi = _resolve_defects(problem, klo, khi, stage, flags, v)
+    if resolve_defects:
+        v, khi = _resolve_defects(problem, klo, khi, stage, flags, v)
     v = np.maximum(v, 0.0)
     u = np.diff(v) / (2.0 * delta)
     sd = np.sqrt(v)
