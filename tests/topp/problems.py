@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 from contourfeed.topp import (
@@ -69,7 +71,17 @@ def random_problem(seed: int, n: int = 120, actuators: int = 6, viscous: bool = 
 
 def clarabel_duration(s: np.ndarray, rows: ConstraintRows, sd_start: float = 0.0,
                       sd_end: float = 0.0, sd_max: dict | None = None) -> float:
-    """Global optimum of the same discretised problem (Verscheure's SOCP, cvxpy + Clarabel).
+    """Duration of :func:`clarabel_solution` (inf when the convex solver finds no solution)."""
+    v = clarabel_solution(s, rows, sd_start, sd_end, sd_max)
+    if v is None:
+        return np.inf
+    sd = np.sqrt(np.maximum(v, 0.0))
+    return float(np.sum(2 * np.diff(s) / (sd[:-1] + sd[1:])))
+
+
+def clarabel_solution(s: np.ndarray, rows: ConstraintRows, sd_start: float = 0.0,
+                      sd_end: float = 0.0, sd_max: dict | None = None) -> np.ndarray | None:
+    """v at the global optimum of the same discretised problem (Verscheure's SOCP, Clarabel).
 
     Variables u_k (sdd per interval) and v_k = sd^2 >= 0; every row at both interval ends;
     time = sum 2 Δ_k / (sqrt(v_k) + sqrt(v_k+1)).  Rows must have c = 0.
@@ -98,10 +110,12 @@ def clarabel_duration(s: np.ndarray, rows: ConstraintRows, sd_start: float = 0.0
                 cons.append(expr[fl] >= lo[fl]) if not fl.all() else cons.append(expr >= lo)
     time = cp.sum(cp.multiply(2 * delta, cp.inv_pos(w[:-1] + w[1:])))
     prob = cp.Problem(cp.Minimize(time), cons)
-    prob.solve(solver=cp.CLARABEL)
+    with warnings.catch_warnings():
+        # "solution may be inaccurate": the status below says so and is handled
+        warnings.simplefilter("ignore", UserWarning)
+        prob.solve(solver=cp.CLARABEL)
     if prob.status not in ("optimal", "optimal_inaccurate"):
-        return np.inf
-    # the duration of the solver's v, evaluated exactly (its objective carries the w <= sqrt(v)
-    # relaxation gap and the interior-point tolerance)
-    sd = np.sqrt(np.maximum(v.value, 0.0))
-    return float(np.sum(2 * delta / (sd[:-1] + sd[1:])))
+        return None
+    # v itself (the duration is then evaluated exactly: the objective carries the
+    # w <= sqrt(v) relaxation gap and the interior-point tolerance)
+    return np.asarray(v.value, float)

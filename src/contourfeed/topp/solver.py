@@ -185,9 +185,15 @@ def _stage_ok(hp: HalfPlanes, lo_n: float, hi_n: float, cap: float) -> bool:
 
 def _culprit(rows: ConstraintRows, delta: FloatArray, k: int, lo_n: float, hi_n: float,
              cap: float) -> str:
-    """Name of the first row whose removal makes stage k admissible, or a summary."""
+    """Name of the row whose removal makes stage k admissible, or a summary.
+
+    Rows with an sdd term (forces, accelerations) come first: where removing a speed limit
+    also helps, it is because more speed carries the motion over what the force cannot do.
+    """
     hp = half_planes(rows, delta, compact=False)
-    for r in range(rows.n_rows):
+    dynamic = np.any(rows.a[k] != 0.0, axis=0)
+    order = np.concatenate([np.flatnonzero(dynamic), np.flatnonzero(~dynamic)])
+    for r in order.tolist():
         if _stage_ok(_sub(hp, k, r), lo_n, hi_n, cap):
             return rows.names[r]
     if np.isfinite(cap) and _stage_ok(_sub(hp, k), lo_n, hi_n, np.inf):
