@@ -40,6 +40,14 @@ def _tol(lo, hi):
 @njit(cache=True)
 def quad_clip(lo, hi, qa, qb, r):
     """Intersect [lo, hi] (in x = w^2) with {w >= 0 : qa w^2 + qb w <= r}."""
+    if qb == 0.0:  # linear in x (no viscous term)
+        if qa > 0.0:
+            return lo, min(hi, r / qa)
+        if qa < 0.0:
+            return max(lo, r / qa), hi
+        if r < 0.0:
+            return 1.0, -1.0
+        return lo, hi
     if qa == 0.0:
         if qb > 0.0:
             if r < 0.0:
@@ -417,6 +425,16 @@ def _scratch(layout):  # noqa: D401 - eight work arrays of one stage
 
 
 @njit(cache=True)
+def _relax(al, be, cs, ga):
+    """Drop the non-lattice constraints (alpha, beta > 0) of a stage: a relaxation."""
+    for i in range(al.size):
+        if al[i] > 0.0 and be[i] > 0.0 and cs[i] == 0.0:
+            al[i] = 0.0
+            be[i] = 0.0
+            ga[i] = np.inf
+
+
+@njit(cache=True)
 def _is_defect(al, be, ga):
     for i in range(al.size):
         if al[i] > 0.0 and be[i] > 0.0 and ga[i] < np.inf:
@@ -425,11 +443,12 @@ def _is_defect(al, be, ga):
 
 
 @njit(cache=True)
-def backward_pass(rows, layout, delta, cap, v_end):
+def backward_pass(rows, layout, delta, cap, v_end, relax=False):
     """Controllable sets K_k = [klo_k, khi_k]: speeds from which the end can be reached.
 
     K_N = {v_end}; K_k is the projection onto v of P_k with v' restricted to K_k+1 and v to
-    v <= cap_k (:func:`stage_backward`).
+    v <= cap_k (:func:`stage_backward`).  With ``relax`` the non-lattice constraints are
+    dropped (a relaxation whose greedy profile bounds the optimum from above in speed).
 
     Returns
     -------
@@ -456,10 +475,12 @@ def backward_pass(rows, layout, delta, cap, v_end):
     al, be, cs, ga, pu, qu, pl, ql = _scratch(layout)
     for k in range(n - 1, -1, -1):
         sq = fill_stage(rows, layout, delta, k, al, be, cs, ga)
+        flags[k] = (1 if sq else 0) + (2 if (not sq and _is_defect(al, be, ga)) else 0)
+        if relax and not sq:
+            _relax(al, be, cs, ga)
         if sq:
             plo, phi, qlo, qhi = stage_projections(al, be, cs, ga, end, sq, pu, qu, pl, ql)
             stage[k, 0], stage[k, 1], stage[k, 2], stage[k, 3] = qlo, qhi, plo, phi
-        flags[k] = (1 if sq else 0) + (2 if (not sq and _is_defect(al, be, ga)) else 0)
         st = stage[k]
         lo, hi, ok = stage_backward(al, be, cs, ga, end, sq, st[0], st[1], st[2], st[3],
                                     klo[k + 1], khi[k + 1], cap[k], pu, qu, pl, ql)
@@ -479,7 +500,7 @@ def _forward_value(lo, hi, lo_n, hi_n):
 
 
 @njit(cache=True)
-def forward_pass(rows, layout, delta, klo, khi, v_start):
+def forward_pass(rows, layout, delta, klo, khi, v_start, relax=False):
     """Greedy forward pass: v_k+1 = the largest admissible v' after v_k inside K_k+1.
 
     Returns
@@ -496,7 +517,9 @@ def forward_pass(rows, layout, delta, klo, khi, v_start):
     v[0] = v_start
     al, be, cs, ga, _, _, _, _ = _scratch(layout)
     for k in range(n):
-        fill_stage(rows, layout, delta, k, al, be, cs, ga)
+        sq = fill_stage(rows, layout, delta, k, al, be, cs, ga)
+        if relax and not sq:
+            _relax(al, be, cs, ga)
         lo, hi = forward_range(al, be, cs, ga, end, v[k], klo[k + 1], khi[k + 1])
         v[k + 1] = _forward_value(lo, hi, klo[k + 1], khi[k + 1])
     return v, OK
@@ -621,37 +644,58 @@ def all_projections(al, be, cs, ga, end, has_sqrt):
 
 
 @njit(cache=True)
-def max_velocity(sa, sb, sc, se):
-    """Largest w = sd with some u meeting every side ``a u + b w^2 + c w + e <= 0``.
+def step_one_curves(a, b, c, d, lower, upper):
+    """Boundary feed and maximum-velocity curve at both ends of every interval, (N, 2) each.
 
-    Sides of shape (P, S) (P points, S sides).  Sdd is eliminated between every pair of sides
-    with opposite signs of a (Fourier-Motzkin), leaving quadratics in w; sides with a = 0 are
-    quadratics already.  Each quadratic's admissible w form an interval (the upper piece where
-    there are two, see :func:`quad_clip`).  Returns shape (P,), 0 where no w is admissible.
+    Each row side is ``A u + B w^2 + C w + E <= 0`` in u = sdd and w = sd.  The boundary feed
+    takes u = 0: every side is a quadratic in w.  The maximum-velocity curve eliminates u
+    between every pair of sides with opposite signs of A (Fourier-Motzkin), which leaves
+    quadratics in w again; sides with A = 0 are such already.  The admissible w of each
+    quadratic form an interval (the upper piece where there are two, see :func:`quad_clip`);
+    the curve is the top of their intersection, 0 where it is empty.
     """
-    p, m = sa.shape
-    out = np.zeros(p)
-    for k in range(p):
-        lo = 0.0
-        hi = np.inf
-        for i in range(m):
-            ai = sa[k, i]
-            if ai == 0.0:
-                lo, hi = quad_clip(lo, hi, sb[k, i], sc[k, i], -se[k, i])
-                continue
-            if ai < 0.0:
-                continue
-            for j in range(m):
-                aj = sa[k, j]
-                if aj >= 0.0:
+    n, _, r = a.shape
+    bf = np.zeros((n, 2))
+    mvc = np.zeros((n, 2))
+    m = 2 * r
+    sa = np.empty(m)
+    sb = np.empty(m)
+    sc = np.empty(m)
+    se = np.empty(m)
+    for k in range(n):
+        for e in range(2):
+            cnt = 0
+            for j in range(r):
+                up = upper[k, e, j]
+                lo = lower[k, e, j]
+                if up < np.inf:
+                    sa[cnt], sb[cnt], sc[cnt], se[cnt] = a[k, e, j], b[k, e, j], c[k, e, j], d[k, e, j] - up
+                    cnt += 1
+                if lo > -np.inf:
+                    sa[cnt], sb[cnt], sc[cnt], se[cnt] = -a[k, e, j], -b[k, e, j], -c[k, e, j], lo - d[k, e, j]
+                    cnt += 1
+            lo0, hi0 = 0.0, np.inf
+            lo1, hi1 = 0.0, np.inf
+            for i in range(cnt):
+                lo0, hi0 = quad_clip(lo0, hi0, sb[i], sc[i], -se[i])
+                ai = sa[i]
+                if ai == 0.0:
+                    lo1, hi1 = quad_clip(lo1, hi1, sb[i], sc[i], -se[i])
                     continue
-                qa = sb[k, i] / ai + sb[k, j] / -aj
-                qb = sc[k, i] / ai + sc[k, j] / -aj
-                qc = se[k, i] / ai + se[k, j] / -aj
-                lo, hi = quad_clip(lo, hi, qa, qb, -qc)
-        # quad_clip works in x = w^2
-        out[k] = np.sqrt(hi) if lo <= hi else 0.0
-    return out
+                if ai < 0.0:
+                    continue
+                for jj in range(cnt):
+                    aj = sa[jj]
+                    if aj >= 0.0:
+                        continue
+                    qa = sb[i] / ai + sb[jj] / -aj
+                    qb = sc[i] / ai + sc[jj] / -aj
+                    qc = se[i] / ai + se[jj] / -aj
+                    lo1, hi1 = quad_clip(lo1, hi1, qa, qb, -qc)
+            # quad_clip works in x = w^2
+            bf[k, e] = np.sqrt(hi0) if lo0 <= hi0 else 0.0
+            mvc[k, e] = np.sqrt(hi1) if lo1 <= hi1 else 0.0
+    return bf, mvc
 
 
 @njit(cache=True)

@@ -52,7 +52,7 @@ from numpy.typing import ArrayLike, NDArray
 from contourfeed.errors import ConfigurationError
 from contourfeed.topp import kernels
 from contourfeed.topp.constraints import ConstraintRows
-from contourfeed.topp.curves import boundary_feed, max_velocity_curve
+from contourfeed.topp.curves import step_one
 from contourfeed.topp.halfplanes import (
     HalfPlanes,
     half_planes,
@@ -145,13 +145,14 @@ class _Problem:
         self.v_start = v_start
         self.v_end = v_end
 
-    def passes(self, cap: FloatArray):
+    def passes(self, cap: FloatArray, relax: bool = False):
         """Backward then forward pass: klo, khi, stage, flags, code, where, v."""
         klo, khi, stage, flags, code, where = kernels.backward_pass(
-            self.rows, self.layout, self.delta, cap, self.v_end)
+            self.rows, self.layout, self.delta, cap, self.v_end, relax)
         if code != kernels.OK:
             return klo, khi, stage, flags, code, where, np.zeros(cap.size)
-        v, code = kernels.forward_pass(self.rows, self.layout, self.delta, klo, khi, self.v_start)
+        v, code = kernels.forward_pass(self.rows, self.layout, self.delta, klo, khi,
+                                       self.v_start, relax)
         return klo, khi, stage, flags, code, (0 if code != kernels.OK else -1), v
 
     def stage(self, k: int) -> tuple[FloatArray, ...]:
@@ -240,6 +241,9 @@ def _golden(f, lo: float, hi: float, iterations: int) -> tuple[float, float]:
 #: Golden-section steps per defect and the largest number of sweeps over all defects.
 DEFECT_ITERATIONS = 40
 DEFECT_SWEEPS = 6
+#: Relative duration gap below which the greedy profile is accepted as optimal (certified by
+#: the relaxation without the non-lattice rows).
+GAP_TOL = 1e-9
 
 
 def _caps_at(cap, theta, k: int) -> tuple[float, float]:
@@ -267,7 +271,9 @@ def _resolve_defects(problem: _Problem, klo, khi, stage, flags, v_greedy):
     ``v_k+1 <= (gamma - alpha theta) / beta``; with the box the problem is a lattice again, so
     the greedy passes give its exact optimum g(theta), and g is convex in theta (the optimal
     value of a convex problem whose constraints are jointly convex in (v, theta)).  The defects
-    that are active in the greedy solution are resolved by golden-section search on their
+    that are active in the greedy solution are resolved -- unless the relaxation without them
+    certifies that the greedy duration is within GAP_TOL of the optimum -- by golden-section
+    search on their
     theta, evaluated on the window of the grid that changes (:func:`kernels.window_trial`), in
     sweeps (block coordinate descent) until the duration stops improving.
 
@@ -282,6 +288,12 @@ def _resolve_defects(problem: _Problem, klo, khi, stage, flags, v_greedy):
     ks, coef = kernels.tight_defects(problem.rows, problem.layout, problem.delta, flags, v, 1e-9)
     defects = [(k, al, be, ga) for k, (al, be, ga) in zip(ks.tolist(), coef.tolist())]
     if not defects:
+        return v, khi
+    # certificate: without the non-lattice rows the problem is a lattice and its greedy profile
+    # is the optimum of a relaxation, a lower bound on the duration
+    *_, code, _, v_relaxed = problem.passes(problem.cap, relax=True)
+    t_greedy = _duration(v, problem.delta)
+    if code == kernels.OK and t_greedy - _duration(v_relaxed, problem.delta) <= GAP_TOL * t_greedy:
         return v, khi
     khi_greedy = khi
     theta = {d: float(v[d[0]]) for d in defects}
@@ -410,8 +422,7 @@ def solve(
     delta = np.diff(s)
     cap = boundary.caps(n + 1)
     names = rows.names + SPECIAL_NAMES
-    bf = boundary_feed(rows) if curves else np.zeros((n, 2))
-    mvc = max_velocity_curve(rows) if curves else np.zeros((n, 2))
+    bf, mvc = step_one(rows) if curves else (np.zeros((n, 2)), np.zeros((n, 2)))
     v_start, v_end = boundary.sd_start**2, boundary.sd_end**2
     problem = _Problem(rows, delta, cap, v_start, v_end)
     fail = lambda msg, k, row: _infeasible(s, bf, mvc, msg, Location(k, float(s[k]), row), names)  # noqa: E731
