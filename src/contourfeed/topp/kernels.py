@@ -426,12 +426,18 @@ def _scratch(layout):  # noqa: D401 - eight work arrays of one stage
 
 @njit(cache=True)
 def _relax(al, be, cs, ga):
-    """Drop the non-lattice constraints (alpha, beta > 0) of a stage: a relaxation."""
+    """Relax the non-lattice constraints (alpha, beta > 0) of a stage to lattice ones.
+
+    For v, v' >= 0, ``alpha v + beta v' <= gamma`` implies ``alpha v <= gamma`` and
+    ``beta v' <= gamma``; the larger coefficient's bound is kept (the tighter relaxation
+    near a singularity, where the row is nearly a bound on one of them).
+    """
     for i in range(al.size):
         if al[i] > 0.0 and be[i] > 0.0 and cs[i] == 0.0:
-            al[i] = 0.0
-            be[i] = 0.0
-            ga[i] = np.inf
+            if al[i] >= be[i]:
+                be[i] = 0.0
+            else:
+                al[i] = 0.0
 
 
 @njit(cache=True)
@@ -775,7 +781,11 @@ def fold_bounds(b, d, lower, upper, fold_e, fold_r):
 
 @njit(cache=True)
 def tight_defects(rows, layout, delta, flags, v, rel):
-    """Non-lattice constraints (alpha, beta > 0) that are tight in v: arrays k, alpha, beta, gamma."""
+    """Non-lattice constraints (alpha, beta > 0) tight (or violated) in v: k, (alpha, beta, gamma).
+
+    A constraint counts when alpha v_k + beta v_k+1 >= gamma - rel * scale; rel < 0 lists the
+    violated ones only.
+    """
     n = delta.size
     al, be, cs, ga, _, _, _, _ = _scratch(layout)
     count = 0

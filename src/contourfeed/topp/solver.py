@@ -16,29 +16,43 @@ Each interval is a set P_k of admissible pairs (v_k, v_k+1) (:mod:`halfplanes`).
    reports; they are implied by step 2's sets and not needed to bound it.
 2. Backward pass: controllable sets K_N = {v_end}, K_k = {v <= cap_k : exists v' in K_k+1 with
    (v, v') in P_k} (exact projections, :func:`kernels.backward_pass`).  Empty K_k: infeasible.
-3. Forward pass: v_0 = v_start (must be in K_0), v_k+1 = max{v' in K_k+1 : (v_k, v') in P_k}.
+3. Forward pass: v_0 = v_start (must be in K_0), v_k+1 = max{v' in K_k+1 : (v_k, v') in P_k}
+   (:func:`kernels.forward_pass`): at every grid point the largest speed both reachable from
+   the start and controllable to the end.
+4. Rows next to dynamic singularities that break the lattice property (below) are resolved
+   exactly (:func:`_resolve_defects`), unless a relaxation certifies the greedy profile.
 
 Why the greedy forward pass is the exact optimum
 ------------------------------------------------
 T decreases in every v_k, so a feasible sequence that is largest in *every* component is
-optimal.  It exists when every P_k is a lattice: closed under componentwise max (and min).
-A linear constraint ``alpha v + beta v' <= gamma`` keeps that property iff alpha * beta <= 0:
-then both max and min of two admissible pairs are admissible.  For a row with sdd coefficient
-a and sd^2 coefficient b this means, at end 0, 2 Δ b / a <= 1 and, at end 1, 2 Δ b / a >= -1:
-it holds whenever |a| >= 2 Δ |b| -- everywhere except within about one interval of a dynamic
-singularity (a = m_j crossing zero, where the row turns into a bound on v alone; exactly at
-a = 0 it is one again).  With lattices, by induction the greedy v_k is the largest v_k of any
-feasible sequence: if w is feasible, w_k <= v_k and (w_k, w_k+1) in P_k, (v_k, v_k+1) in P_k
-give (v_k, max(v_k+1, w_k+1)) in P_k with max(...) in K_k+1 (K_k+1 is closed under max), so
-greedy takes v_k+1 >= w_k+1.  Rows that violate the condition are reported by
-:func:`lattice_defects` (the tests measure the effect against a convex solver).
+optimal.  It exists when every P_k is closed under componentwise max.  A linear constraint
+``alpha v + beta v' <= gamma`` keeps that property unless alpha > 0 and beta > 0 (an upper
+bound on a positive combination).  For a row with sdd coefficient a and sd^2 coefficient b
+that happens at end 0 where 2 Δ b / a > 1 and at end 1 where 2 Δ b / a < -1: only where
+|a| < 2 Δ |b|, i.e. within about one interval of a dynamic singularity (a = m_j crossing zero,
+where the row turns into a bound on v alone; exactly at a = 0 it is one again).  With
+max-closed P_k, by induction the greedy v_k is the largest v_k of any feasible sequence w:
+from w_k <= v_k, (w_k, w_k+1) and (v_k, v_k+1) in P_k follows (v_k, max(v_k+1, w_k+1)) in P_k
+with max(...) in K_k+1 (K_k+1 is max-closed too), so greedy takes v_k+1 >= w_k+1.
+:func:`lattice_defects` lists the intervals with such rows; the optimality tests compare with
+a convex solver.
 
 Viscous friction (c sqrt(v)) is kept exactly: the one-step maps solve the row in closed form
 (a quadratic in sd, :func:`kernels.quad_clip`).  Monotone coupling holds there too, except for
 sd below about viscous q' 2 Δ / m next to standstill; the projections of such intervals are
-found by scan and bisection on the exact rows (:func:`kernels.sqrt_projections`), assuming the
-admissible speeds of one interval form one interval.  Every result is checked against every
-row by the tests.
+found by scan and bisection on the exact rows (:func:`kernels.sqrt_projection`), assuming the
+admissible speeds of one interval form one interval.  Non-lattice rows are only resolved on
+intervals without viscous terms.
+
+Edge cases
+----------
+- Block joins: rows are evaluated one-sided (each interval with its own block), so a curvature
+  jump at a grid point is seen by the interval it belongs to.
+- Zero feed: sd_max = 0 at a grid point is an exact stop; two adjacent stops (or rows that
+  force sd = 0 at both ends of an interval) give infinite time: status "infeasible".
+- Infeasible problems (an empty K_k, a start speed outside K_0, an end speed above its cap)
+  return ``status="infeasible"`` with the grid point and the row responsible (the row whose
+  removal makes that stage admissible, rows with an sdd term first), never NaN.
 """
 
 from __future__ import annotations
@@ -243,7 +257,7 @@ DEFECT_ITERATIONS = 40
 DEFECT_SWEEPS = 6
 #: Relative duration gap below which the greedy profile is accepted as optimal (certified by
 #: the relaxation without the non-lattice rows).
-GAP_TOL = 1e-9
+GAP_TOL = 1e-8
 
 
 def _caps_at(cap, theta, k: int) -> tuple[float, float]:
@@ -289,12 +303,25 @@ def _resolve_defects(problem: _Problem, klo, khi, stage, flags, v_greedy):
     defects = [(k, al, be, ga) for k, (al, be, ga) in zip(ks.tolist(), coef.tolist())]
     if not defects:
         return v, khi
-    # certificate: without the non-lattice rows the problem is a lattice and its greedy profile
-    # is the optimum of a relaxation, a lower bound on the duration
-    *_, code, _, v_relaxed = problem.passes(problem.cap, relax=True)
+    # certificate: with the non-lattice rows relaxed to bounds on v or v' alone the problem is
+    # a lattice, and its greedy duration (its optimum) is a lower bound on the duration
+    klo_r, khi_r, _, _, code, _, v_relaxed = problem.passes(problem.cap, relax=True)
     t_greedy = _duration(v, problem.delta)
-    if code == kernels.OK and t_greedy - _duration(v_relaxed, problem.delta) <= GAP_TOL * t_greedy:
-        return v, khi
+    t_relaxed = 0.0
+    groups = [defects]
+    if code == kernels.OK:
+        t_relaxed = _duration(v_relaxed, problem.delta)
+        ks_r, coef_r = kernels.tight_defects(problem.rows, problem.layout, problem.delta, flags,
+                                             v_relaxed, -1e-12)
+        if ks_r.size == 0:
+            # the relaxation's optimum meets every non-lattice row: it is the optimum
+            return v_relaxed, khi_r
+        if t_greedy - t_relaxed <= GAP_TOL * t_greedy:
+            return v, khi
+        # resolve first the rows the relaxation violates (they are the ones that bind), then,
+        # unless that closes the gap to the relaxation, all
+        violated = set(ks_r.tolist())
+        groups = [[d for d in defects if d[0] in violated], defects]
     khi_greedy = khi
     theta = {d: float(v[d[0]]) for d in defects}
     base_caps = problem.cap.copy()
@@ -313,38 +340,41 @@ def _resolve_defects(problem: _Problem, klo, khi, stage, flags, v_greedy):
     # and on its own interval it adds nothing the row does not already say.
     best_t = _duration(v, problem.delta)
 
-    for _ in range(DEFECT_SWEEPS):
-        start_t = best_t
-        for d in defects:
-            k, al, be, ga = d
-            # theta above the greedy v_k only lowers the cap on v_k+1
-            top = min(float(v_greedy[k]), ga / al)
-            bottom = max(0.0, (ga - be * float(khi_greedy[k + 1])) / al)
-            if not top > bottom:
-                continue
-            others = {e: th for e, th in theta.items() if e != d and e[0] in (k - 1, k, k + 1)}
-
-            def change(th: float, d=d, others=others, k=k) -> float:
-                trial_theta = dict(others)
-                trial_theta[d] = th
-                return trial(k, *_caps_at(user_caps, trial_theta, k), False)
-
-            here = min(max(theta[d], bottom), top)
-            step = 1e-7 * (top - bottom)
-            if change(max(here - step, bottom)) >= 0.0 and (
-                here >= top or change(min(here + step, top)) >= 0.0
-            ):
-                continue  # g is convex: its minimum is within a step of theta
-            th, value = _golden(change, bottom, top, DEFECT_ITERATIONS)
-            if value < -1e-15 * best_t:
-                theta[d] = th
-                others[d] = th
-                c_low, c_high = _caps_at(user_caps, others, k)
-                trial(k, c_low, c_high, True)
-                base_caps[k], base_caps[k + 1] = c_low, c_high
-                best_t = _duration(v, problem.delta)
-        if best_t >= start_t * (1 - 1e-13):
+    for group in groups:
+        if t_relaxed > 0 and best_t - t_relaxed <= GAP_TOL * best_t:
             break
+        for _ in range(DEFECT_SWEEPS):
+            start_t = best_t
+            for d in group:
+                k, al, be, ga = d
+                # theta above the greedy v_k only lowers the cap on v_k+1
+                top = min(float(v_greedy[k]), ga / al)
+                bottom = max(0.0, (ga - be * float(khi_greedy[k + 1])) / al)
+                if not top > bottom:
+                    continue
+                others = {e: th for e, th in theta.items() if e != d and e[0] in (k - 1, k, k + 1)}
+
+                def change(th: float, d=d, others=others, k=k) -> float:
+                    trial_theta = dict(others)
+                    trial_theta[d] = th
+                    return trial(k, *_caps_at(user_caps, trial_theta, k), False)
+
+                here = min(max(theta[d], bottom), top)
+                step = 1e-7 * (top - bottom)
+                if change(max(here - step, bottom)) >= 0.0 and (
+                    here >= top or change(min(here + step, top)) >= 0.0
+                ):
+                    continue  # g is convex: its minimum is within a step of theta
+                th, value = _golden(change, bottom, top, DEFECT_ITERATIONS)
+                if value < -1e-15 * best_t:
+                    theta[d] = th
+                    others[d] = th
+                    c_low, c_high = _caps_at(user_caps, others, k)
+                    trial(k, c_low, c_high, True)
+                    base_caps[k], base_caps[k + 1] = c_low, c_high
+                    best_t = _duration(v, problem.delta)
+            if best_t >= start_t * (1 - 1e-13):
+                break
     if np.array_equal(base_caps, problem.cap):
         return v_greedy, khi_greedy
     # the exact profile for the chosen boxes (the windows leave stale sets below them)
