@@ -9,9 +9,11 @@ and at end 1
     (-a/2Δ) v_k + (b + a/2Δ) v_k+1 + c sqrt(v_k+1) + d  in [lower, upper].
 
 Each side of a row is one constraint ``alpha v + beta v' + C sqrt(x) <= gamma`` with ``x = v``
-(end 0) or ``x = v'`` (end 1); the whole interval is the set P_k of admissible pairs.  Every
-constraint is scaled to unit size (max of |alpha|, |beta|, |C|), which changes nothing but the
-rounding.  Four more constraints bound v and v' (v >= 0, v' >= 0 at least).
+(end 0) or ``x = v'`` (end 1); the whole interval is the set P_k of admissible pairs.  Rows
+without sdd and sqrt terms (speed limits, tool feed) fold into four bounds on v and v'
+(v >= 0, v' >= 0 at least).  The kernels build these constraints interval by interval
+(:func:`contourfeed.topp.kernels.fill_stage`); this module chooses the layout and gives the
+whole arrays for diagnostics.
 
 For intervals without sqrt terms P_k is a convex polygon, and its projection onto v (the speeds
 from which *some* admissible step exists) is computed exactly by Fourier-Motzkin elimination of
