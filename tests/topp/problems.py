@@ -113,7 +113,8 @@ def clarabel_solution(s: np.ndarray, rows: ConstraintRows, sd_start: float = 0.0
     with warnings.catch_warnings():
         # "solution may be inaccurate": the status below says so and is handled
         warnings.simplefilter("ignore", UserWarning)
-        prob.solve(solver=cp.CLARABEL)
+        prob.solve(solver=cp.CLARABEL, tol_gap_abs=1e-10, tol_gap_rel=1e-10, tol_feas=1e-10,
+                   max_iter=400)
     if prob.status not in ("optimal", "optimal_inaccurate"):
         return None
     # v itself (the duration is then evaluated exactly: the objective carries the

@@ -1,3 +1,8 @@
+"""Time-optimal path parameterisation: constraint rows, the exact solver, the feed profile.
+
+``solve(s, rows, boundary) -> FeedProfile`` computes the time-optimal feed of the discretised
+problem (see :mod:`contourfeed.topp.solver`) for rows built with the ``*_rows`` builders.
+"""
 
 from contourfeed.topp.constraints import (
     ConstraintRows,
