@@ -428,16 +428,18 @@ def _scratch(layout):  # noqa: D401 - eight work arrays of one stage
 def _relax(al, be, cs, ga):
     """Relax the non-lattice constraints (alpha, beta > 0) of a stage to lattice ones.
 
-    For v, v' >= 0, ``alpha v + beta v' <= gamma`` implies ``alpha v <= gamma`` and
-    ``beta v' <= gamma``; the larger coefficient's bound is kept (the tighter relaxation
-    near a singularity, where the row is nearly a bound on one of them).
+    For v, v' >= 0, ``alpha v + beta v' <= gamma`` implies the box ``v <= gamma / alpha``,
+    ``v' <= gamma / beta``: the constraint is replaced by the box (folded into the bounds in
+    the last columns, see :func:`fill_stage`).
     """
-    for i in range(al.size):
-        if al[i] > 0.0 and be[i] > 0.0 and cs[i] == 0.0:
-            if al[i] >= be[i]:
-                be[i] = 0.0
-            else:
-                al[i] = 0.0
+    m = al.size
+    for i in range(m - 4):
+        if al[i] > 0.0 and be[i] > 0.0 and cs[i] == 0.0 and ga[i] < np.inf:
+            ga[m - 3] = min(ga[m - 3], ga[i] / al[i])
+            ga[m - 1] = min(ga[m - 1], ga[i] / be[i])
+            al[i] = 0.0
+            be[i] = 0.0
+            ga[i] = np.inf
 
 
 @njit(cache=True)

@@ -303,8 +303,8 @@ def _resolve_defects(problem: _Problem, klo, khi, stage, flags, v_greedy):
     defects = [(k, al, be, ga) for k, (al, be, ga) in zip(ks.tolist(), coef.tolist())]
     if not defects:
         return v, khi
-    # certificate: with the non-lattice rows relaxed to bounds on v or v' alone the problem is
-    # a lattice, and its greedy duration (its optimum) is a lower bound on the duration
+    # certificate: with the non-lattice rows relaxed to boxes (bounds on v and v' alone) the
+    # problem is a lattice, and its greedy duration (its optimum) is a lower bound
     klo_r, khi_r, _, _, code, _, v_relaxed = problem.passes(problem.cap, relax=True)
     t_greedy = _duration(v, problem.delta)
     t_relaxed = 0.0
