@@ -4,7 +4,12 @@ Problems (the same spline path, limits and inverse dynamics for both):
   A. actuator velocity + acceleration limits;
   B. actuator velocity + force limits through inverse dynamics with Coulomb friction
      (a closed-form 6-actuator model defined here: configuration-dependent inertia with
-     coupling, velocity-quadratic terms, gravity, Coulomb friction).
+     coupling, velocity-quadratic terms, gravity, Coulomb friction);
+  C. the Hexaglide (``load_machine("hexaglide")``) along a circle with a tilting orientation:
+     actuator speed + force limits with Coulomb friction (its viscous friction left out, which
+     toppra's linear constraints cannot express); ours from ``path_dynamics``, toppra's from
+     the machine's inverse dynamics and Jacobian per point (N <= 1e4: toppra's set-up calls
+     them in Python).
 toppra: ``TOPPRA(..., solver_wrapper="seidel")`` with the interpolation discretisation (rows at
 both ends of every interval: the same discretised problem as ours); its solve time is
 ``compute_parameterization``; its constraint set-up (the constructor, which evaluates the
@@ -26,6 +31,8 @@ import toppra.algorithm
 import toppra.constraint as tc
 from toppra.constraint import DiscretizationType
 
+from contourfeed.dynamics import path_dynamics
+from contourfeed.machines.definition import load_machine
 from contourfeed.topp import (
     ConstraintRows,
     actuator_acceleration_rows,
@@ -58,7 +65,47 @@ def inverse_dynamics(q, qd, qdd):
     return inertia + quad + GRAV * np.cos(q)
 
 
-def path_and_grid(n: int):
+class Circle(toppra.interpolator.AbstractGeometricPath):
+    """Pose path around the Hexaglide's home pose: circle r = 0.15 m, tilting orientation."""
+
+    radius = 0.15
+
+    def __init__(self, home):
+        self.home = np.asarray(home, float)
+
+    @property
+    def dof(self) -> int:
+        return 6
+
+    @property
+    def path_interval(self):
+        return np.array([0.0, 2 * np.pi * self.radius])
+
+    def __call__(self, s, order=0):
+        s = np.atleast_1d(np.asarray(s, float))
+        t = s / self.radius
+        r = self.radius
+        k = 1.0 / r
+        if order == 0:
+            out = np.column_stack((r * np.cos(t), r * np.sin(t), 0 * s, 0.05 * np.sin(t),
+                                   0.05 * np.cos(t), 0.1 * np.sin(t))) + self.home
+        elif order == 1:
+            out = np.column_stack((-np.sin(t), np.cos(t), 0 * s, 0.05 * k * np.cos(t),
+                                   -0.05 * k * np.sin(t), 0.1 * k * np.cos(t)))
+        else:
+            out = np.column_stack((-k * np.cos(t), -k * np.sin(t), 0 * s,
+                                   -0.05 * k * k * np.sin(t), -0.05 * k * k * np.cos(t),
+                                   -0.1 * k * k * np.sin(t)))
+        return out
+
+
+HEXAGLIDE = load_machine("hexaglide")
+
+
+def path_and_grid(n: int, problem: str = "A"):
+    if problem == "C":
+        path = Circle(HEXAGLIDE.home_pose)
+        return path, np.linspace(0, path.path_interval[1], n + 1)
     path = toppra.SplineInterpolator(np.linspace(0, 1, WAYPOINTS.shape[0]), WAYPOINTS)
     s = np.linspace(0, 1, n + 1)
     return path, s
@@ -69,6 +116,12 @@ def ends(x):
 
 
 def our_rows(problem: str, path, s) -> ConstraintRows:
+    if problem == "C":
+        pd = path_dynamics(HEXAGLIDE, path(s), path(s, 1), path(s, 2))
+        lim = HEXAGLIDE.limits
+        return (actuator_speed_rows(ends(pd.dq), lim.speed)
+                + actuator_force_rows(ends(pd.m), ends(pd.b), ends(pd.g), lim.force,
+                                      coulomb=ends(pd.w)))
     q, dq, ddq = path(s), path(s, 1), path(s, 2)
     parts = [actuator_speed_rows(ends(dq), VMAX)]
     if problem == "A":
@@ -84,7 +137,37 @@ def our_rows(problem: str, path, s) -> ConstraintRows:
     return ConstraintRows.stack(parts)
 
 
+def hexaglide_constraints():
+    """toppra constraints for C: actuator speed as (J x')^2 sd^2 <= vmax^2, forces from the
+    inverse dynamics with Coulomb friction of sign(q') = sign(J x')."""
+    machine, lim = HEXAGLIDE, HEXAGLIDE.limits
+    n = len(machine.actuator_names)
+
+    def speed_sq(x, xd, xdd):
+        return (machine.jacobian(x[None])[0] @ xd) ** 2
+
+    def torque(x, xd, xdd):
+        return machine.inverse_dynamics(x[None], xd[None], xdd[None], friction=False)[0]
+
+    def friction(path, s):
+        x, dx = path(s)[0], path(s, 1)[0]
+        return np.sign(machine.jacobian(x[None])[0] @ dx) * machine.friction.coulomb
+
+    eye = np.eye(n)
+    speed = tc.SecondOrderConstraint(speed_sq, lambda _: eye, lambda _: lim.speed**2, n,
+                                     discretization_scheme=DiscretizationType.Interpolation)
+    both = np.vstack((eye, -eye))
+    g_aug = np.concatenate((lim.force, lim.force))
+    force = tc.SecondOrderConstraint(torque, lambda _: both, lambda _: g_aug, n,
+                                     custom_term=friction,
+                                     discretization_scheme=DiscretizationType.Interpolation)
+    return [speed, force]
+
+
 def toppra_instance(problem: str, path, s):
+    if problem == "C":
+        return toppra.algorithm.TOPPRA(hexaglide_constraints(), path, gridpoints=s,
+                                       solver_wrapper="seidel")
     vel = tc.JointVelocityConstraint(np.stack([-VMAX, VMAX], axis=1))
     if problem == "A":
         second = tc.JointAccelerationConstraint(
@@ -112,9 +195,11 @@ def best_time(fn, repeat: int) -> tuple[float, object]:
 
 def run(sizes, repeat):
     rows_out = []
-    for problem in ("A", "B"):
+    for problem in ("A", "B", "C"):
         for n in sizes:
-            path, s = path_and_grid(n)
+            if problem == "C" and n > 10_000:
+                continue
+            path, s = path_and_grid(n, problem)
             rows = our_rows(problem, path, s)
             rep = repeat if n <= 10_000 else max(1, repeat // 2)
             solve(s, rows)  # compile / warm caches
