@@ -1,0 +1,1042 @@
+"""The built-in RS274/NGC interpreter: modal state and block execution with LinuxCNC 2.9 rules.
+
+Positions are kept as LinuxCNC's canonical interface sees them: program coordinates (after
+the G5x and G92 offsets) in the units in force; the offsets themselves are kept in the
+numbered parameters where LinuxCNC keeps them (5211-5216 G92, 5221+20(n-1) G5x) and only
+matter for G53, G28/G30, G10 L20 and a change of coordinate system. A change of units
+converts the position and all stored offsets, as LinuxCNC's ``convert_length_units`` does.
+
+Within a block the order of execution is LinuxCNC's: comments, feed mode, F, S, T, M6,
+spindle, coolant, G4, plane, units, cutter radius compensation, tool length, coordinate
+system, path control, distance modes, retract mode, G10/G28/G30/G92, motion, stops.
+
+Features that need a machine configuration or feedback (probing, threading, spindle-synced
+and lathe cycles, cutter radius compensation, feed per revolution) are rejected with an error
+naming the line and pointing to ``--frontend rs274``.
+"""
+
+from __future__ import annotations
+
+import math
+
+from contourfeed.errors import NCError, ResourceLimitError, SourceLocation
+from contourfeed.nc.arcs import ArcError, center_from_offsets, center_from_radius
+from contourfeed.nc.blocks import Block, BlockError, OWord, read_block, read_oword
+from contourfeed.nc.control_flow import (
+    DEFAULT_MAX_ITERATIONS,
+    MAX_CALL_DEPTH,
+    ControlState,
+    Frame,
+    Loop,
+    Skip,
+)
+from contourfeed.nc.cycles import CycleError, drill_cycle
+from contourfeed.nc.expressions import ExpressionError, ValueReader
+from contourfeed.nc.lexer import raw_column
+from contourfeed.nc.parameters import ParameterError, Parameters
+from contourfeed.nc.program import Event, Motion, PathControl, Pose6, Program
+from contourfeed.nc.source import LineSource
+
+MM_PER_INCH = 25.4
+AXES = "xyzabc"
+AXES_AND_POLAR = "xyzabc@^"
+#: rs274's built-in tool table (no -t file): tool -> Z length offset in inch.
+RS274_TOOL_LENGTHS_INCH = {1: 0.511, 2: 0.1, 3: 1.273}
+#: plane G code -> (first, second, helix axis) indices, LinuxCNC's order.
+PLANE_AXES = {170: (0, 1, 2), 180: (2, 0, 1), 190: (1, 2, 0)}
+#: plane -> centre-offset letters for (first, second) and the forbidden one.
+PLANE_OFFSETS = {170: ("i", "j", "k", "xy"), 180: ("k", "i", "j", "xz"), 190: ("j", "k", "i", "yz")}
+COORD_SYSTEMS = {540: 1, 550: 2, 560: 3, 570: 4, 580: 5, 590: 6, 591: 7, 592: 8, 593: 9}
+REJECTED_G = {
+    51: "G5.1 quadratic B-spline", 50: "G5 cubic spline", 52: "G5.2 NURBS",
+    330: "G33 spindle-synchronised motion", 331: "G33.1 rigid tapping",
+    382: "G38.2 probing", 383: "G38.3 probing", 384: "G38.4 probing", 385: "G38.5 probing",
+    760: "G76 threading cycle", 700: "G70 lathe finishing cycle", 710: "G71 lathe roughing cycle",
+    720: "G72 lathe roughing cycle", 740: "G74 tapping cycle", 840: "G84 tapping cycle",
+    860: "G86 boring cycle (spindle stop)", 870: "G87 back boring cycle", 880: "G88 boring cycle (manual)",
+    410: "G41 cutter radius compensation", 411: "G41.1 cutter radius compensation",
+    420: "G42 cutter radius compensation", 421: "G42.1 cutter radius compensation",
+    950: "G95 feed per revolution", 520: "G52 local offset", 431: "G43.1 dynamic tool length offset",
+    432: "G43.2 additional tool length offset", 171: "G17.1 plane", 181: "G18.1 plane", 191: "G19.1 plane",
+}
+CYCLES = (730, 810, 820, 830, 850, 890)
+ROTARY = (3, 4, 5)
+
+
+class Interpreter:
+    """Interprets one program into a :class:`Program`.
+
+    Parameters
+    ----------
+    source : LineSource
+        The program's lines.
+    max_loop_iterations : int
+        Bound on the passes of any one o-word loop (ResourceLimitError when exceeded).
+    """
+
+    def __init__(self, source: LineSource, *, max_loop_iterations: int = DEFAULT_MAX_ITERATIONS) -> None:
+        self.source = source
+        self.max_loop_iterations = max_loop_iterations
+        self.params = Parameters(self._predefined)
+        self.reader = ValueReader(self.params)
+        self.control = ControlState()
+        self.items: list[Motion | Event] = []
+        self.pos: list[float] = [0.0] * 6
+        self.inch = False
+        self.absolute = True
+        self.arc_absolute = False
+        self.plane = 170
+        self.inverse_time = False
+        self.feed = 0.0
+        self.speed = 0.0
+        self.motion_mode: int | None = 800
+        self.coord_system = 1
+        self.path_control = PathControl("G64", None, None)
+        self.retract_r = False  # G99
+        self.diameter_mode = False
+        self.cycle_r = 0.0
+        self.cycle_cc = 0.0
+        self.tool = 0
+        self.tool_length = 0.0
+        self.selected_tool = 0
+        self.spindle_on = 0
+        self.saved_state: dict[str, object] | None = None
+        self.line_index = 0
+        self.ended = False
+        self.value = 0.0
+        self.value_returned = 0.0
+        self.params.numbered[5220] = 1.0
+
+    # ---------------------------------------------------------------- errors
+    def error(self, message: str, index: int | None = None, *, resource: bool = False) -> NCError:
+        col = 1 if index is None else raw_column(self.source.raw[self.line_index], index)
+        location = SourceLocation(self.source.filename, self.line_index + 1, col)
+        if resource:
+            return ResourceLimitError(message, location=location)
+        return NCError(message, location=location)
+
+    def unsupported(self, what: str, index: int | None) -> NCError:
+        return self.error(f"{what} is not supported by the built-in interpreter; use --frontend rs274", index)
+
+    # ---------------------------------------------------------------- predefined parameters
+    def _predefined(self, name: str) -> float | None:
+        if len(name) == 2 and name[1] in AXES:
+            return self.pos[AXES.index(name[1])]
+        table = {
+            "_metric": 0.0 if self.inch else 1.0,
+            "_imperial": 1.0 if self.inch else 0.0,
+            "_absolute": 1.0 if self.absolute else 0.0,
+            "_incremental": 0.0 if self.absolute else 1.0,
+            "_inverse_time": 1.0 if self.inverse_time else 0.0,
+            "_units_per_minute": 0.0 if self.inverse_time else 1.0,
+            "_units_per_rev": 0.0,
+            "_feed": self.feed,
+            "_rpm": self.speed,
+            "_line": float(self.line_index + 1),
+            "_plane": float(self.plane) / 10.0,
+            "_motion_mode": float(self.motion_mode or 0) / 10.0,
+            "_coord_system": float([k for k, v in COORD_SYSTEMS.items() if v == self.coord_system][0]) / 10.0,
+            "_current_tool": float(self.tool),
+            "_selected_tool": float(self.selected_tool),
+            "_current_pocket": float(self.tool),
+            "_selected_pocket": float(self.selected_tool),
+            "_ccomp": 40.0,
+            "_spindle_on": 1.0 if self.spindle_on else 0.0,
+            "_spindle_cw": 1.0 if self.spindle_on > 0 else 0.0,
+            "_value": self.value,
+            "_value_returned": self.value_returned,
+            "_call_level": float(len(self.control.frames)),
+            "_remap_level": 0.0,
+            "_task": 0.0,
+            "_vmajor": 2.0,
+            "_vminor": 9.0,
+            "_flood": 0.0,
+            "_mist": 0.0,
+            "_speed_override": 0.0,
+            "_feed_override": 0.0,
+            "_adaptive_feed": 0.0,
+            "_feed_hold": 0.0,
+            "_retract_r": 1.0 if self.retract_r else 0.0,
+            "_retract_old_z": 0.0 if self.retract_r else 1.0,
+            "_lathe_diameter_mode": 1.0 if self.diameter_mode else 0.0,
+            "_lathe_radius_mode": 0.0 if self.diameter_mode else 1.0,
+            "_spindle_css_mode": 0.0,
+            "_ijk_absolute_mode": 1.0 if self.arc_absolute else 0.0,
+            "_tool_offset": 0.0,
+        }
+        return table.get(name)
+
+    # ---------------------------------------------------------------- main loop
+    def run(self) -> Program:
+        """Interpret to the program end (M2, M30 or the closing %)."""
+        source = self.source
+        control = self.control
+        index = 0
+        percent_started = False
+        first_seen = False
+        while True:
+            self.line_index = index
+            line = source.get(index)
+            if line is None:
+                self.line_index = max(index - 1, 0)
+                if control.skip is not None:
+                    skip = control.skip
+                    self.line_index = skip.start
+                    raise self.error(f"o{skip.label} {skip.reason} without matching {' / '.join(skip.targets)}")
+                raise self.error("File ended with no percent sign or program end")
+            text = line.text
+            if line.percent and not line.block_delete:
+                if not first_seen:
+                    percent_started = True
+                    first_seen = True
+                    index += 1
+                    continue
+                if percent_started and control.skip is None:
+                    break
+                index += 1
+                continue
+            if text or line.comments:
+                first_seen = True
+            if control.skip is not None:
+                if text.startswith("o"):
+                    index = self._skipping(text, index)
+                else:
+                    index += 1
+                continue
+            if not text:
+                for comment in line.comments:
+                    self.items.append(Event(index + 1, "comment", text=comment))
+                index += 1
+                continue
+            if text[0] == "o":
+                index = self._oword(text, index)
+            else:
+                for comment in line.comments:
+                    self.items.append(Event(index + 1, "comment", text=comment))
+                try:
+                    block = read_block(text, self.reader)
+                except BlockError as error:
+                    raise self.error(error.message, error.index) from None
+                except ExpressionError as error:
+                    raise self.error(error.message, error.index, resource=error.resource) from None
+                self._assign(block)
+                self._execute(block)
+                index += 1
+            if self.ended:
+                break
+        return Program(source.filename, tuple(self.items))
+
+    def _assign(self, block: Block) -> None:
+        for key, value in block.assignments:
+            try:
+                if isinstance(key, int):
+                    self.params.set(key, value)
+                else:
+                    self.params.set_named(key, value)
+            except ParameterError as error:
+                raise self.error(str(error), 0) from None
+
+    # ---------------------------------------------------------------- o-words
+    def _condition(self, oword: OWord, required: bool = True) -> float | None:
+        rest = oword.text
+        if not rest:
+            if required:
+                raise self.error(f"o{oword.label} {oword.keyword} needs a condition in [ ]", oword.offset)
+            return None
+        if rest[0] != "[":
+            raise self.error(f"Unexpected character after o-word {oword.keyword}", oword.offset)
+        try:
+            value, end = self.reader.expression(rest, 0, 1)
+        except ExpressionError as error:
+            raise self.error(error.message, oword.offset + error.index, resource=error.resource) from None
+        if end != len(rest):
+            raise self.error(f"Unexpected character after o-word {oword.keyword}", oword.offset + end)
+        return value
+
+    def _arguments(self, oword: OWord) -> list[float]:
+        rest = oword.text
+        values: list[float] = []
+        pos = 0
+        while pos < len(rest):
+            if rest[pos] != "[":
+                raise self.error("Unexpected character after O-word call (arguments must be in [ ])", oword.offset + pos)
+            try:
+                value, pos = self.reader.expression(rest, pos, 1)
+            except ExpressionError as error:
+                raise self.error(error.message, oword.offset + error.index, resource=error.resource) from None
+            values.append(value)
+        if len(values) > 30:
+            raise self.error("More than 30 arguments to a subroutine call", oword.offset)
+        return values
+
+    def _read_oword(self, text: str) -> OWord:
+        try:
+            return read_oword(text)
+        except BlockError as error:
+            raise self.error(error.message, error.index) from None
+
+    def _skipping(self, text: str, index: int) -> int:
+        """An o-word line while skipping forward: stop at the awaited label/keyword."""
+        control = self.control
+        skip = control.skip
+        assert skip is not None
+        oword = self._read_oword(text)
+        if oword.label != skip.label:
+            return index + 1
+        kw = oword.keyword
+        if kw not in skip.targets:
+            return index + 1
+        control.skip = None
+        if skip.reason == "sub":
+            return index + 1
+        if skip.reason in ("if", "elseif"):
+            # reached elseif / else / endif of a chain not yet taken
+            if kw == "endif":
+                control.conditions.pop()
+                return index + 1
+            if kw == "else":
+                control.conditions[-1] = (oword.label, True)
+                return index + 1
+            # elseif: evaluate it now
+            return self._oword(text, index)
+        if skip.reason == "taken":
+            if kw == "endif":
+                control.conditions.pop()
+            return index + 1
+        if skip.reason in ("while-false", "break"):
+            # after the loop's end line
+            if kw == "while" and skip.reason == "break":
+                # end of a do-while: skip its condition
+                return index + 1
+            return index + 1
+        return index + 1
+
+    def _oword(self, text: str, index: int) -> int:
+        control = self.control
+        oword = self._read_oword(text)
+        kw = oword.keyword
+        label = oword.label
+        loops = control.loops
+        if kw == "sub":
+            if control.frames and control.frames[-1].label == label:
+                raise self.error(f"o{label} sub found inside its own definition")
+            control.subs[label] = index
+            control.skip = Skip(label, ("endsub",), "sub", index)
+            return index + 1
+        if kw == "call":
+            start = control.subs.get(label)
+            if start is None:
+                raise self.error(
+                    f"Unknown subroutine o{label} (not defined before the call; subroutine files are not searched)",
+                    0,
+                )
+            if len(control.frames) >= MAX_CALL_DEPTH:
+                raise self.error(f"Subroutine calls nested deeper than {MAX_CALL_DEPTH}", 0, resource=True)
+            arguments = self._arguments(oword)
+            saved = self.params.enter_call(arguments)
+            control.frames.append(Frame(label, index + 1, saved, loops=control.loops, conditions=control.conditions))
+            control.loops = []
+            control.conditions = []
+            self.value_returned = 0.0
+            return start + 1
+        if kw in ("endsub", "return"):
+            if not control.frames:
+                if kw == "endsub":
+                    raise self.error(f"o{label} endsub without a matching sub", 0)
+                raise self.error(f"o{label} return outside a subroutine", 0)
+            value = self._condition(oword, required=False)
+            frame = control.frames.pop()
+            if frame.label != label and kw == "endsub":
+                raise self.error(f"o{label} endsub does not match the called subroutine o{frame.label}", 0)
+            self.params.leave_call(frame.saved)
+            control.loops = frame.loops
+            control.conditions = frame.conditions
+            if value is not None:
+                self.value = value
+                self.value_returned = 1.0
+            return frame.return_index
+        if kw == "if":
+            value = self._condition(oword)
+            control.conditions.append((label, bool(value)))
+            if value:
+                return index + 1
+            control.skip = Skip(label, ("elseif", "else", "endif"), "if", index)
+            return index + 1
+        if kw == "elseif":
+            if not control.conditions or control.conditions[-1][0] != label:
+                raise self.error(f"o{label} elseif without a matching if", 0)
+            if control.conditions[-1][1]:
+                control.skip = Skip(label, ("endif",), "taken", index)
+                return index + 1
+            value = self._condition(oword)
+            if value:
+                control.conditions[-1] = (label, True)
+                return index + 1
+            control.skip = Skip(label, ("elseif", "else", "endif"), "if", index)
+            return index + 1
+        if kw == "else":
+            if not control.conditions or control.conditions[-1][0] != label:
+                raise self.error(f"o{label} else without a matching if", 0)
+            if control.conditions[-1][1]:
+                control.skip = Skip(label, ("endif",), "taken", index)
+            return index + 1
+        if kw == "endif":
+            if not control.conditions or control.conditions[-1][0] != label:
+                raise self.error(f"o{label} endif without a matching if", 0)
+            control.conditions.pop()
+            return index + 1
+        if kw == "do":
+            if loops and loops[-1].start == index:
+                loop = loops[-1]
+            else:
+                loop = Loop(label, "do", index)
+                loops.append(loop)
+            return index + 1
+        if kw == "while":
+            if loops and loops[-1].label == label and loops[-1].kind == "do":
+                loop = loops[-1]
+                value = self._condition(oword)
+                if value:
+                    self._count(loop)
+                    return loop.start + 1
+                loops.pop()
+                return index + 1
+            value = self._condition(oword)
+            if loops and loops[-1].start == index:
+                loop = loops[-1]
+            else:
+                loop = Loop(label, "while", index)
+                loops.append(loop)
+            if value:
+                self._count(loop)
+                return index + 1
+            loops.pop()
+            control.skip = Skip(label, ("endwhile",), "while-false", index)
+            return index + 1
+        if kw == "endwhile":
+            if not loops or loops[-1].label != label or loops[-1].kind != "while":
+                raise self.error(f"o{label} endwhile without a matching while", 0)
+            return loops[-1].start
+        if kw == "repeat":
+            value = self._condition(oword)
+            count = int(math.floor((value or 0.0) + 0.5))
+            if count <= 0:
+                control.skip = Skip(label, ("endrepeat",), "while-false", index)
+                return index + 1
+            loop = Loop(label, "repeat", index, remaining=count)
+            loops.append(loop)
+            return index + 1
+        if kw == "endrepeat":
+            if not loops or loops[-1].label != label or loops[-1].kind != "repeat":
+                raise self.error(f"o{label} endrepeat without a matching repeat", 0)
+            loop = loops[-1]
+            loop.remaining -= 1
+            if loop.remaining > 0:
+                self._count(loop)
+                return loop.start + 1
+            loops.pop()
+            return index + 1
+        if kw in ("break", "continue"):
+            loop = next((item for item in reversed(loops) if item.label == label), None)
+            if loop is None:
+                raise self.error(f"o{label} {kw} outside a loop with that label", 0)
+            while loops[-1] is not loop:
+                loops.pop()
+            if kw == "continue":
+                if loop.kind == "repeat":
+                    loop.remaining -= 1
+                    if loop.remaining <= 0:
+                        loops.pop()
+                        control.skip = Skip(label, ("endrepeat",), "break", index)
+                        return index + 1
+                    self._count(loop)
+                    return loop.start + 1
+                if loop.kind == "while":
+                    return loop.start
+                # do: continue re-evaluates the while at the end
+                control.skip = Skip(label, ("while",), "continue-do", index)
+                return index + 1
+            loops.pop()
+            end = {"while": "endwhile", "repeat": "endrepeat", "do": "while"}[loop.kind]
+            control.skip = Skip(label, (end,), "break", index)
+            return index + 1
+        raise self.error(f"Unknown o-word command {kw}", oword.offset)  # pragma: no cover
+
+    def _count(self, loop: Loop) -> None:
+        loop.iterations += 1
+        if loop.iterations > self.max_loop_iterations:
+            self.line_index = loop.start
+            raise self.error(
+                f"o{loop.label} {loop.kind} loop ran more than {self.max_loop_iterations} iterations "
+                "(bound on o-word loops; is the loop condition ever false?)",
+                0,
+                resource=True,
+            )
+
+    # ---------------------------------------------------------------- block execution
+    def _execute(self, block: Block) -> None:
+        g = block.g
+        m = block.m
+        words = block.words
+        line = self.line_index + 1
+        if not g and not m and not words:
+            return
+        for group, code in g.items():
+            if code in REJECTED_G:
+                raise self.unsupported(REJECTED_G[code], block.g_where[group])
+        # feed mode
+        if 5 in g:
+            inverse = g[5] == 930
+            if inverse != self.inverse_time:
+                self.feed = 0.0
+            self.inverse_time = inverse
+        if "f" in words:
+            if words["f"] < 0.0:
+                raise self.error("Negative F word found", block.where["f"])
+            if not self.inverse_time:
+                self.feed = words["f"]
+                self.items.append(Event(line, "feed_change", text=f"F{words['f']:g}"))
+        if "s" in words:
+            if words["s"] < 0.0:
+                raise self.error("Negative spindle speed used", block.where["s"])
+            self.speed = words["s"]
+            self.items.append(Event(line, "spindle", text=f"S{words['s']:g}"))
+        if "t" in words:
+            tool = words["t"]
+            if tool < 0 or tool != int(tool):
+                raise self.error("Negative tool id used" if tool < 0 else "Non-integer value for integer", block.where["t"])
+            self.selected_tool = int(tool)
+        mcodes = m
+        if 6 in mcodes:
+            if mcodes[6] == 6:
+                self.tool = self.selected_tool
+                self.items.append(Event(line, "tool_change", text=f"M6 T{self.tool}"))
+            else:  # M61
+                if "q" not in words:
+                    raise self.error("Q word missing with M61", block.m_where[6])
+                self.tool = self.selected_tool = int(words["q"])
+        if 7 in mcodes:
+            code = mcodes[7]
+            self.spindle_on = {3: 1, 4: -1, 5: 0, 19: 0}[code]
+            self.items.append(Event(line, "spindle", text=f"M{code}"))
+        if 8 in mcodes:
+            self.items.append(Event(line, "coolant", text=f"M{mcodes[8]}"))
+        if 10 in mcodes:
+            self._modal_state_codes(mcodes[10], block)
+        # dwell
+        if g.get(0) == 40:
+            if "p" not in words:
+                raise self.error("Dwell time P word missing with G4", block.g_where[0])
+            if words["p"] < 0.0:
+                raise self.error("Negative P word used with G4", block.where["p"])
+            self.items.append(Event(line, "dwell", seconds=words["p"], text="G4"))
+        if 2 in g:
+            self.plane = g[2]
+        if 6 in g:
+            self._set_units(g[6] == 200)
+        # cutter compensation: only G40 is accepted (G41/G42 are rejected above)
+        if 8 in g:
+            self._tool_length(g[8], block)
+        if 12 in g:
+            self._set_coord_system(COORD_SYSTEMS[g[12]])
+        if 13 in g:
+            self._set_path_control(g[13], block)
+        if 3 in g:
+            self.absolute = g[3] == 900
+        if 4 in g:
+            self.arc_absolute = g[4] == 901
+        if 10 in g:
+            self.retract_r = g[10] == 990
+        if 15 in g:
+            self.diameter_mode = g[15] == 70
+        if 14 in g:
+            pass  # G96 / G97: spindle speed mode, no effect on the path
+        # non-modal codes using axis words
+        group0 = g.get(0)
+        axis_words = any(letter in words for letter in AXES_AND_POLAR)
+        if group0 in (100, 280, 300, 920, 921, 922, 923, 281, 301):
+            if 1 in g and axis_words and group0 in (100, 280, 300, 920):
+                raise self.error("Cannot use two g codes that both use axis values", block.g_where[1])
+            self._non_modal(group0, block)
+        # motion
+        if 1 in g:
+            self.motion_mode = g[1]
+        motion = self.motion_mode
+        if group0 in (100, 280, 300, 920):
+            pass  # the axis words went to the non-modal code
+        elif 1 in g or axis_words:
+            if motion is None or (motion == 800 and axis_words):
+                if axis_words:
+                    raise self.error("Cannot use axis values without a g code that uses them", 0)
+            elif motion != 800:
+                if not axis_words and motion not in (20, 30):
+                    if 1 in g and motion in CYCLES:
+                        pass
+                    elif 1 in g and motion in (0, 10):
+                        pass
+                # an explicit G0/G1/cycle without axis words still moves (to where it is)
+                if axis_words or 1 in g:
+                    self._motion(motion, block, group0 == 530)
+        elif group0 == 530:
+            raise self.error("Must use G0 or G1 with G53", block.g_where[0])
+        # stops
+        if 4 in mcodes:
+            code = mcodes[4]
+            if code in (2, 30):
+                self.items.append(Event(line, "end", text=f"M{code}"))
+                self.ended = True
+            else:
+                self.items.append(Event(line, "stop", text=f"M{code}"))
+
+    def _tool_length(self, code: int, block: Block) -> None:
+        """G43 [H] / G49: the program Z moves by the change of the tool length offset."""
+        if code == 490:
+            new = 0.0
+        else:
+            tool = self.tool
+            if "h" in block.words:
+                tool = int(block.words["h"])
+            length = RS274_TOOL_LENGTHS_INCH.get(tool, 0.0)
+            new = length if self.inch else length * MM_PER_INCH
+        if 6 not in block.m:  # rs274 keeps the position when M6 is on the same line
+            self.pos[2] += self.tool_length - new
+        self.tool_length = new
+
+    def _modal_state_codes(self, code: int, block: Block) -> None:
+        if code == 70 or code == 73:
+            self.saved_state = {
+                "inch": self.inch, "absolute": self.absolute, "arc_absolute": self.arc_absolute,
+                "plane": self.plane, "inverse_time": self.inverse_time, "feed": self.feed,
+                "speed": self.speed, "path_control": self.path_control, "retract_r": self.retract_r,
+                "motion_mode": self.motion_mode,
+            }
+        elif code == 71:
+            self.saved_state = None
+        elif code == 72:
+            state = self.saved_state
+            if state is None:
+                raise self.error("Cannot restore modal state (M72): no state saved with M70", block.m_where[10])
+            self._set_units(bool(state["inch"]))
+            for key in ("absolute", "arc_absolute", "plane", "inverse_time", "feed", "speed",
+                        "path_control", "retract_r", "motion_mode"):
+                setattr(self, key, state[key])
+        elif 100 <= code <= 199:
+            raise self.error(f"Unknown m code used: M{code}", block.m_where[10])
+        # M62..M68 digital/analog outputs: no effect on the path
+
+    # ---------------------------------------------------------------- modal helpers
+    def _set_units(self, inch: bool) -> None:
+        if inch == self.inch:
+            return
+        factor = 1.0 / MM_PER_INCH if inch else MM_PER_INCH
+        for i in range(3):
+            self.pos[i] *= factor
+        numbered = self.params.numbered
+        for base in [5161, 5181, 5211] + [5221 + 20 * k for k in range(9)]:
+            for i in range(3):
+                numbered[base + i] *= factor
+        self.cycle_r *= factor
+        self.tool_length *= factor
+        self.cycle_cc *= factor
+        self.inch = inch
+
+    def _g5x(self, system: int) -> list[float]:
+        base = 5221 + 20 * (system - 1)
+        return self.params.numbered[base : base + 6]
+
+    def _g92(self) -> list[float]:
+        return self.params.numbered[5211:5217]
+
+    def _set_coord_system(self, system: int) -> None:
+        old = self._g5x(self.coord_system)
+        new = self._g5x(system)
+        for i in range(6):
+            self.pos[i] += old[i] - new[i]
+        self.coord_system = system
+        self.params.numbered[5220] = float(system)
+
+    def _set_path_control(self, code: int, block: Block) -> None:
+        words = block.words
+        if code == 610:
+            self.path_control = PathControl("G61.1" if False else "G61", None, None)
+        elif code == 611:
+            self.path_control = PathControl("G61.1", None, None)
+        else:
+            p = words.get("p")
+            q = words.get("q")
+            if p is not None and p < 0.0:
+                raise self.error("Negative P word used with G64", block.where["p"])
+            if q is not None and p is None:
+                q = None
+            self.path_control = PathControl("G64", p if p else None, q)
+
+    def _non_modal(self, code: int, block: Block) -> None:
+        words = block.words
+        where = block.where
+        pos = self.pos
+        numbered = self.params.numbered
+        if code == 100:
+            if "l" not in words:
+                raise self.error("Line number L missing with G10", block.g_where[0])
+            level = round(words["l"])
+            if level in (1, 10, 11):
+                return  # tool table entries: tool offsets are not applied
+            if level not in (2, 20):
+                raise self.error(f"Unsupported G10 L{level}", where["l"])
+            if "p" not in words:
+                raise self.error(f"P word missing with G10 L{level}", block.g_where[0])
+            system = round(words["p"])
+            if system == 0:
+                system = self.coord_system
+            if not 1 <= system <= 9:
+                raise self.error("P value out of range with G10 L2", where["p"])
+            base = 5221 + 20 * (system - 1)
+            g92 = self._g92()
+            active = self._g5x(self.coord_system)
+            before = self._g5x(system)
+            for i, letter in enumerate(AXES):
+                if letter not in words:
+                    continue
+                value = words[letter]
+                if level == 2:
+                    numbered[base + i] = value
+                else:
+                    # the current position becomes `value` in that system
+                    machine = pos[i] + active[i] + g92[i]
+                    numbered[base + i] = machine - value - g92[i]
+            if system == self.coord_system:
+                # the machine stays where it is: re-express the position in the changed system
+                after = self._g5x(system)
+                for i in range(6):
+                    pos[i] += before[i] - after[i]
+            return
+        if code in (280, 300):
+            home_base = 5161 if code == 280 else 5181
+            if any(letter in words for letter in AXES):
+                target = self._target(words)
+                self._straight(block, target, rapid=True)
+                selected = [letter in words for letter in AXES]
+            else:
+                selected = [True] * 6
+            offsets = self._g5x(self.coord_system)
+            g92 = self._g92()
+            target = list(pos)
+            for i in range(6):
+                if selected[i]:
+                    target[i] = numbered[home_base + i] - offsets[i] - g92[i]
+            self._straight(block, target, rapid=True)
+            return
+        if code in (281, 301):
+            home_base = 5161 if code == 281 else 5181
+            offsets = self._g5x(self.coord_system)
+            g92 = self._g92()
+            for i in range(6):
+                numbered[home_base + i] = pos[i] + offsets[i] + g92[i]
+            return
+        if code == 920:
+            if not any(letter in words for letter in AXES):
+                raise self.error("All axes missing with G92", block.g_where[0])
+            for i, letter in enumerate(AXES):
+                if letter in words:
+                    value = words[letter]
+                    if i == 0 and self.diameter_mode:
+                        value /= 2.0
+                    numbered[5211 + i] = pos[i] + numbered[5211 + i] - value
+                    pos[i] = value
+            numbered[5210] = 1.0
+            return
+        if code in (921, 922):
+            for i in range(6):
+                pos[i] += numbered[5211 + i]
+                if code == 921:
+                    numbered[5211 + i] = 0.0
+            if code == 921:
+                numbered[5210] = 0.0
+            self._g92_disabled = code == 922
+            return
+        if code == 923:
+            if getattr(self, "_g92_disabled", False):
+                for i in range(6):
+                    pos[i] -= numbered[5211 + i]
+                self._g92_disabled = False
+            return
+
+    # ---------------------------------------------------------------- motion
+    def _target(self, words: dict[str, float]) -> list[float]:
+        pos = self.pos
+        target = list(pos)
+        absolute = self.absolute
+        for i, letter in enumerate(AXES):
+            if letter in words:
+                value = words[letter]
+                if i == 0 and self.diameter_mode:
+                    value /= 2.0
+                target[i] = value if absolute else pos[i] + value
+        if "@" in words or "^" in words:
+            # polar coordinates in the XY plane about the origin; G91 adds to the current ones
+            if "x" in words or "y" in words:
+                raise self.error("Cannot specify X or Y words with polar coordinates", 0)
+            radius = math.hypot(pos[0], pos[1])
+            theta = math.degrees(math.atan2(pos[1], pos[0]))
+            if absolute:
+                radius = words.get("@", radius)
+                theta = words.get("^", theta)
+            else:
+                radius += words.get("@", 0.0)
+                theta += words.get("^", 0.0)
+            target[0] = radius * math.cos(math.radians(theta))
+            target[1] = radius * math.sin(math.radians(theta))
+        return target
+
+    def _straight(self, block: Block, target: list[float], rapid: bool, feed: float | None = None) -> None:
+        start = tuple(self.pos)
+        self.items.append(
+            Motion(
+                self.line_index + 1,
+                "rapid" if rapid else "line",
+                start,  # type: ignore[arg-type]
+                tuple(target),  # type: ignore[arg-type]
+                None if rapid else (self.feed if feed is None else feed),
+                "inch" if self.inch else "mm",
+                path_control=self.path_control,
+                inverse_time=self.inverse_time and not rapid,
+            )
+        )
+        self.pos = list(target)
+
+    def _motion(self, motion: int, block: Block, g53: bool) -> None:
+        words = block.words
+        if motion in (0, 10):
+            if g53:
+                if not self.absolute:
+                    raise self.error("Cannot use G53 incremental", block.g_where[0])
+                offsets = self._g5x(self.coord_system)
+                g92 = self._g92()
+                target = list(self.pos)
+                for i, letter in enumerate(AXES):
+                    if letter in words:
+                        target[i] = words[letter] - offsets[i] - g92[i]
+            else:
+                target = self._target(words)
+            if motion == 0:
+                self._straight(block, target, rapid=True)
+                return
+            feed = self._line_feed(block, target)
+            self._straight(block, target, rapid=False, feed=feed)
+            return
+        if g53:
+            raise self.error("Must use G0 or G1 with G53", block.g_where[0])
+        if motion in (20, 30):
+            self._arc(motion == 20, block)
+            return
+        if motion in CYCLES:
+            self._cycle(motion, block)
+            return
+        raise self.unsupported(f"G{motion / 10:g}", block.g_where.get(1))  # pragma: no cover
+
+    def _line_feed(self, block: Block, target: list[float]) -> float:
+        if self.inverse_time:
+            if "f" not in block.words:
+                raise self.error("F word missing with inverse time g1 move", 0)
+            length = math.dist(self.pos[:3], target[:3])
+            if length == 0.0:
+                length = math.dist(self.pos[3:], target[3:])
+            return block.words["f"] * length
+        if self.feed <= 0.0:
+            raise self.error("Cannot do g1 with zero feed rate", 0)
+        return self.feed
+
+    def _arc(self, clockwise: bool, block: Block) -> None:
+        words = block.words
+        plane = self.plane
+        first, second, axis = PLANE_AXES[plane]
+        off1, off2, forbidden, plane_name = PLANE_OFFSETS[plane]
+        if forbidden in words:
+            raise self.error(f"{forbidden.upper()} word given for arc in {plane_name} plane", block.where[forbidden])
+        has_r = "r" in words
+        has_ij = off1 in words or off2 in words
+        if not has_r and not has_ij:
+            raise self.error("R i j k words all missing for arc", 0)
+        if has_r and has_ij:
+            raise self.error("Mixed radius-ijk format for arc", block.where["r"])
+        letters = AXES[first], AXES[second]
+        if not (letters[0] in words or letters[1] in words):
+            if has_r:
+                raise self.error(
+                    f"{letters[0].upper()} and {letters[1].upper()} words missing for arc in {plane_name} plane", 0
+                )
+        turns = 1
+        if "p" in words:
+            p = words["p"]
+            if p != int(p) or p < 1:
+                raise self.error("P value not an integer with arc" if p != int(p) else "P value not a positive integer with arc", block.where["p"])
+            turns = int(p)
+        if self.inverse_time:
+            if "f" not in words:
+                raise self.error("F word missing with inverse time arc move", 0)
+        elif self.feed <= 0.0:
+            raise self.error("Cannot make arc with zero feed rate", 0)
+        target = self._target(words)
+        pos = self.pos
+        current = (pos[first], pos[second])
+        end = (target[first], target[second])
+        try:
+            if has_r:
+                center = center_from_radius(clockwise, current, end, words["r"], self.inch)
+            else:
+                c1 = words.get(off1, 0.0)
+                c2 = words.get(off2, 0.0)
+                if self.arc_absolute:
+                    center = (c1, c2)
+                else:
+                    center = (current[0] + c1, current[1] + c2)
+                center_from_offsets(clockwise, current, end, center, (letters[0].upper(), letters[1].upper()), self.inch)
+        except ArcError as error:
+            raise self.error(str(error), 0) from None
+        center3 = [0.0, 0.0, 0.0]
+        center3[first] = center[0]
+        center3[second] = center[1]
+        center3[axis] = pos[axis]
+        normal = [0.0, 0.0, 0.0]
+        normal[axis] = -1.0 if clockwise else 1.0
+        if self.inverse_time:
+            feed = words["f"] * _arc_length(current, end, center, -turns if clockwise else turns, target[axis] - pos[axis])
+        else:
+            feed = self.feed
+        self.items.append(
+            Motion(
+                self.line_index + 1, "arc", tuple(pos), tuple(target), feed,  # type: ignore[arg-type]
+                "inch" if self.inch else "mm",
+                center=tuple(center3), normal=tuple(normal), turns=turns - 1,  # type: ignore[arg-type]
+                path_control=self.path_control, inverse_time=self.inverse_time,
+            )
+        )
+        self.pos = target
+
+    def _cycle(self, code: int, block: Block) -> None:
+        words = block.words
+        first, second, axis = PLANE_AXES[self.plane]
+        if self.inverse_time:
+            raise self.error("Cannot use inverse time feed with canned cycle", 0)
+        if self.feed <= 0.0:
+            raise self.error("Cannot do g1 with zero feed rate", 0)
+        cc_letter = AXES[axis]
+        new_mode = 1 in block.g
+        if cc_letter not in words and new_mode and self._last_cycle != code:
+            pass
+        if "l" in words:
+            repeat = words["l"]
+            if repeat != int(repeat) or repeat < 0:
+                raise self.error("Non-integer or negative L word with canned cycle", block.where["l"])
+            repeat = int(repeat)
+        else:
+            repeat = 1
+        r = words.get("r", self.cycle_r) if ("r" in words or self._cycle_seen) else None
+        if r is None:
+            raise self.error("R word missing with canned cycle", 0)
+        cc = words.get(cc_letter, self.cycle_cc) if (cc_letter in words or self._cycle_seen) else None
+        if cc is None:
+            raise self.error(f"{cc_letter.upper()} word missing with canned cycle", 0)
+        pos = self.pos
+        old_cc = pos[axis]
+        a_letter, b_letter = AXES[first], AXES[second]
+        polar = "@" in words or "^" in words
+        if polar and self.plane != 170:
+            raise self.error("Polar coordinates in a canned cycle need the XY plane (G17)", 0)
+        if self.absolute:
+            aa_inc = bb_inc = 0.0
+            rr = r
+            bottom = cc
+            aa = words.get(a_letter, pos[first])
+            bb = words.get(b_letter, pos[second])
+            if polar:
+                aa, bb = self._target(words)[0:2]
+        else:
+            aa_inc = words.get(a_letter, 0.0)
+            bb_inc = words.get(b_letter, 0.0)
+            rr = r + old_cc
+            bottom = rr + cc
+            aa = pos[first]
+            bb = pos[second]
+        if rr < bottom:
+            raise self.error(f"R less than {cc_letter.upper()} in cycle in {PLANE_OFFSETS[self.plane][3]} plane", 0)
+        q = words.get("q")
+        p = words.get("p")
+        if code in (730, 830) and "q" not in words:
+            q = self._cycle_q
+        self._cycle_q = q
+        saved_control = self.path_control
+        self.path_control = PathControl("G61", None, None)
+
+        def move(a: float, b: float, c: float, rapid: bool) -> None:
+            target = list(self.pos)
+            target[first] = a
+            target[second] = b
+            target[axis] = c
+            self._straight(block, target, rapid=rapid)
+
+        def traverse(a: float, b: float, c: float) -> None:
+            move(a, b, c, True)
+
+        def feed(a: float, b: float, c: float) -> None:
+            move(a, b, c, False)
+
+        def dwell(seconds: float) -> None:
+            self.items.append(Event(self.line_index + 1, "dwell", seconds=seconds, text=f"G{code / 10:g} dwell"))
+
+        # rs274 always starts with a traverse at the current point to max(old height, R)
+        old_cc = max(old_cc, rr)
+        traverse(pos[first], pos[second], old_cc)
+        clear_cc = rr if self.retract_r else old_cc
+        try:
+            for _ in range(repeat):
+                if polar and not self.absolute:
+                    radius = math.hypot(aa, bb) + words.get("@", 0.0)
+                    theta = math.radians(math.degrees(math.atan2(bb, aa)) + words.get("^", 0.0))
+                    aa, bb = radius * math.cos(theta), radius * math.sin(theta)
+                else:
+                    aa += aa_inc
+                    bb += bb_inc
+                traverse(aa, bb, old_cc)
+                if old_cc != rr:
+                    traverse(aa, bb, rr)
+                drill_cycle(code, aa, bb, rr, clear_cc, bottom, q=q, p=p, inch=self.inch,
+                            traverse=traverse, feed=feed, dwell=dwell)
+                old_cc = clear_cc
+        except CycleError as error:
+            raise self.error(str(error), 0) from None
+        finally:
+            self.path_control = saved_control
+        self.cycle_r = r
+        self.cycle_cc = cc
+        self._cycle_seen = True
+        self._last_cycle = code
+
+    _cycle_seen = False
+    _last_cycle = 0
+    _cycle_q: float | None = None
+
+
+def _arc_length(
+    current: tuple[float, float], end: tuple[float, float], center: tuple[float, float], turn: int, dz: float
+) -> float:
+    """Helical arc length as LinuxCNC's ``find_arc_length`` (turn: signed rotation count)."""
+    radius = math.hypot(current[0] - center[0], current[1] - center[1])
+    alpha = math.atan2(current[1] - center[1], current[0] - center[0])
+    beta = math.atan2(end[1] - center[1], end[0] - center[0])
+    if turn > 0:
+        if beta <= alpha:
+            beta += 2.0 * math.pi
+        theta = beta - alpha + (turn - 1) * 2.0 * math.pi
+    else:
+        if alpha <= beta:
+            alpha += 2.0 * math.pi
+        theta = beta - alpha + (turn + 1) * 2.0 * math.pi
+    if dz == 0.0:
+        return radius * abs(theta)
+    return math.hypot(radius * theta, dz)
+
+
+def pose(values: list[float]) -> Pose6:
+    """A 6-tuple pose from a list."""
+    return (values[0], values[1], values[2], values[3], values[4], values[5])

@@ -1,0 +1,224 @@
+"""LinuxCNC's own interpreter as a front end: run ``rs274 -g`` and import its canonical output.
+
+``rs274 -g PROGRAM OUT`` prints one canonical command per line (``STRAIGHT_TRAVERSE(x, y, z,
+a, b, c)``, ``STRAIGHT_FEED(...)``, ``ARC_FEED(first_end, second_end, first_axis, second_axis,
+rotation, axis_end, a, b, c)``, ``SET_FEED_RATE(f)``, ``USE_LENGTH_UNITS(...)``,
+``SELECT_PLANE(...)``, ``SET_G5X_OFFSET``, ``SET_G92_OFFSET``, ``DWELL(s)``,
+``SET_MOTION_CONTROL_MODE(...)``, ...), with 4 decimals, in the program's units.
+
+Source lines: rs274 prints no line numbers, only the block's N word (``N.....`` when there is
+none). We therefore run it on a copy of the program in which every line of the main file
+carries ``N<its line number>`` (an existing N word is replaced; N words have no meaning in
+LinuxCNC). Lines beyond 99999 (LinuxCNC's largest N) keep no number: their motions get the
+last known line. Motions from canned cycles carry the cycle block's line, motions of a
+subroutine the line inside the subroutine (same file).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+from contourfeed.errors import ConfigurationError, NCError, SourceLocation
+from contourfeed.nc.program import Event, Motion, PathControl, Program
+
+MAX_N = 99999
+_CANON = re.compile(r"^\s*\d+\s+N(\S*)\s+([A-Z_0-9]+)\((.*)\)\s*$")
+_LEADING_N = re.compile(r"^(\s*/?\s*)[nN]\s*\d+(?:\.\d*)?")
+_MM_PER_INCH = 25.4
+
+
+def find_rs274() -> str:
+    """Path of ``rs274``; ConfigurationError when LinuxCNC is not installed."""
+    path = shutil.which("rs274")
+    if path is None:
+        raise ConfigurationError(
+            "--frontend rs274: LinuxCNC's rs274 was not found on PATH "
+            "(install the Debian package linuxcnc-uspace, or use --frontend builtin)"
+        )
+    return path
+
+
+def numbered_copy(text: str) -> str:
+    """The program with ``N<line>`` at the start of every line (see module docstring)."""
+    out = []
+    for number, line in enumerate(text.splitlines(), start=1):
+        stripped = line.lstrip()
+        if number > MAX_N or not stripped or stripped.startswith("%"):
+            out.append(line)
+            continue
+        match = _LEADING_N.match(line)
+        if match:
+            line = line[: match.start()] + match.group(1) + line[match.end() :]
+        lead = re.match(r"^\s*/?", line).group()  # type: ignore[union-attr]
+        out.append(f"{lead}N{number} {line[len(lead):]}")
+    return "\n".join(out) + "\n"
+
+
+def run_rs274(path: str | Path, *, timeout: float = 120.0) -> tuple[int, str, str]:
+    """Run ``rs274 -g`` on a line-numbered copy of ``path``.
+
+    Returns
+    -------
+    (int, str, str)
+        Exit status, canonical output text, rs274's messages (stdout and stderr).
+    """
+    rs274 = find_rs274()
+    raw = Path(path).read_bytes()
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        text = raw.decode("latin-1")
+    with tempfile.TemporaryDirectory(prefix="contourfeed-rs274-") as tmp:
+        program = Path(tmp) / (Path(path).stem + ".ngc")
+        output = Path(tmp) / "canon.txt"
+        program.write_text(numbered_copy(text), encoding="utf-8")
+        try:
+            done = subprocess.run(
+                [rs274, "-g", str(program), str(output)],
+                stdin=subprocess.DEVNULL, capture_output=True, text=True, errors="replace",
+                timeout=timeout, check=False, cwd=tmp,
+            )
+        except subprocess.TimeoutExpired:
+            raise NCError(f"rs274 did not finish within {timeout:g} s", location=SourceLocation(str(path))) from None
+        canon = output.read_text(errors="replace") if output.exists() else ""
+    return done.returncode, canon, done.stdout + done.stderr
+
+
+def _floats(args: str) -> list[float]:
+    return [float(item) for item in args.replace(" ", "").split(",") if item]
+
+
+def parse_canon(canon: str, filename: str) -> Program:
+    """Turn rs274's canonical output into a :class:`Program`.
+
+    Parameters
+    ----------
+    canon : str
+        Text written by ``rs274 -g``.
+    filename : str
+        Program name for the result.
+    """
+    items: list[Motion | Event] = []
+    pos = [0.0] * 6  # program coordinates
+    g5x = [0.0] * 6
+    g92 = [0.0] * 6
+    inch = False
+    feed = 0.0
+    plane = "XY"
+    control = PathControl("G64", None, None)
+    naive: float | None = None
+    line = 0
+    for text in canon.splitlines():
+        match = _CANON.match(text)
+        if match is None:
+            continue
+        number, name, args = match.groups()
+        if number and number[0].isdigit():
+            line = int(re.match(r"\d+", number).group())  # type: ignore[union-attr]
+        if name in ("STRAIGHT_TRAVERSE", "STRAIGHT_FEED"):
+            values = _floats(args)[:6]
+            rapid = name == "STRAIGHT_TRAVERSE"
+            items.append(Motion(line, "rapid" if rapid else "line", tuple(pos), tuple(values),  # type: ignore[arg-type]
+                                None if rapid else feed, "inch" if inch else "mm", path_control=control))
+            pos = values
+        elif name == "ARC_FEED":
+            v = _floats(args)
+            first_end, second_end, first_c, second_c, rotation, axis_end = v[:6]
+            abc = v[6:9]
+            first, second, axis = {"XY": (0, 1, 2), "XZ": (2, 0, 1), "YZ": (1, 2, 0)}[plane]
+            end = list(pos)
+            end[first], end[second], end[axis] = first_end, second_end, axis_end
+            end[3:6] = abc
+            center = [0.0, 0.0, 0.0]
+            center[first], center[second], center[axis] = first_c, second_c, pos[axis]
+            normal = [0.0, 0.0, 0.0]
+            normal[axis] = 1.0 if rotation > 0 else -1.0
+            turns = int(abs(round(rotation))) - 1
+            items.append(Motion(line, "arc", tuple(pos), tuple(end), feed, "inch" if inch else "mm",  # type: ignore[arg-type]
+                                center=tuple(center), normal=tuple(normal), turns=turns, path_control=control))  # type: ignore[arg-type]
+            pos = end
+        elif name == "SET_FEED_RATE":
+            feed = _floats(args)[0]
+            items.append(Event(line, "feed_change", text=f"F{feed:g}"))
+        elif name == "USE_LENGTH_UNITS":
+            new_inch = "INCH" in args
+            if new_inch != inch:
+                factor = 1.0 / _MM_PER_INCH if new_inch else _MM_PER_INCH
+                for vec in (pos, g5x, g92):
+                    for i in range(3):
+                        vec[i] *= factor
+                inch = new_inch
+        elif name == "SELECT_PLANE":
+            plane = args.replace("CANON_PLANE_", "").strip()
+        elif name in ("SET_G5X_OFFSET", "SET_G92_OFFSET"):
+            values = _floats(args)
+            new = values[1:7] if name == "SET_G5X_OFFSET" else values[:6]
+            old = g5x if name == "SET_G5X_OFFSET" else g92
+            for i in range(6):
+                pos[i] += old[i] - new[i]
+                old[i] = new[i]
+        elif name == "SET_MOTION_CONTROL_MODE":
+            parts = [item.strip() for item in args.split(",")]
+            if "EXACT_STOP" in parts[0]:
+                control = PathControl("G61.1", None, None)
+            elif "EXACT_PATH" in parts[0]:
+                control = PathControl("G61", None, None)
+            else:
+                tolerance = float(parts[1]) if len(parts) > 1 else 0.0
+                control = PathControl("G64", tolerance or None, naive)
+        elif name == "SET_NAIVECAM_TOLERANCE":
+            naive = _floats(args)[0] or None
+            control = PathControl(control.mode, control.tolerance, naive)
+        elif name == "DWELL":
+            items.append(Event(line, "dwell", seconds=_floats(args)[0], text="G4"))
+        elif name == "CHANGE_TOOL":
+            items.append(Event(line, "tool_change", text=f"M6 T{args}"))
+        elif name in ("PROGRAM_STOP", "OPTIONAL_PROGRAM_STOP"):
+            items.append(Event(line, "stop", text=name))
+        elif name == "PROGRAM_END":
+            items.append(Event(line, "end", text="M2"))
+        elif name.startswith(("START_SPINDLE", "STOP_SPINDLE", "SET_SPINDLE_SPEED")):
+            items.append(Event(line, "spindle", text=name))
+        elif name.startswith(("FLOOD", "MIST")):
+            items.append(Event(line, "coolant", text=name))
+        elif name == "COMMENT":
+            items.append(Event(line, "comment", text=args.strip('"')))
+        elif name == "STRAIGHT_PROBE":
+            raise NCError("rs274 commanded a probing move (G38.x): its end point depends on the probe",
+                          location=SourceLocation(filename, line or None, 1))
+    return Program(filename, tuple(items))
+
+
+def rs274_error(messages: str, filename: str) -> NCError:
+    """The NCError for a program rs274 rejected: its message, located by our N numbers."""
+    lines = [item for item in messages.splitlines() if item.strip() and item.strip() != "executing"]
+    message = lines[0].strip() if lines else "rs274 rejected the program"
+    line: int | None = None
+    for item in reversed(lines[1:]):
+        found = re.match(r"^\s*/?\s*[nN](\d+)", item)
+        if found:
+            line = int(found.group(1))
+            break
+    return NCError(f"rs274: {message}", location=SourceLocation(filename, line, 1 if line else None))
+
+
+def interpret_rs274(path: str | Path, *, filename: str | None = None) -> Program:
+    """Interpret a program file with LinuxCNC's ``rs274`` (see module docstring).
+
+    Raises
+    ------
+    ConfigurationError
+        rs274 is not installed.
+    NCError
+        rs274 rejected the program (its message, with the line).
+    """
+    name = filename or str(path)
+    status, canon, messages = run_rs274(path)
+    if status != 0:
+        raise rs274_error(messages, name)
+    return parse_canon(canon, name)

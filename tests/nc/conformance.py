@@ -1,0 +1,50 @@
+"""Shared helpers of the LinuxCNC conformance test: compare two Programs' motions."""
+
+from __future__ import annotations
+
+import math
+
+from contourfeed.nc.program import Motion, Program
+
+TOLERANCE = 1e-4  # program units (rs274 prints 4 decimals)
+NC_SUFFIXES = {".ngc", ".nc", ".tap", ".gcode", ".cnc", ".gcmc"}
+
+
+def _close(a: tuple[float, ...] | None, b: tuple[float, ...] | None, tol: float) -> bool:
+    if a is None or b is None:
+        return a is b
+    return all(abs(x - y) <= tol for x, y in zip(a, b, strict=True))
+
+
+def first_difference(ours: Program, reference: Program, tol: float = TOLERANCE) -> str | None:
+    """None when the motion sequences agree, else a description of the first difference."""
+    mine = ours.motions
+    theirs = reference.motions
+    for k, (a, b) in enumerate(zip(mine, theirs)):
+        problem = _motion_difference(a, b, tol)
+        if problem:
+            return f"motion {k} (our line {a.line}, rs274 line {b.line}): {problem}"
+    if len(mine) != len(theirs):
+        return f"{len(mine)} motions, rs274 has {len(theirs)}"
+    return None
+
+
+def _motion_difference(a: Motion, b: Motion, tol: float) -> str | None:
+    if a.kind != b.kind:
+        return f"kind {a.kind} != {b.kind}"
+    # rs274 rounds to 4 decimals; allow that rounding on top of the tolerance
+    slack = tol + 0.5e-4 + 1e-9
+    if not _close(a.end, b.end, slack):
+        return f"end {a.end} != {b.end}"
+    if (a.feed is None) != (b.feed is None) or (a.feed is not None and abs(a.feed - b.feed) > slack):  # type: ignore[operator]
+        return f"feed {a.feed} != {b.feed}"
+    if a.kind == "arc":
+        if not _close(a.center, b.center, slack):
+            return f"center {a.center} != {b.center}"
+        if not _close(a.normal, b.normal, 1e-12):
+            return f"normal {a.normal} != {b.normal}"
+        if a.turns != b.turns:
+            return f"turns {a.turns} != {b.turns}"
+    if a.units != b.units:
+        return f"units {a.units} != {b.units}"
+    return None
