@@ -20,6 +20,7 @@ from contourfeed.errors import ContourfeedError
 
 #: Subcommand modules, in the order ``--help`` lists them.
 COMMAND_MODULES: tuple[str, ...] = (
+    "contourfeed.cli.parse_cmd",
 )
 
 EXIT_USER_ERROR = 2

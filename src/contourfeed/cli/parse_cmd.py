@@ -1,0 +1,63 @@
+"""``contourfeed parse``: interpret an NC program and list its motions."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import click
+
+from contourfeed.errors import ConfigurationError, NCError, SourceLocation
+
+
+def _load(program: str, frontend: str):  # noqa: ANN202 - returns a Program
+    from contourfeed.nc import interpret_file
+    from contourfeed.nc.rs274_frontend import interpret_rs274
+
+    path = Path(program)
+    if not path.is_file():
+        raise ConfigurationError(f"PROGRAM {program!r}: no such file")
+    if path.stat().st_size == 0:
+        raise NCError("empty program (no blocks, no program end)", location=SourceLocation(program, 1, 1))
+    if frontend == "rs274":
+        return interpret_rs274(path, filename=program)
+    return interpret_file(path, filename=program)
+
+
+def _fmt(values: object) -> str:
+    return " ".join(f"{v:10.4f}" for v in values)  # type: ignore[union-attr]
+
+
+@click.command(
+    "parse",
+    epilog="Example: contourfeed parse examples/paper_path.ngc --json",
+)
+@click.argument("program", type=click.Path(dir_okay=False))
+@click.option("--json", "as_json", is_flag=True, help="One JSON object per motion per line (the stable contract).")
+@click.option(
+    "--frontend",
+    type=click.Choice(["builtin", "rs274"]),
+    default="builtin",
+    show_default=True,
+    help="Built-in interpreter, or LinuxCNC's rs274 (must be installed) for features the built-in one lacks.",
+)
+def command(program: str, as_json: bool, frontend: str) -> None:
+    """Interpret an RS274/NGC PROGRAM as LinuxCNC 2.9 does and list its motions.
+
+    Coordinates are those of LinuxCNC's canonical motion commands: program units after all
+    offsets, A/B/C in degrees, feed in units per minute (null for rapids).
+    """
+    result = _load(program, frontend)
+    motions = result.motions
+    if as_json:
+        for motion in motions:
+            click.echo(json.dumps(motion.to_json_dict(), separators=(", ", ": ")))
+        return
+    click.echo(f"{'line':>6} {'kind':<5} {'units':<4} {'feed':>10}   end (x y z a b c)")
+    for motion in motions:
+        feed = "-" if motion.feed is None else f"{motion.feed:.4f}"
+        text = f"{motion.line:>6} {motion.kind:<5} {motion.units:<4} {feed:>10}   {_fmt(motion.end)}"
+        if motion.kind == "arc":
+            text += f"   center {_fmt(motion.center)} normal {_fmt(motion.normal)} turns {motion.turns}"
+        click.echo(text)
+    click.echo(f"{len(motions)} motions")
