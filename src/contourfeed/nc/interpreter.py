@@ -90,14 +90,17 @@ class Interpreter:
         self.feed = 0.0
         self.speed = 0.0
         self.motion_mode: int | None = 800
+        self.previous_motion: int | None = 800
+        self.cycle_initial: float | None = None  # height when the canned cycle mode began
         self.coord_system = 1
         self.path_control = PathControl("G64", None, None)
-        self.retract_r = False  # G99
+        self.retract_r = True  # G99: rs274 starts in R-plane retract mode
         self.diameter_mode = False
         self.cycle_r = 0.0
         self.cycle_cc = 0.0
         self.tool = 0
         self.tool_length = 0.0
+        self.g92 = [0.0] * 6  # G92 offsets in force (parameters 5211-5216 keep them for G92.3)
         self.selected_tool = 0
         self.spindle_on = 0
         self.saved_state: dict[str, object] | None = None
@@ -559,24 +562,21 @@ class Interpreter:
                 raise self.error("Cannot use two g codes that both use axis values", block.g_where[1])
             self._non_modal(group0, block)
         # motion
+        self.previous_motion = self.motion_mode
         if 1 in g:
             self.motion_mode = g[1]
+            if g[1] != self.previous_motion:
+                self.cycle_initial = None  # a new motion mode forgets the cycle's initial level
         motion = self.motion_mode
         if group0 in (100, 280, 300, 920):
             pass  # the axis words went to the non-modal code
         elif 1 in g or axis_words:
-            if motion is None or (motion == 800 and axis_words):
+            if motion == 800:
                 if axis_words:
                     raise self.error("Cannot use axis values without a g code that uses them", 0)
-            elif motion != 800:
-                if not axis_words and motion not in (20, 30):
-                    if 1 in g and motion in CYCLES:
-                        pass
-                    elif 1 in g and motion in (0, 10):
-                        pass
-                # an explicit G0/G1/cycle without axis words still moves (to where it is)
-                if axis_words or 1 in g:
-                    self._motion(motion, block, group0 == 530)
+            else:
+                # an explicit G0/G1/cycle without axis words still moves (to where it is), as rs274
+                self._motion(motion, block, group0 == 530)
         elif group0 == 530:
             raise self.error("Must use G0 or G1 with G53", block.g_where[0])
         # stops
@@ -635,6 +635,8 @@ class Interpreter:
         for base in [5161, 5181, 5211] + [5221 + 20 * k for k in range(9)]:
             for i in range(3):
                 numbered[base + i] *= factor
+        for i in range(3):
+            self.g92[i] *= factor
         self.cycle_r *= factor
         self.tool_length *= factor
         self.cycle_cc *= factor
@@ -645,7 +647,7 @@ class Interpreter:
         return self.params.numbered[base : base + 6]
 
     def _g92(self) -> list[float]:
-        return self.params.numbered[5211:5217]
+        return self.g92
 
     def _set_coord_system(self, system: int) -> None:
         old = self._g5x(self.coord_system)
@@ -658,7 +660,7 @@ class Interpreter:
     def _set_path_control(self, code: int, block: Block) -> None:
         words = block.words
         if code == 610:
-            self.path_control = PathControl("G61.1" if False else "G61", None, None)
+            self.path_control = PathControl("G61", None, None)
         elif code == 611:
             self.path_control = PathControl("G61.1", None, None)
         else:
@@ -712,11 +714,11 @@ class Interpreter:
             return
         if code in (280, 300):
             home_base = 5161 if code == 280 else 5181
-            if any(letter in words for letter in AXES):
-                target = self._target(words)
-                self._straight(block, target, rapid=True)
-                selected = [letter in words for letter in AXES]
-            else:
+            # rapid to the intermediate point (the current one without axis words), then the
+            # given axes (all without axis words) to the stored position
+            self._straight(block, self._target(words), rapid=True)
+            selected = [letter in words for letter in AXES]
+            if not any(selected):
                 selected = [True] * 6
             offsets = self._g5x(self.coord_system)
             g92 = self._g92()
@@ -741,24 +743,22 @@ class Interpreter:
                     value = words[letter]
                     if i == 0 and self.diameter_mode:
                         value /= 2.0
-                    numbered[5211 + i] = pos[i] + numbered[5211 + i] - value
+                    self.g92[i] = pos[i] + self.g92[i] - value
+                    numbered[5211 + i] = self.g92[i]
                     pos[i] = value
             numbered[5210] = 1.0
             return
-        if code in (921, 922):
+        if code in (921, 922, 923):
+            # G92.1: offsets and parameters to zero; G92.2: offsets to zero, parameters kept;
+            # G92.3: offsets from the parameters
+            old = self.g92
+            new = list(numbered[5211:5217]) if code == 923 else [0.0] * 6
             for i in range(6):
-                pos[i] += numbered[5211 + i]
-                if code == 921:
-                    numbered[5211 + i] = 0.0
+                pos[i] += old[i] - new[i]
+            self.g92 = new
             if code == 921:
+                numbered[5211:5217] = [0.0] * 6
                 numbered[5210] = 0.0
-            self._g92_disabled = code == 922
-            return
-        if code == 923:
-            if getattr(self, "_g92_disabled", False):
-                for i in range(6):
-                    pos[i] -= numbered[5211 + i]
-                self._g92_disabled = False
             return
 
     # ---------------------------------------------------------------- motion
@@ -921,9 +921,6 @@ class Interpreter:
         if self.feed <= 0.0:
             raise self.error("Cannot do g1 with zero feed rate", 0)
         cc_letter = AXES[axis]
-        new_mode = 1 in block.g
-        if cc_letter not in words and new_mode and self._last_cycle != code:
-            pass
         if "l" in words:
             repeat = words["l"]
             if repeat != int(repeat) or repeat < 0:
@@ -931,14 +928,20 @@ class Interpreter:
             repeat = int(repeat)
         else:
             repeat = 1
-        r = words.get("r", self.cycle_r) if ("r" in words or self._cycle_seen) else None
-        if r is None:
-            raise self.error("R word missing with canned cycle", 0)
-        cc = words.get(cc_letter, self.cycle_cc) if (cc_letter in words or self._cycle_seen) else None
-        if cc is None:
-            raise self.error(f"{cc_letter.upper()} word missing with canned cycle", 0)
+        if self.previous_motion != code:
+            # entering this cycle: R and the depth must be given (they are sticky only within it)
+            if "r" not in words:
+                raise self.error("R clearance plane unspecified in cycle", 0)
+            if cc_letter not in words:
+                plane_name = PLANE_OFFSETS[self.plane][3]
+                raise self.error(f"{cc_letter.upper()} value unspecified in {plane_name} plane canned cycle", 0)
+        r = words.get("r", self.cycle_r)
+        cc = words.get(cc_letter, self.cycle_cc)
         pos = self.pos
         old_cc = pos[axis]
+        if self.cycle_initial is None:
+            self.cycle_initial = old_cc
+        initial = self.cycle_initial
         a_letter, b_letter = AXES[first], AXES[second]
         polar = "@" in words or "^" in words
         if polar and self.plane != 170:
@@ -984,10 +987,14 @@ class Interpreter:
         def dwell(seconds: float) -> None:
             self.items.append(Event(self.line_index + 1, "dwell", seconds=seconds, text=f"G{code / 10:g} dwell"))
 
-        # rs274 always starts with a traverse at the current point to max(old height, R)
-        old_cc = max(old_cc, rr)
-        traverse(pos[first], pos[second], old_cc)
-        clear_cc = rr if self.retract_r else old_cc
+        # LinuxCNC: rise to the R plane first when the initial level is below it; G98 retracts
+        # to the initial level (at least R), G99 to R
+        if initial < rr:
+            traverse(pos[first], pos[second], rr)
+            old_cc = rr
+        if not self.retract_r:
+            old_cc = max(initial, rr)  # G98 starts each hole from the initial level
+        clear_cc = rr if self.retract_r else max(initial, rr)
         try:
             for _ in range(repeat):
                 if polar and not self.absolute:
@@ -1009,11 +1016,7 @@ class Interpreter:
             self.path_control = saved_control
         self.cycle_r = r
         self.cycle_cc = cc
-        self._cycle_seen = True
-        self._last_cycle = code
 
-    _cycle_seen = False
-    _last_cycle = 0
     _cycle_q: float | None = None
 
 

@@ -44,6 +44,9 @@ class Parameters:
             raise ParameterError("Parameter number out of range")
 
     def get(self, index: int) -> float:
+        if 5420 <= index <= 5425:  # current position (program coordinates)
+            value = self._predefined("_" + "xyzabc"[index - 5420])
+            return 0.0 if value is None else value
         self.check_index(index)
         return self.numbered[index]
 
