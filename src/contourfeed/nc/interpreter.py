@@ -52,7 +52,8 @@ REJECTED_G = {
     330: "G33 spindle-synchronised motion", 331: "G33.1 rigid tapping",
     382: "G38.2 probing", 383: "G38.3 probing", 384: "G38.4 probing", 385: "G38.5 probing",
     760: "G76 threading cycle", 700: "G70 lathe finishing cycle", 710: "G71 lathe roughing cycle",
-    720: "G72 lathe roughing cycle", 740: "G74 tapping cycle", 840: "G84 tapping cycle",
+    720: "G72 lathe roughing cycle", 711: "G71.1 lathe roughing cycle", 712: "G71.2 lathe roughing cycle",
+    721: "G72.1 lathe roughing cycle", 722: "G72.2 lathe roughing cycle", 740: "G74 tapping cycle", 840: "G84 tapping cycle",
     860: "G86 boring cycle (spindle stop)", 870: "G87 back boring cycle", 880: "G88 boring cycle (manual)",
     410: "G41 cutter radius compensation", 411: "G41.1 cutter radius compensation",
     420: "G42 cutter radius compensation", 421: "G42.1 cutter radius compensation",
@@ -957,7 +958,7 @@ class Interpreter:
         else:
             aa_inc = words.get(a_letter, 0.0)
             bb_inc = words.get(b_letter, 0.0)
-            rr = r + old_cc
+            rr = r + initial  # G91: R is relative to the cycle's initial level, Z to R
             bottom = rr + cc
             aa = pos[first]
             bb = pos[second]
@@ -992,8 +993,8 @@ class Interpreter:
         if initial < rr:
             traverse(pos[first], pos[second], rr)
             old_cc = rr
-        if not self.retract_r:
-            old_cc = max(initial, rr)  # G98 starts each hole from the initial level
+        # first hole starts from max(height, R) under G99, from the initial level under G98
+        old_cc = max(old_cc, rr) if self.retract_r else max(initial, rr)
         clear_cc = rr if self.retract_r else max(initial, rr)
         try:
             for _ in range(repeat):

@@ -10,8 +10,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-#: LinuxCNC's maximum line length (LINELEN); longer lines are "Command too long".
-MAX_LINE_LENGTH = 255
+#: Longest line rs274 2.9 accepts (measured: 253 characters are "Command too long").
+MAX_LINE_LENGTH = 252
 
 
 class LexError(Exception):

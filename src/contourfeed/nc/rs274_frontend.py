@@ -16,7 +16,6 @@ subroutine the line inside the subroutine (same file).
 
 from __future__ import annotations
 
-import math
 import re
 import shutil
 import subprocess
@@ -27,6 +26,7 @@ from contourfeed.errors import ConfigurationError, NCError, SourceLocation
 from contourfeed.nc.program import Event, Motion, PathControl, Program
 
 MAX_N = 99999
+MAX_LINE_LENGTH = 252  # rs274 2.9: longer lines are "Command too long"
 _CANON = re.compile(r"^\s*\d+\s+N(\S*)\s+([A-Z_0-9]+)\((.*)\)\s*$")
 _LEADING_N = re.compile(r"^(\s*/?\s*)[nN]\s*\d+(?:\.\d*)?")
 _MM_PER_INCH = 25.4
@@ -55,12 +55,17 @@ def numbered_copy(text: str) -> str:
         if match:
             line = line[: match.start()] + match.group(1) + line[match.end() :]
         lead = re.match(r"^\s*/?", line).group()  # type: ignore[union-attr]
-        out.append(f"{lead}N{number} {line[len(lead):]}")
+        numbered = f"{lead}N{number} {line[len(lead):]}"
+        # never push a line over rs274's length limit
+        out.append(numbered if len(numbered) <= MAX_LINE_LENGTH else line)
     return "\n".join(out) + "\n"
 
 
 def run_rs274(path: str | Path, *, timeout: float = 120.0) -> tuple[int, str, str]:
     """Run ``rs274 -g`` on a line-numbered copy of ``path``.
+
+    rs274 runs in the program's directory, where it looks for subroutine files
+    (``o<name> call`` of a subroutine not in the program opens ``name.ngc`` there).
 
     Returns
     -------
@@ -81,7 +86,7 @@ def run_rs274(path: str | Path, *, timeout: float = 120.0) -> tuple[int, str, st
             done = subprocess.run(
                 [rs274, "-g", str(program), str(output)],
                 stdin=subprocess.DEVNULL, capture_output=True, text=True, errors="replace",
-                timeout=timeout, check=False, cwd=tmp,
+                timeout=timeout, check=False, cwd=Path(path).resolve().parent,
             )
         except subprocess.TimeoutExpired:
             raise NCError(f"rs274 did not finish within {timeout:g} s", location=SourceLocation(str(path))) from None
