@@ -107,7 +107,8 @@ PROBES: dict[str, str] = {
     "g85_g89": "G0 Z1\nG85 X1 Y1 R0.5 Z-1 F10\nG89 X2 P0.2\nG80\nM2",
     "cycle_g18": "G18 G0 Y1\nG81 X1 Z1 R0.5 Y-1 F10\nG80\nM2",
     "cycle_inch": "G20 G0 Z1\nG83 X1 Y1 R0.5 Z-0.2 Q0.1 F10\nG80\nM2",
-    "tool_length": "G21\nT1 M6\nG43\nG0 X1\nG43 H2\nG0 X2\nG49\nG0 X3\nM2",
+    "tool_length": "G21\nT1 M6\nG43\nG0 X1\nG43 H2\nG0 X2\nG53 G0 Z0\nG28\nG49\nG0 X3\nM2",
+    "tool_length_same_block": "G20 G0 Z1\nT3 M6 G43\nG0 X1\nG53 G0 Z0\nG10 L20 P1 Z2\nG0 X2\nM2",
     "diameter_mode": "G7 G0 X4\nG1 X2 F10\nG8 G0 X4\nM2",
     "m70_m72": "G21 G90\nM70\nG20 G91\nG0 X1\nM72\nG0 X1\nM2",
     # rejections (same line as rs274)

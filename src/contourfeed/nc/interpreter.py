@@ -647,6 +647,10 @@ class Interpreter:
         base = 5221 + 20 * (system - 1)
         return self.params.numbered[base : base + 6]
 
+    def _tlo(self, axis: int) -> float:
+        """Tool length offset along one axis (Z only), program units."""
+        return self.tool_length if axis == 2 else 0.0
+
     def _g92(self) -> list[float]:
         return self.g92
 
@@ -726,7 +730,7 @@ class Interpreter:
             target = list(pos)
             for i in range(6):
                 if selected[i]:
-                    target[i] = numbered[home_base + i] - offsets[i] - g92[i]
+                    target[i] = numbered[home_base + i] - offsets[i] - g92[i] - self._tlo(i)
             self._straight(block, target, rapid=True)
             return
         if code in (281, 301):
@@ -734,7 +738,7 @@ class Interpreter:
             offsets = self._g5x(self.coord_system)
             g92 = self._g92()
             for i in range(6):
-                numbered[home_base + i] = pos[i] + offsets[i] + g92[i]
+                numbered[home_base + i] = pos[i] + offsets[i] + g92[i] + self._tlo(i)
             return
         if code == 920:
             if not any(letter in words for letter in AXES):
@@ -816,7 +820,7 @@ class Interpreter:
                 target = list(self.pos)
                 for i, letter in enumerate(AXES):
                     if letter in words:
-                        target[i] = words[letter] - offsets[i] - g92[i]
+                        target[i] = words[letter] - offsets[i] - g92[i] - self._tlo(i)
             else:
                 target = self._target(words)
             if motion == 0:
