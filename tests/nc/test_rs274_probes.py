@@ -13,6 +13,7 @@ import pytest
 
 from contourfeed.errors import ContourfeedError
 from contourfeed.nc import interpret_file
+from contourfeed.nc.interpreter import RS274_DEFAULT_TOOLS_MM
 from contourfeed.nc.rs274_frontend import parse_canon, rs274_error, run_rs274
 
 from .conformance import first_difference
@@ -134,7 +135,7 @@ def test_probe_matches_rs274(name: str, probe_dir: Path, rs274: str) -> None:
     path.write_text(text if text.endswith("\n") else text + "\n")
     status, canon, messages = run_rs274(path)
     try:
-        ours = interpret_file(path)
+        ours = interpret_file(path, tools=RS274_DEFAULT_TOOLS_MM)
         our_error = None
     except ContourfeedError as error:
         ours = None

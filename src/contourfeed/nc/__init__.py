@@ -6,6 +6,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 
 from contourfeed.nc.control_flow import DEFAULT_MAX_ITERATIONS
@@ -15,7 +16,11 @@ __all__ = ["Event", "Motion", "PathControl", "Program", "interpret", "interpret_
 
 
 def interpret(
-    source: str, *, filename: str | None = None, max_loop_iterations: int = DEFAULT_MAX_ITERATIONS
+    source: str,
+    *,
+    filename: str | None = None,
+    max_loop_iterations: int = DEFAULT_MAX_ITERATIONS,
+    tools: Mapping[int, float] | None = None,
 ) -> Program:
     """Interpret program text.
 
@@ -27,6 +32,9 @@ def interpret(
         Name used in error messages and in :attr:`Program.source`.
     max_loop_iterations : int
         Bound on the passes of any one o-word loop.
+    tools : mapping of int to float, optional
+        Tool table, tool number -> Z length offset in mm (G43). Default: any tool, length 0.
+        ``contourfeed.nc.interpreter.RS274_DEFAULT_TOOLS_MM`` is the table of ``rs274``.
 
     Returns
     -------
@@ -44,11 +52,15 @@ def interpret(
     from contourfeed.nc.source import LineSource
 
     lines = LineSource.from_text(source, filename)
-    return Interpreter(lines, max_loop_iterations=max_loop_iterations).run()
+    return Interpreter(lines, max_loop_iterations=max_loop_iterations, tools=tools).run()
 
 
 def interpret_file(
-    path: str | Path, *, filename: str | None = None, max_loop_iterations: int = DEFAULT_MAX_ITERATIONS
+    path: str | Path,
+    *,
+    filename: str | None = None,
+    max_loop_iterations: int = DEFAULT_MAX_ITERATIONS,
+    tools: Mapping[int, float] | None = None,
 ) -> Program:
     """Interpret a program file, read line by line (see :func:`interpret`)."""
     from contourfeed.nc.interpreter import Interpreter
@@ -56,4 +68,4 @@ def interpret_file(
 
     lines, handle = LineSource.from_path(path, filename)
     with handle:
-        return Interpreter(lines, max_loop_iterations=max_loop_iterations).run()
+        return Interpreter(lines, max_loop_iterations=max_loop_iterations, tools=tools).run()

@@ -18,6 +18,7 @@ naming the line and pointing to ``--frontend rs274``.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 
 from contourfeed.errors import NCError, ResourceLimitError, SourceLocation
 from contourfeed.nc.arcs import ArcError, center_from_offsets, center_from_radius
@@ -40,8 +41,9 @@ from contourfeed.nc.source import LineSource
 MM_PER_INCH = 25.4
 AXES = "xyzabc"
 AXES_AND_POLAR = "xyzabc@^"
-#: rs274's built-in tool table (no -t file): tool -> Z length offset in inch.
-RS274_TOOL_LENGTHS_INCH = {1: 0.511, 2: 0.1, 3: 1.273}
+#: The tool table rs274 uses without a ``-t`` file: tool -> Z length offset in mm (it holds
+#: 0.511, 0.1 and 1.273 inch; any other tool is "not found in the tool table").
+RS274_DEFAULT_TOOLS_MM: dict[int, float] = {1: 0.511 * 25.4, 2: 0.1 * 25.4, 3: 1.273 * 25.4}
 #: plane G code -> (first, second, helix axis) indices, LinuxCNC's order.
 PLANE_AXES = {170: (0, 1, 2), 180: (2, 0, 1), 190: (1, 2, 0)}
 #: plane -> centre-offset letters for (first, second) and the forbidden one.
@@ -57,7 +59,7 @@ REJECTED_G = {
     860: "G86 boring cycle (spindle stop)", 870: "G87 back boring cycle", 880: "G88 boring cycle (manual)",
     410: "G41 cutter radius compensation", 411: "G41.1 cutter radius compensation",
     420: "G42 cutter radius compensation", 421: "G42.1 cutter radius compensation",
-    950: "G95 feed per revolution", 520: "G52 local offset", 431: "G43.1 dynamic tool length offset",
+    950: "G95 feed per revolution", 520: "G52 local offset",
     432: "G43.2 additional tool length offset", 171: "G17.1 plane", 181: "G18.1 plane", 191: "G19.1 plane",
 }
 CYCLES = (730, 810, 820, 830, 850, 890)
@@ -73,11 +75,23 @@ class Interpreter:
         The program's lines.
     max_loop_iterations : int
         Bound on the passes of any one o-word loop (ResourceLimitError when exceeded).
+    tools : mapping of int to float, optional
+        Tool table: tool number -> Z length offset in mm (used by G43). ``None`` (default):
+        every tool number is accepted and all lengths are zero. With a table, selecting a tool
+        that is not in it is an error, as in LinuxCNC (:data:`RS274_DEFAULT_TOOLS_MM` is the
+        table ``rs274`` uses without a tool file).
     """
 
-    def __init__(self, source: LineSource, *, max_loop_iterations: int = DEFAULT_MAX_ITERATIONS) -> None:
+    def __init__(
+        self,
+        source: LineSource,
+        *,
+        max_loop_iterations: int = DEFAULT_MAX_ITERATIONS,
+        tools: Mapping[int, float] | None = None,
+    ) -> None:
         self.source = source
         self.max_loop_iterations = max_loop_iterations
+        self.tools = tools
         self.params = Parameters(self._predefined)
         self.reader = ValueReader(self.params)
         self.control = ControlState()
@@ -509,6 +523,8 @@ class Interpreter:
             tool = words["t"]
             if tool < 0 or tool != int(tool):
                 raise self.error("Negative tool id used" if tool < 0 else "Non-integer value for integer", block.where["t"])
+            if self.tools is not None and tool != 0 and int(tool) not in self.tools:
+                raise self.error(f"Requested tool {int(tool)} not found in the tool table", block.where["t"])
             self.selected_tool = int(tool)
         mcodes = m
         if 6 in mcodes:
@@ -518,7 +534,10 @@ class Interpreter:
             else:  # M61
                 if "q" not in words:
                     raise self.error("Q word missing with M61", block.m_where[6])
-                self.tool = self.selected_tool = int(words["q"])
+                tool = int(words["q"])
+                if self.tools is not None and tool != 0 and tool not in self.tools:
+                    raise self.error(f"Requested tool {tool} not found in the tool table", block.where["q"])
+                self.tool = self.selected_tool = tool
         if 7 in mcodes:
             code = mcodes[7]
             self.spindle_on = {3: 1, 4: -1, 5: 0, 19: 0}[code]
@@ -569,8 +588,8 @@ class Interpreter:
             if g[1] != self.previous_motion:
                 self.cycle_initial = None  # a new motion mode forgets the cycle's initial level
         motion = self.motion_mode
-        if group0 in (100, 280, 300, 920):
-            pass  # the axis words went to the non-modal code
+        if group0 in (100, 280, 300, 920) or g.get(8) == 431:
+            pass  # the axis words went to the non-modal code or to G43.1
         elif 1 in g or axis_words:
             if motion == 800:
                 if axis_words:
@@ -593,12 +612,15 @@ class Interpreter:
         """G43 [H] / G49: the program Z moves by the change of the tool length offset."""
         if code == 490:
             new = 0.0
+        elif code == 431:
+            # G43.1: the length offset is given by the Z word (current units)
+            new = block.words.get("z", 0.0)
         else:
             tool = self.tool
             if "h" in block.words:
                 tool = int(block.words["h"])
-            length = RS274_TOOL_LENGTHS_INCH.get(tool, 0.0)
-            new = length if self.inch else length * MM_PER_INCH
+            length_mm = (self.tools or {}).get(tool, 0.0)
+            new = length_mm / MM_PER_INCH if self.inch else length_mm
         if 6 not in block.m:  # rs274 keeps the position when M6 is on the same line
             self.pos[2] += self.tool_length - new
         self.tool_length = new

@@ -1,0 +1,91 @@
+"""Conformance with LinuxCNC: every example program under /usr/share/linuxcnc/ncfiles.
+
+For each program ``rs274 -g`` interprets without error, our motions must equal its
+STRAIGHT_TRAVERSE / STRAIGHT_FEED / ARC_FEED sequence (count, order, end points, arc centres,
+direction, turns, feed within 1e-4 program units). A program rs274 rejects must be rejected by
+us too, on the line rs274 names (when it names one). The exceptions are listed with a reason;
+the set of differing programs must equal that list exactly (a fixed exception fails the test
+until it is removed from the list).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from contourfeed.errors import ContourfeedError
+from contourfeed.nc import interpret_file
+from contourfeed.nc.interpreter import RS274_DEFAULT_TOOLS_MM
+from contourfeed.nc.rs274_frontend import parse_canon, rs274_error, run_rs274
+
+from .conformance import NC_SUFFIXES, first_difference
+
+EXCEPTIONS: dict[str, str] = {
+    "comp.ngc": "cutter radius compensation G41/G42 (rejected, use --frontend rs274)",
+    "gmoccapy_2_tools_with_cutter_radius_compensation.ngc": "cutter radius compensation G41 (rejected)",
+    "useful-subroutines.ngc": "cutter radius compensation G41 (rejected)",
+    "gridprobe.ngc": "G38.2 probing: the end point depends on the probe (rejected)",
+    "smartprobe.ngc": "G38.x probing (rejected)",
+    "x-trim.ngc": "calls touchoff.ngc, which probes with G38.2 (rejected)",
+    "lathe_g7x_face_boring.ngc": "lathe roughing/finishing cycles G70/G72 (rejected)",
+    "lathe_g7x_quadrants.ngc": "lathe roughing/finishing cycles G70/G71 (rejected)",
+    "lathe_g70_71_demo.ngc": "we reject G71.1 on line 28; rs274 gets past it and rejects T10 on line 29",
+    "systems.ngc": "G5.1 quadratic B-spline (rejected)",
+    "threading.ngc": "G33 spindle-synchronised motion (rejected)",
+    "g76.ngc": "G76 threading and cutter compensation: we reject line 25, rs274 an entry move on 26",
+    "lathe-g76.ngc": "G76 threading and cutter compensation: we reject line 25, rs274 an entry move on 26",
+    "lathecomp.ngc": "cutter compensation G42: we reject line 20, rs274 rejects tool 7 on line 30",
+}
+
+
+def _programs(root: Path) -> list[Path]:
+    return sorted(p for p in root.rglob("*") if p.is_file() and p.suffix.lower() in NC_SUFFIXES)
+
+
+def _compare(path: Path) -> str | None:
+    """None when we agree with rs274 on ``path``, else the disagreement."""
+    status, canon, messages = run_rs274(path)
+    try:
+        ours = interpret_file(path, tools=RS274_DEFAULT_TOOLS_MM)
+        our_error: ContourfeedError | None = None
+    except ContourfeedError as error:
+        ours = None
+        our_error = error
+    if status != 0:
+        reference = rs274_error(messages, str(path))
+        if our_error is None:
+            return f"rs274 rejects ({reference.format()}), we accept"
+        assert our_error.location is not None and our_error.location.line is not None
+        if reference.location is not None and reference.location.line is not None:
+            if reference.location.line != our_error.location.line:
+                return f"both reject, rs274 on line {reference.location.line}, we on line {our_error.location.line}"
+        return None
+    if our_error is not None:
+        return f"we reject: {our_error.format()}"
+    try:
+        reference_program = parse_canon(canon, str(path))
+    except ContourfeedError as error:
+        return f"rs274 output not importable: {error.message}"
+    assert ours is not None
+    return first_difference(ours, reference_program)
+
+
+@pytest.mark.rs274
+def test_linuxcnc_example_programs(linuxcnc_ncfiles: Path, rs274: str, capsys: pytest.CaptureFixture[str]) -> None:
+    programs = _programs(linuxcnc_ncfiles)
+    assert len(programs) > 100
+    differing: dict[str, str] = {}
+    for path in programs:
+        problem = _compare(path)
+        if problem is not None:
+            differing[str(path.relative_to(linuxcnc_ncfiles))] = problem
+    identical = len(programs) - len(differing)
+    with capsys.disabled():
+        print(f"\n{identical} of {len(programs)} programs identical")
+        for name, problem in sorted(differing.items()):
+            print(f"  {name}: {problem}")
+    unexpected = {name: problem for name, problem in differing.items() if name not in EXCEPTIONS}
+    assert not unexpected, unexpected
+    fixed = sorted(set(EXCEPTIONS) - set(differing))
+    assert not fixed, f"now identical, remove from EXCEPTIONS: {fixed}"
