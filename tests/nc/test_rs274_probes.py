@@ -112,6 +112,7 @@ PROBES: dict[str, str] = {
     "tool_length_same_block": "G20 G0 Z1\nT3 M6 G43\nG0 X1\nG53 G0 Z0\nG10 L20 P1 Z2\nG0 X2\nM2",
     "diameter_mode": "G7 G0 X4\nG1 X2 F10\nG8 G0 X4\nM2",
     "m70_m72": "G21 G90\nM70\nG20 G91\nG0 X1\nM72\nG0 X1\nM2",
+    "external_sub": "G0 X1\no<helper> call [3]\nG0 X0\no<helper> call [4]\nM2",
     # rejections (same line as rs274)
     "reject_radius": "G0 X0 Y0\nG2 X2.1 Y0 I1 J0 F10\nM2",
     "reject_r_small": "G0 X0\nG1 X0 F10\nG3 X2 Y2 R1\nM2",
@@ -122,9 +123,15 @@ PROBES: dict[str, str] = {
 }
 
 
+#: A subroutine file next to the probes (LinuxCNC opens name.ngc for an undefined o<name>).
+HELPER = "o<helper> sub\nG1 X#1 Y[#1*2] F10\nG2 X[#1+1] Y[#1*2] I0.5 J0\no<helper> endsub\nM2\n"
+
+
 @pytest.fixture(scope="module")
 def probe_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    return tmp_path_factory.mktemp("probes")
+    directory = tmp_path_factory.mktemp("probes")
+    (directory / "helper.ngc").write_text(HELPER)
+    return directory
 
 
 @pytest.mark.rs274

@@ -62,10 +62,16 @@ def interpret_file(
     max_loop_iterations: int = DEFAULT_MAX_ITERATIONS,
     tools: Mapping[int, float] | None = None,
 ) -> Program:
-    """Interpret a program file, read line by line (see :func:`interpret`)."""
+    """Interpret a program file, read line by line (see :func:`interpret`).
+
+    A call of a named subroutine the program does not define opens ``name.ngc`` in the
+    program's directory, as ``rs274`` does in its working directory.
+    """
     from contourfeed.nc.interpreter import Interpreter
     from contourfeed.nc.source import LineSource
 
     lines, handle = LineSource.from_path(path, filename)
     with handle:
-        return Interpreter(lines, max_loop_iterations=max_loop_iterations, tools=tools).run()
+        return Interpreter(
+            lines, max_loop_iterations=max_loop_iterations, tools=tools, search_dirs=[Path(path).resolve().parent]
+        ).run()

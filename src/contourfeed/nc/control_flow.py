@@ -36,6 +36,8 @@ class Frame:
     saved: list[float]
     loops: list[Loop] = field(default_factory=list)
     conditions: list[tuple[str, bool]] = field(default_factory=list)
+    source: object = None  # the LineSource to return to
+    call_line: int = 0
 
 
 @dataclass(slots=True)
@@ -52,7 +54,7 @@ class Skip:
 class ControlState:
     """All o-word state of one interpretation."""
 
-    subs: dict[str, int] = field(default_factory=dict)
+    subs: dict[str, tuple[object, int]] = field(default_factory=dict)  # label -> (LineSource, line index)
     frames: list[Frame] = field(default_factory=list)
     loops: list[Loop] = field(default_factory=list)
     # label -> whether a branch of the current if-chain was already taken

@@ -18,7 +18,8 @@ naming the line and pointing to ``--frontend rs274``.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
+from pathlib import Path
 
 from contourfeed.errors import NCError, ResourceLimitError, SourceLocation
 from contourfeed.nc.arcs import ArcError, center_from_offsets, center_from_radius
@@ -80,6 +81,10 @@ class Interpreter:
         every tool number is accepted and all lengths are zero. With a table, selecting a tool
         that is not in it is an error, as in LinuxCNC (:data:`RS274_DEFAULT_TOOLS_MM` is the
         table ``rs274`` uses without a tool file).
+    search_dirs : sequence of Path, optional
+        Where ``o<name> call`` of a subroutine not defined in the program looks for the file
+        ``name.ngc`` (as LinuxCNC's subroutine path). Motions of such a subroutine carry the
+        line of the call in the main program.
     """
 
     def __init__(
@@ -88,10 +93,16 @@ class Interpreter:
         *,
         max_loop_iterations: int = DEFAULT_MAX_ITERATIONS,
         tools: Mapping[int, float] | None = None,
+        search_dirs: Sequence[Path] | None = None,
     ) -> None:
         self.source = source
+        self.main_source = source
         self.max_loop_iterations = max_loop_iterations
         self.tools = tools
+        self.search_dirs = list(search_dirs) if search_dirs is not None else []
+        self.sub_files: dict[str, LineSource] = {}
+        self.handles: list[object] = []
+        self.call_line = 0  # line in the main file of the call into a subroutine file
         self.params = Parameters(self._predefined)
         self.reader = ValueReader(self.params)
         self.control = ControlState()
@@ -187,13 +198,26 @@ class Interpreter:
     # ---------------------------------------------------------------- main loop
     def run(self) -> Program:
         """Interpret to the program end (M2, M30 or the closing %)."""
-        source = self.source
+        try:
+            return self._run()
+        finally:
+            for handle in self.handles:
+                handle.close()  # type: ignore[attr-defined]
+
+    def _line(self) -> int:
+        """The main-program line that motions and events of the current block report."""
+        if self.source is self.main_source:
+            return self.line_index + 1
+        return self.call_line
+
+    def _run(self) -> Program:
         control = self.control
         index = 0
         percent_started = False
         first_seen = False
         while True:
             self.line_index = index
+            source = self.source
             line = source.get(index)
             if line is None:
                 self.line_index = max(index - 1, 0)
@@ -201,6 +225,8 @@ class Interpreter:
                     skip = control.skip
                     self.line_index = skip.start
                     raise self.error(f"o{skip.label} {skip.reason} without matching {' / '.join(skip.targets)}")
+                if source is not self.main_source:
+                    raise self.error("Subroutine file ended inside the subroutine (no endsub)")
                 raise self.error("File ended with no percent sign or program end")
             text = line.text
             if line.percent and not line.block_delete:
@@ -223,14 +249,14 @@ class Interpreter:
                 continue
             if not text:
                 for comment in line.comments:
-                    self.items.append(Event(index + 1, "comment", text=comment))
+                    self.items.append(Event(self._line(), "comment", text=comment))
                 index += 1
                 continue
             if text[0] == "o":
                 index = self._oword(text, index)
             else:
                 for comment in line.comments:
-                    self.items.append(Event(index + 1, "comment", text=comment))
+                    self.items.append(Event(self._line(), "comment", text=comment))
                 try:
                     block = read_block(text, self.reader)
                 except BlockError as error:
@@ -242,7 +268,7 @@ class Interpreter:
                 index += 1
             if self.ended:
                 break
-        return Program(source.filename, tuple(self.items))
+        return Program(self.main_source.filename, tuple(self.items))
 
     def _assign(self, block: Block) -> None:
         for key, value in block.assignments:
@@ -338,24 +364,32 @@ class Interpreter:
         if kw == "sub":
             if control.frames and control.frames[-1].label == label:
                 raise self.error(f"o{label} sub found inside its own definition")
-            control.subs[label] = index
+            control.subs[label] = (self.source, index)
             control.skip = Skip(label, ("endsub",), "sub", index)
             return index + 1
         if kw == "call":
-            start = control.subs.get(label)
-            if start is None:
+            found = control.subs.get(label) or self._subroutine_file(label)
+            if found is None:
                 raise self.error(
-                    f"Unknown subroutine o{label} (not defined before the call; subroutine files are not searched)",
+                    f"Unknown subroutine o{label} (not defined before the call, no file {label.strip('<>')}.ngc "
+                    "in the program's directory)",
                     0,
                 )
+            sub_source, start = found
             if len(control.frames) >= MAX_CALL_DEPTH:
                 raise self.error(f"Subroutine calls nested deeper than {MAX_CALL_DEPTH}", 0, resource=True)
             arguments = self._arguments(oword)
             saved = self.params.enter_call(arguments)
-            control.frames.append(Frame(label, index + 1, saved, loops=control.loops, conditions=control.conditions))
+            control.frames.append(
+                Frame(label, index + 1, saved, loops=control.loops, conditions=control.conditions,
+                      source=self.source, call_line=self.call_line)
+            )
             control.loops = []
             control.conditions = []
             self.value_returned = 0.0
+            if sub_source is not self.main_source and self.source is self.main_source:
+                self.call_line = self.line_index + 1
+            self.source = sub_source
             return start + 1
         if kw in ("endsub", "return"):
             if not control.frames:
@@ -367,6 +401,8 @@ class Interpreter:
             if frame.label != label and kw == "endsub":
                 raise self.error(f"o{label} endsub does not match the called subroutine o{frame.label}", 0)
             self.params.leave_call(frame.saved)
+            self.source = frame.source  # type: ignore[assignment]
+            self.call_line = frame.call_line
             control.loops = frame.loops
             control.conditions = frame.conditions
             if value is not None:
@@ -480,6 +516,31 @@ class Interpreter:
             return index + 1
         raise self.error(f"Unknown o-word command {kw}", oword.offset)  # pragma: no cover
 
+    def _subroutine_file(self, label: str) -> tuple[LineSource, int] | None:
+        """Find ``o<name> sub`` in ``name.ngc`` in the search directories (read on demand)."""
+        if not label.startswith("<"):
+            return None
+        name = label[1:-1]
+        for directory in self.search_dirs:
+            path = directory / f"{name}.ngc"
+            if not path.is_file():
+                continue
+            sub_source = self.sub_files.get(str(path))
+            if sub_source is None:
+                sub_source, handle = LineSource.from_path(path)
+                self.handles.append(handle)
+                self.sub_files[str(path)] = sub_source
+            index = 0
+            while (line := sub_source.get(index)) is not None:
+                if line.text.startswith("o") and not line.block_delete:
+                    oword = read_oword(line.text)
+                    if oword.label == label and oword.keyword == "sub":
+                        self.control.subs[label] = (sub_source, index)
+                        return sub_source, index
+                index += 1
+            return None
+        return None
+
     def _count(self, loop: Loop) -> None:
         loop.iterations += 1
         if loop.iterations > self.max_loop_iterations:
@@ -496,7 +557,7 @@ class Interpreter:
         g = block.g
         m = block.m
         words = block.words
-        line = self.line_index + 1
+        line = self._line()
         if not g and not m and not words:
             return
         for group, code in g.items():
@@ -819,7 +880,7 @@ class Interpreter:
         start = tuple(self.pos)
         self.items.append(
             Motion(
-                self.line_index + 1,
+                self._line(),
                 "rapid" if rapid else "line",
                 start,  # type: ignore[arg-type]
                 tuple(target),  # type: ignore[arg-type]
@@ -932,7 +993,7 @@ class Interpreter:
             feed = self.feed
         self.items.append(
             Motion(
-                self.line_index + 1, "arc", tuple(pos), tuple(target), feed,  # type: ignore[arg-type]
+                self._line(), "arc", tuple(pos), tuple(target), feed,  # type: ignore[arg-type]
                 "inch" if self.inch else "mm",
                 center=tuple(center3), normal=tuple(normal), turns=turns - 1,  # type: ignore[arg-type]
                 path_control=self.path_control, inverse_time=self.inverse_time,
@@ -1012,7 +1073,7 @@ class Interpreter:
             move(a, b, c, False)
 
         def dwell(seconds: float) -> None:
-            self.items.append(Event(self.line_index + 1, "dwell", seconds=seconds, text=f"G{code / 10:g} dwell"))
+            self.items.append(Event(self._line(), "dwell", seconds=seconds, text=f"G{code / 10:g} dwell"))
 
         # LinuxCNC: rise to the R plane first when the initial level is below it; G98 retracts
         # to the initial level (at least R), G99 to R
