@@ -17,7 +17,9 @@ naming the line and pointing to ``--frontend rs274``.
 
 from __future__ import annotations
 
+import gc
 import math
+import re
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
@@ -64,6 +66,17 @@ REJECTED_G = {
     432: "G43.2 additional tool length offset", 171: "G17.1 plane", 181: "G18.1 plane", 191: "G19.1 plane",
 }
 CYCLES = (730, 810, 820, 830, 850, 890)
+_FAST_LINE = re.compile(r"(?:[gxyzabcfijkr][-+]?(?:\d+\.?\d*|\.\d+))+")
+_FAST_WORD = re.compile(r"([gxyzabcfijkr])([-+]?(?:\d+\.?\d*|\.\d+))")
+_FAST_G = {"0": 0, "00": 0, "1": 10, "01": 10, "2": 20, "02": 20, "3": 30, "03": 30,
+           "0.0": 0, "1.0": 10, "2.0": 20, "3.0": 30}
+
+
+class _ZeroIndex(dict):  # type: ignore[type-arg]
+    """Word positions of a fast-path block: unknown, reported as column of the line start."""
+
+    def __missing__(self, key: object) -> int:
+        return 0
 ROTARY = (3, 4, 5)
 
 
@@ -198,9 +211,15 @@ class Interpreter:
     # ---------------------------------------------------------------- main loop
     def run(self) -> Program:
         """Interpret to the program end (M2, M30 or the closing %)."""
+        # The interpreter makes many small objects and no reference cycles: the cyclic garbage
+        # collector only costs time here (about a third of the run time on long programs).
+        collecting = gc.isenabled()
+        gc.disable()
         try:
             return self._run()
         finally:
+            if collecting:
+                gc.enable()
             for handle in self.handles:
                 handle.close()  # type: ignore[attr-defined]
 
@@ -216,10 +235,9 @@ class Interpreter:
         percent_started = False
         first_seen = False
         while True:
-            self.line_index = index
             source = self.source
-            line = source.get(index)
-            if line is None:
+            entries = source.entries
+            if index >= len(entries) and not source.fill(index):
                 self.line_index = max(index - 1, 0)
                 if control.skip is not None:
                     skip = control.skip
@@ -228,6 +246,29 @@ class Interpreter:
                 if source is not self.main_source:
                     raise self.error("Subroutine file ended inside the subroutine (no endsub)")
                 raise self.error("File ended with no percent sign or program end")
+            self.line_index = index
+            entry = entries[index]
+            if entry.__class__ is str:
+                # hot path: a plain line (no comments, flags, or line number)
+                if not entry:
+                    index += 1
+                    continue
+                first_seen = True
+                if control.skip is not None:
+                    index = self._skipping(entry, index) if entry[0] == "o" else index + 1  # type: ignore[index]
+                    continue
+                if entry[0] == "o":  # type: ignore[index]
+                    index = self._oword(entry, index)  # type: ignore[arg-type]
+                elif self._fast(entry):  # type: ignore[arg-type]
+                    index += 1
+                    continue
+                else:
+                    self._general(entry, ())  # type: ignore[arg-type]
+                    index += 1
+                if self.ended:
+                    break
+                continue
+            line = entry if entry is not None else source.clean(index)
             text = line.text
             if line.percent and not line.block_delete:
                 if not first_seen:
@@ -254,21 +295,28 @@ class Interpreter:
                 continue
             if text[0] == "o":
                 index = self._oword(text, index)
+            elif not line.comments and self._fast(text):
+                index += 1
+                continue
             else:
-                for comment in line.comments:
-                    self.items.append(Event(self._line(), "comment", text=comment))
-                try:
-                    block = read_block(text, self.reader)
-                except BlockError as error:
-                    raise self.error(error.message, error.index) from None
-                except ExpressionError as error:
-                    raise self.error(error.message, error.index, resource=error.resource) from None
-                self._assign(block)
-                self._execute(block)
+                self._general(text, line.comments)
                 index += 1
             if self.ended:
                 break
         return Program(self.main_source.filename, tuple(self.items))
+
+    def _general(self, text: str, comments: tuple[str, ...]) -> None:
+        """Read and execute one block with the full reader (any words, expressions)."""
+        for comment in comments:
+            self.items.append(Event(self._line(), "comment", text=comment))
+        try:
+            block = read_block(text, self.reader)
+        except BlockError as error:
+            raise self.error(error.message, error.index) from None
+        except ExpressionError as error:
+            raise self.error(error.message, error.index, resource=error.resource) from None
+        self._assign(block)
+        self._execute(block)
 
     def _assign(self, block: Block) -> None:
         for key, value in block.assignments:
@@ -553,6 +601,81 @@ class Interpreter:
             )
 
     # ---------------------------------------------------------------- block execution
+    def _fast(self, text: str) -> bool:
+        """Execute a plain line (G0-G3, axis, I J K R and F words, no expressions) directly.
+
+        Returns False, with no state changed, when the line needs the general path (any other
+        word, an expression, a rare mode, or an error to be reported with its column).
+        """
+        if _FAST_LINE.fullmatch(text) is None or self.diameter_mode or self.inverse_time:
+            return False
+        words: dict[str, float] = {}
+        code = None
+        for letter, number in _FAST_WORD.findall(text):
+            if letter == "g":
+                if code is not None:
+                    return False
+                code = _FAST_G.get(number)
+                if code is None:
+                    return False
+            elif letter in words:
+                return False
+            else:
+                words[letter] = float(number)
+        motion = self.motion_mode if code is None else code
+        has_axis = False
+        for letter in words:
+            if letter in "xyzabc":
+                has_axis = True
+                break
+        feed = words.get("f")
+        if feed is not None and feed < 0.0:
+            return False
+        if motion in (0, 10):
+            if "i" in words or "j" in words or "k" in words or "r" in words:
+                return False
+            if not has_axis and code is None:
+                if feed is None or len(words) > 1:
+                    return False
+            elif motion == 10 and (self.feed if feed is None else feed) <= 0.0:
+                return False
+        elif motion in (20, 30):
+            if not has_axis and code is None:
+                return False
+        else:
+            return False
+        line = self.line_index + 1 if self.source is self.main_source else self.call_line
+        if feed is not None:
+            self.feed = feed
+            self.items.append(Event(line, "feed_change", text=f"F{feed:g}"))
+        if code is not None:
+            self.previous_motion = self.motion_mode
+            if code != self.motion_mode:
+                self.cycle_initial = None
+            self.motion_mode = code
+        else:
+            self.previous_motion = motion
+        if not has_axis and code is None:
+            return True
+        if motion >= 20:
+            block = Block(words=words, where=_ZeroIndex(), g={1: motion}, g_where=_ZeroIndex())
+            self._arc(motion == 20, block)
+            return True
+        pos = self.pos
+        absolute = self.absolute
+        target = list(pos)
+        for i, letter in enumerate(AXES):
+            value = words.get(letter)
+            if value is not None:
+                target[i] = value if absolute else pos[i] + value
+        rapid = motion == 0
+        self.items.append(
+            Motion(line, "rapid" if rapid else "line", tuple(pos), tuple(target),  # type: ignore[arg-type]
+                   None if rapid else self.feed, "inch" if self.inch else "mm", path_control=self.path_control)
+        )
+        self.pos = target
+        return True
+
     def _execute(self, block: Block) -> None:
         g = block.g
         m = block.m

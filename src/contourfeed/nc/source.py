@@ -1,19 +1,28 @@
 """Program text read line by line, decoded strictly, cached for o-word jumps.
 
-The file is never read whole: lines are pulled on demand (a forward skip reads ahead, a loop
-or a subroutine call jumps back into the cache). Bounds: at most :data:`MAX_LINES` lines.
+The file is never read whole: lines are pulled on demand in chunks (a forward skip reads
+ahead, a loop or a subroutine call jumps back into the cache). Bound: at most
+:data:`MAX_LINES` lines.
+
+Each line is kept as an *entry*: the cleaned text (``str``) for a plain line (printable
+ASCII without comments, block delete, ``%`` or line number), or a
+:class:`~contourfeed.nc.lexer.CleanLine` for any other line, cleaned when first used (so a
+malformed line after the program end is never an error, as in LinuxCNC).
 """
 
 from __future__ import annotations
 
 import io
 from collections.abc import Iterator
+from itertools import islice
 from pathlib import Path
 
 from contourfeed.errors import NCError, ResourceLimitError, SourceLocation
-from contourfeed.nc.lexer import CleanLine, LexError, clean_line
+from contourfeed.nc.lexer import MAX_LINE_LENGTH, CleanLine, LexError, clean_line
 
 MAX_LINES = 20_000_000
+CHUNK = 2048
+_NOT_PLAIN = ("(", ")", ";", "%", "/", "\t")
 
 
 class LineSource:
@@ -27,12 +36,12 @@ class LineSource:
         Name for error messages.
     """
 
-    __slots__ = ("_iter", "raw", "clean", "filename", "_eof")
+    __slots__ = ("_iter", "raw", "entries", "filename", "_eof")
 
     def __init__(self, stream: Iterator[bytes] | Iterator[str], filename: str) -> None:
         self._iter = stream
         self.raw: list[str] = []
-        self.clean: list[CleanLine | None] = []
+        self.entries: list[str | CleanLine | None] = []
         self.filename = filename
         self._eof = False
 
@@ -49,48 +58,71 @@ class LineSource:
     def location(self, index: int, col: int | None = 1) -> SourceLocation:
         return SourceLocation(self.filename, index + 1, col)
 
-    def _pull(self) -> bool:
-        if self._eof:
-            return False
-        try:
-            item = next(self._iter)
-        except StopIteration:
-            self._eof = True
-            return False
-        number = len(self.raw) + 1
-        if number > MAX_LINES:
-            raise ResourceLimitError(
-                f"program longer than {MAX_LINES} lines", location=SourceLocation(self.filename, number, 1)
-            )
-        if isinstance(item, bytes):
-            try:
-                text = item.decode("utf-8")
-            except UnicodeDecodeError as error:
-                raise NCError(
-                    f"invalid UTF-8 byte 0x{item[error.start]:02x} (the program must be ASCII/UTF-8 text)",
-                    location=SourceLocation(self.filename, number, len(item[: error.start].decode("utf-8", "replace")) + 1),
-                ) from None
-        else:
-            text = item
-        self.raw.append(text.rstrip("\r\n"))
-        self.clean.append(None)
+    def fill(self, index: int) -> bool:
+        """Read until line ``index`` is available; False at the end of the input."""
+        raw = self.raw
+        entries = self.entries
+        while index >= len(raw):
+            if self._eof:
+                return False
+            chunk = list(islice(self._iter, CHUNK))
+            if len(chunk) < CHUNK:
+                self._eof = True
+            if len(raw) + len(chunk) > MAX_LINES:
+                raise ResourceLimitError(
+                    f"program longer than {MAX_LINES} lines", location=SourceLocation(self.filename, MAX_LINES + 1, 1)
+                )
+            for item in chunk:
+                if isinstance(item, bytes):
+                    try:
+                        text = item.decode("utf-8")
+                    except UnicodeDecodeError as error:
+                        prefix = item[: error.start].decode("utf-8", "replace")
+                        raise NCError(
+                            f"invalid UTF-8 byte 0x{item[error.start]:02x} (the program must be ASCII/UTF-8 text)",
+                            location=SourceLocation(self.filename, len(raw) + 1, len(prefix) + 1),
+                        ) from None
+                else:
+                    text = item
+                text = text.rstrip("\r\n")
+                raw.append(text)
+                entries.append(_plain(text))
         return True
 
     def get(self, index: int) -> CleanLine | None:
         """The cleaned line ``index`` (0-based), or None past the end."""
-        while index >= len(self.raw):
-            if not self._pull():
-                return None
-        line = self.clean[index]
-        if line is None:
-            try:
-                line = clean_line(self.raw[index])
-            except LexError as error:
-                raise NCError(error.message, location=self.location(index, error.column + 1)) from None
-            self.clean[index] = line
+        if index >= len(self.raw) and not self.fill(index):
+            return None
+        entry = self.entries[index]
+        if entry.__class__ is CleanLine:
+            return entry  # type: ignore[return-value]
+        if entry is None:
+            return self.clean(index)
+        return CleanLine(entry, (), False, False)  # type: ignore[arg-type]
+
+    def clean(self, index: int) -> CleanLine:
+        """Clean a non-plain line (raising its lexical error) and cache the result."""
+        try:
+            line = clean_line(self.raw[index])
+        except LexError as error:
+            raise NCError(error.message, location=self.location(index, error.column + 1)) from None
+        self.entries[index] = line
         return line
 
     @property
     def line_count(self) -> int:
         """Lines read so far."""
         return len(self.raw)
+
+
+def _plain(text: str) -> str | None:
+    """The cleaned text of a plain line, or None when it needs the full lexer."""
+    if len(text) > MAX_LINE_LENGTH or not text.isascii() or not text.isprintable():
+        return None
+    for mark in _NOT_PLAIN:
+        if mark in text:
+            return None
+    cleaned = text.replace(" ", "").lower()
+    if cleaned[:1] == "n":
+        return None
+    return cleaned
