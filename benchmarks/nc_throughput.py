@@ -3,8 +3,10 @@
 Generates a program of at least 100 000 lines (G1 lines, G2/G3 arcs in centre and radius
 format, parameter arithmetic and expressions with functions), checks that both interpreters
 accept it and produce the same number of motions, then times each (best of ``--repeat`` runs,
-wall clock): our :func:`contourfeed.nc.interpret_file` in-process, and ``rs274 -g`` as a
-subprocess writing its canonical output to a file (as the ``--frontend rs274`` does).
+wall clock and CPU time): our :func:`contourfeed.nc.interpret_file` in-process, and
+``rs274 -g`` as a subprocess writing its canonical output to a file (as ``--frontend rs274``
+does). CPU time (user + system, children included for rs274) is the robust figure on a
+shared machine; wall clock is reported too.
 
 Run: ``python benchmarks/nc_throughput.py [--lines 100000] [--repeat 3]``.
 """
@@ -14,6 +16,7 @@ from __future__ import annotations
 import argparse
 import platform
 import random
+import resource
 import shutil
 import subprocess
 import sys
@@ -34,35 +37,44 @@ def generate(lines: int, seed: int = 1) -> str:
     out = ["%", "G21 G90 G17 G64 P0.01", "F1500", "#1=0", "#<depth>=-1.5"]
     x = y = 0.0
     for i in range(lines):
-        kind = i % 10
-        if kind < 5:
+        kind = i % 20
+        if kind < 11:  # 55 % straight lines
             x = round(rng.uniform(-50, 50), 3)
             y = round(rng.uniform(-50, 50), 3)
             out.append(f"G1 X{x:.3f} Y{y:.3f}")
-        elif kind == 5:
+        elif kind < 14:  # 15 % centre-format arcs
             out.append(f"G2 X{x + 10:.3f} Y{y:.3f} I5 J0")
             x += 10
-        elif kind == 6:
+        elif kind < 16:  # 10 % radius-format arcs
             out.append(f"G3 X{x - 10:.3f} Y{y:.3f} R5")
             x -= 10
-        elif kind == 7:
-            out.append(f"#1=[#1+1] G1 Z[SIN[#1*7]*2+#<depth>]")
-        elif kind == 8:
+        elif kind == 16:  # 5 % parameter arithmetic with a function
+            out.append("#1=[#1+1] G1 Z[SIN[#1*7]*2+#<depth>]")
+        elif kind == 17:  # 5 % expressions with literal numbers
             out.append(f"G1 X[{x:.3f}+0] Y[{y:.3f}*1] Z[ABS[#<depth>]-2]")
-        else:
+        else:  # 10 % lines with a line number and a comment
             out.append(f"N{i % 99999} G1 X{x:.3f} Y{y:.3f} (comment {i})")
     out += ["M2", "%"]
     return "\n".join(out) + "\n"
 
 
-def time_best(function, repeat: int) -> tuple[float, object]:  # noqa: ANN001
-    best = float("inf")
+def _cpu() -> float:
+    """CPU time (user + system) of this process and its finished children, s."""
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    children = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
+
+
+def time_best(function, repeat: int) -> tuple[float, float, object]:  # noqa: ANN001
+    """Best wall-clock and best CPU time of ``repeat`` calls, and the last result."""
+    best_wall = best_cpu = float("inf")
     result = None
     for _ in range(repeat):
-        start = time.perf_counter()
+        wall, cpu = time.perf_counter(), _cpu()
         result = function()
-        best = min(best, time.perf_counter() - start)
-    return best, result
+        best_wall = min(best_wall, time.perf_counter() - wall)
+        best_cpu = min(best_cpu, _cpu() - cpu)
+    return best_wall, best_cpu, result
 
 
 def machine() -> str:
@@ -108,17 +120,16 @@ def main() -> int:
             text = out.read_text()
             return sum(text.count(name) for name in ("STRAIGHT_FEED(", "STRAIGHT_TRAVERSE(", "ARC_FEED("))
 
-        t_ours, m_ours = time_best(ours, args.repeat)
-        t_rs, m_rs = time_best(theirs, args.repeat)
+        t_ours, c_ours, m_ours = time_best(ours, args.repeat)
+        t_rs, c_rs, m_rs = time_best(theirs, args.repeat)
     if m_ours != m_rs:
         print(f"motion counts differ: ours {m_ours}, rs274 {m_rs}", file=sys.stderr)
         return 1
-    ours_rate = n_lines / t_ours
-    rs_rate = n_lines / t_rs
-    print(f"program: {n_lines} lines, {m_ours} motions")
-    print(f"contourfeed builtin: {t_ours:.3f} s, {ours_rate:,.0f} lines/s")
-    print(f"rs274 -g:            {t_rs:.3f} s, {rs_rate:,.0f} lines/s")
-    print(f"ratio (ours / rs274 throughput): {ours_rate / rs_rate:.2f}")
+    print(f"program: {n_lines} lines, {m_ours} motions (best of {args.repeat})")
+    print(f"{'':22}{'wall s':>8}{'lines/s':>11}{'CPU s':>8}{'lines/s (CPU)':>15}")
+    for name, wall, cpu in (("contourfeed builtin", t_ours, c_ours), ("rs274 -g", t_rs, c_rs)):
+        print(f"{name:22}{wall:8.3f}{n_lines / wall:11,.0f}{cpu:8.3f}{n_lines / cpu:15,.0f}")
+    print(f"ratio ours/rs274 throughput: wall {t_rs / t_ours:.2f}, CPU {c_rs / c_ours:.2f}")
     print(f"machine: {machine()}")
     return 0
 

@@ -56,25 +56,31 @@ def center_from_offsets(
     (float, float)
         The centre, unchanged.
     """
-    a, b = letters
     r1 = math.hypot(center[0] - current[0], center[1] - current[1])
     r2 = math.hypot(center[0] - end[0], center[1] - end[1])
     zero = ZERO_RADIUS_INCH if inch else ZERO_RADIUS_MM
-    points = (
+    if r1 < zero or r2 < zero:
+        raise ArcError(f"Zero-radius arc: {_points(current, center, end, letters)} r1={r1:.4f} r2={r2:.4f}")
+    abs_err = abs(r1 - r2)
+    tol = SPIRAL_ABS_TOLERANCE_INCH if inch else SPIRAL_ABS_TOLERANCE_MM
+    if abs_err > tol:
+        rel_err = abs_err / max(r1, r2)
+        if abs_err > tol * 100.0 or rel_err > SPIRAL_REL_TOLERANCE:
+            raise ArcError(
+                f"Radius to end of arc differs from radius to start: {_points(current, center, end, letters)} "
+                f"r1={r1:.4f} r2={r2:.4f} abs_err={abs_err:.4g} rel_err={rel_err * 100:.4f}%"
+            )
+    return center
+
+
+def _points(
+    current: tuple[float, float], center: tuple[float, float], end: tuple[float, float], letters: tuple[str, str]
+) -> str:
+    a, b = letters
+    return (
         f"start=({a}{current[0]:.4f},{b}{current[1]:.4f}) center=({a}{center[0]:.4f},{b}{center[1]:.4f}) "
         f"end=({a}{end[0]:.4f},{b}{end[1]:.4f})"
     )
-    if r1 < zero or r2 < zero:
-        raise ArcError(f"Zero-radius arc: {points} r1={r1:.4f} r2={r2:.4f}")
-    abs_err = abs(r1 - r2)
-    rel_err = abs_err / max(r1, r2)
-    tol = SPIRAL_ABS_TOLERANCE_INCH if inch else SPIRAL_ABS_TOLERANCE_MM
-    if abs_err > tol * 100.0 or (rel_err > SPIRAL_REL_TOLERANCE and abs_err > tol):
-        raise ArcError(
-            f"Radius to end of arc differs from radius to start: {points} r1={r1:.4f} r2={r2:.4f} "
-            f"abs_err={abs_err:.4g} rel_err={rel_err * 100:.4f}%"
-        )
-    return center
 
 
 def center_from_radius(

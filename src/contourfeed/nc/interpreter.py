@@ -36,6 +36,7 @@ from contourfeed.nc.control_flow import (
 )
 from contourfeed.nc.cycles import CycleError, drill_cycle
 from contourfeed.nc.expressions import ExpressionError, ValueReader
+from contourfeed.nc.fast_reader import FastReader
 from contourfeed.nc.lexer import raw_column
 from contourfeed.nc.parameters import ParameterError, Parameters
 from contourfeed.nc.program import Event, Motion, PathControl, Pose6, Program
@@ -51,6 +52,14 @@ RS274_DEFAULT_TOOLS_MM: dict[int, float] = {1: 0.511 * 25.4, 2: 0.1 * 25.4, 3: 1
 PLANE_AXES = {170: (0, 1, 2), 180: (2, 0, 1), 190: (1, 2, 0)}
 #: plane -> centre-offset letters for (first, second) and the forbidden one.
 PLANE_OFFSETS = {170: ("i", "j", "k", "xy"), 180: ("k", "i", "j", "xz"), 190: ("j", "k", "i", "yz")}
+#: plane -> upper-case letters of its first and second axis (messages).
+PLANE_LETTERS = {170: ("X", "Y"), 180: ("Z", "X"), 190: ("Y", "Z")}
+#: (plane, clockwise) -> unit normal about which the arc turns counter-clockwise.
+NORMALS = {
+    (170, False): (0.0, 0.0, 1.0), (170, True): (0.0, 0.0, -1.0),
+    (180, False): (0.0, 1.0, 0.0), (180, True): (0.0, -1.0, 0.0),
+    (190, False): (1.0, 0.0, 0.0), (190, True): (-1.0, 0.0, 0.0),
+}
 COORD_SYSTEMS = {540: 1, 550: 2, 560: 3, 570: 4, 580: 5, 590: 6, 591: 7, 592: 8, 593: 9}
 REJECTED_G = {
     51: "G5.1 quadratic B-spline", 50: "G5 cubic spline", 52: "G5.2 NURBS",
@@ -68,8 +77,43 @@ REJECTED_G = {
 CYCLES = (730, 810, 820, 830, 850, 890)
 _FAST_LINE = re.compile(r"(?:[gxyzabcfijkr][-+]?(?:\d+\.?\d*|\.\d+))+")
 _FAST_WORD = re.compile(r"([gxyzabcfijkr])([-+]?(?:\d+\.?\d*|\.\d+))")
+_AXIS_LETTERS = frozenset("xyzabc")
+_AXIS_INDEX = {letter: i for i, letter in enumerate("xyzabc")}
+_ARC_LETTERS = frozenset("ijkr")
 _FAST_G = {"0": 0, "00": 0, "1": 10, "01": 10, "2": 20, "02": 20, "3": 30, "03": 30,
            "0.0": 0, "1.0": 10, "2.0": 20, "3.0": 30}
+
+
+_MOTION_SLOTS = [getattr(Motion, name).__set__ for name in (
+    "line", "kind", "start", "end", "feed", "units", "center", "normal", "turns", "path_control", "inverse_time")]
+
+
+def new_motion(
+    line: int, kind: str, start: tuple[float, ...], end: tuple[float, ...], feed: float | None, units: str,
+    center: tuple[float, float, float] | None, normal: tuple[float, float, float] | None, turns: int,
+    path_control: PathControl, inverse_time: bool,
+    _new: object = Motion.__new__, _set: list = _MOTION_SLOTS,  # type: ignore[type-arg]
+) -> Motion:
+    """``Motion(...)`` with every field given, built without the frozen ``__init__``.
+
+    Equal to the normal constructor's result (tested); the frozen dataclass's ``__init__``
+    assigns each slot through ``object.__setattr__`` and costs about 1 us more per motion,
+    which is a sixth of the interpreter's time per line on long programs.
+    """
+    motion = _new(Motion)  # type: ignore[operator]
+    s = _set
+    s[0](motion, line)
+    s[1](motion, kind)
+    s[2](motion, start)
+    s[3](motion, end)
+    s[4](motion, feed)
+    s[5](motion, units)
+    s[6](motion, center)
+    s[7](motion, normal)
+    s[8](motion, turns)
+    s[9](motion, path_control)
+    s[10](motion, inverse_time)
+    return motion
 
 
 class _ZeroIndex(dict):  # type: ignore[type-arg]
@@ -77,6 +121,9 @@ class _ZeroIndex(dict):  # type: ignore[type-arg]
 
     def __missing__(self, key: object) -> int:
         return 0
+
+
+_NO_POSITIONS = _ZeroIndex()
 ROTARY = (3, 4, 5)
 
 
@@ -118,6 +165,7 @@ class Interpreter:
         self.call_line = 0  # line in the main file of the call into a subroutine file
         self.params = Parameters(self._predefined)
         self.reader = ValueReader(self.params)
+        self.fast_reader = FastReader(self.params)
         self.control = ControlState()
         self.items: list[Motion | Event] = []
         self.pos: list[float] = [0.0] * 6
@@ -299,7 +347,10 @@ class Interpreter:
                 index += 1
                 continue
             else:
-                self._general(text, line.comments)
+                for comment in line.comments:
+                    self.items.append(Event(self._line(), "comment", text=comment))
+                if not self._fast(text):
+                    self._general(text, ())
                 index += 1
             if self.ended:
                 break
@@ -309,6 +360,12 @@ class Interpreter:
         """Read and execute one block with the full reader (any words, expressions)."""
         for comment in comments:
             self.items.append(Event(self._line(), "comment", text=comment))
+        if "#" in text or "[" in text:
+            block = self.fast_reader.read_block(text)
+            if block is not None:
+                self._assign(block)
+                self._execute(block)
+                return
         try:
             block = read_block(text, self.reader)
         except BlockError as error:
@@ -609,44 +666,38 @@ class Interpreter:
         """
         if _FAST_LINE.fullmatch(text) is None or self.diameter_mode or self.inverse_time:
             return False
-        words: dict[str, float] = {}
+        pairs = _FAST_WORD.findall(text)
+        words = dict(pairs)
+        if len(words) != len(pairs):
+            return False  # a repeated word: the general path reports it
         code = None
-        for letter, number in _FAST_WORD.findall(text):
-            if letter == "g":
-                if code is not None:
-                    return False
-                code = _FAST_G.get(number)
-                if code is None:
-                    return False
-            elif letter in words:
+        if "g" in words:
+            code = _FAST_G.get(words.pop("g"))
+            if code is None:
                 return False
-            else:
-                words[letter] = float(number)
-        motion = self.motion_mode if code is None else code
-        has_axis = False
         for letter in words:
-            if letter in "xyzabc":
-                has_axis = True
-                break
+            words[letter] = float(words[letter])  # type: ignore[assignment]
+        motion = self.motion_mode if code is None else code
+        has_axis = not _AXIS_LETTERS.isdisjoint(words)
         feed = words.get("f")
-        if feed is not None and feed < 0.0:
+        if feed is not None and feed < 0.0:  # type: ignore[operator]
             return False
-        if motion in (0, 10):
-            if "i" in words or "j" in words or "k" in words or "r" in words:
+        if motion == 10 or motion == 0:
+            if not _ARC_LETTERS.isdisjoint(words):
                 return False
             if not has_axis and code is None:
                 if feed is None or len(words) > 1:
                     return False
-            elif motion == 10 and (self.feed if feed is None else feed) <= 0.0:
+            elif motion == 10 and (self.feed if feed is None else feed) <= 0.0:  # type: ignore[operator]
                 return False
-        elif motion in (20, 30):
+        elif motion == 20 or motion == 30:
             if not has_axis and code is None:
                 return False
         else:
             return False
         line = self.line_index + 1 if self.source is self.main_source else self.call_line
         if feed is not None:
-            self.feed = feed
+            self.feed = feed  # type: ignore[assignment]
             self.items.append(Event(line, "feed_change", text=f"F{feed:g}"))
         if code is not None:
             self.previous_motion = self.motion_mode
@@ -658,20 +709,25 @@ class Interpreter:
         if not has_axis and code is None:
             return True
         if motion >= 20:
-            block = Block(words=words, where=_ZeroIndex(), g={1: motion}, g_where=_ZeroIndex())
-            self._arc(motion == 20, block)
+            self._arc(motion == 20, words, _NO_POSITIONS)  # type: ignore[arg-type]
             return True
         pos = self.pos
-        absolute = self.absolute
-        target = list(pos)
-        for i, letter in enumerate(AXES):
-            value = words.get(letter)
-            if value is not None:
-                target[i] = value if absolute else pos[i] + value
+        target = pos[:]
+        if self.absolute:
+            for letter, value in words.items():
+                i = _AXIS_INDEX.get(letter)
+                if i is not None:
+                    target[i] = value  # type: ignore[assignment]
+        else:
+            for letter, value in words.items():
+                i = _AXIS_INDEX.get(letter)
+                if i is not None:
+                    target[i] = pos[i] + value  # type: ignore[operator]
         rapid = motion == 0
         self.items.append(
-            Motion(line, "rapid" if rapid else "line", tuple(pos), tuple(target),  # type: ignore[arg-type]
-                   None if rapid else self.feed, "inch" if self.inch else "mm", path_control=self.path_control)
+            new_motion(line, "rapid" if rapid else "line", tuple(pos), tuple(target),
+                       None if rapid else self.feed, "inch" if self.inch else "mm", None, None, 0,
+                       self.path_control, False)
         )
         self.pos = target
         return True
@@ -975,14 +1031,15 @@ class Interpreter:
     # ---------------------------------------------------------------- motion
     def _target(self, words: dict[str, float]) -> list[float]:
         pos = self.pos
-        target = list(pos)
+        target = pos[:]
         absolute = self.absolute
-        for i, letter in enumerate(AXES):
-            if letter in words:
-                value = words[letter]
-                if i == 0 and self.diameter_mode:
-                    value /= 2.0
-                target[i] = value if absolute else pos[i] + value
+        for letter, value in words.items():
+            i = _AXIS_INDEX.get(letter)
+            if i is None:
+                continue
+            if i == 0 and self.diameter_mode:
+                value /= 2.0
+            target[i] = value if absolute else pos[i] + value
         if "@" in words or "^" in words:
             # polar coordinates in the XY plane about the origin; G91 adds to the current ones
             if "x" in words or "y" in words:
@@ -1038,7 +1095,7 @@ class Interpreter:
         if g53:
             raise self.error("Must use G0 or G1 with G53", block.g_where[0])
         if motion in (20, 30):
-            self._arc(motion == 20, block)
+            self._arc(motion == 20, block.words, block.where)
             return
         if motion in CYCLES:
             self._cycle(motion, block)
@@ -1057,19 +1114,18 @@ class Interpreter:
             raise self.error("Cannot do g1 with zero feed rate", 0)
         return self.feed
 
-    def _arc(self, clockwise: bool, block: Block) -> None:
-        words = block.words
+    def _arc(self, clockwise: bool, words: dict[str, float], where: dict[str, int]) -> None:
         plane = self.plane
         first, second, axis = PLANE_AXES[plane]
         off1, off2, forbidden, plane_name = PLANE_OFFSETS[plane]
         if forbidden in words:
-            raise self.error(f"{forbidden.upper()} word given for arc in {plane_name} plane", block.where[forbidden])
+            raise self.error(f"{forbidden.upper()} word given for arc in {plane_name} plane", where[forbidden])
         has_r = "r" in words
         has_ij = off1 in words or off2 in words
         if not has_r and not has_ij:
             raise self.error("R i j k words all missing for arc", 0)
         if has_r and has_ij:
-            raise self.error("Mixed radius-ijk format for arc", block.where["r"])
+            raise self.error("Mixed radius-ijk format for arc", where["r"])
         letters = AXES[first], AXES[second]
         if not (letters[0] in words or letters[1] in words):
             if has_r:
@@ -1080,7 +1136,7 @@ class Interpreter:
         if "p" in words:
             p = words["p"]
             if p != int(p) or p < 1:
-                raise self.error("P value not an integer with arc" if p != int(p) else "P value not a positive integer with arc", block.where["p"])
+                raise self.error("P value not an integer with arc" if p != int(p) else "P value not a positive integer with arc", where["p"])
             turns = int(p)
         if self.inverse_time:
             if "f" not in words:
@@ -1101,25 +1157,22 @@ class Interpreter:
                     center = (c1, c2)
                 else:
                     center = (current[0] + c1, current[1] + c2)
-                center_from_offsets(clockwise, current, end, center, (letters[0].upper(), letters[1].upper()), self.inch)
+                center_from_offsets(clockwise, current, end, center, PLANE_LETTERS[plane], self.inch)
         except ArcError as error:
             raise self.error(str(error), 0) from None
         center3 = [0.0, 0.0, 0.0]
         center3[first] = center[0]
         center3[second] = center[1]
         center3[axis] = pos[axis]
-        normal = [0.0, 0.0, 0.0]
-        normal[axis] = -1.0 if clockwise else 1.0
         if self.inverse_time:
             feed = words["f"] * _arc_length(current, end, center, -turns if clockwise else turns, target[axis] - pos[axis])
         else:
             feed = self.feed
         self.items.append(
-            Motion(
-                self._line(), "arc", tuple(pos), tuple(target), feed,  # type: ignore[arg-type]
-                "inch" if self.inch else "mm",
-                center=tuple(center3), normal=tuple(normal), turns=turns - 1,  # type: ignore[arg-type]
-                path_control=self.path_control, inverse_time=self.inverse_time,
+            new_motion(
+                self._line(), "arc", tuple(pos), tuple(target), feed, "inch" if self.inch else "mm",
+                tuple(center3), NORMALS[plane, clockwise], turns - 1,  # type: ignore[arg-type]
+                self.path_control, self.inverse_time,
             )
         )
         self.pos = target

@@ -68,10 +68,10 @@ def clean_line(raw: str, *, with_offsets: bool = False) -> CleanLine:
     """
     if len(raw) > MAX_LINE_LENGTH:
         raise LexError("Command too long", MAX_LINE_LENGTH)
-    # Fast path: no comments, plain ASCII.
-    if not with_offsets and "(" not in raw and ";" not in raw and ")" not in raw and raw.isascii():
-        text = raw.replace(" ", "").replace("\t", "").lower()
-        return _finish(text, _EMPTY, None, raw)
+    if not with_offsets and raw.isascii():
+        quick = _clean_quick(raw)
+        if quick is not None:
+            return quick
     out: list[str] = []
     offsets: list[int] | None = [] if with_offsets else None
     comments: list[str] = []
@@ -104,6 +104,33 @@ def clean_line(raw: str, *, with_offsets: bool = False) -> CleanLine:
             offsets.append(i)
         i += 1
     return _finish("".join(out), tuple(comments), offsets, raw)
+
+
+def _clean_quick(raw: str) -> CleanLine | None:
+    """Clean a well-formed ASCII line by slicing; None to use the checking loop instead."""
+    parts: list[str] = []
+    comments: list[str] = []
+    i = 0
+    while True:
+        paren = raw.find("(", i)
+        semi = raw.find(";", i)
+        if paren < 0 and semi < 0:
+            parts.append(raw[i:])
+            break
+        if semi >= 0 and (paren < 0 or semi < paren):
+            parts.append(raw[i:semi])
+            comments.append(raw[semi + 1 :])
+            break
+        end = raw.find(")", paren + 1)
+        if end < 0 or raw.find("(", paren + 1, end) >= 0:
+            return None  # unclosed or nested: the loop reports it with its column
+        parts.append(raw[i:paren])
+        comments.append(raw[paren + 1 : end])
+        i = end + 1
+    text = "".join(parts).replace(" ", "").replace("\t", "")
+    if ")" in text or not text.isprintable():
+        return None
+    return _finish(text.lower(), tuple(comments) if comments else _EMPTY, None, raw)
 
 
 def _finish(text: str, comments: tuple[str, ...], offsets: list[int] | None, raw: str) -> CleanLine:

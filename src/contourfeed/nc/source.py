@@ -13,6 +13,7 @@ malformed line after the program end is never an error, as in LinuxCNC).
 from __future__ import annotations
 
 import io
+import re
 from collections.abc import Iterator
 from itertools import islice
 from pathlib import Path
@@ -22,7 +23,7 @@ from contourfeed.nc.lexer import MAX_LINE_LENGTH, CleanLine, LexError, clean_lin
 
 MAX_LINES = 20_000_000
 CHUNK = 2048
-_NOT_PLAIN = ("(", ")", ";", "%", "/", "\t")
+_NOT_PLAIN = re.compile(r"[();%/\t]")
 
 
 class LineSource:
@@ -119,9 +120,8 @@ def _plain(text: str) -> str | None:
     """The cleaned text of a plain line, or None when it needs the full lexer."""
     if len(text) > MAX_LINE_LENGTH or not text.isascii() or not text.isprintable():
         return None
-    for mark in _NOT_PLAIN:
-        if mark in text:
-            return None
+    if _NOT_PLAIN.search(text) is not None:
+        return None
     cleaned = text.replace(" ", "").lower()
     if cleaned[:1] == "n":
         return None
