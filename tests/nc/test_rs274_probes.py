@@ -120,6 +120,15 @@ PROBES: dict[str, str] = {
     "reject_undefined": "G0 X0\n#1 = #<undefined>\nM2",
     "reject_no_end": "G0 X1\n",
     "reject_unknown_g": "G0 X1\nG12\nM2",
+    "reject_unused_e": "G0 X1\nG0 X1 E2\nM2",
+    "reject_unused_h": "G0 X1\nG1 X2 F1 H2\nM2",
+    "reject_unused_q": "G0 X1\nG0 X1 Q2\nM2",
+    "reject_unused_p": "G0 X1\nG0 X1 P2\nM2",
+    "reject_unused_i": "G0 X1\nG1 X1 F10 I1\nM2",
+    "reject_unused_r": "G0 X1\nG0 X1 R2\nM2",
+    "reject_unused_l": "G0 X1\nG0 X1 L2\nM2",
+    "reject_unused_k": "G0 X1\nG0 X1 K1\nM2",
+    "sticky_arc_words": "G0 X0 Y0\nG2 X2 Y0 R1 F10\nX0 Y0 R-1\nG3 X2 I1 J0\nM2",
 }
 
 

@@ -80,6 +80,23 @@ _FAST_WORD = re.compile(r"([gxyzabcfijkr])([-+]?(?:\d+\.?\d*|\.\d+))")
 _AXIS_LETTERS = frozenset("xyzabc")
 _AXIS_INDEX = {letter: i for i, letter in enumerate("xyzabc")}
 _ARC_LETTERS = frozenset("ijkr")
+_AXIS_LETTERS_POLAR = frozenset("xyzabc@^")
+_CHECKED_WORDS = frozenset("dehijklpqr")
+_CHECKED_ORDER = "dehijklpqr"
+#: LinuxCNC's messages for a word no code of the block uses.
+_UNUSED_WORD = {
+    "d": "D word with no G41, G41.1, G42, G42.1, G71, G71.1, G71.2 or G96 to use it",
+    "e": "E word with no G70, G76, M66, M67 or M68 to use it",
+    "h": "H word with no G43 or G76 to use it",
+    "i": "I word with no G2, G3, G5, G5.1, G10, G33.1, G76, or G87 to use it",
+    "j": "J word with no G2, G3, G5, G5.1, G10, G76 or G87 to use it",
+    "k": "K word with no G2, G3, G33, G33.1, G76, or G87 to use it",
+    "l": "L word with no G10, cutter compensation, canned cycle, digital/analog input, M98 or NURBS code",
+    "p": "P word with no G2 G3 G4 G10 G64 G5 G5.2 G76 G82 G86 G88 G89 or M50 M51 M52 M53 M62 M63 M64 M65 M66 "
+         "M98 or user M code to use it",
+    "q": "Q word with no G5, G10, G64, G73, G76, G83, M19, M66, M67, M68 or user M code that uses it",
+    "r": "R word with no g code that uses it",
+}
 _FAST_G = {"0": 0, "00": 0, "1": 10, "01": 10, "2": 20, "02": 20, "3": 30, "03": 30,
            "0.0": 0, "1.0": 10, "2.0": 20, "3.0": 30}
 
@@ -742,6 +759,7 @@ class Interpreter:
         for group, code in g.items():
             if code in REJECTED_G:
                 raise self.unsupported(REJECTED_G[code], block.g_where[group])
+        self._check_word_use(block)
         # feed mode
         if 5 in g:
             inverse = g[5] == 930
@@ -864,6 +882,33 @@ class Interpreter:
         if 6 not in block.m:  # rs274 keeps the position when M6 is on the same line
             self.pos[2] += self.tool_length - new
         self.tool_length = new
+
+    def _check_word_use(self, block: Block) -> None:
+        """LinuxCNC's rule that every D E H I J K L P Q R word has a code that uses it."""
+        words = block.words
+        if not words.keys() & _CHECKED_WORDS:
+            return
+        g = block.g
+        m = set(block.m.values())
+        axis_words = not _AXIS_LETTERS_POLAR.isdisjoint(words)
+        motion = g.get(1, self.motion_mode if axis_words else None)
+        arc = motion in (20, 30)
+        cycle = motion in CYCLES
+        group0 = g.get(0)
+        uses = {
+            "e": bool(m & {66, 67, 68}),
+            "d": g.get(14) == 960,
+            "h": g.get(8) == 430,
+            "q": group0 == 100 or g.get(13) == 640 or motion in (730, 830) or bool(m & {61, 66, 67, 68}),
+            "p": arc or group0 in (40, 100) or g.get(13) == 640 or motion in (820, 890)
+            or bool(m & {50, 51, 52, 53, 62, 63, 64, 65, 66}),
+            "i": arc or group0 == 100, "j": arc or group0 == 100, "k": arc or group0 == 100,
+            "r": arc or cycle or group0 == 100,
+            "l": group0 == 100 or cycle or 66 in m,
+        }
+        for letter in _CHECKED_ORDER:
+            if letter in words and not uses[letter]:
+                raise self.error(_UNUSED_WORD[letter], block.where[letter])
 
     def _modal_state_codes(self, code: int, block: Block) -> None:
         if code == 70 or code == 73:
