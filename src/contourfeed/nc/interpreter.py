@@ -325,7 +325,18 @@ class Interpreter:
                 if entry[0] == "o":  # type: ignore[index]
                     index = self._oword(entry, index)  # type: ignore[arg-type]
                 elif self._fast(entry):  # type: ignore[arg-type]
+                    # run the following plain lines without the outer loop's bookkeeping
                     index += 1
+                    fast = self._fast
+                    count = len(entries)
+                    while index < count:
+                        entry = entries[index]
+                        if entry.__class__ is not str or not entry or entry[0] == "o":  # type: ignore[index]
+                            break
+                        self.line_index = index
+                        if not fast(entry):  # type: ignore[arg-type]
+                            break
+                        index += 1
                     continue
                 else:
                     self._general(entry, ())  # type: ignore[arg-type]

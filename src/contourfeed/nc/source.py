@@ -73,22 +73,44 @@ class LineSource:
                 raise ResourceLimitError(
                     f"program longer than {MAX_LINES} lines", location=SourceLocation(self.filename, MAX_LINES + 1, 1)
                 )
-            for item in chunk:
-                if isinstance(item, bytes):
-                    try:
-                        text = item.decode("utf-8")
-                    except UnicodeDecodeError as error:
-                        prefix = item[: error.start].decode("utf-8", "replace")
-                        raise NCError(
-                            f"invalid UTF-8 byte 0x{item[error.start]:02x} (the program must be ASCII/UTF-8 text)",
-                            location=SourceLocation(self.filename, len(raw) + 1, len(prefix) + 1),
-                        ) from None
+            if chunk and isinstance(chunk[0], bytes):
+                joined = b"".join(chunk)  # type: ignore[arg-type]
+                try:
+                    text = joined.decode("utf-8")
+                except UnicodeDecodeError:
+                    self._raise_decode(chunk)  # type: ignore[arg-type]
+            else:
+                text = "\n".join(item.rstrip("\r\n") for item in chunk) + "\n"  # type: ignore[union-attr]
+            lines = text.split("\n")
+            if lines and lines[-1] == "":
+                lines.pop()
+            # the cleaned text of plain lines, from one lower-casing of the whole chunk
+            lowered = text.lower().replace(" ", "").split("\n") if text.isascii() else None
+            for k, line in enumerate(lines):
+                if line.endswith("\r"):
+                    line = line.rstrip("\r")
+                raw.append(line)
+                if lowered is None:
+                    entries.append(_plain(line))
+                elif len(line) > MAX_LINE_LENGTH or not line.isprintable() or _NOT_PLAIN.search(line):
+                    entries.append(None)
                 else:
-                    text = item
-                text = text.rstrip("\r\n")
-                raw.append(text)
-                entries.append(_plain(text))
+                    cleaned = lowered[k]
+                    entries.append(None if cleaned[:1] == "n" else cleaned)
         return True
+
+    def _raise_decode(self, chunk: list[bytes]) -> None:
+        """Report the first undecodable byte of a chunk with its line and column."""
+        for offset, item in enumerate(chunk):
+            try:
+                item.decode("utf-8")
+            except UnicodeDecodeError as error:
+                prefix = item[: error.start].decode("utf-8", "replace")
+                raise NCError(
+                    f"invalid UTF-8 byte 0x{item[error.start]:02x} (the program must be ASCII/UTF-8 text)",
+                    location=SourceLocation(self.filename, len(self.raw) + offset + 1, len(prefix) + 1),
+                ) from None
+        raise NCError("invalid UTF-8 text", location=SourceLocation(self.filename, len(self.raw) + 1, 1))  # pragma: no cover
 
     def get(self, index: int) -> CleanLine | None:
         """The cleaned line ``index`` (0-based), or None past the end."""
