@@ -122,7 +122,14 @@ def test_assignments_read_old_values() -> None:
 
 def test_tokenizer_splits_letter_and_function() -> None:
     assert tokenize("xabs[-1]y2") == ["x", "abs", "[", "-", "1", "]", "y", "2"]
-    assert tokenize("g1x1e5") is not None  # the bad letter is left to the reader
+    assert tokenize("#<a>=[2**-.5mod3]") == ["#<a>", "=", "[", "2", "**", "-", ".5", "mod", "3", "]"]
+
+
+def test_fast_reader_declines_ambiguous_spelling() -> None:
+    # "asin[30]" in word position is A = SIN[30] for LinuxCNC: the fast reader must decline
+    reader, parameters = make_reader()
+    assert FastReader(parameters).read_block("asin[30]") is None
+    assert read_block("asin[30]", reader).words == {"a": pytest.approx(0.5)}
 
 
 # --- the accelerated reader must agree with the reference reader on any line -----------------

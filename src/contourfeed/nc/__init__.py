@@ -1,7 +1,29 @@
 """The NC front end: RS274/NGC text -> :class:`~contourfeed.nc.program.Program`.
 
-:func:`interpret` is the built-in interpreter (LinuxCNC 2.9 semantics);
-:mod:`contourfeed.nc.rs274_frontend` imports LinuxCNC's own ``rs274`` output instead.
+:func:`interpret` is the built-in interpreter (LinuxCNC 2.9 semantics, checked against
+``rs274`` on LinuxCNC's example programs); :mod:`contourfeed.nc.rs274_frontend` imports
+LinuxCNC's own ``rs274`` output instead, for programs that need what the built-in one rejects
+(cutter radius compensation, probing, threading and lathe cycles, splines, G84/G86-G88,
+feed per revolution).
+
+Modules: :mod:`~contourfeed.nc.lexer` (line cleaning), :mod:`~contourfeed.nc.expressions`
+(values and ``[ ]`` expressions), :mod:`~contourfeed.nc.fast_reader` (the same, accelerated),
+:mod:`~contourfeed.nc.parameters`, :mod:`~contourfeed.nc.blocks` (words of a line),
+:mod:`~contourfeed.nc.arcs`, :mod:`~contourfeed.nc.cycles`, :mod:`~contourfeed.nc.control_flow`
+(o-words), :mod:`~contourfeed.nc.source` (streamed lines), :mod:`~contourfeed.nc.interpreter`
+(modal state, execution).
+
+Documented bounds (``ResourceLimitError`` with the location, or LinuxCNC's own error):
+
+- expression brackets nest at most 64 deep;
+- any one o-word loop runs at most ``max_loop_iterations`` passes (default 1 000 000);
+- subroutine calls nest at most 64 deep;
+- a program has at most 20 000 000 lines, each at most 252 characters (LinuxCNC's limit);
+  the file is read in chunks of lines, never whole.
+
+Behaviour as ``rs274`` without options: block delete ``/`` is off (the line runs), no tool
+table unless ``tools`` is given, subroutine files ``name.ngc`` are looked up in the program's
+directory.
 """
 
 from __future__ import annotations
@@ -16,7 +38,7 @@ __all__ = ["Event", "Motion", "PathControl", "Program", "interpret", "interpret_
 
 
 def interpret(
-    source: str,
+    source: str | Path,
     *,
     filename: str | None = None,
     max_loop_iterations: int = DEFAULT_MAX_ITERATIONS,
@@ -26,8 +48,9 @@ def interpret(
 
     Parameters
     ----------
-    source : str
-        The program text.
+    source : str or Path
+        The program text, or a :class:`~pathlib.Path` to a program file (then as
+        :func:`interpret_file`).
     filename : str, optional
         Name used in error messages and in :attr:`Program.source`.
     max_loop_iterations : int
@@ -51,6 +74,8 @@ def interpret(
     from contourfeed.nc.interpreter import Interpreter
     from contourfeed.nc.source import LineSource
 
+    if isinstance(source, Path):
+        return interpret_file(source, filename=filename, max_loop_iterations=max_loop_iterations, tools=tools)
     lines = LineSource.from_text(source, filename)
     return Interpreter(lines, max_loop_iterations=max_loop_iterations, tools=tools).run()
 

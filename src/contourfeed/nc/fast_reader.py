@@ -17,7 +17,12 @@ from contourfeed.nc.blocks import Block, BlockError, _store
 from contourfeed.nc.expressions import _OPERATORS, ExpressionError, apply_function, apply_operator
 from contourfeed.nc.parameters import MAX_PARAMETERS, ParameterError, Parameters
 
-_TOKEN = re.compile(r"\d+\.?\d*|\.\d+|#<[^>]*>|\*\*|[a-z]+|.")
+#: Numbers, #<names>, **, the operator and function names, else one character (so word
+#: letters are single tokens; an odd spelling simply makes the walk decline).
+_TOKEN = re.compile(
+    r"\d+\.?\d*|\.\d+|#<[^>]*>|\*\*"
+    r"|mod|eq|ne|gt|ge|lt|le|and|xor|or|abs|acos|asin|atan|cos|exists|exp|fix|fup|ln|round|sin|sqrt|tan|."
+)
 _FUNCTIONS = frozenset(("abs", "acos", "asin", "cos", "exp", "fix", "fup", "ln", "round", "sin", "sqrt", "tan"))
 _WORD_LETTERS = frozenset("abcdfghijklmpqrstxyz")
 _CACHE_SIZE = 4096
@@ -28,21 +33,8 @@ class _Fallback(Exception):
 
 
 def tokenize(text: str) -> list[str] | None:
-    """Tokens of a cleaned line; a letter glued to a function name is split (``xabs``)."""
-    tokens: list[str] = []
-    for token in _TOKEN.findall(text):
-        if len(token) > 1 and token[0].isalpha():
-            if token in _OPERATORS or token in _FUNCTIONS or token == "atan" or token == "exists":
-                tokens.append(token)
-                continue
-            head, rest = token[0], token[1:]
-            if head in _WORD_LETTERS and (rest in _FUNCTIONS or rest == "atan"):
-                tokens.append(head)
-                tokens.append(rest)
-                continue
-            return None
-        tokens.append(token)
-    return tokens
+    """Tokens of a cleaned line (see :data:`_TOKEN`)."""
+    return _TOKEN.findall(text)
 
 
 class FastReader:

@@ -77,6 +77,11 @@ REJECTED_G = {
 CYCLES = (730, 810, 820, 830, 850, 890)
 _FAST_LINE = re.compile(r"(?:[gxyzabcfijkr][-+]?(?:\d+\.?\d*|\.\d+))+")
 _FAST_WORD = re.compile(r"([gxyzabcfijkr])([-+]?(?:\d+\.?\d*|\.\d+))")
+_NUM = r"([-+]?(?:\d+\.?\d*|\.\d+))"
+#: A line with its words in the usual CAM order: G0-G3, X Y Z A B C, I J K R, F (each optional).
+_CANONICAL_LINE = re.compile(
+    r"(?:g0?([0-3])(?:\.0)?)?" + "".join(f"(?:{letter}{_NUM})?" for letter in "xyzabcijkrf")
+)
 _AXIS_LETTERS = frozenset("xyzabc")
 _AXIS_INDEX = {letter: i for i, letter in enumerate("xyzabc")}
 _ARC_LETTERS = frozenset("ijkr")
@@ -131,6 +136,20 @@ def new_motion(
     s[9](motion, path_control)
     s[10](motion, inverse_time)
     return motion
+
+
+_EVENT_SLOTS = [getattr(Event, name).__set__ for name in ("line", "kind", "seconds", "text")]
+
+
+def new_event(line: int, kind: str, seconds: float, text: str,
+              _new: object = Event.__new__, _set: list = _EVENT_SLOTS) -> Event:  # type: ignore[type-arg]
+    """``Event(line, kind, seconds, text)`` built without the frozen ``__init__`` (see new_motion)."""
+    event = _new(Event)  # type: ignore[operator]
+    _set[0](event, line)
+    _set[1](event, kind)
+    _set[2](event, seconds)
+    _set[3](event, text)
+    return event
 
 
 class _ZeroIndex(dict):  # type: ignore[type-arg]
@@ -366,7 +385,7 @@ class Interpreter:
                 continue
             if not text:
                 for comment in line.comments:
-                    self.items.append(Event(self._line(), "comment", text=comment))
+                    self.items.append(new_event(self._line(), "comment", 0.0, comment))
                 index += 1
                 continue
             if text[0] == "o":
@@ -376,7 +395,7 @@ class Interpreter:
                 continue
             else:
                 for comment in line.comments:
-                    self.items.append(Event(self._line(), "comment", text=comment))
+                    self.items.append(new_event(self._line(), "comment", 0.0, comment))
                 if not self._fast(text):
                     self._general(text, ())
                 index += 1
@@ -387,7 +406,7 @@ class Interpreter:
     def _general(self, text: str, comments: tuple[str, ...]) -> None:
         """Read and execute one block with the full reader (any words, expressions)."""
         for comment in comments:
-            self.items.append(Event(self._line(), "comment", text=comment))
+            self.items.append(new_event(self._line(), "comment", 0.0, comment))
         if "#" in text or "[" in text:
             block = self.fast_reader.read_block(text)
             if block is not None:
@@ -692,7 +711,21 @@ class Interpreter:
         Returns False, with no state changed, when the line needs the general path (any other
         word, an expression, a rare mode, or an error to be reported with its column).
         """
-        if _FAST_LINE.fullmatch(text) is None or self.diameter_mode or self.inverse_time:
+        if self.diameter_mode or self.inverse_time:
+            return False
+        canonical = _CANONICAL_LINE.fullmatch(text)
+        if canonical is not None:
+            groups = canonical.groups()
+            g = groups[0]
+            if g is not None and (g == "0" or g == "1") and groups[7] is None and groups[8] is None \
+                    and groups[9] is None and groups[10] is None:
+                return self._fast_line(groups, 0 if g == "0" else 10)
+            if g is None and self.motion_mode in (0, 10) and groups[11] is None \
+                    and groups[7] is None and groups[8] is None and groups[9] is None and groups[10] is None:
+                return self._fast_line(groups, self.motion_mode)  # type: ignore[arg-type]
+            if (g == "2" or g == "3") and self.plane == 170 and groups[9] is None:
+                return self._fast_arc(groups, g == "2")
+        elif _FAST_LINE.fullmatch(text) is None:
             return False
         pairs = _FAST_WORD.findall(text)
         words = dict(pairs)
@@ -726,7 +759,7 @@ class Interpreter:
         line = self.line_index + 1 if self.source is self.main_source else self.call_line
         if feed is not None:
             self.feed = feed  # type: ignore[assignment]
-            self.items.append(Event(line, "feed_change", text=f"F{feed:g}"))
+            self.items.append(new_event(line, "feed_change", 0.0, f"F{feed:g}"))
         if code is not None:
             self.previous_motion = self.motion_mode
             if code != self.motion_mode:
@@ -751,6 +784,98 @@ class Interpreter:
                 i = _AXIS_INDEX.get(letter)
                 if i is not None:
                     target[i] = pos[i] + value  # type: ignore[operator]
+        rapid = motion == 0
+        self.items.append(
+            new_motion(line, "rapid" if rapid else "line", tuple(pos), tuple(target),
+                       None if rapid else self.feed, "inch" if self.inch else "mm", None, None, 0,
+                       self.path_control, False)
+        )
+        self.pos = target
+        return True
+
+    def _fast_arc(self, groups: tuple[str | None, ...], clockwise: bool) -> bool:
+        """G2/G3 in G17 from the words of a line in canonical order; False to use the general path."""
+        x, y, i, j, r, f = groups[1], groups[2], groups[7], groups[8], groups[10], groups[11]
+        if x is None and y is None:
+            return False
+        feed = self.feed if f is None else float(f)
+        if feed <= 0.0:
+            return False
+        pos = self.pos
+        target = pos[:]
+        absolute = self.absolute
+        for axis in range(6):
+            value = groups[axis + 1]
+            if value is not None:
+                target[axis] = float(value) if absolute else pos[axis] + float(value)
+        current = (pos[0], pos[1])
+        end = (target[0], target[1])
+        try:
+            if r is not None:
+                if i is not None or j is not None:
+                    return False
+                center = center_from_radius(clockwise, current, end, float(r), self.inch)
+            elif i is None and j is None:
+                return False
+            else:
+                c1 = 0.0 if i is None else float(i)
+                c2 = 0.0 if j is None else float(j)
+                center = (c1, c2) if self.arc_absolute else (current[0] + c1, current[1] + c2)
+                center_from_offsets(clockwise, current, end, center, ("X", "Y"), self.inch)
+        except ArcError:
+            return False  # the general path reports it with LinuxCNC's message
+        line = self.line_index + 1 if self.source is self.main_source else self.call_line
+        if f is not None:
+            self.feed = feed
+            self.items.append(new_event(line, "feed_change", 0.0, f"F{feed:g}"))
+        code = 20 if clockwise else 30
+        self.previous_motion = self.motion_mode
+        if code != self.motion_mode:
+            self.cycle_initial = None
+        self.motion_mode = code
+        self.items.append(
+            new_motion(line, "arc", tuple(pos), tuple(target), feed, "inch" if self.inch else "mm",
+                       (center[0], center[1], pos[2]), NORMALS[170, clockwise], 0, self.path_control, False)
+        )
+        self.pos = target
+        return True
+
+    def _fast_line(self, groups: tuple[str | None, ...], motion: int) -> bool:
+        """G0/G1 from the words of a line in canonical order (G X Y Z A B C ... F)."""
+        feed_text = groups[11]
+        has_axis = False
+        pos = self.pos
+        target = pos[:]
+        absolute = self.absolute
+        for i in range(6):
+            value = groups[i + 1]
+            if value is not None:
+                has_axis = True
+                target[i] = float(value) if absolute else pos[i] + float(value)
+        if feed_text is not None:
+            feed = float(feed_text)
+            if feed < 0.0:
+                return False
+        else:
+            feed = None
+        if not has_axis and groups[0] is None:
+            if feed is None:
+                return False
+        elif motion == 10 and (self.feed if feed is None else feed) <= 0.0:
+            return False
+        line = self.line_index + 1 if self.source is self.main_source else self.call_line
+        if feed is not None:
+            self.feed = feed
+            self.items.append(new_event(line, "feed_change", 0.0, f"F{feed:g}"))
+        if groups[0] is not None:
+            self.previous_motion = self.motion_mode
+            if motion != self.motion_mode:
+                self.cycle_initial = None
+            self.motion_mode = motion
+        else:
+            self.previous_motion = motion
+        if not has_axis and groups[0] is None:
+            return True
         rapid = motion == 0
         self.items.append(
             new_motion(line, "rapid" if rapid else "line", tuple(pos), tuple(target),
