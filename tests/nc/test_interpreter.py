@@ -109,3 +109,12 @@ def test_fast_motion_constructor_equals_dataclass() -> None:
 def test_polar_coordinates() -> None:
     (move,) = motions("G0 @2 ^30")
     assert move.end[:2] == pytest.approx((2 * math.cos(math.radians(30)), 1.0))
+
+
+def test_crlf_and_line_numbers(tmp_path) -> None:  # noqa: ANN001
+    from contourfeed.nc import interpret_file
+
+    path = tmp_path / "crlf.ngc"
+    path.write_bytes(b"N10 G21 G90\r\nN20 G0 X1\r\nG1 Y2 F10\r\nN30 (note)\r\nM2\r\n")
+    moves = interpret_file(path).motions
+    assert [(m.line, m.end[:2]) for m in moves] == [(2, (1.0, 0.0)), (3, (1.0, 2.0))]

@@ -205,6 +205,10 @@ class Interpreter:
         self.control = ControlState()
         self.items: list[Motion | Event] = []
         self.pos: list[float] = [0.0] * 6
+        # the end tuple of the last fast-path motion and the list it was made from: the next
+        # motion's start shares it (fewer objects); any general block invalidates it
+        self._pos_tuple: tuple[float, ...] = (0.0,) * 6
+        self._pos_tuple_of: list[float] | None = self.pos
         self.inch = False
         self.absolute = True
         self.arc_absolute = False
@@ -833,11 +837,15 @@ class Interpreter:
         if code != self.motion_mode:
             self.cycle_initial = None
         self.motion_mode = code
+        end = tuple(target)
         self.items.append(
-            new_motion(line, "arc", tuple(pos), tuple(target), feed, "inch" if self.inch else "mm",
-                       (center[0], center[1], pos[2]), NORMALS[170, clockwise], 0, self.path_control, False)
+            new_motion(line, "arc", self._pos_tuple if self._pos_tuple_of is pos else tuple(pos), end, feed,
+                       "inch" if self.inch else "mm", (center[0], center[1], pos[2]), NORMALS[170, clockwise], 0,
+                       self.path_control, False)
         )
         self.pos = target
+        self._pos_tuple = end
+        self._pos_tuple_of = target
         return True
 
     def _fast_line(self, groups: tuple[str | None, ...], motion: int) -> bool:
@@ -877,15 +885,20 @@ class Interpreter:
         if not has_axis and groups[0] is None:
             return True
         rapid = motion == 0
+        end = tuple(target)
         self.items.append(
-            new_motion(line, "rapid" if rapid else "line", tuple(pos), tuple(target),
+            new_motion(line, "rapid" if rapid else "line",
+                       self._pos_tuple if self._pos_tuple_of is pos else tuple(pos), end,
                        None if rapid else self.feed, "inch" if self.inch else "mm", None, None, 0,
                        self.path_control, False)
         )
         self.pos = target
+        self._pos_tuple = end
+        self._pos_tuple_of = target
         return True
 
     def _execute(self, block: Block) -> None:
+        self._pos_tuple_of = None  # the general path may change the position in place
         g = block.g
         m = block.m
         words = block.words

@@ -23,6 +23,7 @@ from contourfeed.nc.lexer import MAX_LINE_LENGTH, CleanLine, LexError, clean_lin
 
 MAX_LINES = 20_000_000
 CHUNK = 2048
+_LINE_NUMBER = re.compile(r"n\d[\d.]*")
 _NOT_PLAIN = re.compile(r"[();%/\t]")
 
 
@@ -96,7 +97,13 @@ class LineSource:
                     entries.append(None)
                 else:
                     cleaned = lowered[k]
-                    entries.append(None if cleaned[:1] == "n" else cleaned)
+                    if cleaned.endswith("\r"):
+                        cleaned = cleaned.rstrip("\r")
+                    if cleaned[:1] == "n":  # a line number: no meaning, drop it
+                        number = _LINE_NUMBER.match(cleaned)
+                        entries.append(cleaned[number.end():] if number is not None else None)
+                    else:
+                        entries.append(cleaned)
         return True
 
     def _raise_decode(self, chunk: list[bytes]) -> None:
