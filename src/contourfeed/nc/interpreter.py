@@ -82,6 +82,8 @@ _NUM = r"([-+]?(?:\d+\.?\d*|\.\d+))"
 _CANONICAL_LINE = re.compile(
     r"(?:g0?([0-3])(?:\.0)?)?" + "".join(f"(?:{letter}{_NUM})?" for letter in "xyzabcijkrf")
 )
+_NO_ARC_WORDS = (None, None, None, None)
+_NO_ARC_NO_FEED = (None, None, None, None, None)
 _AXIS_LETTERS = frozenset("xyzabc")
 _AXIS_INDEX = {letter: i for i, letter in enumerate("xyzabc")}
 _ARC_LETTERS = frozenset("ijkr")
@@ -721,12 +723,11 @@ class Interpreter:
         if canonical is not None:
             groups = canonical.groups()
             g = groups[0]
-            if g is not None and (g == "0" or g == "1") and groups[7] is None and groups[8] is None \
-                    and groups[9] is None and groups[10] is None:
+            if g is None:
+                if groups[7:12] == _NO_ARC_NO_FEED and (self.motion_mode == 10 or self.motion_mode == 0):
+                    return self._fast_line(groups, self.motion_mode)  # type: ignore[arg-type]
+            elif (g == "1" or g == "0") and groups[7:11] == _NO_ARC_WORDS:
                 return self._fast_line(groups, 0 if g == "0" else 10)
-            if g is None and self.motion_mode in (0, 10) and groups[11] is None \
-                    and groups[7] is None and groups[8] is None and groups[9] is None and groups[10] is None:
-                return self._fast_line(groups, self.motion_mode)  # type: ignore[arg-type]
             if (g == "2" or g == "3") and self.plane == 170 and groups[9] is None:
                 return self._fast_arc(groups, g == "2")
         elif _FAST_LINE.fullmatch(text) is None:
@@ -851,15 +852,29 @@ class Interpreter:
     def _fast_line(self, groups: tuple[str | None, ...], motion: int) -> bool:
         """G0/G1 from the words of a line in canonical order (G X Y Z A B C ... F)."""
         feed_text = groups[11]
-        has_axis = False
         pos = self.pos
         target = pos[:]
-        absolute = self.absolute
-        for i in range(6):
-            value = groups[i + 1]
-            if value is not None:
-                has_axis = True
-                target[i] = float(value) if absolute else pos[i] + float(value)
+        _, x, y, z, a, b, c = groups[:7]
+        has_axis = x is not None or y is not None or z is not None or a is not None or b is not None \
+            or c is not None
+        if has_axis:
+            if self.absolute:
+                if x is not None:
+                    target[0] = float(x)
+                if y is not None:
+                    target[1] = float(y)
+                if z is not None:
+                    target[2] = float(z)
+                if a is not None:
+                    target[3] = float(a)
+                if b is not None:
+                    target[4] = float(b)
+                if c is not None:
+                    target[5] = float(c)
+            else:
+                for i, value in enumerate((x, y, z, a, b, c)):
+                    if value is not None:
+                        target[i] = pos[i] + float(value)
         if feed_text is not None:
             feed = float(feed_text)
             if feed < 0.0:
