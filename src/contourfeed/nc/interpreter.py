@@ -77,7 +77,7 @@ REJECTED_G = {
 CYCLES = (730, 810, 820, 830, 850, 890)
 _FAST_LINE = re.compile(r"(?:[gxyzabcfijkr][-+]?(?:\d+\.?\d*|\.\d+))+")
 _FAST_WORD = re.compile(r"([gxyzabcfijkr])([-+]?(?:\d+\.?\d*|\.\d+))")
-_NUM = r"([-+]?(?:\d+\.?\d*|\.\d+))"
+_NUM = r"([-+]?[\d.]+)"  # loose on purpose: float() rejects "1.2.3", then the general path reports it
 #: A line with its words in the usual CAM order: G0-G3, X Y Z A B C, I J K R, F (each optional).
 _CANONICAL_LINE = re.compile(
     r"(?:g0?([0-3])(?:\.0)?)?" + "".join(f"(?:{letter}{_NUM})?" for letter in "xyzabcijkrf")
@@ -303,12 +303,18 @@ class Interpreter:
         """Interpret to the program end (M2, M30 or the closing %)."""
         # The interpreter makes many small objects and no reference cycles: the cyclic garbage
         # collector only costs time here (about a third of the run time on long programs).
+        # Afterwards the new objects (the result, long-lived by nature) go straight to the
+        # oldest generation instead of being scanned by the next young-generation collection;
+        # skipped if the caller uses gc.freeze itself.
         collecting = gc.isenabled()
         gc.disable()
         try:
             return self._run()
         finally:
             if collecting:
+                if gc.get_freeze_count() == 0:
+                    gc.freeze()
+                    gc.unfreeze()
                 gc.enable()
             for handle in self.handles:
                 handle.close()  # type: ignore[attr-defined]
@@ -721,16 +727,19 @@ class Interpreter:
             return False
         canonical = _CANONICAL_LINE.fullmatch(text)
         if canonical is not None:
-            groups = canonical.groups()
-            g = groups[0]
-            if g is None:
-                if groups[7:12] == _NO_ARC_NO_FEED and (self.motion_mode == 10 or self.motion_mode == 0):
-                    return self._fast_line(groups, self.motion_mode)  # type: ignore[arg-type]
-            elif (g == "1" or g == "0") and groups[7:11] == _NO_ARC_WORDS:
-                return self._fast_line(groups, 0 if g == "0" else 10)
-            if (g == "2" or g == "3") and self.plane == 170 and groups[9] is None:
-                return self._fast_arc(groups, g == "2")
-        elif _FAST_LINE.fullmatch(text) is None:
+            try:
+                groups = canonical.groups()
+                g = groups[0]
+                if g is None:
+                    if groups[7:12] == _NO_ARC_NO_FEED and (self.motion_mode == 10 or self.motion_mode == 0):
+                        return self._fast_line(groups, self.motion_mode)  # type: ignore[arg-type]
+                elif (g == "1" or g == "0") and groups[7:11] == _NO_ARC_WORDS:
+                    return self._fast_line(groups, 0 if g == "0" else 10)
+                elif (g == "2" or g == "3") and self.plane == 170 and groups[9] is None:
+                    return self._fast_arc(groups, g == "2")
+            except ValueError:
+                return False  # a malformed number: the general path reports it
+        if _FAST_LINE.fullmatch(text) is None:
             return False
         pairs = _FAST_WORD.findall(text)
         words = dict(pairs)

@@ -24,6 +24,8 @@ from contourfeed.nc.lexer import MAX_LINE_LENGTH, CleanLine, LexError, clean_lin
 MAX_LINES = 20_000_000
 CHUNK = 2048
 _LINE_NUMBER = re.compile(r"n\d[\d.]*")
+#: Any character but printable ASCII without ( ) ; % / (tabs and control characters included).
+_NOT_PLAIN_ASCII = re.compile(r"[^\x20-\x24\x26\x27\x2a-\x2e\x30-\x3a\x3c-\x7e]")
 _NOT_PLAIN = re.compile(r"[();%/\t]")
 
 
@@ -93,7 +95,7 @@ class LineSource:
                 raw.append(line)
                 if lowered is None:
                     entries.append(_plain(line))
-                elif len(line) > MAX_LINE_LENGTH or not line.isprintable() or _NOT_PLAIN.search(line):
+                elif len(line) > MAX_LINE_LENGTH or _NOT_PLAIN_ASCII.search(line):
                     entries.append(None)
                 else:
                     cleaned = lowered[k]
