@@ -82,6 +82,8 @@ _NUM = r"([-+]?[\d.]+)"  # loose on purpose: float() rejects "1.2.3", then the g
 _CANONICAL_LINE = re.compile(
     r"(?:g0?([0-3])(?:\.0)?)?" + "".join(f"(?:{letter}{_NUM})?" for letter in "xyzabcijkrf")
 )
+_FAST_LETTERS = frozenset("xyzabcijkrf")
+_FAST_CODES = frozenset((0, 10, 20, 30))
 _NO_ARC_WORDS = (None, None, None, None)
 _NO_ARC_NO_FEED = (None, None, None, None, None)
 _AXIS_LETTERS = frozenset("xyzabc")
@@ -423,6 +425,11 @@ class Interpreter:
             block = self.fast_reader.read_block(text)
             if block is not None:
                 self._assign(block)
+                g = block.g
+                if (not block.m and not self.diameter_mode and not self.inverse_time
+                        and block.words.keys() <= _FAST_LETTERS and (not g or (len(g) == 1 and g.get(1) in _FAST_CODES))):
+                    if self._fast_words(dict(block.words), g.get(1)):
+                        return
                 self._execute(block)
                 return
         try:
@@ -752,6 +759,10 @@ class Interpreter:
                 return False
         for letter in words:
             words[letter] = float(words[letter])  # type: ignore[assignment]
+        return self._fast_words(words, code)  # type: ignore[arg-type]
+
+    def _fast_words(self, words: dict[str, float], code: int | None) -> bool:
+        """The fast path for read words (letters among G X Y Z A B C I J K R F only)."""
         motion = self.motion_mode if code is None else code
         has_axis = not _AXIS_LETTERS.isdisjoint(words)
         feed = words.get("f")
