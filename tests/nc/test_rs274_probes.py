@@ -88,6 +88,16 @@ PROBES: dict[str, str] = {
         "#1=0\no13 while [1]\n#1=[#1+1]\no14 if [#1 EQ 2]\no13 continue\no14 endif\n"
         "G1 X#1 F10\no15 if [#1 GE 4]\no13 break\no15 endif\no13 endwhile\nM2"
     ),
+    "do_continue_break": (
+        "#1=0\no30 do\n#1=[#1+1]\no31 if [#1 EQ 2]\no30 continue\no31 endif\nG1 X#1 F10\n"
+        "o32 if [#1 GE 5]\no30 break\no32 endif\no30 while [#1 LT 9]\nG0 Y1\nM2"
+    ),
+    "reject_repeat_continue": "#1=0\no33 repeat [4]\n#1=[#1+1]\no34 if [#1 EQ 3]\no33 continue\no34 endif\nG1 X#1 F10\no33 endrepeat\nM2",
+    "do_continue": (
+        "#1=0\no30 do\n#1=[#1+1]\no31 if [#1 EQ 2]\no30 continue\no31 endif\nG1 X#1 F10\n"
+        "o30 while [#1 LT 4]\nG0 Y1\nM2"
+    ),
+    "reject_repeat_break": "#1=0\no33 repeat [4]\n#1=[#1+1]\no34 if [#1 EQ 3]\no33 break\no34 endif\nG1 X#1 F10\no33 endrepeat\nM2",
     "nested_loops": (
         "#1=0\no20 while [#1 LT 3]\n#2=0\no21 while [#2 LT 2]\nG1 X#1 Y#2 F10\n#2=[#2+1]\n"
         "o21 endwhile\n#1=[#1+1]\no20 endwhile\nM2"

@@ -499,7 +499,7 @@ class Interpreter:
         if oword.label != skip.label:
             return index + 1
         kw = oword.keyword
-        if kw not in skip.targets:
+        if kw not in skip.targets and skip.reason != "continue-do":
             return index + 1
         control.skip = None
         if skip.reason == "sub":
@@ -518,12 +518,11 @@ class Interpreter:
             if kw == "endif":
                 control.conditions.pop()
             return index + 1
-        if skip.reason in ("while-false", "break"):
-            # after the loop's end line
-            if kw == "while" and skip.reason == "break":
-                # end of a do-while: skip its condition
-                return index + 1
-            return index + 1
+        if skip.reason == "continue-do":
+            # LinuxCNC stops at the next o-word with the loop's label (normally its closing
+            # while, but a break or continue on the way is executed too)
+            return self._oword(text, index)
+        # "while-false" / "break": continue after the loop's end line
         return index + 1
 
     def _oword(self, text: str, index: int) -> int:
@@ -665,24 +664,22 @@ class Interpreter:
             loop = next((item for item in reversed(loops) if item.label == label), None)
             if loop is None:
                 raise self.error(f"o{label} {kw} outside a loop with that label", 0)
+            if loop.kind == "repeat":
+                raise self.error(
+                    f"no matching while/do label: o{label} {kw} (o{label} is a repeat loop; LinuxCNC "
+                    "allows break and continue only in while and do loops)",
+                    0,
+                )
             while loops[-1] is not loop:
                 loops.pop()
             if kw == "continue":
-                if loop.kind == "repeat":
-                    loop.remaining -= 1
-                    if loop.remaining <= 0:
-                        loops.pop()
-                        control.skip = Skip(label, ("endrepeat",), "break", index)
-                        return index + 1
-                    self._count(loop)
-                    return loop.start + 1
                 if loop.kind == "while":
                     return loop.start
                 # do: continue re-evaluates the while at the end
                 control.skip = Skip(label, ("while",), "continue-do", index)
                 return index + 1
             loops.pop()
-            end = {"while": "endwhile", "repeat": "endrepeat", "do": "while"}[loop.kind]
+            end = "endwhile" if loop.kind == "while" else "while"
             control.skip = Skip(label, (end,), "break", index)
             return index + 1
         raise self.error(f"Unknown o-word command {kw}", oword.offset)  # pragma: no cover
