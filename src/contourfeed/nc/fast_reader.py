@@ -185,9 +185,6 @@ class FastReader:
 
 
 # ------------------------------------------------------------------ compiled lines
-Thunk = "Callable[[], float]"
-
-
 class _Compiler:
     """Turns a token list into closures (no Python eval/compile of program text)."""
 

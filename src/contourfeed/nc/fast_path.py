@@ -1,0 +1,305 @@
+"""The interpreter's fast path: plain motion lines executed without the general block reader.
+
+Most lines of CAM output are ``G1 X.. Y..`` or arcs with the words in the usual order. They
+are executed here from one regular-expression match, with the same checks as the general
+path; anything else (another word, a mode that needs more work, an error that must be
+reported with its column) returns ``False`` with no state changed and the line goes through
+:meth:`Interpreter._general`. Agreement with rs274 is tested on the same probes as the rest.
+"""
+
+from __future__ import annotations
+
+import re
+
+from contourfeed.nc.arcs import ArcError, center_from_offsets, center_from_radius
+from contourfeed.nc.codes import AXIS_INDEX, NORMALS
+from contourfeed.nc.program import Event, Motion, PathControl
+
+_FAST_LINE = re.compile(r"(?:[gxyzabcfijkr][-+]?(?:\d+\.?\d*|\.\d+))+")
+
+_FAST_WORD = re.compile(r"([gxyzabcfijkr])([-+]?(?:\d+\.?\d*|\.\d+))")
+
+_NUM = r"([-+]?[\d.]+)"  # loose on purpose: float() rejects "1.2.3", then the general path reports it
+
+#: A line with its words in the usual CAM order: G0-G3, X Y Z A B C, I J K R, F (each optional).
+_CANONICAL_LINE = re.compile(
+    r"(?:g0?([0-3])(?:\.0)?)?" + "".join(f"(?:{letter}{_NUM})?" for letter in "xyzabcijkrf")
+)
+
+_FAST_LETTERS = frozenset("xyzabcijkrf")
+
+_FAST_CODES = frozenset((0, 10, 20, 30))
+
+_NO_ARC_WORDS = (None, None, None, None)
+
+_NO_ARC_NO_FEED = (None, None, None, None, None)
+
+_AXIS_LETTERS = frozenset("xyzabc")
+
+_ARC_LETTERS = frozenset("ijkr")
+
+_FAST_G = {"0": 0, "00": 0, "1": 10, "01": 10, "2": 20, "02": 20, "3": 30, "03": 30,
+           "0.0": 0, "1.0": 10, "2.0": 20, "3.0": 30}
+
+_MOTION_SLOTS = [getattr(Motion, name).__set__ for name in (
+    "line", "kind", "start", "end", "feed", "units", "center", "normal", "turns", "path_control", "inverse_time")]
+
+def new_motion(
+    line: int, kind: str, start: tuple[float, ...], end: tuple[float, ...], feed: float | None, units: str,
+    center: tuple[float, float, float] | None, normal: tuple[float, float, float] | None, turns: int,
+    path_control: PathControl, inverse_time: bool,
+    _new: object = Motion.__new__, _set: list = _MOTION_SLOTS,  # type: ignore[type-arg]
+) -> Motion:
+    """``Motion(...)`` with every field given, built without the frozen ``__init__``.
+
+    Equal to the normal constructor's result (tested); the frozen dataclass's ``__init__``
+    assigns each slot through ``object.__setattr__`` and costs about 1 us more per motion,
+    which is a sixth of the interpreter's time per line on long programs.
+    """
+    motion = _new(Motion)  # type: ignore[operator]
+    s = _set
+    s[0](motion, line)
+    s[1](motion, kind)
+    s[2](motion, start)
+    s[3](motion, end)
+    s[4](motion, feed)
+    s[5](motion, units)
+    s[6](motion, center)
+    s[7](motion, normal)
+    s[8](motion, turns)
+    s[9](motion, path_control)
+    s[10](motion, inverse_time)
+    return motion
+
+_EVENT_SLOTS = [getattr(Event, name).__set__ for name in ("line", "kind", "seconds", "text")]
+
+def new_event(line: int, kind: str, seconds: float, text: str,
+              _new: object = Event.__new__, _set: list = _EVENT_SLOTS) -> Event:  # type: ignore[type-arg]
+    """``Event(line, kind, seconds, text)`` built without the frozen ``__init__`` (see new_motion)."""
+    event = _new(Event)  # type: ignore[operator]
+    _set[0](event, line)
+    _set[1](event, kind)
+    _set[2](event, seconds)
+    _set[3](event, text)
+    return event
+
+class _ZeroIndex(dict):  # type: ignore[type-arg]
+    """Word positions of a fast-path block: unknown, reported as column of the line start."""
+
+    def __missing__(self, key: object) -> int:
+        return 0
+
+_NO_POSITIONS = _ZeroIndex()
+
+
+
+class FastPathMixin:
+    """Fast-path methods of :class:`contourfeed.nc.interpreter.Interpreter`."""
+
+    def _fast(self, text: str) -> bool:
+        """Execute a plain line (G0-G3, axis, I J K R and F words, no expressions) directly.
+
+        Returns False, with no state changed, when the line needs the general path (any other
+        word, an expression, a rare mode, or an error to be reported with its column).
+        """
+        if self.diameter_mode or self.inverse_time:
+            return False
+        canonical = _CANONICAL_LINE.fullmatch(text)
+        if canonical is not None:
+            try:
+                groups = canonical.groups()
+                g = groups[0]
+                if g is None:
+                    if groups[7:12] == _NO_ARC_NO_FEED and (self.motion_mode == 10 or self.motion_mode == 0):
+                        return self._fast_line(groups, self.motion_mode)  # type: ignore[arg-type]
+                elif (g == "1" or g == "0") and groups[7:11] == _NO_ARC_WORDS:
+                    return self._fast_line(groups, 0 if g == "0" else 10)
+                elif (g == "2" or g == "3") and self.plane == 170 and groups[9] is None:
+                    return self._fast_arc(groups, g == "2")
+            except ValueError:
+                return False  # a malformed number: the general path reports it
+        if _FAST_LINE.fullmatch(text) is None:
+            return False
+        pairs = _FAST_WORD.findall(text)
+        words = dict(pairs)
+        if len(words) != len(pairs):
+            return False  # a repeated word: the general path reports it
+        code = None
+        if "g" in words:
+            code = _FAST_G.get(words.pop("g"))
+            if code is None:
+                return False
+        for letter in words:
+            words[letter] = float(words[letter])  # type: ignore[assignment]
+        return self._fast_words(words, code)  # type: ignore[arg-type]
+
+    def _fast_words(self, words: dict[str, float], code: int | None) -> bool:
+        """The fast path for read words (letters among G X Y Z A B C I J K R F only)."""
+        motion = self.motion_mode if code is None else code
+        has_axis = not _AXIS_LETTERS.isdisjoint(words)
+        feed = words.get("f")
+        if feed is not None and feed < 0.0:  # type: ignore[operator]
+            return False
+        if motion == 10 or motion == 0:
+            if not _ARC_LETTERS.isdisjoint(words):
+                return False
+            if not has_axis and code is None:
+                if feed is None or len(words) > 1:
+                    return False
+            elif motion == 10 and (self.feed if feed is None else feed) <= 0.0:  # type: ignore[operator]
+                return False
+        elif motion == 20 or motion == 30:
+            if not has_axis and code is None:
+                return False
+        else:
+            return False
+        line = self.line_index + 1 if self.source is self.main_source else self.call_line
+        if feed is not None:
+            self.feed = feed  # type: ignore[assignment]
+            self.items.append(new_event(line, "feed_change", 0.0, f"F{feed:g}"))
+        if code is not None:
+            self.previous_motion = self.motion_mode
+            if code != self.motion_mode:
+                self.cycle_initial = None
+            self.motion_mode = code
+        else:
+            self.previous_motion = motion
+        if not has_axis and code is None:
+            return True
+        if motion >= 20:
+            self._arc(motion == 20, words, _NO_POSITIONS)  # type: ignore[arg-type]
+            return True
+        pos = self.pos
+        target = pos[:]
+        if self.absolute:
+            for letter, value in words.items():
+                i = AXIS_INDEX.get(letter)
+                if i is not None:
+                    target[i] = value  # type: ignore[assignment]
+        else:
+            for letter, value in words.items():
+                i = AXIS_INDEX.get(letter)
+                if i is not None:
+                    target[i] = pos[i] + value  # type: ignore[operator]
+        rapid = motion == 0
+        self.items.append(
+            new_motion(line, "rapid" if rapid else "line", tuple(pos), tuple(target),
+                       None if rapid else self.feed, "inch" if self.inch else "mm", None, None, 0,
+                       self.path_control, False)
+        )
+        self.pos = target
+        return True
+
+    def _fast_arc(self, groups: tuple[str | None, ...], clockwise: bool) -> bool:
+        """G2/G3 in G17 from the words of a line in canonical order; False to use the general path."""
+        x, y, i, j, r, f = groups[1], groups[2], groups[7], groups[8], groups[10], groups[11]
+        if x is None and y is None:
+            return False
+        feed = self.feed if f is None else float(f)
+        if feed <= 0.0:
+            return False
+        pos = self.pos
+        target = pos[:]
+        absolute = self.absolute
+        for axis in range(6):
+            value = groups[axis + 1]
+            if value is not None:
+                target[axis] = float(value) if absolute else pos[axis] + float(value)
+        current = (pos[0], pos[1])
+        end = (target[0], target[1])
+        try:
+            if r is not None:
+                if i is not None or j is not None:
+                    return False
+                center = center_from_radius(clockwise, current, end, float(r), self.inch)
+            elif i is None and j is None:
+                return False
+            else:
+                c1 = 0.0 if i is None else float(i)
+                c2 = 0.0 if j is None else float(j)
+                center = (c1, c2) if self.arc_absolute else (current[0] + c1, current[1] + c2)
+                center_from_offsets(clockwise, current, end, center, ("X", "Y"), self.inch)
+        except ArcError:
+            return False  # the general path reports it with LinuxCNC's message
+        line = self.line_index + 1 if self.source is self.main_source else self.call_line
+        if f is not None:
+            self.feed = feed
+            self.items.append(new_event(line, "feed_change", 0.0, f"F{feed:g}"))
+        code = 20 if clockwise else 30
+        self.previous_motion = self.motion_mode
+        if code != self.motion_mode:
+            self.cycle_initial = None
+        self.motion_mode = code
+        end = tuple(target)
+        self.items.append(
+            new_motion(line, "arc", self._pos_tuple if self._pos_tuple_of is pos else tuple(pos), end, feed,
+                       "inch" if self.inch else "mm", (center[0], center[1], pos[2]), NORMALS[170, clockwise], 0,
+                       self.path_control, False)
+        )
+        self.pos = target
+        self._pos_tuple = end
+        self._pos_tuple_of = target
+        return True
+
+    def _fast_line(self, groups: tuple[str | None, ...], motion: int) -> bool:
+        """G0/G1 from the words of a line in canonical order (G X Y Z A B C ... F)."""
+        feed_text = groups[11]
+        pos = self.pos
+        target = pos[:]
+        _, x, y, z, a, b, c = groups[:7]
+        has_axis = x is not None or y is not None or z is not None or a is not None or b is not None \
+            or c is not None
+        if has_axis:
+            if self.absolute:
+                if x is not None:
+                    target[0] = float(x)
+                if y is not None:
+                    target[1] = float(y)
+                if z is not None:
+                    target[2] = float(z)
+                if a is not None:
+                    target[3] = float(a)
+                if b is not None:
+                    target[4] = float(b)
+                if c is not None:
+                    target[5] = float(c)
+            else:
+                for i, value in enumerate((x, y, z, a, b, c)):
+                    if value is not None:
+                        target[i] = pos[i] + float(value)
+        if feed_text is not None:
+            feed = float(feed_text)
+            if feed < 0.0:
+                return False
+        else:
+            feed = None
+        if not has_axis and groups[0] is None:
+            if feed is None:
+                return False
+        elif motion == 10 and (self.feed if feed is None else feed) <= 0.0:
+            return False
+        line = self.line_index + 1 if self.source is self.main_source else self.call_line
+        if feed is not None:
+            self.feed = feed
+            self.items.append(new_event(line, "feed_change", 0.0, f"F{feed:g}"))
+        if groups[0] is not None:
+            self.previous_motion = self.motion_mode
+            if motion != self.motion_mode:
+                self.cycle_initial = None
+            self.motion_mode = motion
+        else:
+            self.previous_motion = motion
+        if not has_axis and groups[0] is None:
+            return True
+        rapid = motion == 0
+        end = tuple(target)
+        self.items.append(
+            new_motion(line, "rapid" if rapid else "line",
+                       self._pos_tuple if self._pos_tuple_of is pos else tuple(pos), end,
+                       None if rapid else self.feed, "inch" if self.inch else "mm", None, None, 0,
+                       self.path_control, False)
+        )
+        self.pos = target
+        self._pos_tuple = end
+        self._pos_tuple_of = target
+        return True
