@@ -118,3 +118,11 @@ def test_crlf_and_line_numbers(tmp_path) -> None:  # noqa: ANN001
     path.write_bytes(b"N10 G21 G90\r\nN20 G0 X1\r\nG1 Y2 F10\r\nN30 (note)\r\nM2\r\n")
     moves = interpret_file(path).motions
     assert [(m.line, m.end[:2]) for m in moves] == [(2, (1.0, 0.0)), (3, (1.0, 2.0))]
+
+
+def test_program_size_bound(monkeypatch: pytest.MonkeyPatch) -> None:
+    from contourfeed.nc import source
+
+    monkeypatch.setattr(source, "MAX_LINES", 10)
+    with pytest.raises(ResourceLimitError, match="longer than 10 lines"):
+        interpret("G0 X1\n" * 20 + "M2\n")

@@ -176,3 +176,7 @@ def test_probe_matches_rs274(name: str, probe_dir: Path, rs274: str) -> None:
     reference = parse_canon(canon, str(path))
     assert len(reference.motions) > 0 or name.startswith("reject")
     assert first_difference(ours, reference) is None, first_difference(ours, reference)
+    # the front end's start points (rebuilt from offsets, tool lengths and units) agree too,
+    # to the rounding of rs274's 4 decimals carried through a change of units
+    for a, b in zip(ours.motions, reference.motions, strict=True):
+        assert a.start == pytest.approx(b.start, abs=2e-3), (a, b)

@@ -112,6 +112,8 @@ def parse_canon(canon: str, filename: str) -> Program:
     pos = [0.0] * 6  # program coordinates
     g5x = [0.0] * 6
     g92 = [0.0] * 6
+    tool = [0.0] * 6  # tool length offset (x, y, z, a, b, c)
+    tool_changed_on = -1
     inch = False
     feed = 0.0
     plane = "XY"
@@ -154,7 +156,7 @@ def parse_canon(canon: str, filename: str) -> Program:
             new_inch = "INCH" in args
             if new_inch != inch:
                 factor = 1.0 / _MM_PER_INCH if new_inch else _MM_PER_INCH
-                for vec in (pos, g5x, g92):
+                for vec in (pos, g5x, g92, tool):
                     for i in range(3):
                         vec[i] *= factor
                 inch = new_inch
@@ -167,6 +169,12 @@ def parse_canon(canon: str, filename: str) -> Program:
             for i in range(6):
                 pos[i] += old[i] - new[i]
                 old[i] = new[i]
+        elif name == "USE_TOOL_LENGTH_OFFSET":
+            values = [float(item) for item in args.replace(",", " ").split()][:6]
+            if line != tool_changed_on:  # rs274 keeps the position when M6 is on the same line
+                for i in range(6):
+                    pos[i] -= values[i] - tool[i]  # the program position moves opposite to the offset
+            tool = values
         elif name == "SET_MOTION_CONTROL_MODE":
             parts = [item.strip() for item in args.split(",")]
             if "EXACT_STOP" in parts[0]:
@@ -182,6 +190,7 @@ def parse_canon(canon: str, filename: str) -> Program:
         elif name == "DWELL":
             items.append(Event(line, "dwell", seconds=_floats(args)[0], text="G4"))
         elif name == "CHANGE_TOOL":
+            tool_changed_on = line
             items.append(Event(line, "tool_change", text=f"M6 T{args}"))
         elif name in ("PROGRAM_STOP", "OPTIONAL_PROGRAM_STOP"):
             items.append(Event(line, "stop", text=name))
