@@ -10,6 +10,11 @@ Within a block the order of execution is LinuxCNC's: comments, feed mode, F, S, 
 spindle, coolant, G4, plane, units, cutter radius compensation, tool length, coordinate
 system, path control, distance modes, retract mode, G10/G28/G30/G92, motion, stops.
 
+The :class:`Interpreter` is assembled from mixins with one job each:
+:class:`~contourfeed.nc.control_flow.ControlFlowMixin` (o-words),
+:class:`~contourfeed.nc.fast_path.FastPathMixin` (plain motion lines) and
+:class:`~contourfeed.nc.cycles.CannedCycleMixin` (G73, G81-G83, G85, G89).
+
 Features that need a machine configuration or feedback (probing, threading, spindle-synced
 and lathe cycles, cutter radius compensation, feed per revolution) are rejected with an error
 naming the line and pointing to ``--frontend rs274``.
