@@ -1,0 +1,102 @@
+"""The NC front end: RS274/NGC text -> :class:`~contourfeed.nc.program.Program`.
+
+:func:`interpret` is the built-in interpreter (LinuxCNC 2.9 semantics, checked against
+``rs274`` on LinuxCNC's example programs); :mod:`contourfeed.nc.rs274_frontend` imports
+LinuxCNC's own ``rs274`` output instead, for programs that need what the built-in one rejects
+(cutter radius compensation, probing, threading and lathe cycles, splines, G84/G86-G88,
+feed per revolution).
+
+Modules: :mod:`~contourfeed.nc.lexer` (line cleaning), :mod:`~contourfeed.nc.expressions`
+(values and ``[ ]`` expressions), :mod:`~contourfeed.nc.fast_reader` (the same, accelerated),
+:mod:`~contourfeed.nc.parameters`, :mod:`~contourfeed.nc.blocks` (words of a line),
+:mod:`~contourfeed.nc.arcs`, :mod:`~contourfeed.nc.cycles`, :mod:`~contourfeed.nc.control_flow`
+(o-words), :mod:`~contourfeed.nc.source` (streamed lines), :mod:`~contourfeed.nc.interpreter`
+(modal state, execution).
+
+Documented bounds (``ResourceLimitError`` with the location, or LinuxCNC's own error):
+
+- expression brackets nest at most 64 deep;
+- any one o-word loop runs at most ``max_loop_iterations`` passes (default 1 000 000);
+- subroutine calls nest at most 64 deep;
+- a program has at most 20 000 000 lines, each at most 252 characters (LinuxCNC's limit);
+  the file is read in chunks of lines, never whole.
+
+Behaviour as ``rs274`` without options: block delete ``/`` is off (the line runs), no tool
+table unless ``tools`` is given, subroutine files ``name.ngc`` are looked up in the program's
+directory.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+
+from contourfeed.nc.control_flow import DEFAULT_MAX_ITERATIONS
+from contourfeed.nc.program import Event, Motion, PathControl, Program
+
+__all__ = ["Event", "Motion", "PathControl", "Program", "interpret", "interpret_file"]
+
+
+def interpret(
+    source: str | Path,
+    *,
+    filename: str | None = None,
+    max_loop_iterations: int = DEFAULT_MAX_ITERATIONS,
+    tools: Mapping[int, float] | None = None,
+) -> Program:
+    """Interpret program text.
+
+    Parameters
+    ----------
+    source : str or Path
+        The program text, or a :class:`~pathlib.Path` to a program file (then as
+        :func:`interpret_file`).
+    filename : str, optional
+        Name used in error messages and in :attr:`Program.source`.
+    max_loop_iterations : int
+        Bound on the passes of any one o-word loop.
+    tools : mapping of int to float, optional
+        Tool table, tool number -> Z length offset in mm (G43). Default: any tool, length 0.
+        ``contourfeed.nc.interpreter.RS274_DEFAULT_TOOLS_MM`` is the table of ``rs274``.
+
+    Returns
+    -------
+    Program
+        Motions and events in execution order, coordinates as LinuxCNC's canonical commands.
+
+    Raises
+    ------
+    contourfeed.errors.NCError
+        A program LinuxCNC would reject, or a feature the built-in interpreter does not support.
+    contourfeed.errors.ResourceLimitError
+        A documented bound was hit (expression depth, loop passes, call depth, program size).
+    """
+    from contourfeed.nc.interpreter import Interpreter
+    from contourfeed.nc.source import LineSource
+
+    if isinstance(source, Path):
+        return interpret_file(source, filename=filename, max_loop_iterations=max_loop_iterations, tools=tools)
+    lines = LineSource.from_text(source, filename)
+    return Interpreter(lines, max_loop_iterations=max_loop_iterations, tools=tools).run()
+
+
+def interpret_file(
+    path: str | Path,
+    *,
+    filename: str | None = None,
+    max_loop_iterations: int = DEFAULT_MAX_ITERATIONS,
+    tools: Mapping[int, float] | None = None,
+) -> Program:
+    """Interpret a program file, read line by line (see :func:`interpret`).
+
+    A call of a named subroutine the program does not define opens ``name.ngc`` in the
+    program's directory, as ``rs274`` does in its working directory.
+    """
+    from contourfeed.nc.interpreter import Interpreter
+    from contourfeed.nc.source import LineSource
+
+    lines, handle = LineSource.from_path(path, filename)
+    with handle:
+        return Interpreter(
+            lines, max_loop_iterations=max_loop_iterations, tools=tools, search_dirs=[Path(path).resolve().parent]
+        ).run()

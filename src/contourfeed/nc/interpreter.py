@@ -1,0 +1,856 @@
+"""The built-in RS274/NGC interpreter: modal state and block execution with LinuxCNC 2.9 rules.
+
+Positions are kept as LinuxCNC's canonical interface sees them: program coordinates (after
+the G5x and G92 offsets) in the units in force; the offsets themselves are kept in the
+numbered parameters where LinuxCNC keeps them (5211-5216 G92, 5221+20(n-1) G5x) and only
+matter for G53, G28/G30, G10 L20 and a change of coordinate system. A change of units
+converts the position and all stored offsets, as LinuxCNC's ``convert_length_units`` does.
+
+Within a block the order of execution is LinuxCNC's: comments, feed mode, F, S, T, M6,
+spindle, coolant, G4, plane, units, cutter radius compensation, tool length, coordinate
+system, path control, distance modes, retract mode, G10/G28/G30/G92, motion, stops.
+
+The :class:`Interpreter` is assembled from mixins with one job each:
+:class:`~contourfeed.nc.control_flow.ControlFlowMixin` (o-words),
+:class:`~contourfeed.nc.fast_path.FastPathMixin` (plain motion lines) and
+:class:`~contourfeed.nc.cycles.CannedCycleMixin` (G73, G81-G83, G85, G89).
+
+Features that need a machine configuration or feedback (probing, threading, spindle-synced
+and lathe cycles, cutter radius compensation, feed per revolution) are rejected with an error
+naming the line and pointing to ``--frontend rs274``.
+"""
+
+from __future__ import annotations
+
+import gc
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+from contourfeed.errors import NCError, ResourceLimitError, SourceLocation
+from contourfeed.nc.arcs import ArcError, center_from_offsets, center_from_radius
+from contourfeed.nc.blocks import Block, BlockError, read_block
+from contourfeed.nc.control_flow import DEFAULT_MAX_ITERATIONS, ControlFlowMixin, ControlState
+from contourfeed.nc.cycles import CannedCycleMixin
+from contourfeed.nc.expressions import ExpressionError, ValueReader
+from contourfeed.nc.fast_reader import FastReader
+from contourfeed.nc.codes import (
+    AXES,
+    AXES_AND_POLAR,
+    AXIS_INDEX,
+    COORD_SYSTEMS,
+    CYCLES,
+    MM_PER_INCH,
+    NORMALS,
+    PLANE_AXES,
+    PLANE_LETTERS,
+    PLANE_OFFSETS,
+    REJECTED_G,
+    RS274_DEFAULT_TOOLS_MM,  # noqa: F401 - re-exported: the table of rs274 for callers and tests
+)
+from contourfeed.nc.fast_path import _FAST_CODES, _FAST_LETTERS, FastPathMixin, new_event, new_motion
+from contourfeed.nc.lexer import raw_column
+from contourfeed.nc.parameters import ParameterError, Parameters
+from contourfeed.nc.program import Event, Motion, PathControl, Program
+from contourfeed.nc.source import LineSource
+
+_AXIS_LETTERS_POLAR = frozenset("xyzabc@^")
+_CHECKED_WORDS = frozenset("dehijklpqr")
+_CHECKED_ORDER = "dehijklpqr"
+#: LinuxCNC's messages for a word no code of the block uses.
+_UNUSED_WORD = {
+    "d": "D word with no G41, G41.1, G42, G42.1, G71, G71.1, G71.2 or G96 to use it",
+    "e": "E word with no G70, G76, M66, M67 or M68 to use it",
+    "h": "H word with no G43 or G76 to use it",
+    "i": "I word with no G2, G3, G5, G5.1, G10, G33.1, G76, or G87 to use it",
+    "j": "J word with no G2, G3, G5, G5.1, G10, G76 or G87 to use it",
+    "k": "K word with no G2, G3, G33, G33.1, G76, or G87 to use it",
+    "l": "L word with no G10, cutter compensation, canned cycle, digital/analog input, M98 or NURBS code",
+    "p": "P word with no G2 G3 G4 G10 G64 G5 G5.2 G76 G82 G86 G88 G89 or M50 M51 M52 M53 M62 M63 M64 M65 M66 "
+         "M98 or user M code to use it",
+    "q": "Q word with no G5, G10, G64, G73, G76, G83, M19, M66, M67, M68 or user M code that uses it",
+    "r": "R word with no g code that uses it",
+}
+
+
+class Interpreter(ControlFlowMixin, FastPathMixin, CannedCycleMixin):
+    """Interprets one program into a :class:`Program`.
+
+    Parameters
+    ----------
+    source : LineSource
+        The program's lines.
+    max_loop_iterations : int
+        Bound on the passes of any one o-word loop (ResourceLimitError when exceeded).
+    tools : mapping of int to float, optional
+        Tool table: tool number -> Z length offset in mm (used by G43). ``None`` (default):
+        every tool number is accepted and all lengths are zero. With a table, selecting a tool
+        that is not in it is an error, as in LinuxCNC (:data:`RS274_DEFAULT_TOOLS_MM` is the
+        table ``rs274`` uses without a tool file).
+    search_dirs : sequence of Path, optional
+        Where ``o<name> call`` of a subroutine not defined in the program looks for the file
+        ``name.ngc`` (as LinuxCNC's subroutine path). Motions of such a subroutine carry the
+        line of the call in the main program.
+    """
+
+    def __init__(
+        self,
+        source: LineSource,
+        *,
+        max_loop_iterations: int = DEFAULT_MAX_ITERATIONS,
+        tools: Mapping[int, float] | None = None,
+        search_dirs: Sequence[Path] | None = None,
+    ) -> None:
+        self.source = source
+        self.main_source = source
+        self.max_loop_iterations = max_loop_iterations
+        self.tools = tools
+        self.search_dirs = list(search_dirs) if search_dirs is not None else []
+        self.sub_files: dict[str, LineSource] = {}
+        self.handles: list[object] = []
+        self.call_line = 0  # line in the main file of the call into a subroutine file
+        self.params = Parameters(self._predefined)
+        self.reader = ValueReader(self.params)
+        self.fast_reader = FastReader(self.params)
+        self.control = ControlState()
+        self.items: list[Motion | Event] = []
+        self.pos: list[float] = [0.0] * 6
+        # the end tuple of the last fast-path motion and the list it was made from: the next
+        # motion's start shares it (fewer objects); any general block invalidates it
+        self._pos_tuple: tuple[float, ...] = (0.0,) * 6
+        self._pos_tuple_of: list[float] | None = self.pos
+        self.inch = False
+        self.absolute = True
+        self.arc_absolute = False
+        self.plane = 170
+        self.inverse_time = False
+        self.feed = 0.0
+        self.speed = 0.0
+        self.motion_mode: int | None = 800
+        self.previous_motion: int | None = 800
+        self.cycle_initial: float | None = None  # height when the canned cycle mode began
+        self.coord_system = 1
+        self.path_control = PathControl("G64", None, None)
+        self.retract_r = True  # G99: rs274 starts in R-plane retract mode
+        self.diameter_mode = False
+        self.cycle_r = 0.0
+        self.cycle_cc = 0.0
+        self.tool = 0
+        self.tool_length = 0.0
+        self.g92 = [0.0] * 6  # G92 offsets in force (parameters 5211-5216 keep them for G92.3)
+        self.selected_tool = 0
+        self.spindle_on = 0
+        self.saved_state: dict[str, object] | None = None
+        self.line_index = 0
+        self.ended = False
+        self.value = 0.0
+        self.value_returned = 0.0
+        self.params.numbered[5220] = 1.0
+
+    # ---------------------------------------------------------------- errors
+    def error(self, message: str, index: int | None = None, *, resource: bool = False) -> NCError:
+        col = 1 if index is None else raw_column(self.source.raw[self.line_index], index)
+        location = SourceLocation(self.source.filename, self.line_index + 1, col)
+        if resource:
+            return ResourceLimitError(message, location=location)
+        return NCError(message, location=location)
+
+    def unsupported(self, what: str, index: int | None) -> NCError:
+        return self.error(f"{what} is not supported by the built-in interpreter; use --frontend rs274", index)
+
+    # ---------------------------------------------------------------- predefined parameters
+    def _predefined(self, name: str) -> float | None:
+        if len(name) == 2 and name[1] in AXES:
+            return self.pos[AXES.index(name[1])]
+        table = {
+            "_metric": 0.0 if self.inch else 1.0,
+            "_imperial": 1.0 if self.inch else 0.0,
+            "_absolute": 1.0 if self.absolute else 0.0,
+            "_incremental": 0.0 if self.absolute else 1.0,
+            "_inverse_time": 1.0 if self.inverse_time else 0.0,
+            "_units_per_minute": 0.0 if self.inverse_time else 1.0,
+            "_units_per_rev": 0.0,
+            "_feed": self.feed,
+            "_rpm": self.speed,
+            "_line": float(self.line_index + 1),
+            "_plane": float(self.plane) / 10.0,
+            "_motion_mode": float(self.motion_mode or 0) / 10.0,
+            "_coord_system": float([k for k, v in COORD_SYSTEMS.items() if v == self.coord_system][0]) / 10.0,
+            "_current_tool": float(self.tool),
+            "_selected_tool": float(self.selected_tool),
+            "_current_pocket": float(self.tool),
+            "_selected_pocket": float(self.selected_tool),
+            "_ccomp": 40.0,
+            "_spindle_on": 1.0 if self.spindle_on else 0.0,
+            "_spindle_cw": 1.0 if self.spindle_on > 0 else 0.0,
+            "_value": self.value,
+            "_value_returned": self.value_returned,
+            "_call_level": float(len(self.control.frames)),
+            "_remap_level": 0.0,
+            "_task": 0.0,
+            "_vmajor": 2.0,
+            "_vminor": 9.0,
+            "_flood": 0.0,
+            "_mist": 0.0,
+            "_speed_override": 0.0,
+            "_feed_override": 0.0,
+            "_adaptive_feed": 0.0,
+            "_feed_hold": 0.0,
+            "_retract_r": 1.0 if self.retract_r else 0.0,
+            "_retract_old_z": 0.0 if self.retract_r else 1.0,
+            "_lathe_diameter_mode": 1.0 if self.diameter_mode else 0.0,
+            "_lathe_radius_mode": 0.0 if self.diameter_mode else 1.0,
+            "_spindle_css_mode": 0.0,
+            "_ijk_absolute_mode": 1.0 if self.arc_absolute else 0.0,
+            "_tool_offset": 0.0,
+        }
+        return table.get(name)
+
+    # ---------------------------------------------------------------- main loop
+    def run(self) -> Program:
+        """Interpret to the program end (M2, M30 or the closing %)."""
+        # The interpreter makes many small objects and no reference cycles: the cyclic garbage
+        # collector only costs time here (about a third of the run time on long programs).
+        # Afterwards the new objects (the result, long-lived by nature) go straight to the
+        # oldest generation instead of being scanned by the next young-generation collection;
+        # skipped if the caller uses gc.freeze itself.
+        collecting = gc.isenabled()
+        gc.disable()
+        try:
+            return self._run()
+        finally:
+            if collecting:
+                if gc.get_freeze_count() == 0:
+                    gc.freeze()
+                    gc.unfreeze()
+                gc.enable()
+            for handle in self.handles:
+                handle.close()  # type: ignore[attr-defined]
+
+    def _line(self) -> int:
+        """The main-program line that motions and events of the current block report."""
+        if self.source is self.main_source:
+            return self.line_index + 1
+        return self.call_line
+
+    def _run(self) -> Program:
+        control = self.control
+        index = 0
+        percent_started = False
+        first_seen = False
+        while True:
+            source = self.source
+            entries = source.entries
+            if index >= len(entries) and not source.fill(index):
+                self.line_index = max(index - 1, 0)
+                if control.skip is not None:
+                    skip = control.skip
+                    self.line_index = skip.start
+                    raise self.error(f"o{skip.label} {skip.reason} without matching {' / '.join(skip.targets)}")
+                if source is not self.main_source:
+                    raise self.error("Subroutine file ended inside the subroutine (no endsub)")
+                raise self.error("File ended with no percent sign or program end")
+            self.line_index = index
+            entry = entries[index]
+            if entry.__class__ is str:
+                # hot path: a plain line (no comments, flags, or line number)
+                if not entry:
+                    index += 1
+                    continue
+                first_seen = True
+                if control.skip is not None:
+                    index = self._skipping(entry, index) if entry[0] == "o" else index + 1  # type: ignore[index]
+                    continue
+                if entry[0] == "o":  # type: ignore[index]
+                    index = self._oword(entry, index)  # type: ignore[arg-type]
+                elif self._fast(entry):  # type: ignore[arg-type]
+                    # run the following plain lines without the outer loop's bookkeeping
+                    index += 1
+                    fast = self._fast
+                    count = len(entries)
+                    while index < count:
+                        entry = entries[index]
+                        if entry.__class__ is not str or not entry or entry[0] == "o":  # type: ignore[index]
+                            break
+                        self.line_index = index
+                        if not fast(entry):  # type: ignore[arg-type]
+                            break
+                        index += 1
+                    continue
+                else:
+                    self._general(entry, ())  # type: ignore[arg-type]
+                    index += 1
+                if self.ended:
+                    break
+                continue
+            line = entry if entry is not None else source.clean(index)
+            text = line.text
+            if line.percent and not line.block_delete:
+                if not first_seen:
+                    percent_started = True
+                    first_seen = True
+                    index += 1
+                    continue
+                if percent_started and control.skip is None:
+                    break
+                index += 1
+                continue
+            if text or line.comments:
+                first_seen = True
+            if control.skip is not None:
+                if text.startswith("o"):
+                    index = self._skipping(text, index)
+                else:
+                    index += 1
+                continue
+            if not text:
+                for comment in line.comments:
+                    self.items.append(new_event(self._line(), "comment", 0.0, comment))
+                index += 1
+                continue
+            if text[0] == "o":
+                index = self._oword(text, index)
+            elif not line.comments and self._fast(text):
+                index += 1
+                continue
+            else:
+                for comment in line.comments:
+                    self.items.append(new_event(self._line(), "comment", 0.0, comment))
+                if not self._fast(text):
+                    self._general(text, ())
+                index += 1
+            if self.ended:
+                break
+        return Program(self.main_source.filename, tuple(self.items))
+
+    def _general(self, text: str, comments: tuple[str, ...]) -> None:
+        """Read and execute one block with the full reader (any words, expressions)."""
+        for comment in comments:
+            self.items.append(new_event(self._line(), "comment", 0.0, comment))
+        if "#" in text or "[" in text:
+            block = self.fast_reader.read_block(text)
+            if block is not None:
+                self._assign(block)
+                g = block.g
+                if (not block.m and not self.diameter_mode and not self.inverse_time
+                        and block.words.keys() <= _FAST_LETTERS and (not g or (len(g) == 1 and g.get(1) in _FAST_CODES))):
+                    if self._fast_words(dict(block.words), g.get(1)):
+                        return
+                self._execute(block)
+                return
+        try:
+            block = read_block(text, self.reader)
+        except BlockError as error:
+            raise self.error(error.message, error.index) from None
+        except ExpressionError as error:
+            raise self.error(error.message, error.index, resource=error.resource) from None
+        self._assign(block)
+        self._execute(block)
+
+    def _assign(self, block: Block) -> None:
+        for key, value in block.assignments:
+            try:
+                if isinstance(key, int):
+                    self.params.set(key, value)
+                else:
+                    self.params.set_named(key, value)
+            except ParameterError as error:
+                raise self.error(str(error), 0) from None
+
+    def _execute(self, block: Block) -> None:
+        self._pos_tuple_of = None  # the general path may change the position in place
+        g = block.g
+        m = block.m
+        words = block.words
+        line = self._line()
+        if not g and not m and not words:
+            return
+        for group, code in g.items():
+            if code in REJECTED_G:
+                raise self.unsupported(REJECTED_G[code], block.g_where[group])
+        self._check_word_use(block)
+        # feed mode
+        if 5 in g:
+            inverse = g[5] == 930
+            if inverse != self.inverse_time:
+                self.feed = 0.0
+            self.inverse_time = inverse
+        if "f" in words:
+            if words["f"] < 0.0:
+                raise self.error("Negative F word found", block.where["f"])
+            if not self.inverse_time:
+                self.feed = words["f"]
+                self.items.append(Event(line, "feed_change", text=f"F{words['f']:g}"))
+        if "s" in words:
+            if words["s"] < 0.0:
+                raise self.error("Negative spindle speed used", block.where["s"])
+            self.speed = words["s"]
+            self.items.append(Event(line, "spindle", text=f"S{words['s']:g}"))
+        if "t" in words:
+            tool = words["t"]
+            if tool < 0 or tool != int(tool):
+                raise self.error("Negative tool id used" if tool < 0 else "Non-integer value for integer", block.where["t"])
+            if self.tools is not None and tool != 0 and int(tool) not in self.tools:
+                raise self.error(f"Requested tool {int(tool)} not found in the tool table", block.where["t"])
+            self.selected_tool = int(tool)
+        mcodes = m
+        if 6 in mcodes:
+            if mcodes[6] == 6:
+                self.tool = self.selected_tool
+                self.items.append(Event(line, "tool_change", text=f"M6 T{self.tool}"))
+            else:  # M61
+                if "q" not in words:
+                    raise self.error("Q word missing with M61", block.m_where[6])
+                tool = int(words["q"])
+                if self.tools is not None and tool != 0 and tool not in self.tools:
+                    raise self.error(f"Requested tool {tool} not found in the tool table", block.where["q"])
+                self.tool = self.selected_tool = tool
+        if 7 in mcodes:
+            code = mcodes[7]
+            self.spindle_on = {3: 1, 4: -1, 5: 0, 19: 0}[code]
+            self.items.append(Event(line, "spindle", text=f"M{code}"))
+        if 8 in mcodes:
+            self.items.append(Event(line, "coolant", text=f"M{mcodes[8]}"))
+        if 10 in mcodes:
+            self._modal_state_codes(mcodes[10], block)
+        # dwell
+        if g.get(0) == 40:
+            if "p" not in words:
+                raise self.error("Dwell time P word missing with G4", block.g_where[0])
+            if words["p"] < 0.0:
+                raise self.error("Negative P word used with G4", block.where["p"])
+            self.items.append(Event(line, "dwell", seconds=words["p"], text="G4"))
+        if 2 in g:
+            self.plane = g[2]
+        if 6 in g:
+            self._set_units(g[6] == 200)
+        # cutter compensation: only G40 is accepted (G41/G42 are rejected above)
+        if 8 in g:
+            self._tool_length(g[8], block)
+        if 12 in g:
+            self._set_coord_system(COORD_SYSTEMS[g[12]])
+        if 13 in g:
+            self._set_path_control(g[13], block)
+        if 3 in g:
+            self.absolute = g[3] == 900
+        if 4 in g:
+            self.arc_absolute = g[4] == 901
+        if 10 in g:
+            self.retract_r = g[10] == 990
+        if 15 in g:
+            self.diameter_mode = g[15] == 70
+        if 14 in g:
+            pass  # G96 / G97: spindle speed mode, no effect on the path
+        # non-modal codes using axis words
+        group0 = g.get(0)
+        axis_words = any(letter in words for letter in AXES_AND_POLAR)
+        if group0 in (100, 280, 300, 920, 921, 922, 923, 281, 301):
+            if 1 in g and axis_words and group0 in (100, 280, 300, 920):
+                raise self.error("Cannot use two g codes that both use axis values", block.g_where[1])
+            self._non_modal(group0, block)
+        # motion
+        self.previous_motion = self.motion_mode
+        if 1 in g:
+            self.motion_mode = g[1]
+            if g[1] != self.previous_motion:
+                self.cycle_initial = None  # a new motion mode forgets the cycle's initial level
+        motion = self.motion_mode
+        if group0 in (100, 280, 300, 920) or g.get(8) == 431:
+            pass  # the axis words went to the non-modal code or to G43.1
+        elif 1 in g or axis_words:
+            if motion == 800:
+                if axis_words:
+                    raise self.error("Cannot use axis values without a g code that uses them", 0)
+            else:
+                # an explicit G0/G1/cycle without axis words still moves (to where it is), as rs274
+                self._motion(motion, block, group0 == 530)
+        elif group0 == 530:
+            raise self.error("Must use G0 or G1 with G53", block.g_where[0])
+        # stops
+        if 4 in mcodes:
+            code = mcodes[4]
+            if code in (2, 30):
+                self.items.append(Event(line, "end", text=f"M{code}"))
+                self.ended = True
+            else:
+                self.items.append(Event(line, "stop", text=f"M{code}"))
+
+    def _tool_length(self, code: int, block: Block) -> None:
+        """G43 [H] / G49: the program Z moves by the change of the tool length offset."""
+        if code == 490:
+            new = 0.0
+        elif code == 431:
+            # G43.1: the length offset is given by the Z word (current units)
+            new = block.words.get("z", 0.0)
+        else:
+            tool = self.tool
+            if "h" in block.words:
+                tool = int(block.words["h"])
+            length_mm = (self.tools or {}).get(tool, 0.0)
+            new = length_mm / MM_PER_INCH if self.inch else length_mm
+        if 6 not in block.m:  # rs274 keeps the position when M6 is on the same line
+            self.pos[2] += self.tool_length - new
+        self.tool_length = new
+
+    def _check_word_use(self, block: Block) -> None:
+        """LinuxCNC's rule that every D E H I J K L P Q R word has a code that uses it."""
+        words = block.words
+        if not words.keys() & _CHECKED_WORDS:
+            return
+        g = block.g
+        m = set(block.m.values())
+        axis_words = not _AXIS_LETTERS_POLAR.isdisjoint(words)
+        motion = g.get(1, self.motion_mode if axis_words else None)
+        arc = motion in (20, 30)
+        cycle = motion in CYCLES
+        group0 = g.get(0)
+        uses = {
+            "e": bool(m & {66, 67, 68}),
+            "d": g.get(14) == 960,
+            "h": g.get(8) == 430,
+            "q": group0 == 100 or g.get(13) == 640 or motion in (730, 830) or bool(m & {61, 66, 67, 68}),
+            "p": arc or group0 in (40, 100) or g.get(13) == 640 or motion in (820, 890)
+            or bool(m & {50, 51, 52, 53, 62, 63, 64, 65, 66}),
+            "i": arc or group0 == 100, "j": arc or group0 == 100, "k": arc or group0 == 100,
+            "r": arc or cycle or group0 == 100,
+            "l": group0 == 100 or cycle or 66 in m,
+        }
+        for letter in _CHECKED_ORDER:
+            if letter in words and not uses[letter]:
+                raise self.error(_UNUSED_WORD[letter], block.where[letter])
+
+    def _modal_state_codes(self, code: int, block: Block) -> None:
+        if code == 70 or code == 73:
+            self.saved_state = {
+                "inch": self.inch, "absolute": self.absolute, "arc_absolute": self.arc_absolute,
+                "plane": self.plane, "inverse_time": self.inverse_time, "feed": self.feed,
+                "speed": self.speed, "path_control": self.path_control, "retract_r": self.retract_r,
+                "motion_mode": self.motion_mode,
+            }
+        elif code == 71:
+            self.saved_state = None
+        elif code == 72:
+            state = self.saved_state
+            if state is None:
+                raise self.error("Cannot restore modal state (M72): no state saved with M70", block.m_where[10])
+            self._set_units(bool(state["inch"]))
+            for key in ("absolute", "arc_absolute", "plane", "inverse_time", "feed", "speed",
+                        "path_control", "retract_r", "motion_mode"):
+                setattr(self, key, state[key])
+        elif 100 <= code <= 199:
+            raise self.error(f"Unknown m code used: M{code}", block.m_where[10])
+        # M62..M68 digital/analog outputs: no effect on the path
+
+    # ---------------------------------------------------------------- modal helpers
+    def _set_units(self, inch: bool) -> None:
+        if inch == self.inch:
+            return
+        factor = 1.0 / MM_PER_INCH if inch else MM_PER_INCH
+        for i in range(3):
+            self.pos[i] *= factor
+        numbered = self.params.numbered
+        for base in [5161, 5181, 5211] + [5221 + 20 * k for k in range(9)]:
+            for i in range(3):
+                numbered[base + i] *= factor
+        for i in range(3):
+            self.g92[i] *= factor
+        self.cycle_r *= factor
+        self.tool_length *= factor
+        self.cycle_cc *= factor
+        self.inch = inch
+
+    def _g5x(self, system: int) -> list[float]:
+        base = 5221 + 20 * (system - 1)
+        return self.params.numbered[base : base + 6]
+
+    def _tlo(self, axis: int) -> float:
+        """Tool length offset along one axis (Z only), program units."""
+        return self.tool_length if axis == 2 else 0.0
+
+    def _g92(self) -> list[float]:
+        return self.g92
+
+    def _set_coord_system(self, system: int) -> None:
+        old = self._g5x(self.coord_system)
+        new = self._g5x(system)
+        for i in range(6):
+            self.pos[i] += old[i] - new[i]
+        self.coord_system = system
+        self.params.numbered[5220] = float(system)
+
+    def _set_path_control(self, code: int, block: Block) -> None:
+        words = block.words
+        if code == 610:
+            self.path_control = PathControl("G61", None, None)
+        elif code == 611:
+            self.path_control = PathControl("G61.1", None, None)
+        else:
+            p = words.get("p")
+            q = words.get("q")
+            if p is not None and p < 0.0:
+                raise self.error("Negative P word used with G64", block.where["p"])
+            if q is not None and p is None:
+                q = None
+            self.path_control = PathControl("G64", p if p else None, q)
+
+    def _non_modal(self, code: int, block: Block) -> None:
+        words = block.words
+        where = block.where
+        pos = self.pos
+        numbered = self.params.numbered
+        if code == 100:
+            if "l" not in words:
+                raise self.error("Line number L missing with G10", block.g_where[0])
+            level = round(words["l"])
+            if level in (1, 10, 11):
+                return  # tool table entries: tool offsets are not applied
+            if level not in (2, 20):
+                raise self.error(f"Unsupported G10 L{level}", where["l"])
+            if "p" not in words:
+                raise self.error(f"P word missing with G10 L{level}", block.g_where[0])
+            system = round(words["p"])
+            if system == 0:
+                system = self.coord_system
+            if not 1 <= system <= 9:
+                raise self.error("P value out of range with G10 L2", where["p"])
+            base = 5221 + 20 * (system - 1)
+            g92 = self._g92()
+            active = self._g5x(self.coord_system)
+            before = self._g5x(system)
+            for i, letter in enumerate(AXES):
+                if letter not in words:
+                    continue
+                value = words[letter]
+                if level == 2:
+                    numbered[base + i] = value
+                else:
+                    # the current position becomes `value` in that system
+                    machine = pos[i] + active[i] + g92[i]
+                    numbered[base + i] = machine - value - g92[i]
+            if system == self.coord_system:
+                # the machine stays where it is: re-express the position in the changed system
+                after = self._g5x(system)
+                for i in range(6):
+                    pos[i] += before[i] - after[i]
+            return
+        if code in (280, 300):
+            home_base = 5161 if code == 280 else 5181
+            # rapid to the intermediate point (the current one without axis words), then the
+            # given axes (all without axis words) to the stored position
+            self._straight(block, self._target(words), rapid=True)
+            selected = [letter in words for letter in AXES]
+            if not any(selected):
+                selected = [True] * 6
+            offsets = self._g5x(self.coord_system)
+            g92 = self._g92()
+            target = list(pos)
+            for i in range(6):
+                if selected[i]:
+                    target[i] = numbered[home_base + i] - offsets[i] - g92[i] - self._tlo(i)
+            self._straight(block, target, rapid=True)
+            return
+        if code in (281, 301):
+            home_base = 5161 if code == 281 else 5181
+            offsets = self._g5x(self.coord_system)
+            g92 = self._g92()
+            for i in range(6):
+                numbered[home_base + i] = pos[i] + offsets[i] + g92[i] + self._tlo(i)
+            return
+        if code == 920:
+            if not any(letter in words for letter in AXES):
+                raise self.error("All axes missing with G92", block.g_where[0])
+            for i, letter in enumerate(AXES):
+                if letter in words:
+                    value = words[letter]
+                    if i == 0 and self.diameter_mode:
+                        value /= 2.0
+                    self.g92[i] = pos[i] + self.g92[i] - value
+                    numbered[5211 + i] = self.g92[i]
+                    pos[i] = value
+            numbered[5210] = 1.0
+            return
+        if code in (921, 922, 923):
+            # G92.1: offsets and parameters to zero; G92.2: offsets to zero, parameters kept;
+            # G92.3: offsets from the parameters
+            old = self.g92
+            new = list(numbered[5211:5217]) if code == 923 else [0.0] * 6
+            for i in range(6):
+                pos[i] += old[i] - new[i]
+            self.g92 = new
+            if code == 921:
+                numbered[5211:5217] = [0.0] * 6
+                numbered[5210] = 0.0
+            return
+
+    # ---------------------------------------------------------------- motion
+    def _target(self, words: dict[str, float]) -> list[float]:
+        pos = self.pos
+        target = pos[:]
+        absolute = self.absolute
+        for letter, value in words.items():
+            i = AXIS_INDEX.get(letter)
+            if i is None:
+                continue
+            if i == 0 and self.diameter_mode:
+                value /= 2.0
+            target[i] = value if absolute else pos[i] + value
+        if "@" in words or "^" in words:
+            # polar coordinates in the XY plane about the origin; G91 adds to the current ones
+            if "x" in words or "y" in words:
+                raise self.error("Cannot specify X or Y words with polar coordinates", 0)
+            radius = math.hypot(pos[0], pos[1])
+            theta = math.degrees(math.atan2(pos[1], pos[0]))
+            if absolute:
+                radius = words.get("@", radius)
+                theta = words.get("^", theta)
+            else:
+                radius += words.get("@", 0.0)
+                theta += words.get("^", 0.0)
+            target[0] = radius * math.cos(math.radians(theta))
+            target[1] = radius * math.sin(math.radians(theta))
+        return target
+
+    def _straight(self, block: Block, target: list[float], rapid: bool, feed: float | None = None) -> None:
+        start = tuple(self.pos)
+        self.items.append(
+            Motion(
+                self._line(),
+                "rapid" if rapid else "line",
+                start,  # type: ignore[arg-type]
+                tuple(target),  # type: ignore[arg-type]
+                None if rapid else (self.feed if feed is None else feed),
+                "inch" if self.inch else "mm",
+                path_control=self.path_control,
+                inverse_time=self.inverse_time and not rapid,
+            )
+        )
+        self.pos = list(target)
+
+    def _motion(self, motion: int, block: Block, g53: bool) -> None:
+        words = block.words
+        if motion in (0, 10):
+            if g53:
+                if not self.absolute:
+                    raise self.error("Cannot use G53 incremental", block.g_where[0])
+                offsets = self._g5x(self.coord_system)
+                g92 = self._g92()
+                target = list(self.pos)
+                for i, letter in enumerate(AXES):
+                    if letter in words:
+                        target[i] = words[letter] - offsets[i] - g92[i] - self._tlo(i)
+            else:
+                target = self._target(words)
+            if motion == 0:
+                self._straight(block, target, rapid=True)
+                return
+            feed = self._line_feed(block, target)
+            self._straight(block, target, rapid=False, feed=feed)
+            return
+        if g53:
+            raise self.error("Must use G0 or G1 with G53", block.g_where[0])
+        if motion in (20, 30):
+            self._arc(motion == 20, block.words, block.where)
+            return
+        if motion in CYCLES:
+            self._cycle(motion, block)
+            return
+        raise self.unsupported(f"G{motion / 10:g}", block.g_where.get(1))  # pragma: no cover
+
+    def _line_feed(self, block: Block, target: list[float]) -> float:
+        if self.inverse_time:
+            if "f" not in block.words:
+                raise self.error("F word missing with inverse time g1 move", 0)
+            length = math.dist(self.pos[:3], target[:3])
+            if length == 0.0:
+                length = math.dist(self.pos[3:], target[3:])
+            return block.words["f"] * length
+        if self.feed <= 0.0:
+            raise self.error("Cannot do g1 with zero feed rate", 0)
+        return self.feed
+
+    def _arc(self, clockwise: bool, words: dict[str, float], where: dict[str, int]) -> None:
+        plane = self.plane
+        first, second, axis = PLANE_AXES[plane]
+        off1, off2, forbidden, plane_name = PLANE_OFFSETS[plane]
+        if forbidden in words:
+            raise self.error(f"{forbidden.upper()} word given for arc in {plane_name} plane", where[forbidden])
+        has_r = "r" in words
+        has_ij = off1 in words or off2 in words
+        if not has_r and not has_ij:
+            raise self.error("R i j k words all missing for arc", 0)
+        if has_r and has_ij:
+            raise self.error("Mixed radius-ijk format for arc", where["r"])
+        letters = AXES[first], AXES[second]
+        if not (letters[0] in words or letters[1] in words):
+            if has_r:
+                raise self.error(
+                    f"{letters[0].upper()} and {letters[1].upper()} words missing for arc in {plane_name} plane", 0
+                )
+        turns = 1
+        if "p" in words:
+            p = words["p"]
+            if p != int(p) or p < 1:
+                raise self.error("P value not an integer with arc" if p != int(p) else "P value not a positive integer with arc", where["p"])
+            turns = int(p)
+        if self.inverse_time:
+            if "f" not in words:
+                raise self.error("F word missing with inverse time arc move", 0)
+        elif self.feed <= 0.0:
+            raise self.error("Cannot make arc with zero feed rate", 0)
+        target = self._target(words)
+        pos = self.pos
+        current = (pos[first], pos[second])
+        end = (target[first], target[second])
+        try:
+            if has_r:
+                center = center_from_radius(clockwise, current, end, words["r"], self.inch)
+            else:
+                c1 = words.get(off1, 0.0)
+                c2 = words.get(off2, 0.0)
+                if self.arc_absolute:
+                    center = (c1, c2)
+                else:
+                    center = (current[0] + c1, current[1] + c2)
+                center_from_offsets(clockwise, current, end, center, PLANE_LETTERS[plane], self.inch)
+        except ArcError as error:
+            raise self.error(str(error), 0) from None
+        center3 = [0.0, 0.0, 0.0]
+        center3[first] = center[0]
+        center3[second] = center[1]
+        center3[axis] = pos[axis]
+        if self.inverse_time:
+            feed = words["f"] * _arc_length(current, end, center, -turns if clockwise else turns, target[axis] - pos[axis])
+        else:
+            feed = self.feed
+        self.items.append(
+            new_motion(
+                self._line(), "arc", tuple(pos), tuple(target), feed, "inch" if self.inch else "mm",
+                tuple(center3), NORMALS[plane, clockwise], turns - 1,  # type: ignore[arg-type]
+                self.path_control, self.inverse_time,
+            )
+        )
+        self.pos = target
+
+
+    _cycle_q: float | None = None
+
+
+def _arc_length(
+    current: tuple[float, float], end: tuple[float, float], center: tuple[float, float], turn: int, dz: float
+) -> float:
+    """Helical arc length as LinuxCNC's ``find_arc_length`` (turn: signed rotation count)."""
+    radius = math.hypot(current[0] - center[0], current[1] - center[1])
+    alpha = math.atan2(current[1] - center[1], current[0] - center[0])
+    beta = math.atan2(end[1] - center[1], end[0] - center[0])
+    if turn > 0:
+        if beta <= alpha:
+            beta += 2.0 * math.pi
+        theta = beta - alpha + (turn - 1) * 2.0 * math.pi
+    else:
+        if alpha <= beta:
+            alpha += 2.0 * math.pi
+        theta = beta - alpha + (turn + 1) * 2.0 * math.pi
+    if dz == 0.0:
+        return radius * abs(theta)
+    return math.hypot(radius * theta, dz)
+
