@@ -110,3 +110,7 @@ class ConfigurationError(ContourfeedError):
 
 class OutputError(ContourfeedError):
     """An output that cannot or must not be written (exists without --force, failed verification)."""
+
+
+class InfeasibleError(ContourfeedError):
+    """No feed meets every limit at some place of the path (names block, line, s and the limit)."""

@@ -22,6 +22,7 @@ from contourfeed.errors import ContourfeedError
 COMMAND_MODULES: tuple[str, ...] = (
     "contourfeed.cli.parse_cmd",
     "contourfeed.cli.machines_cmd",
+    "contourfeed.cli.optimize_cmd",
 )
 
 EXIT_USER_ERROR = 2

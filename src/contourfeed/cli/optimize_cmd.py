@@ -1,0 +1,119 @@
+"""``contourfeed optimize``: the time-optimal feed of a whole program on a machine."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import click
+
+from contourfeed.errors import ConfigurationError, NCError, SourceLocation
+
+
+def _origin(text: str | None) -> tuple[float, float, float] | None:
+    """``X,Y,Z`` in mm -> metres."""
+    if text is None:
+        return None
+    parts = text.split(",")
+    try:
+        values = tuple(float(p) * 1e-3 for p in parts)
+    except ValueError:
+        values = ()
+    if len(values) != 3 or not all(abs(v) < float("inf") for v in values):
+        raise ConfigurationError(f"--origin {text!r}: expected X,Y,Z in mm, e.g. 0,0,-1000")
+    return values  # type: ignore[return-value]
+
+
+class _StageBar:
+    """A tqdm bar over the optimisation's stages on stderr (only on a terminal)."""
+
+    def __init__(self, enabled: bool) -> None:
+        self.bar = None
+        if enabled:
+            from tqdm import tqdm
+
+            from contourfeed.optimize import STAGES
+
+            self.bar = tqdm(total=len(STAGES), desc="optimize", unit="stage", file=sys.stderr, leave=False)
+        self.started = False
+
+    def __call__(self, stage: str) -> None:
+        if self.bar is None:
+            return
+        if self.started:
+            self.bar.update(1)
+        self.started = True
+        self.bar.set_postfix_str(stage)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+@click.command(
+    "optimize",
+    epilog="Example: contourfeed optimize part.ngc --machine hexaglide --report part.json",
+)
+@click.argument("program", type=click.Path(dir_okay=False))
+@click.option("--machine", "machine_name", default="hexaglide", show_default=True,
+              help="Built-in machine name or a machine definition file (TOML).")
+@click.option("--origin", default=None, metavar="X,Y,Z",
+              help="Machine coordinates (mm) of program zero [default: the working-volume centre].")
+@click.option("--corner-feed", type=float, default=None, metavar="F",
+              help="Feed (mm/min) allowed at corners that are not smoothed (G61, G61.1, --exact-stop) [default: 0, a stop].")
+@click.option("--blend-tolerance", type=float, default=None, metavar="T",
+              help="Blend tolerance (mm) at every G64 corner instead of the program's P.")
+@click.option("--exact-stop", is_flag=True, help="Treat every block as G61.1: no smoothing, stop at every corner.")
+@click.option("--blend-rapids", is_flag=True, help="Smooth corners with rapids instead of stopping at their ends.")
+@click.option("--grid-spacing", type=float, default=None, metavar="MM",
+              help="Largest grid spacing along a block (mm) [default: 2].")
+@click.option("--max-grid-points", type=int, default=None, metavar="N", help="Cap on the number of grid points.")
+@click.option("--report", "report_path", type=click.Path(dir_okay=False), default=None,
+              help="Write the report JSON here (atomically).")
+@click.option("--force", is_flag=True, help="Replace an existing report file.")
+@click.option("-q", "--quiet", is_flag=True, help="No progress bar, no summary.")
+def command(program: str, machine_name: str, origin: str | None, corner_feed: float | None,
+            blend_tolerance: float | None, exact_stop: bool, blend_rapids: bool, grid_spacing: float | None,
+            max_grid_points: int | None, report_path: str | None, force: bool, quiet: bool) -> None:
+    """Compute the time-optimal feed along an RS274/NGC PROGRAM on a machine.
+
+    One optimisation over the whole program: corners are smoothed where the program asks for
+    G64 P (or --blend-tolerance), bounded by the corner feed under G61/G61.1, rapids run as
+    fast as the machine allows and stop at their ends; dwells, tool changes, spindle commands
+    and the program end stop the motion. Prints the cycle time; --report writes the details.
+    """
+    from contourfeed.grid import DEFAULT_SPACING
+    from contourfeed.optimize import optimize_program
+    from contourfeed.outputs import check_writable, write_text
+
+    source = Path(program)
+    if not source.is_file():
+        raise ConfigurationError(f"PROGRAM {program!r}: no such file")
+    if source.stat().st_size == 0:
+        raise NCError("empty program (no blocks, no program end)", location=SourceLocation(program, 1, 1))
+    if report_path is not None:
+        check_writable(report_path, force=force, inputs=(program,))
+    for name, value in (("--corner-feed", corner_feed), ("--blend-tolerance", blend_tolerance),
+                        ("--grid-spacing", grid_spacing)):
+        if value is not None and not (value >= 0 if name == "--corner-feed" else value > 0):
+            raise ConfigurationError(f"{name} {value!r}: must be {'>= 0' if name == '--corner-feed' else 'positive'}")
+    bar = _StageBar(enabled=not quiet and sys.stderr.isatty())
+    try:
+        result = optimize_program(
+            program, machine_name, origin=_origin(origin),
+            corner_feed=None if corner_feed is None else corner_feed * 1e-3 / 60.0,
+            blend_tolerance=None if blend_tolerance is None else blend_tolerance * 1e-3,
+            exact_stop=exact_stop, blend_rapids=blend_rapids,
+            grid_spacing=DEFAULT_SPACING if grid_spacing is None else grid_spacing * 1e-3,
+            max_grid_points=max_grid_points, progress=bar,
+        )
+    finally:
+        bar.close()
+    result.raise_for_status()
+    if report_path is not None:
+        write_text(report_path, json.dumps(result.report(), indent=1) + "\n", force=force)
+    if not quiet:
+        click.echo(f"{program}: {result.duration:.4f} s on {result.machine.name} "
+                   f"({len(result.program.motions)} blocks, {result.grid.s.size} grid points, "
+                   f"feed blocks {result.feed_duration:.4f} s)")

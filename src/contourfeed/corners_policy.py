@@ -1,0 +1,203 @@
+"""Which corner strategy applies at each block transition, from the program's own path control.
+
+The program decides, per join, as LinuxCNC does (the path control of the block *before* the
+join); the API and the CLI can override:
+
+- G64 P tol: the corner is replaced by a smoothing block within tol (``blend_tolerance``
+  overrides tol; G64 without P uses :data:`contourfeed.path.DEFAULT_BLEND_TOLERANCE`);
+- G61 (exact path) and G61.1 (exact stop): no smoothing; the feed at the corner is bounded by
+  the corner feed (default 0: a stop; the paper's first strategy with ``corner_feed`` > 0);
+- ``exact_stop``: every corner is treated as G61.1 (no smoothing anywhere);
+- rapids (G0) run as fast as the machine allows and stop at both ends, unless
+  ``blend_rapids`` (then their corners are smoothed like any G64 corner);
+- an event that stops the motion (dwell, M0/M1, program end, tool change, spindle command:
+  :attr:`contourfeed.nc.Event.stops_motion`) forces sd = 0 at its place on the path; no
+  smoothing block crosses it.
+
+A change of programmed feed needs no bound here: the rows at both ends of the intervals meeting
+at a join are evaluated with each side's own feed, so the join point keeps the lower of the two
+and the feed has no step. Corners left on the smoothed path that no rule above covers (a G64
+corner that could not be blended, e.g. a near-reversal) get the corner feed as well; a change
+between rotary-only and translating motion (the path parameter changes its unit) always stops.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from contourfeed.errors import ConfigurationError
+from contourfeed.nc.program import Event, Motion, Program
+from contourfeed.path import DEFAULT_BLEND_TOLERANCE, Join, Path, Segment, classify_joins, smooth_corners
+
+
+@dataclass(frozen=True)
+class CornerPolicy:
+    """Overrides of the program's own corner strategies (SI units).
+
+    Parameters
+    ----------
+    corner_feed : float, optional
+        Upper bound on the path speed at a corner that is not smoothed (m/s; default 0).
+    blend_tolerance : float, optional
+        Blend tolerance (m) for every G64 corner, instead of the program's P value.
+    exact_stop : bool
+        Treat every block as G61.1: no smoothing, the corner feed at every corner.
+    blend_rapids : bool
+        Smooth corners with a rapid instead of stopping at the ends of rapids.
+    """
+
+    corner_feed: float | None = None
+    blend_tolerance: float | None = None
+    exact_stop: bool = False
+    blend_rapids: bool = False
+
+    def __post_init__(self) -> None:
+        if self.corner_feed is not None and not (np.isfinite(self.corner_feed) and self.corner_feed >= 0):
+            raise ConfigurationError(f"corner feed must be >= 0 (got {self.corner_feed!r})")
+        if self.blend_tolerance is not None and not (np.isfinite(self.blend_tolerance) and self.blend_tolerance > 0):
+            raise ConfigurationError(f"blend tolerance must be positive (got {self.blend_tolerance!r})")
+
+    @property
+    def corner_speed(self) -> float:
+        """The bound at an unsmoothed corner (m/s)."""
+        return 0.0 if self.corner_feed is None else float(self.corner_feed)
+
+
+@dataclass(frozen=True)
+class Stop:
+    """An event that stops the motion, placed before motion ``before_motion``.
+
+    Attributes
+    ----------
+    before_motion : int
+        Index in ``Program.motions`` of the first motion after the event.
+    event : Event
+    """
+
+    before_motion: int
+    event: Event
+
+
+@dataclass(frozen=True)
+class CornerBound:
+    """An upper bound on the path speed at a point of the (smoothed) path.
+
+    Attributes
+    ----------
+    point : int
+        Segment index whose start the bound applies to (``len(path)`` for the path's end).
+    s : float
+        Global path parameter (m).
+    sd_max : float
+        Largest path speed there (m/s).
+    reason : str
+        ``"G61"``, ``"G61.1"``, ``"exact stop"``, ``"corner"`` (unblended G64 corner),
+        ``"rapid"``, ``"rotary"`` or the stopping event's kind (``"dwell"``, ``"tool_change"``...).
+    line_before, line_after : int
+        Source lines on either side (0 where there is none).
+    angle : float
+        Turn of the tangent (rad; 0 for a stop on a smooth join).
+    """
+
+    point: int
+    s: float
+    sd_max: float
+    reason: str
+    line_before: int
+    line_after: int
+    angle: float
+
+    def to_json_dict(self) -> dict[str, object]:
+        return {"s_m": self.s, "line_before": self.line_before, "line_after": self.line_after,
+                "angle_deg": float(np.degrees(self.angle)), "sd_max_m_per_s": self.sd_max, "reason": self.reason}
+
+
+def stops(program: Program) -> tuple[Stop, ...]:
+    """The events that stop the motion, each with the index of the motion that follows it."""
+    out: list[Stop] = []
+    count = 0
+    for item in program.items:
+        if isinstance(item, Motion):
+            count += 1
+        elif item.stops_motion:
+            out.append(Stop(count, item))
+    return tuple(out)
+
+
+def _stop_between(stop_after: np.ndarray, block_before: int, block_after: int) -> bool:
+    """Whether a stop lies after motion ``block_before`` and at or before ``block_after``."""
+    i = np.searchsorted(stop_after, block_before, side="right")
+    return bool(i < stop_after.size and stop_after[i] <= block_after)
+
+
+def _merge_crosses_stop(program: Program, stop_after: np.ndarray) -> bool:
+    """Whether a G64 Q run could merge lines across a stopping event."""
+    motions = program.motions
+    for p in stop_after:
+        if 0 < p < len(motions):
+            a, b = motions[p - 1].path_control, motions[p].path_control
+            if a.naive_cam_tolerance is not None or b.naive_cam_tolerance is not None:
+                return True
+    return False
+
+
+def smooth_program_path(path: Path, program: Program, policy: CornerPolicy) -> Path:
+    """Replace the corners the program (and ``policy``) wants smoothed by smoothing blocks.
+
+    Stopping events are never crossed by a smoothing block or a G64 Q merge.
+    """
+    if policy.exact_stop:
+        return path
+    stop_after = np.array(sorted({stop.before_motion for stop in stops(program)}), dtype=np.int64)
+
+    def tolerance(join: Join, before: Segment, after: Segment) -> float | None:
+        if not policy.blend_rapids and (before.kind == "rapid" or after.kind == "rapid"):
+            return None
+        if before.info.control.mode != "G64":
+            return None
+        if _stop_between(stop_after, join.block_before, join.block_after):
+            return None
+        if policy.blend_tolerance is not None:
+            return policy.blend_tolerance
+        tol = before.info.control.tolerance
+        return DEFAULT_BLEND_TOLERANCE if tol is None else tol
+
+    return smooth_corners(path, tolerance, blend_rapids=policy.blend_rapids,
+                          merge=not _merge_crosses_stop(program, stop_after))
+
+
+def corner_bounds(path: Path, program: Program, policy: CornerPolicy) -> tuple[CornerBound, ...]:
+    """Upper bounds on sd at the joins of the (smoothed) path, one per bounded point.
+
+    The path's start and end are not listed (the solver starts and ends at rest anyway).
+    """
+    m = len(path)
+    bounds: dict[int, CornerBound] = {}
+
+    def add(point: int, sd_max: float, reason: str, angle: float) -> None:
+        old = bounds.get(point)
+        if old is not None and old.sd_max <= sd_max:
+            return
+        before = path.segments[point - 1].line if point > 0 else 0
+        after = path.segments[point].line if point < m else 0
+        bounds[point] = CornerBound(point, float(path.offsets[point]), sd_max, reason, before, after, angle)
+
+    for join in classify_joins(path):
+        before, after = path.segments[join.index], path.segments[join.index + 1]
+        point = join.index + 1
+        if before.rotary_only != after.rotary_only:
+            add(point, 0.0, "rotary", join.angle)
+        if not policy.blend_rapids and (before.kind == "rapid" or after.kind == "rapid"):
+            add(point, 0.0, "rapid", join.angle)
+        if join.kind == "corner":
+            mode = before.info.control.mode
+            reason = "exact stop" if policy.exact_stop else (mode if mode != "G64" else "corner")
+            add(point, policy.corner_speed, reason, join.angle)
+    last_block = np.array([seg.info.last_block for seg in path.segments], dtype=np.int64)
+    for stop in stops(program):
+        point = int(np.searchsorted(last_block, stop.before_motion, side="left"))
+        if 0 < point < m:
+            add(point, 0.0, stop.event.kind, 0.0)
+    return tuple(bounds[k] for k in sorted(bounds))

@@ -1,0 +1,311 @@
+"""The whole-program optimisation: one time-optimal feed over an entire NC program.
+
+The paper's overall routine (section 3.1): interpret the program, build its exact path in
+machine coordinates, apply the corner strategy of every block transition
+(:mod:`contourfeed.corners_policy`: smoothing blocks for G64 P, corner feed bounds for G61 and
+G61.1, stops at rapids' ends and at stopping events), lay the grid
+(:mod:`contourfeed.grid`, with points where an actuator reverses), evaluate the machine's path
+dynamics at both ends of every interval (:mod:`contourfeed.interval_dynamics`), build the rows
+(:mod:`contourfeed.program_rows`) and solve once, from rest at the program's start to rest at
+its end (:func:`contourfeed.topp.solve`).
+
+An infeasible problem is a result with ``status == "infeasible"`` and its place (block, source
+line, s); :meth:`OptimizationResult.raise_for_status` turns it into an
+:class:`~contourfeed.errors.InfeasibleError`. A pose the machine cannot take raises a
+:class:`~contourfeed.errors.KinematicsError` naming the block, the source line and the pose.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path as FilePath
+
+import numpy as np
+from numpy.typing import NDArray
+
+from contourfeed.block_times import block_durations
+from contourfeed.corners_policy import CornerBound, CornerPolicy, corner_bounds, smooth_program_path
+from contourfeed.errors import ConfigurationError, InfeasibleError, KinematicsError, SourceLocation
+from contourfeed.grid import DEFAULT_SPACING, Grid, build_grid, insert_reversals
+from contourfeed.interval_dynamics import evaluate_points, interval_terms
+from contourfeed.machines import load_machine
+from contourfeed.machines.base import Machine
+from contourfeed.nc.program import Motion, Program
+from contourfeed.path import Path, build_path
+from contourfeed.program_rows import program_rows
+from contourfeed.topp import BoundaryConditions, FeedProfile, solve
+
+FloatArray = NDArray[np.float64]
+
+#: Stages in the order they run (the progress callback receives these names).
+STAGES = ("parse", "path", "grid", "dynamics", "solve")
+
+Progress = Callable[[str], None]
+
+
+@dataclass(frozen=True)
+class BlockDuration:
+    """Time spent in one program block (motion) or event (dwell).
+
+    Attributes
+    ----------
+    line : int
+        Source line.
+    kind : str
+        ``"rapid"``, ``"line"``, ``"arc"`` or ``"dwell"``.
+    duration_s : float
+        Time in s (a motion's share of the smoothing blocks at its ends included).
+    """
+
+    line: int
+    kind: str
+    duration_s: float
+
+
+@dataclass(frozen=True)
+class OptimizationResult:
+    """The optimised feed of a whole program.
+
+    Attributes
+    ----------
+    program : Program
+    machine : Machine
+    path : Path
+        The path as optimised (smoothing blocks in place).
+    grid : Grid
+    profile : FeedProfile
+        sd, sdd and t along ``grid.s``.
+    block_durations : tuple of BlockDuration
+        One per motion block (in program order), then one per dwell.
+    corners : tuple of CornerBound
+        The bounds on sd at the path's joins (corners, rapids' ends, stops).
+    timing : dict
+        Wall time per stage (s): ``total_s``, ``parse_s``, ``path_s``, ``grid_s``,
+        ``dynamics_s``, ``solve_s``.
+    status, message : str
+        ``"optimal"`` or ``"infeasible"``, and what happened.
+    location : SourceLocation or None
+        Where the problem is infeasible (program file and source line).
+    """
+
+    program: Program
+    machine: Machine
+    path: Path
+    grid: Grid
+    profile: FeedProfile
+    block_durations: tuple[BlockDuration, ...]
+    corners: tuple[CornerBound, ...]
+    timing: dict[str, float]
+    status: str
+    message: str
+    location: SourceLocation | None = None
+    policy: CornerPolicy = field(default_factory=CornerPolicy)
+
+    @property
+    def success(self) -> bool:
+        return self.status == "optimal"
+
+    @property
+    def duration(self) -> float:
+        """Cycle time (s): motion plus dwells."""
+        return float(sum(b.duration_s for b in self.block_durations))
+
+    @property
+    def feed_duration(self) -> float:
+        """Time in G1/G2/G3 blocks (s), with their shares of smoothing blocks."""
+        return float(sum(b.duration_s for b in self.block_durations if b.kind in ("line", "arc")))
+
+    def raise_for_status(self) -> OptimizationResult:
+        """Return self if optimal, else raise :class:`InfeasibleError` with the place."""
+        if not self.success:
+            raise InfeasibleError(self.message, location=self.location)
+        return self
+
+    def report(self) -> dict[str, object]:
+        """The report JSON's content (see ``contourfeed optimize --report``)."""
+        return {
+            "program": self.program.source,
+            "machine": self.machine.name,
+            "status": self.status,
+            "blocks": len(self.program.motions),
+            "segments": len(self.path),
+            "grid_points": int(self.grid.s.size),
+            "reversal_points": int(self.grid.reversals),
+            "duration_s": self.duration,
+            "feed_duration_s": self.feed_duration,
+            "path_length_m": self.path.length,
+            "corner_strategy": {"corner_feed_m_per_s": self.policy.corner_speed,
+                                "blend_tolerance_m": self.policy.blend_tolerance,
+                                "exact_stop": self.policy.exact_stop, "blend_rapids": self.policy.blend_rapids},
+            "smoothing_blocks": sum(1 for seg in self.path.segments if seg.kind == "blend"),
+            "corners": [c.to_json_dict() for c in self.corners],
+            "block_durations": [{"line": b.line, "kind": b.kind, "duration_s": b.duration_s}
+                                for b in self.block_durations],
+            "timing": dict(self.timing),
+        }
+
+
+def _read_program(program: Program | str | os.PathLike[str]) -> Program:
+    if isinstance(program, Program):
+        return program
+    from contourfeed.nc import interpret_file
+
+    path = FilePath(program)
+    if not path.is_file():
+        raise ConfigurationError(f"program {str(program)!r}: no such file")
+    return interpret_file(path, filename=str(program))
+
+
+def _with_column(error: KinematicsError) -> KinematicsError:
+    """Errors of a block point at its first column (a block starts its line)."""
+    loc = error.location
+    if loc is not None and loc.line is not None and loc.col is None:
+        error.location = SourceLocation(loc.file, loc.line, 1)
+    return error
+
+
+def _segment_feeds(path: Path, segment: NDArray[np.int64]) -> FloatArray:
+    feeds = np.array([np.inf if seg.feed is None else seg.feed for seg in path.segments])
+    return feeds[segment]
+
+
+def _infeasible_location(result: FeedProfile, path: Path, grid: Grid, source: str | None) -> tuple[str, SourceLocation]:
+    loc = result.location
+    k = 0 if loc is None else min(max(int(loc.index), 0), grid.n_intervals - 1)
+    seg = path.segments[int(grid.segment[k])]
+    s = float(grid.s[k]) if loc is None else loc.s
+    limit = "" if loc is None else f", limit {loc.row}"
+    text = (f"no feasible feed: block {seg.info.block} ({seg.kind}, line {seg.line}), s = {s:.6g} m{limit}: "
+            f"{result.message}")
+    return text, SourceLocation(source, seg.line, 1)
+
+
+def optimize_program(
+    program: Program | str | os.PathLike[str],
+    machine: Machine | str = "hexaglide",
+    *,
+    origin: FloatArray | tuple[float, float, float] | None = None,
+    corner_feed: float | None = None,
+    blend_tolerance: float | None = None,
+    exact_stop: bool = False,
+    blend_rapids: bool = False,
+    grid_spacing: float = DEFAULT_SPACING,
+    max_grid_points: int | None = None,
+    jacobian_condition_limit: float | None = None,
+    progress: Progress | None = None,
+) -> OptimizationResult:
+    """Time-optimal feed along a whole NC program on a machine.
+
+    Parameters
+    ----------
+    program : Program or path-like
+        An interpreted program, or an NC file (read with the built-in interpreter).
+    machine : Machine or str
+        A machine object or a name/file for :func:`contourfeed.load_machine`.
+    origin : array_like (3,), optional
+        Machine coordinates (m) of program zero; default the centre of the working volume.
+    corner_feed : float, optional
+        Bound on sd (m/s) at corners that are not smoothed (G61, G61.1, exact stop); default 0.
+    blend_tolerance : float, optional
+        Blend tolerance (m) at every G64 corner instead of the program's P.
+    exact_stop : bool
+        Treat every block as G61.1 (no smoothing, the corner feed at every corner).
+    blend_rapids : bool
+        Smooth corners with rapids instead of stopping at the ends of rapids.
+    grid_spacing : float
+        Largest grid spacing along a segment (m), see :func:`contourfeed.grid.build_grid`.
+    max_grid_points : int, optional
+        Cap on the grid size (the spacing widens to fit).
+    jacobian_condition_limit : float, optional
+        Near-singularity bound passed to :func:`contourfeed.dynamics.path_dynamics`.
+    progress : callable, optional
+        Called with each stage's name (:data:`STAGES`) as it starts.
+
+    Returns
+    -------
+    OptimizationResult
+
+    Raises
+    ------
+    KinematicsError
+        A pose is unreachable or near-singular (names block, line, s and pose).
+    NCError, GeometryError, ConfigurationError
+        Bad program or options.
+    """
+    tick = progress or (lambda stage: None)
+    timing: dict[str, float] = {}
+    started = time.perf_counter()
+    clock = started
+
+    def lap(name: str) -> None:
+        nonlocal clock
+        now = time.perf_counter()
+        timing[f"{name}_s"] = now - clock
+        clock = now
+
+    tick("parse")
+    program = _read_program(program)
+    lap("parse")
+    tick("path")
+    machine = load_machine(machine)
+    policy = CornerPolicy(corner_feed=corner_feed, blend_tolerance=blend_tolerance,
+                          exact_stop=exact_stop, blend_rapids=blend_rapids)
+    if origin is None:
+        box = machine.working_volume
+        origin = 0.5 * (np.asarray(box.lower) + np.asarray(box.upper))
+    origin = np.asarray(origin, dtype=float).reshape(3)
+    if not np.all(np.isfinite(origin)):
+        raise ConfigurationError(f"origin must be finite (got {origin.tolist()})")
+    path = smooth_program_path(build_path(program, origin), program, policy)
+    if len(path) == 0:
+        raise ConfigurationError(f"{program.source}: the program has no motion of non-zero length")
+    corners = corner_bounds(path, program, policy)
+    lap("path")
+    tick("grid")
+    grid = build_grid(path, spacing=grid_spacing, max_points=max_grid_points)
+    lap("grid")
+    tick("dynamics")
+    source = program.source
+    try:
+        terms = interval_terms(machine, path, grid, source=source, jacobian_condition_limit=jacobian_condition_limit)
+
+        def slopes(s: FloatArray, segment: NDArray[np.int64]) -> tuple[FloatArray, FloatArray]:
+            values = evaluate_points(machine, path, s, segment, source=source,
+                                     jacobian_condition_limit=jacobian_condition_limit)
+            return values["dq"], values["ddq"]
+
+        segment_before = grid.segment
+        grid, split, roots = insert_reversals(grid, terms.dq, slopes)
+        if split.size:
+            root_terms = evaluate_points(machine, path, roots, segment_before[split],
+                                         source=source, jacobian_condition_limit=jacobian_condition_limit)
+            terms = terms.split(split, root_terms)
+    except KinematicsError as error:
+        raise _with_column(error) from None
+    rows = program_rows(machine, terms, _segment_feeds(path, grid.segment))
+    del terms
+    boundary = BoundaryConditions(sd_start=0.0, sd_end=0.0,
+                                  sd_max={int(grid.segment_start[c.point]): c.sd_max for c in corners})
+    lap("dynamics")
+    tick("solve")
+    profile = solve(grid.s, rows, boundary, curves=False)
+    del rows
+    lap("solve")
+    location = None
+    message = profile.message
+    if profile.success:
+        per_block = block_durations(path, grid, program, profile.t)
+    else:
+        message, location = _infeasible_location(profile, path, grid, source)
+        per_block = np.zeros(len(program.motions))
+    motions = program.motions
+    durations = [BlockDuration(m.line, m.kind, float(t)) for m, t in zip(motions, per_block)]
+    durations += [BlockDuration(item.line, "dwell", float(item.seconds))
+                  for item in program.items if not isinstance(item, Motion) and item.kind == "dwell"]
+    timing["total_s"] = time.perf_counter() - started
+    return OptimizationResult(program=program, machine=machine, path=path, grid=grid, profile=profile,
+                              block_durations=tuple(durations), corners=corners, timing=timing,
+                              status=profile.status, message=message, location=location, policy=policy)
