@@ -170,25 +170,29 @@ def find_reversals(
 ) -> FloatArray:
     """Roots of q'_j inside brackets [s0, s1] where q'_j(s0) = f0 and q'_j(s1) = f1 differ in sign.
 
-    Regula falsi start, then safeguarded Newton steps (q''_j is the derivative of q'_j), each
-    step kept inside the current bracket, which shrinks with every evaluation. Vectorised over
-    the K brackets; returns the roots (K,).
+    Regula falsi start, then Newton steps (q''_j is the derivative of q'_j); where a Newton
+    step leaves the current bracket (which shrinks with every evaluation) a secant step, else
+    bisection. Vectorised over the K brackets; returns the best point of each (K,).
     """
-    lo, hi, flo = s0.copy(), s1.copy(), f0.copy()
+    lo, hi, flo, fhi = s0.copy(), s1.copy(), f0.copy(), f1.copy()
     rows = np.arange(s0.size)
-    x = lo - flo * (hi - lo) / (f1 - flo)
+    x = lo - flo * (hi - lo) / (fhi - flo)
+    best, best_f = x.copy(), np.full(x.size, np.inf)
     for _ in range(steps):
         x = np.clip(x, lo, hi)
         dq, ddq = slopes(x, segment)
         fx, dfx = dq[rows, actuator], ddq[rows, actuator]
+        better = np.abs(fx) < best_f
+        best, best_f = np.where(better, x, best), np.where(better, np.abs(fx), best_f)
         same = np.sign(fx) == np.sign(flo)
-        lo = np.where(same, x, lo)
-        flo = np.where(same, fx, flo)
-        hi = np.where(same, hi, x)
+        lo, flo = np.where(same, x, lo), np.where(same, fx, flo)
+        hi, fhi = np.where(same, hi, x), np.where(same, fhi, fx)
         newton = x - fx / np.where(dfx != 0.0, dfx, np.inf)
-        inside = (newton > lo) & (newton < hi) & np.isfinite(newton)
-        x = np.where(inside, newton, 0.5 * (lo + hi))
-    return np.clip(x, lo, hi)
+        secant = lo - flo * (hi - lo) / np.where(fhi != flo, fhi - flo, np.inf)
+        inside = (newton >= lo) & (newton <= hi) & np.isfinite(newton)
+        fallback = np.where((secant > lo) & (secant < hi), secant, 0.5 * (lo + hi))
+        x = np.where(inside, newton, fallback)
+    return best
 
 
 def insert_reversals(grid: Grid, dq_ends: FloatArray, slopes: SlopeFunction,
