@@ -27,14 +27,15 @@ import numpy as np
 from numpy.typing import NDArray
 
 from contourfeed.block_times import block_durations
-from contourfeed.corners_policy import CornerBound, CornerPolicy, corner_bounds, smooth_program_path
+from contourfeed.corners_policy import CornerBound, CornerPolicy, corner_bounds
 from contourfeed.errors import ConfigurationError, InfeasibleError, KinematicsError, SourceLocation
 from contourfeed.grid import DEFAULT_SPACING, Grid, build_grid, insert_reversals
 from contourfeed.interval_dynamics import evaluate_points, interval_terms
 from contourfeed.machines import load_machine
 from contourfeed.machines.base import Machine
 from contourfeed.nc.program import Motion, Program
-from contourfeed.path import Path, build_path
+from contourfeed.path import Path
+from contourfeed.program_path import build_program_path
 from contourfeed.program_rows import program_rows
 from contourfeed.topp import BoundaryConditions, FeedProfile, solve
 
@@ -195,6 +196,7 @@ def optimize_program(
     grid_spacing: float = DEFAULT_SPACING,
     max_grid_points: int | None = None,
     jacobian_condition_limit: float | None = None,
+    workers: int | None = None,
     progress: Progress | None = None,
 ) -> OptimizationResult:
     """Time-optimal feed along a whole NC program on a machine.
@@ -221,6 +223,9 @@ def optimize_program(
         Cap on the grid size (the spacing widens to fit).
     jacobian_condition_limit : float, optional
         Near-singularity bound passed to :func:`contourfeed.dynamics.path_dynamics`.
+    workers : int, optional
+        Processes for building and smoothing the path of long programs
+        (:func:`contourfeed.program_path.build_program_path`; default: the CPUs available).
     progress : callable, optional
         Called with each stage's name (:data:`STAGES`) as it starts.
 
@@ -259,7 +264,7 @@ def optimize_program(
     origin = np.asarray(origin, dtype=float).reshape(3)
     if not np.all(np.isfinite(origin)):
         raise ConfigurationError(f"origin must be finite (got {origin.tolist()})")
-    path = smooth_program_path(build_path(program, origin), program, policy)
+    path = build_program_path(program, origin, policy, workers=workers)
     if len(path) == 0:
         raise ConfigurationError(f"{program.source}: the program has no motion of non-zero length")
     corners = corner_bounds(path, program, policy)
