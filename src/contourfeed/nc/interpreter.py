@@ -17,7 +17,9 @@ naming the line and pointing to ``--frontend rs274``.
 
 from __future__ import annotations
 
+import gc
 import math
+import re
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
@@ -34,6 +36,7 @@ from contourfeed.nc.control_flow import (
 )
 from contourfeed.nc.cycles import CycleError, drill_cycle
 from contourfeed.nc.expressions import ExpressionError, ValueReader
+from contourfeed.nc.fast_reader import FastReader
 from contourfeed.nc.lexer import raw_column
 from contourfeed.nc.parameters import ParameterError, Parameters
 from contourfeed.nc.program import Event, Motion, PathControl, Pose6, Program
@@ -49,6 +52,14 @@ RS274_DEFAULT_TOOLS_MM: dict[int, float] = {1: 0.511 * 25.4, 2: 0.1 * 25.4, 3: 1
 PLANE_AXES = {170: (0, 1, 2), 180: (2, 0, 1), 190: (1, 2, 0)}
 #: plane -> centre-offset letters for (first, second) and the forbidden one.
 PLANE_OFFSETS = {170: ("i", "j", "k", "xy"), 180: ("k", "i", "j", "xz"), 190: ("j", "k", "i", "yz")}
+#: plane -> upper-case letters of its first and second axis (messages).
+PLANE_LETTERS = {170: ("X", "Y"), 180: ("Z", "X"), 190: ("Y", "Z")}
+#: (plane, clockwise) -> unit normal about which the arc turns counter-clockwise.
+NORMALS = {
+    (170, False): (0.0, 0.0, 1.0), (170, True): (0.0, 0.0, -1.0),
+    (180, False): (0.0, 1.0, 0.0), (180, True): (0.0, -1.0, 0.0),
+    (190, False): (1.0, 0.0, 0.0), (190, True): (-1.0, 0.0, 0.0),
+}
 COORD_SYSTEMS = {540: 1, 550: 2, 560: 3, 570: 4, 580: 5, 590: 6, 591: 7, 592: 8, 593: 9}
 REJECTED_G = {
     51: "G5.1 quadratic B-spline", 50: "G5 cubic spline", 52: "G5.2 NURBS",
@@ -64,6 +75,72 @@ REJECTED_G = {
     432: "G43.2 additional tool length offset", 171: "G17.1 plane", 181: "G18.1 plane", 191: "G19.1 plane",
 }
 CYCLES = (730, 810, 820, 830, 850, 890)
+_FAST_LINE = re.compile(r"(?:[gxyzabcfijkr][-+]?(?:\d+\.?\d*|\.\d+))+")
+_FAST_WORD = re.compile(r"([gxyzabcfijkr])([-+]?(?:\d+\.?\d*|\.\d+))")
+_AXIS_LETTERS = frozenset("xyzabc")
+_AXIS_INDEX = {letter: i for i, letter in enumerate("xyzabc")}
+_ARC_LETTERS = frozenset("ijkr")
+_AXIS_LETTERS_POLAR = frozenset("xyzabc@^")
+_CHECKED_WORDS = frozenset("dehijklpqr")
+_CHECKED_ORDER = "dehijklpqr"
+#: LinuxCNC's messages for a word no code of the block uses.
+_UNUSED_WORD = {
+    "d": "D word with no G41, G41.1, G42, G42.1, G71, G71.1, G71.2 or G96 to use it",
+    "e": "E word with no G70, G76, M66, M67 or M68 to use it",
+    "h": "H word with no G43 or G76 to use it",
+    "i": "I word with no G2, G3, G5, G5.1, G10, G33.1, G76, or G87 to use it",
+    "j": "J word with no G2, G3, G5, G5.1, G10, G76 or G87 to use it",
+    "k": "K word with no G2, G3, G33, G33.1, G76, or G87 to use it",
+    "l": "L word with no G10, cutter compensation, canned cycle, digital/analog input, M98 or NURBS code",
+    "p": "P word with no G2 G3 G4 G10 G64 G5 G5.2 G76 G82 G86 G88 G89 or M50 M51 M52 M53 M62 M63 M64 M65 M66 "
+         "M98 or user M code to use it",
+    "q": "Q word with no G5, G10, G64, G73, G76, G83, M19, M66, M67, M68 or user M code that uses it",
+    "r": "R word with no g code that uses it",
+}
+_FAST_G = {"0": 0, "00": 0, "1": 10, "01": 10, "2": 20, "02": 20, "3": 30, "03": 30,
+           "0.0": 0, "1.0": 10, "2.0": 20, "3.0": 30}
+
+
+_MOTION_SLOTS = [getattr(Motion, name).__set__ for name in (
+    "line", "kind", "start", "end", "feed", "units", "center", "normal", "turns", "path_control", "inverse_time")]
+
+
+def new_motion(
+    line: int, kind: str, start: tuple[float, ...], end: tuple[float, ...], feed: float | None, units: str,
+    center: tuple[float, float, float] | None, normal: tuple[float, float, float] | None, turns: int,
+    path_control: PathControl, inverse_time: bool,
+    _new: object = Motion.__new__, _set: list = _MOTION_SLOTS,  # type: ignore[type-arg]
+) -> Motion:
+    """``Motion(...)`` with every field given, built without the frozen ``__init__``.
+
+    Equal to the normal constructor's result (tested); the frozen dataclass's ``__init__``
+    assigns each slot through ``object.__setattr__`` and costs about 1 us more per motion,
+    which is a sixth of the interpreter's time per line on long programs.
+    """
+    motion = _new(Motion)  # type: ignore[operator]
+    s = _set
+    s[0](motion, line)
+    s[1](motion, kind)
+    s[2](motion, start)
+    s[3](motion, end)
+    s[4](motion, feed)
+    s[5](motion, units)
+    s[6](motion, center)
+    s[7](motion, normal)
+    s[8](motion, turns)
+    s[9](motion, path_control)
+    s[10](motion, inverse_time)
+    return motion
+
+
+class _ZeroIndex(dict):  # type: ignore[type-arg]
+    """Word positions of a fast-path block: unknown, reported as column of the line start."""
+
+    def __missing__(self, key: object) -> int:
+        return 0
+
+
+_NO_POSITIONS = _ZeroIndex()
 ROTARY = (3, 4, 5)
 
 
@@ -105,6 +182,7 @@ class Interpreter:
         self.call_line = 0  # line in the main file of the call into a subroutine file
         self.params = Parameters(self._predefined)
         self.reader = ValueReader(self.params)
+        self.fast_reader = FastReader(self.params)
         self.control = ControlState()
         self.items: list[Motion | Event] = []
         self.pos: list[float] = [0.0] * 6
@@ -198,9 +276,15 @@ class Interpreter:
     # ---------------------------------------------------------------- main loop
     def run(self) -> Program:
         """Interpret to the program end (M2, M30 or the closing %)."""
+        # The interpreter makes many small objects and no reference cycles: the cyclic garbage
+        # collector only costs time here (about a third of the run time on long programs).
+        collecting = gc.isenabled()
+        gc.disable()
         try:
             return self._run()
         finally:
+            if collecting:
+                gc.enable()
             for handle in self.handles:
                 handle.close()  # type: ignore[attr-defined]
 
@@ -216,10 +300,9 @@ class Interpreter:
         percent_started = False
         first_seen = False
         while True:
-            self.line_index = index
             source = self.source
-            line = source.get(index)
-            if line is None:
+            entries = source.entries
+            if index >= len(entries) and not source.fill(index):
                 self.line_index = max(index - 1, 0)
                 if control.skip is not None:
                     skip = control.skip
@@ -228,6 +311,29 @@ class Interpreter:
                 if source is not self.main_source:
                     raise self.error("Subroutine file ended inside the subroutine (no endsub)")
                 raise self.error("File ended with no percent sign or program end")
+            self.line_index = index
+            entry = entries[index]
+            if entry.__class__ is str:
+                # hot path: a plain line (no comments, flags, or line number)
+                if not entry:
+                    index += 1
+                    continue
+                first_seen = True
+                if control.skip is not None:
+                    index = self._skipping(entry, index) if entry[0] == "o" else index + 1  # type: ignore[index]
+                    continue
+                if entry[0] == "o":  # type: ignore[index]
+                    index = self._oword(entry, index)  # type: ignore[arg-type]
+                elif self._fast(entry):  # type: ignore[arg-type]
+                    index += 1
+                    continue
+                else:
+                    self._general(entry, ())  # type: ignore[arg-type]
+                    index += 1
+                if self.ended:
+                    break
+                continue
+            line = entry if entry is not None else source.clean(index)
             text = line.text
             if line.percent and not line.block_delete:
                 if not first_seen:
@@ -254,21 +360,37 @@ class Interpreter:
                 continue
             if text[0] == "o":
                 index = self._oword(text, index)
+            elif not line.comments and self._fast(text):
+                index += 1
+                continue
             else:
                 for comment in line.comments:
                     self.items.append(Event(self._line(), "comment", text=comment))
-                try:
-                    block = read_block(text, self.reader)
-                except BlockError as error:
-                    raise self.error(error.message, error.index) from None
-                except ExpressionError as error:
-                    raise self.error(error.message, error.index, resource=error.resource) from None
-                self._assign(block)
-                self._execute(block)
+                if not self._fast(text):
+                    self._general(text, ())
                 index += 1
             if self.ended:
                 break
         return Program(self.main_source.filename, tuple(self.items))
+
+    def _general(self, text: str, comments: tuple[str, ...]) -> None:
+        """Read and execute one block with the full reader (any words, expressions)."""
+        for comment in comments:
+            self.items.append(Event(self._line(), "comment", text=comment))
+        if "#" in text or "[" in text:
+            block = self.fast_reader.read_block(text)
+            if block is not None:
+                self._assign(block)
+                self._execute(block)
+                return
+        try:
+            block = read_block(text, self.reader)
+        except BlockError as error:
+            raise self.error(error.message, error.index) from None
+        except ExpressionError as error:
+            raise self.error(error.message, error.index, resource=error.resource) from None
+        self._assign(block)
+        self._execute(block)
 
     def _assign(self, block: Block) -> None:
         for key, value in block.assignments:
@@ -553,6 +675,80 @@ class Interpreter:
             )
 
     # ---------------------------------------------------------------- block execution
+    def _fast(self, text: str) -> bool:
+        """Execute a plain line (G0-G3, axis, I J K R and F words, no expressions) directly.
+
+        Returns False, with no state changed, when the line needs the general path (any other
+        word, an expression, a rare mode, or an error to be reported with its column).
+        """
+        if _FAST_LINE.fullmatch(text) is None or self.diameter_mode or self.inverse_time:
+            return False
+        pairs = _FAST_WORD.findall(text)
+        words = dict(pairs)
+        if len(words) != len(pairs):
+            return False  # a repeated word: the general path reports it
+        code = None
+        if "g" in words:
+            code = _FAST_G.get(words.pop("g"))
+            if code is None:
+                return False
+        for letter in words:
+            words[letter] = float(words[letter])  # type: ignore[assignment]
+        motion = self.motion_mode if code is None else code
+        has_axis = not _AXIS_LETTERS.isdisjoint(words)
+        feed = words.get("f")
+        if feed is not None and feed < 0.0:  # type: ignore[operator]
+            return False
+        if motion == 10 or motion == 0:
+            if not _ARC_LETTERS.isdisjoint(words):
+                return False
+            if not has_axis and code is None:
+                if feed is None or len(words) > 1:
+                    return False
+            elif motion == 10 and (self.feed if feed is None else feed) <= 0.0:  # type: ignore[operator]
+                return False
+        elif motion == 20 or motion == 30:
+            if not has_axis and code is None:
+                return False
+        else:
+            return False
+        line = self.line_index + 1 if self.source is self.main_source else self.call_line
+        if feed is not None:
+            self.feed = feed  # type: ignore[assignment]
+            self.items.append(Event(line, "feed_change", text=f"F{feed:g}"))
+        if code is not None:
+            self.previous_motion = self.motion_mode
+            if code != self.motion_mode:
+                self.cycle_initial = None
+            self.motion_mode = code
+        else:
+            self.previous_motion = motion
+        if not has_axis and code is None:
+            return True
+        if motion >= 20:
+            self._arc(motion == 20, words, _NO_POSITIONS)  # type: ignore[arg-type]
+            return True
+        pos = self.pos
+        target = pos[:]
+        if self.absolute:
+            for letter, value in words.items():
+                i = _AXIS_INDEX.get(letter)
+                if i is not None:
+                    target[i] = value  # type: ignore[assignment]
+        else:
+            for letter, value in words.items():
+                i = _AXIS_INDEX.get(letter)
+                if i is not None:
+                    target[i] = pos[i] + value  # type: ignore[operator]
+        rapid = motion == 0
+        self.items.append(
+            new_motion(line, "rapid" if rapid else "line", tuple(pos), tuple(target),
+                       None if rapid else self.feed, "inch" if self.inch else "mm", None, None, 0,
+                       self.path_control, False)
+        )
+        self.pos = target
+        return True
+
     def _execute(self, block: Block) -> None:
         g = block.g
         m = block.m
@@ -563,6 +759,7 @@ class Interpreter:
         for group, code in g.items():
             if code in REJECTED_G:
                 raise self.unsupported(REJECTED_G[code], block.g_where[group])
+        self._check_word_use(block)
         # feed mode
         if 5 in g:
             inverse = g[5] == 930
@@ -685,6 +882,33 @@ class Interpreter:
         if 6 not in block.m:  # rs274 keeps the position when M6 is on the same line
             self.pos[2] += self.tool_length - new
         self.tool_length = new
+
+    def _check_word_use(self, block: Block) -> None:
+        """LinuxCNC's rule that every D E H I J K L P Q R word has a code that uses it."""
+        words = block.words
+        if not words.keys() & _CHECKED_WORDS:
+            return
+        g = block.g
+        m = set(block.m.values())
+        axis_words = not _AXIS_LETTERS_POLAR.isdisjoint(words)
+        motion = g.get(1, self.motion_mode if axis_words else None)
+        arc = motion in (20, 30)
+        cycle = motion in CYCLES
+        group0 = g.get(0)
+        uses = {
+            "e": bool(m & {66, 67, 68}),
+            "d": g.get(14) == 960,
+            "h": g.get(8) == 430,
+            "q": group0 == 100 or g.get(13) == 640 or motion in (730, 830) or bool(m & {61, 66, 67, 68}),
+            "p": arc or group0 in (40, 100) or g.get(13) == 640 or motion in (820, 890)
+            or bool(m & {50, 51, 52, 53, 62, 63, 64, 65, 66}),
+            "i": arc or group0 == 100, "j": arc or group0 == 100, "k": arc or group0 == 100,
+            "r": arc or cycle or group0 == 100,
+            "l": group0 == 100 or cycle or 66 in m,
+        }
+        for letter in _CHECKED_ORDER:
+            if letter in words and not uses[letter]:
+                raise self.error(_UNUSED_WORD[letter], block.where[letter])
 
     def _modal_state_codes(self, code: int, block: Block) -> None:
         if code == 70 or code == 73:
@@ -852,14 +1076,15 @@ class Interpreter:
     # ---------------------------------------------------------------- motion
     def _target(self, words: dict[str, float]) -> list[float]:
         pos = self.pos
-        target = list(pos)
+        target = pos[:]
         absolute = self.absolute
-        for i, letter in enumerate(AXES):
-            if letter in words:
-                value = words[letter]
-                if i == 0 and self.diameter_mode:
-                    value /= 2.0
-                target[i] = value if absolute else pos[i] + value
+        for letter, value in words.items():
+            i = _AXIS_INDEX.get(letter)
+            if i is None:
+                continue
+            if i == 0 and self.diameter_mode:
+                value /= 2.0
+            target[i] = value if absolute else pos[i] + value
         if "@" in words or "^" in words:
             # polar coordinates in the XY plane about the origin; G91 adds to the current ones
             if "x" in words or "y" in words:
@@ -915,7 +1140,7 @@ class Interpreter:
         if g53:
             raise self.error("Must use G0 or G1 with G53", block.g_where[0])
         if motion in (20, 30):
-            self._arc(motion == 20, block)
+            self._arc(motion == 20, block.words, block.where)
             return
         if motion in CYCLES:
             self._cycle(motion, block)
@@ -934,19 +1159,18 @@ class Interpreter:
             raise self.error("Cannot do g1 with zero feed rate", 0)
         return self.feed
 
-    def _arc(self, clockwise: bool, block: Block) -> None:
-        words = block.words
+    def _arc(self, clockwise: bool, words: dict[str, float], where: dict[str, int]) -> None:
         plane = self.plane
         first, second, axis = PLANE_AXES[plane]
         off1, off2, forbidden, plane_name = PLANE_OFFSETS[plane]
         if forbidden in words:
-            raise self.error(f"{forbidden.upper()} word given for arc in {plane_name} plane", block.where[forbidden])
+            raise self.error(f"{forbidden.upper()} word given for arc in {plane_name} plane", where[forbidden])
         has_r = "r" in words
         has_ij = off1 in words or off2 in words
         if not has_r and not has_ij:
             raise self.error("R i j k words all missing for arc", 0)
         if has_r and has_ij:
-            raise self.error("Mixed radius-ijk format for arc", block.where["r"])
+            raise self.error("Mixed radius-ijk format for arc", where["r"])
         letters = AXES[first], AXES[second]
         if not (letters[0] in words or letters[1] in words):
             if has_r:
@@ -957,7 +1181,7 @@ class Interpreter:
         if "p" in words:
             p = words["p"]
             if p != int(p) or p < 1:
-                raise self.error("P value not an integer with arc" if p != int(p) else "P value not a positive integer with arc", block.where["p"])
+                raise self.error("P value not an integer with arc" if p != int(p) else "P value not a positive integer with arc", where["p"])
             turns = int(p)
         if self.inverse_time:
             if "f" not in words:
@@ -978,25 +1202,22 @@ class Interpreter:
                     center = (c1, c2)
                 else:
                     center = (current[0] + c1, current[1] + c2)
-                center_from_offsets(clockwise, current, end, center, (letters[0].upper(), letters[1].upper()), self.inch)
+                center_from_offsets(clockwise, current, end, center, PLANE_LETTERS[plane], self.inch)
         except ArcError as error:
             raise self.error(str(error), 0) from None
         center3 = [0.0, 0.0, 0.0]
         center3[first] = center[0]
         center3[second] = center[1]
         center3[axis] = pos[axis]
-        normal = [0.0, 0.0, 0.0]
-        normal[axis] = -1.0 if clockwise else 1.0
         if self.inverse_time:
             feed = words["f"] * _arc_length(current, end, center, -turns if clockwise else turns, target[axis] - pos[axis])
         else:
             feed = self.feed
         self.items.append(
-            Motion(
-                self._line(), "arc", tuple(pos), tuple(target), feed,  # type: ignore[arg-type]
-                "inch" if self.inch else "mm",
-                center=tuple(center3), normal=tuple(normal), turns=turns - 1,  # type: ignore[arg-type]
-                path_control=self.path_control, inverse_time=self.inverse_time,
+            new_motion(
+                self._line(), "arc", tuple(pos), tuple(target), feed, "inch" if self.inch else "mm",
+                tuple(center3), NORMALS[plane, clockwise], turns - 1,  # type: ignore[arg-type]
+                self.path_control, self.inverse_time,
             )
         )
         self.pos = target
