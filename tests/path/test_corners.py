@@ -15,6 +15,7 @@ from contourfeed.path.corners import (
     DEFAULT_BLEND_TOLERANCE,
     MAX_BLEND_ANGLE,
     classify_joins,
+    corner_joins,
     merge_collinear,
     smooth_corners,
 )
@@ -23,7 +24,7 @@ from contourfeed.path.segments import HelicalArc
 
 from .checks import derivative_errors, speed_error
 
-G64 = PathControl("G64", 0.01, None)  # P0.01 mm
+G64 = PathControl("G64", 0.01, 0.0)  # P0.01 Q0 (mm): blending, no merging
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
@@ -156,6 +157,9 @@ def test_random_corners_blend_within_tolerance_and_g2(seed: int, tiny: bool) -> 
         gap, tangent, curvature = _joins_are_g2(smoothed)
         assert gap < 1e-12 and tangent < 1e-9 and curvature <= 1e-6
         assert all(j.kind != "corner" for j in classify_joins(smoothed))
+        # trimmed neighbours keep their form: an arc stays an arc
+        kept = [seg for seg in smoothed.segments if not isinstance(seg, Blend)]
+        assert [type(seg) for seg in kept] == [type(seg) for seg in path.segments]
         current = {"ratio": ratio, "gap": gap, "tangent": tangent, "curvature": curvature}
         worst = {k: max(v, current[k]) for k, v in worst.items()}
     print(f"seed {seed} tiny {tiny}: " + ", ".join(f"{k} {v:.3g}" for k, v in worst.items()))
@@ -207,7 +211,7 @@ def test_tiny_cam_polyline_is_blended_everywhere_within_tolerance() -> None:
     radius, count, tol = 5.0, 200, 0.001
     phi = np.linspace(0, count * 0.01, count + 1)
     pts = np.c_[radius * np.cos(phi), radius * np.sin(phi), np.zeros_like(phi)]
-    control = PathControl("G64", tol, None)
+    control = PathControl("G64", tol, 0.0)  # Q0: no merging
     motions = tuple(Motion(k + 1, "line", (*pts[k], 0, 0, 0), (*pts[k + 1], 0, 0, 0), 900.0, "mm",
                            path_control=control) for k in range(count))
     path = build_path(Program("cam.ngc", motions))
@@ -229,7 +233,7 @@ def test_exact_path_modes_keep_corners_and_list_them() -> None:
         path = build_path(program)
         smoothed = smooth_corners(path)
         assert len(smoothed) == 2
-        (join,) = [j for j in classify_joins(smoothed) if j.kind == "corner"]
+        (join,) = corner_joins(smoothed)
         assert join.angle == pytest.approx(math.radians(60.0), abs=1e-9)
         assert join.s == pytest.approx(path.segments[0].length)
         assert (join.line_before, join.line_after) == (1, 2)
@@ -275,8 +279,8 @@ def test_classification_of_joins() -> None:
     assert joins[4].angle == pytest.approx(math.pi)
 
 
-def _polyline_program(points: np.ndarray, q: float | None, feeds=None) -> Program:
-    control = PathControl("G64", 0.01, q)
+def _polyline_program(points: np.ndarray, q: float | None, feeds=None, p: float | None = 0.01) -> Program:
+    control = PathControl("G64", p, q)
     feeds = feeds if feeds is not None else [600.0] * (len(points) - 1)
     return Program("q.ngc", tuple(Motion(k + 1, "line", (*points[k], 0, 0, 0), (*points[k + 1], 0, 0, 0), feeds[k],
                                          "mm", path_control=control) for k in range(len(points) - 1)))
@@ -295,8 +299,10 @@ def test_naive_cam_merges_nearly_collinear_lines_within_q() -> None:
     dist = _polyline_distance(points * 1e-3, poly, cKDTree(poly))
     assert dist.max() <= q * 1e-3
     assert merged.segments[0].block == 0 and merged.segments[-1].info.last_block == 299
-    # without Q, or across a feed change, nothing merges there
-    assert len(merge_collinear(build_path(_polyline_program(points, None)))) == 300
+    # G64 P without Q merges with Q = P (LinuxCNC); plain G64, or across a feed change, does not
+    with_p = merge_collinear(build_path(_polyline_program(points, None, p=q)))
+    assert [seg.info.last_block for seg in with_p.segments] == [seg.info.last_block for seg in merged.segments]
+    assert len(merge_collinear(build_path(_polyline_program(points, None, p=None)))) == 300
     feeds = [600.0] * 100 + [300.0] * 200
     assert len(merge_collinear(build_path(_polyline_program(points, q, feeds)))) >= 3
 
@@ -321,3 +327,24 @@ def test_line_blend_deviation_formula_matches_the_sampled_measure() -> None:
         assert sampled <= formula * (1 + 1e-6)
         worst = max(worst, abs(sampled / formula - 1))
     assert worst < 1e-3
+
+
+def test_merged_and_smoothed_polyline_stays_within_p_plus_q() -> None:
+    rng = np.random.default_rng(21)
+    x = np.linspace(0, 20, 401)
+    points = np.c_[x, 3 * np.sin(x / 3) + rng.uniform(-2e-3, 2e-3, x.size), 0.1 * np.cos(x)]
+    p_tol, q_tol = 0.01, 0.005
+    path = build_path(_polyline_program(points, q_tol, p=p_tol))
+    smoothed = smooth_corners(path)
+    assert len(merge_collinear(path)) < len(path)
+    gap, tangent, curvature = _joins_are_g2(smoothed)
+    assert gap < 1e-12 and tangent < 1e-9 and curvature <= 1e-6
+    assert not corner_joins(smoothed)
+    s = np.linspace(0, smoothed.length, 40001)
+    pts, _, _ = smoothed.evaluate(s)
+    programmed = points * 1e-3
+    dense = np.vstack([np.linspace(programmed[k], programmed[k + 1], 20, endpoint=False)
+                       for k in range(len(programmed) - 1)] + [programmed[-1:]])
+    there = _polyline_distance(pts[:, :3], dense, cKDTree(dense))
+    back = _polyline_distance(programmed, pts[:, :3], cKDTree(pts[:, :3]))
+    assert max(there.max(), back.max()) <= (p_tol + q_tol) * 1e-3

@@ -6,7 +6,8 @@ breakpoints (Gauss-Legendre quadrature per panel, panels doubled until the total
 to ``1e-15`` relative) and, for each requested ``s``, Newton's method on
 ``s(t) - s = 0`` started from the table's linear interpolation. Both the quadrature and the
 inversion converge to machine precision, so ``x(t(s))`` is an arc-length parameterisation to
-about ``1e-13`` relative, enough for finite-difference checks at ``1e-7``.
+about ``1e-13`` relative (|x'| = 1 to 1e-15 by construction), enough for finite-difference
+checks at ``1e-7``.
 """
 
 from __future__ import annotations
@@ -23,8 +24,10 @@ FloatArray = NDArray[np.float64]
 _NODES, _WEIGHTS = np.polynomial.legendre.leggauss(16)
 _MAX_PANELS = 1024
 _NEWTON_ITERATIONS = 40
-_NEWTON_TOLERANCE = 1e-15
-"""Newton stops once |s(t) - s| <= this times the curve length (then one more step is taken)."""
+_NEWTON_TOLERANCE = 1e-8
+"""Newton takes a last step once |s(t) - s| <= this times the curve length: with quadratic
+convergence (the speed varies by O(1) over the parameter range) that step leaves an error of
+order 1e-16 of the length."""
 
 
 class ArcLengthTable:
@@ -56,6 +59,18 @@ class ArcLengthTable:
         self.breaks: FloatArray = breaks
         self.cumulative: FloatArray = np.concatenate(([0.0], np.cumsum(lengths)))
         self.length = float(self.cumulative[-1])
+
+    @classmethod
+    def from_table(
+        cls, speed: Callable[[FloatArray], FloatArray], breaks: FloatArray, cumulative: FloatArray
+    ) -> ArcLengthTable:
+        """A table computed elsewhere (e.g. for many curves at once) with the same accuracy."""
+        table = object.__new__(cls)
+        table._speed = speed
+        table.breaks = breaks
+        table.cumulative = cumulative
+        table.length = float(cumulative[-1])
+        return table
 
     def _integral(self, a: FloatArray, b: FloatArray) -> FloatArray:
         """Gauss-Legendre integral of the speed over [a, b], elementwise; a, b (N,)."""

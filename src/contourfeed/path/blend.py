@@ -15,9 +15,11 @@ length (x' has a unit translational part, x'' a translational part normal to it)
 ``lam = |B - A|`` (translational chord). With q'' having no tangential component the
 derivatives w.r.t. arc length at the ends equal x'_A, x''_A and x'_B, x''_B exactly (G2 in
 position, tangent, curvature; orientation rate and its derivative continuous too). The chord
-as the parameter speed keeps |q'| within a few percent of ``lam`` for every corner up to
-near-reversals (measured: min |q'| / lam >= 0.97 for turns up to 179.9 degrees), so the curve
-never approaches a cusp and its arc length is a well-conditioned function of u.
+as the parameter speed keeps |q'| close to ``lam`` for every corner up to near-reversals
+(between two lines: min |q'| / lam >= 0.97 for turns up to 179.9 degrees, where the other
+choices tried, lam = 0.5 d ... 2 d, fall below 0.01 and reach curvatures 50 to 250 times
+higher), so the curve never approaches a cusp and its arc length is a well-conditioned
+function of u. A blend's feed is the lower of its neighbours' feeds.
 
 The blend's parameter is its arc length: s(u) is tabulated by Gauss-Legendre quadrature and
 inverted by Newton's method (``contourfeed.path.arclength``, exact to about 1e-13), and
@@ -32,6 +34,8 @@ from __future__ import annotations
 import numpy as np
 
 from contourfeed.errors import GeometryError
+from contourfeed.path.arclength import _NODES as _GAUSS_NODES
+from contourfeed.path.arclength import _WEIGHTS as _GAUSS_WEIGHTS
 from contourfeed.path.arclength import ArcLengthTable
 from contourfeed.path.segments import FloatArray, Segment, SegmentInfo
 
@@ -56,6 +60,21 @@ def polynomial_derivatives(coefficients: FloatArray, u: FloatArray) -> tuple[Flo
     dq = (k * u ** np.maximum(k - 1, 0)) @ coefficients
     ddq = (k * (k - 1) * u ** np.maximum(k - 2, 0)) @ coefficients
     return q, dq, ddq
+
+
+_BATCH_PANELS = 4
+"""Batched tables compare 4 and 8 Gauss-Legendre panels; a blend whose totals differ by more
+than 1e-15 relative gets an adaptive table of its own."""
+_BATCH_CHUNK = 512
+
+
+def _horner_speed(velocity: FloatArray, u: FloatArray) -> FloatArray:
+    """|q'_xyz(u)| for K curves with velocity coefficients (K, 5, 3) (highest power first) at u (N,): (K, N)."""
+    c = velocity[:, :, :, None]
+    xyz = c[:, 0] * u + c[:, 1]
+    for k in range(2, 5):
+        xyz = xyz * u + c[:, k]
+    return np.sqrt(np.einsum("kdn,kdn->kn", xyz, xyz))
 
 
 class Blend(Segment):
@@ -96,6 +115,79 @@ class Blend(Segment):
         self._offset = 0.0
         # the end states are the neighbours' own (G2 by construction): no Newton solve needed
         self._ends = (np.stack([a, b]), np.stack([da, db]), np.stack([dda, ddb]))
+
+    @classmethod
+    def many(
+        cls,
+        start_states: tuple[FloatArray, FloatArray, FloatArray],
+        end_states: tuple[FloatArray, FloatArray, FloatArray],
+        infos: list[SegmentInfo],
+        trims: FloatArray,
+    ) -> list[Blend]:
+        """Blends for K corners at once (same result as K constructor calls, vectorised).
+
+        Parameters
+        ----------
+        start_states, end_states : tuple of 3 arrays (K, 6)
+            (x, x', x'') at the trim points A and B of every corner.
+        infos : list of K SegmentInfo
+        trims : ndarray (K, 2)
+            Trim lengths before and after each corner (m).
+        """
+        a, da, dda = (np.asarray(v, dtype=float).reshape(-1, 6) for v in start_states)
+        b, db, ddb = (np.asarray(v, dtype=float).reshape(-1, 6) for v in end_states)
+        k = len(a)
+        chord = np.linalg.norm(b[:, :3] - a[:, :3], axis=1)
+        if np.any(chord <= 0.0):
+            raise GeometryError(f"blend between coincident points (block {infos[int(np.argmin(chord))].block})")
+        lam = chord[:, None]
+        rhs = np.stack([b - a - lam * da - 0.5 * lam**2 * dda, lam * db - lam * da - lam**2 * dda,
+                        lam**2 * ddb - lam**2 * dda], axis=1)  # (K, 3, 6)
+        coefficients = np.concatenate(
+            [a[:, None], (lam * da)[:, None], (0.5 * lam**2 * dda)[:, None], np.einsum("ij,kjd->kid", _HERMITE_INVERSE, rhs)],
+            axis=1,
+        )
+        velocity = (np.arange(1, 6)[None, :, None] * coefficients[:, 1:, :3])[:, ::-1].copy()
+        # arc-length tables of 8 and 16 panels for all at once; the few whose totals disagree get
+        # the adaptive table of their own
+        coarse_panels, fine_panels = _BATCH_PANELS, 2 * _BATCH_PANELS
+        fine = np.empty((k, fine_panels))
+        coarse_total = np.empty(k)
+        node_sets = {}
+        for panels in (coarse_panels, fine_panels):
+            edges = np.linspace(0.0, 1.0, panels + 1)
+            node_sets[panels] = ((0.5 * (edges[:-1] + edges[1:]))[:, None] + (0.5 / panels) * _GAUSS_NODES).reshape(-1)
+        for lo in range(0, k, _BATCH_CHUNK):  # chunks keep the node arrays in cache
+            hi = min(k, lo + _BATCH_CHUNK)
+            for panels, nodes in node_sets.items():
+                speed = _horner_speed(velocity[lo:hi], nodes).reshape(hi - lo, panels, -1)
+                lengths = (0.5 / panels) * (speed @ _GAUSS_WEIGHTS)
+                if panels == fine_panels:
+                    fine[lo:hi] = lengths
+                else:
+                    coarse_total[lo:hi] = lengths.sum(axis=1)
+        total_fine = fine.sum(axis=1)
+        converged = (np.abs(total_fine - coarse_total) <= 1e-15 * total_fine) & np.all(fine > 0.0, axis=1)
+        breaks = np.linspace(0.0, 1.0, fine_panels + 1)
+        cumulative = np.concatenate([np.zeros((k, 1)), np.cumsum(fine, axis=1)], axis=1)
+        end_x, end_dx, end_ddx = np.stack([a, b], axis=1), np.stack([da, db], axis=1), np.stack([dda, ddb], axis=1)
+        blends = []
+        for j in range(k):
+            blend = object.__new__(cls)
+            blend.coefficients = coefficients[j]
+            blend.chord = float(chord[j])
+            blend._velocity = velocity[j]
+            if converged[j]:
+                blend._table = ArcLengthTable.from_table(blend._speed, breaks, cumulative[j])
+            else:
+                blend._table = ArcLengthTable(blend._speed, 0.0, 1.0)
+            blend.length = blend._table.length
+            blend.info = infos[j]
+            blend.trim = (float(trims[j, 0]), float(trims[j, 1]))
+            blend._offset = 0.0
+            blend._ends = (end_x[j], end_dx[j], end_ddx[j])
+            blends.append(blend)
+        return blends
 
     def _speed(self, u: FloatArray) -> FloatArray:
         u = np.asarray(u, dtype=float)

@@ -10,6 +10,7 @@ Zero-length blocks are skipped and recorded in ``Path.skipped``.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -38,11 +39,23 @@ def _pose(values: tuple[float, ...], scale: float, origin: FloatArray) -> FloatA
 
 
 def _control(control: PathControl, scale: float) -> Control:
+    """Path control in m. G64 P without Q merges with Q = P, as LinuxCNC does (its ``rs274``
+    prints ``SET_NAIVECAM_TOLERANCE(P)`` for ``G64 P``; for plain G64 it sets 0, no merging)."""
+    naive = control.naive_cam_tolerance
+    if naive is None and control.mode == "G64":
+        naive = control.tolerance
     return Control(
         mode=control.mode,
         tolerance=None if control.tolerance is None else control.tolerance * scale,
-        naive_cam_tolerance=None if control.naive_cam_tolerance is None else control.naive_cam_tolerance * scale,
+        naive_cam_tolerance=None if naive is None or naive <= 0.0 else naive * scale,
     )
+
+
+def _on_axis(pose: FloatArray, center: FloatArray, normal: FloatArray) -> bool:
+    """Whether a pose lies on the arc axis (within ZERO_LENGTH)."""
+    n = normal / max(float(np.linalg.norm(normal)), 1e-300)
+    radial = pose[:3] - center
+    return float(np.linalg.norm(radial - (radial @ n) * n)) <= ZERO_LENGTH
 
 
 def segment_from_motion(motion: Motion, block: int, origin: FloatArray, source: str | None = None) -> Segment | None:
@@ -80,7 +93,14 @@ def segment_from_motion(motion: Motion, block: int, origin: FloatArray, source: 
         if motion.center is None or motion.normal is None:
             raise GeometryError("arc without centre or axis", location=SourceLocation(source, motion.line))
         center = np.asarray(motion.center, dtype=float) * scale + origin
-        return HelicalArc(start, end, center, np.asarray(motion.normal, dtype=float), motion.turns, info)
+        normal = np.asarray(motion.normal, dtype=float)
+        if _on_axis(start, center, normal) and _on_axis(end, center, normal):
+            # a "helix" of zero radius (e.g. rs274's rounded output of a plunge circle): a line
+            # along the axis is the same motion
+            if float(np.linalg.norm(delta)) <= ZERO_LENGTH:
+                return None
+            return Line(start, end, replace(info, kind="line"))
+        return HelicalArc(start, end, center, normal, motion.turns, info)
     if float(np.linalg.norm(delta[:3])) <= ZERO_LENGTH and float(np.linalg.norm(delta[3:])) <= ZERO_LENGTH:
         return None
     return Line(start, end, info)
