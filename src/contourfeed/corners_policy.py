@@ -126,27 +126,18 @@ def stops(program: Program) -> tuple[Stop, ...]:
     return tuple(out)
 
 
-def _stop_between(stop_after: np.ndarray, block_before: int, block_after: int) -> bool:
-    """Whether a stop lies after motion ``block_before`` and at or before ``block_after``."""
-    i = np.searchsorted(stop_after, block_before, side="right")
-    return bool(i < stop_after.size and stop_after[i] <= block_after)
-
-
-def _merge_crosses_stop(program: Program, stop_after: np.ndarray) -> bool:
-    """Whether a G64 Q run could merge lines across a stopping event."""
-    motions = program.motions
-    for p in stop_after:
-        if 0 < p < len(motions):
-            a, b = motions[p - 1].path_control, motions[p].path_control
-            if a.naive_cam_tolerance is not None or b.naive_cam_tolerance is not None:
-                return True
-    return False
+def _stop_points(path: Path, stop_after: np.ndarray) -> np.ndarray:
+    """Segment indices (sorted, unique, inside 1..M-1) whose start is a stopping event's place."""
+    last = np.fromiter((seg.info.last_block for seg in path.segments), np.int64, len(path))
+    points = np.unique(np.searchsorted(last, stop_after, side="left"))
+    return points[(points > 0) & (points < len(path))]
 
 
 def smooth_program_path(path: Path, program: Program, policy: CornerPolicy) -> Path:
     """Replace the corners the program (and ``policy``) wants smoothed by smoothing blocks.
 
-    Stopping events are never crossed by a smoothing block or a G64 Q merge.
+    The path is smoothed piecewise between stopping events, so that neither a smoothing block
+    nor a G64 Q merge crosses one.
     """
     if policy.exact_stop:
         return path
@@ -157,15 +148,21 @@ def smooth_program_path(path: Path, program: Program, policy: CornerPolicy) -> P
             return None
         if before.info.control.mode != "G64":
             return None
-        if _stop_between(stop_after, join.block_before, join.block_after):
-            return None
         if policy.blend_tolerance is not None:
             return policy.blend_tolerance
         tol = before.info.control.tolerance
-        return DEFAULT_BLEND_TOLERANCE if tol is None else tol
+        if tol is None:
+            return DEFAULT_BLEND_TOLERANCE
+        return tol if tol > 0.0 else None  # G64 P0: keep the corner
 
-    return smooth_corners(path, tolerance, blend_rapids=policy.blend_rapids,
-                          merge=not _merge_crosses_stop(program, stop_after))
+    bounds = [0, *_stop_points(path, stop_after).tolist(), len(path)]
+    if len(bounds) == 2:
+        return smooth_corners(path, tolerance, blend_rapids=policy.blend_rapids)
+    segments: list[Segment] = []
+    for a, b in zip(bounds[:-1], bounds[1:]):
+        piece = Path(path.segments[a:b], path.origin, (), path.source)
+        segments.extend(smooth_corners(piece, tolerance, blend_rapids=policy.blend_rapids).segments)
+    return Path(segments, path.origin, path.skipped, path.source)
 
 
 def corner_bounds(path: Path, program: Program, policy: CornerPolicy) -> tuple[CornerBound, ...]:
