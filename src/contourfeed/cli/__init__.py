@@ -23,6 +23,8 @@ COMMAND_MODULES: tuple[str, ...] = (
     "contourfeed.cli.parse_cmd",
     "contourfeed.cli.machines_cmd",
     "contourfeed.cli.optimize_cmd",
+    "contourfeed.cli.polar_cmd",
+    "contourfeed.cli.accel_map_cmd",
 )
 
 EXIT_USER_ERROR = 2
