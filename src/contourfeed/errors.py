@@ -115,6 +115,7 @@ class OutputError(ContourfeedError):
 class InfeasibleError(ContourfeedError):
     """No feed meets every limit at some place of the path (names block, line, s and the limit)."""
 
+
 class FeedProfileError(ContourfeedError):
     """A feed profile that cannot be fitted or executed (malformed grid, zero feed over an
     interval, a polynomial that stalls the interpolator); the message names the s position."""
