@@ -198,6 +198,7 @@ def optimize_program(
     jacobian_condition_limit: float | None = None,
     workers: int | None = None,
     progress: Progress | None = None,
+    curves: bool = False,
 ) -> OptimizationResult:
     """Time-optimal feed along a whole NC program on a machine.
 
@@ -228,6 +229,9 @@ def optimize_program(
         (:func:`contourfeed.program_path.build_program_path`; default: the CPUs available).
     progress : callable, optional
         Called with each stage's name (:data:`STAGES`) as it starts.
+    curves : bool
+        Also compute the solver's step-1 curves (``profile.boundary_feed``, ``max_velocity``),
+        e.g. for the feed plot.
 
     Returns
     -------
@@ -296,7 +300,7 @@ def optimize_program(
                                   sd_max={int(grid.segment_start[c.point]): c.sd_max for c in corners})
     lap("dynamics")
     tick("solve")
-    profile = solve(grid.s, rows, boundary, curves=False)
+    profile = solve(grid.s, rows, boundary, curves=curves)
     del rows
     lap("solve")
     location = None
