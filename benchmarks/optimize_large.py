@@ -36,13 +36,13 @@ def surfacing_program(blocks: int, step_mm: float = 0.4, width_mm: float = 400.0
     for k in range(passes):
         y = -150.0 + k * stepover
         xs = x if k % 2 == 0 else x[::-1]
-        z = 4.0 * np.sin(xs / 60.0) * np.cos(y / 80.0)
+        z = 4.0 * np.sin(xs / 6.0) * np.cos(y / 8.0)
         for xi, zi in zip(xs[1:], z[1:]):
             lines.append(f"G1 X{xi:.4f} Y{y:.4f} Z{zi:.4f}")
         count += per_pass
         if k + 1 < passes:
             end = xs[-1]
-            zi = 4.0 * np.sin(end / 60.0) * np.cos((y + stepover) / 80.0)
+            zi = 4.0 * np.sin(end / 6.0) * np.cos((y + stepover) / 8.0)
             arc = "G3" if k % 2 == 0 else "G2"
             lines.append(f"G1 Z{zi:.4f}")
             lines.append(f"{arc} X{end:.4f} Y{y + stepover:.4f} R{stepover / 2:.4f}")

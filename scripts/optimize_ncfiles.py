@@ -8,7 +8,8 @@ scaled uniformly to fit if larger) and optimised; the outcome is one of
 - ``error``: a clear error naming the block (unreachable pose, near-singularity, infeasible
   feed; :class:`contourfeed.errors.ContourfeedError` with a source line);
 - ``excluded``: the front end rejects the program (lathe-only, unsupported feature, ...), with
-  the reason;
+  the reason (with ``--rs274``, programs needing a feature the built-in interpreter lacks are
+  read with LinuxCNC's ``rs274`` instead);
 - ``bug``: anything else (must stay 0).
 
 Usage: python scripts/optimize_ncfiles.py [--machine hexaglide] [--max-grid-points N] [FOLDER]
@@ -25,18 +26,26 @@ from pathlib import Path
 from contourfeed.errors import ContourfeedError, NCError, ResourceLimitError
 from contourfeed.machines import load_machine
 from contourfeed.nc import interpret_file
+from contourfeed.nc.rs274_frontend import interpret_rs274
 from contourfeed.optimize import optimize_program
 from contourfeed.placement import fit_program
 
 FOLDER = Path("/usr/share/linuxcnc/ncfiles")
 
 
-def classify(path: Path, machine, max_grid_points: int | None) -> tuple[str, str]:  # noqa: ANN001
+def classify(path: Path, machine, max_grid_points: int | None, use_rs274: bool = False) -> tuple[str, str]:  # noqa: ANN001
     """(outcome, detail) for one program file."""
+    frontend = "built-in"
     try:
         program = interpret_file(path, filename=str(path))
     except (NCError, ResourceLimitError) as error:
-        return "excluded", error.format()
+        if not (use_rs274 and "--frontend rs274" in error.message):
+            return "excluded", error.format()
+        try:
+            program = interpret_rs274(path, filename=str(path))
+            frontend = "rs274"
+        except ContourfeedError as rs274_error:
+            return "excluded", f"{error.format()}; rs274: {rs274_error.format()}"
     if not program.motions:
         return "excluded", "no motion"
     if any(m.kind == "arc" and m.normal is not None and abs(m.normal[1]) > 0.5 for m in program.motions) and all(
@@ -56,7 +65,7 @@ def classify(path: Path, machine, max_grid_points: int | None) -> tuple[str, str
         if result.location is None or result.location.line is None:
             return "bug", f"infeasible without a source line: {result.message}"
         return "error", f"{result.location}: error: {result.message}"
-    return "optimised", f"{result.duration:.3f} s, {result.grid.s.size} points"
+    return "optimised", f"{result.duration:.3f} s, {result.grid.s.size} points ({frontend} front end)"
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -64,12 +73,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("folder", nargs="?", default=str(FOLDER))
     parser.add_argument("--machine", default="hexaglide")
     parser.add_argument("--max-grid-points", type=int, default=None)
+    parser.add_argument("--rs274", action="store_true",
+                        help="retry with LinuxCNC's rs274 front end where the built-in one lacks a feature")
     args = parser.parse_args(argv)
     machine = load_machine(args.machine)
     counts: Counter[str] = Counter()
     for path in sorted(Path(args.folder).glob("*.ngc")):
         started = time.perf_counter()
-        outcome, detail = classify(path, machine, args.max_grid_points)
+        outcome, detail = classify(path, machine, args.max_grid_points, args.rs274)
         counts[outcome] += 1
         print(f"{outcome:9s} {time.perf_counter() - started:6.2f} s  {path.name}: {detail}", flush=True)
     print(" ".join(f"{k}={counts[k]}" for k in ("optimised", "error", "excluded", "bug")))

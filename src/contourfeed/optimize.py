@@ -27,6 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from contourfeed.block_times import block_durations
+from contourfeed.chunked_solve import DEFAULT_CHUNK_INTERVALS, solve_in_chunks
 from contourfeed.corners_policy import CornerBound, CornerPolicy, corner_bounds
 from contourfeed.errors import ConfigurationError, InfeasibleError, KinematicsError, SourceLocation
 from contourfeed.grid import DEFAULT_SPACING, Grid, build_grid, insert_reversals
@@ -37,7 +38,7 @@ from contourfeed.nc.program import Motion, Program
 from contourfeed.path import Path
 from contourfeed.program_path import build_program_path
 from contourfeed.program_rows import program_rows
-from contourfeed.topp import BoundaryConditions, FeedProfile, solve
+from contourfeed.topp import FeedProfile
 
 FloatArray = NDArray[np.float64]
 
@@ -149,14 +150,19 @@ class OptimizationResult:
         }
 
 
-def _read_program(program: Program | str | os.PathLike[str]) -> Program:
+def _read_program(program: Program | str | os.PathLike[str], frontend: str) -> Program:
     if isinstance(program, Program):
         return program
     from contourfeed.nc import interpret_file
+    from contourfeed.nc.rs274_frontend import interpret_rs274
 
     path = FilePath(program)
     if not path.is_file():
         raise ConfigurationError(f"program {str(program)!r}: no such file")
+    if frontend == "rs274":
+        return interpret_rs274(path, filename=str(program))
+    if frontend != "builtin":
+        raise ConfigurationError(f"frontend {frontend!r}: expected 'builtin' or 'rs274'")
     return interpret_file(path, filename=str(program))
 
 
@@ -184,6 +190,72 @@ def _infeasible_location(result: FeedProfile, path: Path, grid: Grid, source: st
     return text, SourceLocation(source, seg.line, 1)
 
 
+class _ChunkPreparer:
+    """Grid, rows and caps of one grid chunk at a time (see :mod:`contourfeed.chunked_solve`).
+
+    The first call for a chunk inserts the reversal points and keeps the refined chunk grid;
+    later calls rebuild the rows on it. ``seconds`` accumulates the time spent here.
+    """
+
+    def __init__(self, machine: Machine, path: Path, grid: Grid, corners: tuple[CornerBound, ...],
+                 source: str | None, condition_limit: float | None, chunk_intervals: int) -> None:
+        self.machine, self.path, self.base, self.source = machine, path, grid, source
+        self.condition_limit = condition_limit
+        n = grid.n_intervals
+        self.chunks = max(1, -(-n // max(int(chunk_intervals), 1)))
+        self.bounds = np.linspace(0, n, self.chunks + 1).round().astype(np.int64)
+        points = np.array([int(grid.segment_start[c.point]) for c in corners], dtype=np.int64)
+        self.cap_s = grid.s[points] if points.size else np.zeros(0)
+        self.cap_v = np.array([c.sd_max for c in corners])
+        self.refined: dict[int, Grid] = {}
+        self.seconds = 0.0
+
+    def _evaluate(self, s: FloatArray, segment: NDArray[np.int64]) -> dict[str, FloatArray]:
+        return evaluate_points(self.machine, self.path, s, segment, source=self.source,
+                               jacobian_condition_limit=self.condition_limit)
+
+    def __call__(self, c: int, first_time: bool) -> tuple[FloatArray, object, dict[int, float]]:
+        started = time.perf_counter()
+        if c not in self.refined:
+            a, b = int(self.bounds[c]), int(self.bounds[c + 1])
+            segment = self.base.segment[a:b]
+            starts = np.concatenate(([0], np.flatnonzero(np.diff(segment)) + 1, [segment.size]))
+            sub = Grid(s=self.base.s[a:b + 1], segment=segment, segment_start=starts.astype(np.int64))
+            terms = interval_terms(self.machine, self.path, sub, source=self.source,
+                                   jacobian_condition_limit=self.condition_limit)
+
+            def slopes(s: FloatArray, seg: NDArray[np.int64]) -> tuple[FloatArray, FloatArray]:
+                values = self._evaluate(s, seg)
+                return values["dq"], values["ddq"]
+
+            refined, split, roots = insert_reversals(sub, terms.dq, slopes)
+            if split.size:
+                terms = terms.split(split, self._evaluate(roots, sub.segment[split]))
+            self.refined[c] = refined
+        else:
+            refined = self.refined[c]
+            terms = interval_terms(self.machine, self.path, refined, source=self.source,
+                                   jacobian_condition_limit=self.condition_limit)
+        rows = program_rows(self.machine, terms, _segment_feeds(self.path, refined.segment))
+        del terms
+        index = np.searchsorted(refined.s, self.cap_s)
+        inside = (index < refined.s.size)
+        inside[inside] &= refined.s[index[inside]] == self.cap_s[inside]
+        caps = {int(k): float(v) for k, v in zip(index[inside], self.cap_v[inside])}
+        self.seconds += time.perf_counter() - started
+        return refined.s, rows, caps
+
+    def grid(self, failed: int) -> Grid:
+        """The refined grid of the whole path (or of the infeasible chunk when failed >= 0)."""
+        if failed >= 0:
+            return self.refined[failed]
+        parts = [self.refined[c] for c in range(self.chunks)]
+        s = np.concatenate([parts[0].s] + [p.s[1:] for p in parts[1:]])
+        segment = np.concatenate([p.segment for p in parts])
+        starts = np.concatenate(([0], np.flatnonzero(np.diff(segment)) + 1, [segment.size])).astype(np.int64)
+        return Grid(s=s, segment=segment, segment_start=starts, reversals=sum(p.reversals for p in parts))
+
+
 def optimize_program(
     program: Program | str | os.PathLike[str],
     machine: Machine | str = "hexaglide",
@@ -197,6 +269,8 @@ def optimize_program(
     max_grid_points: int | None = None,
     jacobian_condition_limit: float | None = None,
     workers: int | None = None,
+    chunk_intervals: int = DEFAULT_CHUNK_INTERVALS,
+    frontend: str = "builtin",
     progress: Progress | None = None,
 ) -> OptimizationResult:
     """Time-optimal feed along a whole NC program on a machine.
@@ -226,6 +300,11 @@ def optimize_program(
     workers : int, optional
         Processes for building and smoothing the path of long programs
         (:func:`contourfeed.program_path.build_program_path`; default: the CPUs available).
+    chunk_intervals : int
+        Grid intervals solved at a time (bounds the memory; the joins are exact, see
+        :mod:`contourfeed.chunked_solve`).
+    frontend : {"builtin", "rs274"}
+        Interpreter for a program given as a file (LinuxCNC's ``rs274`` must be installed).
     progress : callable, optional
         Called with each stage's name (:data:`STAGES`) as it starts.
 
@@ -252,7 +331,7 @@ def optimize_program(
         clock = now
 
     tick("parse")
-    program = _read_program(program)
+    program = _read_program(program, frontend)
     lap("parse")
     tick("path")
     machine = load_machine(machine)
@@ -273,32 +352,17 @@ def optimize_program(
     grid = build_grid(path, spacing=grid_spacing, max_points=max_grid_points)
     lap("grid")
     tick("dynamics")
-    source = program.source
+    preparer = _ChunkPreparer(machine, path, grid, corners, program.source, jacobian_condition_limit,
+                              chunk_intervals)
     try:
-        terms = interval_terms(machine, path, grid, source=source, jacobian_condition_limit=jacobian_condition_limit)
-
-        def slopes(s: FloatArray, segment: NDArray[np.int64]) -> tuple[FloatArray, FloatArray]:
-            values = evaluate_points(machine, path, s, segment, source=source,
-                                     jacobian_condition_limit=jacobian_condition_limit)
-            return values["dq"], values["ddq"]
-
-        segment_before = grid.segment
-        grid, split, roots = insert_reversals(grid, terms.dq, slopes)
-        if split.size:
-            root_terms = evaluate_points(machine, path, roots, segment_before[split],
-                                         source=source, jacobian_condition_limit=jacobian_condition_limit)
-            terms = terms.split(split, root_terms)
+        profile, failed = solve_in_chunks(preparer.chunks, preparer)
     except KinematicsError as error:
         raise _with_column(error) from None
-    rows = program_rows(machine, terms, _segment_feeds(path, grid.segment))
-    del terms
-    boundary = BoundaryConditions(sd_start=0.0, sd_end=0.0,
-                                  sd_max={int(grid.segment_start[c.point]): c.sd_max for c in corners})
-    lap("dynamics")
-    tick("solve")
-    profile = solve(grid.s, rows, boundary, curves=False)
-    del rows
+    timing["dynamics_s"] = preparer.seconds
     lap("solve")
+    timing["solve_s"] -= preparer.seconds
+    source = program.source
+    grid = preparer.grid(failed)
     location = None
     message = profile.message
     if profile.success:

@@ -69,13 +69,15 @@ class _StageBar:
 @click.option("--grid-spacing", type=float, default=None, metavar="MM",
               help="Largest grid spacing along a block (mm) [default: 2].")
 @click.option("--max-grid-points", type=int, default=None, metavar="N", help="Cap on the number of grid points.")
+@click.option("--frontend", type=click.Choice(["builtin", "rs274"]), default="builtin", show_default=True,
+              help="Built-in interpreter, or LinuxCNC's rs274 (must be installed) for features the built-in one lacks.")
 @click.option("--report", "report_path", type=click.Path(dir_okay=False), default=None,
               help="Write the report JSON here (atomically).")
 @click.option("--force", is_flag=True, help="Replace an existing report file.")
 @click.option("-q", "--quiet", is_flag=True, help="No progress bar, no summary.")
 def command(program: str, machine_name: str, origin: str | None, corner_feed: float | None,
             blend_tolerance: float | None, exact_stop: bool, blend_rapids: bool, grid_spacing: float | None,
-            max_grid_points: int | None, report_path: str | None, force: bool, quiet: bool) -> None:
+            max_grid_points: int | None, frontend: str, report_path: str | None, force: bool, quiet: bool) -> None:
     """Compute the time-optimal feed along an RS274/NGC PROGRAM on a machine.
 
     One optimisation over the whole program: corners are smoothed where the program asks for
@@ -106,7 +108,7 @@ def command(program: str, machine_name: str, origin: str | None, corner_feed: fl
             blend_tolerance=None if blend_tolerance is None else blend_tolerance * 1e-3,
             exact_stop=exact_stop, blend_rapids=blend_rapids,
             grid_spacing=DEFAULT_SPACING if grid_spacing is None else grid_spacing * 1e-3,
-            max_grid_points=max_grid_points, progress=bar,
+            max_grid_points=max_grid_points, frontend=frontend, progress=bar,
         )
     finally:
         bar.close()

@@ -1,0 +1,36 @@
+"""Chunked solving (bounded memory) gives the one-piece optimum: the joins are exact."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from contourfeed.nc import interpret
+from contourfeed.optimize import optimize_program
+
+
+def _program() -> str:
+    rng = np.random.default_rng(3)
+    lines = ["G21 G90 G64 P0.05", "G1 X0 Y0 Z0 F9000"]
+    for k in range(60):
+        x, y, z = rng.uniform(-60, 60), rng.uniform(-60, 60), rng.uniform(-30, 30)
+        lines.append(f"G1 X{x:.3f} Y{y:.3f} Z{z:.3f}" + (" F4000" if k % 7 == 3 else ""))
+        if k % 11 == 5:
+            lines.append(f"G2 X{x + 10:.3f} Y{y:.3f} R6")
+        if k == 30:
+            lines.append("G61.1")
+        if k == 40:
+            lines.append("G64 P0.05")
+    return "\n".join(lines + ["M2"]) + "\n"
+
+
+@pytest.mark.parametrize("chunk_intervals", [97, 400])
+def test_chunked_equals_one_piece(chunk_intervals: int) -> None:
+    program = interpret(_program(), filename="chunks.ngc")
+    whole = optimize_program(program, "hexaglide").raise_for_status()
+    chunked = optimize_program(program, "hexaglide", chunk_intervals=chunk_intervals).raise_for_status()
+    assert "chunks" in chunked.message and "chunks" not in whole.message
+    assert np.array_equal(chunked.grid.s, whole.grid.s)
+    assert chunked.duration == pytest.approx(whole.duration, rel=1e-9)
+    assert np.allclose(chunked.profile.sd, whole.profile.sd, rtol=1e-7, atol=1e-9)
+    assert np.max(chunked.profile.sd) > 0.05
