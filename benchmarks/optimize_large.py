@@ -13,6 +13,7 @@ Usage: python benchmarks/optimize_large.py [--blocks 100000] [--step 0.4]
 from __future__ import annotations
 
 import argparse
+import os
 import platform
 import resource
 import shutil
@@ -55,6 +56,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--blocks", type=int, default=100_000)
     parser.add_argument("--step", type=float, default=0.4, help="segment length (mm)")
+    parser.add_argument("--chunk-intervals", type=int, default=None, help="grid intervals solved at a time")
     args = parser.parse_args(argv)
 
     from contourfeed.nc import interpret
@@ -74,9 +76,12 @@ def main(argv: list[str] | None = None) -> int:
         started = time.perf_counter()
         program = interpret(text, filename="surfacing.ngc")
         parse_s = time.perf_counter() - started
-        result = optimize_program(program, "hexaglide")
+        options = {} if args.chunk_intervals is None else {"chunk_intervals": args.chunk_intervals}
+        result = optimize_program(program, "hexaglide", **options)
         total = parse_s + result.timing["total_s"]
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # KiB -> MiB on Linux
+    usage, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    peak = max(usage.ru_maxrss, children.ru_maxrss) / 1024.0  # KiB -> MiB on Linux; largest process
+    cpu_s = usage.ru_utime + usage.ru_stime + children.ru_utime + children.ru_stime
     blocks = len(program.motions)
     cpu = next((line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
                 if line.startswith("model name")), platform.processor())
@@ -84,10 +89,11 @@ def main(argv: list[str] | None = None) -> int:
     print(f"program: {blocks} blocks, {len(result.path)} segments "
           f"({sum(seg.kind == 'blend' for seg in result.path.segments)} smoothing blocks), "
           f"{result.grid.s.size} grid points ({result.grid.reversals} reversal points)")
-    print(f"status: {result.status}; cycle time {result.duration:.3f} s")
+    print(f"status: {result.status}; cycle time {result.duration:.3f} s; {result.message}")
     stages = {"parse_s": parse_s, **{k: v for k, v in result.timing.items() if k not in ("parse_s", "total_s")}}
     print("stages: " + ", ".join(f"{k[:-2]} {v:.2f} s" for k, v in stages.items()))
-    print(f"wall time {total:.2f} s, peak RSS {peak:.0f} MiB, {blocks / total:.0f} blocks/s")
+    print(f"wall time {total:.2f} s (CPU {cpu_s:.2f} s incl. path workers and rs274), peak RSS {peak:.0f} MiB, "
+          f"{blocks / total:.0f} blocks/s; load average {os.getloadavg()[0]:.1f}")
     if peer is not None:
         print(f"peer: rs274 interprets the same program in {peer:.2f} s; built-in parse / rs274 = {parse_s / peer:.2f}")
     return 0 if result.success else 1

@@ -60,3 +60,14 @@ def test_cli_writes_the_report_once(tmp_path) -> None:  # noqa: ANN001
     again = subprocess.run(command, capture_output=True, text=True, env=env, check=False)
     assert again.returncode == 2 and "file exists" in again.stderr
     assert json.loads(report.read_text()) == data
+
+
+def test_near_singular_pose_names_block_line_and_pose() -> None:
+    # With a condition bound below the Hexaglide's value at the working-volume centre every
+    # pose counts as near-singular: the first sample of the first moving block is named.
+    text = "G21 G90\nG1 X0 Y0 Z0 F3000\nG1 X10\nM2\n"
+    with pytest.raises(KinematicsError) as caught:
+        optimize_program(interpret(text, filename="sing.ngc"), "hexaglide", jacobian_condition_limit=1.0)
+    error = caught.value
+    assert "near-singular" in error.message and "block 1, line 3" in error.message
+    assert error.location is not None and (error.location.file, error.location.line, error.location.col) == ("sing.ngc", 3, 1)
