@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from contourfeed.errors import GeometryError
+from contourfeed.errors import GeometryError, SourceLocation
 from contourfeed.path.batch import BlendBatch, HelixBatch, LineBatch
 from contourfeed.path.blend import Blend
 from contourfeed.path.segments import FloatArray, HelicalArc, Line, Segment
@@ -79,9 +79,11 @@ class Path:
             bad = np.flatnonzero(gap > join_tolerance)
             if bad.size:
                 j = int(bad[0])
+                after = self.segments[j + 1]
                 raise GeometryError(
-                    f"segments of blocks {self.segments[j].block} and {self.segments[j + 1].block} "
-                    f"do not meet (gap {gap[j]:.3g} m)"
+                    f"segments of blocks {self.segments[j].block} and {after.block} "
+                    f"do not meet (gap {gap[j]:.3g} m)",
+                    location=SourceLocation(after.info.source, after.line, 1),
                 )
 
     def _build_batches(self) -> None:
