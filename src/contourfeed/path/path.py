@@ -83,7 +83,7 @@ class Path:
                 raise GeometryError(
                     f"segments of blocks {self.segments[j].block} and {after.block} "
                     f"do not meet (gap {gap[j]:.3g} m)",
-                    location=SourceLocation(source, after.line),
+                    location=SourceLocation(after.info.source, after.line, 1),
                 )
 
     def _build_batches(self) -> None:
