@@ -367,18 +367,30 @@ class _Fitter:
         self.sub_s = grid.s[:-1, None] + h[:, None] * frac[None, :]
         self.sub_v = grid.v[:-1, None] + (grid.v[1:] - grid.v[:-1])[:, None] * frac[None, :]
         self.vmax = float(grid.v.max())
+        self._part = (grid.s[0], grid.s[-1])
         if check is not None:
             sub_u = np.broadcast_to(grid.u[:, None], self.sub_s.shape)
-            util = self._check(self.sub_s.ravel(), self.sub_v.ravel(), sub_u.ravel()).reshape(self.sub_s.shape)
+            util = self._check(self.sub_s.ravel(), self.sub_v.ravel(), sub_u.ravel(), side=0).reshape(self.sub_s.shape)
             self.sub_allowed = np.maximum(util, 1.0)
-            right = self._check(grid.s[:-1], grid.v[:-1], grid.u)  # node k with interval k
-            left = self._check(grid.s[1:], grid.v[1:], grid.u)  # node k+1 with interval k
+            right = self._check(grid.s[:-1], grid.v[:-1], grid.u, side=1)  # node k with interval k
+            left = self._check(grid.s[1:], grid.v[1:], grid.u, side=-1)  # node k+1 with interval k
             self.node_right = np.maximum(right, 1.0)
             self.node_left = np.maximum(left, 1.0)
 
-    def _check(self, s: NDArray[np.float64], v: NDArray[np.float64], u: NDArray[np.float64]) -> NDArray[np.float64]:
+    def _check(self, s: NDArray[np.float64], v: NDArray[np.float64], u: NDArray[np.float64],
+               side: int | None = None) -> NDArray[np.float64]:
         assert self.check is not None
-        out = np.asarray(self.check(s, v, u), dtype=float)
+        if getattr(self.check, "accepts_side", False):
+            # a one-sided checker learns which interval a grid point belongs to: +1 the one to
+            # its right (a part's first node), -1 the one to its left (its last node), 0 either
+            if side is None:
+                a, b = self._part
+                sides = np.where(s == a, 1, np.where(s == b, -1, 0))
+            else:
+                sides = np.full(s.shape, side)
+            out = np.asarray(self.check(s, v, u, side=sides), dtype=float)
+        else:
+            out = np.asarray(self.check(s, v, u), dtype=float)
         if out.shape != s.shape:
             raise FeedProfileError(f"check returned shape {out.shape} for {s.shape} samples")
         if not np.all(np.isfinite(out)):
@@ -390,6 +402,7 @@ class _Fitter:
 
     def linear_part(self, i0: int, i1: int, v0: float) -> tuple[NDArray[np.float64], float]:
         g = self.g
+        self._part = (g.s[i0], g.s[i1])
         c = np.zeros(DEGREE + 1)
         c[0], c[1] = v0, g.v[i1] - v0
         c = _pin_end(c, g.v[i1], free=(1,))
@@ -427,6 +440,7 @@ class _Fitter:
         last bit or just below); None when the part must be split."""
         g, o = self.g, self.o
         a, L = g.s[i0], g.s[i1] - g.s[i0]
+        self._part = (g.s[i0], g.s[i1])
         v1 = g.v[i1]
         vs = float(max(g.v[i0 : i1 + 1].max(), 1e-300))
         s_d, sig, v_d, allowed = self._samples(i0, i1)
@@ -673,7 +687,11 @@ def fit_feed(
         Optimal squared feed sdot^2 in (m/s)^2 at the grid points (piecewise linear in s).
     check : callable, optional
         ``check(s, v, u) -> utilisation`` over (M,) arrays; <= 1 where every limit holds with
-        sdot^2 = v and sddot = u. Without it only P <= v_opt is guaranteed.
+        sdot^2 = v and sddot = u. Without it only P <= v_opt is guaranteed. A checker with the
+        attribute ``accepts_side = True`` is called ``check(s, v, u, side=side)`` with ``side``
+        (M,) of int: +1 where s is a grid point taken as the start of the interval to its
+        right, -1 as the end of the interval to its left, 0 otherwise (so that a one-sided
+        checker evaluates a join point with the geometry of the part it belongs to).
     boundary : (N+1,) array, optional
         The step-1 boundary curve (largest admissible sdot^2); where v touches it starts/ends
         a part.

@@ -1,0 +1,206 @@
+"""The limit check of a feed profile on a fine grid: what the feed fit needs from the machine.
+
+:class:`LimitChecker` is the ``check(s, v, u)`` callable of :func:`contourfeed.fit.fit_feed`:
+for samples s (global path parameter, m), squared feed v = sd^2 ((m/s)^2) and path
+acceleration u = sdd (m/s^2) it returns the largest utilisation |value| / limit over
+
+- the tool feed, sd / programmed feed (no limit on rapids),
+- the actuator speeds, |q'_j| sd / speed_j,
+- the actuator forces, |m_j u + b_j v + viscous_j q'_j sd + g_j + coulomb_j sign_j| / force_j,
+- the actuator accelerations, |q'_j u + q''_j v| / acceleration_j, where the machine has them,
+
+with the path geometry and path dynamics evaluated at s itself (not interpolated). Each sample
+is evaluated with the geometry of the grid interval it lies in and that interval's Coulomb
+sign (the sign of q' inside the interval, as the solver's rows take it). A sample exactly on a
+grid point is evaluated with the interval the caller names (``side``: the fit says whether the
+point starts or ends the part it checks) or, without one, with both neighbouring intervals,
+keeping the larger value.
+
+The fit asks for the same dense samples many times with different (v, u): the path dynamics
+at the dense sample of every interval (``samples_per_interval`` points at the fit's own
+positions) and at the grid points are computed once; other samples are evaluated on demand.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from contourfeed.grid import Grid
+from contourfeed.interval_dynamics import evaluate_points
+from contourfeed.machines.base import Machine
+from contourfeed.path import Path
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+#: Names of the limits, in the order of :meth:`LimitTerms.utilisation`'s result.
+LIMITS = ("tool_feed", "actuator_speed", "actuator_force", "actuator_acceleration")
+
+
+@dataclass(frozen=True)
+class LimitTerms:
+    """Path dynamics at K samples, each with its interval's segment and Coulomb sign.
+
+    Attributes
+    ----------
+    dq, ddq, m, b, g : ndarray (K, n)
+        q' (m/m), q'' (1/m) and the force reduction tau = m sdd + b sd^2 + c sd + g + w.
+    sign : ndarray (K, n)
+        Sign of q' inside the sample's interval (Coulomb friction).
+    feed : ndarray (K,)
+        Programmed feed (m/s, rad/s on rotary-only segments; inf for rapids).
+    """
+
+    dq: FloatArray
+    ddq: FloatArray
+    m: FloatArray
+    b: FloatArray
+    g: FloatArray
+    sign: FloatArray
+    feed: FloatArray
+
+    def take(self, index: IntArray) -> LimitTerms:
+        """The terms of the samples ``index``."""
+        return LimitTerms(*(getattr(self, name)[index] for name in ("dq", "ddq", "m", "b", "g", "sign", "feed")))
+
+    def utilisation(self, machine: Machine, v: FloatArray, u: FloatArray) -> dict[str, FloatArray]:
+        """|value| / limit per limit: ``tool_feed`` (K,), the others (K, n) (acceleration only
+        when the machine has such limits).
+
+        Parameters
+        ----------
+        v : ndarray (K,)
+            sd^2 in (m/s)^2 (negative values count as 0).
+        u : ndarray (K,)
+            sdd in m/s^2.
+        """
+        limits, friction = machine.limits, machine.friction
+        v = np.maximum(np.asarray(v, dtype=float), 0.0)
+        u = np.asarray(u, dtype=float)
+        sd = np.sqrt(v)
+        out: dict[str, FloatArray] = {}
+        with np.errstate(divide="ignore", invalid="ignore"):
+            out["tool_feed"] = np.where(np.isfinite(self.feed), sd / self.feed, 0.0)
+        out["actuator_speed"] = np.abs(self.dq) * sd[:, None] / np.asarray(limits.speed)[None, :]
+        force = (self.m * u[:, None] + self.b * v[:, None] + friction.viscous * self.dq * sd[:, None]
+                 + self.g + friction.coulomb * self.sign)
+        out["actuator_force"] = np.abs(force) / np.asarray(limits.force)[None, :]
+        if limits.acceleration is not None:
+            acc = self.dq * u[:, None] + self.ddq * v[:, None]
+            out["actuator_acceleration"] = np.abs(acc) / np.asarray(limits.acceleration)[None, :]
+        return out
+
+
+def interval_signs(machine: Machine, path: Path, grid: Grid, *, source: str | None = None) -> FloatArray:
+    """Sign of q'_j inside every interval (N, n), read at the interval's midpoint.
+
+    The grid has points where q'_j = 0 (:func:`contourfeed.grid.insert_reversals`), so the
+    sign is constant inside an interval; the midpoint reads it away from the roots.
+    """
+    mid = 0.5 * (grid.s[:-1] + grid.s[1:])
+    dq = evaluate_points(machine, path, mid, grid.segment, source=source)["dq"]
+    return np.sign(dq)
+
+
+class LimitChecker:
+    """``check(s, v, u) -> utilisation`` (M,) on a path's grid (see the module notes).
+
+    Parameters
+    ----------
+    machine : Machine
+    path : Path
+    grid : Grid
+        The solver's grid (intervals inside one segment, reversal points included).
+    samples_per_interval : int
+        The fit's dense sample per interval (:class:`contourfeed.fit.FitOptions`); those
+        positions are precomputed.
+    source : str, optional
+        Program file, for error messages.
+    signs : ndarray (N, n), optional
+        Coulomb sign per interval (default :func:`interval_signs`).
+    """
+
+    def __init__(self, machine: Machine, path: Path, grid: Grid, *, samples_per_interval: int = 20,
+                 source: str | None = None, signs: FloatArray | None = None) -> None:
+        self.machine, self.path, self.grid, self.source = machine, path, grid, source
+        self.signs = interval_signs(machine, path, grid, source=source) if signs is None else np.asarray(signs)
+        self.feeds = np.array([np.inf if seg.feed is None else seg.feed for seg in path.segments])
+        s = grid.s
+        n_int = grid.n_intervals
+        ns = int(samples_per_interval)
+        frac = (np.arange(ns) + 0.5) / ns
+        h = np.diff(s)
+        sub = (s[:-1, None] + h[:, None] * frac[None, :]).ravel()
+        sub_interval = np.repeat(np.arange(n_int), ns)
+        # grid points with the interval to their right (0..N-1) and to their left (1..N)
+        node_s = np.concatenate([s[:-1], s[1:]])
+        node_interval = np.concatenate([np.arange(n_int), np.arange(n_int)])
+        self._node_terms = self.terms(node_s, node_interval)
+        self._sub_s = sub
+        order = np.argsort(sub, kind="stable")
+        self._sub_sorted = sub[order]
+        self._sub_order = order
+        self._sub_terms = self.terms(sub, sub_interval)
+        self.evaluations = 0
+
+    def terms(self, s: FloatArray, interval: IntArray) -> LimitTerms:
+        """The path dynamics at s (K,), each with the geometry and sign of ``interval`` (K,)."""
+        s = np.asarray(s, dtype=float)
+        interval = np.asarray(interval, dtype=np.int64)
+        segment = self.grid.segment[interval]
+        values = evaluate_points(self.machine, self.path, s, segment, source=self.source)
+        return LimitTerms(values["dq"], values["ddq"], values["m"], values["b"], values["g"],
+                          self.signs[interval], self.feeds[segment])
+
+    def _max(self, terms: LimitTerms, v: FloatArray, u: FloatArray) -> FloatArray:
+        parts = terms.utilisation(self.machine, v, u)
+        out = parts.pop("tool_feed").copy()
+        for value in parts.values():
+            np.maximum(out, value.max(axis=1), out=out)
+        return out
+
+    #: :func:`contourfeed.fit.fit_feed` passes the side of grid points (see there).
+    accepts_side = True
+
+    def __call__(self, s: FloatArray, v: FloatArray, u: FloatArray, side: NDArray[np.int_] | None = None) -> FloatArray:
+        """Largest utilisation (M,) at s (M,) with sd^2 = v (M,) and sdd = u (M,).
+
+        ``side`` (M,): +1 a grid point as the start of the interval to its right, -1 as the end
+        of the interval to its left, 0 (default) the larger of both.
+        """
+        s = np.asarray(s, dtype=float).reshape(-1)
+        v = np.asarray(v, dtype=float).reshape(-1)
+        u = np.asarray(u, dtype=float).reshape(-1)
+        self.evaluations += s.size
+        grid_s = self.grid.s
+        n_int = self.grid.n_intervals
+        out = np.empty(s.size)
+        # grid points: both neighbouring intervals
+        k = np.searchsorted(grid_s, s)
+        on_node = (k <= n_int) & (grid_s[np.minimum(k, n_int)] == s)
+        nodes = np.flatnonzero(on_node)
+        if nodes.size:
+            kn = k[nodes]
+            right = np.minimum(kn, n_int - 1)  # node kn as the start of interval kn (N: use N-1's end)
+            left = np.maximum(kn - 1, 0)
+            idx_right = np.where(kn < n_int, right, n_int + (n_int - 1))
+            idx_left = np.where(kn > 0, n_int + left, right)
+            a = self._max(self._node_terms.take(idx_right), v[nodes], u[nodes])
+            b = self._max(self._node_terms.take(idx_left), v[nodes], u[nodes])
+            which = np.zeros(nodes.size, dtype=np.int64) if side is None else np.asarray(side).reshape(-1)[nodes]
+            out[nodes] = np.where(which > 0, a, np.where(which < 0, b, np.maximum(a, b)))
+        rest = np.flatnonzero(~on_node)
+        if rest.size:
+            sr = s[rest]
+            j = np.clip(np.searchsorted(self._sub_sorted, sr), 0, self._sub_sorted.size - 1)
+            cached = self._sub_sorted[j] == sr
+            hit, miss = rest[cached], rest[~cached]
+            if hit.size:
+                out[hit] = self._max(self._sub_terms.take(self._sub_order[j[cached]]), v[hit], u[hit])
+            if miss.size:
+                interval = np.clip(np.searchsorted(grid_s, s[miss], side="right") - 1, 0, n_int - 1)
+                out[miss] = self._max(self.terms(s[miss], interval), v[miss], u[miss])
+        return out
