@@ -13,6 +13,7 @@ from matplotlib.figure import Figure
 
 from contourfeed.analysis.accel_map import AccelerationMap
 from contourfeed.analysis.polar import PolarFeed
+from contourfeed.comparison.figure_data import ComparisonPlotData, FeedPlotData
 
 
 def plot_polar(result: PolarFeed, path: str | Path) -> Path:
@@ -65,4 +66,69 @@ def plot_acceleration_map(result: AccelerationMap, path: str | Path) -> Path:
                    fontsize=9)
     path = Path(path)
     figure.savefig(path, dpi=120)
+    return path
+
+
+def _finite(values: np.ndarray) -> np.ndarray:
+    return np.where(np.isfinite(values), values, np.nan)
+
+
+def _mark_blocks(axes, block_s: np.ndarray, lines: np.ndarray | None = None) -> None:  # noqa: ANN001 - Axes
+    """Dotted vertical lines at the block boundaries, labelled with the source line of each block."""
+    for s in block_s:
+        axes.axvline(s * 1e3, color="0.75", lw=0.7, ls=":")
+    if lines is not None:
+        top = axes.get_ylim()[1]
+        for a, b, line in zip(block_s[:-1], block_s[1:], lines):
+            axes.text(0.5e3 * (a + b), top, f"N{line}", ha="center", va="bottom", fontsize=7, color="0.4")
+
+
+def plot_feed(data: FeedPlotData, path: str | Path) -> Path:
+    """The step-1 boundary feed and the optimal feed against s, block boundaries marked (Fig. 6)."""
+    figure = Figure(figsize=(7.6, 4.4))
+    axes = figure.add_subplot()
+    s_mm = data.s * 1e3
+    axes.plot(s_mm, _finite(data.boundary_feed) * 60.0, "--", color="C1", lw=1.0,
+              label="step 1: boundary feed (largest feed with sdd = 0)")
+    axes.plot(s_mm, _finite(data.optimal_feed) * 60.0, color="C0", lw=1.6, label="optimal feed")
+    top = np.nanmax(np.r_[_finite(data.boundary_feed), data.optimal_feed]) * 60.0
+    axes.set_ylim(0.0, 1.12 * top if np.isfinite(top) and top > 0 else 1.0)
+    _mark_blocks(axes, data.block_s, data.block_line)
+    axes.set_xlabel("path parameter s (mm)")
+    axes.set_ylabel("feed (m/min)")
+    axes.set_title(f"{data.machine}: time-optimal feed along {Path(data.program).name}, "
+                   f"duration {data.duration:.4f} s", fontsize=9, pad=14)
+    axes.legend(loc="lower center", fontsize=8)
+    figure.tight_layout()
+    path = Path(path)
+    figure.savefig(path, dpi=110)
+    return path
+
+
+def plot_comparison(data: ComparisonPlotData, path: str | Path, labels: dict[str, str] | None = None) -> Path:
+    """Every method's executed feed against s (top) and against time (bottom) (Fig. 7)."""
+    figure = Figure(figsize=(7.6, 7.0))
+    along_s, along_t = figure.add_subplot(2, 1, 1), figure.add_subplot(2, 1, 2)
+    for k, name in enumerate(data.methods):
+        style = {"color": f"C{k}", "lw": 1.6 if name == "model_based" else 1.0}
+        text = f"{name} ({data.duration[name]:.3f} s)"
+        along_s.plot(data.s[name] * 1e3, data.feed[name] * 60.0, label=text, **style)
+        along_t.plot(data.t[name], data.feed[name] * 60.0, label=text, **style)
+    _mark_blocks(along_s, data.block_s)
+    along_s.set_xlabel("path parameter s (mm)")
+    along_t.set_xlabel("time t (s)")
+    for axes in (along_s, along_t):
+        axes.set_ylabel("feed (m/min)")
+        axes.set_ylim(bottom=0.0)
+    longest = max(data.duration.values())
+    if longest > 10.0 * min(data.duration.values()):
+        along_t.set_xscale("symlog", linthresh=1.0, linscale=1.5)
+        along_t.set_xlabel("time t (s), linear up to 1 s, logarithmic beyond")
+    along_t.set_xlim(0.0, 1.02 * longest)
+    along_t.legend(loc="upper right", fontsize=7)
+    along_s.set_title(f"{data.machine}: feed of every method along {Path(data.program).name},\n"
+                      "executed at the servo period against the exact model", fontsize=9)
+    figure.tight_layout()
+    path = Path(path)
+    figure.savefig(path, dpi=110)
     return path

@@ -35,6 +35,7 @@ from contourfeed.comparison.classical import ClassicalProfile, classical_profile
 from contourfeed.comparison.solved import (
     conventional_actuator_rows,
     conventional_tool_rows,
+    segment_feeds,
     solve_with_rows,
 )
 from contourfeed.conventional import ActuatorConstantLimits, ToolLimits, actuator_limits, tool_limits
@@ -45,7 +46,9 @@ from contourfeed.feedpoly import PiecewiseFeed
 from contourfeed.grid import DEFAULT_SPACING, Grid
 from contourfeed.nc.program import Motion, Program
 from contourfeed.optimize import OptimizationResult, optimize_program
-from contourfeed.topp import BoundaryConditions, FeedProfile
+from contourfeed.interval_dynamics import interval_terms
+from contourfeed.program_rows import program_rows
+from contourfeed.topp import BoundaryConditions, FeedProfile, solve
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -121,6 +124,7 @@ class Comparison:
     methods: dict[str, MethodResult]
     period: float
     timing: dict[str, float] = field(default_factory=dict)
+    curves: FeedProfile | None = None
 
     @property
     def reference(self) -> MethodResult:
@@ -231,6 +235,23 @@ def _solved(name: str, opt: OptimizationResult, profile: FeedProfile, period: fl
     return _evaluate(name, opt, feed_from_profile(profile.s, profile.sd), opt.grid.segment, period, profile)
 
 
+def model_based_curves(opt: OptimizationResult) -> FeedProfile:
+    """The model-based problem on its final grid with the solver's step-1 curves (for the feed plot).
+
+    :func:`~contourfeed.optimize.optimize_program` solves in chunks without the curves; this
+    rebuilds the same rows on the same (refined) grid and solves once with them.
+    """
+    terms = interval_terms(opt.machine, opt.path, opt.grid, source=opt.program.source)
+    rows = program_rows(opt.machine, terms, segment_feeds(opt.path, opt.grid))
+    return solve(opt.grid.s, rows, _boundary(opt), curves=True)
+
+
+def _boundary(opt: OptimizationResult) -> BoundaryConditions:
+    """The model-based method's corner and stop bounds on its grid."""
+    return BoundaryConditions(sd_start=0.0, sd_end=0.0,
+                              sd_max={int(opt.grid.segment_start[c.point]): c.sd_max for c in opt.corners})
+
+
 def compare_program(
     program: Program | str | os.PathLike[str],
     machine: object = "hexaglide",
@@ -287,17 +308,17 @@ def compare_program(
 
     tick("model_based")
     opt = optimize_program(program, machine, origin=origin, corner_feed=corner_feed, blend_tolerance=blend_tolerance,
-                           exact_stop=exact_stop, blend_rapids=blend_rapids, grid_spacing=grid_spacing,
-                           curves=True).raise_for_status()
+                           exact_stop=exact_stop, blend_rapids=blend_rapids,
+                           grid_spacing=grid_spacing).raise_for_status()
     results = {"model_based": _solved("model_based", opt, opt.profile, period)}
+    curves = model_based_curves(opt)
     lap("model_based")
     machine_obj = opt.machine
     tick("conventional limits")
     tool = tool_limits(machine_obj) if tool is None else tool
     actuator = actuator_limits(machine_obj) if actuator is None else actuator
     lap("conventional_limits")
-    boundary = BoundaryConditions(sd_start=0.0, sd_end=0.0,
-                                  sd_max={int(opt.grid.segment_start[c.point]): c.sd_max for c in opt.corners})
+    boundary = _boundary(opt)
     source = opt.program.source
     for name in METHODS[1:]:
         if name not in methods:
@@ -319,4 +340,4 @@ def compare_program(
                 results[name] = _evaluate(name, opt, classical.feed, classical.part_segment, period)
         lap(name)
     return Comparison(optimization=opt, tool_limits=tool, actuator_limits=actuator, methods=results,
-                      period=period, timing=timing)
+                      period=period, timing=timing, curves=curves)
