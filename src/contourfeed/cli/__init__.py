@@ -23,6 +23,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "contourfeed.cli.parse_cmd",
     "contourfeed.cli.machines_cmd",
     "contourfeed.cli.optimize_cmd",
+    "contourfeed.cli.verify_cmd",
 )
 
 EXIT_USER_ERROR = 2

@@ -53,7 +53,7 @@ class _StageBar:
 
 @click.command(
     "optimize",
-    epilog="Example: contourfeed optimize part.ngc --machine hexaglide --report part.json",
+    epilog="Example: contourfeed optimize part.ngc --machine hexaglide -o part_cf.ngc --report part.json",
 )
 @click.argument("program", type=click.Path(dir_okay=False))
 @click.option("--machine", "machine_name", default="hexaglide", show_default=True,
@@ -71,11 +71,21 @@ class _StageBar:
 @click.option("--max-grid-points", type=int, default=None, metavar="N", help="Cap on the number of grid points.")
 @click.option("--report", "report_path", type=click.Path(dir_okay=False), default=None,
               help="Write the report JSON here (atomically).")
-@click.option("--force", is_flag=True, help="Replace an existing report file.")
+@click.option("-o", "--output", "output_path", type=click.Path(dir_okay=False), default=None,
+              help="Write the optimised program here (fitted, then verified by simulated execution).")
+@click.option("--format", "output_format", type=click.Choice(["annotated", "segments", "setpoints"]),
+              default="annotated", show_default=True,
+              help="annotated: the program with a CFPOLY feed polynomial per block; segments: constant F "
+                   "per block; setpoints: CSV (+ .npz) of t, s, pose, actuator positions at the servo period.")
+@click.option("--period", type=float, default=1.0, show_default=True, metavar="MS",
+              help="Servo period (ms) of the verification and the set points.")
+@click.option("--force", is_flag=True,
+              help="Replace existing output/report files; write an output that fails verification (marked in its header).")
 @click.option("-q", "--quiet", is_flag=True, help="No progress bar, no summary.")
 def command(program: str, machine_name: str, origin: str | None, corner_feed: float | None,
             blend_tolerance: float | None, exact_stop: bool, blend_rapids: bool, grid_spacing: float | None,
-            max_grid_points: int | None, report_path: str | None, force: bool, quiet: bool) -> None:
+            max_grid_points: int | None, output_path: str | None, output_format: str, period: float,
+            report_path: str | None, force: bool, quiet: bool) -> None:
     """Compute the time-optimal feed along an RS274/NGC PROGRAM on a machine.
 
     One optimisation over the whole program: corners are smoothed where the program asks for
@@ -94,6 +104,16 @@ def command(program: str, machine_name: str, origin: str | None, corner_feed: fl
         raise NCError("empty program (no blocks, no program end)", location=SourceLocation(program, 1, 1))
     if report_path is not None:
         check_writable(report_path, force=force, inputs=(program,))
+    if output_path is not None:
+        from contourfeed.emit import setpoints_paths
+
+        targets = setpoints_paths(output_path) if output_format == "setpoints" else (output_path,)
+        for target in targets:
+            check_writable(target, force=force, inputs=(program,))
+        if report_path is not None and Path(report_path).resolve() in [Path(t).resolve() for t in targets]:
+            raise ConfigurationError(f"--report and -o name the same file {report_path!r}")
+    if not (period > 0 and period < float("inf")):
+        raise ConfigurationError(f"--period {period!r}: must be positive (ms)")
     for name, value in (("--corner-feed", corner_feed), ("--blend-tolerance", blend_tolerance),
                         ("--grid-spacing", grid_spacing)):
         if value is not None and not (value >= 0 if name == "--corner-feed" else value > 0):
@@ -111,9 +131,21 @@ def command(program: str, machine_name: str, origin: str | None, corner_feed: fl
     finally:
         bar.close()
     result.raise_for_status()
+    report = result.report()
+    emitted = None
+    if output_path is not None:
+        from contourfeed.emit import emit_program
+
+        emitted = emit_program(result, output_path, fmt=output_format, force=force, period=period * 1e-3)
+        report.update(emitted.report())
     if report_path is not None:
-        write_text(report_path, json.dumps(result.report(), indent=1) + "\n", force=force)
+        write_text(report_path, json.dumps(report, indent=1) + "\n", force=force)
     if not quiet:
         click.echo(f"{program}: {result.duration:.4f} s on {result.machine.name} "
                    f"({len(result.program.motions)} blocks, {result.grid.s.size} grid points, "
                    f"feed blocks {result.feed_duration:.4f} s)")
+        if emitted is not None:
+            v = emitted.verification
+            peaks = ", ".join(f"{name} {value:.4f}" for name, value in v.max_utilization.items())
+            click.echo(f"{output_path}: {output_format}, verified {'ok' if v.ok else 'FAILED'}: executed "
+                       f"{v.duration_s:.4f} s, max utilisation {peaks}")

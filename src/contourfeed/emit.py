@@ -1,0 +1,183 @@
+"""The NC output of an optimisation: fit, write, verify, then (and only then) save.
+
+:func:`emit_program` fits the optimal feed (:func:`contourfeed.program_fit.fit_program_feed`),
+writes the annotated program (:func:`contourfeed.nc.writer.write_annotated`), verifies that text
+by simulated execution (:func:`contourfeed.verify.verify_program`) and saves the requested
+format:
+
+- ``annotated``: the annotated program (RS274/NGC with CFPOLY comments);
+- ``segments``: plain G1/G2/G3 with constant F per block (:func:`contourfeed.nc.writer.write_segments`);
+- ``setpoints``: the interpolator's set points at the servo period: ``OUT`` as CSV and the same
+  arrays in ``OUT`` with the suffix ``.npz`` (t, s, pose x y z a b c in machine coordinates,
+  m and rad, actuator positions q_1..q_n in the machine's units).
+
+The verification is that of the annotated program, whose feed the other formats are made from
+(the segments' constant feeds never exceed it). An output that fails verification is not
+written unless ``force``; then its header says so. Files are written atomically and never over
+an existing file without ``force``; the input program is never written.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+from dataclasses import dataclass
+from pathlib import Path as FilePath
+
+import numpy as np
+
+from contourfeed.errors import OutputError
+from contourfeed.execute import DEFAULT_PERIOD, execute
+from contourfeed.fit import FitOptions
+from contourfeed.nc.writer import AnnotatedProgram, write_annotated, write_segments
+from contourfeed.optimize import OptimizationResult
+from contourfeed.outputs import atomic_open, check_writable, write_text
+from contourfeed.program_fit import ProgramFeed, fit_program_feed
+from contourfeed.verify import TOLERANCE, Verification, verify_program
+
+FORMATS = ("annotated", "segments", "setpoints")
+
+_PENDING = "(verification: pending)"
+
+
+@dataclass(frozen=True)
+class EmittedProgram:
+    """What :func:`emit_program` produced.
+
+    Attributes
+    ----------
+    feed : ProgramFeed
+        The fitted feed.
+    annotated : AnnotatedProgram
+        The annotated program (verified; with its final header).
+    verification : Verification
+    files : tuple of pathlib.Path
+        The files written.
+    """
+
+    feed: ProgramFeed
+    annotated: AnnotatedProgram
+    verification: Verification
+    files: tuple[FilePath, ...]
+
+    def report(self) -> dict[str, object]:
+        """Entries for the report JSON: ``verification``, ``fit`` and ``output``."""
+        fit = self.feed.fit
+        return {
+            "verification": self.verification.to_json_dict(),
+            "fit": {"parts": len(fit.parts), "duration_s": fit.duration, "duration_optimal_s": fit.duration_optimal,
+                    "time_loss": fit.time_loss, "max_utilization": fit.max_utilization},
+            "output": [str(f) for f in self.files],
+        }
+
+
+def setpoints_paths(out: str | os.PathLike[str]) -> tuple[FilePath, FilePath]:
+    """The CSV file and its ``.npz`` companion for ``--format setpoints``."""
+    path = FilePath(out)
+    return path, path.with_suffix(".npz")
+
+
+def _verdict(v: Verification) -> str:
+    peaks = ", ".join(f"{name} {peak.value:.6f} [line {peak.line}{'' if peak.actuator is None else ', ' + peak.actuator}]"
+                      for name, peak in v.peaks.items())
+    state = "ok" if v.ok else f"FAILED (a utilisation exceeds {TOLERANCE}): do not run"
+    return f"(verification: {state}; executed {v.duration_s:.6f} s at {v.period * 1e3:g} ms; max utilisation {peaks})"
+
+
+def _header(result: OptimizationResult) -> tuple[str, ...]:
+    origin_mm = result.path.origin * 1e3
+    return (
+        f"contourfeed: time-optimal feed of {result.program.source} on {result.machine.name}, "
+        f"optimum {result.duration:.6f} s",
+        f"CFMACHINE {result.machine.name}",
+        "CFORIGIN " + " ".join(repr(float(v)) for v in origin_mm),
+    )
+
+
+def _setpoints(feed: ProgramFeed, period: float) -> dict[str, np.ndarray]:
+    result = feed.result
+    run = execute(feed.fit.feed, period=period)
+    segment = feed.part_segment[np.minimum(run.part, len(feed.part_segment) - 1)]
+    x = result.path.evaluate(run.s, segment)[0]
+    q = result.machine.inverse_kinematics(x)
+    return {"t": run.t, "s": run.s, "pose": x, "q": q}
+
+
+def emit_program(
+    result: OptimizationResult,
+    out: str | os.PathLike[str],
+    *,
+    fmt: str = "annotated",
+    force: bool = False,
+    period: float = DEFAULT_PERIOD,
+    fit_options: FitOptions | None = None,
+) -> EmittedProgram:
+    """Fit, write, verify and save the output of an optimisation.
+
+    Parameters
+    ----------
+    result : OptimizationResult
+        An optimal result.
+    out : path-like
+        The output file (for ``setpoints`` also its ``.npz`` companion).
+    fmt : {"annotated", "segments", "setpoints"}
+    force : bool
+        Replace existing files, and write an output that fails verification (marked so in its
+        header).
+    period : float
+        Servo period (s) of the verification and of the set points.
+    fit_options : FitOptions, optional
+
+    Returns
+    -------
+    EmittedProgram
+
+    Raises
+    ------
+    OutputError
+        Unknown format, a file exists (without ``force``), or the output fails verification
+        (without ``force``).
+    """
+    if fmt not in FORMATS:
+        raise OutputError(f"unknown output format {fmt!r} (expected one of {', '.join(FORMATS)})")
+    inputs = (result.program.source,) if result.program.source else ()
+    targets = setpoints_paths(out) if fmt == "setpoints" else (FilePath(out),)
+    for target in targets:
+        check_writable(target, force=force, inputs=inputs)
+    feed = fit_program_feed(result, fit_options)
+    header = _header(result)
+    draft = write_annotated(feed, header=header)
+    lines = draft.text.split("\n")
+    lines.insert(len(header), _PENDING)
+    text = "\n".join(lines)
+    blocks = tuple(type(b)(b.line + 1, b.kind, b.segment, b.s_start, b.s_end, b.source_line) for b in draft.blocks)
+    name = str(targets[0]) if fmt == "annotated" else f"{targets[0]} (annotated)"
+    verification = verify_program(name, result.machine, origin=result.path.origin, period=period, text=text)
+    text = text.replace(_PENDING, _verdict(verification), 1)
+    annotated = AnnotatedProgram(text, blocks)
+    if not verification.ok and not force:
+        worst = max(verification.peaks.values(), key=lambda p: p.value)
+        raise OutputError(f"{targets[0]}: not written, the output fails verification: utilisation "
+                          f"{worst.value:.6f} > {TOLERANCE} at line {worst.line} (use --force to write it anyway)")
+    warn = () if verification.ok else ("WARNING: this output FAILED verification, see below",)
+    if fmt == "annotated":  # the verdict line of the header says FAILED when it failed
+        files = (write_text(targets[0], text, force=force),)
+    elif fmt == "segments":
+        plain = write_segments(feed, header=warn + header[:1] + (_verdict(verification)[1:-1],))
+        files = (write_text(targets[0], plain.text, force=force),)
+    else:
+        data = _setpoints(feed, period)
+        names = list(result.machine.actuator_names)
+        columns = ["t_s", "s_m", "x_m", "y_m", "z_m", "a_rad", "b_rad", "c_rad"] + [f"q_{i + 1}" for i in range(len(names))]
+        table = np.column_stack([data["t"], data["s"], data["pose"], data["q"]])
+        buffer = io.StringIO()
+        for line in warn + header[:1] + (_verdict(verification)[1:-1], "actuators: " + ", ".join(names)):
+            buffer.write(f"# {line}\n")
+        buffer.write(",".join(columns) + "\n")
+        np.savetxt(buffer, table, delimiter=",", fmt="%.17g")
+        csv_path = write_text(targets[0], buffer.getvalue(), force=force)
+        with atomic_open(targets[1], "wb", force=force) as stream:
+            np.savez(stream, t=data["t"], s=data["s"], pose=data["pose"], q=data["q"],
+                     actuators=np.array(names), ok=np.array(verification.ok))
+        files = (csv_path, targets[1])
+    return EmittedProgram(feed=feed, annotated=annotated, verification=verification, files=files)

@@ -1,0 +1,388 @@
+"""The annotated NC program: the optimised path as RS274/NGC with a feed polynomial per block.
+
+:func:`write_annotated` writes the path the feed was optimised on (smoothing blocks in place),
+one NC block per fitted part:
+
+- a block whose part boundaries fall inside it is split there: a line at the point, an arc
+  into sub-arcs with their own centre offsets (I J K, incremental, G91.1) and, for a helix,
+  their share of the axial travel; an arc of more than one turn gets its P word;
+- a smoothing block (a quintic G2 blend, which no G code describes) is written as short G1
+  chords within a tenth of its blend tolerance. Each chord is preceded by the comment line
+  ``(CFBLEND sigma0 sigma1)``: the share [sigma0, sigma1] of the blend's arc length it stands
+  for. The blend itself is determined by the blocks on both sides (their end points, tangents
+  and curvatures, :class:`contourfeed.path.blend.Blend`), so a reader that knows the format
+  (``contourfeed verify``) rebuilds the exact smoothing block from its neighbours;
+- every motion block, rapids included, carries exactly one ``(CFPOLY c0 .. c5)`` comment
+  (:mod:`contourfeed.nc.cfpoly`): the squared feed in (program units per minute)^2 over the
+  block's normalised arc length (for a chord: over its share of the blend, for a rotary-only
+  block: over its angle, in (deg/min)^2);
+- the F word of a feed block is the smallest step-1 boundary feed over the block, rounded
+  down to 0.001 program units per minute: the largest constant feed the machine can hold along
+  the whole block, for a controller that ignores the comments;
+- the programmed feed (the tool-feed limit the optimisation kept) is written as the modal
+  comment line ``(CFFEED f)`` (program units per minute) wherever it changes.
+
+The output keeps the program's length units (G20/G21, switched where the program switches) and
+writes every arc in its plane (G17/G18/G19). Coordinates are those of the interpreted program
+(after its own offsets, G92, units): the output runs in the coordinate system the program
+started in, absolute (G90), feed per minute (G94), without cutter compensation (the path is
+the compensated one). Path control is G61 (exact path): the corner smoothing is in the
+geometry already. Dwells are kept (G4 P); tool changes, spindle, coolant and stops are kept as
+comments (``(event M6 T1)``), the program ends with M2.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from contourfeed.errors import GeometryError, OutputError
+from contourfeed.feedpoly import restrict
+from contourfeed.nc.cfpoly import feed_scale, format_cfpoly, to_program_units
+from contourfeed.nc.program import Event, Motion
+from contourfeed.path.blend import Blend
+from contourfeed.path.build import unit_scale
+from contourfeed.path.corners import DEFAULT_BLEND_TOLERANCE
+from contourfeed.path.segments import HelicalArc, Line, Segment
+from contourfeed.program_fit import ProgramFeed
+
+FloatArray = NDArray[np.float64]
+
+#: LinuxCNC's rs274 rejects longer lines ("Command too long").
+MAX_LINE_LENGTH = 250
+
+#: Share of the blend tolerance a chord may deviate from its smoothing block.
+CHORD_SHARE = 0.1
+
+
+@dataclass(frozen=True)
+class WrittenBlock:
+    """One motion block of the written program.
+
+    Attributes
+    ----------
+    line : int
+        1-based line in the output.
+    kind : str
+        ``"rapid"``, ``"line"``, ``"arc"`` or ``"chord"`` (of a smoothing block).
+    segment : int
+        Path segment it belongs to.
+    s_start, s_end : float
+        Extent along the optimised path (m).
+    source_line : int
+        Line of the original block.
+    """
+
+    line: int
+    kind: str
+    segment: int
+    s_start: float
+    s_end: float
+    source_line: int
+
+
+@dataclass(frozen=True)
+class AnnotatedProgram:
+    """The text of an annotated program and where its blocks come from."""
+
+    text: str
+    blocks: tuple[WrittenBlock, ...]
+
+
+def _number(value: float, decimals: int = 10) -> str:
+    text = f"{value:.{decimals}f}".rstrip("0").rstrip(".")
+    return "0" if text in ("-0", "") else text
+
+
+def floor_feed(value: float) -> float:
+    """A feed rounded down to 0.001 program units per minute (at least 0.001; a value within
+    1e-6 of a step counts as on it, so 90000 stays 90000)."""
+    return max(math.floor(round(value * 1000.0, 3)) / 1000.0, 0.001)
+
+
+#: Largest ratio of the fitted feed within one block of the ``segments`` format.
+SEGMENT_RATIO = 1.1
+
+#: Samples per fitted part for the ``segments`` format's cuts.
+SEGMENT_SAMPLES = 400
+
+
+def constant_feed_blocks(s_start: float, s_end: float, coefficients: FloatArray) -> list[tuple[float, float, float]]:
+    """Sub-blocks of one fitted part for a constant feed each: (s0, s1, feed in m/s).
+
+    Within a sub-block the fitted feed changes by at most 10 % (max / min <= 1.1) on a dense
+    sample, and the feed written is its minimum there. A sub-block that touches a stop (feed 0
+    at an end of the part) gets the feed at its other end; it reaches from the stop to where
+    the feed first attains a tenth of the part's largest feed.
+    """
+    sigma = np.linspace(0.0, 1.0, SEGMENT_SAMPLES + 1)
+    from contourfeed.feedpoly import polyval_sigma
+
+    f = np.sqrt(np.maximum(polyval_sigma(np.asarray(coefficients, dtype=float), sigma), 0.0))
+    s = s_start + sigma * (s_end - s_start)
+    s[-1] = s_end
+    top = float(f.max())
+    if top <= 0.0:
+        raise OutputError(f"zero feed over the part [{s_start!r}, {s_end!r}] m")
+    blocks: list[tuple[float, float, float]] = []
+    lo, hi = 0, f.size - 1
+    tail: tuple[float, float, float] | None = None
+    if f[0] <= 1e-9 * top:
+        k = int(np.argmax(f >= 0.1 * top))
+        blocks.append((s[0], s[k], float(f[k])))
+        lo = k
+    if f[-1] <= 1e-9 * top and hi > lo:
+        k = int(f.size - 1 - np.argmax(f[::-1] >= 0.1 * top))
+        k = max(k, lo)
+        tail = (s[k], s[-1], float(f[k]))
+        hi = k
+    i = lo
+    while i < hi:
+        run_min = run_max = f[i]
+        j = i + 1
+        while j <= hi:
+            new_min, new_max = min(run_min, f[j]), max(run_max, f[j])
+            if new_max > SEGMENT_RATIO * new_min and j > i + 1:
+                break
+            run_min, run_max = new_min, new_max
+            j += 1
+        j -= 1
+        blocks.append((s[i], s[j], float(run_min)))
+        i = j
+    if tail is not None and tail[1] > tail[0]:
+        blocks.append(tail)
+    return [b for b in blocks if b[1] > b[0]]
+
+
+def _plane(normal: FloatArray, line: int) -> tuple[str, int, int, bool]:
+    """(G17/G18/G19, the two in-plane axes, counter-clockwise) for an arc's unit normal."""
+    axis = int(np.argmax(np.abs(normal)))
+    if abs(abs(normal[axis]) - 1.0) > 1e-9:
+        raise GeometryError(f"arc of line {line}: axis {np.round(normal, 6).tolist()} is not a coordinate axis")
+    code, axes = {2: ("G17", (0, 1)), 1: ("G18", (2, 0)), 0: ("G19", (1, 2))}[axis]
+    return code, axes[0], axes[1], bool(normal[axis] > 0)
+
+
+class _Writer:
+    def __init__(self, feed: ProgramFeed, header: tuple[str, ...], mode: str = "annotated") -> None:
+        self.mode = mode
+        self.feed = feed
+        self.result = feed.result
+        self.path = self.result.path
+        self.motions = self.result.program.motions
+        self.lines: list[str] = []
+        self.blocks: list[WrittenBlock] = []
+        self.units: str | None = None
+        self.plane = "G17"
+        self.programmed: float | None = None
+        self.rotary = any(np.any(np.abs(np.asarray(m.start[3:] + m.end[3:])) > 0) for m in self.motions)
+        for text in header:
+            self.lines.append(f"({text})")
+
+    # -- helpers -------------------------------------------------------------------------
+
+    def _units_of(self, seg: Segment) -> str:
+        return self.motions[seg.info.block].units
+
+    def _coordinates(self, pose: FloatArray, units: str) -> str:
+        scale = unit_scale(units)
+        xyz = (pose[:3] - self.path.origin) / scale
+        words = [f"{axis}{_number(v)}" for axis, v in zip("XYZ", xyz)]
+        if self.rotary:
+            words += [f"{axis}{_number(math.degrees(v), 8)}" for axis, v in zip("ABC", pose[3:])]
+        return " ".join(words)
+
+    def _emit(self, text: str) -> int:
+        if len(text) > MAX_LINE_LENGTH:
+            raise OutputError(f"output line {len(self.lines) + 1} would be {len(text)} characters long "
+                              f"(rs274 accepts {MAX_LINE_LENGTH})")
+        self.lines.append(text)
+        return len(self.lines)
+
+    def _set_units(self, units: str) -> None:
+        if units != self.units:
+            self._emit("G21" if units == "mm" else "G20")
+            self.units = units
+            self.programmed = None
+
+    def _feed_comment(self, seg: Segment, units: str) -> None:
+        if seg.feed is None:
+            return
+        value = seg.feed * feed_scale("deg" if seg.rotary_only else units)  # type: ignore[arg-type]
+        if self.programmed is None or abs(value - self.programmed) > 1e-9 * value:
+            self._emit(f"(CFFEED {value!r})")
+            self.programmed = value
+
+    def _f_word(self, seg: Segment, bound: float | None, units: str) -> str:
+        if seg.feed is None or bound is None:
+            return ""
+        scale = feed_scale("deg" if seg.rotary_only else units)  # type: ignore[arg-type]
+        return f" F{_number(floor_feed(bound * scale), 3)}"
+
+    def _cfpoly(self, coefficients: FloatArray | None, seg: Segment, units: str) -> str:
+        if coefficients is None:
+            return ""
+        return " " + format_cfpoly(to_program_units(coefficients, "deg" if seg.rotary_only else units))  # type: ignore[arg-type]
+
+    # -- blocks ---------------------------------------------------------------------------
+
+    def pieces(self, j: int) -> list[tuple[float, float, FloatArray | None, float | None]]:
+        """(s_start, s_end, coefficients or None, feed bound in m/s or None) per block to write."""
+        seg = self.path.segments[j]
+        fit = self.feed.fit
+        out = []
+        for p in self.feed.segment_parts(j):
+            part = fit.parts[int(p)]
+            if self.mode == "annotated":
+                bound = None if seg.feed is None else min(self.feed.min_boundary_feed(part.s_start, part.s_end), seg.feed)
+                out.append((part.s_start, part.s_end, part.coefficients, bound))
+            else:
+                for s0, s1, value in constant_feed_blocks(part.s_start, part.s_end, part.coefficients):
+                    out.append((s0, s1, None, None if seg.feed is None else min(value, seg.feed)))
+        return out
+
+    def segment(self, j: int) -> None:
+        seg = self.path.segments[j]
+        offset = float(self.path.offsets[j])
+        units = self._units_of(seg)
+        self._set_units(units)
+        if self.mode == "annotated":
+            self._feed_comment(seg, units)
+        pieces = self.pieces(j)
+        if isinstance(seg, Blend):
+            self._blend(j, seg, offset, units, pieces)
+            return
+        for s_start, s_end, coefficients, bound in pieces:
+            a, b = max(s_start - offset, 0.0), min(s_end - offset, seg.length)
+            end = seg.evaluate(np.array([b]))[0][0]
+            tail = self._f_word(seg, bound, units) + self._cfpoly(coefficients, seg, units)
+            if isinstance(seg, Line):
+                code = "G0" if seg.kind == "rapid" else "G1"
+                text = f"{code} {self._coordinates(end, units)}{tail}"
+                kind = "rapid" if seg.kind == "rapid" else "line"
+            elif isinstance(seg, HelicalArc):
+                text = self._arc(seg, a, b, end, units) + tail
+                kind = "arc"
+            else:
+                raise GeometryError(f"line {seg.line}: cannot write a {type(seg).__name__} segment")
+            line = self._emit(text)
+            self.blocks.append(WrittenBlock(line, kind, j, s_start, s_end, seg.line))
+
+    def _arc(self, seg: HelicalArc, a: float, b: float, end: FloatArray, units: str) -> str:
+        start = seg.evaluate(np.array([a]))[0][0]
+        normal = np.asarray(seg.normal, dtype=float)
+        plane, i, k, ccw = _plane(normal, seg.line)
+        if plane != self.plane:
+            self._emit(plane)
+            self.plane = plane
+        center = np.asarray(seg.center) + normal * float((start[:3] - seg.center) @ normal)
+        offset = (center - start[:3]) / unit_scale(units)
+        letters = "IJK"
+        angle = (b - a) * seg.theta / seg.full_length
+        turns = max(1, math.ceil(angle / (2.0 * math.pi) - 1e-9))
+        pword = f" P{turns}" if turns > 1 else ""
+        return (f"{'G3' if ccw else 'G2'} {self._coordinates(end, units)} "
+                f"{letters[i]}{_number(offset[i])} {letters[k]}{_number(offset[k])}{pword}")
+
+    def _blend(self, j: int, seg: Blend, offset: float, units: str, pieces) -> None:  # noqa: ANN001
+        tolerance = seg.info.control.tolerance or self.result.policy.blend_tolerance or DEFAULT_BLEND_TOLERANCE
+        limit = CHORD_SHARE * tolerance
+        for s_start, s_end, part_c, bound in pieces:
+            a, b = max(s_start - offset, 0.0), min(s_end - offset, seg.length)
+            cuts = self._chord_points(seg, a, b, limit)
+            for s0, s1 in zip(cuts[:-1], cuts[1:]):
+                end = seg.evaluate(np.array([s1]))[0][0]
+                coefficients = None
+                if part_c is not None:
+                    ta = 0.0 if s0 == a else (s0 - a) / (b - a)
+                    tb = 1.0 if s1 == b else (s1 - a) / (b - a)
+                    coefficients = part_c if (ta, tb) == (0.0, 1.0) else restrict(part_c, ta, tb)
+                    sig0 = 0.0 if s0 == 0.0 else s0 / seg.length
+                    sig1 = 1.0 if s1 == seg.length else s1 / seg.length
+                    self._emit(f"(CFBLEND {sig0!r} {sig1!r})")
+                if self.mode == "annotated" and seg.feed is not None:
+                    bound = min(self.feed.min_boundary_feed(offset + s0, offset + s1), seg.feed)
+                tail = self._f_word(seg, bound, units) + self._cfpoly(coefficients, seg, units)
+                line = self._emit(f"G1 {self._coordinates(end, units)}{tail}")
+                self.blocks.append(WrittenBlock(line, "chord", j, offset + s0, offset + s1, seg.line))
+
+    @staticmethod
+    def _chord_points(seg: Blend, a: float, b: float, limit: float) -> FloatArray:
+        """Local s of chord ends on [a, b] so that every chord stays within ``limit`` (m)."""
+        n = 1
+        while True:
+            cuts = np.linspace(a, b, n + 1)
+            cuts[0], cuts[-1] = a, b
+            probe = (cuts[:-1, None] + np.diff(cuts)[:, None] * np.linspace(0.0, 1.0, 9)[None, 1:-1]).ravel()
+            x = seg.evaluate(probe)[0][:, :3].reshape(n, 7, 3)
+            p0 = seg.evaluate(cuts[:-1])[0][:, :3]
+            p1 = seg.evaluate(cuts[1:])[0][:, :3]
+            d = p1 - p0
+            length = np.maximum(np.linalg.norm(d, axis=1), 1e-300)
+            rel = x - p0[:, None, :]
+            along = np.einsum("nkj,nj->nk", rel, d) / length[:, None]
+            dist = np.linalg.norm(rel - along[:, :, None] * (d / length[:, None])[:, None, :], axis=2)
+            if dist.max() <= 0.5 * limit or n >= 4096:
+                return cuts
+            n *= 2
+
+    def event(self, item: Event) -> None:
+        if item.kind == "dwell":
+            self._emit(f"G4 P{_number(item.seconds, 6)}")
+        elif item.kind in ("stop", "tool_change", "spindle", "coolant"):
+            text = item.text.replace("(", "[").replace(")", "]")
+            self._emit(f"(event {text})")
+
+    def run(self) -> AnnotatedProgram:
+        units0 = self.motions[0].units if self.motions else "mm"
+        self._emit("G90 G91.1 G94 G40 G17 G61")
+        self._set_units(units0)
+        items = self.result.program.items
+        # events between motions: flushed before the first segment of a later block
+        pending: list[tuple[int, Event]] = []
+        index = 0
+        for item in items:
+            if isinstance(item, Motion):
+                index += 1
+            elif isinstance(item, Event):
+                pending.append((index, item))
+        position = 0
+        for j, seg in enumerate(self.path.segments):
+            while position < len(pending) and pending[position][0] <= seg.info.block:
+                self.event(pending[position][1])
+                position += 1
+            self.segment(j)
+        for _, item in pending[position:]:
+            self.event(item)
+        self._emit("M2")
+        return AnnotatedProgram("\n".join(self.lines) + "\n", tuple(self.blocks))
+
+
+def write_annotated(feed: ProgramFeed, *, header: tuple[str, ...] = ()) -> AnnotatedProgram:
+    """The annotated program of a fitted feed (see the module notes).
+
+    Parameters
+    ----------
+    feed : ProgramFeed
+        From :func:`contourfeed.program_fit.fit_program_feed`.
+    header : tuple of str
+        Comment lines for the top of the program (without parentheses).
+
+    Returns
+    -------
+    AnnotatedProgram
+    """
+    return _Writer(feed, tuple(h.replace("(", "[").replace(")", "]") for h in header)).run()
+
+
+def write_segments(feed: ProgramFeed, *, header: tuple[str, ...] = ()) -> AnnotatedProgram:
+    """Plain G1/G2/G3 blocks with a constant F each, for any RS274 controller.
+
+    Each fitted part is cut by :func:`constant_feed_blocks` (the fitted feed changes by at most
+    10 % within a block, F its minimum there, rounded down); smoothing blocks are chords as in
+    :func:`write_annotated` (without CFBLEND), rapids are G0. No comments besides the header.
+    """
+    return _Writer(feed, tuple(h.replace("(", "[").replace(")", "]") for h in header), mode="segments").run()

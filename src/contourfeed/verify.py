@@ -1,0 +1,354 @@
+"""Verification of an annotated program by simulated execution on the exact machine model.
+
+:func:`verify_program` reads an annotated program (written by :mod:`contourfeed.nc.writer`, or
+edited by hand) with the built-in interpreter, builds its path as written (no further corner
+smoothing: the output is G61; chords marked ``(CFBLEND sigma0 sigma1)`` are replaced by the
+smoothing block their neighbours determine, :class:`contourfeed.path.blend.Blend`), reads the
+``(CFPOLY ..)`` polynomial of every motion block and runs the feed as an interpolator would
+(:func:`contourfeed.execute.execute`: sd = sqrt(P(s)), sdd = P'(s)/2 at the servo period).
+At every step it evaluates the machine's exact model with x' = dx/ds sd and
+x'' = d2x/ds2 sd^2 + dx/ds sdd:
+
+- tool feed: sd / programmed feed (the modal ``(CFFEED f)`` comment; a block after none uses
+  its F word; rapids have no tool-feed limit),
+- actuator speed: |q_dot_j| / speed_j,
+- actuator force: |tau_j| / force_j from the machine's inverse dynamics plus friction
+  (viscous, and Coulomb with the sign of q_dot_j; at rest, sd = 0, with the sign of the motion
+  that starts or ends there, the one-sided limit the optimisation keeps),
+- actuator acceleration: |q_ddot_j| / acceleration_j, where the machine has such limits,
+
+and reports the largest utilisation of each with its place (line, s, actuator) and the
+executed duration (motion plus dwells). A motion block without a CFPOLY comment is an
+:class:`~contourfeed.errors.NCError` naming its line.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from dataclasses import dataclass
+from pathlib import Path as FilePath
+
+import numpy as np
+from numpy.typing import NDArray
+
+from contourfeed.errors import ConfigurationError, NCError, SourceLocation
+from contourfeed.execute import DEFAULT_PERIOD, execute
+from contourfeed.feedpoly import PiecewiseFeed
+from contourfeed.machines import load_machine
+from contourfeed.machines.base import Machine
+from contourfeed.nc.cfpoly import feed_scale, find_cfpoly, from_program_units
+from contourfeed.nc.program import Event, Program
+from contourfeed.path import Path
+from contourfeed.path.blend import Blend
+from contourfeed.path.build import build_path
+from contourfeed.path.segments import SegmentInfo
+
+FloatArray = NDArray[np.float64]
+
+#: A program passes when every utilisation is at most this.
+TOLERANCE = 1.001
+
+#: Steps per model evaluation (bounds the scratch memory).
+CHUNK = 32768
+
+_BLEND = re.compile(r"\(\s*cfblend\s+(\S+)\s+(\S+)\s*\)", re.IGNORECASE)
+_FEED = re.compile(r"\(\s*cffeed\s+(\S+)\s*\)", re.IGNORECASE)
+_ORIGIN = re.compile(r"\(\s*cforigin\s+(\S+)\s+(\S+)\s+(\S+)\s*\)", re.IGNORECASE)
+
+
+@dataclass(frozen=True)
+class LimitPeak:
+    """The largest utilisation of one limit and where it occurs.
+
+    Attributes
+    ----------
+    value : float
+        |value| / limit.
+    line : int
+        Line of the block.
+    s : float
+        Path parameter (m) along the verified path.
+    t : float
+        Time (s) of the step.
+    actuator : str or None
+        Actuator name (None for the tool feed).
+    """
+
+    value: float
+    line: int
+    s: float
+    t: float
+    actuator: str | None
+
+    def to_json_dict(self) -> dict[str, object]:
+        return {"value": self.value, "line": self.line, "s_m": self.s, "t_s": self.t, "actuator": self.actuator}
+
+
+@dataclass(frozen=True)
+class Verification:
+    """Result of :func:`verify_program`.
+
+    Attributes
+    ----------
+    duration_s : float
+        Executed duration (motion plus dwells), s.
+    motion_duration_s : float
+        Executed duration of the motion alone, s.
+    peaks : dict of str to LimitPeak
+        ``tool_feed``, ``actuator_speed``, ``actuator_force`` (and ``actuator_acceleration``
+        where the machine limits it).
+    steps : int
+        Servo steps evaluated.
+    period : float
+        Servo period, s.
+    """
+
+    duration_s: float
+    motion_duration_s: float
+    peaks: dict[str, LimitPeak]
+    steps: int
+    period: float
+
+    @property
+    def max_utilization(self) -> dict[str, float]:
+        return {name: peak.value for name, peak in self.peaks.items()}
+
+    @property
+    def ok(self) -> bool:
+        """Every utilisation at most :data:`TOLERANCE`."""
+        return all(peak.value <= TOLERANCE for peak in self.peaks.values())
+
+    def to_json_dict(self) -> dict[str, object]:
+        """The ``"verification"`` entry of the report JSON."""
+        return {"duration_s": self.duration_s, "max_utilization": self.max_utilization, "ok": self.ok,
+                "peaks": {name: peak.to_json_dict() for name, peak in self.peaks.items()},
+                "steps": self.steps, "period_s": self.period}
+
+
+@dataclass(frozen=True)
+class _Piece:
+    segment: int
+    line: int
+    s0: float
+    s1: float
+    coefficients: FloatArray  # (6,) SI
+
+
+def header_origin(text: str) -> FloatArray | None:
+    """Program zero in machine coordinates (m) from a ``(CFORIGIN x y z)`` comment (mm)."""
+    match = _ORIGIN.search(text)
+    if match is None:
+        return None
+    try:
+        return np.array([float(v) for v in match.groups()]) * 1e-3
+    except ValueError:
+        return None
+
+
+def _annotations(text: str, source: str) -> tuple[dict[int, tuple[float, ...]], dict[int, tuple[float, float]], dict[int, float]]:
+    """CFPOLY per line, CFBLEND shares per motion line (the comment line before it), and the
+    programmed feed in force at every line that changes it."""
+    polys = {c.line: c.coefficients for c in find_cfpoly(text, file=source)}
+    blends: dict[int, tuple[float, float]] = {}
+    feeds: dict[int, float] = {}
+    pending: tuple[float, float] | None = None
+    for number, content in enumerate(text.splitlines(), start=1):
+        match = _BLEND.search(content)
+        if match is not None:
+            try:
+                pending = (float(match.group(1)), float(match.group(2)))
+            except ValueError:
+                raise NCError("CFBLEND needs two numbers", location=SourceLocation(source, number, match.start() + 1)) from None
+            continue
+        feed = _FEED.search(content)
+        if feed is not None:
+            try:
+                feeds[number] = float(feed.group(1))
+            except ValueError:
+                raise NCError("CFFEED needs a number", location=SourceLocation(source, number, feed.start() + 1)) from None
+        if pending is not None and number in polys:
+            blends[number] = pending
+            pending = None
+    return polys, blends, feeds
+
+
+def _programmed_feed(feeds: dict[int, float], line: int) -> float | None:
+    before = [k for k in feeds if k <= line]
+    return feeds[max(before)] if before else None
+
+
+def build_verified_path(program: Program, text: str, origin: FloatArray) -> tuple[Path, list[_Piece], list[float]]:
+    """The path as written (smoothing blocks rebuilt from CFBLEND chords) and its feed pieces.
+
+    Returns the path, the pieces (segment, line, s range, SI coefficients) and, per segment,
+    the programmed feed (m/s; inf for rapids).
+    """
+    source = program.source
+    raw = build_path(program, origin)
+    polys, blend_lines, feeds = _annotations(text, source)
+    motions = program.motions
+    segments, pieces, limits = [], [], []
+    j = 0
+    raw_segments = raw.segments
+    while j < len(raw_segments):
+        seg = raw_segments[j]
+        line = seg.line
+        if line not in polys:
+            raise NCError(f"motion block without a (CFPOLY c0 .. c5) comment (block {seg.info.block})",
+                          location=SourceLocation(source, line, 1))
+        motion = motions[seg.info.block]
+        units = "deg" if seg.rotary_only else motion.units
+        programmed = _programmed_feed(feeds, line)
+        if seg.feed is None:
+            limit = np.inf
+        elif programmed is not None:
+            limit = programmed / feed_scale(units)
+        else:
+            limit = float(seg.feed)
+        if line in blend_lines and blend_lines[line][0] == 0.0:
+            # a run of chords standing for one smoothing block
+            group = [j]
+            while blend_lines.get(raw_segments[group[-1]].line, (0.0, 0.0))[1] < 1.0:
+                nxt = group[-1] + 1
+                if nxt >= len(raw_segments) or raw_segments[nxt].line not in blend_lines:
+                    raise NCError("CFBLEND chords end before the share 1", location=SourceLocation(source, line, 1))
+                group.append(nxt)
+            if j == 0 or group[-1] + 1 >= len(raw_segments):
+                raise NCError("CFBLEND chords need a block on both sides", location=SourceLocation(source, line, 1))
+            before, after = segments[-1], raw_segments[group[-1] + 1]
+            x0, dx0, ddx0 = before.ends()
+            x1, dx1, ddx1 = after.ends()
+            info = SegmentInfo(block=seg.info.block, line=line, kind="blend", feed=seg.feed,
+                               last_block=raw_segments[group[-1]].info.block, source=source)
+            blend = Blend((x0[1], dx0[1], ddx0[1]), (x1[0], dx1[0], ddx1[0]), info)
+            index = len(segments)
+            start = float(sum(s.length for s in segments))
+            segments.append(blend)
+            limits.append(limit)
+            for k in group:
+                chord = raw_segments[k]
+                sig0, sig1 = blend_lines[chord.line]
+                c = from_program_units(polys[chord.line], units)  # type: ignore[arg-type]
+                pieces.append(_Piece(index, chord.line, start + sig0 * blend.length, start + sig1 * blend.length, c))
+            j = group[-1] + 1
+            continue
+        start = float(sum(s.length for s in segments))
+        c = from_program_units(polys[line], units)  # type: ignore[arg-type]
+        pieces.append(_Piece(len(segments), line, start, start + seg.length, c))
+        segments.append(seg)
+        limits.append(limit)
+        j += 1
+    path = Path(segments, origin, raw.skipped, source, join_tolerance=1e-7)
+    # the pieces' ends on the path's own offsets (sums above are the same floats, but be exact)
+    fixed = []
+    for p in pieces:
+        lo, hi = path.offsets[p.segment], path.offsets[p.segment + 1]
+        s0 = lo if abs(p.s0 - lo) <= 1e-12 * max(1.0, hi) else p.s0
+        s1 = hi if abs(p.s1 - hi) <= 1e-12 * max(1.0, hi) else p.s1
+        fixed.append(_Piece(p.segment, p.line, s0, s1, p.coefficients))
+    return path, fixed, limits
+
+
+def _peak(values: FloatArray, names: tuple[str | None, ...], lines: NDArray[np.int64], s: FloatArray,
+          t: FloatArray) -> LimitPeak:
+    flat = int(np.argmax(values))
+    if values.ndim == 1:
+        k, a = flat, None
+    else:
+        k, j = np.unravel_index(flat, values.shape)
+        a = names[int(j)]
+    return LimitPeak(float(values.flat[flat]), int(lines[k]), float(s[k]), float(t[k]), a)
+
+
+def verify_program(
+    program: str | os.PathLike[str],
+    machine: Machine | str = "hexaglide",
+    *,
+    origin: FloatArray | tuple[float, float, float] | None = None,
+    period: float = DEFAULT_PERIOD,
+    text: str | None = None,
+) -> Verification:
+    """Execute an annotated program at the servo period and measure every limit.
+
+    Parameters
+    ----------
+    program : path-like
+        The annotated NC file (its name is used in messages when ``text`` is given).
+    machine : Machine or str
+    origin : array_like (3,), optional
+        Machine coordinates (m) of program zero; default the program's ``(CFORIGIN x y z)``
+        comment (mm), else the working-volume centre.
+    period : float
+        Servo period, s.
+    text : str, optional
+        The program text (default: read from ``program``).
+
+    Returns
+    -------
+    Verification
+    """
+    from contourfeed.nc import interpret
+
+    source = str(program)
+    if text is None:
+        file = FilePath(program)
+        if not file.is_file():
+            raise ConfigurationError(f"program {source!r}: no such file")
+        text = file.read_text(encoding="utf-8", errors="replace")
+    if not (period > 0 and np.isfinite(period)):
+        raise ConfigurationError(f"servo period must be positive (got {period!r})")
+    machine = load_machine(machine)
+    if origin is None:
+        origin = header_origin(text)
+    if origin is None:
+        box = machine.working_volume
+        origin = 0.5 * (np.asarray(box.lower) + np.asarray(box.upper))
+    origin = np.asarray(origin, dtype=float).reshape(3)
+    parsed = interpret(text, filename=source)
+    path, pieces, limits = build_verified_path(parsed, text, origin)
+    if not pieces:
+        raise NCError("the program has no motion of non-zero length", location=SourceLocation(source, 1, 1))
+    breaks = np.array([p.s0 for p in pieces] + [pieces[-1].s1])
+    feed = PiecewiseFeed(breaks, np.array([p.coefficients for p in pieces]))
+    run = execute(feed, period=period)
+    piece_segment = np.array([p.segment for p in pieces], dtype=np.int64)
+    piece_line = np.array([p.line for p in pieces], dtype=np.int64)
+    feed_limit = np.asarray(limits, dtype=float)
+    lim, friction = machine.limits, machine.friction
+    names = tuple(machine.actuator_names)
+    worst: dict[str, LimitPeak] = {}
+
+    def keep(name: str, peak: LimitPeak) -> None:
+        if name not in worst or peak.value > worst[name].value:
+            worst[name] = peak
+
+    for start in range(0, run.s.size, CHUNK):
+        part = slice(start, start + CHUNK)
+        s, sd, sdd, t = run.s[part], run.sd[part], run.sdd[part], run.t[part]
+        k = np.minimum(run.part[part], len(pieces) - 1)
+        seg = piece_segment[k]
+        x, dx, ddx = path.evaluate(s, seg)
+        xd = dx * sd[:, None]
+        xdd = ddx * (sd**2)[:, None] + dx * sdd[:, None]
+        _, qd, qdd = machine.actuator_motion(x, xd, xdd)
+        # friction: viscous plus Coulomb with the sign of the actuator's motion; at rest (a stop,
+        # sd = 0) the one-sided limit from the direction the path moves in (as the solver's rows)
+        direction = qd
+        rest = np.flatnonzero(sd <= 0.0)
+        if rest.size:
+            direction = qd.copy()
+            direction[rest] = machine.actuator_motion(x[rest], dx[rest], np.zeros_like(dx[rest]))[1]
+        tau = (machine.inverse_dynamics(x, xd, xdd, friction=False)
+               + friction.coulomb * np.sign(direction) + friction.viscous * qd)
+        lines = piece_line[k]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tool = np.where(np.isfinite(feed_limit[seg]), sd / feed_limit[seg], 0.0)
+        keep("tool_feed", _peak(tool, (None,), lines, s, t))
+        keep("actuator_speed", _peak(np.abs(qd) / np.asarray(lim.speed), names, lines, s, t))
+        keep("actuator_force", _peak(np.abs(tau) / np.asarray(lim.force), names, lines, s, t))
+        if lim.acceleration is not None:
+            keep("actuator_acceleration", _peak(np.abs(qdd) / np.asarray(lim.acceleration), names, lines, s, t))
+    dwell = float(sum(item.seconds for item in parsed.items if isinstance(item, Event) and item.kind == "dwell"))
+    return Verification(duration_s=run.duration + dwell, motion_duration_s=run.duration, peaks=worst,
+                        steps=int(run.s.size), period=period)
