@@ -25,6 +25,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "contourfeed.cli.optimize_cmd",
     "contourfeed.cli.polar_cmd",
     "contourfeed.cli.accel_map_cmd",
+    "contourfeed.cli.verify_cmd",
 )
 
 EXIT_USER_ERROR = 2
