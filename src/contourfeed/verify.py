@@ -33,7 +33,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from contourfeed.errors import ConfigurationError, NCError, SourceLocation
-from contourfeed.execute import DEFAULT_PERIOD, execute
+from contourfeed.execute import DEFAULT_PERIOD, Execution, execute
 from contourfeed.feedpoly import PiecewiseFeed
 from contourfeed.machines import load_machine
 from contourfeed.machines.base import Machine
@@ -261,6 +261,64 @@ def _peak(values: FloatArray, names: tuple[str | None, ...], lines: NDArray[np.i
     return LimitPeak(float(values.flat[flat]), int(lines[k]), float(s[k]), float(t[k]), a)
 
 
+def measure_execution(machine: Machine, path: Path, run: Execution, piece_segment: NDArray[np.int64],
+                      piece_line: NDArray[np.int64], feed_limit: FloatArray) -> dict[str, LimitPeak]:
+    """The largest utilisation of every limit over the servo steps of an execution.
+
+    Parameters
+    ----------
+    machine : Machine
+    path : Path
+        The path the feed runs along.
+    run : Execution
+        The servo steps (:func:`contourfeed.execute.execute` of the feed).
+    piece_segment, piece_line : ndarray of int (K,)
+        Path segment and source line of every part of the feed.
+    feed_limit : ndarray (M,)
+        Programmed feed per path segment (m/s; inf for rapids).
+
+    Returns
+    -------
+    dict of str to LimitPeak
+        ``tool_feed``, ``actuator_speed``, ``actuator_force`` (and ``actuator_acceleration``).
+    """
+    lim, friction = machine.limits, machine.friction
+    names = tuple(machine.actuator_names)
+    worst: dict[str, LimitPeak] = {}
+
+    def keep(name: str, peak: LimitPeak) -> None:
+        if name not in worst or peak.value > worst[name].value:
+            worst[name] = peak
+
+    for start in range(0, run.s.size, CHUNK):
+        part = slice(start, start + CHUNK)
+        s, sd, sdd, t = run.s[part], run.sd[part], run.sdd[part], run.t[part]
+        k = np.minimum(run.part[part], piece_segment.size - 1)
+        seg = piece_segment[k]
+        x, dx, ddx = path.evaluate(s, seg)
+        xd = dx * sd[:, None]
+        xdd = ddx * (sd**2)[:, None] + dx * sdd[:, None]
+        _, qd, qdd = machine.actuator_motion(x, xd, xdd)
+        # friction: viscous plus Coulomb with the sign of the actuator's motion; at rest (a stop,
+        # sd = 0) the one-sided limit from the direction the path moves in (as the solver's rows)
+        direction = qd
+        rest = np.flatnonzero(sd <= 0.0)
+        if rest.size:
+            direction = qd.copy()
+            direction[rest] = machine.actuator_motion(x[rest], dx[rest], np.zeros_like(dx[rest]))[1]
+        tau = (machine.inverse_dynamics(x, xd, xdd, friction=False)
+               + friction.coulomb * np.sign(direction) + friction.viscous * qd)
+        lines = piece_line[k]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tool = np.where(np.isfinite(feed_limit[seg]), sd / feed_limit[seg], 0.0)
+        keep("tool_feed", _peak(tool, (None,), lines, s, t))
+        keep("actuator_speed", _peak(np.abs(qd) / np.asarray(lim.speed), names, lines, s, t))
+        keep("actuator_force", _peak(np.abs(tau) / np.asarray(lim.force), names, lines, s, t))
+        if lim.acceleration is not None:
+            keep("actuator_acceleration", _peak(np.abs(qdd) / np.asarray(lim.acceleration), names, lines, s, t))
+    return worst
+
+
 def verify_program(
     program: str | os.PathLike[str],
     machine: Machine | str = "hexaglide",
@@ -314,41 +372,7 @@ def verify_program(
     run = execute(feed, period=period)
     piece_segment = np.array([p.segment for p in pieces], dtype=np.int64)
     piece_line = np.array([p.line for p in pieces], dtype=np.int64)
-    feed_limit = np.asarray(limits, dtype=float)
-    lim, friction = machine.limits, machine.friction
-    names = tuple(machine.actuator_names)
-    worst: dict[str, LimitPeak] = {}
-
-    def keep(name: str, peak: LimitPeak) -> None:
-        if name not in worst or peak.value > worst[name].value:
-            worst[name] = peak
-
-    for start in range(0, run.s.size, CHUNK):
-        part = slice(start, start + CHUNK)
-        s, sd, sdd, t = run.s[part], run.sd[part], run.sdd[part], run.t[part]
-        k = np.minimum(run.part[part], len(pieces) - 1)
-        seg = piece_segment[k]
-        x, dx, ddx = path.evaluate(s, seg)
-        xd = dx * sd[:, None]
-        xdd = ddx * (sd**2)[:, None] + dx * sdd[:, None]
-        _, qd, qdd = machine.actuator_motion(x, xd, xdd)
-        # friction: viscous plus Coulomb with the sign of the actuator's motion; at rest (a stop,
-        # sd = 0) the one-sided limit from the direction the path moves in (as the solver's rows)
-        direction = qd
-        rest = np.flatnonzero(sd <= 0.0)
-        if rest.size:
-            direction = qd.copy()
-            direction[rest] = machine.actuator_motion(x[rest], dx[rest], np.zeros_like(dx[rest]))[1]
-        tau = (machine.inverse_dynamics(x, xd, xdd, friction=False)
-               + friction.coulomb * np.sign(direction) + friction.viscous * qd)
-        lines = piece_line[k]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            tool = np.where(np.isfinite(feed_limit[seg]), sd / feed_limit[seg], 0.0)
-        keep("tool_feed", _peak(tool, (None,), lines, s, t))
-        keep("actuator_speed", _peak(np.abs(qd) / np.asarray(lim.speed), names, lines, s, t))
-        keep("actuator_force", _peak(np.abs(tau) / np.asarray(lim.force), names, lines, s, t))
-        if lim.acceleration is not None:
-            keep("actuator_acceleration", _peak(np.abs(qdd) / np.asarray(lim.acceleration), names, lines, s, t))
+    worst = measure_execution(machine, path, run, piece_segment, piece_line, np.asarray(limits, dtype=float))
     dwell = float(sum(item.seconds for item in parsed.items if isinstance(item, Event) and item.kind == "dwell"))
     return Verification(duration_s=run.duration + dwell, motion_duration_s=run.duration, peaks=worst,
                         steps=int(run.s.size), period=period)

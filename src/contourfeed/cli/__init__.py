@@ -26,6 +26,8 @@ COMMAND_MODULES: tuple[str, ...] = (
     "contourfeed.cli.polar_cmd",
     "contourfeed.cli.accel_map_cmd",
     "contourfeed.cli.verify_cmd",
+    "contourfeed.cli.compare_cmd",
+    "contourfeed.cli.demo_cmd",
 )
 
 EXIT_USER_ERROR = 2

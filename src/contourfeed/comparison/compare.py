@@ -152,7 +152,7 @@ class Comparison:
                 "model_based_feed_speedup": _finite(self.speedup(name, feed_blocks=True)),
                 "max_utilization": m.max_utilization,
                 "within_limits": m.within_limits,
-                "worst": {} if m.check is None else {k: w.to_json_dict() for k, w in m.check.worst.items()},
+                "peaks": {} if m.check is None else {k: w.to_json_dict() for k, w in m.check.peaks.items()},
                 "block_durations": [{"line": motion.line, "kind": motion.kind, "duration_s": t}
                                     for motion, t in zip(opt.program.motions, m.block_durations)],
             }
@@ -185,7 +185,7 @@ class Comparison:
                     k for k, v in use.items() if v > 1 + TOLERANCE))
             lines.append(f"{name:22s} {_s(m.duration):>10s} {_s(m.feed_duration):>12s} "
                          f"{_x(self.speedup(name)):>9s} {_x(self.speedup(name, True)):>7s} "
-                         f"{_u(use.get('force')):>7s} {_u(use.get('speed')):>7s}  {verdict}")
+                         f"{_u(use.get('actuator_force')):>7s} {_u(use.get('actuator_speed')):>7s}  {verdict}")
         lines.append("speed-up: a method's duration / the model-based duration (whole program; feed blocks "
                      "G1/G2/G3 only); force, speed: largest utilisation of the actuator limits, executed at "
                      f"{self.period * 1e3:g} ms against the exact model")

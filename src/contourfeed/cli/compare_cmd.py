@@ -1,0 +1,87 @@
+"""``contourfeed compare``: the model-based method against the conventional ones on a program."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import click
+
+from contourfeed.errors import ConfigurationError, NCError, SourceLocation
+
+
+class _Steps:
+    """Names the running step on stderr (only on a terminal)."""
+
+    def __init__(self, enabled: bool) -> None:
+        self.enabled = enabled
+
+    def __call__(self, step: str) -> None:
+        if self.enabled:
+            click.echo(f"compare: {step} ...", err=True)
+
+
+def parse_origin_mm(text: str | None) -> tuple[float, float, float] | None:
+    """``X,Y,Z`` in mm -> metres (None stays None)."""
+    from contourfeed.cli.optimize_cmd import _origin
+
+    return _origin(text)
+
+
+@click.command("compare", epilog="Example: contourfeed compare examples/paper_path.ngc --machine hexaglide "
+                                 "--report compare.html")
+@click.argument("program", type=click.Path(dir_okay=False))
+@click.option("--machine", "machine_name", default="hexaglide", show_default=True,
+              help="Built-in machine name or a machine definition file (TOML).")
+@click.option("--origin", default=None, metavar="X,Y,Z",
+              help="Machine coordinates (mm) of program zero [default: the working-volume centre].")
+@click.option("--grid-spacing", type=float, default=None, metavar="MM",
+              help="Largest grid spacing along a block (mm) [default: 2].")
+@click.option("--period", type=float, default=1.0, show_default=True, metavar="MS",
+              help="Servo period (ms) of the execution against the model.")
+@click.option("--report", "report_path", type=click.Path(dir_okay=False), default=None,
+              help="Write the report here: JSON, or a self-contained HTML page when the name ends in .html.")
+@click.option("--force", is_flag=True, help="Replace an existing report file.")
+@click.option("-q", "--quiet", is_flag=True, help="No progress, no table.")
+def command(program: str, machine_name: str, origin: str | None, grid_spacing: float | None, period: float,
+            report_path: str | None, force: bool, quiet: bool) -> None:
+    """Compare the model-based feed with the conventional methods on an RS274/NGC PROGRAM.
+
+    Methods: model_based (the model's speed and force limits); conventional_tool and
+    conventional_actuator (the same time-optimal solver under constant tool-space axis or
+    actuator limits, from the machine file or derived over the working volume); trapezoid_tool
+    and sin2_tool (classical per-block velocity profiles under the constant tool-space limits).
+    All use the same path and corner/stop policy; every method's feed is executed at the servo
+    period against the exact model. Prints the table (durations, the model-based speed-up, the
+    largest force and speed utilisation); a method that exceeds a limit is marked EXCEEDS.
+    """
+    from contourfeed.comparison import compare_program
+    from contourfeed.comparison.report import is_html, write_comparison_html
+    from contourfeed.grid import DEFAULT_SPACING
+    from contourfeed.outputs import check_writable, write_text
+
+    source = Path(program)
+    if not source.is_file():
+        raise ConfigurationError(f"PROGRAM {program!r}: no such file")
+    if source.stat().st_size == 0:
+        raise NCError("empty program (no blocks, no program end)", location=SourceLocation(program, 1, 1))
+    if report_path is not None:
+        check_writable(report_path, force=force, inputs=(program,))
+    if not (0 < period < float("inf")):
+        raise ConfigurationError(f"--period {period!r}: must be positive (ms)")
+    if grid_spacing is not None and not grid_spacing > 0:
+        raise ConfigurationError(f"--grid-spacing {grid_spacing!r}: must be positive")
+    comparison = compare_program(program, machine_name, origin=parse_origin_mm(origin),
+                                 grid_spacing=DEFAULT_SPACING if grid_spacing is None else grid_spacing * 1e-3,
+                                 period=period * 1e-3, progress=_Steps(not quiet and sys.stderr.isatty()))
+    if report_path is not None:
+        if is_html(report_path):
+            write_comparison_html(comparison, report_path, force=force)
+        else:
+            write_text(report_path, json.dumps(comparison.report(), indent=1) + "\n", force=force)
+    if not quiet:
+        click.echo(f"{program} on {comparison.optimization.machine.name}:")
+        click.echo(comparison.table())
+        if report_path is not None:
+            click.echo(f"wrote {report_path}")
