@@ -29,7 +29,7 @@ def parse_origin_mm(text: str | None) -> tuple[float, float, float] | None:
     return _origin(text)
 
 
-@click.command("compare", epilog="Example: contourfeed compare examples/paper_path.ngc --machine hexaglide "
+@click.command("compare", epilog="\b\nExample: contourfeed compare examples/paper_path.ngc --machine hexaglide "
                                  "--report compare.html")
 @click.argument("program", type=click.Path(dir_okay=False))
 @click.option("--machine", "machine_name", default="hexaglide", show_default=True,

@@ -72,7 +72,8 @@ class _StageBar:
 @click.option("--frontend", type=click.Choice(["builtin", "rs274"]), default="builtin", show_default=True,
               help="Built-in interpreter, or LinuxCNC's rs274 (must be installed) for features the built-in one lacks.")
 @click.option("--report", "report_path", type=click.Path(dir_okay=False), default=None,
-              help="Write the report JSON here (atomically).")
+              help="Write the report here (atomically): JSON, or a self-contained HTML page with the feed plot "
+                   "when the name ends in .html.")
 @click.option("-o", "--output", "output_path", type=click.Path(dir_okay=False), default=None,
               help="Write the optimised program here (fitted, then verified by simulated execution).")
 @click.option("--format", "output_format", type=click.Choice(["annotated", "segments", "setpoints"]),
@@ -140,7 +141,12 @@ def command(program: str, machine_name: str, origin: str | None, corner_feed: fl
 
         emitted = emit_program(result, output_path, fmt=output_format, force=force, period=period * 1e-3)
         report.update(emitted.report())
-    if report_path is not None:
+    if report_path is not None and report_path.lower().endswith((".html", ".htm")):
+        from contourfeed.comparison.report import write_optimization_html
+
+        write_optimization_html(result, report_path, force=force,
+                                verification=None if emitted is None else emitted.report())
+    elif report_path is not None:
         write_text(report_path, json.dumps(report, indent=1) + "\n", force=force)
     if not quiet:
         click.echo(f"{program}: {result.duration:.4f} s on {result.machine.name} "
