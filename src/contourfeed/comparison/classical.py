@@ -23,8 +23,9 @@ block then accelerates from its entry feed towards F, cruises, and decelerates t
     sin^2(pi t / (2 T))`` with ``T = pi |v1 - v0| / (2 a)``, so the peak path acceleration is
     a (the ramp is pi/2 times longer than the trapezoid's). Each ramp is represented by
     ``SIN2_PIECES`` cubic Hermite pieces of sd^2 over s (value and slope exact at the piece
-    ends); a piece that starts or ends at rest is a quadratic through the rest point, since sd^2
-    grows like s^(4/3) there, which no polynomial with zero slope can follow.
+    ends, the pieces clustered towards the ramp's ends); a piece that starts or ends at rest is a quadratic through the rest point, since sd^2
+    grows like s^(4/3) there, which no polynomial with zero slope can follow. The represented
+    ramp's time is within 1e-4 (relative) of the ideal sin^2 ramp's (tests: closed form).
 """
 
 from __future__ import annotations
@@ -47,11 +48,11 @@ SHAPES = ("trapezoid", "sin2")
 #: Samples along a block for the projection of the axis limits.
 SAMPLES = 257
 #: Hermite pieces per sin^2 ramp.
-SIN2_PIECES = 24
+SIN2_PIECES = 32
 #: LinuxCNC's tangential share of the acceleration on a curved block.
 TANGENTIAL_SHARE = 0.5
-#: Parts shorter than this (m) are dropped.
-SHORTEST_PART = 1e-10
+#: Parts shorter than this (m) are dropped (only what rounding leaves: a sin^2 piece at rest is short).
+SHORTEST_PART = 1e-14
 
 
 @dataclass(frozen=True)
@@ -142,7 +143,8 @@ def plan_joins(path: Path, feed: FloatArray, a_eff: FloatArray, corners: tuple[C
 def _sin2_ramp(v0: float, v1: float, a: float, s0: float) -> tuple[FloatArray, FloatArray]:
     """Breaks (P+1,) and cubic coefficients (P, 4) of sd^2 over a sin^2 ramp from v0 to v1."""
     period = np.pi * abs(v1 - v0) / (2.0 * a)
-    tau = np.linspace(0.0, period, SIN2_PIECES + 1)
+    # pieces cluster towards both ends (Chebyshev nodes), where sd^2 bends most over s
+    tau = 0.5 * period * (1.0 - np.cos(np.pi * np.arange(SIN2_PIECES + 1) / SIN2_PIECES))
     phase = np.pi * tau / period
     sd = v0 + (v1 - v0) * np.sin(0.5 * phase) ** 2
     sdd = (v1 - v0) * np.pi / (2.0 * period) * np.sin(phase)
@@ -218,5 +220,6 @@ def classical_profile(path: Path, limits: ToolLimits, corners: tuple[CornerBound
             coefficients.append(c[keep])
             part_segment.append(np.full(int(keep.sum()), k, np.int64))
     all_breaks = np.concatenate(breaks + [np.array([path.offsets[-1]])])
+    all_breaks[0] = path.offsets[0]  # a dropped first piece: the next one starts the path
     profile = PiecewiseFeed(all_breaks, np.concatenate(coefficients))
     return ClassicalProfile(profile, np.concatenate(part_segment), BlockPlan(feed, a, v), shape)
