@@ -23,7 +23,7 @@ block then accelerates from its entry feed towards F, cruises, and decelerates t
     sin^2(pi t / (2 T))`` with ``T = pi |v1 - v0| / (2 a)``, so the peak path acceleration is
     a (the ramp is pi/2 times longer than the trapezoid's). Each ramp is represented by
     ``SIN2_PIECES`` cubic Hermite pieces of sd^2 over s (value and slope exact at the piece
-    ends, the pieces clustered towards the ramp's ends); a piece that starts or ends at rest is a quadratic through the rest point, since sd^2
+    ends, clustered in time towards the ramp's ends); a piece that starts or ends at rest is a quadratic through the rest point, since sd^2
     grows like s^(4/3) there, which no polynomial with zero slope can follow. The represented
     ramp's time is within 1e-4 (relative) of the ideal sin^2 ramp's (tests: closed form).
 """

@@ -86,7 +86,11 @@ class MethodResult:
     check : ExecutionCheck or None
         The execution against the exact model.
     duration, feed_duration : float
-        Whole program (motion and dwells) and G1/G2/G3 blocks only, s (executed).
+        Whole program (motion and dwells) and G1/G2/G3 blocks only, s: the feed's exact time
+        integral (of ds / sd, per part).
+    executed_duration : float
+        Whole program as the interpolator ran it at the servo period, s (equal to ``duration``
+        up to the interpolator's integration error).
     block_durations : tuple of float
         Per motion block, s.
     profile : FeedProfile or None
@@ -102,6 +106,7 @@ class MethodResult:
     check: ExecutionCheck | None = None
     duration: float = math.inf
     feed_duration: float = math.inf
+    executed_duration: float = math.inf
     block_durations: tuple[float, ...] = ()
     profile: FeedProfile | None = None
 
@@ -148,6 +153,7 @@ class Comparison:
                 "message": m.message,
                 "duration_s": _finite(m.duration),
                 "feed_duration_s": _finite(m.feed_duration),
+                "executed_duration_s": _finite(m.executed_duration),
                 "model_based_speedup": _finite(self.speedup(name)),
                 "model_based_feed_speedup": _finite(self.speedup(name, feed_blocks=True)),
                 "max_utilization": m.max_utilization,
@@ -223,7 +229,7 @@ def _evaluate(name: str, opt: OptimizationResult, feed: PiecewiseFeed, part_segm
     kinds = np.array([m.kind in ("line", "arc") for m in opt.program.motions])
     dwell = _dwell_time(opt.program)
     return MethodResult(name=name, label=LABELS[name], status="ok", feed=feed, part_segment=part_segment,
-                        check=check, duration=check.duration + dwell,
+                        check=check, duration=float(t[-1]) + dwell, executed_duration=check.duration + dwell,
                         feed_duration=float(np.sum(per_block[kinds])),
                         block_durations=tuple(float(v) for v in per_block), profile=profile)
 
