@@ -114,7 +114,7 @@ class ComparisonPlotData:
             writer.writerow(["method", "t_s", "s_m", "feed_m_per_min"])
             for name in self.methods:
                 for t, s, f in zip(self.t[name], self.s[name], self.feed[name]):
-                    writer.writerow([name, f"{t:.9g}", f"{s:.12g}", f"{f * PER_MINUTE:.9g}"])
+                    writer.writerow([name, f"{t:.12g}", f"{s:.12g}", f"{f * PER_MINUTE:.9g}"])
         return path
 
 
