@@ -56,6 +56,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--blocks", type=int, default=100_000)
     parser.add_argument("--step", type=float, default=0.4, help="segment length (mm)")
+    parser.add_argument("--workers", type=int, default=None, help="processes for the path stage")
     parser.add_argument("--chunk-intervals", type=int, default=None, help="grid intervals solved at a time")
     args = parser.parse_args(argv)
 
@@ -77,6 +78,8 @@ def main(argv: list[str] | None = None) -> int:
         program = interpret(text, filename="surfacing.ngc")
         parse_s = time.perf_counter() - started
         options = {} if args.chunk_intervals is None else {"chunk_intervals": args.chunk_intervals}
+        if args.workers is not None:
+            options["workers"] = args.workers
         result = optimize_program(program, "hexaglide", **options)
         total = parse_s + result.timing["total_s"]
     usage, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)

@@ -299,7 +299,7 @@ def optimize_program(
         Near-singularity bound passed to :func:`contourfeed.dynamics.path_dynamics`.
     workers : int, optional
         Processes for building and smoothing the path of long programs
-        (:func:`contourfeed.program_path.build_program_path`; default: the CPUs available).
+        (:func:`contourfeed.program_path.build_program_path`; default 1, 0: one per CPU).
     chunk_intervals : int
         Grid intervals solved at a time (bounds the memory; the joins are exact, see
         :mod:`contourfeed.chunked_solve`).

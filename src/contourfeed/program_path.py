@@ -2,8 +2,8 @@
 
 Building the segments and designing the smoothing blocks is independent per block and per
 corner, and it is the pipeline's most expensive step in Python for programs of many short
-blocks. For long programs the motions are cut into contiguous parts, each built and smoothed
-in its own process, and the parts are joined again. A cut is put, where one is near, at a join
+blocks. On request (``workers``) long programs are cut into contiguous parts, each built and
+smoothed in its own process, and the parts are joined again. A cut is put, where one is near, at a join
 that is never smoothed (next to a rapid or a stopping event, or after a G61/G61.1 block), so the
 result is identical to the one-process result; otherwise the corner at the cut is smoothed
 afterwards between the two (already trimmed) neighbouring segments, which keeps the tolerance
@@ -88,10 +88,15 @@ def build_program_path(program: Program, origin: np.ndarray, policy: CornerPolic
         Machine coordinates (m) of program zero.
     policy : CornerPolicy
     workers : int, optional
-        Processes for long programs (default: the CPUs available; 1 builds in this process).
+        Processes for long programs (default 1: in this process; 0: one per available CPU).
+        Measured on the 2-core benchmark machine under load, two workers were slower than one
+        (benchmarks/README.md, "Whole programs"): the program and the segments are pickled
+        across, and the second core was busy; hence opt-in.
     """
     motions = program.motions
     if workers is None:
+        workers = 1
+    elif workers == 0:  # all CPUs available
         workers = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else 1
     if workers <= 1 or len(motions) < PARALLEL_MIN_MOTIONS:
         return smooth_program_path(build_path(program, origin), program, policy)
