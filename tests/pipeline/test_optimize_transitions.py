@@ -89,3 +89,13 @@ def test_rapids_stop_at_their_ends_and_run_faster_than_feed(machine) -> None:  #
     inside = (result.grid.s > 0.02) & (result.grid.s < 0.2)
     # As fast as the machine allows: the X drive's speed limit (0.5 m/s) binds on the rapid.
     assert np.max(result.profile.sd[inside]) == pytest.approx(machine.limits.speed[0], rel=1e-12)
+
+
+def test_rotary_only_block_reads_its_feed_in_degrees_per_minute() -> None:
+    # F300 on a move of A alone: 300 deg/min = 5 deg/s (LinuxCNC's rule), s in rad.
+    text = "G21 G90\nG1 X0 F300\nG1 A10\nG1 X10\nM2\n"
+    result = optimize_program(interpret(text, filename="rot.ngc"), "hexaglide").raise_for_status()
+    rotary = result.grid.s <= result.path.offsets[1]
+    assert np.max(result.profile.sd[rotary]) == pytest.approx(np.radians(5.0), rel=1e-12)
+    assert [c.reason for c in result.corners] == ["rotary"]
+    assert _sd_at(result, result.path.offsets[1]) == pytest.approx([0.0], abs=0.0)
