@@ -51,3 +51,17 @@ def test_block_durations_sum_to_the_total(machine) -> None:  # noqa: ANN001
     assert sum(b["duration_s"] for b in report["block_durations"]) == pytest.approx(report["duration_s"], rel=1e-12)
     assert report["feed_duration_s"] == pytest.approx(
         sum(b.duration_s for b in result.block_durations if b.kind in ("line", "arc")), rel=1e-12)
+
+
+def test_actuator_acceleration_limit_binds_when_below_the_force_limit(machine) -> None:  # noqa: ANN001
+    from dataclasses import replace
+
+    a = 2.0  # m/s^2, below the X drive's force / moving mass
+    assert x_acceleration_limit(machine) > 4 * a
+    limited = replace(machine, limits=replace(machine.limits, acceleration=np.full(3, a)))
+    feed = 0.2
+    ramp = feed**2 / (2 * a)
+    spacing = ramp / 4 * (1 + 1e-7)
+    program = interpret(f"G21 G90 G1 X0 F{feed * 60e3}\nG1 X{8 * ramp * 1e3:.12f}\nM2\n", filename="acc.ngc")
+    result = optimize_program(program, limited, grid_spacing=spacing).raise_for_status()
+    assert result.duration == pytest.approx(trapezoid_time(8 * ramp, feed, a), rel=1e-9)

@@ -6,6 +6,7 @@ import os
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from contourfeed.errors import KinematicsError
@@ -71,3 +72,25 @@ def test_near_singular_pose_names_block_line_and_pose() -> None:
     error = caught.value
     assert "near-singular" in error.message and "block 1, line 3" in error.message
     assert error.location is not None and (error.location.file, error.location.line, error.location.col) == ("sing.ngc", 3, 1)
+
+
+def test_infeasible_feed_is_a_status_with_the_place_and_a_cli_error(tmp_path) -> None:  # noqa: ANN001
+    from contourfeed.errors import InfeasibleError
+
+    # TCP at z = -0.4 m: reachable, but gravity alone needs more than the sliders' 1500 N.
+    text = "G21 G90\nG1 X0 F3000\nG1 X20\nG1 Y20\nM2\n"
+    result = optimize_program(interpret(text, filename="inf.ngc"), "hexaglide", origin=(0.0, 0.0, -0.4))
+    assert result.status == "infeasible" and not result.success
+    assert result.location is not None and result.location.line == 3 and result.location.col == 1
+    assert "block 1 (line, line 3)" in result.message and "s = 0 m" in result.message
+    assert np.all(np.isfinite(result.profile.sd))
+    with pytest.raises(InfeasibleError):
+        result.raise_for_status()
+    program = tmp_path / "inf.ngc"
+    program.write_text(text)
+    report = tmp_path / "inf.json"
+    env = {**os.environ, "PYTHONPATH": str(REPO / "src")}
+    done = subprocess.run([sys.executable, "-m", "contourfeed", "optimize", str(program), "--origin", "0,0,-400",
+                           "--report", str(report)], capture_output=True, text=True, env=env, check=False)
+    assert done.returncode == 2 and done.stderr.startswith(f"{program}:3:1: error: no feasible feed: block 1")
+    assert not report.exists()
