@@ -38,7 +38,7 @@ from contourfeed.nc.program import Motion, Program
 from contourfeed.path import Path
 from contourfeed.program_path import build_program_path
 from contourfeed.program_rows import program_rows
-from contourfeed.topp import FeedProfile
+from contourfeed.topp import ConstraintRows, FeedProfile
 
 FloatArray = NDArray[np.float64]
 
@@ -214,7 +214,7 @@ class _ChunkPreparer:
         return evaluate_points(self.machine, self.path, s, segment, source=self.source,
                                jacobian_condition_limit=self.condition_limit)
 
-    def __call__(self, c: int, first_time: bool) -> tuple[FloatArray, object, dict[int, float]]:
+    def __call__(self, c: int, first_time: bool) -> tuple[FloatArray, ConstraintRows, dict[int, float]]:
         started = time.perf_counter()
         if c not in self.refined:
             a, b = int(self.bounds[c]), int(self.bounds[c + 1])
