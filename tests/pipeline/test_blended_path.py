@@ -42,3 +42,27 @@ def test_blended_path_within_tolerance(tolerance_mm: float) -> None:
     assert deviation.max() <= tolerance_mm * 1e-3 * (1 + 1e-9)
     assert deviation.max() >= 0.5 * tolerance_mm * 1e-3  # the blends use their tolerance
     assert np.all(result.profile.sd[1:-1] > 0)  # no stops inside the blended program
+
+
+def test_blend_tolerance_overrides_the_program() -> None:
+    text = "G21 G90 G64 P0.5\nG1 X0 Y0 F3000\nG1 X20\nG1 Y20\nM2\n"
+    program = interpret(text, filename="override.ngc")
+    own = optimize_program(program, frictionless_cartesian()).raise_for_status()
+    tight = optimize_program(program, frictionless_cartesian(), blend_tolerance=0.01e-3).raise_for_status()
+    corner = own.path.origin + np.array([0.02, 0.0, 0.0])
+    for result, tol in ((own, 0.5e-3), (tight, 0.01e-3)):
+        blend = next(seg for seg in result.path.segments if seg.kind == "blend")
+        x, _, _ = blend.evaluate(np.linspace(0.0, blend.length, 2001))
+        gap = np.min(np.linalg.norm(x[:, :3] - corner, axis=1))  # closest approach to the corner
+        assert 0.5 * tol <= gap <= tol
+    assert tight.duration > own.duration
+
+
+def test_rapids_blend_only_when_allowed() -> None:
+    text = "G21 G90 G64 P0.1\nG0 X0 Y0\nG0 X20\nG1 Y20 F3000\nM2\n"
+    program = interpret(text, filename="rapid.ngc")
+    stopped = optimize_program(program, frictionless_cartesian()).raise_for_status()
+    blended = optimize_program(program, frictionless_cartesian(), blend_rapids=True).raise_for_status()
+    assert [c.reason for c in stopped.corners] == ["rapid"] and blended.corners == ()
+    assert [seg.kind for seg in blended.path.segments] == ["rapid", "blend", "line"]
+    assert np.all(blended.profile.sd[1:-1] > 0) and blended.duration < stopped.duration
