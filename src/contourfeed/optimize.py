@@ -29,7 +29,14 @@ from numpy.typing import NDArray
 from contourfeed.block_times import block_durations
 from contourfeed.chunked_solve import DEFAULT_CHUNK_INTERVALS, solve_in_chunks
 from contourfeed.corners_policy import CornerBound, CornerPolicy, corner_bounds
-from contourfeed.errors import ConfigurationError, InfeasibleError, KinematicsError, SourceLocation
+from contourfeed.errors import (
+    ConfigurationError,
+    ContourfeedError,
+    GeometryError,
+    InfeasibleError,
+    KinematicsError,
+    SourceLocation,
+)
 from contourfeed.grid import DEFAULT_SPACING, Grid, build_grid, insert_reversals
 from contourfeed.interval_dynamics import evaluate_points, interval_terms
 from contourfeed.machines import load_machine
@@ -166,7 +173,7 @@ def _read_program(program: Program | str | os.PathLike[str], frontend: str) -> P
     return interpret_file(path, filename=str(program))
 
 
-def _with_column(error: KinematicsError) -> KinematicsError:
+def _with_column(error: ContourfeedError) -> ContourfeedError:
     """Errors of a block point at its first column (a block starts its line)."""
     loc = error.location
     if loc is not None and loc.line is not None and loc.col is None:
@@ -343,7 +350,10 @@ def optimize_program(
     origin = np.asarray(origin, dtype=float).reshape(3)
     if not np.all(np.isfinite(origin)):
         raise ConfigurationError(f"origin must be finite (got {origin.tolist()})")
-    path = build_program_path(program, origin, policy, workers=workers)
+    try:
+        path = build_program_path(program, origin, policy, workers=workers)
+    except GeometryError as error:
+        raise _with_column(error) from None
     if len(path) == 0:
         raise ConfigurationError(f"{program.source}: the program has no motion of non-zero length")
     corners = corner_bounds(path, program, policy)
