@@ -63,7 +63,7 @@ def with_virtual_end(s: FloatArray, rows: ConstraintRows, cap_v: float) -> tuple
 
 def _solve_part(s: FloatArray, rows: ConstraintRows, caps: dict[int, float], sd_start: float,
                 end_cap_v: float | None) -> FeedProfile:
-    if end_cap_v is None:
+    if end_cap_v is None or end_cap_v <= 0.0:  # a stop at the chunk's end: no virtual interval
         return solve(s, rows, BoundaryConditions(sd_start, 0.0, caps), curves=False)
     s_ext, rows_ext = with_virtual_end(s, rows, end_cap_v)
     return solve(s_ext, rows_ext, BoundaryConditions(sd_start, 0.0, caps), curves=False)

@@ -237,3 +237,53 @@ def insert_reversals(grid: Grid, dq_ends: FloatArray, slopes: SlopeFunction,
     segment = np.insert(grid.segment, k + 1, grid.segment[k])
     start = grid.segment_start + np.searchsorted(k, grid.segment_start, side="left")
     return Grid(s=s, segment=segment, segment_start=start, reversals=grid.reversals + int(k.size)), k, roots
+
+
+#: Finest spacing next to a point where the feed is bounded (m; rad on rotary-only segments).
+DEFAULT_FINEST_SPACING = 1e-6
+
+
+def refine_near(grid: Grid, points: IntArray, *, finest: float = DEFAULT_FINEST_SPACING) -> Grid:
+    """Add points geometrically (halving) towards the given grid points from both sides.
+
+    Next to a stop (or a corner-feed bound) the true profile reaches the feed within the
+    acceleration distance v^2 / (2 a), often micrometres at low feeds; an interval of constant
+    path acceleration longer than that would spread the speed-up over the whole interval (an
+    extra time of up to spacing / feed per side). Points at distances spacing * 2^-i from the
+    bounded point, down to ``finest``, keep that error below ``finest / feed``.
+
+    Parameters
+    ----------
+    grid : Grid
+    points : ndarray of int (P,)
+        Grid indices of the bounded points (the path's start and end included by the caller).
+    finest : float
+        Smallest distance of an added point from its bounded point.
+    """
+    if not finest > 0:
+        raise ConfigurationError(f"grid: finest spacing must be positive (got {finest!r})")
+    points = np.unique(np.asarray(points, dtype=np.int64))
+    new_s, new_segment = [], []
+    for side in (-1, 1):  # the interval before (-1) and after (+1) each point
+        k = points - 1 if side < 0 else points
+        k = k[(k >= 0) & (k < grid.n_intervals)]
+        anchor = grid.s[k + 1] if side < 0 else grid.s[k]
+        width = grid.s[k + 1] - grid.s[k]
+        count = np.maximum(np.ceil(np.log2(np.maximum(width / finest, 1.0))).astype(np.int64), 0)
+        j = np.repeat(np.arange(k.size), count)
+        level = np.arange(j.size) - np.repeat(np.cumsum(count) - count, count) + 1
+        new_s.append(anchor[j] + side * width[j] * 0.5**level)
+        new_segment.append(grid.segment[k][j])
+    s_add = np.concatenate(new_s)
+    seg_add = np.concatenate(new_segment)
+    # Each new point lies strictly inside an old interval; insert keeping the order.
+    where = np.searchsorted(grid.s, s_add, side="right") - 1
+    order = np.lexsort((s_add, where))
+    s_add, seg_add, where = s_add[order], seg_add[order], where[order]
+    keep = np.ones(s_add.size, bool)
+    keep[1:] = s_add[1:] > s_add[:-1]
+    s_add, seg_add, where = s_add[keep], seg_add[keep], where[keep]
+    s = np.insert(grid.s, where + 1, s_add)
+    segment = np.insert(grid.segment, where + 1, seg_add)
+    start = grid.segment_start + np.searchsorted(where, grid.segment_start, side="left")
+    return Grid(s=s, segment=segment, segment_start=start, reversals=grid.reversals)

@@ -37,7 +37,7 @@ from contourfeed.errors import (
     KinematicsError,
     SourceLocation,
 )
-from contourfeed.grid import DEFAULT_SPACING, Grid, build_grid, insert_reversals
+from contourfeed.grid import DEFAULT_FINEST_SPACING, DEFAULT_SPACING, Grid, build_grid, insert_reversals, refine_near
 from contourfeed.interval_dynamics import evaluate_points, interval_terms
 from contourfeed.machines import load_machine
 from contourfeed.machines.base import Machine
@@ -212,6 +212,12 @@ class _ChunkPreparer:
         self.chunks = max(1, -(-n // max(int(chunk_intervals), 1)))
         self.bounds = np.linspace(0, n, self.chunks + 1).round().astype(np.int64)
         points = np.array([int(grid.segment_start[c.point]) for c in corners], dtype=np.int64)
+        # A chunk must not start one interval before a stop: its backward solve from rest would
+        # see an interval without motion. Start it at the stop instead.
+        stops = set(points[[c.sd_max == 0.0 for c in corners]].tolist()) if points.size else set()
+        for i in range(1, self.chunks):
+            if int(self.bounds[i]) + 1 in stops and self.bounds[i] + 1 < self.bounds[i + 1]:
+                self.bounds[i] += 1
         self.cap_s = grid.s[points] if points.size else np.zeros(0)
         self.cap_v = np.array([c.sd_max for c in corners])
         self.refined: dict[int, Grid] = {}
@@ -274,6 +280,7 @@ def optimize_program(
     blend_rapids: bool = False,
     grid_spacing: float = DEFAULT_SPACING,
     max_grid_points: int | None = None,
+    finest_spacing: float = DEFAULT_FINEST_SPACING,
     jacobian_condition_limit: float | None = None,
     workers: int | None = None,
     chunk_intervals: int = DEFAULT_CHUNK_INTERVALS,
@@ -302,6 +309,9 @@ def optimize_program(
         Largest grid spacing along a segment (m), see :func:`contourfeed.grid.build_grid`.
     max_grid_points : int, optional
         Cap on the grid size (the spacing widens to fit).
+    finest_spacing : float
+        Smallest grid spacing next to stops and corner-feed bounds (m), see
+        :func:`contourfeed.grid.refine_near`.
     jacobian_condition_limit : float, optional
         Near-singularity bound passed to :func:`contourfeed.dynamics.path_dynamics`.
     workers : int, optional
@@ -360,6 +370,8 @@ def optimize_program(
     lap("path")
     tick("grid")
     grid = build_grid(path, spacing=grid_spacing, max_points=max_grid_points)
+    bounded = [0, grid.n_intervals, *(int(grid.segment_start[c.point]) for c in corners)]
+    grid = refine_near(grid, np.array(bounded, dtype=np.int64), finest=finest_spacing)
     lap("grid")
     tick("dynamics")
     preparer = _ChunkPreparer(machine, path, grid, corners, program.source, jacobian_condition_limit,
@@ -376,7 +388,7 @@ def optimize_program(
     location = None
     message = profile.message
     if profile.success:
-        per_block = block_durations(path, grid, program, profile.t)
+        per_block = block_durations(path, grid, program, profile.sd, profile.t)
     else:
         message, location = _infeasible_location(profile, path, grid, source)
         per_block = np.zeros(len(program.motions))

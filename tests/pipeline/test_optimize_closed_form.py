@@ -65,3 +65,16 @@ def test_actuator_acceleration_limit_binds_when_below_the_force_limit(machine) -
     program = interpret(f"G21 G90 G1 X0 F{feed * 60e3}\nG1 X{8 * ramp * 1e3:.12f}\nM2\n", filename="acc.ngc")
     result = optimize_program(program, limited, grid_spacing=spacing).raise_for_status()
     assert result.duration == pytest.approx(trapezoid_time(8 * ramp, feed, a), rel=1e-9)
+
+
+def test_low_feed_stops_are_resolved_by_the_refinement(machine) -> None:  # noqa: ANN001
+    # F300 (5 mm/s): the acceleration distance is about 1 um, far below the 2 mm spacing; the
+    # halving points next to both ends keep the error below finest / feed per end.
+    a = x_acceleration_limit(machine)
+    feed, length, finest = 5e-3, 0.02, 1e-6
+    program = interpret("G21 G90 G1 X0 F300\nG1 X20\nM2\n", filename="slow.ngc")
+    result = optimize_program(program, machine, finest_spacing=finest).raise_for_status()
+    exact = trapezoid_time(length, feed, a)
+    assert exact <= result.duration <= exact + 2 * finest / feed
+    coarse = optimize_program(program, machine, finest_spacing=1e-3).raise_for_status()
+    assert coarse.duration > exact + 0.1  # without the refinement: about 2 x 1 mm / feed too long

@@ -56,13 +56,14 @@ def test_corner_feed_bounds_the_corner(machine) -> None:  # noqa: ANN001
 
 
 def test_blending_removes_the_stop_and_exact_stop_restores_it(machine) -> None:  # noqa: ANN001
-    text = "G21 G90 G64 P0.1\nG1 X0 Y0 F6000\nG1 X20\nG1 Y20\nM2\n"
+    # A generous tolerance at a high feed: the smoothing block is faster than the stop.
+    text = "G21 G90 G64 P1\nG1 X0 Y0 F24000\nG1 X100\nG1 Y100\nM2\n"
     program = interpret(text, filename="g64.ngc")
     blended = optimize_program(program, machine).raise_for_status()
     stopped = optimize_program(program, machine, exact_stop=True).raise_for_status()
     assert [seg.kind for seg in blended.path.segments] == ["line", "blend", "line"]
     assert np.all(blended.profile.sd[1:-1] > 0)
-    assert _sd_at(stopped, 0.020) == pytest.approx([0.0], abs=0.0)
+    assert _sd_at(stopped, 0.100) == pytest.approx([0.0], abs=0.0)
     assert blended.duration < stopped.duration
 
 
