@@ -29,8 +29,15 @@ from numpy.typing import NDArray
 from contourfeed.block_times import block_durations
 from contourfeed.chunked_solve import DEFAULT_CHUNK_INTERVALS, solve_in_chunks
 from contourfeed.corners_policy import CornerBound, CornerPolicy, corner_bounds
-from contourfeed.errors import ConfigurationError, InfeasibleError, KinematicsError, SourceLocation
-from contourfeed.grid import DEFAULT_SPACING, Grid, build_grid, insert_reversals
+from contourfeed.errors import (
+    ConfigurationError,
+    ContourfeedError,
+    GeometryError,
+    InfeasibleError,
+    KinematicsError,
+    SourceLocation,
+)
+from contourfeed.grid import DEFAULT_FINEST_SPACING, DEFAULT_SPACING, Grid, build_grid, insert_reversals, refine_near
 from contourfeed.interval_dynamics import evaluate_points, interval_terms
 from contourfeed.machines import load_machine
 from contourfeed.machines.base import Machine
@@ -38,7 +45,7 @@ from contourfeed.nc.program import Motion, Program
 from contourfeed.path import Path
 from contourfeed.program_path import build_program_path
 from contourfeed.program_rows import program_rows
-from contourfeed.topp import FeedProfile
+from contourfeed.topp import ConstraintRows, FeedProfile
 
 FloatArray = NDArray[np.float64]
 
@@ -166,7 +173,7 @@ def _read_program(program: Program | str | os.PathLike[str], frontend: str) -> P
     return interpret_file(path, filename=str(program))
 
 
-def _with_column(error: KinematicsError) -> KinematicsError:
+def _with_column(error: ContourfeedError) -> ContourfeedError:
     """Errors of a block point at its first column (a block starts its line)."""
     loc = error.location
     if loc is not None and loc.line is not None and loc.col is None:
@@ -205,6 +212,12 @@ class _ChunkPreparer:
         self.chunks = max(1, -(-n // max(int(chunk_intervals), 1)))
         self.bounds = np.linspace(0, n, self.chunks + 1).round().astype(np.int64)
         points = np.array([int(grid.segment_start[c.point]) for c in corners], dtype=np.int64)
+        # A chunk must not start one interval before a stop: its backward solve from rest would
+        # see an interval without motion. Start it at the stop instead.
+        stops = set(points[[c.sd_max == 0.0 for c in corners]].tolist()) if points.size else set()
+        for i in range(1, self.chunks):
+            if int(self.bounds[i]) + 1 in stops and self.bounds[i] + 1 < self.bounds[i + 1]:
+                self.bounds[i] += 1
         self.cap_s = grid.s[points] if points.size else np.zeros(0)
         self.cap_v = np.array([c.sd_max for c in corners])
         self.refined: dict[int, Grid] = {}
@@ -214,7 +227,7 @@ class _ChunkPreparer:
         return evaluate_points(self.machine, self.path, s, segment, source=self.source,
                                jacobian_condition_limit=self.condition_limit)
 
-    def __call__(self, c: int, first_time: bool) -> tuple[FloatArray, object, dict[int, float]]:
+    def __call__(self, c: int, first_time: bool) -> tuple[FloatArray, ConstraintRows, dict[int, float]]:
         started = time.perf_counter()
         if c not in self.refined:
             a, b = int(self.bounds[c]), int(self.bounds[c + 1])
@@ -267,6 +280,7 @@ def optimize_program(
     blend_rapids: bool = False,
     grid_spacing: float = DEFAULT_SPACING,
     max_grid_points: int | None = None,
+    finest_spacing: float = DEFAULT_FINEST_SPACING,
     jacobian_condition_limit: float | None = None,
     workers: int | None = None,
     chunk_intervals: int = DEFAULT_CHUNK_INTERVALS,
@@ -295,11 +309,14 @@ def optimize_program(
         Largest grid spacing along a segment (m), see :func:`contourfeed.grid.build_grid`.
     max_grid_points : int, optional
         Cap on the grid size (the spacing widens to fit).
+    finest_spacing : float
+        Smallest grid spacing next to stops and corner-feed bounds (m), see
+        :func:`contourfeed.grid.refine_near`.
     jacobian_condition_limit : float, optional
         Near-singularity bound passed to :func:`contourfeed.dynamics.path_dynamics`.
     workers : int, optional
         Processes for building and smoothing the path of long programs
-        (:func:`contourfeed.program_path.build_program_path`; default: the CPUs available).
+        (:func:`contourfeed.program_path.build_program_path`; default 1, 0: one per CPU).
     chunk_intervals : int
         Grid intervals solved at a time (bounds the memory; the joins are exact, see
         :mod:`contourfeed.chunked_solve`).
@@ -343,13 +360,18 @@ def optimize_program(
     origin = np.asarray(origin, dtype=float).reshape(3)
     if not np.all(np.isfinite(origin)):
         raise ConfigurationError(f"origin must be finite (got {origin.tolist()})")
-    path = build_program_path(program, origin, policy, workers=workers)
+    try:
+        path = build_program_path(program, origin, policy, workers=workers)
+    except GeometryError as error:
+        raise _with_column(error) from None
     if len(path) == 0:
         raise ConfigurationError(f"{program.source}: the program has no motion of non-zero length")
     corners = corner_bounds(path, program, policy)
     lap("path")
     tick("grid")
     grid = build_grid(path, spacing=grid_spacing, max_points=max_grid_points)
+    bounded = [0, grid.n_intervals, *(int(grid.segment_start[c.point]) for c in corners)]
+    grid = refine_near(grid, np.array(bounded, dtype=np.int64), finest=finest_spacing)
     lap("grid")
     tick("dynamics")
     preparer = _ChunkPreparer(machine, path, grid, corners, program.source, jacobian_condition_limit,
@@ -366,7 +388,7 @@ def optimize_program(
     location = None
     message = profile.message
     if profile.success:
-        per_block = block_durations(path, grid, program, profile.t)
+        per_block = block_durations(path, grid, program, profile.sd, profile.t)
     else:
         message, location = _infeasible_location(profile, path, grid, source)
         per_block = np.zeros(len(program.motions))
