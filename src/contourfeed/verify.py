@@ -209,7 +209,7 @@ def build_verified_path(program: Program, text: str, origin: FloatArray) -> tupl
         if line in blend_lines and blend_lines[line][0] == 0.0:
             # a run of chords standing for one smoothing block
             group = [j]
-            while blend_lines.get(raw_segments[group[-1]].line, (0.0, 0.0))[1] < 1.0:
+            while blend_lines.get(raw_segments[group[-1]].line, (0.0, 0.0))[1] < 1.0 - 1e-12:
                 nxt = group[-1] + 1
                 if nxt >= len(raw_segments) or raw_segments[nxt].line not in blend_lines:
                     raise NCError("CFBLEND chords end before the share 1", location=SourceLocation(source, line, 1))

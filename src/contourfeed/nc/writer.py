@@ -51,8 +51,8 @@ from contourfeed.program_fit import ProgramFeed
 
 FloatArray = NDArray[np.float64]
 
-#: LinuxCNC's rs274 rejects longer lines ("Command too long").
-MAX_LINE_LENGTH = 250
+#: LinuxCNC's rs274 rejects lines over 252 characters ("Command too long"); room for an N word.
+MAX_LINE_LENGTH = 240
 
 #: Share of the blend tolerance a chord may deviate from its smoothing block.
 CHORD_SHARE = 0.1
@@ -157,6 +157,16 @@ def constant_feed_blocks(s_start: float, s_end: float, coefficients: FloatArray)
     return [b for b in blocks if b[1] > b[0]]
 
 
+def _local(s_start: float, s_end: float, offset: float, length: float) -> tuple[float, float]:
+    """Local extent of a piece on its segment; ends within rounding of the segment's ends are
+    put on them exactly (so a smoothing block's shares start at 0 and end at 1)."""
+    a, b = s_start - offset, s_end - offset
+    eps = 1e-12 * max(abs(offset) + length, 1.0)
+    a = 0.0 if a <= eps else a
+    b = length if b >= length - eps else b
+    return a, b
+
+
 def _plane(normal: FloatArray, line: int) -> tuple[str, int, int, bool]:
     """(G17/G18/G19, the two in-plane axes, counter-clockwise) for an arc's unit normal."""
     axis = int(np.argmax(np.abs(normal)))
@@ -256,7 +266,7 @@ class _Writer:
             self._blend(j, seg, offset, units, pieces)
             return
         for s_start, s_end, coefficients, bound in pieces:
-            a, b = max(s_start - offset, 0.0), min(s_end - offset, seg.length)
+            a, b = _local(s_start, s_end, offset, seg.length)
             end = seg.evaluate(np.array([b]))[0][0]
             tail = self._f_word(seg, bound, units) + self._cfpoly(coefficients, seg, units)
             if isinstance(seg, Line):
@@ -291,7 +301,7 @@ class _Writer:
         tolerance = seg.info.control.tolerance or self.result.policy.blend_tolerance or DEFAULT_BLEND_TOLERANCE
         limit = CHORD_SHARE * tolerance
         for s_start, s_end, part_c, bound in pieces:
-            a, b = max(s_start - offset, 0.0), min(s_end - offset, seg.length)
+            a, b = _local(s_start, s_end, offset, seg.length)
             cuts = self._chord_points(seg, a, b, limit)
             for s0, s1 in zip(cuts[:-1], cuts[1:]):
                 end = seg.evaluate(np.array([s1]))[0][0]
@@ -302,7 +312,7 @@ class _Writer:
                     coefficients = part_c if (ta, tb) == (0.0, 1.0) else restrict(part_c, ta, tb)
                     sig0 = 0.0 if s0 == 0.0 else s0 / seg.length
                     sig1 = 1.0 if s1 == seg.length else s1 / seg.length
-                    self._emit(f"(CFBLEND {sig0!r} {sig1!r})")
+                    self._emit(f"(CFBLEND {float(sig0)!r} {float(sig1)!r})")
                 if self.mode == "annotated" and seg.feed is not None:
                     bound = min(self.feed.min_boundary_feed(offset + s0, offset + s1), seg.feed)
                 tail = self._f_word(seg, bound, units) + self._cfpoly(coefficients, seg, units)

@@ -1,0 +1,128 @@
+"""Geometry check of an annotated output against LinuxCNC's ``rs274``.
+
+``rs274 -g`` interprets the written program (it must, without error); its canonical motions are
+compared, block by block, with the path the feed was optimised on (in program units, per
+coordinate, so that rs274's 4-decimal print stays inside 1e-4), and every point of a block that
+is not a smoothing chord is compared with the *input* program's own motion of that source line
+as rs274 gives it (the input run through rs274 too, placed the same way). Chords must stay
+within a tenth of their blend tolerance of the smoothing block.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from contourfeed.nc.program import Motion, Program
+from contourfeed.nc.rs274_frontend import interpret_rs274
+from contourfeed.path.build import build_path, unit_scale
+from contourfeed.path.corners import DEFAULT_BLEND_TOLERANCE
+
+FRACTIONS = np.linspace(0.0, 1.0, 9)
+
+
+def _scaled(program: Program, factor: float) -> Program:
+    from contourfeed.placement import _scaled as scale_motion
+
+    if factor == 1.0:
+        return program
+    return Program(program.source, tuple(scale_motion(m, factor) if isinstance(m, Motion) else m for m in program.items))
+
+
+def _nearest(segment, points: np.ndarray) -> np.ndarray:  # noqa: ANN001
+    """Distance (m, per point) from points (K, 3) to a segment: dense sample, then Newton."""
+    s = np.linspace(0.0, segment.length, 2001)
+    x = segment.evaluate(s)[0][:, :3]
+    d = np.linalg.norm(points[:, None, :] - x[None, :, :], axis=2)
+    best = s[np.argmin(d, axis=1)]
+    for _ in range(4):
+        xs, dx, ddx = segment.evaluate(best)
+        r = xs[:, :3] - points
+        f1 = np.einsum("ij,ij->i", r, dx[:, :3])
+        f2 = np.einsum("ij,ij->i", dx[:, :3], dx[:, :3]) + np.einsum("ij,ij->i", r, ddx[:, :3])
+        best = np.clip(best - f1 / np.where(f2 > 0, f2, 1.0), 0.0, segment.length)
+    return np.linalg.norm(segment.evaluate(best)[0][:, :3] - points, axis=1)
+
+
+def output_deviation(placed: Program, result, annotated, out: Path, *, scale: float = 1.0,  # noqa: ANN001
+                     original: Path | None = None) -> dict[str, object]:
+    """Compare rs274's reading of ``out`` with the optimised path and the input's geometry.
+
+    Parameters
+    ----------
+    placed : Program
+        The program as optimised (after placement scaling).
+    result : OptimizationResult
+    annotated : AnnotatedProgram
+        The text written to ``out`` and its blocks.
+    out : Path
+        The written file.
+    scale : float
+        Placement scale applied to the input (to compare rs274's reading of the input).
+    original : Path, optional
+        The input file (default ``placed.source``).
+
+    Returns
+    -------
+    dict
+        ``rs274_ok``, ``motions``, ``max_deviation`` (program units, output vs optimised path,
+        largest coordinate error, every block), ``max_input_deviation`` (program units, points of
+        non-chord blocks vs the input's motion of the same line), ``max_chord_deviation`` and
+        ``chord_limit`` (program units).
+    """
+    written = interpret_rs274(out, filename=str(out)).motions
+    blocks = annotated.blocks
+    ok = len(written) == len(blocks)
+    path = result.path
+    origin = path.origin
+    max_dev = 0.0
+    max_chord = 0.0
+    chord_limit = np.inf
+    for motion, block in zip(written, blocks):
+        scale_u = unit_scale(motion.units)
+        single = build_path(Program(str(out), (motion,)), origin)
+        if len(single) == 0:
+            # shorter than rs274's printed precision (4 decimals): the end point must still match
+            end = np.array(motion.end[:3]) * scale_u + origin
+            x_end = path.evaluate(np.array([block.s_end]), np.array([block.segment]))[0][0, :3]
+            max_dev = max(max_dev, float(np.abs(end - x_end).max()) / scale_u)
+            ok = ok and (block.s_end - block.s_start) / scale_u < 2e-4
+            continue
+        seg = single.segments[0]
+        x_out = seg.evaluate(FRACTIONS * seg.length)[0][:, :3]
+        s_opt = block.s_start + FRACTIONS * (block.s_end - block.s_start)
+        x_opt = path.evaluate(s_opt, np.full(FRACTIONS.size, block.segment))[0][:, :3]
+        if block.kind == "chord":
+            blend = path.segments[block.segment]
+            tol = blend.info.control.tolerance or result.policy.blend_tolerance or DEFAULT_BLEND_TOLERANCE
+            chord_limit = min(chord_limit, 0.1 * tol / scale_u)
+            max_chord = max(max_chord, float(_nearest(blend, x_out).max()) / scale_u)
+            ends = x_out[[0, -1]] - x_opt[[0, -1]]
+            max_dev = max(max_dev, float(np.abs(ends).max()) / scale_u)
+        else:
+            max_dev = max(max_dev, float(np.abs(x_out - x_opt).max()) / scale_u)
+    # the input's own geometry, as rs274 reads it
+    source = Path(original or placed.source)
+    input_program = _scaled(interpret_rs274(source, filename=str(source)), scale)
+    input_path = build_path(input_program, origin)
+    by_line: dict[int, list] = {}
+    for segment in input_path.segments:
+        by_line.setdefault(segment.line, []).append(segment)
+    max_input = 0.0
+    for motion, block in zip(written, blocks):
+        if block.kind == "chord":
+            continue
+        single = build_path(Program(str(out), (motion,)), origin)
+        if len(single) == 0:
+            continue
+        seg = single.segments[0]
+        points = seg.evaluate(FRACTIONS * seg.length)[0][:, :3]
+        candidates = by_line.get(block.source_line, [])
+        if not candidates:
+            ok = False
+            continue
+        d = np.min([_nearest(c, points) for c in candidates], axis=0)
+        max_input = max(max_input, float(d.max()) / unit_scale(motion.units))
+    return {"rs274_ok": ok, "motions": len(written), "max_deviation": max_dev, "max_input_deviation": max_input,
+            "max_chord_deviation": max_chord, "chord_limit": chord_limit if np.isfinite(chord_limit) else 0.0}
