@@ -5,7 +5,8 @@ compared, block by block, with the path the feed was optimised on (in program un
 coordinate, so that rs274's 4-decimal print stays inside 1e-4), and every point of a block that
 is not a smoothing chord is compared with the *input* program's own motion of that source line
 as rs274 gives it (the input run through rs274 too, placed the same way). Chords must stay
-within a tenth of their blend tolerance of the smoothing block.
+within a tenth of their blend tolerance of the smoothing block (measured at full precision on
+the written coordinates, read by the built-in interpreter: rs274's print has 4 decimals).
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from contourfeed.nc import interpret
 from contourfeed.nc.program import Motion, Program
 from contourfeed.nc.rs274_frontend import interpret_rs274
 from contourfeed.path.build import build_path, unit_scale
@@ -76,6 +78,8 @@ def output_deviation(placed: Program, result, annotated, out: Path, *, scale: fl
     ok = len(written) == len(blocks)
     path = result.path
     origin = path.origin
+    own = [m for m, b in zip(interpret(annotated.text, filename=str(out)).motions, blocks) if b.kind == "chord"]
+    chords_seen: list[int] = []
     max_dev = 0.0
     max_chord = 0.0
     chord_limit = np.inf
@@ -97,7 +101,11 @@ def output_deviation(placed: Program, result, annotated, out: Path, *, scale: fl
             blend = path.segments[block.segment]
             tol = blend.info.control.tolerance or result.policy.blend_tolerance or DEFAULT_BLEND_TOLERANCE
             chord_limit = min(chord_limit, 0.1 * tol / scale_u)
-            max_chord = max(max_chord, float(_nearest(blend, x_out).max()) / scale_u)
+            # at full precision (rs274 prints 4 decimals, more than a tenth of a fine tolerance)
+            precise = build_path(Program(str(out), (own[len(chords_seen)],)), origin).segments[0]
+            chords_seen.append(block.line)
+            x_precise = precise.evaluate(np.linspace(0.0, precise.length, 33))[0][:, :3]
+            max_chord = max(max_chord, float(_nearest(blend, x_precise).max()) / scale_u)
             ends = x_out[[0, -1]] - x_opt[[0, -1]]
             max_dev = max(max_dev, float(np.abs(ends).max()) / scale_u)
         else:

@@ -118,7 +118,9 @@ def constant_feed_blocks(s_start: float, s_end: float, coefficients: FloatArray)
     at an end of the part) gets the feed at its other end; it reaches from the stop to where
     the feed first attains a tenth of the part's largest feed.
     """
-    sigma = np.linspace(0.0, 1.0, SEGMENT_SAMPLES + 1)
+    # uniform, plus geometric towards both ends (near a stop the feed grows like sqrt(sigma))
+    ends = np.geomspace(1e-9, 0.5, SEGMENT_SAMPLES // 2)
+    sigma = np.unique(np.concatenate([np.linspace(0.0, 1.0, SEGMENT_SAMPLES + 1), ends, 1.0 - ends]))
     from contourfeed.feedpoly import polyval_sigma
 
     f = np.sqrt(np.maximum(polyval_sigma(np.asarray(coefficients, dtype=float), sigma), 0.0))
