@@ -87,8 +87,8 @@ class _StageBar:
 @click.option("-q", "--quiet", is_flag=True, help="No progress bar, no summary.")
 def command(program: str, machine_name: str, origin: str | None, corner_feed: float | None,
             blend_tolerance: float | None, exact_stop: bool, blend_rapids: bool, grid_spacing: float | None,
-            max_grid_points: int | None, frontend: str, output_path: str | None, output_format: str, period: float,
-            report_path: str | None, force: bool, quiet: bool) -> None:
+            max_grid_points: int | None, frontend: str, output_path: str | None, output_format: str,
+            period: float, report_path: str | None, force: bool, quiet: bool) -> None:
     """Compute the time-optimal feed along an RS274/NGC PROGRAM on a machine.
 
     One optimisation over the whole program: corners are smoothed where the program asks for
