@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from contourfeed.block_times import block_durations
+from contourfeed.block_times import handovers
 from contourfeed.comparison.classical import ClassicalProfile, classical_profile
 from contourfeed.comparison.solved import (
     conventional_actuator_rows,
@@ -42,8 +42,8 @@ from contourfeed.conventional import ActuatorConstantLimits, ToolLimits, actuato
 from contourfeed.errors import InfeasibleError
 from contourfeed.execute import DEFAULT_PERIOD
 from contourfeed.execution_check import ExecutionCheck, check_execution, feed_from_profile
-from contourfeed.feedpoly import PiecewiseFeed
-from contourfeed.grid import DEFAULT_SPACING, Grid
+from contourfeed.feedpoly import PiecewiseFeed, restrict
+from contourfeed.grid import DEFAULT_SPACING
 from contourfeed.nc.program import Motion, Program
 from contourfeed.optimize import OptimizationResult, optimize_program
 from contourfeed.interval_dynamics import interval_terms
@@ -222,16 +222,33 @@ def _evaluate(name: str, opt: OptimizationResult, feed: PiecewiseFeed, part_segm
               profile: FeedProfile | None = None) -> MethodResult:
     """Execute a method's feed, measure it and split its time per block."""
     check = check_execution(opt.machine, opt.path, feed, part_segment, period=period)
-    parts_grid = Grid(s=np.asarray(feed.breaks), segment=np.asarray(part_segment, np.int64),
-                      segment_start=np.searchsorted(part_segment, np.arange(len(opt.path) + 1)))
-    t = np.concatenate([[0.0], np.cumsum(feed.part_durations())])
-    per_block = block_durations(opt.path, parts_grid, opt.program, t)
+    cumulative = np.concatenate([[0.0], np.cumsum(feed.part_durations())])
+    per_block = feed_block_durations(opt, feed, cumulative)
     kinds = np.array([m.kind in ("line", "arc") for m in opt.program.motions])
     dwell = _dwell_time(opt.program)
     return MethodResult(name=name, label=LABELS[name], status="ok", feed=feed, part_segment=part_segment,
-                        check=check, duration=float(t[-1]) + dwell, executed_duration=check.duration + dwell,
+                        check=check, duration=float(cumulative[-1]) + dwell, executed_duration=check.duration + dwell,
                         feed_duration=float(np.sum(per_block[kinds])),
                         block_durations=tuple(float(v) for v in per_block), profile=profile)
+
+
+def feed_block_durations(opt: OptimizationResult, feed: PiecewiseFeed, cumulative: FloatArray) -> FloatArray:
+    """Time (s) in every motion block of a method's feed (len(program.motions),).
+
+    The path is cut where one block hands over to the next
+    (:func:`contourfeed.block_times.handovers`); the time at a cut inside a part is the exact
+    time integral over the part's polynomial restricted to the part's share before the cut.
+    """
+    s, blocks = handovers(opt.path, opt.program)
+    k = feed.part_index(s)
+    sigma = np.clip((s - feed.breaks[k]) / feed.lengths[k], 0.0, 1.0)
+    times = cumulative[k].copy()
+    for i in np.flatnonzero(sigma > 1e-12):
+        c = restrict(feed.coefficients[k[i]], 0.0, float(sigma[i]))
+        sub = PiecewiseFeed(np.array([0.0, sigma[i] * feed.lengths[k[i]]]), c[None, :])
+        times[i] += sub.duration()
+    times = np.append(times, cumulative[-1])
+    return np.bincount(blocks, weights=np.diff(times), minlength=len(opt.program.motions))
 
 
 def _solved(name: str, opt: OptimizationResult, profile: FeedProfile, period: float) -> MethodResult:
