@@ -83,7 +83,7 @@ def _mark_blocks(axes, block_s: np.ndarray, lines: np.ndarray | None = None) -> 
             axes.text(0.5e3 * (a + b), top, f"N{line}", ha="center", va="bottom", fontsize=7, color="0.4")
 
 
-def plot_feed(data: FeedPlotData, path: str | Path) -> Path:
+def plot_feed(data: FeedPlotData, path: str | Path, dpi: int = 110) -> Path:
     """The step-1 boundary feed and the optimal feed against s, block boundaries marked (Fig. 6)."""
     figure = Figure(figsize=(7.6, 4.4))
     axes = figure.add_subplot()
@@ -101,11 +101,11 @@ def plot_feed(data: FeedPlotData, path: str | Path) -> Path:
     axes.legend(loc="lower center", fontsize=8)
     figure.tight_layout()
     path = Path(path)
-    figure.savefig(path, dpi=110)
+    figure.savefig(path, dpi=dpi)
     return path
 
 
-def plot_comparison(data: ComparisonPlotData, path: str | Path, labels: dict[str, str] | None = None) -> Path:
+def plot_comparison(data: ComparisonPlotData, path: str | Path, dpi: int = 110) -> Path:
     """Every method's executed feed against s (top) and against time (bottom) (Fig. 7)."""
     figure = Figure(figsize=(7.6, 7.0))
     along_s, along_t = figure.add_subplot(2, 1, 1), figure.add_subplot(2, 1, 2)
@@ -130,5 +130,5 @@ def plot_comparison(data: ComparisonPlotData, path: str | Path, labels: dict[str
                       "executed at the servo period against the exact model", fontsize=9)
     figure.tight_layout()
     path = Path(path)
-    figure.savefig(path, dpi=110)
+    figure.savefig(path, dpi=dpi)
     return path

@@ -22,6 +22,7 @@ A method whose feed exceeds a limit somewhere is reported with a utilisation abo
 from __future__ import annotations
 
 import math
+import multiprocessing
 import os
 import time
 from collections.abc import Callable
@@ -47,6 +48,8 @@ from contourfeed.grid import DEFAULT_SPACING
 from contourfeed.nc.program import Motion, Program
 from contourfeed.optimize import OptimizationResult, optimize_program
 from contourfeed.interval_dynamics import interval_terms
+from contourfeed.machines import load_machine
+from contourfeed.machines.base import Machine
 from contourfeed.program_rows import program_rows
 from contourfeed.topp import BoundaryConditions, FeedProfile, solve
 
@@ -258,6 +261,50 @@ def _solved(name: str, opt: OptimizationResult, profile: FeedProfile, period: fl
     return _evaluate(name, opt, feed_from_profile(profile.s, profile.sd), opt.grid.segment, period, profile)
 
 
+def _derive_limits(machine: Machine, want_tool: bool, want_actuator: bool
+                   ) -> tuple[ToolLimits | None, ActuatorConstantLimits | None]:
+    return (tool_limits(machine) if want_tool else None,
+            actuator_limits(machine) if want_actuator else None)
+
+
+class _Pending:
+    """The constant limits, derived in a forked process where the platform forks, else here.
+
+    Any failure of the helper process (or none available) falls back to deriving here, which
+    raises the proper error if the derivation itself fails.
+    """
+
+    def __init__(self, machine: Machine, want_tool: bool, want_actuator: bool) -> None:
+        self.args = (machine, want_tool, want_actuator)
+        self.pool = None
+        self.job = None
+        if (want_tool or want_actuator) and "fork" in multiprocessing.get_all_start_methods():
+            try:
+                self.pool = multiprocessing.get_context("fork").Pool(1)
+                self.job = self.pool.apply_async(_derive_limits, self.args)
+            except (OSError, RuntimeError):
+                self.close()
+
+    def result(self) -> tuple[ToolLimits | None, ActuatorConstantLimits | None]:
+        if self.job is not None:
+            try:
+                return self.job.get()
+            except Exception:  # noqa: BLE001 - derive here instead, with its own errors
+                pass
+        return _derive_limits(*self.args)
+
+    def close(self) -> None:
+        """Stop the helper process (at once: its result is either taken or not wanted)."""
+        if self.pool is not None:
+            self.pool.terminate()
+            self.pool.join()
+            self.pool = None
+
+
+def _derive_in_background(machine: Machine, want_tool: bool, want_actuator: bool) -> _Pending:
+    return _Pending(machine, want_tool, want_actuator)
+
+
 def model_based_curves(opt: OptimizationResult) -> FeedProfile:
     """The model-based problem on its final grid with the solver's step-1 curves (for the feed plot).
 
@@ -329,17 +376,24 @@ def compare_program(
         timing[f"{name}_s"] = now - clock
         clock = now
 
-    tick("model_based")
-    opt = optimize_program(program, machine, origin=origin, corner_feed=corner_feed, blend_tolerance=blend_tolerance,
-                           exact_stop=exact_stop, blend_rapids=blend_rapids,
-                           grid_spacing=grid_spacing).raise_for_status()
-    results = {"model_based": _solved("model_based", opt, opt.profile, period)}
-    curves = model_based_curves(opt)
-    lap("model_based")
-    machine_obj = opt.machine
-    tick("conventional limits")
-    tool = tool_limits(machine_obj) if tool is None else tool
-    actuator = actuator_limits(machine_obj) if actuator is None else actuator
+    machine_obj = load_machine(machine)
+    # The constant limits' derivation (numpy, seconds) does not depend on the program: derive
+    # them in a second process while this one optimises (and compiles its kernels).
+    pending = _derive_in_background(machine_obj, tool is None, actuator is None)
+    try:
+        tick("model_based")
+        opt = optimize_program(program, machine_obj, origin=origin, corner_feed=corner_feed,
+                               blend_tolerance=blend_tolerance, exact_stop=exact_stop, blend_rapids=blend_rapids,
+                               grid_spacing=grid_spacing).raise_for_status()
+        results = {"model_based": _solved("model_based", opt, opt.profile, period)}
+        curves = model_based_curves(opt)
+        lap("model_based")
+        tick("conventional limits")
+        derived_tool, derived_actuator = pending.result()
+    finally:
+        pending.close()
+    tool = derived_tool if tool is None else tool
+    actuator = derived_actuator if actuator is None else actuator
     lap("conventional_limits")
     boundary = _boundary(opt)
     source = opt.program.source

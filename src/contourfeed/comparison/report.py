@@ -43,11 +43,10 @@ def write_feed_figure(result: OptimizationResult, folder: Path, curves: object |
 
 def write_comparison_figure(comparison: Comparison, folder: Path, stem: str = "comparison") -> tuple[Path, Path]:
     """Fig. 7 as ``<stem>.png`` and ``<stem>.csv`` in ``folder``; returns (png, csv)."""
-    from contourfeed.comparison.compare import LABELS
     from contourfeed.plots import plot_comparison
 
     data = comparison_plot_data(comparison)
-    return plot_comparison(data, folder / f"{stem}.png", LABELS), data.write_csv(folder / f"{stem}.csv")
+    return plot_comparison(data, folder / f"{stem}.png"), data.write_csv(folder / f"{stem}.csv")
 
 
 def _num(value: float | None) -> float:
