@@ -32,19 +32,44 @@ def _scaled(program: Program, factor: float) -> Program:
     return Program(program.source, tuple(scale_motion(m, factor) if isinstance(m, Motion) else m for m in program.items))
 
 
-def _nearest(segment, points: np.ndarray) -> np.ndarray:  # noqa: ANN001
-    """Distance (m, per point) from points (K, 3) to a segment: dense sample, then Newton."""
-    s = np.linspace(0.0, segment.length, 2001)
-    x = segment.evaluate(s)[0][:, :3]
-    d = np.linalg.norm(points[:, None, :] - x[None, :, :], axis=2)
-    best = s[np.argmin(d, axis=1)]
-    for _ in range(4):
-        xs, dx, ddx = segment.evaluate(best)
-        r = xs[:, :3] - points
-        f1 = np.einsum("ij,ij->i", r, dx[:, :3])
-        f2 = np.einsum("ij,ij->i", dx[:, :3], dx[:, :3]) + np.einsum("ij,ij->i", r, ddx[:, :3])
-        best = np.clip(best - f1 / np.where(f2 > 0, f2, 1.0), 0.0, segment.length)
-    return np.linalg.norm(segment.evaluate(best)[0][:, :3] - points, axis=1)
+class _Sampled:
+    """A segment with a coarse sample, for nearest-point searches."""
+
+    def __init__(self, segment, count: int = 65) -> None:  # noqa: ANN001
+        self.segment = segment
+        self.s = np.linspace(0.0, segment.length, count)
+        self.x = segment.evaluate(self.s)[0][:, :3]
+        self.spacing = float(np.max(np.linalg.norm(np.diff(self.x, axis=0), axis=1), initial=0.0))
+
+    def coarse(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        d = np.linalg.norm(points[:, None, :] - self.x[None, :, :], axis=2)
+        k = np.argmin(d, axis=1)
+        return d[np.arange(points.shape[0]), k], self.s[k]
+
+    def refine(self, points: np.ndarray, start: np.ndarray) -> np.ndarray:
+        """Distance from points to the segment: Newton on |x(s) - p|^2 from the coarse start."""
+        seg, best = self.segment, start.copy()
+        step = self.s[1] - self.s[0] if self.s.size > 1 else 0.0
+        for _ in range(8):
+            xs, dx, ddx = seg.evaluate(best)
+            r = xs[:, :3] - points
+            f1 = np.einsum("ij,ij->i", r, dx[:, :3])
+            f2 = np.einsum("ij,ij->i", dx[:, :3], dx[:, :3]) + np.einsum("ij,ij->i", r, ddx[:, :3])
+            move = np.clip(-f1 / np.where(f2 > 0, f2, 1.0), -step, step)
+            best = np.clip(best + move, 0.0, seg.length)
+        return np.linalg.norm(seg.evaluate(best)[0][:, :3] - points, axis=1)
+
+
+def _nearest(candidates: list[_Sampled], points: np.ndarray) -> np.ndarray:
+    """Distance (m, per point) from points (K, 3) to the nearest of the candidate segments."""
+    coarse = [c.coarse(points) for c in candidates]
+    floor = np.min([d for d, _ in coarse], axis=0)
+    out = np.full(points.shape[0], np.inf)
+    for c, (d, s0) in zip(candidates, coarse):
+        near = d <= floor + c.spacing + 1e-9
+        if np.any(near):
+            out[near] = np.minimum(out[near], c.refine(points[near], s0[near]))
+    return out
 
 
 def output_deviation(placed: Program, result, annotated, out: Path, *, scale: float = 1.0,  # noqa: ANN001
@@ -105,7 +130,7 @@ def output_deviation(placed: Program, result, annotated, out: Path, *, scale: fl
             precise = build_path(Program(str(out), (own[len(chords_seen)],)), origin).segments[0]
             chords_seen.append(block.line)
             x_precise = precise.evaluate(np.linspace(0.0, precise.length, 33))[0][:, :3]
-            max_chord = max(max_chord, float(_nearest(blend, x_precise).max()) / scale_u)
+            max_chord = max(max_chord, float(_nearest([_Sampled(blend, 257)], x_precise).max()) / scale_u)
             ends = x_out[[0, -1]] - x_opt[[0, -1]]
             max_dev = max(max_dev, float(np.abs(ends).max()) / scale_u)
         else:
@@ -116,7 +141,7 @@ def output_deviation(placed: Program, result, annotated, out: Path, *, scale: fl
     input_path = build_path(input_program, origin)
     by_line: dict[int, list] = {}
     for segment in input_path.segments:
-        by_line.setdefault(segment.line, []).append(segment)
+        by_line.setdefault(segment.line, []).append(_Sampled(segment))
     max_input = 0.0
     for motion, block in zip(written, blocks):
         if block.kind == "chord":
@@ -130,7 +155,7 @@ def output_deviation(placed: Program, result, annotated, out: Path, *, scale: fl
         if not candidates:
             ok = False
             continue
-        d = np.min([_nearest(c, points) for c in candidates], axis=0)
+        d = _nearest(candidates, points)
         max_input = max(max_input, float(d.max()) / unit_scale(motion.units))
     return {"rs274_ok": ok, "motions": len(written), "max_deviation": max_dev, "max_input_deviation": max_input,
             "max_chord_deviation": max_chord, "chord_limit": chord_limit if np.isfinite(chord_limit) else 0.0}

@@ -80,7 +80,7 @@ def setpoints_paths(out: str | os.PathLike[str]) -> tuple[FilePath, FilePath]:
 def _verdict(v: Verification) -> str:
     peaks = ", ".join(f"{name} {peak.value:.6f} [line {peak.line}{'' if peak.actuator is None else ', ' + peak.actuator}]"
                       for name, peak in v.peaks.items())
-    state = "ok" if v.ok else f"FAILED (a utilisation exceeds {TOLERANCE}): do not run"
+    state = "ok" if v.ok else f"FAILED, a utilisation exceeds {TOLERANCE}: do not run"
     return f"(verification: {state}; executed {v.duration_s:.6f} s at {v.period * 1e3:g} ms; max utilisation {peaks})"
 
 

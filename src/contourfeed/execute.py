@@ -161,7 +161,9 @@ def _step_kernel(breaks, coefficients, period, max_samples, gl_x, gl_w, t_out, s
             b = breaks[i + 1]
             s_new, w_new = _rk4(c, a, length, s, w, rem)
             p_new = _horner(c, (s_new - a) / length)
-            if s_new < b and w_new > 0.0 and p_new > 0.0:
+            # accept only a forward step: over a step much longer than a short decelerating
+            # part, RK4's extrapolation can land behind the start (then the exact time decides)
+            if s <= s_new < b and w_new > 0.0 and p_new > 0.0:
                 s = s_new
                 w = np.sqrt(p_new)
                 break
