@@ -42,9 +42,11 @@ class _Sampled:
         self.spacing = float(np.max(np.linalg.norm(np.diff(self.x, axis=0), axis=1), initial=0.0))
 
     def coarse(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Distance to the nearest sample and the s of the 3 nearest samples (K, 3): a closed
+        curve (a full circle) has its nearest point on either side of the seam."""
         d = np.linalg.norm(points[:, None, :] - self.x[None, :, :], axis=2)
-        k = np.argmin(d, axis=1)
-        return d[np.arange(points.shape[0]), k], self.s[k]
+        k = np.argsort(d, axis=1)[:, :3]
+        return d[np.arange(points.shape[0]), k[:, 0]], self.s[k]
 
     def refine(self, points: np.ndarray, start: np.ndarray) -> np.ndarray:
         """Distance from points to the segment: Newton on |x(s) - p|^2 from the coarse start."""
@@ -68,7 +70,8 @@ def _nearest(candidates: list[_Sampled], points: np.ndarray) -> np.ndarray:
     for c, (d, s0) in zip(candidates, coarse):
         near = d <= floor + c.spacing + 1e-9
         if np.any(near):
-            out[near] = np.minimum(out[near], c.refine(points[near], s0[near]))
+            for j in range(s0.shape[1]):
+                out[near] = np.minimum(out[near], c.refine(points[near], s0[near, j]))
     return out
 
 
@@ -103,38 +106,35 @@ def output_deviation(placed: Program, result, annotated, out: Path, *, scale: fl
     ok = len(written) == len(blocks)
     path = result.path
     origin = path.origin
-    own = [m for m, b in zip(interpret(annotated.text, filename=str(out)).motions, blocks) if b.kind == "chord"]
-    chords_seen: list[int] = []
+    own = {m.line: m for m in interpret(annotated.text, filename=str(out)).motions}
     max_dev = 0.0
     max_chord = 0.0
     chord_limit = np.inf
     for motion, block in zip(written, blocks):
         scale_u = unit_scale(motion.units)
+        end = np.array(motion.end[:3]) * scale_u + origin
+        x_end = path.evaluate(np.array([block.s_end]), np.array([block.segment]))[0][0, :3]
+        max_dev = max(max_dev, float(np.abs(end - x_end).max()) / scale_u)
+        if block.kind == "chord":
+            # at full precision (rs274 prints 4 decimals, more than a tenth of a fine tolerance)
+            blend = path.segments[block.segment]
+            tol = blend.info.control.tolerance or result.policy.blend_tolerance or DEFAULT_BLEND_TOLERANCE
+            chord_limit = min(chord_limit, 0.1 * tol / scale_u)
+            precise = build_path(Program(str(out), (own[block.line],)), origin).segments[0]
+            x_precise = precise.evaluate(np.linspace(0.0, precise.length, 33))[0][:, :3]
+            max_chord = max(max_chord, float(_nearest([_Sampled(blend, 257)], x_precise).max()) / scale_u)
+            continue
         single = build_path(Program(str(out), (motion,)), origin)
-        if len(single) == 0:
-            # shorter than rs274's printed precision (4 decimals): the end point must still match
-            end = np.array(motion.end[:3]) * scale_u + origin
-            x_end = path.evaluate(np.array([block.s_end]), np.array([block.segment]))[0][0, :3]
-            max_dev = max(max_dev, float(np.abs(end - x_end).max()) / scale_u)
+        if len(single) == 0 or (block.s_end - block.s_start) / scale_u < 2e-4:
+            # about as short as rs274's printed precision (4 decimals; a 2 um arc prints with its
+            # start equal to its end, a full circle): the end point (above) must still match
             ok = ok and (block.s_end - block.s_start) / scale_u < 2e-4
             continue
         seg = single.segments[0]
         x_out = seg.evaluate(FRACTIONS * seg.length)[0][:, :3]
         s_opt = block.s_start + FRACTIONS * (block.s_end - block.s_start)
         x_opt = path.evaluate(s_opt, np.full(FRACTIONS.size, block.segment))[0][:, :3]
-        if block.kind == "chord":
-            blend = path.segments[block.segment]
-            tol = blend.info.control.tolerance or result.policy.blend_tolerance or DEFAULT_BLEND_TOLERANCE
-            chord_limit = min(chord_limit, 0.1 * tol / scale_u)
-            # at full precision (rs274 prints 4 decimals, more than a tenth of a fine tolerance)
-            precise = build_path(Program(str(out), (own[len(chords_seen)],)), origin).segments[0]
-            chords_seen.append(block.line)
-            x_precise = precise.evaluate(np.linspace(0.0, precise.length, 33))[0][:, :3]
-            max_chord = max(max_chord, float(_nearest([_Sampled(blend, 257)], x_precise).max()) / scale_u)
-            ends = x_out[[0, -1]] - x_opt[[0, -1]]
-            max_dev = max(max_dev, float(np.abs(ends).max()) / scale_u)
-        else:
-            max_dev = max(max_dev, float(np.abs(x_out - x_opt).max()) / scale_u)
+        max_dev = max(max_dev, float(np.abs(x_out - x_opt).max()) / scale_u)
     # the input's own geometry, as rs274 reads it
     source = Path(original or placed.source)
     input_program = _scaled(interpret_rs274(source, filename=str(source)), scale)
@@ -147,7 +147,7 @@ def output_deviation(placed: Program, result, annotated, out: Path, *, scale: fl
         if block.kind == "chord":
             continue
         single = build_path(Program(str(out), (motion,)), origin)
-        if len(single) == 0:
+        if len(single) == 0 or (block.s_end - block.s_start) / unit_scale(motion.units) < 2e-4:
             continue
         seg = single.segments[0]
         points = seg.evaluate(FRACTIONS * seg.length)[0][:, :3]

@@ -23,13 +23,12 @@ sys.path.insert(0, str(REPO / "scripts"))
 
 from output_geometry import output_deviation  # noqa: E402
 
-from contourfeed.emit import emit_program  # noqa: E402
+from contourfeed.emit import optimize_and_emit  # noqa: E402
 from contourfeed.machines import load_machine  # noqa: E402
 from contourfeed.nc import interpret_file  # noqa: E402
 from contourfeed.errors import NCError  # noqa: E402
 from contourfeed.nc.interpreter import RS274_DEFAULT_TOOLS_MM  # noqa: E402
 from contourfeed.nc.rs274_frontend import interpret_rs274  # noqa: E402
-from contourfeed.optimize import optimize_program  # noqa: E402
 from contourfeed.placement import fit_program  # noqa: E402
 
 FOLDER = Path("/usr/share/linuxcnc/ncfiles")
@@ -48,16 +47,17 @@ def run(path: Path, machine, placed_in_volume: bool = True) -> dict[str, object]
         placed, origin, scale = fit_program(program, machine.working_volume)
     else:
         placed, origin, scale = program, None, 1.0
-    result = optimize_program(placed, machine, origin=origin).raise_for_status()
     with tempfile.TemporaryDirectory() as folder:
         out = Path(folder) / "out.ngc"
-        emitted = emit_program(result, out)
+        emitted = optimize_and_emit(placed, out, machine, origin=origin)
+        result = emitted.result
         geometry = output_deviation(placed, result, emitted.annotated, out, scale=scale, original=path)
     v = emitted.verification
     return {"name": path.name, "frontend": frontend, "blocks": len(program.motions), "scale": scale, "optimum_s": result.duration,
             "executed_s": v.duration_s, "ratio": v.duration_s / result.duration,
             "max_utilization": v.max_utilization, "ok": v.ok, "geometry": geometry,
-            "parts": len(emitted.feed.fit.parts), "wall_s": time.perf_counter() - started}
+            "parts": len(emitted.feed.fit.parts), "refinements": emitted.refinements,
+            "grid_points": int(result.grid.s.size), "wall_s": time.perf_counter() - started}
 
 
 def main(argv: list[str]) -> int:
@@ -79,13 +79,13 @@ def main(argv: list[str]) -> int:
               f"{row['executed_s']:.4f} s (x{row['ratio']:.5f}), util feed {u['tool_feed']:.4f} speed "
               f"{u['actuator_speed']:.4f} force {u['actuator_force']:.4f}, ok {row['ok']}, rs274 "
               f"{g['rs274_ok']} dev {g['max_deviation']:.2e} input {g['max_input_deviation']:.2e} chord {g['max_chord_deviation']:.2e} "
-              f"(limit {g['chord_limit']:.2e}), {row['wall_s']:.1f} s", flush=True)
+              f"(limit {g['chord_limit']:.2e}), grid {row['grid_points']} (refined {row['refinements']}x), {row['wall_s']:.1f} s", flush=True)
     if markdown:
-        print("| program | blocks | optimum (s) | executed (s) | ratio | tool feed | actuator speed | actuator force | verified | rs274 | max deviation | input deviation | chord deviation / limit |")
-        print("|---|---:|---:|---:|---:|---:|---:|---:|---|---|---:|---:|---:|")
+        print("| program | blocks | grid points (halvings) | optimum (s) | executed (s) | ratio | tool feed | actuator speed | actuator force | verified | rs274 | max deviation | input deviation | chord deviation / limit |")
+        print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---|---:|---:|---:|")
         for r in rows:
             u, g = r["max_utilization"], r["geometry"]
-            print(f"| {r['name']} | {r['blocks']} | {r['optimum_s']:.4f} | {r['executed_s']:.4f} | {r['ratio']:.5f} | "
+            print(f"| {r['name']} | {r['blocks']} | {r['grid_points']} ({r['refinements']}) | {r['optimum_s']:.4f} | {r['executed_s']:.4f} | {r['ratio']:.5f} | "
                   f"{u['tool_feed']:.4f} | {u['actuator_speed']:.4f} | {u['actuator_force']:.4f} | {r['ok']} | "
                   f"{g['rs274_ok']} | {g['max_deviation']:.1e} | {g['max_input_deviation']:.1e} | {g['max_chord_deviation']:.1e} / {g['chord_limit']:.1e} |")
     return 0

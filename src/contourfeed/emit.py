@@ -30,7 +30,10 @@ from contourfeed.errors import OutputError
 from contourfeed.execute import DEFAULT_PERIOD, execute
 from contourfeed.fit import FitOptions
 from contourfeed.nc.writer import AnnotatedProgram, write_annotated, write_segments
-from contourfeed.optimize import OptimizationResult
+from contourfeed.grid import DEFAULT_SPACING
+from contourfeed.machines.base import Machine
+from contourfeed.nc.program import Program
+from contourfeed.optimize import OptimizationResult, optimize_program
 from contourfeed.outputs import atomic_open, check_writable, write_text
 from contourfeed.program_fit import ProgramFeed, fit_program_feed
 from contourfeed.verify import TOLERANCE, Verification, verify_program
@@ -38,6 +41,9 @@ from contourfeed.verify import TOLERANCE, Verification, verify_program
 FORMATS = ("annotated", "segments", "setpoints")
 
 _PENDING = "(verification: pending)"
+
+#: Grid halvings :func:`optimize_and_emit` tries when an output fails verification.
+MAX_REFINEMENTS = 2
 
 
 @dataclass(frozen=True)
@@ -53,12 +59,18 @@ class EmittedProgram:
     verification : Verification
     files : tuple of pathlib.Path
         The files written.
+    result : OptimizationResult
+        The optimisation written (after grid refinements, see :func:`optimize_and_emit`).
+    refinements : int
+        Grid halvings :func:`optimize_and_emit` needed for the output to pass verification.
     """
 
     feed: ProgramFeed
     annotated: AnnotatedProgram
     verification: Verification
     files: tuple[FilePath, ...]
+    result: OptimizationResult | None = None
+    refinements: int = 0
 
     def report(self) -> dict[str, object]:
         """Entries for the report JSON: ``verification``, ``fit`` and ``output``."""
@@ -68,6 +80,7 @@ class EmittedProgram:
             "fit": {"parts": len(fit.parts), "duration_s": fit.duration, "duration_optimal_s": fit.duration_optimal,
                     "time_loss": fit.time_loss, "max_utilization": fit.max_utilization},
             "output": [str(f) for f in self.files],
+            "grid_refinements": self.refinements,
         }
 
 
@@ -103,6 +116,31 @@ def _setpoints(feed: ProgramFeed, period: float) -> dict[str, np.ndarray]:
     return {"t": run.t, "s": run.s, "pose": x, "q": q}
 
 
+def _check_targets(result: OptimizationResult, out: str | os.PathLike[str], fmt: str, force: bool) -> tuple[FilePath, ...]:
+    if fmt not in FORMATS:
+        raise OutputError(f"unknown output format {fmt!r} (expected one of {', '.join(FORMATS)})")
+    inputs = (result.program.source,) if result.program.source else ()
+    targets = setpoints_paths(out) if fmt == "setpoints" else (FilePath(out),)
+    for target in targets:
+        check_writable(target, force=force, inputs=inputs)
+    return targets
+
+
+def _verified(result: OptimizationResult, name: str, period: float,
+              fit_options: FitOptions | None) -> tuple[ProgramFeed, AnnotatedProgram, Verification]:
+    """Fit, write the annotated text (with its verdict line) and verify it."""
+    feed = fit_program_feed(result, fit_options)
+    header = _header(result)
+    draft = write_annotated(feed, header=header)
+    lines = draft.text.split("\n")
+    lines.insert(len(header), _PENDING)
+    text = "\n".join(lines)
+    blocks = tuple(type(b)(b.line + 1, b.kind, b.segment, b.s_start, b.s_end, b.source_line) for b in draft.blocks)
+    verification = verify_program(name, result.machine, origin=result.path.origin, period=period, text=text)
+    text = text.replace(_PENDING, _verdict(verification), 1)
+    return feed, AnnotatedProgram(text, blocks), verification
+
+
 def emit_program(
     result: OptimizationResult,
     out: str | os.PathLike[str],
@@ -111,6 +149,7 @@ def emit_program(
     force: bool = False,
     period: float = DEFAULT_PERIOD,
     fit_options: FitOptions | None = None,
+    _prepared: tuple[ProgramFeed, AnnotatedProgram, Verification] | None = None,
 ) -> EmittedProgram:
     """Fit, write, verify and save the output of an optimisation.
 
@@ -138,30 +177,17 @@ def emit_program(
         Unknown format, a file exists (without ``force``), or the output fails verification
         (without ``force``).
     """
-    if fmt not in FORMATS:
-        raise OutputError(f"unknown output format {fmt!r} (expected one of {', '.join(FORMATS)})")
-    inputs = (result.program.source,) if result.program.source else ()
-    targets = setpoints_paths(out) if fmt == "setpoints" else (FilePath(out),)
-    for target in targets:
-        check_writable(target, force=force, inputs=inputs)
-    feed = fit_program_feed(result, fit_options)
-    header = _header(result)
-    draft = write_annotated(feed, header=header)
-    lines = draft.text.split("\n")
-    lines.insert(len(header), _PENDING)
-    text = "\n".join(lines)
-    blocks = tuple(type(b)(b.line + 1, b.kind, b.segment, b.s_start, b.s_end, b.source_line) for b in draft.blocks)
+    targets = _check_targets(result, out, fmt, force)
     name = str(targets[0]) if fmt == "annotated" else f"{targets[0]} (annotated)"
-    verification = verify_program(name, result.machine, origin=result.path.origin, period=period, text=text)
-    text = text.replace(_PENDING, _verdict(verification), 1)
-    annotated = AnnotatedProgram(text, blocks)
+    feed, annotated, verification = _prepared or _verified(result, name, period, fit_options)
     if not verification.ok and not force:
         worst = max(verification.peaks.values(), key=lambda p: p.value)
         raise OutputError(f"{targets[0]}: not written, the output fails verification: utilisation "
                           f"{worst.value:.6f} > {TOLERANCE} at line {worst.line} (use --force to write it anyway)")
+    header = _header(result)
     warn = () if verification.ok else ("WARNING: this output FAILED verification, see below",)
     if fmt == "annotated":  # the verdict line of the header says FAILED when it failed
-        files = (write_text(targets[0], text, force=force),)
+        files = (write_text(targets[0], annotated.text, force=force),)
     elif fmt == "segments":
         plain = write_segments(feed, header=warn + header[:1] + (_verdict(verification)[1:-1],))
         files = (write_text(targets[0], plain.text, force=force),)
@@ -180,4 +206,39 @@ def emit_program(
             np.savez(stream, t=data["t"], s=data["s"], pose=data["pose"], q=data["q"],
                      actuators=np.array(names), ok=np.array(verification.ok))
         files = (csv_path, targets[1])
-    return EmittedProgram(feed=feed, annotated=annotated, verification=verification, files=files)
+    return EmittedProgram(feed=feed, annotated=annotated, verification=verification, files=files, result=result)
+
+
+def optimize_and_emit(
+    program: Program | str | os.PathLike[str],
+    out: str | os.PathLike[str],
+    machine: Machine | str = "hexaglide",
+    *,
+    fmt: str = "annotated",
+    force: bool = False,
+    period: float = DEFAULT_PERIOD,
+    refinements: int = MAX_REFINEMENTS,
+    grid_spacing: float = DEFAULT_SPACING,
+    fit_options: FitOptions | None = None,
+    **optimize_options: object,
+) -> EmittedProgram:
+    """:func:`contourfeed.optimize.optimize_program`, then :func:`emit_program`; when the
+    output fails verification, optimise again on a grid of half the spacing (at most
+    ``refinements`` times) before giving up.
+
+    The solver keeps the limits at its grid points; where the dynamics change fast inside an
+    interval the optimum (and so the fit, which never exceeds it) can break a limit between
+    grid points by more than the verification's 0.1 % margin. A finer grid removes that.
+    ``EmittedProgram.refinements`` says how many halvings were needed.
+    """
+    spacing = grid_spacing
+    for attempt in range(refinements + 1):
+        result = optimize_program(program, machine, grid_spacing=spacing, **optimize_options).raise_for_status()  # type: ignore[arg-type]
+        targets = _check_targets(result, out, fmt, force)
+        name = str(targets[0]) if fmt == "annotated" else f"{targets[0]} (annotated)"
+        prepared = _verified(result, name, period, fit_options)
+        if prepared[2].ok or attempt == refinements:
+            break
+        spacing *= 0.5
+    emitted = emit_program(result, out, fmt=fmt, force=force, period=period, _prepared=prepared)
+    return EmittedProgram(emitted.feed, emitted.annotated, emitted.verification, emitted.files, result, attempt)

@@ -121,24 +121,30 @@ def command(program: str, machine_name: str, origin: str | None, corner_feed: fl
         if value is not None and not (value >= 0 if name == "--corner-feed" else value > 0):
             raise ConfigurationError(f"{name} {value!r}: must be {'>= 0' if name == '--corner-feed' else 'positive'}")
     bar = _StageBar(enabled=not quiet and sys.stderr.isatty())
+    options = dict(
+        origin=_origin(origin),
+        corner_feed=None if corner_feed is None else corner_feed * 1e-3 / 60.0,
+        blend_tolerance=None if blend_tolerance is None else blend_tolerance * 1e-3,
+        exact_stop=exact_stop, blend_rapids=blend_rapids,
+        max_grid_points=max_grid_points, frontend=frontend, progress=bar,
+    )
+    spacing = DEFAULT_SPACING if grid_spacing is None else grid_spacing * 1e-3
+    emitted = None
     try:
-        result = optimize_program(
-            program, machine_name, origin=_origin(origin),
-            corner_feed=None if corner_feed is None else corner_feed * 1e-3 / 60.0,
-            blend_tolerance=None if blend_tolerance is None else blend_tolerance * 1e-3,
-            exact_stop=exact_stop, blend_rapids=blend_rapids,
-            grid_spacing=DEFAULT_SPACING if grid_spacing is None else grid_spacing * 1e-3,
-            max_grid_points=max_grid_points, frontend=frontend, progress=bar,
-        )
+        if output_path is None:
+            result = optimize_program(program, machine_name, grid_spacing=spacing, **options)
+        else:
+            from contourfeed.emit import optimize_and_emit
+
+            # verifies its output; refines the grid when the output fails verification
+            emitted = optimize_and_emit(program, output_path, machine_name, fmt=output_format, force=force,
+                                        period=period * 1e-3, grid_spacing=spacing, **options)
+            result = emitted.result
     finally:
         bar.close()
     result.raise_for_status()
     report = result.report()
-    emitted = None
-    if output_path is not None:
-        from contourfeed.emit import emit_program
-
-        emitted = emit_program(result, output_path, fmt=output_format, force=force, period=period * 1e-3)
+    if emitted is not None:
         report.update(emitted.report())
     if report_path is not None:
         write_text(report_path, json.dumps(report, indent=1) + "\n", force=force)
