@@ -115,3 +115,26 @@ def test_failed_verification_is_not_written_unless_forced(result, tmp_path: Path
     emitted = emit_program(result, out, force=True)
     assert not emitted.verification.ok
     assert "(verification: FAILED" in out.read_text().splitlines()[3]
+
+
+def test_cli_setpoints_and_no_overwrite(tmp_path: Path) -> None:
+    import os
+    import subprocess
+    import sys
+
+    env = dict(os.environ, PYTHONPATH=str(REPO / "src"))
+
+    def cli(*args: str) -> subprocess.CompletedProcess[str]:
+        return subprocess.run([sys.executable, "-m", "contourfeed", *args], capture_output=True, text=True,
+                              env=env, timeout=600)
+
+    out = tmp_path / "sp.csv"
+    run = cli("optimize", str(PAPER), "-o", str(out), "--format", "setpoints", "--period", "2", "-q")
+    assert run.returncode == 0, run.stderr
+    data = np.load(tmp_path / "sp.npz")
+    assert np.allclose(np.diff(data["t"][:-1]), 2e-3, rtol=0, atol=1e-12)
+    before = out.read_bytes()
+    again = cli("optimize", str(PAPER), "-o", str(out), "--format", "setpoints", "-q")
+    assert again.returncode == 2 and "exists" in again.stderr
+    assert out.read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["sp.csv", "sp.npz"]  # no temporary left
