@@ -22,6 +22,10 @@ from contourfeed.errors import ContourfeedError
 COMMAND_MODULES: tuple[str, ...] = (
     "contourfeed.cli.parse_cmd",
     "contourfeed.cli.machines_cmd",
+    "contourfeed.cli.optimize_cmd",
+    "contourfeed.cli.verify_cmd",
+    "contourfeed.cli.compare_cmd",
+    "contourfeed.cli.demo_cmd",
     "contourfeed.cli.polar_cmd",
     "contourfeed.cli.accel_map_cmd",
 )
