@@ -86,6 +86,8 @@ def atomic_open(path: str | os.PathLike[str], mode: str = "w", *, force: bool = 
         if target.exists() and not force:
             # Appeared while we were writing: do not clobber it.
             raise OutputError(f"{target}: file exists (use --force to replace it)")
+        # mkstemp creates the file 0600; give it the mode a plain open() would have.
+        os.chmod(temporary, _default_file_mode())
         os.replace(temporary, target)
     except BaseException:
         try:
@@ -93,6 +95,13 @@ def atomic_open(path: str | os.PathLike[str], mode: str = "w", *, force: bool = 
         except FileNotFoundError:
             pass
         raise
+
+
+def _default_file_mode() -> int:
+    """0666 less the process umask (os.umask can only be read by setting it)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return 0o666 & ~mask
 
 
 def write_text(path: str | os.PathLike[str], text: str, *, force: bool = False) -> Path:
