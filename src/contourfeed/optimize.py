@@ -376,6 +376,7 @@ def optimize_program(
     tick("dynamics")
     preparer = _ChunkPreparer(machine, path, grid, corners, program.source, jacobian_condition_limit,
                               chunk_intervals)
+    tick("solve")  # dynamics and solve alternate per chunk (timed apart below)
     try:
         profile, failed = solve_in_chunks(preparer.chunks, preparer)
     except KinematicsError as error:
