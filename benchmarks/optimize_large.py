@@ -2,7 +2,7 @@
 
 The program: a raster over a 400 mm x 300 mm field of a smooth surface z = f(x, y), passes
 along X of short G1 segments (``--step`` mm), joined by G2/G3 half circles at the pass ends,
-under G64 P0.01, F3000; ``--blocks`` motion blocks in all. Stages timed: parse (built-in
+under G64 P0.01 (``--tolerance``), F3000; ``--blocks`` motion blocks in all. Stages timed: parse (built-in
 interpreter), path and smoothing, grid, dynamics and rows, solve. Peak memory is the process's
 maximum resident set size (``resource.getrusage``). The peer is LinuxCNC's ``rs274``
 interpreting the same program (where installed): the parse stage's ratio to it is reported.
@@ -26,12 +26,12 @@ from pathlib import Path
 import numpy as np
 
 
-def surfacing_program(blocks: int, step_mm: float = 0.4, width_mm: float = 400.0) -> str:
+def surfacing_program(blocks: int, step_mm: float = 0.4, width_mm: float = 400.0, tolerance_mm: float = 0.01) -> str:
     """RS274/NGC text of the raster with about ``blocks`` motion blocks."""
     per_pass = int(round(width_mm / step_mm))
     passes = max(1, round(blocks / (per_pass + 2)))
     stepover = 300.0 / passes
-    lines = ["G21 G90 G17 G64 P0.01", "F3000", f"G0 X{-width_mm / 2:.4f} Y-150 Z5", "G1 Z0"]
+    lines = [f"G21 G90 G17 G64 P{tolerance_mm:g}", "F3000", f"G0 X{-width_mm / 2:.4f} Y-150 Z5", "G1 Z0"]
     x = np.linspace(-width_mm / 2, width_mm / 2, per_pass + 1)
     count = 2
     for k in range(passes):
@@ -56,6 +56,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--blocks", type=int, default=100_000)
     parser.add_argument("--step", type=float, default=0.4, help="segment length (mm)")
+    parser.add_argument("--tolerance", type=float, default=0.01, help="G64 P (mm; Q = P merges)")
     parser.add_argument("--workers", type=int, default=None, help="processes for the path stage")
     parser.add_argument("--chunk-intervals", type=int, default=None, help="grid intervals solved at a time")
     args = parser.parse_args(argv)
@@ -63,7 +64,7 @@ def main(argv: list[str] | None = None) -> int:
     from contourfeed.nc import interpret
     from contourfeed.optimize import optimize_program
 
-    text = surfacing_program(args.blocks, args.step)
+    text = surfacing_program(args.blocks, args.step, tolerance_mm=args.tolerance)
     with tempfile.TemporaryDirectory() as folder:
         program_file = Path(folder) / "surfacing.ngc"
         program_file.write_text(text)
