@@ -811,3 +811,212 @@ def tight_defects(rows, layout, delta, flags, v, rel):
                     out[count, 2] = ga[i]
                     count += 1
     return out_k[:count], out[:count]
+
+
+@njit(cache=True)
+def rerun_passes(rows, layout, delta, stage, flags, cap_base, cap_new, v_end, v_start, klo, khi,
+                 v, relax):
+    """Both passes for the caps ``cap_new`` (and with ``relax`` the non-lattice rows relaxed,
+    see :func:`_relax`), given the passes (klo, khi, v) for ``cap_base`` without relaxation.
+
+    Only what changes is recomputed: going backward, K_k is computed where the cap at k or
+    the constraints of interval k differ or K_k+1 differs from the base; elsewhere it is the
+    base set (the same inputs give bitwise the same result).  The forward pass likewise
+    recomputes v_k+1 only where v_k, K_k+1 or interval k differ.  The result is bitwise that
+    of :func:`backward_pass` and :func:`forward_pass` with cap_new (and relax), at the cost of
+    the windows around the changes.
+
+    Returns
+    -------
+    klo, khi, v : ndarray, shape (N + 1,)
+    code : int
+        OK, END_CAP, EMPTY_CONTROLLABLE or START_NOT_CONTROLLABLE.
+    """
+    n = delta.size
+    end = layout[2]
+    klo2 = klo.copy()
+    khi2 = khi.copy()
+    v2 = v.copy()
+    if v_end > cap_new[n] + _tol(v_end, cap_new[n]):
+        return klo2, khi2, v2, END_CAP
+    al, be, cs, ga, pu, qu, pl, ql = _scratch(layout)
+    same = True  # K_k+1 equals the base set
+    for k in range(n - 1, -1, -1):
+        own = cap_new[k] != cap_base[k] or (relax and flags[k] & 2 == 2)
+        if same and not own:
+            continue
+        sq = fill_stage(rows, layout, delta, k, al, be, cs, ga)
+        if relax and not sq:
+            _relax(al, be, cs, ga)
+        st = stage[k]
+        lo, hi, ok = stage_backward(al, be, cs, ga, end, sq, st[0], st[1], st[2], st[3],
+                                    klo2[k + 1], khi2[k + 1], cap_new[k], pu, qu, pl, ql)
+        if not ok:
+            return klo2, khi2, v2, EMPTY_CONTROLLABLE
+        klo2[k] = lo
+        khi2[k] = hi
+        same = lo == klo[k] and hi == khi[k]
+    if v_start > khi2[0] + _tol(v_start, khi2[0]) or v_start < klo2[0] - _tol(v_start, klo2[0]):
+        return klo2, khi2, v2, START_NOT_CONTROLLABLE
+    same = True  # v_k equals the base value
+    for k in range(n):
+        own = relax and flags[k] & 2 == 2
+        if same and not own and klo2[k + 1] == klo[k + 1] and khi2[k + 1] == khi[k + 1]:
+            continue
+        sq = fill_stage(rows, layout, delta, k, al, be, cs, ga)
+        if relax and not sq:
+            _relax(al, be, cs, ga)
+        lo, hi = forward_range(al, be, cs, ga, end, v2[k], klo2[k + 1], khi2[k + 1])
+        x = _forward_value(lo, hi, klo2[k + 1], khi2[k + 1])
+        v2[k + 1] = x
+        same = x == v[k + 1]
+    return klo2, khi2, v2, OK
+
+
+@njit(cache=True)
+def duration(v, delta):
+    """T = sum 2 Δ_k / (sqrt(v_k) + sqrt(v_k+1)) (s); +inf if an interval has zero speed."""
+    total = 0.0
+    sa = np.sqrt(max(v[0], 0.0))
+    for k in range(delta.size):
+        sb = np.sqrt(max(v[k + 1], 0.0))
+        if sa + sb <= 0.0:
+            return np.inf
+        total += 2.0 * delta[k] / (sa + sb)
+        sa = sb
+    return total
+
+
+@njit(cache=True)
+def _box_caps(cap, dk, dal, dbe, dga, theta, d, th, k):
+    """Caps at grid points k, k + 1: the given caps and the boxes of the defects near k,
+    defect d at th and the others at theta (see :func:`resolve_boxes`)."""
+    c_low = cap[k]
+    c_high = cap[k + 1]
+    for e in range(dk.size):
+        j = dk[e]
+        if j < k - 1 or j > k + 1:
+            continue
+        t = th if e == d else theta[e]
+        if j == k:
+            c_low = min(c_low, t)
+            c_high = min(c_high, max((dga[e] - dal[e] * t) / dbe[e], 0.0))
+        elif j == k + 1:
+            c_high = min(c_high, t)
+        else:
+            c_low = min(c_low, max((dga[e] - dal[e] * t) / dbe[e], 0.0))
+    return c_low, c_high
+
+
+@njit(cache=True)
+def _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v, v_start, cap, dk,
+                dal, dbe, dga, theta, d, th, wlo, whi, wv):
+    k = dk[d]
+    c_low, c_high = _box_caps(cap, dk, dal, dbe, dga, theta, d, th, k)
+    return window_trial(rows, layout, delta, stage, flags, base_caps, klo, khi, v, v_start, k,
+                        c_low, c_high, wlo, whi, wv, False)
+
+
+@njit(cache=True)
+def resolve_boxes(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, v_greedy,
+                  khi_greedy, dk, dal, dbe, dga, groups, t_relaxed, gap_tol, iterations, sweeps):
+    """Block coordinate descent over the boxes of the defects (:func:`solver._resolve_defects`).
+
+    Defect e is ``dal v_k + dbe v_k+1 <= dga`` at k = dk[e], replaced by the box
+    ``v_k <= theta_e``, ``v_k+1 <= (dga - dal theta_e) / dbe``; theta starts at the greedy v_k.
+    Each defect of each group (groups[g] lists defect indices, -1 padded) gets a
+    golden-section search on its theta over windows of the grid (:func:`window_trial`), in
+    sweeps until the duration stops improving; a group is skipped once the duration is within
+    gap_tol of the relaxation's (t_relaxed > 0).  klo, khi, v are updated in place.
+
+    Returns
+    -------
+    base_caps : ndarray, shape (N + 1,)
+        The caps with the chosen boxes.
+    """
+    n = delta.size
+    theta = np.empty(dk.size)
+    for e in range(dk.size):
+        theta[e] = v[dk[e]]
+    base_caps = cap.copy()
+    wlo = np.empty(n + 1)
+    whi = np.empty(n + 1)
+    wv = np.empty(n + 1)
+    ratio = (np.sqrt(5.0) - 1.0) / 2.0
+    best_t = duration(v, delta)
+    for g in range(groups.shape[0]):
+        if t_relaxed > 0 and best_t - t_relaxed <= gap_tol * best_t:
+            break
+        for _ in range(sweeps):
+            start_t = best_t
+            for gi in range(groups.shape[1]):
+                d = groups[g, gi]
+                if d < 0:
+                    break
+                k = dk[d]
+                al, be, ga = dal[d], dbe[d], dga[d]
+                # theta above the greedy v_k only lowers the cap on v_k+1
+                top = min(v_greedy[k], ga / al)
+                bottom = max(0.0, (ga - be * khi_greedy[k + 1]) / al)
+                if not top > bottom:
+                    continue
+                here = min(max(theta[d], bottom), top)
+                step = 1e-7 * (top - bottom)
+                c1 = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
+                                 v_start, cap, dk, dal, dbe, dga, theta, d,
+                                 max(here - step, bottom), wlo, whi, wv)
+                if c1 >= 0.0:
+                    if here >= top:
+                        continue
+                    c2 = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
+                                     v_start, cap, dk, dal, dbe, dga, theta, d,
+                                     min(here + step, top), wlo, whi, wv)
+                    if c2 >= 0.0:
+                        continue  # g is convex: its minimum is within a step of theta
+                # golden-section search on [bottom, top]; ties go to the smaller theta
+                lo, hi = bottom, top
+                x1 = hi - ratio * (hi - lo)
+                x2 = lo + ratio * (hi - lo)
+                f1 = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
+                                 v_start, cap, dk, dal, dbe, dga, theta, d, x1, wlo, whi, wv)
+                f2 = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
+                                 v_start, cap, dk, dal, dbe, dga, theta, d, x2, wlo, whi, wv)
+                fb = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
+                                 v_start, cap, dk, dal, dbe, dga, theta, d, hi, wlo, whi, wv)
+                xb = hi
+                fl = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
+                                 v_start, cap, dk, dal, dbe, dga, theta, d, lo, wlo, whi, wv)
+                if fl < fb or (fl == fb and lo < xb):
+                    fb, xb = fl, lo
+                if f1 < fb or (f1 == fb and x1 < xb):
+                    fb, xb = f1, x1
+                if f2 < fb or (f2 == fb and x2 < xb):
+                    fb, xb = f2, x2
+                for _ in range(iterations):
+                    if f1 <= f2:
+                        hi, x2, f2 = x2, x1, f1
+                        x1 = hi - ratio * (hi - lo)
+                        f1 = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi,
+                                         v, v_start, cap, dk, dal, dbe, dga, theta, d, x1,
+                                         wlo, whi, wv)
+                        if f1 < fb or (f1 == fb and x1 < xb):
+                            fb, xb = f1, x1
+                    else:
+                        lo, x1, f1 = x1, x2, f2
+                        x2 = lo + ratio * (hi - lo)
+                        f2 = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi,
+                                         v, v_start, cap, dk, dal, dbe, dga, theta, d, x2,
+                                         wlo, whi, wv)
+                        if f2 < fb or (f2 == fb and x2 < xb):
+                            fb, xb = f2, x2
+                if fb < -1e-15 * best_t:
+                    theta[d] = xb
+                    c_low, c_high = _box_caps(cap, dk, dal, dbe, dga, theta, d, xb, k)
+                    window_trial(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
+                                 v_start, k, c_low, c_high, wlo, whi, wv, True)
+                    base_caps[k] = c_low
+                    base_caps[k + 1] = c_high
+                    best_t = duration(v, delta)
+            if best_t >= start_t * (1 - 1e-13):
+                break
+    return base_caps

@@ -224,57 +224,12 @@ def _first_empty_interval(rows: ConstraintRows, delta: FloatArray) -> int:
     return int(np.flatnonzero(empty)[0]) if empty.any() else -1
 
 
-def _duration(v: FloatArray, delta: FloatArray) -> float:
-    sd = np.sqrt(np.maximum(v, 0.0))
-    total = sd[:-1] + sd[1:]
-    if np.any(total <= 0):
-        return np.inf
-    return float(np.sum(2.0 * delta / total))
-
-
-def _golden(f, lo: float, hi: float, iterations: int) -> tuple[float, float]:
-    """Minimise a convex function on [lo, hi] by golden-section search; (argmin, min)."""
-    ratio = (np.sqrt(5.0) - 1.0) / 2.0
-    x1, x2 = hi - ratio * (hi - lo), lo + ratio * (hi - lo)
-    f1, f2 = f(x1), f(x2)
-    best = min((f(hi), hi), (f(lo), lo), (f1, x1), (f2, x2))
-    for _ in range(iterations):
-        if f1 <= f2:
-            hi, x2, f2 = x2, x1, f1
-            x1 = hi - ratio * (hi - lo)
-            f1 = f(x1)
-            best = min(best, (f1, x1))
-        else:
-            lo, x1, f1 = x1, x2, f2
-            x2 = lo + ratio * (hi - lo)
-            f2 = f(x2)
-            best = min(best, (f2, x2))
-    return best[1], best[0]
-
-
 #: Golden-section steps per defect and the largest number of sweeps over all defects.
 DEFECT_ITERATIONS = 40
 DEFECT_SWEEPS = 6
 #: Relative duration gap below which the greedy profile is accepted as optimal (certified by
 #: the relaxation without the non-lattice rows).
 GAP_TOL = 1e-8
-
-
-def _caps_at(cap, theta, k: int) -> tuple[float, float]:
-    """Caps at grid points k and k + 1 from the user's caps and the boxes in theta.
-
-    theta maps a defect (k, al, be, ga) to its theta.
-    """
-    c_low, c_high = cap[k], cap[k + 1]
-    for (j, al, be, ga), th in theta.items():
-        if j == k:
-            c_low = min(c_low, th)
-            c_high = min(c_high, max((ga - al * th) / be, 0.0))
-        elif j == k + 1:
-            c_high = min(c_high, th)
-        elif j == k - 1:
-            c_low = min(c_low, max((ga - al * th) / be, 0.0))
-    return c_low, c_high
 
 
 def _resolve_defects(problem: _Problem, klo, khi, stage, flags, v_greedy):
@@ -287,32 +242,36 @@ def _resolve_defects(problem: _Problem, klo, khi, stage, flags, v_greedy):
     value of a convex problem whose constraints are jointly convex in (v, theta)).  The defects
     that are active in the greedy solution are resolved -- unless the relaxation without them
     certifies that the greedy duration is within GAP_TOL of the optimum -- by golden-section
-    search on their
-    theta, evaluated on the window of the grid that changes (:func:`kernels.window_trial`), in
-    sweeps (block coordinate descent) until the duration stops improving.
+    search on their theta, evaluated on the window of the grid that changes
+    (:func:`kernels.resolve_boxes`, :func:`kernels.window_trial`), in sweeps (block
+    coordinate descent) until the duration stops improving.  The relaxation and the final
+    profile are both passes that recompute only the windows that differ from the greedy
+    passes (:func:`kernels.rerun_passes`, bitwise the full passes).
 
     Returns
     -------
     v, khi : the resolved solution and its controllable upper bounds.
     """
     v = v_greedy
-    candidates = np.flatnonzero(flags & 2)
-    if candidates.size == 0:
+    if not np.any(flags & 2):
         return v, khi
     ks, coef = kernels.tight_defects(problem.rows, problem.layout, problem.delta, flags, v, 1e-9)
-    defects = [(k, al, be, ga) for k, (al, be, ga) in zip(ks.tolist(), coef.tolist())]
-    if not defects:
+    if ks.size == 0:
         return v, khi
+    rerun = lambda caps, relax: kernels.rerun_passes(  # noqa: E731
+        problem.rows, problem.layout, problem.delta, stage, flags, problem.cap, caps,
+        problem.v_end, problem.v_start, klo, khi, v_greedy, relax)
     # certificate: with the non-lattice rows relaxed to boxes (bounds on v and v' alone) the
     # problem is a lattice, and its greedy duration (its optimum) is a lower bound
-    klo_r, khi_r, _, _, code, _, v_relaxed = problem.passes(problem.cap, relax=True)
-    t_greedy = _duration(v, problem.delta)
+    _, khi_r, v_relaxed, code = rerun(problem.cap, True)
+    t_greedy = kernels.duration(v, problem.delta)
     t_relaxed = 0.0
-    groups = [defects]
+    everyone = np.arange(ks.size)
+    groups = everyone[None, :]
     if code == kernels.OK:
-        t_relaxed = _duration(v_relaxed, problem.delta)
-        ks_r, coef_r = kernels.tight_defects(problem.rows, problem.layout, problem.delta, flags,
-                                             v_relaxed, -1e-12)
+        t_relaxed = kernels.duration(v_relaxed, problem.delta)
+        ks_r, _ = kernels.tight_defects(problem.rows, problem.layout, problem.delta, flags,
+                                        v_relaxed, -1e-12)
         if ks_r.size == 0:
             # the relaxation's optimum meets every non-lattice row: it is the optimum
             return v_relaxed, khi_r
@@ -320,68 +279,25 @@ def _resolve_defects(problem: _Problem, klo, khi, stage, flags, v_greedy):
             return v, khi
         # resolve first the rows the relaxation violates (they are the ones that bind), then,
         # unless that closes the gap to the relaxation, all
-        violated = set(ks_r.tolist())
-        groups = [[d for d in defects if d[0] in violated], defects]
-    khi_greedy = khi
-    theta = {d: float(v[d[0]]) for d in defects}
-    base_caps = problem.cap.copy()
-    user_caps = problem.cap.tolist()
-    n = problem.delta.size
-    scratch = [np.empty(n + 1) for _ in range(3)]
-    klo, khi = klo.copy(), khi.copy()
-    v = v.copy()
-
-    def trial(k: int, c_low: float, c_high: float, commit: bool) -> float:
-        return kernels.window_trial(problem.rows, problem.layout, problem.delta, stage, flags,
-                                    base_caps, klo, khi, v, problem.v_start, k, c_low, c_high,
-                                    *scratch, commit)
-
+        first = everyone[np.isin(ks, ks_r)]
+        groups = np.full((2, ks.size), -1, np.int64)
+        groups[0, : first.size] = first
+        groups[1] = everyone
     # A box at the greedy values is not installed until it moves: the greedy solution meets it,
     # and on its own interval it adds nothing the row does not already say.
-    best_t = _duration(v, problem.delta)
-
-    for group in groups:
-        if t_relaxed > 0 and best_t - t_relaxed <= GAP_TOL * best_t:
-            break
-        for _ in range(DEFECT_SWEEPS):
-            start_t = best_t
-            for d in group:
-                k, al, be, ga = d
-                # theta above the greedy v_k only lowers the cap on v_k+1
-                top = min(float(v_greedy[k]), ga / al)
-                bottom = max(0.0, (ga - be * float(khi_greedy[k + 1])) / al)
-                if not top > bottom:
-                    continue
-                others = {e: th for e, th in theta.items() if e != d and e[0] in (k - 1, k, k + 1)}
-
-                def change(th: float, d=d, others=others, k=k) -> float:
-                    trial_theta = dict(others)
-                    trial_theta[d] = th
-                    return trial(k, *_caps_at(user_caps, trial_theta, k), False)
-
-                here = min(max(theta[d], bottom), top)
-                step = 1e-7 * (top - bottom)
-                if change(max(here - step, bottom)) >= 0.0 and (
-                    here >= top or change(min(here + step, top)) >= 0.0
-                ):
-                    continue  # g is convex: its minimum is within a step of theta
-                th, value = _golden(change, bottom, top, DEFECT_ITERATIONS)
-                if value < -1e-15 * best_t:
-                    theta[d] = th
-                    others[d] = th
-                    c_low, c_high = _caps_at(user_caps, others, k)
-                    trial(k, c_low, c_high, True)
-                    base_caps[k], base_caps[k + 1] = c_low, c_high
-                    best_t = _duration(v, problem.delta)
-            if best_t >= start_t * (1 - 1e-13):
-                break
+    base_caps = kernels.resolve_boxes(
+        problem.rows, problem.layout, problem.delta, stage, flags, problem.cap, klo.copy(),
+        khi.copy(), v.copy(), problem.v_start, v_greedy, khi, ks,
+        np.ascontiguousarray(coef[:, 0]), np.ascontiguousarray(coef[:, 1]),
+        np.ascontiguousarray(coef[:, 2]), groups, t_relaxed, GAP_TOL, DEFECT_ITERATIONS,
+        DEFECT_SWEEPS)
     if np.array_equal(base_caps, problem.cap):
-        return v_greedy, khi_greedy
+        return v_greedy, khi
     # the exact profile for the chosen boxes (the windows leave stale sets below them)
-    _, khi, _, _, code, _, v = problem.passes(base_caps)
-    if code != kernels.OK or _duration(v, problem.delta) > _duration(v_greedy, problem.delta):
-        return v_greedy, khi_greedy
-    return v, khi
+    _, khi_b, v_b, code = rerun(base_caps, False)
+    if code != kernels.OK or kernels.duration(v_b, problem.delta) > t_greedy:
+        return v_greedy, khi
+    return v_b, khi_b
 
 
 def _infeasible(s, bf, mvc, message: str, location: Location, names) -> FeedProfile:
