@@ -973,6 +973,34 @@ def resolve_boxes(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, 
                                      min(here + step, top), wlo, whi, wv)
                     if c2 >= 0.0:
                         continue  # g is convex: its minimum is within a step of theta
+                # g is convex: where it does not decrease within the final bracket's width of
+                # an end, that end is the minimum (to the precision of the search below); the
+                # common case, where the box moves to the end that lets v_k+1 reach its bound
+                width = ratio**iterations * (top - bottom)
+                fb = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
+                                 v_start, cap, dk, dal, dbe, dga, theta, d, bottom, wlo, whi, wv)
+                xb = bottom
+                found = fb <= _box_change(rows, layout, delta, stage, flags, base_caps, klo,
+                                          khi, v, v_start, cap, dk, dal, dbe, dga, theta, d,
+                                          bottom + width, wlo, whi, wv)
+                if not found:
+                    ft = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
+                                     v_start, cap, dk, dal, dbe, dga, theta, d, top, wlo, whi, wv)
+                    if ft <= _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi,
+                                         v, v_start, cap, dk, dal, dbe, dga, theta, d,
+                                         top - width, wlo, whi, wv):
+                        fb, xb = ft, top
+                        found = True
+                if found:
+                    if fb < -1e-15 * best_t:
+                        theta[d] = xb
+                        c_low, c_high = _box_caps(cap, dk, dal, dbe, dga, theta, d, xb, k)
+                        window_trial(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
+                                     v_start, k, c_low, c_high, wlo, whi, wv, True)
+                        base_caps[k] = c_low
+                        base_caps[k + 1] = c_high
+                        best_t = duration(v, delta)
+                    continue
                 # golden-section search on [bottom, top]; ties go to the smaller theta
                 lo, hi = bottom, top
                 x1 = hi - ratio * (hi - lo)
