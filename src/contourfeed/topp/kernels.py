@@ -353,9 +353,9 @@ def stage_projections(al, be, cs, ga, end, has_sqrt, pu, qu, pl, ql):
 
 
 @njit(cache=True)
-def stage_backward(al, be, cs, ga, end, has_sqrt, qlo, qhi, plo, phi, lo_n, hi_n, capk,
-                   pu, qu, pl, ql):
-    """K_k = [lo, hi] from K_k+1 = [lo_n, hi_n] on one interval; (lo, hi, ok).
+def stage_backward_at(al, be, cs, ga, end, has_sqrt, qlo, qhi, plo, phi, lo_n, hi_n, capk,
+                      pu, qu, pl, ql):
+    """K_k = [lo, hi] from K_k+1 = [lo_n, hi_n] on one interval; (lo, hi, ok, at, x_lo, x_hi).
 
     Linear interval (exact): the pairs of every constraint with the bounds of K_k+1 and the
     constraints on v alone give bounds lo <= v <= hi that every admissible v meets; where the
@@ -364,12 +364,17 @@ def stage_backward(al, be, cs, ga, end, has_sqrt, qlo, qhi, plo, phi, lo_n, hi_n
     Interval with sqrt terms: P_k is a lattice (see :mod:`contourfeed.topp.solver`), so the
     largest v is the largest v before the largest admissible v' in K_k+1 (and likewise for the
     smallest), with the precomputed projections [plo, phi] onto v and [qlo, qhi] onto v'.
+    [x_lo, x_hi] is the one-step map at v = at (the bound hi before the cap) inside K_k+1,
+    which the forward pass reuses where it arrives at that v (at = NaN: not computed).
     """
+    at = np.nan
+    h_lo = 1.0
+    h_hi = -1.0
     if has_sqrt:
         top = min(hi_n, qhi)
         bottom = max(lo_n, qlo)
         if bottom > top + _tol(bottom, top):
-            return 0.0, 0.0, False
+            return 0.0, 0.0, False, at, h_lo, h_hi
         bottom = min(bottom, top)
         _, hi = reverse_range(al, be, cs, ga, end, top, plo, phi)
         lo, _ = reverse_range(al, be, cs, ga, end, bottom, plo, phi)
@@ -395,11 +400,12 @@ def stage_backward(al, be, cs, ga, end, has_sqrt, qlo, qhi, plo, phi, lo_n, hi_n
                 if rhs < lo * a:
                     lo = rhs / a
             elif rhs < -_tol(g, b * hi_n if b < 0.0 else b * lo_n):
-                return 0.0, 0.0, False
+                return 0.0, 0.0, False, at, h_lo, h_hi
         if lo > hi + _tol(lo, hi):
-            return 0.0, 0.0, False
+            return 0.0, 0.0, False, at, h_lo, h_hi
         full = False
         x_lo, x_hi = forward_range(al, be, cs, ga, end, hi, lo_n, hi_n)
+        at, h_lo, h_hi = hi, x_lo, x_hi
         if x_lo > x_hi + _tol(x_lo, x_hi):
             full = True
         else:
@@ -413,8 +419,18 @@ def stage_backward(al, be, cs, ga, end, has_sqrt, qlo, qhi, plo, phi, lo_n, hi_n
     hi = min(hi, capk)
     lo = max(lo, 0.0)
     if lo > hi + _tol(lo, hi):
-        return 0.0, 0.0, False
-    return min(lo, hi), hi, True
+        return 0.0, 0.0, False, at, h_lo, h_hi
+    return min(lo, hi), hi, True, at, h_lo, h_hi
+
+
+@njit(cache=True)
+def stage_backward(al, be, cs, ga, end, has_sqrt, qlo, qhi, plo, phi, lo_n, hi_n, capk,
+                   pu, qu, pl, ql):
+    """K_k = [lo, hi] from K_k+1 = [lo_n, hi_n] on one interval; (lo, hi, ok)
+    (:func:`stage_backward_at`)."""
+    lo, hi, ok, _, _, _ = stage_backward_at(al, be, cs, ga, end, has_sqrt, qlo, qhi, plo, phi,
+                                            lo_n, hi_n, capk, pu, qu, pl, ql)
+    return lo, hi, ok
 
 
 @njit(cache=True)
@@ -461,8 +477,9 @@ def backward_pass(rows, layout, delta, cap, v_end, relax=False):
     Returns
     -------
     klo, khi : ndarray, shape (N + 1,)
-    stage : ndarray, shape (N, 4)
-        For intervals with sqrt terms: qlo, qhi, plo, phi (projections onto v' and v).
+    stage : ndarray, shape (N, 7)
+        For intervals with sqrt terms: qlo, qhi, plo, phi (projections onto v' and v); then
+        at, x_lo, x_hi of :func:`stage_backward_at` (for :func:`forward_pass`).
     flags : ndarray of int8, shape (N,)
         Bit 1: the interval has sqrt terms; bit 2: a non-lattice constraint (alpha, beta > 0).
     code : int
@@ -474,7 +491,8 @@ def backward_pass(rows, layout, delta, cap, v_end, relax=False):
     end = layout[2]
     klo = np.zeros(n + 1)
     khi = np.zeros(n + 1)
-    stage = np.zeros((n, 4))
+    stage = np.zeros((n, 7))
+    stage[:, 4] = np.nan
     flags = np.zeros(n, np.int8)
     if v_end > cap[n] + _tol(v_end, cap[n]):
         return klo, khi, stage, flags, END_CAP, n
@@ -490,12 +508,14 @@ def backward_pass(rows, layout, delta, cap, v_end, relax=False):
             plo, phi, qlo, qhi = stage_projections(al, be, cs, ga, end, sq, pu, qu, pl, ql)
             stage[k, 0], stage[k, 1], stage[k, 2], stage[k, 3] = qlo, qhi, plo, phi
         st = stage[k]
-        lo, hi, ok = stage_backward(al, be, cs, ga, end, sq, st[0], st[1], st[2], st[3],
-                                    klo[k + 1], khi[k + 1], cap[k], pu, qu, pl, ql)
+        lo, hi, ok, at, x_lo, x_hi = stage_backward_at(
+            al, be, cs, ga, end, sq, st[0], st[1], st[2], st[3], klo[k + 1], khi[k + 1], cap[k],
+            pu, qu, pl, ql)
         if not ok:
             return klo, khi, stage, flags, EMPTY_CONTROLLABLE, k
         klo[k] = lo
         khi[k] = hi
+        st[4], st[5], st[6] = at, x_lo, x_hi
     return klo, khi, stage, flags, OK, -1
 
 
@@ -508,8 +528,12 @@ def _forward_value(lo, hi, lo_n, hi_n):
 
 
 @njit(cache=True)
-def forward_pass(rows, layout, delta, klo, khi, v_start, relax=False):
+def forward_pass(rows, layout, delta, klo, khi, v_start, stage, relax=False):
     """Greedy forward pass: v_k+1 = the largest admissible v' after v_k inside K_k+1.
+
+    Where v_k is the point at which :func:`backward_pass` (same klo, khi, relax) evaluated the
+    one-step map (``stage[k, 4]``; mostly v_k = khi_k, on the braking curves), its result
+    ``stage[k, 5:7]`` is taken: bitwise the same, without rebuilding the interval.
 
     Returns
     -------
@@ -525,10 +549,13 @@ def forward_pass(rows, layout, delta, klo, khi, v_start, relax=False):
     v[0] = v_start
     al, be, cs, ga, _, _, _, _ = _scratch(layout)
     for k in range(n):
-        sq = fill_stage(rows, layout, delta, k, al, be, cs, ga)
-        if relax and not sq:
-            _relax(al, be, cs, ga)
-        lo, hi = forward_range(al, be, cs, ga, end, v[k], klo[k + 1], khi[k + 1])
+        if v[k] == stage[k, 4]:
+            lo, hi = stage[k, 5], stage[k, 6]
+        else:
+            sq = fill_stage(rows, layout, delta, k, al, be, cs, ga)
+            if relax and not sq:
+                _relax(al, be, cs, ga)
+            lo, hi = forward_range(al, be, cs, ga, end, v[k], klo[k + 1], khi[k + 1])
         v[k + 1] = _forward_value(lo, hi, klo[k + 1], khi[k + 1])
     return v, OK
 

@@ -166,7 +166,7 @@ class _Problem:
         if code != kernels.OK:
             return klo, khi, stage, flags, code, where, np.zeros(cap.size)
         v, code = kernels.forward_pass(self.rows, self.layout, self.delta, klo, khi,
-                                       self.v_start, relax)
+                                       self.v_start, stage, relax)
         return klo, khi, stage, flags, code, (0 if code != kernels.OK else -1), v
 
     def stage(self, k: int) -> tuple[FloatArray, ...]:
