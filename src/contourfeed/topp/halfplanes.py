@@ -33,15 +33,23 @@ FloatArray = NDArray[np.float64]
 
 
 
-Layout = tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]
+Layout = tuple[NDArray[np.int64], ...]
 
 
-def rows_tuple(rows: ConstraintRows, compact: bool = True) -> tuple[tuple, Layout, NDArray[np.int64]]:
-    """The kernels' view of the rows: ((a, b, c, d, lower, upper, bounds), layout, row)."""
-    layout, row, fold_e, fold_r = stage_layout(rows, compact)
+def rows_tuple(rows: ConstraintRows, compact: bool = True,
+               fold: bool = True) -> tuple[tuple, Layout, NDArray[np.int64]]:
+    """The kernels' view of the rows: ((a, b, c, d, lower, upper, bounds), layout, row).
+
+    With ``fold`` False the bounds (N, 4) are left for
+    :func:`contourfeed.topp.kernels.backward_pass` to fill (it must run first).
+    """
+    layout, row = stage_layout(rows, compact)
     from contourfeed.topp.kernels import fold_bounds
 
-    bounds = fold_bounds(rows.b, rows.d, rows.lower, rows.upper, fold_e, fold_r)
+    if fold:
+        bounds = fold_bounds(rows.b, rows.d, rows.lower, rows.upper, layout[3], layout[4])
+    else:
+        bounds = np.empty((rows.n_intervals, 4))
     return (rows.a, rows.b, rows.c, rows.d, rows.lower, rows.upper, bounds), layout, row
 
 
@@ -59,23 +67,21 @@ def stage_layout(rows: ConstraintRows, compact: bool = True):
     Returns
     -------
     layout : tuple
-        (keep_e, keep_r, end) for :func:`contourfeed.topp.kernels.fill_stage`.
+        (keep_e, keep_r, end, fold_e, fold_r) for :func:`contourfeed.topp.kernels.fill_stage`;
+        fold_e, fold_r: the folded (end, row) pairs.
     row : ndarray of int, shape (2 K + 4,)
         Row index of every constraint column (-1 for the four bounds).
-    fold_e, fold_r : ndarray of int
-        The folded (end, row) pairs.
     """
-    r = rows.n_rows
-    present = np.isfinite(rows.upper).any(axis=0) | np.isfinite(rows.lower).any(axis=0)
-    if compact:
-        pure = np.all((rows.a == 0.0) & (rows.c == 0.0), axis=0)
-    else:
-        pure = np.zeros((2, r), bool)
+    from contourfeed.topp.kernels import column_masks
+
+    present, pure = column_masks(rows.a, rows.c, rows.lower, rows.upper)
+    if not compact:
+        pure[:] = False
     keep_e, keep_r = (x.astype(np.int64) for x in np.nonzero(present & ~pure))
     fold_e, fold_r = (x.astype(np.int64) for x in np.nonzero(present & pure))
     end = np.concatenate([np.repeat(keep_e, 2), [0, 0, 1, 1]]).astype(np.int64)
     row = np.concatenate([np.repeat(keep_r, 2), [-1, -1, -1, -1]]).astype(np.int64)
-    return (keep_e, keep_r, end), row, fold_e, fold_r
+    return (keep_e, keep_r, end, fold_e, fold_r), row
 
 
 @dataclass(frozen=True)

@@ -118,7 +118,7 @@ def quad_clip(lo, hi, qa, qb, r):
 def fill_stage(rows, layout, delta, k, al, be, cs, ga):
     """Write the constraints of interval k into al, be, cs, ga (length 2 K + 4); has sqrt?"""
     a, b, c, d, lower, upper, bounds = rows
-    keep_e, keep_r, _ = layout
+    keep_e, keep_r = layout[0], layout[1]
     h = 0.5 / delta[k]
     nk = keep_e.size
     has_sqrt = False
@@ -187,6 +187,34 @@ def forward_range(al, be, cs, ga, end, v, lo, hi):
         elif g < lo * b:
             lo = g / b
     return lo, hi
+
+
+@njit(cache=True)
+def _linear_ranges(al, be, ga, v1, v2, lo, hi):
+    """:func:`forward_range` at v1 and at v2 in one sweep, for an interval without sqrt terms
+    (bitwise the same values): (lo1, hi1, lo2, hi2)."""
+    lo1 = lo
+    hi1 = hi
+    lo2 = lo
+    hi2 = hi
+    for i in range(al.size):
+        b = be[i]
+        if b == 0.0:
+            continue
+        a = al[i]
+        g1 = ga[i] - a * v1
+        g2 = ga[i] - a * v2
+        if b > 0.0:
+            if g1 < hi1 * b:
+                hi1 = g1 / b
+            if g2 < hi2 * b:
+                hi2 = g2 / b
+        else:
+            if g1 < lo1 * b:
+                lo1 = g1 / b
+            if g2 < lo2 * b:
+                lo2 = g2 / b
+    return lo1, hi1, lo2, hi2
 
 
 @njit(cache=True)
@@ -403,16 +431,9 @@ def stage_backward_at(al, be, cs, ga, end, has_sqrt, qlo, qhi, plo, phi, lo_n, h
                 return 0.0, 0.0, False, at, h_lo, h_hi
         if lo > hi + _tol(lo, hi):
             return 0.0, 0.0, False, at, h_lo, h_hi
-        full = False
-        x_lo, x_hi = forward_range(al, be, cs, ga, end, hi, lo_n, hi_n)
+        x_lo, x_hi, y_lo, y_hi = _linear_ranges(al, be, ga, hi, lo, lo_n, hi_n)
         at, h_lo, h_hi = hi, x_lo, x_hi
-        if x_lo > x_hi + _tol(x_lo, x_hi):
-            full = True
-        else:
-            x_lo, x_hi = forward_range(al, be, cs, ga, end, lo, lo_n, hi_n)
-            if x_lo > x_hi + _tol(x_lo, x_hi):
-                full = True
-        if full:
+        if x_lo > x_hi + _tol(x_lo, x_hi) or y_lo > y_hi + _tol(y_lo, y_hi):
             p_lo, p_hi = linear_projection(al, be, ga, pu, qu, pl, ql)
             lo = max(lo, p_lo)
             hi = min(hi, p_hi)
@@ -470,6 +491,9 @@ def _is_defect(al, be, ga):
 def backward_pass(rows, layout, delta, cap, v_end, relax=False):
     """Controllable sets K_k = [klo_k, khi_k]: speeds from which the end can be reached.
 
+    Fills the folded bounds of the rows (``rows[6]``, :func:`fold_bounds`) on the way: the
+    rows are read once, interval by interval, while they are in cache.
+
     K_N = {v_end}; K_k is the projection onto v of P_k with v' restricted to K_k+1 and v to
     v <= cap_k (:func:`stage_backward`).  With ``relax`` the non-lattice constraints are
     dropped (a relaxation whose greedy profile bounds the optimum from above in speed).
@@ -499,7 +523,10 @@ def backward_pass(rows, layout, delta, cap, v_end, relax=False):
     klo[n] = v_end
     khi[n] = v_end
     al, be, cs, ga, pu, qu, pl, ql = _scratch(layout)
+    _, b, _, d, lower, upper, bounds = rows
+    fold_e, fold_r = layout[3], layout[4]
     for k in range(n - 1, -1, -1):
+        _fold_interval(b, d, lower, upper, fold_e, fold_r, k, bounds[k])
         sq = fill_stage(rows, layout, delta, k, al, be, cs, ga)
         flags[k] = (1 if sq else 0) + (2 if (not sq and _is_defect(al, be, ga)) else 0)
         if relax and not sq:
@@ -768,6 +795,39 @@ def tightest_rows(a, b, c, d, lower, upper, u, v):
 
 
 @njit(cache=True)
+def _fold_interval(b, d, lower, upper, fold_e, fold_r, k, out):
+    """Bounds vlo, vhi, wlo, whi of interval k into out (4,) (see :func:`fold_bounds`)."""
+    vlo = 0.0
+    vhi = np.inf
+    wlo = 0.0
+    whi = np.inf
+    for j in range(fold_e.size):
+        e = fold_e[j]
+        r = fold_r[j]
+        coef = b[k, e, r]
+        up = upper[k, e, r] - d[k, e, r]
+        lo = lower[k, e, r] - d[k, e, r]
+        if coef > 0.0:
+            x_hi, x_lo = up / coef, lo / coef
+        elif coef < 0.0:
+            x_hi, x_lo = lo / coef, up / coef
+        else:
+            x_hi, x_lo = np.inf, -np.inf
+            if up < 0.0 or lo > 0.0:
+                x_hi = -1.0
+        if e == 0:
+            vhi = min(vhi, x_hi)
+            vlo = max(vlo, x_lo)
+        else:
+            whi = min(whi, x_hi)
+            wlo = max(wlo, x_lo)
+    out[0] = vlo
+    out[1] = vhi
+    out[2] = wlo
+    out[3] = whi
+
+
+@njit(cache=True)
 def fold_bounds(b, d, lower, upper, fold_e, fold_r):
     """Bounds vlo, vhi, wlo, whi (N, 4) on v and v' from the rows ``b x + d`` with a = c = 0.
 
@@ -777,35 +837,33 @@ def fold_bounds(b, d, lower, upper, fold_e, fold_r):
     n = b.shape[0]
     out = np.empty((n, 4))
     for k in range(n):
-        vlo = 0.0
-        vhi = np.inf
-        wlo = 0.0
-        whi = np.inf
-        for j in range(fold_e.size):
-            e = fold_e[j]
-            r = fold_r[j]
-            coef = b[k, e, r]
-            up = upper[k, e, r] - d[k, e, r]
-            lo = lower[k, e, r] - d[k, e, r]
-            if coef > 0.0:
-                x_hi, x_lo = up / coef, lo / coef
-            elif coef < 0.0:
-                x_hi, x_lo = lo / coef, up / coef
-            else:
-                x_hi, x_lo = np.inf, -np.inf
-                if up < 0.0 or lo > 0.0:
-                    x_hi = -1.0
-            if e == 0:
-                vhi = min(vhi, x_hi)
-                vlo = max(vlo, x_lo)
-            else:
-                whi = min(whi, x_hi)
-                wlo = max(wlo, x_lo)
-        out[k, 0] = vlo
-        out[k, 1] = vhi
-        out[k, 2] = wlo
-        out[k, 3] = whi
+        _fold_interval(b, d, lower, upper, fold_e, fold_r, k, out[k])
     return out
+
+
+@njit(cache=True)
+def column_masks(a, c, lower, upper):
+    """Per (end, row): any finite bound (present) and a = c = 0 on every interval (pure), (2, R).
+
+    One sweep over the intervals that stops once every column is decided.
+    """
+    n, _, r = a.shape
+    present = np.zeros((2, r), np.bool_)
+    pure = np.ones((2, r), np.bool_)
+    open_present = 2 * r
+    open_pure = 2 * r
+    for k in range(n):
+        for e in range(2):
+            for j in range(r):
+                if not present[e, j] and (upper[k, e, j] < np.inf or lower[k, e, j] > -np.inf):
+                    present[e, j] = True
+                    open_present -= 1
+                if pure[e, j] and (a[k, e, j] != 0.0 or c[k, e, j] != 0.0):
+                    pure[e, j] = False
+                    open_pure -= 1
+        if open_present == 0 and open_pure == 0:
+            break
+    return present, pure
 
 
 @njit(cache=True)

@@ -153,7 +153,7 @@ class _Problem:
 
     def __init__(self, rows: ConstraintRows, delta: FloatArray, cap: FloatArray,
                  v_start: float, v_end: float) -> None:
-        self.rows, self.layout, self.row_of_column = rows_tuple(rows)
+        self.rows, self.layout, self.row_of_column = rows_tuple(rows, fold=False)
         self.delta = delta
         self.cap = cap
         self.v_start = v_start
