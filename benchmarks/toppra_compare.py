@@ -14,9 +14,12 @@ toppra: ``TOPPRA(..., solver_wrapper="seidel")`` with the interpolation discreti
 both ends of every interval: the same discretised problem as ours); its solve time is
 ``compute_parameterization``; its constraint set-up (the constructor, which evaluates the
 inverse dynamics per point in Python) is reported apart.  Ours: ``solve(s, rows)`` (with and
-without the step-1 curves), rows built from the same arrays.
+without the step-1 curves), rows built from the same arrays.  Each timing is the best of
+``--repeat`` calls; ``--rounds`` rounds take all timings in turn, and the medians over the
+rounds (times, and the per-round ratios) are reported.
 
 Run:  PYTHONPATH=src python benchmarks/toppra_compare.py [--sizes 100 1000 10000 100000]
+      [--repeat 3] [--rounds 3]
 """
 
 from __future__ import annotations
@@ -193,7 +196,7 @@ def best_time(fn, repeat: int) -> tuple[float, object]:
     return best, out
 
 
-def run(sizes, repeat):
+def run(sizes, repeat, rounds):
     rows_out = []
     for problem in ("A", "B", "C"):
         for n in sizes:
@@ -201,32 +204,44 @@ def run(sizes, repeat):
                 continue
             path, s = path_and_grid(n, problem)
             rows = our_rows(problem, path, s)
-            rep = repeat if n <= 10_000 else max(1, repeat // 2)
             solve(s, rows)  # compile / warm caches
-            t_ours, prof = best_time(lambda: solve(s, rows, curves=False), rep)
-            t_curves, _ = best_time(lambda: solve(s, rows), rep)
-            t_greedy, prof_g = best_time(lambda: solve(s, rows, curves=False, resolve_defects=False), rep)
             t0 = time.perf_counter()
             inst = toppra_instance(problem, path, s)
             t_setup = time.perf_counter() - t0
-            t_toppra, res = best_time(lambda: inst.compute_parameterization(0, 0), rep)
+            res = inst.compute_parameterization(0, 0)
+            # rounds of (ours, toppra) timings in turn: the machine's load changes within a run,
+            # so each round's ratio compares timings taken close together; medians reported
+            rec = {key: [] for key in ("ours", "curves", "greedy", "toppra")}
+            for _ in range(rounds):
+                t, prof = best_time(lambda: solve(s, rows, curves=False), repeat)
+                rec["ours"].append(t)
+                rec["curves"].append(best_time(lambda: solve(s, rows), repeat)[0])
+                t, prof_g = best_time(
+                    lambda: solve(s, rows, curves=False, resolve_defects=False), repeat)
+                rec["greedy"].append(t)
+                t, res = best_time(lambda: inst.compute_parameterization(0, 0), repeat)
+                rec["toppra"].append(t)
+            med = {key: float(np.median(val)) for key, val in rec.items()}
+            ratio = lambda key: float(np.median(np.array(rec["toppra"]) / np.array(rec[key])))  # noqa: E731
             sd_t = res[1]
             ok_t = sd_t is not None and np.all(np.isfinite(sd_t))
             d_t = duration_of(s, sd_t) if ok_t else np.nan
             viol_t = rows.violation(res[0], sd_t**2).max() if ok_t else np.nan
             rows_out.append(dict(
-                problem=problem, n=n, ours=t_ours, ours_curves=t_curves, toppra=t_toppra,
-                greedy=t_greedy, speedup_greedy=t_toppra / t_greedy,
-                ratio_greedy=prof_g.duration / d_t,
-                toppra_setup=t_setup, speedup=t_toppra / t_ours, d_ours=prof.duration, d_toppra=d_t,
-                ratio=prof.duration / d_t, status=prof.status,
+                problem=problem, n=n, ours=med["ours"], ours_curves=med["curves"],
+                toppra=med["toppra"], greedy=med["greedy"], speedup_greedy=ratio("greedy"),
+                ratio_greedy=prof_g.duration / d_t, toppra_setup=t_setup,
+                speedup=ratio("ours"), speedup_all=sorted(np.array(rec["toppra"]) / np.array(rec["ours"])),
+                d_ours=prof.duration, d_toppra=d_t, ratio=prof.duration / d_t, status=prof.status,
                 viol_ours=rows.violation(prof.sdd, prof.sd**2).max(), viol_toppra=viol_t,
             ))
             r = rows_out[-1]
             print(f"{problem} N={n:>6}: ours {r['ours']*1e3:8.2f} ms (with curves {r['ours_curves']*1e3:8.2f},"
                   f" greedy only {r['greedy']*1e3:8.2f})"
                   f"  toppra {r['toppra']*1e3:9.2f} ms (+ setup {r['toppra_setup']*1e3:8.1f})"
-                  f"  speed-up {r['speedup']:6.1f}x  duration ours/toppra {r['ratio']:.6f}"
+                  f"  speed-up {r['speedup']:6.1f}x (rounds: "
+                  + ", ".join(f"{x:.1f}" for x in r["speedup_all"]) + ")"
+                  f"  duration ours/toppra {r['ratio']:.6f}"
                   f"  max row violation ours {r['viol_ours']:.1e} toppra {r['viol_toppra']:.1e}",
                   flush=True)
     return rows_out
@@ -251,10 +266,11 @@ def machine() -> str:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[100, 1000, 10_000, 100_000])
-    parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--repeat", type=int, default=3, help="best of this many per timing")
+    parser.add_argument("--rounds", type=int, default=3, help="rounds; medians reported")
     args = parser.parse_args()
     print(machine())
-    results = run(args.sizes, args.repeat)
+    results = run(args.sizes, args.repeat, args.rounds)
     print("\n| problem | N | ours [ms] | speed-up | duration ours / toppra | greedy only [ms] |"
           " speed-up | duration / toppra | ours + curves [ms] | toppra seidel [ms] |"
           " max violation ours | toppra |")

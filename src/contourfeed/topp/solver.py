@@ -21,6 +21,15 @@ Each interval is a set P_k of admissible pairs (v_k, v_k+1) (:mod:`halfplanes`).
    the start and controllable to the end.
 4. Rows next to dynamic singularities that break the lattice property (below) are resolved
    exactly (:func:`_resolve_defects`), unless a relaxation certifies the greedy profile.
+   Both the relaxation and the final profile differ from the greedy passes only in windows
+   around the defects: they are recomputed there alone (:func:`kernels.rerun_passes`, bitwise
+   the full passes), and the search over the defects' boxes is one compiled kernel
+   (:func:`kernels.resolve_boxes`).
+
+Cost: each pass is one sweep over the intervals, O(N R) with R rows, reading the rows once in
+the backward pass (which also folds the speed rows into bounds and keeps, per interval, the
+one-step map at the top of K_k, which the forward pass reuses wherever the profile follows a
+braking curve); defect resolution adds O(windows).
 
 Why the greedy forward pass is the exact optimum
 ------------------------------------------------
