@@ -19,7 +19,7 @@ from contourfeed.errors import FeedProfileError
 from contourfeed.fit import FeedFit, FitOptions, fit_feed
 from contourfeed.interval_dynamics import interval_terms
 from contourfeed.limits_check import LimitChecker
-from contourfeed.optimize import OptimizationResult, _segment_feeds
+from contourfeed.optimize import OptimizationResult
 from contourfeed.program_rows import program_rows
 from contourfeed.topp.constraints import coulomb_terms
 from contourfeed.topp.curves import step_one
@@ -88,7 +88,8 @@ def fit_program_feed(result: OptimizationResult, options: FitOptions | None = No
     machine, path, grid = result.machine, result.path, result.grid
     source = result.program.source
     terms = interval_terms(machine, path, grid, source=source)
-    rows = program_rows(machine, terms, _segment_feeds(path, grid.segment))
+    feeds = np.array([np.inf if seg.feed is None else seg.feed for seg in path.segments])
+    rows = program_rows(machine, terms, feeds[grid.segment])
     boundary_feed, _ = step_one(rows)
     signs = np.sign(coulomb_terms(terms.dq, np.ones(len(machine.actuator_names)))[:, 0, :])
     del rows, terms

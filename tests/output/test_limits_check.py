@@ -1,0 +1,57 @@
+"""The fit's limit check against the solver's own constraint rows at the grid points.
+
+The checker evaluates the path dynamics itself (``evaluate_points`` at s, its own utilisation
+formula, the interval's friction sign); the rows come from ``interval_terms`` and
+``program_rows``. At every grid point, one-sided with each interval, both must give the same
+utilisation: |a u + b v + c sqrt(v) + d| / upper for the force rows, sqrt(v / upper) for the
+folded feed/speed row.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tests.conftest import REPO
+
+
+@pytest.fixture(scope="module")
+def feed():  # noqa: ANN201
+    from contourfeed.optimize import optimize_program
+    from contourfeed.program_fit import fit_program_feed
+
+    return fit_program_feed(optimize_program(REPO / "examples" / "paper_path.ngc").raise_for_status())
+
+
+def _row_utilisation(rows, v: np.ndarray, u: np.ndarray, end: int) -> np.ndarray:  # noqa: ANN001
+    a, b, c, d = (getattr(rows, name)[:, end, :] for name in ("a", "b", "c", "d"))
+    upper = rows.upper[:, end, :]
+    value = a * u[:, None] + b * v[:, None] + c * np.sqrt(v)[:, None] + d
+    util = np.abs(value) / upper
+    feed_row = [k for k, name in enumerate(rows.names) if name == "feed_or_speed"]
+    for k in feed_row:  # v <= upper, written as b v <= upper with b = 1
+        util[:, k] = np.sqrt(v / upper[:, k])
+    return util.max(axis=1)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_checker_equals_the_rows_at_grid_points(feed, seed: int) -> None:  # noqa: ANN001
+    from contourfeed.interval_dynamics import interval_terms
+    from contourfeed.program_rows import program_rows
+
+    result = feed.result
+    grid, path = result.grid, result.path
+    terms = interval_terms(result.machine, path, grid)
+    feeds = np.array([np.inf if seg.feed is None else seg.feed for seg in path.segments])[grid.segment]
+    rows = program_rows(result.machine, terms, feeds)
+    rng = np.random.default_rng(seed)
+    n = grid.n_intervals
+    # random states, not only the optimum's: v up to twice the optimum, u of either sign
+    v_opt = result.profile.sd ** 2
+    v = rng.uniform(0.0, 2.0, n) * np.maximum(v_opt[:-1], 1e-4)
+    u = rng.normal(0.0, 20.0, n)
+    check = feed.checker
+    start = check(grid.s[:-1], v, u, side=np.ones(n, dtype=int))
+    end = check(grid.s[1:], v, u, side=-np.ones(n, dtype=int))
+    assert start == pytest.approx(_row_utilisation(rows, v, u, 0), rel=1e-9, abs=1e-12)
+    assert end == pytest.approx(_row_utilisation(rows, v, u, 1), rel=1e-9, abs=1e-12)
