@@ -63,15 +63,22 @@ class _Sampled:
 
 
 def _nearest(candidates: list[_Sampled], points: np.ndarray) -> np.ndarray:
-    """Distance (m, per point) from points (K, 3) to the nearest of the candidate segments."""
-    coarse = [c.coarse(points) for c in candidates]
-    floor = np.min([d for d, _ in coarse], axis=0)
+    """Distance (m, per point) from points (K, 3) to the nearest of the candidate segments:
+    coarse distances to every candidate's samples at once, then Newton (from the 3 nearest
+    samples) on every candidate whose coarse distance is within its sample spacing of the best."""
+    x = np.stack([c.x for c in candidates])  # (C, S, 3), the same S for all
+    d = np.linalg.norm(points[:, None, None, :] - x[None, :, :, :], axis=3)  # (K, C, S)
+    per = d.min(axis=2)  # (K, C)
+    floor = per.min(axis=1)
+    spacing = np.array([c.spacing for c in candidates])
+    close = per <= floor[:, None] + spacing[None, :] + 1e-9
     out = np.full(points.shape[0], np.inf)
-    for c, (d, s0) in zip(candidates, coarse):
-        near = d <= floor + c.spacing + 1e-9
-        if np.any(near):
-            for j in range(s0.shape[1]):
-                out[near] = np.minimum(out[near], c.refine(points[near], s0[near, j]))
+    for j in np.flatnonzero(np.any(close, axis=0)):
+        c = candidates[int(j)]
+        near = close[:, j]
+        order = np.argsort(d[near, j, :], axis=1)[:, :3]
+        for k in range(order.shape[1]):
+            out[near] = np.minimum(out[near], c.refine(points[near], c.s[order[:, k]]))
     return out
 
 
