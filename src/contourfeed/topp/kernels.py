@@ -1029,6 +1029,10 @@ def resolve_boxes(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, 
     wv = np.empty(n + 1)
     ratio = (np.sqrt(5.0) - 1.0) / 2.0
     best_t = duration(v, delta)
+    # commits so far, and the count at which each defect was last found at its minimum: with
+    # nothing committed since, checking it again would give the same answer
+    commits = 0
+    clean = np.full(dk.size, -1, np.int64)
     for g in range(groups.shape[0]):
         if t_relaxed > 0 and best_t - t_relaxed <= gap_tol * best_t:
             break
@@ -1038,12 +1042,15 @@ def resolve_boxes(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, 
                 d = groups[g, gi]
                 if d < 0:
                     break
+                if clean[d] == commits:
+                    continue
                 k = dk[d]
                 al, be, ga = dal[d], dbe[d], dga[d]
                 # theta above the greedy v_k only lowers the cap on v_k+1
                 top = min(v_greedy[k], ga / al)
                 bottom = max(0.0, (ga - be * khi_greedy[k + 1]) / al)
                 if not top > bottom:
+                    clean[d] = commits
                     continue
                 here = min(max(theta[d], bottom), top)
                 step = 1e-7 * (top - bottom)
@@ -1052,11 +1059,13 @@ def resolve_boxes(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, 
                                  max(here - step, bottom), wlo, whi, wv)
                 if c1 >= 0.0:
                     if here >= top:
+                        clean[d] = commits
                         continue
                     c2 = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
                                      v_start, cap, dk, dal, dbe, dga, theta, d,
                                      min(here + step, top), wlo, whi, wv)
                     if c2 >= 0.0:
+                        clean[d] = commits
                         continue  # g is convex: its minimum is within a step of theta
                 # g is convex: where it does not decrease within the final bracket's width of
                 # an end, that end is the minimum (to the precision of the search below); the
@@ -1085,6 +1094,9 @@ def resolve_boxes(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, 
                         base_caps[k] = c_low
                         base_caps[k + 1] = c_high
                         best_t = duration(v, delta)
+                        commits += 1
+                    else:
+                        clean[d] = commits
                     continue
                 # golden-section search on [bottom, top]; ties go to the smaller theta
                 lo, hi = bottom, top
@@ -1130,6 +1142,9 @@ def resolve_boxes(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, 
                     base_caps[k] = c_low
                     base_caps[k + 1] = c_high
                     best_t = duration(v, delta)
+                    commits += 1
+                else:
+                    clean[d] = commits
             if best_t >= start_t * (1 - 1e-13):
                 break
     return base_caps
