@@ -597,7 +597,7 @@ def window_trial(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, k
     base v_j again (before that, the base profile stays inside the new sets, so the new
     greedy profile is the base one); v changes only from there until it agrees with the base
     again going forward.  K_j below the window are not updated by ``commit`` (they may be
-    larger than the new ones; the caller recomputes the final profile with full passes).
+    larger than the new ones; the caller recomputes the final profile, :func:`rerun_passes`).
     Only that window is recomputed (scratch arrays wlo, whi, wv of length N + 1).  With
     ``commit`` the window is written into klo, khi, v.
 
