@@ -589,7 +589,7 @@ def forward_pass(rows, layout, delta, klo, khi, v_start, stage, relax=False):
 
 @njit(cache=True)
 def window_trial(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, k_low, cap_low,
-                 cap_high, wlo, whi, wv, commit):
+                 cap_high, wlo, whi, wv, commit, span):
     """Change in duration when the caps at grid points k_low, k_low + 1 become cap_low, cap_high.
 
     The base (klo, khi, v) solves the problem with the caps ``cap`` (read elsewhere only).
@@ -599,7 +599,9 @@ def window_trial(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, k
     again going forward.  K_j below the window are not updated by ``commit`` (they may be
     larger than the new ones; the caller recomputes the final profile, :func:`rerun_passes`).
     Only that window is recomputed (scratch arrays wlo, whi, wv of length N + 1).  With
-    ``commit`` the window is written into klo, khi, v.
+    ``commit`` the window is written into klo, khi, v.  ``span`` (2,) receives the grid
+    points j_stop .. k_last the trial read (the base outside them does not enter; all of
+    0 .. N when infeasible) and a commit wrote (inside them).
 
     Returns
     -------
@@ -609,6 +611,8 @@ def window_trial(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, k
     n = delta.size
     end = layout[2]
     al, be, cs, ga, pu, qu, pl, ql = _scratch(layout)
+    span[0] = 0
+    span[1] = n
     k_high = k_low + 1
     if k_high == n:
         if cap_high < klo[n] - _tol(cap_high, klo[n]):
@@ -667,6 +671,8 @@ def window_trial(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, k
         if k + 1 > k_high and abs(x - v[k + 1]) <= MERGE_TOL * x:
             k_last = k + 1
             break
+    span[0] = j_stop
+    span[1] = k_last
     if commit:
         for j in range(j_stop + 1, k_high + 1):
             klo[j] = wlo[j]
@@ -875,9 +881,15 @@ def tight_defects(rows, layout, delta, flags, v, rel):
     """
     n = delta.size
     al, be, cs, ga, _, _, _, _ = _scratch(layout)
+    n_defect = 0
+    for k in range(n):
+        if flags[k] & 2 != 0:
+            n_defect += 1
     count = 0
-    out_k = np.zeros(16, np.int64)
-    out = np.zeros((16, 3))
+    # at most every constraint of every flagged interval (allocated once: arrays grown inside
+    # the loop would be reference-counted at every step)
+    out_k = np.zeros(n_defect * al.size, np.int64)
+    out = np.zeros((n_defect * al.size, 3))
     for k in range(n):
         if flags[k] & 2 == 0:
             continue
@@ -887,9 +899,6 @@ def tight_defects(rows, layout, delta, flags, v, rel):
                 lhs = al[i] * v[k] + be[i] * v[k + 1]
                 scale = abs(al[i] * v[k]) + abs(be[i] * v[k + 1]) + abs(ga[i])
                 if lhs >= ga[i] - rel * scale:
-                    if count == out_k.size:
-                        out_k = np.concatenate((out_k, np.zeros(count, np.int64)))
-                        out = np.concatenate((out, np.zeros((count, 3))))
                     out_k[count] = k
                     out[count, 0] = al[i]
                     out[count, 1] = be[i]
@@ -994,12 +1003,20 @@ def _box_caps(cap, dk, dal, dbe, dga, theta, d, th, k):
 
 
 @njit(cache=True)
+def _touch(clean, read_lo, read_hi, span):
+    """A commit wrote grid points span[0] .. span[1]: the checks that read there are stale."""
+    for e in range(clean.size):
+        if clean[e] and read_lo[e] <= span[1] and read_hi[e] >= span[0]:
+            clean[e] = False
+
+
+@njit(cache=True)
 def _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v, v_start, cap, dk,
-                dal, dbe, dga, theta, d, th, wlo, whi, wv):
+                dal, dbe, dga, theta, d, th, wlo, whi, wv, span):
     k = dk[d]
     c_low, c_high = _box_caps(cap, dk, dal, dbe, dga, theta, d, th, k)
     return window_trial(rows, layout, delta, stage, flags, base_caps, klo, khi, v, v_start, k,
-                        c_low, c_high, wlo, whi, wv, False)
+                        c_low, c_high, wlo, whi, wv, False, span)
 
 
 @njit(cache=True)
@@ -1029,10 +1046,12 @@ def resolve_boxes(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, 
     wv = np.empty(n + 1)
     ratio = (np.sqrt(5.0) - 1.0) / 2.0
     best_t = duration(v, delta)
-    # commits so far, and the count at which each defect was last found at its minimum: with
-    # nothing committed since, checking it again would give the same answer
-    commits = 0
-    clean = np.full(dk.size, -1, np.int64)
+    # defects found at their minimum, and the grid points their checks read: until a commit
+    # writes there, checking again would give the same answer
+    clean = np.zeros(dk.size, np.bool_)
+    read_lo = np.zeros(dk.size, np.int64)
+    read_hi = np.zeros(dk.size, np.int64)
+    span = np.zeros(2, np.int64)
     for g in range(groups.shape[0]):
         if t_relaxed > 0 and best_t - t_relaxed <= gap_tol * best_t:
             break
@@ -1042,7 +1061,7 @@ def resolve_boxes(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, 
                 d = groups[g, gi]
                 if d < 0:
                     break
-                if clean[d] == commits:
+                if clean[d]:
                     continue
                 k = dk[d]
                 al, be, ga = dal[d], dbe[d], dga[d]
@@ -1050,39 +1069,41 @@ def resolve_boxes(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, 
                 top = min(v_greedy[k], ga / al)
                 bottom = max(0.0, (ga - be * khi_greedy[k + 1]) / al)
                 if not top > bottom:
-                    clean[d] = commits
-                    continue
+                    continue  # stays so: top and bottom do not depend on the others
                 here = min(max(theta[d], bottom), top)
                 step = 1e-7 * (top - bottom)
                 c1 = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
                                  v_start, cap, dk, dal, dbe, dga, theta, d,
-                                 max(here - step, bottom), wlo, whi, wv)
+                                 max(here - step, bottom), wlo, whi, wv, span)
+                read_lo[d], read_hi[d] = span[0], span[1]
                 if c1 >= 0.0:
                     if here >= top:
-                        clean[d] = commits
+                        clean[d] = True
                         continue
                     c2 = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
                                      v_start, cap, dk, dal, dbe, dga, theta, d,
-                                     min(here + step, top), wlo, whi, wv)
+                                     min(here + step, top), wlo, whi, wv, span)
                     if c2 >= 0.0:
-                        clean[d] = commits
+                        read_lo[d] = min(read_lo[d], span[0])
+                        read_hi[d] = max(read_hi[d], span[1])
+                        clean[d] = True
                         continue  # g is convex: its minimum is within a step of theta
                 # g is convex: where it does not decrease within the final bracket's width of
                 # an end, that end is the minimum (to the precision of the search below); the
                 # common case, where the box moves to the end that lets v_k+1 reach its bound
                 width = ratio**iterations * (top - bottom)
                 fb = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
-                                 v_start, cap, dk, dal, dbe, dga, theta, d, bottom, wlo, whi, wv)
+                                 v_start, cap, dk, dal, dbe, dga, theta, d, bottom, wlo, whi, wv, span)
                 xb = bottom
                 found = fb <= _box_change(rows, layout, delta, stage, flags, base_caps, klo,
                                           khi, v, v_start, cap, dk, dal, dbe, dga, theta, d,
-                                          bottom + width, wlo, whi, wv)
+                                          bottom + width, wlo, whi, wv, span)
                 if not found:
                     ft = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
-                                     v_start, cap, dk, dal, dbe, dga, theta, d, top, wlo, whi, wv)
+                                     v_start, cap, dk, dal, dbe, dga, theta, d, top, wlo, whi, wv, span)
                     if ft <= _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi,
                                          v, v_start, cap, dk, dal, dbe, dga, theta, d,
-                                         top - width, wlo, whi, wv):
+                                         top - width, wlo, whi, wv, span):
                         fb, xb = ft, top
                         found = True
                 if found:
@@ -1090,27 +1111,25 @@ def resolve_boxes(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, 
                         theta[d] = xb
                         c_low, c_high = _box_caps(cap, dk, dal, dbe, dga, theta, d, xb, k)
                         window_trial(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
-                                     v_start, k, c_low, c_high, wlo, whi, wv, True)
+                                     v_start, k, c_low, c_high, wlo, whi, wv, True, span)
                         base_caps[k] = c_low
                         base_caps[k + 1] = c_high
                         best_t = duration(v, delta)
-                        commits += 1
-                    else:
-                        clean[d] = commits
+                        _touch(clean, read_lo, read_hi, span)
                     continue
                 # golden-section search on [bottom, top]; ties go to the smaller theta
                 lo, hi = bottom, top
                 x1 = hi - ratio * (hi - lo)
                 x2 = lo + ratio * (hi - lo)
                 f1 = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
-                                 v_start, cap, dk, dal, dbe, dga, theta, d, x1, wlo, whi, wv)
+                                 v_start, cap, dk, dal, dbe, dga, theta, d, x1, wlo, whi, wv, span)
                 f2 = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
-                                 v_start, cap, dk, dal, dbe, dga, theta, d, x2, wlo, whi, wv)
+                                 v_start, cap, dk, dal, dbe, dga, theta, d, x2, wlo, whi, wv, span)
                 fb = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
-                                 v_start, cap, dk, dal, dbe, dga, theta, d, hi, wlo, whi, wv)
+                                 v_start, cap, dk, dal, dbe, dga, theta, d, hi, wlo, whi, wv, span)
                 xb = hi
                 fl = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
-                                 v_start, cap, dk, dal, dbe, dga, theta, d, lo, wlo, whi, wv)
+                                 v_start, cap, dk, dal, dbe, dga, theta, d, lo, wlo, whi, wv, span)
                 if fl < fb or (fl == fb and lo < xb):
                     fb, xb = fl, lo
                 if f1 < fb or (f1 == fb and x1 < xb):
@@ -1123,7 +1142,7 @@ def resolve_boxes(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, 
                         x1 = hi - ratio * (hi - lo)
                         f1 = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi,
                                          v, v_start, cap, dk, dal, dbe, dga, theta, d, x1,
-                                         wlo, whi, wv)
+                                         wlo, whi, wv, span)
                         if f1 < fb or (f1 == fb and x1 < xb):
                             fb, xb = f1, x1
                     else:
@@ -1131,20 +1150,18 @@ def resolve_boxes(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, 
                         x2 = lo + ratio * (hi - lo)
                         f2 = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi,
                                          v, v_start, cap, dk, dal, dbe, dga, theta, d, x2,
-                                         wlo, whi, wv)
+                                         wlo, whi, wv, span)
                         if f2 < fb or (f2 == fb and x2 < xb):
                             fb, xb = f2, x2
                 if fb < -1e-15 * best_t:
                     theta[d] = xb
                     c_low, c_high = _box_caps(cap, dk, dal, dbe, dga, theta, d, xb, k)
                     window_trial(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
-                                 v_start, k, c_low, c_high, wlo, whi, wv, True)
+                                 v_start, k, c_low, c_high, wlo, whi, wv, True, span)
                     base_caps[k] = c_low
                     base_caps[k + 1] = c_high
                     best_t = duration(v, delta)
-                    commits += 1
-                else:
-                    clean[d] = commits
+                    _touch(clean, read_lo, read_hi, span)
             if best_t >= start_t * (1 - 1e-13):
                 break
     return base_caps
