@@ -19,7 +19,7 @@ without the step-1 curves), rows built from the same arrays.  Each timing is the
 rounds (times, and the per-round ratios) are reported.
 
 Run:  PYTHONPATH=src python benchmarks/toppra_compare.py [--sizes 100 1000 10000 100000]
-      [--repeat 3] [--rounds 3]
+      [--repeat 3] [--rounds 3] [--problems A B C]
 """
 
 from __future__ import annotations
@@ -196,9 +196,9 @@ def best_time(fn, repeat: int) -> tuple[float, object]:
     return best, out
 
 
-def run(sizes, repeat, rounds):
+def run(sizes, repeat, rounds, problems=("A", "B", "C")):
     rows_out = []
-    for problem in ("A", "B", "C"):
+    for problem in problems:
         for n in sizes:
             if problem == "C" and n > 10_000:
                 continue
@@ -268,9 +268,10 @@ def main() -> None:
     parser.add_argument("--sizes", type=int, nargs="+", default=[100, 1000, 10_000, 100_000])
     parser.add_argument("--repeat", type=int, default=3, help="best of this many per timing")
     parser.add_argument("--rounds", type=int, default=3, help="rounds; medians reported")
+    parser.add_argument("--problems", nargs="+", default=["A", "B", "C"], choices="ABC")
     args = parser.parse_args()
     print(machine())
-    results = run(args.sizes, args.repeat, args.rounds)
+    results = run(args.sizes, args.repeat, args.rounds, args.problems)
     print("\n| problem | N | ours [ms] | speed-up | duration ours / toppra | greedy only [ms] |"
           " speed-up | duration / toppra | ours + curves [ms] | toppra seidel [ms] |"
           " max violation ours | toppra |")

@@ -674,11 +674,7 @@ def window_trial(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, k
     span[0] = j_stop
     span[1] = k_last
     if commit:
-        for j in range(j_stop + 1, k_high + 1):
-            klo[j] = wlo[j]
-            khi[j] = whi[j]
-        for j in range(j_stop + 1, k_last + 1):
-            v[j] = wv[j]
+        _commit_window(klo, khi, v, wlo, whi, wv, j_stop, k_last, k_high)
     return change
 
 
@@ -1003,6 +999,17 @@ def _box_caps(cap, dk, dal, dbe, dga, theta, d, th, k):
 
 
 @njit(cache=True)
+def _commit_window(klo, khi, v, wlo, whi, wv, j_stop, k_last, k_high):
+    """Write the window of the last :func:`window_trial` (scratch wlo, whi, wv) into the base,
+    as its ``commit`` does."""
+    for j in range(j_stop + 1, k_high + 1):
+        klo[j] = wlo[j]
+        khi[j] = whi[j]
+    for j in range(j_stop + 1, k_last + 1):
+        v[j] = wv[j]
+
+
+@njit(cache=True)
 def _touch(clean, read_lo, read_hi, span):
     """A commit wrote grid points span[0] .. span[1]: the checks that read there are stale."""
     for e in range(clean.size):
@@ -1091,27 +1098,32 @@ def resolve_boxes(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, 
                 # g is convex: where it does not decrease within the final bracket's width of
                 # an end, that end is the minimum (to the precision of the search below); the
                 # common case, where the box moves to the end that lets v_k+1 reach its bound
+                # (the end itself is tried last: its window stays in the scratch arrays, to be
+                # committed from there)
                 width = ratio**iterations * (top - bottom)
+                f_in = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
+                                   v_start, cap, dk, dal, dbe, dga, theta, d, bottom + width,
+                                   wlo, whi, wv, span)
                 fb = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
-                                 v_start, cap, dk, dal, dbe, dga, theta, d, bottom, wlo, whi, wv, span)
+                                 v_start, cap, dk, dal, dbe, dga, theta, d, bottom, wlo, whi, wv,
+                                 span)
                 xb = bottom
-                found = fb <= _box_change(rows, layout, delta, stage, flags, base_caps, klo,
-                                          khi, v, v_start, cap, dk, dal, dbe, dga, theta, d,
-                                          bottom + width, wlo, whi, wv, span)
+                found = fb <= f_in
                 if not found:
+                    f_in = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
+                                       v_start, cap, dk, dal, dbe, dga, theta, d, top - width,
+                                       wlo, whi, wv, span)
                     ft = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
-                                     v_start, cap, dk, dal, dbe, dga, theta, d, top, wlo, whi, wv, span)
-                    if ft <= _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi,
-                                         v, v_start, cap, dk, dal, dbe, dga, theta, d,
-                                         top - width, wlo, whi, wv, span):
+                                     v_start, cap, dk, dal, dbe, dga, theta, d, top, wlo, whi, wv,
+                                     span)
+                    if ft <= f_in:
                         fb, xb = ft, top
                         found = True
                 if found:
                     if fb < -1e-15 * best_t:
                         theta[d] = xb
                         c_low, c_high = _box_caps(cap, dk, dal, dbe, dga, theta, d, xb, k)
-                        window_trial(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
-                                     v_start, k, c_low, c_high, wlo, whi, wv, True, span)
+                        _commit_window(klo, khi, v, wlo, whi, wv, span[0], span[1], k + 1)
                         base_caps[k] = c_low
                         base_caps[k + 1] = c_high
                         best_t = duration(v, delta)
