@@ -222,7 +222,8 @@ def run(sizes, repeat, rounds, problems=("A", "B", "C")):
                 t, res = best_time(lambda: inst.compute_parameterization(0, 0), repeat)
                 rec["toppra"].append(t)
             med = {key: float(np.median(val)) for key, val in rec.items()}
-            ratio = lambda key: float(np.median(np.array(rec["toppra"]) / np.array(rec[key])))  # noqa: E731
+            per_round = lambda key: np.array(rec["toppra"]) / np.array(rec[key])  # noqa: E731
+            ratio = lambda key: float(np.median(per_round(key)))  # noqa: E731
             sd_t = res[1]
             ok_t = sd_t is not None and np.all(np.isfinite(sd_t))
             d_t = duration_of(s, sd_t) if ok_t else np.nan
@@ -231,7 +232,7 @@ def run(sizes, repeat, rounds, problems=("A", "B", "C")):
                 problem=problem, n=n, ours=med["ours"], ours_curves=med["curves"],
                 toppra=med["toppra"], greedy=med["greedy"], speedup_greedy=ratio("greedy"),
                 ratio_greedy=prof_g.duration / d_t, toppra_setup=t_setup,
-                speedup=ratio("ours"), speedup_all=sorted(np.array(rec["toppra"]) / np.array(rec["ours"])),
+                speedup=ratio("ours"), speedup_all=sorted(per_round("ours")),
                 d_ours=prof.duration, d_toppra=d_t, ratio=prof.duration / d_t, status=prof.status,
                 viol_ours=rows.violation(prof.sdd, prof.sd**2).max(), viol_toppra=viol_t,
             ))
