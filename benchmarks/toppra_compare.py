@@ -19,7 +19,7 @@ without the step-1 curves), rows built from the same arrays.  Each timing is the
 rounds (times, and the per-round ratios) are reported.
 
 Run:  PYTHONPATH=src python benchmarks/toppra_compare.py [--sizes 100 1000 10000 100000]
-      [--repeat 3] [--rounds 3]
+      [--repeat 3] [--rounds 3] [--problems A B C]
 """
 
 from __future__ import annotations
@@ -196,9 +196,9 @@ def best_time(fn, repeat: int) -> tuple[float, object]:
     return best, out
 
 
-def run(sizes, repeat, rounds):
+def run(sizes, repeat, rounds, problems=("A", "B", "C")):
     rows_out = []
-    for problem in ("A", "B", "C"):
+    for problem in problems:
         for n in sizes:
             if problem == "C" and n > 10_000:
                 continue
@@ -222,7 +222,8 @@ def run(sizes, repeat, rounds):
                 t, res = best_time(lambda: inst.compute_parameterization(0, 0), repeat)
                 rec["toppra"].append(t)
             med = {key: float(np.median(val)) for key, val in rec.items()}
-            ratio = lambda key: float(np.median(np.array(rec["toppra"]) / np.array(rec[key])))  # noqa: E731
+            per_round = lambda key: np.array(rec["toppra"]) / np.array(rec[key])  # noqa: E731
+            ratio = lambda key: float(np.median(per_round(key)))  # noqa: E731
             sd_t = res[1]
             ok_t = sd_t is not None and np.all(np.isfinite(sd_t))
             d_t = duration_of(s, sd_t) if ok_t else np.nan
@@ -231,7 +232,7 @@ def run(sizes, repeat, rounds):
                 problem=problem, n=n, ours=med["ours"], ours_curves=med["curves"],
                 toppra=med["toppra"], greedy=med["greedy"], speedup_greedy=ratio("greedy"),
                 ratio_greedy=prof_g.duration / d_t, toppra_setup=t_setup,
-                speedup=ratio("ours"), speedup_all=sorted(np.array(rec["toppra"]) / np.array(rec["ours"])),
+                speedup=ratio("ours"), speedup_all=sorted(per_round("ours")),
                 d_ours=prof.duration, d_toppra=d_t, ratio=prof.duration / d_t, status=prof.status,
                 viol_ours=rows.violation(prof.sdd, prof.sd**2).max(), viol_toppra=viol_t,
             ))
@@ -268,9 +269,10 @@ def main() -> None:
     parser.add_argument("--sizes", type=int, nargs="+", default=[100, 1000, 10_000, 100_000])
     parser.add_argument("--repeat", type=int, default=3, help="best of this many per timing")
     parser.add_argument("--rounds", type=int, default=3, help="rounds; medians reported")
+    parser.add_argument("--problems", nargs="+", default=["A", "B", "C"], choices="ABC")
     args = parser.parse_args()
     print(machine())
-    results = run(args.sizes, args.repeat, args.rounds)
+    results = run(args.sizes, args.repeat, args.rounds, args.problems)
     print("\n| problem | N | ours [ms] | speed-up | duration ours / toppra | greedy only [ms] |"
           " speed-up | duration / toppra | ours + curves [ms] | toppra seidel [ms] |"
           " max violation ours | toppra |")
