@@ -1,0 +1,150 @@
+"""Program text read line by line, decoded strictly, cached for o-word jumps.
+
+The file is never read whole: lines are pulled on demand in chunks (a forward skip reads
+ahead, a loop or a subroutine call jumps back into the cache). Bound: at most
+:data:`MAX_LINES` lines.
+
+Each line is kept as an *entry*: the cleaned text (``str``) for a plain line (printable
+ASCII without comments, block delete, ``%`` or line number), or a
+:class:`~contourfeed.nc.lexer.CleanLine` for any other line, cleaned when first used (so a
+malformed line after the program end is never an error, as in LinuxCNC).
+"""
+
+from __future__ import annotations
+
+import io
+import re
+from collections.abc import Iterator
+from itertools import islice
+from pathlib import Path
+
+from contourfeed.errors import NCError, ResourceLimitError, SourceLocation
+from contourfeed.nc.lexer import MAX_LINE_LENGTH, CleanLine, LexError, clean_line
+
+MAX_LINES = 20_000_000
+CHUNK = 2048
+_NOT_PLAIN = re.compile(r"[();%/\t]")
+
+
+class LineSource:
+    """Lines of one program (file or text), 0-based index = source line - 1.
+
+    Parameters
+    ----------
+    stream : iterator of bytes or str
+        Lines with or without terminators.
+    filename : str
+        Name for error messages.
+    """
+
+    __slots__ = ("_iter", "raw", "entries", "filename", "_eof")
+
+    def __init__(self, stream: Iterator[bytes] | Iterator[str], filename: str) -> None:
+        self._iter = stream
+        self.raw: list[str] = []
+        self.entries: list[str | CleanLine | None] = []
+        self.filename = filename
+        self._eof = False
+
+    @classmethod
+    def from_path(cls, path: str | Path, filename: str | None = None) -> tuple["LineSource", io.BufferedReader]:
+        """Open a file (binary, decoded per line); the caller closes the returned handle."""
+        handle = open(path, "rb")  # noqa: SIM115 - closed by the caller
+        return cls(iter(handle), filename or str(path)), handle
+
+    @classmethod
+    def from_text(cls, text: str, filename: str | None = None) -> "LineSource":
+        return cls(iter(text.splitlines()), filename or "<input>")
+
+    def location(self, index: int, col: int | None = 1) -> SourceLocation:
+        return SourceLocation(self.filename, index + 1, col)
+
+    def fill(self, index: int) -> bool:
+        """Read until line ``index`` is available; False at the end of the input."""
+        raw = self.raw
+        entries = self.entries
+        while index >= len(raw):
+            if self._eof:
+                return False
+            chunk = list(islice(self._iter, CHUNK))
+            if len(chunk) < CHUNK:
+                self._eof = True
+            if len(raw) + len(chunk) > MAX_LINES:
+                raise ResourceLimitError(
+                    f"program longer than {MAX_LINES} lines", location=SourceLocation(self.filename, MAX_LINES + 1, 1)
+                )
+            if chunk and isinstance(chunk[0], bytes):
+                joined = b"".join(chunk)  # type: ignore[arg-type]
+                try:
+                    text = joined.decode("utf-8")
+                except UnicodeDecodeError:
+                    self._raise_decode(chunk)  # type: ignore[arg-type]
+            else:
+                text = "\n".join(item.rstrip("\r\n") for item in chunk) + "\n"  # type: ignore[union-attr]
+            lines = text.split("\n")
+            if lines and lines[-1] == "":
+                lines.pop()
+            # the cleaned text of plain lines, from one lower-casing of the whole chunk
+            lowered = text.lower().replace(" ", "").split("\n") if text.isascii() else None
+            for k, line in enumerate(lines):
+                if line.endswith("\r"):
+                    line = line.rstrip("\r")
+                raw.append(line)
+                if lowered is None:
+                    entries.append(_plain(line))
+                elif len(line) > MAX_LINE_LENGTH or not line.isprintable() or _NOT_PLAIN.search(line):
+                    entries.append(None)
+                else:
+                    cleaned = lowered[k]
+                    entries.append(None if cleaned[:1] == "n" else cleaned)
+        return True
+
+    def _raise_decode(self, chunk: list[bytes]) -> None:
+        """Report the first undecodable byte of a chunk with its line and column."""
+        for offset, item in enumerate(chunk):
+            try:
+                item.decode("utf-8")
+            except UnicodeDecodeError as error:
+                prefix = item[: error.start].decode("utf-8", "replace")
+                raise NCError(
+                    f"invalid UTF-8 byte 0x{item[error.start]:02x} (the program must be ASCII/UTF-8 text)",
+                    location=SourceLocation(self.filename, len(self.raw) + offset + 1, len(prefix) + 1),
+                ) from None
+        raise NCError("invalid UTF-8 text", location=SourceLocation(self.filename, len(self.raw) + 1, 1))  # pragma: no cover
+
+    def get(self, index: int) -> CleanLine | None:
+        """The cleaned line ``index`` (0-based), or None past the end."""
+        if index >= len(self.raw) and not self.fill(index):
+            return None
+        entry = self.entries[index]
+        if entry.__class__ is CleanLine:
+            return entry  # type: ignore[return-value]
+        if entry is None:
+            return self.clean(index)
+        return CleanLine(entry, (), False, False)  # type: ignore[arg-type]
+
+    def clean(self, index: int) -> CleanLine:
+        """Clean a non-plain line (raising its lexical error) and cache the result."""
+        try:
+            line = clean_line(self.raw[index])
+        except LexError as error:
+            raise NCError(error.message, location=self.location(index, error.column + 1)) from None
+        self.entries[index] = line
+        return line
+
+    @property
+    def line_count(self) -> int:
+        """Lines read so far."""
+        return len(self.raw)
+
+
+def _plain(text: str) -> str | None:
+    """The cleaned text of a plain line, or None when it needs the full lexer."""
+    if len(text) > MAX_LINE_LENGTH or not text.isascii() or not text.isprintable():
+        return None
+    if _NOT_PLAIN.search(text) is not None:
+        return None
+    cleaned = text.replace(" ", "").lower()
+    if cleaned[:1] == "n":
+        return None
+    return cleaned
