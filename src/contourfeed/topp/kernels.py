@@ -1,0 +1,813 @@
+"""Compiled kernels for the sequential passes of the solver (numba, cached).
+
+All kernels take the constraints of :class:`~contourfeed.topp.halfplanes.HalfPlanes`:
+``alpha v + beta v' + csq sqrt(x) <= gamma`` per interval, x = v (end 0) or v' (end 1).
+
+One-step maps
+-------------
+``forward_range(k, v)`` is the exact set of v' admissible after v on interval k and
+``reverse_range(k, v')`` the exact set of v before v'.  Without a sqrt term in the unknown the
+rows are linear in it; a sqrt term in the unknown makes a row quadratic in w = sqrt(unknown),
+solved in closed form (:func:`quad_clip`).  A quadratic row with a negative leading coefficient
+admits ``w <= r1`` or ``w >= r2``; where both pieces meet the current interval the upper piece
+is kept.  That can only drop speeds with ``w <= r1 <= |C| / |A|``, i.e. sd below about
+``viscous * q' * 2 Δ / m``: a sliver next to standstill (and standstill itself, w = 0, is kept
+whenever the lower piece is the only one left, so stops remain reachable).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+#: |beta| below this (constraints scaled to unit size) counts as zero: a bound on v alone.
+BETA_ZERO = 1e-12
+#: Relative tolerance of the emptiness tests on v (m^2/s^2).
+REL_TOL = 1e-10
+#: Absolute floor of the emptiness tests.
+ABS_TOL = 1e-16
+#: Relative difference below which a trial window counts as merged with the base solution.
+MERGE_TOL = 1e-14
+#: Codes of failures returned by the kernels.
+OK, EMPTY_INTERVAL, EMPTY_CONTROLLABLE, START_NOT_CONTROLLABLE, END_CAP = 0, 1, 2, 3, 4
+
+
+@njit(cache=True)
+def _tol(lo, hi):
+    return REL_TOL * max(abs(lo), abs(hi) if hi < np.inf else 0.0) + ABS_TOL
+
+
+@njit(cache=True)
+def quad_clip(lo, hi, qa, qb, r):
+    """Intersect [lo, hi] (in x = w^2) with {w >= 0 : qa w^2 + qb w <= r}."""
+    if qb == 0.0:  # linear in x (no viscous term)
+        if qa > 0.0:
+            return lo, min(hi, r / qa)
+        if qa < 0.0:
+            return max(lo, r / qa), hi
+        if r < 0.0:
+            return 1.0, -1.0
+        return lo, hi
+    if qa == 0.0:
+        if qb > 0.0:
+            if r < 0.0:
+                return 1.0, -1.0
+            w = r / qb
+            return lo, min(hi, w * w)
+        if qb < 0.0:
+            if r >= 0.0:
+                return lo, hi
+            w = r / qb
+            return max(lo, w * w), hi
+        if r < 0.0:
+            return 1.0, -1.0
+        return lo, hi
+    if qa > 0.0:
+        disc = qb * qb + 4.0 * qa * r
+        if disc < 0.0:
+            return 1.0, -1.0
+        sq = np.sqrt(disc)
+        # stable roots of qa w^2 + qb w - r = 0
+        if qb >= 0.0:
+            t = -0.5 * (qb + sq)
+        else:
+            t = -0.5 * (qb - sq)
+        if t == 0.0:
+            w1, w2 = 0.0, 0.0
+        else:
+            w1, w2 = t / qa, -r / t
+        if w1 > w2:
+            w1, w2 = w2, w1
+        if w2 < 0.0:
+            return 1.0, -1.0
+        w1 = max(w1, 0.0)
+        return max(lo, w1 * w1), min(hi, w2 * w2)
+    # qa < 0: feasible w <= r1 or w >= r2 with r1, r2 roots of |qa| w^2 - qb w + r = 0
+    pa = -qa
+    disc = qb * qb - 4.0 * pa * r
+    if disc <= 0.0:
+        return lo, hi
+    sq = np.sqrt(disc)
+    r1 = (qb - sq) / (2.0 * pa)
+    r2 = (qb + sq) / (2.0 * pa)
+    if r2 <= 0.0:
+        return lo, hi
+    g2 = r2 * r2
+    if r1 <= 0.0:
+        return max(lo, g2), hi
+    g1 = r1 * r1
+    if hi < g2:
+        return lo, min(hi, g1)
+    if lo > g1:
+        return max(lo, g2), hi
+    return max(lo, g2), hi
+
+
+# --------------------------------------------------------------------------------------------
+# One interval ("stage"): its constraints alpha v + beta v' + csq sqrt(x) <= gamma in small
+# arrays, built on the fly from the rows (no N x M arrays: the passes stay in cache).
+# ``rows`` = (a, b, c, d, lower, upper, bounds): the rows (N, 2, R) and the bounds (N, 4)
+# vlo <= v <= vhi, wlo <= v' <= whi from the rows folded into them (rows with a = c = 0
+# everywhere: the last four columns); ``layout`` = (keep_e, keep_r, end): the (end, row) pairs
+# kept as constraints (two sides each, upper first) and the end (0: sqrt(v), 1: sqrt(v')) of
+# every column.
+# --------------------------------------------------------------------------------------------
+
+
+@njit(cache=True)
+def fill_stage(rows, layout, delta, k, al, be, cs, ga):
+    """Write the constraints of interval k into al, be, cs, ga (length 2 K + 4); has sqrt?"""
+    a, b, c, d, lower, upper, bounds = rows
+    keep_e, keep_r, _ = layout
+    h = 0.5 / delta[k]
+    nk = keep_e.size
+    has_sqrt = False
+    for j in range(nk):
+        e = keep_e[j]
+        r = keep_r[j]
+        ak = a[k, e, r]
+        if e == 0:
+            alpha = b[k, e, r] - ak * h
+            beta = ak * h
+        else:
+            alpha = -ak * h
+            beta = b[k, e, r] + ak * h
+        cc = c[k, e, r]
+        if abs(beta) < BETA_ZERO * max(abs(alpha), abs(cc)):
+            beta = 0.0
+        if cc != 0.0:
+            has_sqrt = True
+        up = upper[k, e, r]
+        lo = lower[k, e, r]
+        i = 2 * j
+        if up < np.inf:
+            al[i] = alpha
+            be[i] = beta
+            cs[i] = cc
+            ga[i] = up - d[k, e, r]
+        else:
+            al[i] = 0.0
+            be[i] = 0.0
+            cs[i] = 0.0
+            ga[i] = np.inf
+        if lo > -np.inf:
+            al[i + 1] = -alpha
+            be[i + 1] = -beta
+            cs[i + 1] = -cc
+            ga[i + 1] = d[k, e, r] - lo
+        else:
+            al[i + 1] = 0.0
+            be[i + 1] = 0.0
+            cs[i + 1] = 0.0
+            ga[i + 1] = np.inf
+    i = 2 * nk
+    al[i], be[i], cs[i], ga[i] = -1.0, 0.0, 0.0, -bounds[k, 0]
+    al[i + 1], be[i + 1], cs[i + 1], ga[i + 1] = 1.0, 0.0, 0.0, bounds[k, 1]
+    al[i + 2], be[i + 2], cs[i + 2], ga[i + 2] = 0.0, -1.0, 0.0, -bounds[k, 2]
+    al[i + 3], be[i + 3], cs[i + 3], ga[i + 3] = 0.0, 1.0, 0.0, bounds[k, 3]
+    return has_sqrt
+
+
+@njit(cache=True)
+def forward_range(al, be, cs, ga, end, v, lo, hi):
+    """The admissible v' after v on one interval, intersected with [lo, hi] (empty: lo > hi)."""
+    sv = np.sqrt(max(v, 0.0))
+    for i in range(al.size):
+        b = be[i]
+        c = cs[i]
+        if c != 0.0 and end[i] == 1:
+            lo, hi = quad_clip(lo, hi, b, c, ga[i] - al[i] * v)
+            continue
+        if b == 0.0:
+            continue
+        g = ga[i] - al[i] * v - c * sv
+        if b > 0.0:
+            if g < hi * b:
+                hi = g / b
+        elif g < lo * b:
+            lo = g / b
+    return lo, hi
+
+
+@njit(cache=True)
+def reverse_range(al, be, cs, ga, end, vp, lo, hi):
+    """The admissible v before v' on one interval, intersected with [lo, hi] (empty: lo > hi)."""
+    sv = np.sqrt(max(vp, 0.0))
+    for i in range(al.size):
+        a = al[i]
+        c = cs[i]
+        if c != 0.0 and end[i] == 0:
+            lo, hi = quad_clip(lo, hi, a, c, ga[i] - be[i] * vp)
+            continue
+        g = ga[i] - be[i] * vp - c * sv
+        if a > 0.0:
+            hi = min(hi, g / a)
+        elif a < 0.0:
+            lo = max(lo, g / a)
+        elif g < -_tol(ga[i], be[i] * vp):
+            return 1.0, -1.0
+    return lo, hi
+
+
+@njit(cache=True)
+def linear_projection(al, be, ga, pu, qu, pl, ql):
+    """Exact projection onto v of one interval's polygon (sqrt terms ignored): (lo, hi).
+
+    Fourier-Motzkin elimination of v': every pair of an upper bound ``v' <= q_U - p_U v``
+    (beta > 0) and a lower bound ``v' >= p_L v - q_L`` (beta < 0) gives
+    ``(p_U + p_L) v <= q_U + q_L``; constraints with beta = 0 bound v directly.  The projection
+    of a polygon onto one axis is exactly the intersection of these.  pu, qu, pl, ql: scratch.
+    """
+    low = 0.0
+    high = np.inf
+    nu = 0
+    nl = 0
+    for i in range(al.size):
+        bi = be[i]
+        g = ga[i]
+        if not g < np.inf:
+            continue
+        a = al[i]
+        if bi == 0.0:
+            if a > 0.0:
+                high = min(high, g / a)
+            elif a < 0.0:
+                low = max(low, g / a)
+            elif g < 0.0:
+                high = -1.0
+        elif bi > 0.0:
+            inv = 1.0 / bi
+            pu[nu] = a * inv
+            qu[nu] = g * inv
+            nu += 1
+        else:
+            inv = -1.0 / bi
+            pl[nl] = a * inv
+            ql[nl] = g * inv
+            nl += 1
+    for i in range(nu):
+        p1 = pu[i]
+        q1 = qu[i]
+        for j in range(nl):
+            kappa = p1 + pl[j]
+            rho = q1 + ql[j]
+            if kappa > 0.0:
+                if rho < high * kappa:
+                    high = rho / kappa
+            elif kappa < 0.0:
+                if rho < low * kappa:
+                    low = rho / kappa
+            elif rho < 0.0:
+                high = -1.0
+    return low, high
+
+
+@njit(cache=True)
+def _pure_bound(al, be, cs, ga, which):
+    """Upper bound on v (which = 0) or v' (which = 1) from constraints on that variable alone."""
+    ub = np.inf
+    for i in range(al.size):
+        coef = al[i] if which == 0 else be[i]
+        other = be[i] if which == 0 else al[i]
+        if other == 0.0 and cs[i] == 0.0 and coef > 0.0:
+            ub = min(ub, ga[i] / coef)
+    return ub
+
+
+@njit(cache=True)
+def _nonempty(al, be, cs, ga, end, x, which):
+    if which == 0:
+        lo, hi = forward_range(al, be, cs, ga, end, x, 0.0, np.inf)
+        # constraints on v alone are not seen by forward_range: check them here
+        sx = np.sqrt(max(x, 0.0))
+        for i in range(al.size):
+            if be[i] == 0.0 and not (cs[i] != 0.0 and end[i] == 1):
+                g = al[i] * x + cs[i] * sx
+                if g > ga[i] + _tol(g, ga[i]):
+                    return False
+    else:
+        lo, hi = reverse_range(al, be, cs, ga, end, x, 0.0, np.inf)
+    return lo <= hi + _tol(lo, hi)
+
+
+@njit(cache=True)
+def sqrt_projection(al, be, cs, ga, end, which):
+    """Projection onto v (which = 0) or v' (which = 1) of an interval with sqrt terms.
+
+    A geometric scan down from the bound of the constraints on that variable alone finds
+    admissible points; bisection on the exact one-step maps then locates the ends of the
+    admissible interval to machine precision.
+    """
+    ub = _pure_bound(al, be, cs, ga, which)
+    if not ub < np.inf:
+        ub = 1e12
+    n_scan = 64
+    best_hi = -1
+    best_lo = -1
+    for j in range(n_scan + 1):
+        x = 0.0 if j == n_scan else ub * 0.5**j
+        if _nonempty(al, be, cs, ga, end, x, which):
+            if best_hi < 0:
+                best_hi = j
+            best_lo = j
+    if best_hi < 0:
+        return 1.0, -1.0
+    x_hi = 0.0 if best_hi == n_scan else ub * 0.5**best_hi
+    if best_hi > 0:
+        lo, hi = x_hi, ub * 0.5 ** (best_hi - 1)
+        for _ in range(200):
+            mid = 0.5 * (lo + hi)
+            if mid <= lo or mid >= hi:
+                break
+            if _nonempty(al, be, cs, ga, end, mid, which):
+                lo = mid
+            else:
+                hi = mid
+        x_hi = lo
+    if best_lo == n_scan:
+        x_lo = 0.0
+    else:
+        lo = 0.0 if best_lo == n_scan - 1 else ub * 0.5 ** (best_lo + 1)
+        hi = ub * 0.5**best_lo
+        for _ in range(200):
+            mid = 0.5 * (lo + hi)
+            if mid <= lo or mid >= hi:
+                break
+            if _nonempty(al, be, cs, ga, end, mid, which):
+                hi = mid
+            else:
+                lo = mid
+        x_lo = hi
+    return x_lo, x_hi
+
+
+@njit(cache=True)
+def stage_projections(al, be, cs, ga, end, has_sqrt, pu, qu, pl, ql):
+    """(plo, phi, qlo, qhi): projections of one interval onto v and (sqrt case) onto v'."""
+    if has_sqrt:
+        plo, phi = sqrt_projection(al, be, cs, ga, end, 0)
+        qlo, qhi = sqrt_projection(al, be, cs, ga, end, 1)
+        return plo, phi, qlo, qhi
+    plo, phi = linear_projection(al, be, ga, pu, qu, pl, ql)
+    return plo, phi, 0.0, np.inf
+
+
+@njit(cache=True)
+def stage_backward(al, be, cs, ga, end, has_sqrt, qlo, qhi, plo, phi, lo_n, hi_n, capk,
+                   pu, qu, pl, ql):
+    """K_k = [lo, hi] from K_k+1 = [lo_n, hi_n] on one interval; (lo, hi, ok).
+
+    Linear interval (exact): the pairs of every constraint with the bounds of K_k+1 and the
+    constraints on v alone give bounds lo <= v <= hi that every admissible v meets; where the
+    one-step map admits a v' in K_k+1 at hi (at lo) that bound is attained, otherwise the
+    remaining pairs of the Fourier-Motzkin elimination (:func:`linear_projection`) are added.
+    Interval with sqrt terms: P_k is a lattice (see :mod:`contourfeed.topp.solver`), so the
+    largest v is the largest v before the largest admissible v' in K_k+1 (and likewise for the
+    smallest), with the precomputed projections [plo, phi] onto v and [qlo, qhi] onto v'.
+    """
+    if has_sqrt:
+        top = min(hi_n, qhi)
+        bottom = max(lo_n, qlo)
+        if bottom > top + _tol(bottom, top):
+            return 0.0, 0.0, False
+        bottom = min(bottom, top)
+        _, hi = reverse_range(al, be, cs, ga, end, top, plo, phi)
+        lo, _ = reverse_range(al, be, cs, ga, end, bottom, plo, phi)
+    else:
+        lo = 0.0
+        hi = capk
+        for i in range(al.size):
+            b = be[i]
+            g = ga[i]
+            if not g < np.inf:
+                continue
+            if b > 0.0:
+                rhs = g - b * lo_n
+            elif b < 0.0:
+                rhs = g - b * hi_n
+            else:
+                rhs = g
+            a = al[i]
+            if a > 0.0:
+                if rhs < hi * a:
+                    hi = rhs / a
+            elif a < 0.0:
+                if rhs < lo * a:
+                    lo = rhs / a
+            elif rhs < -_tol(g, b * hi_n if b < 0.0 else b * lo_n):
+                return 0.0, 0.0, False
+        if lo > hi + _tol(lo, hi):
+            return 0.0, 0.0, False
+        full = False
+        x_lo, x_hi = forward_range(al, be, cs, ga, end, hi, lo_n, hi_n)
+        if x_lo > x_hi + _tol(x_lo, x_hi):
+            full = True
+        else:
+            x_lo, x_hi = forward_range(al, be, cs, ga, end, lo, lo_n, hi_n)
+            if x_lo > x_hi + _tol(x_lo, x_hi):
+                full = True
+        if full:
+            p_lo, p_hi = linear_projection(al, be, ga, pu, qu, pl, ql)
+            lo = max(lo, p_lo)
+            hi = min(hi, p_hi)
+    hi = min(hi, capk)
+    lo = max(lo, 0.0)
+    if lo > hi + _tol(lo, hi):
+        return 0.0, 0.0, False
+    return min(lo, hi), hi, True
+
+
+@njit(cache=True)
+def _scratch(layout):  # noqa: D401 - eight work arrays of one stage
+    m = 2 * layout[0].size + 4
+    return (np.empty(m), np.empty(m), np.empty(m), np.empty(m),
+            np.empty(m), np.empty(m), np.empty(m), np.empty(m))
+
+
+@njit(cache=True)
+def _relax(al, be, cs, ga):
+    """Relax the non-lattice constraints (alpha, beta > 0) of a stage to lattice ones.
+
+    For v, v' >= 0, ``alpha v + beta v' <= gamma`` implies the box ``v <= gamma / alpha``,
+    ``v' <= gamma / beta``: the constraint is replaced by the box (folded into the bounds in
+    the last columns, see :func:`fill_stage`).
+    """
+    m = al.size
+    for i in range(m - 4):
+        if al[i] > 0.0 and be[i] > 0.0 and cs[i] == 0.0 and ga[i] < np.inf:
+            ga[m - 3] = min(ga[m - 3], ga[i] / al[i])
+            ga[m - 1] = min(ga[m - 1], ga[i] / be[i])
+            al[i] = 0.0
+            be[i] = 0.0
+            ga[i] = np.inf
+
+
+@njit(cache=True)
+def _is_defect(al, be, ga):
+    for i in range(al.size):
+        if al[i] > 0.0 and be[i] > 0.0 and ga[i] < np.inf:
+            return True
+    return False
+
+
+@njit(cache=True)
+def backward_pass(rows, layout, delta, cap, v_end, relax=False):
+    """Controllable sets K_k = [klo_k, khi_k]: speeds from which the end can be reached.
+
+    K_N = {v_end}; K_k is the projection onto v of P_k with v' restricted to K_k+1 and v to
+    v <= cap_k (:func:`stage_backward`).  With ``relax`` the non-lattice constraints are
+    dropped (a relaxation whose greedy profile bounds the optimum from above in speed).
+
+    Returns
+    -------
+    klo, khi : ndarray, shape (N + 1,)
+    stage : ndarray, shape (N, 4)
+        For intervals with sqrt terms: qlo, qhi, plo, phi (projections onto v' and v).
+    flags : ndarray of int8, shape (N,)
+        Bit 1: the interval has sqrt terms; bit 2: a non-lattice constraint (alpha, beta > 0).
+    code : int
+        OK, END_CAP (v_end > cap_N) or EMPTY_CONTROLLABLE.
+    where : int
+        Grid index of the failure (-1 if none).
+    """
+    n = delta.size
+    end = layout[2]
+    klo = np.zeros(n + 1)
+    khi = np.zeros(n + 1)
+    stage = np.zeros((n, 4))
+    flags = np.zeros(n, np.int8)
+    if v_end > cap[n] + _tol(v_end, cap[n]):
+        return klo, khi, stage, flags, END_CAP, n
+    klo[n] = v_end
+    khi[n] = v_end
+    al, be, cs, ga, pu, qu, pl, ql = _scratch(layout)
+    for k in range(n - 1, -1, -1):
+        sq = fill_stage(rows, layout, delta, k, al, be, cs, ga)
+        flags[k] = (1 if sq else 0) + (2 if (not sq and _is_defect(al, be, ga)) else 0)
+        if relax and not sq:
+            _relax(al, be, cs, ga)
+        if sq:
+            plo, phi, qlo, qhi = stage_projections(al, be, cs, ga, end, sq, pu, qu, pl, ql)
+            stage[k, 0], stage[k, 1], stage[k, 2], stage[k, 3] = qlo, qhi, plo, phi
+        st = stage[k]
+        lo, hi, ok = stage_backward(al, be, cs, ga, end, sq, st[0], st[1], st[2], st[3],
+                                    klo[k + 1], khi[k + 1], cap[k], pu, qu, pl, ql)
+        if not ok:
+            return klo, khi, stage, flags, EMPTY_CONTROLLABLE, k
+        klo[k] = lo
+        khi[k] = hi
+    return klo, khi, stage, flags, OK, -1
+
+
+@njit(cache=True)
+def _forward_value(lo, hi, lo_n, hi_n):
+    # lo > hi only by rounding here (v_k is in K_k): keep the value inside K_k+1
+    if lo <= hi:
+        return max(min(hi, hi_n), lo_n)
+    return min(max(lo, lo_n), hi_n)
+
+
+@njit(cache=True)
+def forward_pass(rows, layout, delta, klo, khi, v_start, relax=False):
+    """Greedy forward pass: v_k+1 = the largest admissible v' after v_k inside K_k+1.
+
+    Returns
+    -------
+    v : ndarray, shape (N + 1,)
+    code : int
+        OK or START_NOT_CONTROLLABLE.
+    """
+    n = delta.size
+    end = layout[2]
+    v = np.zeros(n + 1)
+    if v_start > khi[0] + _tol(v_start, khi[0]) or v_start < klo[0] - _tol(v_start, klo[0]):
+        return v, START_NOT_CONTROLLABLE
+    v[0] = v_start
+    al, be, cs, ga, _, _, _, _ = _scratch(layout)
+    for k in range(n):
+        sq = fill_stage(rows, layout, delta, k, al, be, cs, ga)
+        if relax and not sq:
+            _relax(al, be, cs, ga)
+        lo, hi = forward_range(al, be, cs, ga, end, v[k], klo[k + 1], khi[k + 1])
+        v[k + 1] = _forward_value(lo, hi, klo[k + 1], khi[k + 1])
+    return v, OK
+
+
+@njit(cache=True)
+def window_trial(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, k_low, cap_low,
+                 cap_high, wlo, whi, wv, commit):
+    """Change in duration when the caps at grid points k_low, k_low + 1 become cap_low, cap_high.
+
+    The base (klo, khi, v) solves the problem with the caps ``cap`` (read elsewhere only).
+    K_j changes only for j <= k_low + 1; going backward it is recomputed until it holds the
+    base v_j again (before that, the base profile stays inside the new sets, so the new
+    greedy profile is the base one); v changes only from there until it agrees with the base
+    again going forward.  K_j below the window are not updated by ``commit`` (they may be
+    larger than the new ones; the caller recomputes the final profile with full passes).
+    Only that window is recomputed (scratch arrays wlo, whi, wv of length N + 1).  With
+    ``commit`` the window is written into klo, khi, v.
+
+    Returns
+    -------
+    change : float
+        New duration minus base duration (s); +inf if the new caps make it infeasible.
+    """
+    n = delta.size
+    end = layout[2]
+    al, be, cs, ga, pu, qu, pl, ql = _scratch(layout)
+    k_high = k_low + 1
+    if k_high == n:
+        if cap_high < klo[n] - _tol(cap_high, klo[n]):
+            return np.inf
+        wlo[n] = klo[n]
+        whi[n] = klo[n]  # K_N = {v_end}
+    else:
+        fill_stage(rows, layout, delta, k_high, al, be, cs, ga)
+        st = stage[k_high]
+        lo, hi, ok = stage_backward(al, be, cs, ga, end, flags[k_high] & 1 == 1, st[0], st[1],
+                                    st[2], st[3], klo[k_high + 1], khi[k_high + 1], cap_high,
+                                    pu, qu, pl, ql)
+        if not ok:
+            return np.inf
+        wlo[k_high] = lo
+        whi[k_high] = hi
+    j_stop = -1
+    j = k_low
+    while j >= 0:
+        capj = cap_low if j == k_low else cap[j]
+        fill_stage(rows, layout, delta, j, al, be, cs, ga)
+        st = stage[j]
+        lo, hi, ok = stage_backward(al, be, cs, ga, end, flags[j] & 1 == 1, st[0], st[1], st[2],
+                                    st[3], wlo[j + 1], whi[j + 1], capj, pu, qu, pl, ql)
+        if not ok:
+            return np.inf
+        wlo[j] = lo
+        whi[j] = hi
+        # the base profile up to j stays inside the new sets (they are the pre-images of the
+        # new K_j, which holds v_j), so the new greedy profile equals it up to j
+        if j < k_low and lo <= v[j] <= hi:
+            j_stop = j
+            break
+        j -= 1
+    if j_stop < 0:
+        if v_start > whi[0] + _tol(v_start, whi[0]) or v_start < wlo[0] - _tol(v_start, wlo[0]):
+            return np.inf
+        j_stop = 0
+    change = 0.0
+    wv[j_stop] = v[j_stop]
+    k_last = n
+    for k in range(j_stop, n):
+        if k + 1 <= k_high:
+            lo_n, hi_n = wlo[k + 1], whi[k + 1]
+        else:
+            lo_n, hi_n = klo[k + 1], khi[k + 1]
+        fill_stage(rows, layout, delta, k, al, be, cs, ga)
+        lo, hi = forward_range(al, be, cs, ga, end, wv[k], lo_n, hi_n)
+        x = _forward_value(lo, hi, lo_n, hi_n)
+        wv[k + 1] = x
+        s_new = np.sqrt(max(wv[k], 0.0)) + np.sqrt(max(x, 0.0))
+        s_old = np.sqrt(max(v[k], 0.0)) + np.sqrt(max(v[k + 1], 0.0))
+        if s_new <= 0.0:
+            return np.inf
+        change += 2.0 * delta[k] / s_new - (2.0 * delta[k] / s_old if s_old > 0.0 else np.inf)
+        if k + 1 > k_high and abs(x - v[k + 1]) <= MERGE_TOL * x:
+            k_last = k + 1
+            break
+    if commit:
+        for j in range(j_stop + 1, k_high + 1):
+            klo[j] = wlo[j]
+            khi[j] = whi[j]
+        for j in range(j_stop + 1, k_last + 1):
+            v[j] = wv[j]
+    return change
+
+
+@njit(cache=True)
+def build_half_planes(rows, layout, delta):
+    """All intervals' constraints as arrays (N, 2 K + 4), plus has_sqrt (N,) (diagnostics)."""
+    n = delta.size
+    m = 2 * layout[0].size + 4
+    al = np.zeros((n, m))
+    be = np.zeros((n, m))
+    cs = np.zeros((n, m))
+    ga = np.zeros((n, m))
+    sq = np.zeros(n, np.bool_)
+    for k in range(n):
+        sq[k] = fill_stage(rows, layout, delta, k, al[k], be[k], cs[k], ga[k])
+    return al, be, cs, ga, sq
+
+
+@njit(cache=True)
+def all_projections(al, be, cs, ga, end, has_sqrt):
+    """Projections onto v of every interval, (plo, phi) of shape (N,) (diagnostics)."""
+    n, m = al.shape
+    plo = np.zeros(n)
+    phi = np.zeros(n)
+    pu, qu, pl, ql = np.empty(m), np.empty(m), np.empty(m), np.empty(m)
+    for k in range(n):
+        a, b, c, d = stage_projections(al[k], be[k], cs[k], ga[k], end, has_sqrt[k], pu, qu, pl, ql)
+        plo[k] = a
+        phi[k] = b
+    return plo, phi
+
+
+@njit(cache=True)
+def step_one_curves(a, b, c, d, lower, upper):
+    """Boundary feed and maximum-velocity curve at both ends of every interval, (N, 2) each.
+
+    Each row side is ``A u + B w^2 + C w + E <= 0`` in u = sdd and w = sd.  The boundary feed
+    takes u = 0: every side is a quadratic in w.  The maximum-velocity curve eliminates u
+    between every pair of sides with opposite signs of A (Fourier-Motzkin), which leaves
+    quadratics in w again; sides with A = 0 are such already.  The admissible w of each
+    quadratic form an interval (the upper piece where there are two, see :func:`quad_clip`);
+    the curve is the top of their intersection, 0 where it is empty.
+    """
+    n, _, r = a.shape
+    bf = np.zeros((n, 2))
+    mvc = np.zeros((n, 2))
+    m = 2 * r
+    sa = np.empty(m)
+    sb = np.empty(m)
+    sc = np.empty(m)
+    se = np.empty(m)
+    for k in range(n):
+        for e in range(2):
+            cnt = 0
+            for j in range(r):
+                up = upper[k, e, j]
+                lo = lower[k, e, j]
+                if up < np.inf:
+                    sa[cnt], sb[cnt], sc[cnt], se[cnt] = a[k, e, j], b[k, e, j], c[k, e, j], d[k, e, j] - up
+                    cnt += 1
+                if lo > -np.inf:
+                    sa[cnt], sb[cnt], sc[cnt], se[cnt] = -a[k, e, j], -b[k, e, j], -c[k, e, j], lo - d[k, e, j]
+                    cnt += 1
+            lo0, hi0 = 0.0, np.inf
+            lo1, hi1 = 0.0, np.inf
+            for i in range(cnt):
+                lo0, hi0 = quad_clip(lo0, hi0, sb[i], sc[i], -se[i])
+                ai = sa[i]
+                if ai == 0.0:
+                    lo1, hi1 = quad_clip(lo1, hi1, sb[i], sc[i], -se[i])
+                    continue
+                if ai < 0.0:
+                    continue
+                for jj in range(cnt):
+                    aj = sa[jj]
+                    if aj >= 0.0:
+                        continue
+                    qa = sb[i] / ai + sb[jj] / -aj
+                    qb = sc[i] / ai + sc[jj] / -aj
+                    qc = se[i] / ai + se[jj] / -aj
+                    lo1, hi1 = quad_clip(lo1, hi1, qa, qb, -qc)
+            # quad_clip works in x = w^2
+            bf[k, e] = np.sqrt(hi0) if lo0 <= hi0 else 0.0
+            mvc[k, e] = np.sqrt(hi1) if lo1 <= hi1 else 0.0
+    return bf, mvc
+
+
+@njit(cache=True)
+def tightest_rows(a, b, c, d, lower, upper, u, v):
+    """Per grid point the row with the least relative slack and that slack, shapes (N + 1,).
+
+    Slack is scaled like :meth:`ConstraintRows.violation`; both ends touching a point count.
+    """
+    n, _, r = a.shape
+    best = np.full(n + 1, np.inf)
+    idx = np.full(n + 1, -1)
+    for k in range(n):
+        for e in range(2):
+            x = v[k + e]
+            sx = np.sqrt(max(x, 0.0))
+            for j in range(r):
+                t1 = a[k, e, j] * u[k]
+                t2 = b[k, e, j] * x
+                t3 = c[k, e, j] * sx
+                val = t1 + t2 + t3 + d[k, e, j]
+                scale = abs(t1) + abs(t2) + abs(t3) + abs(d[k, e, j])
+                up = upper[k, e, j]
+                lo = lower[k, e, j]
+                slack = np.inf
+                if up < np.inf:
+                    slack = (up - val) / max(scale + abs(up) + (abs(lo) if lo > -np.inf else 0.0), 1e-300)
+                if lo > -np.inf:
+                    slack = min(slack, (val - lo) / max(scale + abs(lo) + (abs(up) if up < np.inf else 0.0), 1e-300))
+                if slack < best[k + e]:
+                    best[k + e] = slack
+                    idx[k + e] = j
+    return idx, best
+
+
+
+
+@njit(cache=True)
+def fold_bounds(b, d, lower, upper, fold_e, fold_r):
+    """Bounds vlo, vhi, wlo, whi (N, 4) on v and v' from the rows ``b x + d`` with a = c = 0.
+
+    Elementwise over intervals; compiled because the rows are gathered with strides.  An
+    impossible row (b = 0, d outside [lower, upper]) gives vhi = -1 (empty).
+    """
+    n = b.shape[0]
+    out = np.empty((n, 4))
+    for k in range(n):
+        vlo = 0.0
+        vhi = np.inf
+        wlo = 0.0
+        whi = np.inf
+        for j in range(fold_e.size):
+            e = fold_e[j]
+            r = fold_r[j]
+            coef = b[k, e, r]
+            up = upper[k, e, r] - d[k, e, r]
+            lo = lower[k, e, r] - d[k, e, r]
+            if coef > 0.0:
+                x_hi, x_lo = up / coef, lo / coef
+            elif coef < 0.0:
+                x_hi, x_lo = lo / coef, up / coef
+            else:
+                x_hi, x_lo = np.inf, -np.inf
+                if up < 0.0 or lo > 0.0:
+                    x_hi = -1.0
+            if e == 0:
+                vhi = min(vhi, x_hi)
+                vlo = max(vlo, x_lo)
+            else:
+                whi = min(whi, x_hi)
+                wlo = max(wlo, x_lo)
+        out[k, 0] = vlo
+        out[k, 1] = vhi
+        out[k, 2] = wlo
+        out[k, 3] = whi
+    return out
+
+
+@njit(cache=True)
+def tight_defects(rows, layout, delta, flags, v, rel):
+    """Non-lattice constraints (alpha, beta > 0) tight (or violated) in v: k, (alpha, beta, gamma).
+
+    A constraint counts when alpha v_k + beta v_k+1 >= gamma - rel * scale; rel < 0 lists the
+    violated ones only.
+    """
+    n = delta.size
+    al, be, cs, ga, _, _, _, _ = _scratch(layout)
+    count = 0
+    out_k = np.zeros(16, np.int64)
+    out = np.zeros((16, 3))
+    for k in range(n):
+        if flags[k] & 2 == 0:
+            continue
+        fill_stage(rows, layout, delta, k, al, be, cs, ga)
+        for i in range(al.size):
+            if al[i] > 0.0 and be[i] > 0.0 and ga[i] < np.inf:
+                lhs = al[i] * v[k] + be[i] * v[k + 1]
+                scale = abs(al[i] * v[k]) + abs(be[i] * v[k + 1]) + abs(ga[i])
+                if lhs >= ga[i] - rel * scale:
+                    if count == out_k.size:
+                        out_k = np.concatenate((out_k, np.zeros(count, np.int64)))
+                        out = np.concatenate((out, np.zeros((count, 3))))
+                    out_k[count] = k
+                    out[count, 0] = al[i]
+                    out[count, 1] = be[i]
+                    out[count, 2] = ga[i]
+                    count += 1
+    return out_k[:count], out[:count]
