@@ -7,9 +7,24 @@ import shutil
 from pathlib import Path
 
 import pytest
+from hypothesis import HealthCheck, settings
 
 REPO = Path(__file__).resolve().parents[1]
 LINUXCNC_NCFILES = Path("/usr/share/linuxcnc/ncfiles")
+
+# Property tests are reproducible: the same examples on every run (derandomize), no example
+# database, no per-example deadline on a loaded machine, and a failure prints its blob to replay
+# it with @reproduce_failure. HYPOTHESIS_PROFILE=dev draws fresh random examples instead.
+settings.register_profile(
+    "ci",
+    derandomize=True,
+    database=None,
+    deadline=None,
+    print_blob=True,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+)
+settings.register_profile("dev", parent=settings.get_profile("ci"), derandomize=False)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 
 def in_ci() -> bool:

@@ -264,10 +264,18 @@ class ValueReader:
                 right = values.pop()
                 values[-1] = apply_operator(top, values[-1], right, top_index)
             if op == "]":
-                return values[0], cur
+                result = values[0]
+                if not math.isfinite(result):
+                    raise ExpressionError(non_finite_message(result), pos)
+                return result, cur
             ops.append((op, op_index))
             value, cur = self.real(text, cur, depth)
             values.append(value)
+
+
+def non_finite_message(value: float) -> str:
+    """LinuxCNC's message for a bracketed expression whose result is not finite."""
+    return "Calculation resulted in 'not a number'" if math.isnan(value) else "Calculation resulted in 'infinity'"
 
 
 def read_name(text: str, pos: int) -> tuple[str, int]:

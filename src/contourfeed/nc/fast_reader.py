@@ -186,6 +186,8 @@ class FastReader:
                 right = values.pop()
                 values[-1] = apply_operator(ops.pop(), values[-1], right, 0)
             if op == "]":
+                if not math.isfinite(values[0]):
+                    raise _Fallback  # the reference reader reports it with the column
                 return values[0], i
             ops.append(op)
             value, i = self._value(tokens, i, depth)
@@ -257,6 +259,7 @@ class _Compiler:
         ops: list[str] = []
         thunk, i = self.value(i + 1, depth)
         values.append(thunk)
+        ops_seen = False
         while True:
             op = tokens[i]
             i += 1
@@ -267,10 +270,24 @@ class _Compiler:
                 right = values.pop()
                 values[-1] = _binary(ops.pop(), values[-1], right)
             if op == "]":
-                return values[0], i
+                # a bracket with operators may overflow (LinuxCNC rejects a non-finite result)
+                return (_finite(values[0]) if ops_seen else values[0]), i
             ops.append(op)
+            ops_seen = True
             thunk, i = self.value(i, depth)
             values.append(thunk)
+
+
+def _finite(inner):  # noqa: ANN001, ANN202
+    """A closure that raises (so the reference reader reports it) where ``inner`` is not finite."""
+
+    def checked() -> float:
+        value = inner()
+        if value - value != 0.0:  # inf - inf and nan - nan are nan
+            raise _Fallback
+        return value
+
+    return checked
 
 
 def _binary(op: str, left, right):  # noqa: ANN001, ANN202

@@ -18,6 +18,7 @@ naming the line and pointing to ``--frontend rs274``.
 from __future__ import annotations
 
 import gc
+from itertools import chain
 import math
 import re
 from collections.abc import Mapping, Sequence
@@ -382,7 +383,30 @@ class Interpreter:
                 index += 1
             if self.ended:
                 break
+        self._check_finite()
         return Program(self.main_source.filename, tuple(self.items))
+
+    def _check_finite(self) -> None:
+        """Reject a motion whose coordinates overflowed (huge G91 steps, offsets, polar moves).
+
+        Values read from the program are finite (a bracket that overflows is an error), but
+        sums of them can still reach infinity; LinuxCNC would pass that on to the motion
+        planner. One summing pass finds whether any value is not finite (a few % of the run
+        time); only then the motions are searched for the first one.
+        """
+        motions = [item for item in self.items if item.__class__ is Motion]
+        total = sum(chain.from_iterable(m.end for m in motions)) + sum(m.feed or 0.0 for m in motions)
+        total += sum(chain.from_iterable(m.center for m in motions if m.center is not None))
+        if total - total == 0.0:
+            return
+        for motion in motions:
+            values = (*motion.end, motion.feed or 0.0, *(motion.center or ()))
+            if not all(map(math.isfinite, values)):
+                raise NCError(
+                    "Coordinate or feed out of range (not finite after offsets and incremental moves): "
+                    f"end {motion.end}, feed {motion.feed}",
+                    location=SourceLocation(self.main_source.filename, motion.line, 1),
+                )
 
     def _general(self, text: str, comments: tuple[str, ...]) -> None:
         """Read and execute one block with the full reader (any words, expressions)."""
