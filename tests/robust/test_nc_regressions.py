@@ -44,3 +44,29 @@ def test_large_finite_values_stay_accepted() -> None:
     program = interpret("G1 X[10**300] F1\nG1 X[10**200*10**100*0.5] F1\nM2\n")
     assert [m.end[0] for m in program.motions] == [1e300, 0.5e300]
     assert all(math.isfinite(v) for m in program.motions for v in m.end)
+
+
+@pytest.mark.parametrize("character", ["\r", "\x0b", "\x0c", "\x1c", "\x1d", "\x1e", "\x85", "\u2028", "\u2029"])
+def test_text_and_file_count_lines_alike(character: str, tmp_path) -> None:  # noqa: ANN001
+    # Text was split with str.splitlines (which also breaks at these characters), a file at
+    # "\n" only: the same program reported different lines. rs274 says "Bad character" on line 1.
+    from contourfeed.nc import interpret_file
+
+    text = f"G1 X1 F1{character}G1 X[\nM2\n"
+    path = tmp_path / "p.ngc"
+    path.write_bytes(text.encode("utf-8"))
+    with pytest.raises(NCError) as from_text:
+        interpret(text, filename="p.ngc")
+    with pytest.raises(NCError) as from_file:
+        interpret_file(path, filename="p.ngc")
+    assert from_text.value.format() == from_file.value.format()
+    assert from_text.value.location.line == 1
+    assert "Bad character" in from_text.value.message
+
+
+def test_zero_radius_within_tolerance_is_an_error_not_a_division() -> None:
+    # The end point is within LinuxCNC's radius tolerance of the start, so "radius too small"
+    # does not apply; rs274 then prints a NaN centre. Found by the text/file agreement fuzz.
+    with pytest.raises(NCError, match="R0") as caught:
+        interpret("G21 G90 G17 F1000\nG2 X0.000100 R0.000000\nM2\n")
+    assert caught.value.location.line == 2

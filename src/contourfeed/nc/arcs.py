@@ -117,6 +117,9 @@ def center_from_radius(
     tolerance = RADIUS_TOLERANCE_INCH if inch else RADIUS_TOLERANCE_MM
     if half_length - abs_radius > tolerance:
         raise ArcError("Arc radius too small to reach end point")
+    if abs_radius == 0.0:
+        # within the tolerance of a point-like arc, but the centre is undefined (rs274: NaN)
+        raise ArcError("Arc radius R0 with distinct end points: the arc centre is undefined")
     if half_length / abs_radius > 1.0 - TINY:
         half_length = abs_radius  # allow a small error for a semicircle
     angle = math.atan2(end[1] - current[1], end[0] - current[0])

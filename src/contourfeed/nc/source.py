@@ -54,7 +54,12 @@ class LineSource:
 
     @classmethod
     def from_text(cls, text: str, filename: str | None = None) -> "LineSource":
-        return cls(iter(text.splitlines()), filename or "<input>")
+        # Lines end at "\n" only, as when the same text is read from a file (and by LinuxCNC):
+        # str.splitlines would also split at \r, \f, \x1c.. and U+2028 and shift line numbers.
+        lines = text.split("\n")
+        if lines[-1] == "":
+            lines.pop()
+        return cls(iter(lines), filename or "<input>")
 
     def location(self, index: int, col: int | None = 1) -> SourceLocation:
         return SourceLocation(self.filename, index + 1, col)
