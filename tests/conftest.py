@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import shutil
+import warnings
 from pathlib import Path
 
 import pytest
@@ -25,6 +26,17 @@ settings.register_profile(
 )
 settings.register_profile("dev", parent=settings.get_profile("ci"), derandomize=False)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
+
+# Hypothesis' pytest plugin imports its patch writer when a property fails; that import warns
+# (libcst uses the deprecated mypy_extensions.TypedDict), which with warnings as errors turns
+# every property failure into an INTERNALERROR without the falsifying example. Import it once
+# here, outside the tests, with that one warning silenced.
+with warnings.catch_warnings():
+    warnings.filterwarnings("ignore", message="mypy_extensions.TypedDict is deprecated", category=DeprecationWarning)
+    try:
+        import hypothesis.extra._patching  # noqa: F401
+    except ImportError:  # libcst not installed: the plugin then skips the patch
+        pass
 
 
 def in_ci() -> bool:

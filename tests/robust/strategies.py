@@ -9,6 +9,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
 from hypothesis import strategies as st
 
 # ----------------------------------------------------------------------------- token soup
@@ -154,3 +156,50 @@ def mutated(draw: st.DrawFn, programs: list[tuple[str, str]]) -> tuple[str, str]
                     p = digits[draw(st.integers(0, len(digits) - 1))]
                     lines[i] = line[:p] + draw(numbers) + line[p + 1 :]
     return name, "\n".join(lines)
+
+
+# ----------------------------------------------------------------------------- valid contours
+@st.composite
+def contour_programs(draw: st.DrawFn, max_blocks: int = 12, size_mm: float = 100.0) -> str:
+    """A program LinuxCNC accepts: a contour of lines and exact XY arcs (end on the circle),
+    helices, short and collinear moves, with random path control, units and feeds."""
+    x = y = z = 0.0
+    unit = draw(st.sampled_from(["G21", "G21", "G20"]))
+    scale = 1.0 if unit == "G21" else 1.0 / 25.4
+    control = draw(st.sampled_from(["G61", "G61.1", "G64", "G64 P0.01", "G64 P0.05 Q0.01", "G64 P0.5", "G64 P0"]))
+    feed = draw(st.sampled_from([10.0, 300.0, 1000.0, 6000.0])) * scale
+    lines = [f"{unit} G90 G17 {control} F{feed:.4f}"]
+    length = st.floats(-size_mm, size_mm, allow_nan=False).map(lambda v: v * scale)
+    for _ in range(draw(st.integers(1, max_blocks))):
+        kind = draw(st.sampled_from(["G1", "G1", "G1", "G0", "G2", "G3", "tiny", "collinear"]))
+        if kind in ("G1", "G0"):
+            x, y = draw(length), draw(length)
+            if draw(st.integers(0, 3)) == 0:
+                z = draw(length) / 10.0
+            lines.append(f"{kind} X{x:.6f} Y{y:.6f} Z{z:.6f}")
+        elif kind == "tiny":
+            x += draw(st.sampled_from([1e-6, 1e-4, 1e-3])) * scale
+            lines.append(f"G1 X{x:.6f}")
+        elif kind == "collinear":
+            x, y = 1.5 * x + 0.1 * scale, 1.5 * y
+            lines.append(f"G1 X{x:.6f} Y{y:.6f}")
+        else:
+            i, j = draw(length) / 4.0, draw(length) / 4.0
+            radius = float(np.hypot(i, j))
+            if radius < 1e-3 * scale:
+                continue
+            cx, cy = x + i, y + j
+            angle = draw(st.floats(-np.pi, np.pi))
+            x, y = cx + radius * np.cos(angle), cy + radius * np.sin(angle)
+            words = f"{kind} X{x:.6f} Y{y:.6f} I{i:.6f} J{j:.6f}"
+            if draw(st.integers(0, 3)) == 0:
+                z += draw(length) / 20.0
+                words += f" Z{z:.6f}"
+            if draw(st.integers(0, 5)) == 0:
+                words += f" P{draw(st.integers(2, 3))}"
+            lines.append(words)
+        if draw(st.integers(0, 6)) == 0:
+            feed = draw(st.sampled_from([5.0, 500.0, 3000.0])) * scale
+            lines.append(f"F{feed:.4f}")
+    lines.append("M2")
+    return "\n".join(lines) + "\n"
