@@ -93,8 +93,9 @@ class Reader:
         if raw is None:
             return None
         if scalar_ok and _is_number(raw):
+            self._numbers(key, raw, (), unit)  # a non-finite scalar is named by its own key
             raw = np.full(shape, float(raw)).tolist()
-        value = self._numbers(key, raw, shape)
+        value = self._numbers(key, raw, shape, unit)
         if sign == "positive" and np.any(value <= 0):
             raise self.error(key, f"must be positive, got {_show(value)}")
         if sign == "nonnegative" and np.any(value < 0):
@@ -109,16 +110,20 @@ class Reader:
             return default
         return float(self.array(key, (), unit, meaning, sign=sign))  # type: ignore[arg-type]
 
-    def _numbers(self, key: str, raw: Any, shape: tuple[int, ...]) -> FloatArray:
+    def _numbers(self, key: str, raw: Any, shape: tuple[int, ...], unit: str = "") -> FloatArray:
+        # values are plain numbers in the schema's (SI) unit, which the message names
+        in_unit = f" in {unit}" if unit else ""
         if not shape:
             if not _is_number(raw):
-                raise self.error(key, f"expected a number, got {type(raw).__name__} {raw!r}")
+                raise self.error(key, f"expected a number{in_unit}, got {type(raw).__name__} {raw!r}")
+            if not np.isfinite(float(raw)):
+                raise self.error(key, f"must be a finite number{in_unit}, got {raw!r}")
             return np.array(float(raw))
         if not isinstance(raw, list) or len(raw) != shape[0]:
             got = f"{len(raw)} entries" if isinstance(raw, list) else f"{type(raw).__name__} {raw!r}"
             raise self.error(key, f"expected a list of {shape[0]} " +
-                             ("numbers" if len(shape) == 1 else f"lists of {shape[1]} numbers") + f", got {got}")
-        return np.array([self._numbers(f"{key}[{i}]", item, shape[1:]) for i, item in enumerate(raw)])
+                             ("numbers" if len(shape) == 1 else f"lists of {shape[1]} numbers") + f"{in_unit}, got {got}")
+        return np.array([self._numbers(f"{key}[{i}]", item, shape[1:], unit) for i, item in enumerate(raw)])
 
     def check_unused(self) -> None:
         """Reject keys the family does not know (a typo must not pass silently)."""
@@ -321,4 +326,9 @@ def read_platform(reader: Reader, section: str = "platform") -> Any:
                            "inertia about the centre of mass, platform axes")
     if not np.allclose(inertia, inertia.T) or np.any(np.linalg.eigvalsh(0.5 * (inertia + inertia.T)) < 0):
         raise reader.error(f"{section}.inertia", "must be symmetric positive semi-definite")
+    principal = np.linalg.eigvalsh(0.5 * (inertia + inertia.T))
+    if principal[2] > principal[0] + principal[1] + 1e-9 * principal[2]:
+        # no mass distribution has one principal moment above the sum of the other two
+        raise reader.error(f"{section}.inertia", f"principal moments {_show(principal)} kg m^2 break the "
+                                                 "triangle inequality (I3 <= I1 + I2): no rigid body has them")
     return RigidBody(mass, com, inertia)
