@@ -1,0 +1,195 @@
+"""The command line's error model: an anticipated error is one line ``place: error: message``
+on stderr with exit status 2; a bug is a short notice with exit status 3 (the traceback only
+with --debug); a usage error is click's message with exit status 2."""
+
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import contourfeed.nc
+from contourfeed.cli import cli, main
+from tests.conftest import REPO
+
+PLACE = r"[^\n]+:\d+:\d+: error: [^\n]+"
+BUG_NOTICE = "internal error (RuntimeError: injected failure). This is a bug"
+
+
+def run_cli(args: list[str], cwd: Path) -> subprocess.CompletedProcess[str]:
+    """``python -m contourfeed ARGS`` with this worktree's sources."""
+    env = {**os.environ, "PYTHONPATH": str(REPO / "src")}
+    return subprocess.run([sys.executable, "-m", "contourfeed", *args], capture_output=True, text=True,
+                          cwd=cwd, env=env, check=False, timeout=120)
+
+
+@pytest.fixture
+def files(tmp_path: Path) -> dict[str, Path]:
+    made = {
+        "syntax": "G21 F100\nG1 X[1+]\nM2\n",
+        "unsupported": "G21 F100\nG41 D1\nG1 X1\nM2\n",
+        "no_end": "G21 F100\nG1 X1\n",
+        "empty": "",
+        "loop": "#1=0\no1 while [1]\no1 endwhile\nM2\n",
+        "overflow": "G1 X[10**200*10**200] F1\nM2\n",
+        "ok": "G21 F100\nG1 X1\nM2\n",
+    }
+    paths = {}
+    for name, text in made.items():
+        paths[name] = tmp_path / f"{name}.ngc"
+        paths[name].write_text(text)
+    paths["binary"] = tmp_path / "binary.ngc"
+    paths["binary"].write_bytes(b"G1 X1 F1\nG1 X\xff\xfe2\nM2\n")
+    paths["machine"] = tmp_path / "machine.toml"
+    paths["machine"].write_text('[machine]\nkind = "hexaglide"\nname = 3\n')
+    return paths
+
+
+ANTICIPATED = [
+    (["parse", "{syntax}"], rf"{{syntax}}:2:8: error: bad number format"),
+    (["parse", "{unsupported}"], rf"{{unsupported}}:2:1: error: G41 cutter radius compensation is not supported"),
+    (["parse", "{no_end}"], rf"{{no_end}}:2:1: error: File ended with no percent sign or program end"),
+    (["parse", "{empty}"], rf"{{empty}}:1:1: error: empty program"),
+    (["parse", "{binary}"], rf"{{binary}}:2:5: error: invalid UTF-8 byte 0xff"),
+    (["parse", "{loop}"], rf"{{loop}}:2:1: error: o1 while loop ran more than \d+ iterations"),
+    (["parse", "{overflow}"], rf"{{overflow}}:1:5: error: Calculation resulted in 'infinity'"),
+    (["parse", "missing.ngc"], r"error: PROGRAM 'missing.ngc': no such file"),
+    (["machines", "{machine}"], r"{machine}: machine.name: expected a string, got int 3"),
+    (["machines", "no-such-machine"], r"no-such-machine: \(file\): no such machine file, and not a built-in"),
+]
+
+
+def _fill(template: str, files: dict[str, Path]) -> str:
+    return template.format(**{k: str(v) for k, v in files.items()})
+
+
+@pytest.mark.parametrize(("args", "expected"), ANTICIPATED, ids=[" ".join(a) for a, _ in ANTICIPATED])
+def test_anticipated_error_is_one_line_with_status_2(
+    args: list[str], expected: str, files: dict[str, Path], capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    monkeypatch.chdir(files["ok"].parent)
+    status = main([_fill(a, files) for a in args])
+    captured = capsys.readouterr()
+    assert status == 2
+    assert captured.out == ""
+    lines = captured.err.splitlines()
+    assert len(lines) == 1, captured.err
+    pattern = _fill(expected, {k: Path(re.escape(str(v))) for k, v in files.items()})
+    assert re.match(pattern, lines[0]), lines[0]
+    assert "Traceback" not in captured.err
+
+
+def test_every_file_error_has_a_place(files: dict[str, Path], capsys: pytest.CaptureFixture[str]) -> None:
+    for name in ("syntax", "unsupported", "no_end", "empty", "binary", "loop", "overflow"):
+        assert main(["parse", str(files[name])]) == 2
+        assert re.fullmatch(PLACE + "\n", capsys.readouterr().err)
+
+
+def test_subprocess_exit_status_and_stderr(files: dict[str, Path]) -> None:
+    done = run_cli(["parse", str(files["syntax"])], files["ok"].parent)
+    assert done.returncode == 2
+    assert done.stdout == ""
+    assert done.stderr == f"{files['syntax']}:2:8: error: bad number format (conversion failed) parsing ''\n"
+    ok = run_cli(["parse", "--json", str(files["ok"])], files["ok"].parent)
+    assert ok.returncode == 0 and ok.stderr == ""
+    assert ok.stdout.count("\n") == 1 and '"feed": 100.0' in ok.stdout
+
+
+def _inject(monkeypatch: pytest.MonkeyPatch) -> None:
+    def broken(*args: object, **kwargs: object) -> None:
+        raise RuntimeError("injected failure")
+
+    monkeypatch.setattr(contourfeed.nc, "interpret_file", broken)
+
+
+def test_internal_error_is_a_notice_with_status_3(
+    files: dict[str, Path], capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    _inject(monkeypatch)
+    assert main(["parse", str(files["ok"])]) == 3
+    captured = capsys.readouterr()
+    assert BUG_NOTICE in captured.err
+    assert "--debug" in captured.err
+    assert "Traceback" not in captured.err
+    assert len(captured.err.splitlines()) == 1
+
+
+def test_debug_shows_the_traceback(
+    files: dict[str, Path], capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    _inject(monkeypatch)
+    assert main(["--debug", "parse", str(files["ok"])]) == 3
+    err = capsys.readouterr().err
+    assert err.startswith("Traceback (most recent call last):")
+    assert 'raise RuntimeError("injected failure")' in err
+    assert BUG_NOTICE in err.splitlines()[-1]
+
+
+def test_internal_error_status_through_the_interpreter_entry(files: dict[str, Path]) -> None:
+    """As ``python -m contourfeed`` ends: sys.exit(main()) gives the shell status 3."""
+    code = (
+        "import sys, contourfeed.nc as nc\n"
+        "def broken(*a, **k): raise RuntimeError('injected failure')\n"
+        "nc.interpret_file = broken\n"
+        "from contourfeed.cli import main\n"
+        f"sys.exit(main(['parse', {str(files['ok'])!r}]))\n"
+    )
+    env = {**os.environ, "PYTHONPATH": str(REPO / "src")}
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=False, timeout=120)
+    assert done.returncode == 3
+    assert BUG_NOTICE in done.stderr and "Traceback" not in done.stderr
+
+
+def test_keyboard_interrupt_is_status_130(
+    files: dict[str, Path], capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    def interrupted(*args: object, **kwargs: object) -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(contourfeed.nc, "interpret_file", interrupted)
+    assert main(["parse", str(files["ok"])]) == 130
+    assert capsys.readouterr().err == "interrupted\n"
+
+
+USAGE = [
+    (["frobnicate"], "No such command 'frobnicate'"),
+    (["parse"], "Missing argument 'PROGRAM'"),
+    (["parse", "--bogus", "x.ngc"], "No such option: --bogus|No such option '--bogus'"),
+    (["parse", "--frontend", "gcc", "x.ngc"], "Invalid value for '--frontend': 'gcc' is not one of"),
+    (["--no-such-flag"], "No such option: --no-such-flag|No such option '--no-such-flag'"),
+]
+
+
+@pytest.mark.parametrize(("args", "message"), USAGE, ids=[" ".join(a) for a, _ in USAGE])
+def test_usage_error_has_status_2_and_says_what(
+    args: list[str], message: str, capsys: pytest.CaptureFixture[str],
+) -> None:
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert re.search(message, err), err
+    assert "Usage: contourfeed" in err and "--help" in err
+    assert "Traceback" not in err
+
+
+def test_usage_error_through_the_interpreter_entry(tmp_path: Path) -> None:
+    done = run_cli(["parse", "--frontend", "gcc", "x.ngc"], tmp_path)
+    assert done.returncode == 2
+    assert "Error: Invalid value for '--frontend'" in done.stderr
+
+
+def test_a_folder_as_program_is_a_usage_error(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["parse", str(tmp_path)]) == 2
+    assert "is a directory" in capsys.readouterr().err
+
+
+def test_every_command_is_covered_by_an_anticipated_error() -> None:
+    covered = {args[0] for args, _ in ANTICIPATED}
+    assert set(cli.commands) <= covered | set(EXTRA_COMMANDS), set(cli.commands) - covered
+
+
+#: Commands whose anticipated errors are tested in their own stage's test files.
+EXTRA_COMMANDS: tuple[str, ...] = ()
