@@ -249,7 +249,7 @@ def execute(feed: PiecewiseSquaredFeed, period: float = DEFAULT_PERIOD) -> Execu
         durations = pf.part_durations()
         k = int(np.flatnonzero(~np.isfinite(durations))[0])
         raise FeedProfileError(
-            f"the feed is not positive inside part {k} [{breaks[k]!r}, {breaks[k + 1]!r}] m: the interpolator stalls"
+            f"the feed is not positive inside part {k} [{float(breaks[k])!r}, {float(breaks[k + 1])!r}] m: the interpolator stalls"
         )
     capacity = int(estimate / period * 1.05) + pf.n_parts + 16
     while True:
@@ -263,12 +263,12 @@ def execute(feed: PiecewiseSquaredFeed, period: float = DEFAULT_PERIOD) -> Execu
         if status == 1:
             if capacity > 2.5 * (estimate / period) + pf.n_parts + 16:
                 raise FeedProfileError(
-                    f"the interpolator did not reach the end: at s = {s_last!r} m after {duration!r} s, "
-                    f"more than twice the feed's duration {estimate!r} s"
+                    f"the interpolator did not reach the end: at s = {float(s_last)!r} m after {float(duration)!r} s, "
+                    f"more than twice the feed's duration {float(estimate)!r} s"
                 )
             capacity *= 2
             continue
         if status == 2:
-            raise FeedProfileError(f"the interpolator stalls at s = {s_last!r} m (t = {duration!r} s): zero feed")
+            raise FeedProfileError(f"the interpolator stalls at s = {float(s_last)!r} m (t = {float(duration)!r} s): zero feed")
         return Execution(t=t[:n], s=s[:n], sd=w[:n], sdd=acc[:n], part=part[:n], duration=float(duration),
                          period=float(period))

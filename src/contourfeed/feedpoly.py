@@ -108,7 +108,7 @@ class PiecewiseFeed:
         bad = np.flatnonzero(np.diff(breaks) <= 0.0)
         if bad.size:
             raise FeedProfileError(
-                f"breaks must increase strictly: part {bad[0]} spans [{breaks[bad[0]]!r}, {breaks[bad[0] + 1]!r}] m"
+                f"breaks must increase strictly: part {bad[0]} spans [{float(breaks[bad[0]])!r}, {float(breaks[bad[0] + 1])!r}] m"
             )
         breaks.flags.writeable = False
         coefficients.flags.writeable = False

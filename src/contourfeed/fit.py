@@ -199,17 +199,17 @@ def _prepare(s: ArrayLike, v: ArrayLike, boundary: ArrayLike | None, blocks: Arr
         raise FeedProfileError(f"s and v must be 1-D arrays of equal length >= 2, got {s.shape} and {v.shape}")
     if not (np.all(np.isfinite(s)) and np.all(np.isfinite(v))):
         k = int(np.flatnonzero(~(np.isfinite(s) & np.isfinite(v)))[0])
-        raise FeedProfileError(f"non-finite grid value at index {k} (s = {s[k]!r}, v = {v[k]!r})")
+        raise FeedProfileError(f"non-finite grid value at index {k} (s = {float(s[k])!r}, v = {float(v[k])!r})")
     ds = np.diff(s)
     if np.any(ds < 0):
         k = int(np.flatnonzero(ds < 0)[0])
-        raise FeedProfileError(f"s must not decrease: s[{k}] = {s[k]!r} m > s[{k + 1}] = {s[k + 1]!r} m")
+        raise FeedProfileError(f"s must not decrease: s[{k}] = {float(s[k])!r} m > s[{k + 1}] = {float(s[k + 1])!r} m")
     vmax = float(v.max())
     if vmax <= 0:
         raise FeedProfileError("the optimal feed is zero everywhere: nothing to fit")
     if np.any(v < -1e-9 * vmax):
         k = int(np.argmin(v))
-        raise FeedProfileError(f"negative squared feed v = {v[k]!r} (m/s)^2 at s = {s[k]!r} m")
+        raise FeedProfileError(f"negative squared feed v = {float(v[k])!r} (m/s)^2 at s = {float(s[k])!r} m")
     v = np.where(v <= 1e-12 * vmax, 0.0, v)
     bnd = None if boundary is None else np.asarray(boundary, dtype=float)
     if bnd is not None and bnd.shape != s.shape:
@@ -245,7 +245,7 @@ def _prepare(s: ArrayLike, v: ArrayLike, boundary: ArrayLike | None, blocks: Arr
     zero = np.flatnonzero((v[:-1] == 0) & (v[1:] == 0))
     if zero.size:
         k = int(zero[0])
-        raise FeedProfileError(f"zero feed over the whole interval [{s[k]!r}, {s[k + 1]!r}] m: the path never moves")
+        raise FeedProfileError(f"zero feed over the whole interval [{float(s[k])!r}, {float(s[k + 1])!r}] m: the path never moves")
     u = np.diff(v) / (2.0 * h)
 
     if block_s is not None:
@@ -383,7 +383,7 @@ class _Fitter:
             raise FeedProfileError(f"check returned shape {out.shape} for {s.shape} samples")
         if not np.all(np.isfinite(out)):
             k = int(np.flatnonzero(~np.isfinite(out))[0])
-            raise FeedProfileError(f"check returned a non-finite utilisation at s = {s[k]!r} m")
+            raise FeedProfileError(f"check returned a non-finite utilisation at s = {float(s[k])!r} m")
         return out
 
     # -- one part --------------------------------------------------------------------------

@@ -20,6 +20,7 @@ def check_error(error: ContourfeedError, *, lines: int | None = None, file: str 
     text = error.format()
     assert "\n" not in text and "\r" not in text, f"error message spans lines: {text!r}"
     assert error.message.strip(), "empty error message"
+    assert "np.float64" not in text and "array(" not in text, f"numpy repr in the message: {text}"
     if isinstance(error, MachineDefinitionError):
         assert error.file and error.key
         return

@@ -18,7 +18,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from contourfeed.errors import ContourfeedError, MachineDefinitionError
+from contourfeed.errors import ConfigurationError, ContourfeedError, MachineDefinitionError
 from contourfeed.machines.base import FloatArray, Machine
 
 #: Jacobian condition number above which a home pose counts as singular.
@@ -238,6 +238,9 @@ def load_machine(name_or_path: str | Path | Machine) -> Machine:
     """
     if isinstance(name_or_path, Machine):
         return name_or_path
+    if not isinstance(name_or_path, (str, Path)):
+        raise ConfigurationError(f"machine: expected a name, a file path or a machine object, got "
+                                 f"{type(name_or_path).__name__} {name_or_path!r}")
     text = str(name_or_path)
     if isinstance(name_or_path, str) and ":" in text and not text.lower().endswith(".toml") \
             and not Path(text).exists():
