@@ -5,7 +5,11 @@ LinuxCNC matches o-words by label: a false ``if`` skips forward to the ``elseif`
 skipped to its ``endsub``. Lines skipped are cleaned (comments must still be well formed)
 but their words are not read.
 
-Bounds: :data:`MAX_CALL_DEPTH` nested calls; every loop at most ``max_iterations`` passes.
+Bounds: :data:`MAX_CALL_DEPTH` nested calls; every loop at most ``max_iterations`` passes;
+all loops and calls of one program together at most :data:`MAX_TOTAL_PASSES` passes and calls
+(nested loops or a recursive subroutine tree multiply: 1000 x 1000 x 1000 passes of an empty
+body take hours); one program at most :data:`MAX_ITEMS` motions and events (about 0.4 kB
+each in memory).
 """
 
 from __future__ import annotations
@@ -14,6 +18,8 @@ from dataclasses import dataclass, field
 
 MAX_CALL_DEPTH = 64
 DEFAULT_MAX_ITERATIONS = 1_000_000
+MAX_TOTAL_PASSES = 20_000_000
+MAX_ITEMS = 20_000_000
 
 
 @dataclass(slots=True)

@@ -30,6 +30,8 @@ from contourfeed.nc.blocks import Block, BlockError, OWord, read_block, read_owo
 from contourfeed.nc.control_flow import (
     DEFAULT_MAX_ITERATIONS,
     MAX_CALL_DEPTH,
+    MAX_ITEMS,
+    MAX_TOTAL_PASSES,
     ControlState,
     Frame,
     Loop,
@@ -186,6 +188,7 @@ class Interpreter:
         self.fast_reader = FastReader(self.params)
         self.control = ControlState()
         self.items: list[Motion | Event] = []
+        self.passes = 0  # loop passes and subroutine calls so far (bounded by MAX_TOTAL_PASSES)
         self.pos: list[float] = [0.0] * 6
         self.inch = False
         self.absolute = True
@@ -535,6 +538,7 @@ class Interpreter:
             sub_source, start = found
             if len(control.frames) >= MAX_CALL_DEPTH:
                 raise self.error(f"Subroutine calls nested deeper than {MAX_CALL_DEPTH}", 0, resource=True)
+            self._check_work()
             arguments = self._arguments(oword)
             saved = self.params.enter_call(arguments)
             control.frames.append(
@@ -708,6 +712,17 @@ class Interpreter:
                 0,
                 resource=True,
             )
+        self._check_work()
+
+    def _check_work(self) -> None:
+        """Bound the work of loops and calls together, and the size of the result."""
+        self.passes += 1
+        if self.passes > MAX_TOTAL_PASSES:
+            raise self.error(f"more than {MAX_TOTAL_PASSES} loop passes and subroutine calls in all "
+                             "(bound on the program's work; nested loops or recursion multiply)", 0, resource=True)
+        if len(self.items) > MAX_ITEMS:
+            raise self.error(f"the program makes more than {MAX_ITEMS} motions and events "
+                             "(bound on the program's size)", 0, resource=True)
 
     # ---------------------------------------------------------------- block execution
     def _fast(self, text: str) -> bool:
@@ -1272,6 +1287,9 @@ class Interpreter:
             repeat = int(repeat)
         else:
             repeat = 1
+        if len(self.items) + 4 * repeat > MAX_ITEMS:
+            raise self.error(f"canned cycle L{repeat} would make more than {MAX_ITEMS} motions "
+                             "(bound on the program's size)", block.where["l"], resource=True)
         if self.previous_motion != code:
             # entering this cycle: R and the depth must be given (they are sticky only within it)
             if "r" not in words:
