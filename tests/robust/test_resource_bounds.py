@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from contourfeed.errors import NCError, ResourceLimitError
-from contourfeed.nc import control_flow, expressions, interpret, interpret_file, interpreter, source
+from contourfeed.nc import control_flow, cycles, expressions, interpret, interpret_file, source
 from contourfeed.nc.interpreter import Interpreter
 from contourfeed.nc.source import CHUNK, LineSource
 
@@ -59,7 +59,7 @@ def test_call_depth_bound() -> None:
 
 def test_total_work_bound_stops_nested_loops(monkeypatch: pytest.MonkeyPatch) -> None:
     # each loop keeps its own bound, but 1000 x 1000 x 1000 empty passes would take hours
-    monkeypatch.setattr(interpreter, "MAX_TOTAL_PASSES", 5000)
+    monkeypatch.setattr(control_flow, "MAX_TOTAL_PASSES", 5000)
     text = "o1 repeat [100]\no2 repeat [100]\no2 endrepeat\no1 endrepeat\nM2\n"
     with pytest.raises(ResourceLimitError, match="more than 5000 loop passes and subroutine calls") as caught:
         interpret(text, filename="nest.ngc")
@@ -69,7 +69,7 @@ def test_total_work_bound_stops_nested_loops(monkeypatch: pytest.MonkeyPatch) ->
 
 def test_total_work_bound_stops_a_recursive_call_tree(monkeypatch: pytest.MonkeyPatch) -> None:
     # depth 30 only, but 2^30 calls: the depth bound alone does not end it
-    monkeypatch.setattr(interpreter, "MAX_TOTAL_PASSES", 10_000)
+    monkeypatch.setattr(control_flow, "MAX_TOTAL_PASSES", 10_000)
     text = (
         "o<t> sub\no1 if [#1 GT 0]\no<t> call [#1-1]\no<t> call [#1-1]\no1 endif\no<t> endsub\n"
         "o<t> call [30]\nM2\n"
@@ -79,7 +79,8 @@ def test_total_work_bound_stops_a_recursive_call_tree(monkeypatch: pytest.Monkey
 
 
 def test_size_bound_on_motions_from_loops_and_cycles(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(interpreter, "MAX_ITEMS", 1000)
+    monkeypatch.setattr(control_flow, "MAX_ITEMS", 1000)
+    monkeypatch.setattr(cycles, "MAX_ITEMS", 1000)
     loop = "G21 F100\no1 repeat [10000]\nG1 X1\nG1 X0\no1 endrepeat\nM2\n"
     with pytest.raises(ResourceLimitError, match="more than 1000 motions and events"):
         interpret(loop)

@@ -10,6 +10,11 @@ Within a block the order of execution is LinuxCNC's: comments, feed mode, F, S, 
 spindle, coolant, G4, plane, units, cutter radius compensation, tool length, coordinate
 system, path control, distance modes, retract mode, G10/G28/G30/G92, motion, stops.
 
+The :class:`Interpreter` is assembled from mixins with one job each:
+:class:`~contourfeed.nc.control_flow.ControlFlowMixin` (o-words),
+:class:`~contourfeed.nc.fast_path.FastPathMixin` (plain motion lines) and
+:class:`~contourfeed.nc.cycles.CannedCycleMixin` (G73, G81-G83, G85, G89).
+
 Features that need a machine configuration or feedback (probing, threading, spindle-synced
 and lathe cycles, cutter radius compensation, feed per revolution) are rejected with an error
 naming the line and pointing to ``--frontend rs274``.
@@ -18,71 +23,38 @@ naming the line and pointing to ``--frontend rs274``.
 from __future__ import annotations
 
 import gc
-from itertools import chain
 import math
-import re
 from collections.abc import Mapping, Sequence
+from itertools import chain
 from pathlib import Path
 
 from contourfeed.errors import NCError, ResourceLimitError, SourceLocation
 from contourfeed.nc.arcs import ArcError, center_from_offsets, center_from_radius
-from contourfeed.nc.blocks import Block, BlockError, OWord, read_block, read_oword
-from contourfeed.nc.control_flow import (
-    DEFAULT_MAX_ITERATIONS,
-    MAX_CALL_DEPTH,
-    MAX_ITEMS,
-    MAX_TOTAL_PASSES,
-    ControlState,
-    Frame,
-    Loop,
-    Skip,
-)
-from contourfeed.nc.cycles import CycleError, drill_cycle
+from contourfeed.nc.blocks import Block, BlockError, read_block
+from contourfeed.nc.control_flow import DEFAULT_MAX_ITERATIONS, ControlFlowMixin, ControlState
+from contourfeed.nc.cycles import CannedCycleMixin
 from contourfeed.nc.expressions import ExpressionError, ValueReader
 from contourfeed.nc.fast_reader import FastReader
+from contourfeed.nc.codes import (
+    AXES,
+    AXES_AND_POLAR,
+    AXIS_INDEX,
+    COORD_SYSTEMS,
+    CYCLES,
+    MM_PER_INCH,
+    NORMALS,
+    PLANE_AXES,
+    PLANE_LETTERS,
+    PLANE_OFFSETS,
+    REJECTED_G,
+    RS274_DEFAULT_TOOLS_MM,  # noqa: F401 - re-exported: the table of rs274 for callers and tests
+)
+from contourfeed.nc.fast_path import _FAST_CODES, _FAST_LETTERS, FastPathMixin, new_event, new_motion
 from contourfeed.nc.lexer import raw_column
 from contourfeed.nc.parameters import ParameterError, Parameters
-from contourfeed.nc.program import Event, Motion, PathControl, Pose6, Program
+from contourfeed.nc.program import Event, Motion, PathControl, Program
 from contourfeed.nc.source import LineSource
 
-MM_PER_INCH = 25.4
-AXES = "xyzabc"
-AXES_AND_POLAR = "xyzabc@^"
-#: The tool table rs274 uses without a ``-t`` file: tool -> Z length offset in mm (it holds
-#: 0.511, 0.1 and 1.273 inch; any other tool is "not found in the tool table").
-RS274_DEFAULT_TOOLS_MM: dict[int, float] = {1: 0.511 * 25.4, 2: 0.1 * 25.4, 3: 1.273 * 25.4}
-#: plane G code -> (first, second, helix axis) indices, LinuxCNC's order.
-PLANE_AXES = {170: (0, 1, 2), 180: (2, 0, 1), 190: (1, 2, 0)}
-#: plane -> centre-offset letters for (first, second) and the forbidden one.
-PLANE_OFFSETS = {170: ("i", "j", "k", "xy"), 180: ("k", "i", "j", "xz"), 190: ("j", "k", "i", "yz")}
-#: plane -> upper-case letters of its first and second axis (messages).
-PLANE_LETTERS = {170: ("X", "Y"), 180: ("Z", "X"), 190: ("Y", "Z")}
-#: (plane, clockwise) -> unit normal about which the arc turns counter-clockwise.
-NORMALS = {
-    (170, False): (0.0, 0.0, 1.0), (170, True): (0.0, 0.0, -1.0),
-    (180, False): (0.0, 1.0, 0.0), (180, True): (0.0, -1.0, 0.0),
-    (190, False): (1.0, 0.0, 0.0), (190, True): (-1.0, 0.0, 0.0),
-}
-COORD_SYSTEMS = {540: 1, 550: 2, 560: 3, 570: 4, 580: 5, 590: 6, 591: 7, 592: 8, 593: 9}
-REJECTED_G = {
-    51: "G5.1 quadratic B-spline", 50: "G5 cubic spline", 52: "G5.2 NURBS",
-    330: "G33 spindle-synchronised motion", 331: "G33.1 rigid tapping",
-    382: "G38.2 probing", 383: "G38.3 probing", 384: "G38.4 probing", 385: "G38.5 probing",
-    760: "G76 threading cycle", 700: "G70 lathe finishing cycle", 710: "G71 lathe roughing cycle",
-    720: "G72 lathe roughing cycle", 711: "G71.1 lathe roughing cycle", 712: "G71.2 lathe roughing cycle",
-    721: "G72.1 lathe roughing cycle", 722: "G72.2 lathe roughing cycle", 740: "G74 tapping cycle", 840: "G84 tapping cycle",
-    860: "G86 boring cycle (spindle stop)", 870: "G87 back boring cycle", 880: "G88 boring cycle (manual)",
-    410: "G41 cutter radius compensation", 411: "G41.1 cutter radius compensation",
-    420: "G42 cutter radius compensation", 421: "G42.1 cutter radius compensation",
-    950: "G95 feed per revolution", 520: "G52 local offset",
-    432: "G43.2 additional tool length offset", 171: "G17.1 plane", 181: "G18.1 plane", 191: "G19.1 plane",
-}
-CYCLES = (730, 810, 820, 830, 850, 890)
-_FAST_LINE = re.compile(r"(?:[gxyzabcfijkr][-+]?(?:\d+\.?\d*|\.\d+))+")
-_FAST_WORD = re.compile(r"([gxyzabcfijkr])([-+]?(?:\d+\.?\d*|\.\d+))")
-_AXIS_LETTERS = frozenset("xyzabc")
-_AXIS_INDEX = {letter: i for i, letter in enumerate("xyzabc")}
-_ARC_LETTERS = frozenset("ijkr")
 _AXIS_LETTERS_POLAR = frozenset("xyzabc@^")
 _CHECKED_WORDS = frozenset("dehijklpqr")
 _CHECKED_ORDER = "dehijklpqr"
@@ -100,54 +72,9 @@ _UNUSED_WORD = {
     "q": "Q word with no G5, G10, G64, G73, G76, G83, M19, M66, M67, M68 or user M code that uses it",
     "r": "R word with no g code that uses it",
 }
-_FAST_G = {"0": 0, "00": 0, "1": 10, "01": 10, "2": 20, "02": 20, "3": 30, "03": 30,
-           "0.0": 0, "1.0": 10, "2.0": 20, "3.0": 30}
 
 
-_MOTION_SLOTS = [getattr(Motion, name).__set__ for name in (
-    "line", "kind", "start", "end", "feed", "units", "center", "normal", "turns", "path_control", "inverse_time")]
-
-
-def new_motion(
-    line: int, kind: str, start: tuple[float, ...], end: tuple[float, ...], feed: float | None, units: str,
-    center: tuple[float, float, float] | None, normal: tuple[float, float, float] | None, turns: int,
-    path_control: PathControl, inverse_time: bool,
-    _new: object = Motion.__new__, _set: list = _MOTION_SLOTS,  # type: ignore[type-arg]
-) -> Motion:
-    """``Motion(...)`` with every field given, built without the frozen ``__init__``.
-
-    Equal to the normal constructor's result (tested); the frozen dataclass's ``__init__``
-    assigns each slot through ``object.__setattr__`` and costs about 1 us more per motion,
-    which is a sixth of the interpreter's time per line on long programs.
-    """
-    motion = _new(Motion)  # type: ignore[operator]
-    s = _set
-    s[0](motion, line)
-    s[1](motion, kind)
-    s[2](motion, start)
-    s[3](motion, end)
-    s[4](motion, feed)
-    s[5](motion, units)
-    s[6](motion, center)
-    s[7](motion, normal)
-    s[8](motion, turns)
-    s[9](motion, path_control)
-    s[10](motion, inverse_time)
-    return motion
-
-
-class _ZeroIndex(dict):  # type: ignore[type-arg]
-    """Word positions of a fast-path block: unknown, reported as column of the line start."""
-
-    def __missing__(self, key: object) -> int:
-        return 0
-
-
-_NO_POSITIONS = _ZeroIndex()
-ROTARY = (3, 4, 5)
-
-
-class Interpreter:
+class Interpreter(ControlFlowMixin, FastPathMixin, CannedCycleMixin):
     """Interprets one program into a :class:`Program`.
 
     Parameters
@@ -190,6 +117,10 @@ class Interpreter:
         self.items: list[Motion | Event] = []
         self.passes = 0  # loop passes and subroutine calls so far (bounded by MAX_TOTAL_PASSES)
         self.pos: list[float] = [0.0] * 6
+        # the end tuple of the last fast-path motion and the list it was made from: the next
+        # motion's start shares it (fewer objects); any general block invalidates it
+        self._pos_tuple: tuple[float, ...] = (0.0,) * 6
+        self._pos_tuple_of: list[float] | None = self.pos
         self.inch = False
         self.absolute = True
         self.arc_absolute = False
@@ -282,12 +213,18 @@ class Interpreter:
         """Interpret to the program end (M2, M30 or the closing %)."""
         # The interpreter makes many small objects and no reference cycles: the cyclic garbage
         # collector only costs time here (about a third of the run time on long programs).
+        # Afterwards the new objects (the result, long-lived by nature) go straight to the
+        # oldest generation instead of being scanned by the next young-generation collection;
+        # skipped if the caller uses gc.freeze itself.
         collecting = gc.isenabled()
         gc.disable()
         try:
             return self._run()
         finally:
             if collecting:
+                if gc.get_freeze_count() == 0:
+                    gc.freeze()
+                    gc.unfreeze()
                 gc.enable()
             for handle in self.handles:
                 handle.close()  # type: ignore[attr-defined]
@@ -370,7 +307,7 @@ class Interpreter:
                 continue
             if not text:
                 for comment in line.comments:
-                    self.items.append(Event(self._line(), "comment", text=comment))
+                    self.items.append(new_event(self._line(), "comment", 0.0, comment))
                 index += 1
                 continue
             if text[0] == "o":
@@ -380,7 +317,7 @@ class Interpreter:
                 continue
             else:
                 for comment in line.comments:
-                    self.items.append(Event(self._line(), "comment", text=comment))
+                    self.items.append(new_event(self._line(), "comment", 0.0, comment))
                 if not self._fast(text):
                     self._general(text, ())
                 index += 1
@@ -414,11 +351,16 @@ class Interpreter:
     def _general(self, text: str, comments: tuple[str, ...]) -> None:
         """Read and execute one block with the full reader (any words, expressions)."""
         for comment in comments:
-            self.items.append(Event(self._line(), "comment", text=comment))
+            self.items.append(new_event(self._line(), "comment", 0.0, comment))
         if "#" in text or "[" in text:
             block = self.fast_reader.read_block(text)
             if block is not None:
                 self._assign(block)
+                g = block.g
+                if (not block.m and not self.diameter_mode and not self.inverse_time
+                        and block.words.keys() <= _FAST_LETTERS and (not g or (len(g) == 1 and g.get(1) in _FAST_CODES))):
+                    if self._fast_words(dict(block.words), g.get(1)):
+                        return
                 self._execute(block)
                 return
         try:
@@ -440,366 +382,8 @@ class Interpreter:
             except ParameterError as error:
                 raise self.error(str(error), 0) from None
 
-    # ---------------------------------------------------------------- o-words
-    def _condition(self, oword: OWord, required: bool = True) -> float | None:
-        rest = oword.text
-        if not rest:
-            if required:
-                raise self.error(f"o{oword.label} {oword.keyword} needs a condition in [ ]", oword.offset)
-            return None
-        if rest[0] != "[":
-            raise self.error(f"Unexpected character after o-word {oword.keyword}", oword.offset)
-        try:
-            value, end = self.reader.expression(rest, 0, 1)
-        except ExpressionError as error:
-            raise self.error(error.message, oword.offset + error.index, resource=error.resource) from None
-        if end != len(rest):
-            raise self.error(f"Unexpected character after o-word {oword.keyword}", oword.offset + end)
-        return value
-
-    def _arguments(self, oword: OWord) -> list[float]:
-        rest = oword.text
-        values: list[float] = []
-        pos = 0
-        while pos < len(rest):
-            if rest[pos] != "[":
-                raise self.error("Unexpected character after O-word call (arguments must be in [ ])", oword.offset + pos)
-            try:
-                value, pos = self.reader.expression(rest, pos, 1)
-            except ExpressionError as error:
-                raise self.error(error.message, oword.offset + error.index, resource=error.resource) from None
-            values.append(value)
-        if len(values) > 30:
-            raise self.error("More than 30 arguments to a subroutine call", oword.offset)
-        return values
-
-    def _read_oword(self, text: str) -> OWord:
-        try:
-            return read_oword(text)
-        except BlockError as error:
-            raise self.error(error.message, error.index) from None
-
-    def _skipping(self, text: str, index: int) -> int:
-        """An o-word line while skipping forward: stop at the awaited label/keyword."""
-        control = self.control
-        skip = control.skip
-        assert skip is not None
-        oword = self._read_oword(text)
-        if oword.label != skip.label:
-            return index + 1
-        kw = oword.keyword
-        if kw not in skip.targets:
-            return index + 1
-        control.skip = None
-        if skip.reason == "sub":
-            return index + 1
-        if skip.reason in ("if", "elseif"):
-            # reached elseif / else / endif of a chain not yet taken
-            if kw == "endif":
-                control.conditions.pop()
-                return index + 1
-            if kw == "else":
-                control.conditions[-1] = (oword.label, True)
-                return index + 1
-            # elseif: evaluate it now
-            return self._oword(text, index)
-        if skip.reason == "taken":
-            if kw == "endif":
-                control.conditions.pop()
-            return index + 1
-        if skip.reason in ("while-false", "break"):
-            # after the loop's end line
-            if kw == "while" and skip.reason == "break":
-                # end of a do-while: skip its condition
-                return index + 1
-            return index + 1
-        return index + 1
-
-    def _oword(self, text: str, index: int) -> int:
-        control = self.control
-        oword = self._read_oword(text)
-        kw = oword.keyword
-        label = oword.label
-        loops = control.loops
-        if kw == "sub":
-            if control.frames and control.frames[-1].label == label:
-                raise self.error(f"o{label} sub found inside its own definition")
-            control.subs[label] = (self.source, index)
-            control.skip = Skip(label, ("endsub",), "sub", index)
-            return index + 1
-        if kw == "call":
-            found = control.subs.get(label) or self._subroutine_file(label)
-            if found is None:
-                raise self.error(
-                    f"Unknown subroutine o{label} (not defined before the call, no file {label.strip('<>')}.ngc "
-                    "in the program's directory)",
-                    0,
-                )
-            sub_source, start = found
-            if len(control.frames) >= MAX_CALL_DEPTH:
-                raise self.error(f"Subroutine calls nested deeper than {MAX_CALL_DEPTH}", 0, resource=True)
-            self._check_work()
-            arguments = self._arguments(oword)
-            saved = self.params.enter_call(arguments)
-            control.frames.append(
-                Frame(label, index + 1, saved, loops=control.loops, conditions=control.conditions,
-                      source=self.source, call_line=self.call_line)
-            )
-            control.loops = []
-            control.conditions = []
-            self.value_returned = 0.0
-            if sub_source is not self.main_source and self.source is self.main_source:
-                self.call_line = self.line_index + 1
-            self.source = sub_source
-            return start + 1
-        if kw in ("endsub", "return"):
-            if not control.frames:
-                if kw == "endsub":
-                    raise self.error(f"o{label} endsub without a matching sub", 0)
-                raise self.error(f"o{label} return outside a subroutine", 0)
-            value = self._condition(oword, required=False)
-            frame = control.frames.pop()
-            if frame.label != label and kw == "endsub":
-                raise self.error(f"o{label} endsub does not match the called subroutine o{frame.label}", 0)
-            self.params.leave_call(frame.saved)
-            self.source = frame.source  # type: ignore[assignment]
-            self.call_line = frame.call_line
-            control.loops = frame.loops
-            control.conditions = frame.conditions
-            if value is not None:
-                self.value = value
-                self.value_returned = 1.0
-            return frame.return_index
-        if kw == "if":
-            value = self._condition(oword)
-            control.conditions.append((label, bool(value)))
-            if value:
-                return index + 1
-            control.skip = Skip(label, ("elseif", "else", "endif"), "if", index)
-            return index + 1
-        if kw == "elseif":
-            if not control.conditions or control.conditions[-1][0] != label:
-                raise self.error(f"o{label} elseif without a matching if", 0)
-            if control.conditions[-1][1]:
-                control.skip = Skip(label, ("endif",), "taken", index)
-                return index + 1
-            value = self._condition(oword)
-            if value:
-                control.conditions[-1] = (label, True)
-                return index + 1
-            control.skip = Skip(label, ("elseif", "else", "endif"), "if", index)
-            return index + 1
-        if kw == "else":
-            if not control.conditions or control.conditions[-1][0] != label:
-                raise self.error(f"o{label} else without a matching if", 0)
-            if control.conditions[-1][1]:
-                control.skip = Skip(label, ("endif",), "taken", index)
-            return index + 1
-        if kw == "endif":
-            if not control.conditions or control.conditions[-1][0] != label:
-                raise self.error(f"o{label} endif without a matching if", 0)
-            control.conditions.pop()
-            return index + 1
-        if kw == "do":
-            if loops and loops[-1].start == index:
-                loop = loops[-1]
-            else:
-                loop = Loop(label, "do", index)
-                loops.append(loop)
-            return index + 1
-        if kw == "while":
-            if loops and loops[-1].label == label and loops[-1].kind == "do":
-                loop = loops[-1]
-                value = self._condition(oword)
-                if value:
-                    self._count(loop)
-                    return loop.start + 1
-                loops.pop()
-                return index + 1
-            value = self._condition(oword)
-            if loops and loops[-1].start == index:
-                loop = loops[-1]
-            else:
-                loop = Loop(label, "while", index)
-                loops.append(loop)
-            if value:
-                self._count(loop)
-                return index + 1
-            loops.pop()
-            control.skip = Skip(label, ("endwhile",), "while-false", index)
-            return index + 1
-        if kw == "endwhile":
-            if not loops or loops[-1].label != label or loops[-1].kind != "while":
-                raise self.error(f"o{label} endwhile without a matching while", 0)
-            return loops[-1].start
-        if kw == "repeat":
-            value = self._condition(oword)
-            count = int(math.floor((value or 0.0) + 0.5))
-            if count <= 0:
-                control.skip = Skip(label, ("endrepeat",), "while-false", index)
-                return index + 1
-            loop = Loop(label, "repeat", index, remaining=count)
-            loops.append(loop)
-            return index + 1
-        if kw == "endrepeat":
-            if not loops or loops[-1].label != label or loops[-1].kind != "repeat":
-                raise self.error(f"o{label} endrepeat without a matching repeat", 0)
-            loop = loops[-1]
-            loop.remaining -= 1
-            if loop.remaining > 0:
-                self._count(loop)
-                return loop.start + 1
-            loops.pop()
-            return index + 1
-        if kw in ("break", "continue"):
-            loop = next((item for item in reversed(loops) if item.label == label), None)
-            if loop is None:
-                raise self.error(f"o{label} {kw} outside a loop with that label", 0)
-            while loops[-1] is not loop:
-                loops.pop()
-            if kw == "continue":
-                if loop.kind == "repeat":
-                    loop.remaining -= 1
-                    if loop.remaining <= 0:
-                        loops.pop()
-                        control.skip = Skip(label, ("endrepeat",), "break", index)
-                        return index + 1
-                    self._count(loop)
-                    return loop.start + 1
-                if loop.kind == "while":
-                    return loop.start
-                # do: continue re-evaluates the while at the end
-                control.skip = Skip(label, ("while",), "continue-do", index)
-                return index + 1
-            loops.pop()
-            end = {"while": "endwhile", "repeat": "endrepeat", "do": "while"}[loop.kind]
-            control.skip = Skip(label, (end,), "break", index)
-            return index + 1
-        raise self.error(f"Unknown o-word command {kw}", oword.offset)  # pragma: no cover
-
-    def _subroutine_file(self, label: str) -> tuple[LineSource, int] | None:
-        """Find ``o<name> sub`` in ``name.ngc`` in the search directories (read on demand)."""
-        if not label.startswith("<"):
-            return None
-        name = label[1:-1]
-        for directory in self.search_dirs:
-            path = directory / f"{name}.ngc"
-            if not path.is_file():
-                continue
-            sub_source = self.sub_files.get(str(path))
-            if sub_source is None:
-                sub_source, handle = LineSource.from_path(path)
-                self.handles.append(handle)
-                self.sub_files[str(path)] = sub_source
-            index = 0
-            while (line := sub_source.get(index)) is not None:
-                if line.text.startswith("o") and not line.block_delete:
-                    oword = read_oword(line.text)
-                    if oword.label == label and oword.keyword == "sub":
-                        self.control.subs[label] = (sub_source, index)
-                        return sub_source, index
-                index += 1
-            return None
-        return None
-
-    def _count(self, loop: Loop) -> None:
-        loop.iterations += 1
-        if loop.iterations > self.max_loop_iterations:
-            self.line_index = loop.start
-            raise self.error(
-                f"o{loop.label} {loop.kind} loop ran more than {self.max_loop_iterations} iterations "
-                "(bound on o-word loops; is the loop condition ever false?)",
-                0,
-                resource=True,
-            )
-        self._check_work()
-
-    def _check_work(self) -> None:
-        """Bound the work of loops and calls together, and the size of the result."""
-        self.passes += 1
-        if self.passes > MAX_TOTAL_PASSES:
-            raise self.error(f"more than {MAX_TOTAL_PASSES} loop passes and subroutine calls in all "
-                             "(bound on the program's work; nested loops or recursion multiply)", 0, resource=True)
-        if len(self.items) > MAX_ITEMS:
-            raise self.error(f"the program makes more than {MAX_ITEMS} motions and events "
-                             "(bound on the program's size)", 0, resource=True)
-
-    # ---------------------------------------------------------------- block execution
-    def _fast(self, text: str) -> bool:
-        """Execute a plain line (G0-G3, axis, I J K R and F words, no expressions) directly.
-
-        Returns False, with no state changed, when the line needs the general path (any other
-        word, an expression, a rare mode, or an error to be reported with its column).
-        """
-        if _FAST_LINE.fullmatch(text) is None or self.diameter_mode or self.inverse_time:
-            return False
-        pairs = _FAST_WORD.findall(text)
-        words = dict(pairs)
-        if len(words) != len(pairs):
-            return False  # a repeated word: the general path reports it
-        code = None
-        if "g" in words:
-            code = _FAST_G.get(words.pop("g"))
-            if code is None:
-                return False
-        for letter in words:
-            words[letter] = float(words[letter])  # type: ignore[assignment]
-        motion = self.motion_mode if code is None else code
-        has_axis = not _AXIS_LETTERS.isdisjoint(words)
-        feed = words.get("f")
-        if feed is not None and feed < 0.0:  # type: ignore[operator]
-            return False
-        if motion == 10 or motion == 0:
-            if not _ARC_LETTERS.isdisjoint(words):
-                return False
-            if not has_axis and code is None:
-                if feed is None or len(words) > 1:
-                    return False
-            elif motion == 10 and (self.feed if feed is None else feed) <= 0.0:  # type: ignore[operator]
-                return False
-        elif motion == 20 or motion == 30:
-            if not has_axis and code is None:
-                return False
-        else:
-            return False
-        line = self.line_index + 1 if self.source is self.main_source else self.call_line
-        if feed is not None:
-            self.feed = feed  # type: ignore[assignment]
-            self.items.append(Event(line, "feed_change", text=f"F{feed:g}"))
-        if code is not None:
-            self.previous_motion = self.motion_mode
-            if code != self.motion_mode:
-                self.cycle_initial = None
-            self.motion_mode = code
-        else:
-            self.previous_motion = motion
-        if not has_axis and code is None:
-            return True
-        if motion >= 20:
-            self._arc(motion == 20, words, _NO_POSITIONS)  # type: ignore[arg-type]
-            return True
-        pos = self.pos
-        target = pos[:]
-        if self.absolute:
-            for letter, value in words.items():
-                i = _AXIS_INDEX.get(letter)
-                if i is not None:
-                    target[i] = value  # type: ignore[assignment]
-        else:
-            for letter, value in words.items():
-                i = _AXIS_INDEX.get(letter)
-                if i is not None:
-                    target[i] = pos[i] + value  # type: ignore[operator]
-        rapid = motion == 0
-        self.items.append(
-            new_motion(line, "rapid" if rapid else "line", tuple(pos), tuple(target),
-                       None if rapid else self.feed, "inch" if self.inch else "mm", None, None, 0,
-                       self.path_control, False)
-        )
-        self.pos = target
-        return True
-
     def _execute(self, block: Block) -> None:
+        self._pos_tuple_of = None  # the general path may change the position in place
         g = block.g
         m = block.m
         words = block.words
@@ -1129,7 +713,7 @@ class Interpreter:
         target = pos[:]
         absolute = self.absolute
         for letter, value in words.items():
-            i = _AXIS_INDEX.get(letter)
+            i = AXIS_INDEX.get(letter)
             if i is None:
                 continue
             if i == 0 and self.diameter_mode:
@@ -1272,112 +856,6 @@ class Interpreter:
         )
         self.pos = target
 
-    def _cycle(self, code: int, block: Block) -> None:
-        words = block.words
-        first, second, axis = PLANE_AXES[self.plane]
-        if self.inverse_time:
-            raise self.error("Cannot use inverse time feed with canned cycle", 0)
-        if self.feed <= 0.0:
-            raise self.error("Cannot do g1 with zero feed rate", 0)
-        cc_letter = AXES[axis]
-        if "l" in words:
-            repeat = words["l"]
-            if repeat != int(repeat) or repeat < 0:
-                raise self.error("Non-integer or negative L word with canned cycle", block.where["l"])
-            repeat = int(repeat)
-        else:
-            repeat = 1
-        if len(self.items) + 4 * repeat > MAX_ITEMS:
-            raise self.error(f"canned cycle L{repeat} would make more than {MAX_ITEMS} motions "
-                             "(bound on the program's size)", block.where["l"], resource=True)
-        if self.previous_motion != code:
-            # entering this cycle: R and the depth must be given (they are sticky only within it)
-            if "r" not in words:
-                raise self.error("R clearance plane unspecified in cycle", 0)
-            if cc_letter not in words:
-                plane_name = PLANE_OFFSETS[self.plane][3]
-                raise self.error(f"{cc_letter.upper()} value unspecified in {plane_name} plane canned cycle", 0)
-        r = words.get("r", self.cycle_r)
-        cc = words.get(cc_letter, self.cycle_cc)
-        pos = self.pos
-        old_cc = pos[axis]
-        if self.cycle_initial is None:
-            self.cycle_initial = old_cc
-        initial = self.cycle_initial
-        a_letter, b_letter = AXES[first], AXES[second]
-        polar = "@" in words or "^" in words
-        if polar and self.plane != 170:
-            raise self.error("Polar coordinates in a canned cycle need the XY plane (G17)", 0)
-        if self.absolute:
-            aa_inc = bb_inc = 0.0
-            rr = r
-            bottom = cc
-            aa = words.get(a_letter, pos[first])
-            bb = words.get(b_letter, pos[second])
-            if polar:
-                aa, bb = self._target(words)[0:2]
-        else:
-            aa_inc = words.get(a_letter, 0.0)
-            bb_inc = words.get(b_letter, 0.0)
-            rr = r + initial  # G91: R is relative to the cycle's initial level, Z to R
-            bottom = rr + cc
-            aa = pos[first]
-            bb = pos[second]
-        if rr < bottom:
-            raise self.error(f"R less than {cc_letter.upper()} in cycle in {PLANE_OFFSETS[self.plane][3]} plane", 0)
-        q = words.get("q")
-        p = words.get("p")
-        if code in (730, 830) and "q" not in words:
-            q = self._cycle_q
-        self._cycle_q = q
-        saved_control = self.path_control
-        self.path_control = PathControl("G61", None, None)
-
-        def move(a: float, b: float, c: float, rapid: bool) -> None:
-            target = list(self.pos)
-            target[first] = a
-            target[second] = b
-            target[axis] = c
-            self._straight(block, target, rapid=rapid)
-
-        def traverse(a: float, b: float, c: float) -> None:
-            move(a, b, c, True)
-
-        def feed(a: float, b: float, c: float) -> None:
-            move(a, b, c, False)
-
-        def dwell(seconds: float) -> None:
-            self.items.append(Event(self._line(), "dwell", seconds=seconds, text=f"G{code / 10:g} dwell"))
-
-        # LinuxCNC: rise to the R plane first when the initial level is below it; G98 retracts
-        # to the initial level (at least R), G99 to R
-        if initial < rr:
-            traverse(pos[first], pos[second], rr)
-            old_cc = rr
-        # first hole starts from max(height, R) under G99, from the initial level under G98
-        old_cc = max(old_cc, rr) if self.retract_r else max(initial, rr)
-        clear_cc = rr if self.retract_r else max(initial, rr)
-        try:
-            for _ in range(repeat):
-                if polar and not self.absolute:
-                    radius = math.hypot(aa, bb) + words.get("@", 0.0)
-                    theta = math.radians(math.degrees(math.atan2(bb, aa)) + words.get("^", 0.0))
-                    aa, bb = radius * math.cos(theta), radius * math.sin(theta)
-                else:
-                    aa += aa_inc
-                    bb += bb_inc
-                traverse(aa, bb, old_cc)
-                if old_cc != rr:
-                    traverse(aa, bb, rr)
-                drill_cycle(code, aa, bb, rr, clear_cc, bottom, q=q, p=p, inch=self.inch,
-                            traverse=traverse, feed=feed, dwell=dwell)
-                old_cc = clear_cc
-        except CycleError as error:
-            raise self.error(str(error), 0) from None
-        finally:
-            self.path_control = saved_control
-        self.cycle_r = r
-        self.cycle_cc = cc
 
     _cycle_q: float | None = None
 
@@ -1401,7 +879,3 @@ def _arc_length(
         return radius * abs(theta)
     return math.hypot(radius * theta, dz)
 
-
-def pose(values: list[float]) -> Pose6:
-    """A 6-tuple pose from a list."""
-    return (values[0], values[1], values[2], values[3], values[4], values[5])

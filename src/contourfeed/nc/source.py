@@ -23,6 +23,9 @@ from contourfeed.nc.lexer import MAX_LINE_LENGTH, CleanLine, LexError, clean_lin
 
 MAX_LINES = 20_000_000
 CHUNK = 2048
+_LINE_NUMBER = re.compile(r"n\d[\d.]*")
+#: Any character but printable ASCII without ( ) ; % / (tabs and control characters included).
+_NOT_PLAIN_ASCII = re.compile(r"[^\x20-\x24\x26\x27\x2a-\x2e\x30-\x3a\x3c-\x7e]")
 _NOT_PLAIN = re.compile(r"[();%/\t]")
 
 
@@ -97,11 +100,17 @@ class LineSource:
                 raw.append(line)
                 if lowered is None:
                     entries.append(_plain(line))
-                elif len(line) > MAX_LINE_LENGTH or not line.isprintable() or _NOT_PLAIN.search(line):
+                elif len(line) > MAX_LINE_LENGTH or _NOT_PLAIN_ASCII.search(line):
                     entries.append(None)
                 else:
                     cleaned = lowered[k]
-                    entries.append(None if cleaned[:1] == "n" else cleaned)
+                    if cleaned.endswith("\r"):
+                        cleaned = cleaned.rstrip("\r")
+                    if cleaned[:1] == "n":  # a line number: no meaning, drop it
+                        number = _LINE_NUMBER.match(cleaned)
+                        entries.append(cleaned[number.end():] if number is not None else None)
+                    else:
+                        entries.append(cleaned)
         return True
 
     def _raise_decode(self, chunk: list[bytes]) -> None:
