@@ -118,7 +118,7 @@ def quad_clip(lo, hi, qa, qb, r):
 def fill_stage(rows, layout, delta, k, al, be, cs, ga):
     """Write the constraints of interval k into al, be, cs, ga (length 2 K + 4); has sqrt?"""
     a, b, c, d, lower, upper, bounds = rows
-    keep_e, keep_r, _ = layout
+    keep_e, keep_r = layout[0], layout[1]
     h = 0.5 / delta[k]
     nk = keep_e.size
     has_sqrt = False
@@ -187,6 +187,34 @@ def forward_range(al, be, cs, ga, end, v, lo, hi):
         elif g < lo * b:
             lo = g / b
     return lo, hi
+
+
+@njit(cache=True)
+def _linear_ranges(al, be, ga, v1, v2, lo, hi):
+    """:func:`forward_range` at v1 and at v2 in one sweep, for an interval without sqrt terms
+    (bitwise the same values): (lo1, hi1, lo2, hi2)."""
+    lo1 = lo
+    hi1 = hi
+    lo2 = lo
+    hi2 = hi
+    for i in range(al.size):
+        b = be[i]
+        if b == 0.0:
+            continue
+        a = al[i]
+        g1 = ga[i] - a * v1
+        g2 = ga[i] - a * v2
+        if b > 0.0:
+            if g1 < hi1 * b:
+                hi1 = g1 / b
+            if g2 < hi2 * b:
+                hi2 = g2 / b
+        else:
+            if g1 < lo1 * b:
+                lo1 = g1 / b
+            if g2 < lo2 * b:
+                lo2 = g2 / b
+    return lo1, hi1, lo2, hi2
 
 
 @njit(cache=True)
@@ -353,9 +381,9 @@ def stage_projections(al, be, cs, ga, end, has_sqrt, pu, qu, pl, ql):
 
 
 @njit(cache=True)
-def stage_backward(al, be, cs, ga, end, has_sqrt, qlo, qhi, plo, phi, lo_n, hi_n, capk,
-                   pu, qu, pl, ql):
-    """K_k = [lo, hi] from K_k+1 = [lo_n, hi_n] on one interval; (lo, hi, ok).
+def stage_backward_at(al, be, cs, ga, end, has_sqrt, qlo, qhi, plo, phi, lo_n, hi_n, capk,
+                      pu, qu, pl, ql):
+    """K_k = [lo, hi] from K_k+1 = [lo_n, hi_n] on one interval; (lo, hi, ok, at, x_lo, x_hi).
 
     Linear interval (exact): the pairs of every constraint with the bounds of K_k+1 and the
     constraints on v alone give bounds lo <= v <= hi that every admissible v meets; where the
@@ -364,12 +392,17 @@ def stage_backward(al, be, cs, ga, end, has_sqrt, qlo, qhi, plo, phi, lo_n, hi_n
     Interval with sqrt terms: P_k is a lattice (see :mod:`contourfeed.topp.solver`), so the
     largest v is the largest v before the largest admissible v' in K_k+1 (and likewise for the
     smallest), with the precomputed projections [plo, phi] onto v and [qlo, qhi] onto v'.
+    [x_lo, x_hi] is the one-step map at v = at (the bound hi before the cap) inside K_k+1,
+    which the forward pass reuses where it arrives at that v (at = NaN: not computed).
     """
+    at = np.nan
+    h_lo = 1.0
+    h_hi = -1.0
     if has_sqrt:
         top = min(hi_n, qhi)
         bottom = max(lo_n, qlo)
         if bottom > top + _tol(bottom, top):
-            return 0.0, 0.0, False
+            return 0.0, 0.0, False, at, h_lo, h_hi
         bottom = min(bottom, top)
         _, hi = reverse_range(al, be, cs, ga, end, top, plo, phi)
         lo, _ = reverse_range(al, be, cs, ga, end, bottom, plo, phi)
@@ -395,26 +428,30 @@ def stage_backward(al, be, cs, ga, end, has_sqrt, qlo, qhi, plo, phi, lo_n, hi_n
                 if rhs < lo * a:
                     lo = rhs / a
             elif rhs < -_tol(g, b * hi_n if b < 0.0 else b * lo_n):
-                return 0.0, 0.0, False
+                return 0.0, 0.0, False, at, h_lo, h_hi
         if lo > hi + _tol(lo, hi):
-            return 0.0, 0.0, False
-        full = False
-        x_lo, x_hi = forward_range(al, be, cs, ga, end, hi, lo_n, hi_n)
-        if x_lo > x_hi + _tol(x_lo, x_hi):
-            full = True
-        else:
-            x_lo, x_hi = forward_range(al, be, cs, ga, end, lo, lo_n, hi_n)
-            if x_lo > x_hi + _tol(x_lo, x_hi):
-                full = True
-        if full:
+            return 0.0, 0.0, False, at, h_lo, h_hi
+        x_lo, x_hi, y_lo, y_hi = _linear_ranges(al, be, ga, hi, lo, lo_n, hi_n)
+        at, h_lo, h_hi = hi, x_lo, x_hi
+        if x_lo > x_hi + _tol(x_lo, x_hi) or y_lo > y_hi + _tol(y_lo, y_hi):
             p_lo, p_hi = linear_projection(al, be, ga, pu, qu, pl, ql)
             lo = max(lo, p_lo)
             hi = min(hi, p_hi)
     hi = min(hi, capk)
     lo = max(lo, 0.0)
     if lo > hi + _tol(lo, hi):
-        return 0.0, 0.0, False
-    return min(lo, hi), hi, True
+        return 0.0, 0.0, False, at, h_lo, h_hi
+    return min(lo, hi), hi, True, at, h_lo, h_hi
+
+
+@njit(cache=True)
+def stage_backward(al, be, cs, ga, end, has_sqrt, qlo, qhi, plo, phi, lo_n, hi_n, capk,
+                   pu, qu, pl, ql):
+    """K_k = [lo, hi] from K_k+1 = [lo_n, hi_n] on one interval; (lo, hi, ok)
+    (:func:`stage_backward_at`)."""
+    lo, hi, ok, _, _, _ = stage_backward_at(al, be, cs, ga, end, has_sqrt, qlo, qhi, plo, phi,
+                                            lo_n, hi_n, capk, pu, qu, pl, ql)
+    return lo, hi, ok
 
 
 @njit(cache=True)
@@ -454,6 +491,9 @@ def _is_defect(al, be, ga):
 def backward_pass(rows, layout, delta, cap, v_end, relax=False):
     """Controllable sets K_k = [klo_k, khi_k]: speeds from which the end can be reached.
 
+    Fills the folded bounds of the rows (``rows[6]``, :func:`fold_bounds`) on the way: the
+    rows are read once, interval by interval, while they are in cache.
+
     K_N = {v_end}; K_k is the projection onto v of P_k with v' restricted to K_k+1 and v to
     v <= cap_k (:func:`stage_backward`).  With ``relax`` the non-lattice constraints are
     dropped (a relaxation whose greedy profile bounds the optimum from above in speed).
@@ -461,8 +501,9 @@ def backward_pass(rows, layout, delta, cap, v_end, relax=False):
     Returns
     -------
     klo, khi : ndarray, shape (N + 1,)
-    stage : ndarray, shape (N, 4)
-        For intervals with sqrt terms: qlo, qhi, plo, phi (projections onto v' and v).
+    stage : ndarray, shape (N, 7)
+        For intervals with sqrt terms: qlo, qhi, plo, phi (projections onto v' and v); then
+        at, x_lo, x_hi of :func:`stage_backward_at` (for :func:`forward_pass`).
     flags : ndarray of int8, shape (N,)
         Bit 1: the interval has sqrt terms; bit 2: a non-lattice constraint (alpha, beta > 0).
     code : int
@@ -474,14 +515,18 @@ def backward_pass(rows, layout, delta, cap, v_end, relax=False):
     end = layout[2]
     klo = np.zeros(n + 1)
     khi = np.zeros(n + 1)
-    stage = np.zeros((n, 4))
+    stage = np.zeros((n, 7))
+    stage[:, 4] = np.nan
     flags = np.zeros(n, np.int8)
     if v_end > cap[n] + _tol(v_end, cap[n]):
         return klo, khi, stage, flags, END_CAP, n
     klo[n] = v_end
     khi[n] = v_end
     al, be, cs, ga, pu, qu, pl, ql = _scratch(layout)
+    _, b, _, d, lower, upper, bounds = rows
+    fold_e, fold_r = layout[3], layout[4]
     for k in range(n - 1, -1, -1):
+        _fold_interval(b, d, lower, upper, fold_e, fold_r, k, bounds[k])
         sq = fill_stage(rows, layout, delta, k, al, be, cs, ga)
         flags[k] = (1 if sq else 0) + (2 if (not sq and _is_defect(al, be, ga)) else 0)
         if relax and not sq:
@@ -490,12 +535,14 @@ def backward_pass(rows, layout, delta, cap, v_end, relax=False):
             plo, phi, qlo, qhi = stage_projections(al, be, cs, ga, end, sq, pu, qu, pl, ql)
             stage[k, 0], stage[k, 1], stage[k, 2], stage[k, 3] = qlo, qhi, plo, phi
         st = stage[k]
-        lo, hi, ok = stage_backward(al, be, cs, ga, end, sq, st[0], st[1], st[2], st[3],
-                                    klo[k + 1], khi[k + 1], cap[k], pu, qu, pl, ql)
+        lo, hi, ok, at, x_lo, x_hi = stage_backward_at(
+            al, be, cs, ga, end, sq, st[0], st[1], st[2], st[3], klo[k + 1], khi[k + 1], cap[k],
+            pu, qu, pl, ql)
         if not ok:
             return klo, khi, stage, flags, EMPTY_CONTROLLABLE, k
         klo[k] = lo
         khi[k] = hi
+        st[4], st[5], st[6] = at, x_lo, x_hi
     return klo, khi, stage, flags, OK, -1
 
 
@@ -508,8 +555,12 @@ def _forward_value(lo, hi, lo_n, hi_n):
 
 
 @njit(cache=True)
-def forward_pass(rows, layout, delta, klo, khi, v_start, relax=False):
+def forward_pass(rows, layout, delta, klo, khi, v_start, stage, relax=False):
     """Greedy forward pass: v_k+1 = the largest admissible v' after v_k inside K_k+1.
+
+    Where v_k is the point at which :func:`backward_pass` (same klo, khi, relax) evaluated the
+    one-step map (``stage[k, 4]``; mostly v_k = khi_k, on the braking curves), its result
+    ``stage[k, 5:7]`` is taken: bitwise the same, without rebuilding the interval.
 
     Returns
     -------
@@ -525,10 +576,13 @@ def forward_pass(rows, layout, delta, klo, khi, v_start, relax=False):
     v[0] = v_start
     al, be, cs, ga, _, _, _, _ = _scratch(layout)
     for k in range(n):
-        sq = fill_stage(rows, layout, delta, k, al, be, cs, ga)
-        if relax and not sq:
-            _relax(al, be, cs, ga)
-        lo, hi = forward_range(al, be, cs, ga, end, v[k], klo[k + 1], khi[k + 1])
+        if v[k] == stage[k, 4]:
+            lo, hi = stage[k, 5], stage[k, 6]
+        else:
+            sq = fill_stage(rows, layout, delta, k, al, be, cs, ga)
+            if relax and not sq:
+                _relax(al, be, cs, ga)
+            lo, hi = forward_range(al, be, cs, ga, end, v[k], klo[k + 1], khi[k + 1])
         v[k + 1] = _forward_value(lo, hi, klo[k + 1], khi[k + 1])
     return v, OK
 
@@ -741,6 +795,39 @@ def tightest_rows(a, b, c, d, lower, upper, u, v):
 
 
 @njit(cache=True)
+def _fold_interval(b, d, lower, upper, fold_e, fold_r, k, out):
+    """Bounds vlo, vhi, wlo, whi of interval k into out (4,) (see :func:`fold_bounds`)."""
+    vlo = 0.0
+    vhi = np.inf
+    wlo = 0.0
+    whi = np.inf
+    for j in range(fold_e.size):
+        e = fold_e[j]
+        r = fold_r[j]
+        coef = b[k, e, r]
+        up = upper[k, e, r] - d[k, e, r]
+        lo = lower[k, e, r] - d[k, e, r]
+        if coef > 0.0:
+            x_hi, x_lo = up / coef, lo / coef
+        elif coef < 0.0:
+            x_hi, x_lo = lo / coef, up / coef
+        else:
+            x_hi, x_lo = np.inf, -np.inf
+            if up < 0.0 or lo > 0.0:
+                x_hi = -1.0
+        if e == 0:
+            vhi = min(vhi, x_hi)
+            vlo = max(vlo, x_lo)
+        else:
+            whi = min(whi, x_hi)
+            wlo = max(wlo, x_lo)
+    out[0] = vlo
+    out[1] = vhi
+    out[2] = wlo
+    out[3] = whi
+
+
+@njit(cache=True)
 def fold_bounds(b, d, lower, upper, fold_e, fold_r):
     """Bounds vlo, vhi, wlo, whi (N, 4) on v and v' from the rows ``b x + d`` with a = c = 0.
 
@@ -750,35 +837,33 @@ def fold_bounds(b, d, lower, upper, fold_e, fold_r):
     n = b.shape[0]
     out = np.empty((n, 4))
     for k in range(n):
-        vlo = 0.0
-        vhi = np.inf
-        wlo = 0.0
-        whi = np.inf
-        for j in range(fold_e.size):
-            e = fold_e[j]
-            r = fold_r[j]
-            coef = b[k, e, r]
-            up = upper[k, e, r] - d[k, e, r]
-            lo = lower[k, e, r] - d[k, e, r]
-            if coef > 0.0:
-                x_hi, x_lo = up / coef, lo / coef
-            elif coef < 0.0:
-                x_hi, x_lo = lo / coef, up / coef
-            else:
-                x_hi, x_lo = np.inf, -np.inf
-                if up < 0.0 or lo > 0.0:
-                    x_hi = -1.0
-            if e == 0:
-                vhi = min(vhi, x_hi)
-                vlo = max(vlo, x_lo)
-            else:
-                whi = min(whi, x_hi)
-                wlo = max(wlo, x_lo)
-        out[k, 0] = vlo
-        out[k, 1] = vhi
-        out[k, 2] = wlo
-        out[k, 3] = whi
+        _fold_interval(b, d, lower, upper, fold_e, fold_r, k, out[k])
     return out
+
+
+@njit(cache=True)
+def column_masks(a, c, lower, upper):
+    """Per (end, row): any finite bound (present) and a = c = 0 on every interval (pure), (2, R).
+
+    One sweep over the intervals that stops once every column is decided.
+    """
+    n, _, r = a.shape
+    present = np.zeros((2, r), np.bool_)
+    pure = np.ones((2, r), np.bool_)
+    open_present = 2 * r
+    open_pure = 2 * r
+    for k in range(n):
+        for e in range(2):
+            for j in range(r):
+                if not present[e, j] and (upper[k, e, j] < np.inf or lower[k, e, j] > -np.inf):
+                    present[e, j] = True
+                    open_present -= 1
+                if pure[e, j] and (a[k, e, j] != 0.0 or c[k, e, j] != 0.0):
+                    pure[e, j] = False
+                    open_pure -= 1
+        if open_present == 0 and open_pure == 0:
+            break
+    return present, pure
 
 
 @njit(cache=True)
@@ -811,3 +896,240 @@ def tight_defects(rows, layout, delta, flags, v, rel):
                     out[count, 2] = ga[i]
                     count += 1
     return out_k[:count], out[:count]
+
+
+@njit(cache=True)
+def rerun_passes(rows, layout, delta, stage, flags, cap_base, cap_new, v_end, v_start, klo, khi,
+                 v, relax):
+    """Both passes for the caps ``cap_new`` (and with ``relax`` the non-lattice rows relaxed,
+    see :func:`_relax`), given the passes (klo, khi, v) for ``cap_base`` without relaxation.
+
+    Only what changes is recomputed: going backward, K_k is computed where the cap at k or
+    the constraints of interval k differ or K_k+1 differs from the base; elsewhere it is the
+    base set (the same inputs give bitwise the same result).  The forward pass likewise
+    recomputes v_k+1 only where v_k, K_k+1 or interval k differ.  The result is bitwise that
+    of :func:`backward_pass` and :func:`forward_pass` with cap_new (and relax), at the cost of
+    the windows around the changes.
+
+    Returns
+    -------
+    klo, khi, v : ndarray, shape (N + 1,)
+    code : int
+        OK, END_CAP, EMPTY_CONTROLLABLE or START_NOT_CONTROLLABLE.
+    """
+    n = delta.size
+    end = layout[2]
+    klo2 = klo.copy()
+    khi2 = khi.copy()
+    v2 = v.copy()
+    if v_end > cap_new[n] + _tol(v_end, cap_new[n]):
+        return klo2, khi2, v2, END_CAP
+    al, be, cs, ga, pu, qu, pl, ql = _scratch(layout)
+    same = True  # K_k+1 equals the base set
+    for k in range(n - 1, -1, -1):
+        own = cap_new[k] != cap_base[k] or (relax and flags[k] & 2 == 2)
+        if same and not own:
+            continue
+        sq = fill_stage(rows, layout, delta, k, al, be, cs, ga)
+        if relax and not sq:
+            _relax(al, be, cs, ga)
+        st = stage[k]
+        lo, hi, ok = stage_backward(al, be, cs, ga, end, sq, st[0], st[1], st[2], st[3],
+                                    klo2[k + 1], khi2[k + 1], cap_new[k], pu, qu, pl, ql)
+        if not ok:
+            return klo2, khi2, v2, EMPTY_CONTROLLABLE
+        klo2[k] = lo
+        khi2[k] = hi
+        same = lo == klo[k] and hi == khi[k]
+    if v_start > khi2[0] + _tol(v_start, khi2[0]) or v_start < klo2[0] - _tol(v_start, klo2[0]):
+        return klo2, khi2, v2, START_NOT_CONTROLLABLE
+    same = True  # v_k equals the base value
+    for k in range(n):
+        own = relax and flags[k] & 2 == 2
+        if same and not own and klo2[k + 1] == klo[k + 1] and khi2[k + 1] == khi[k + 1]:
+            continue
+        sq = fill_stage(rows, layout, delta, k, al, be, cs, ga)
+        if relax and not sq:
+            _relax(al, be, cs, ga)
+        lo, hi = forward_range(al, be, cs, ga, end, v2[k], klo2[k + 1], khi2[k + 1])
+        x = _forward_value(lo, hi, klo2[k + 1], khi2[k + 1])
+        v2[k + 1] = x
+        same = x == v[k + 1]
+    return klo2, khi2, v2, OK
+
+
+@njit(cache=True)
+def duration(v, delta):
+    """T = sum 2 Δ_k / (sqrt(v_k) + sqrt(v_k+1)) (s); +inf if an interval has zero speed."""
+    total = 0.0
+    sa = np.sqrt(max(v[0], 0.0))
+    for k in range(delta.size):
+        sb = np.sqrt(max(v[k + 1], 0.0))
+        if sa + sb <= 0.0:
+            return np.inf
+        total += 2.0 * delta[k] / (sa + sb)
+        sa = sb
+    return total
+
+
+@njit(cache=True)
+def _box_caps(cap, dk, dal, dbe, dga, theta, d, th, k):
+    """Caps at grid points k, k + 1: the given caps and the boxes of the defects near k,
+    defect d at th and the others at theta (see :func:`resolve_boxes`)."""
+    c_low = cap[k]
+    c_high = cap[k + 1]
+    for e in range(dk.size):
+        j = dk[e]
+        if j < k - 1 or j > k + 1:
+            continue
+        t = th if e == d else theta[e]
+        if j == k:
+            c_low = min(c_low, t)
+            c_high = min(c_high, max((dga[e] - dal[e] * t) / dbe[e], 0.0))
+        elif j == k + 1:
+            c_high = min(c_high, t)
+        else:
+            c_low = min(c_low, max((dga[e] - dal[e] * t) / dbe[e], 0.0))
+    return c_low, c_high
+
+
+@njit(cache=True)
+def _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v, v_start, cap, dk,
+                dal, dbe, dga, theta, d, th, wlo, whi, wv):
+    k = dk[d]
+    c_low, c_high = _box_caps(cap, dk, dal, dbe, dga, theta, d, th, k)
+    return window_trial(rows, layout, delta, stage, flags, base_caps, klo, khi, v, v_start, k,
+                        c_low, c_high, wlo, whi, wv, False)
+
+
+@njit(cache=True)
+def resolve_boxes(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, v_greedy,
+                  khi_greedy, dk, dal, dbe, dga, groups, t_relaxed, gap_tol, iterations, sweeps):
+    """Block coordinate descent over the boxes of the defects (:func:`solver._resolve_defects`).
+
+    Defect e is ``dal v_k + dbe v_k+1 <= dga`` at k = dk[e], replaced by the box
+    ``v_k <= theta_e``, ``v_k+1 <= (dga - dal theta_e) / dbe``; theta starts at the greedy v_k.
+    Each defect of each group (groups[g] lists defect indices, -1 padded) gets a
+    golden-section search on its theta over windows of the grid (:func:`window_trial`), in
+    sweeps until the duration stops improving; a group is skipped once the duration is within
+    gap_tol of the relaxation's (t_relaxed > 0).  klo, khi, v are updated in place.
+
+    Returns
+    -------
+    base_caps : ndarray, shape (N + 1,)
+        The caps with the chosen boxes.
+    """
+    n = delta.size
+    theta = np.empty(dk.size)
+    for e in range(dk.size):
+        theta[e] = v[dk[e]]
+    base_caps = cap.copy()
+    wlo = np.empty(n + 1)
+    whi = np.empty(n + 1)
+    wv = np.empty(n + 1)
+    ratio = (np.sqrt(5.0) - 1.0) / 2.0
+    best_t = duration(v, delta)
+    for g in range(groups.shape[0]):
+        if t_relaxed > 0 and best_t - t_relaxed <= gap_tol * best_t:
+            break
+        for _ in range(sweeps):
+            start_t = best_t
+            for gi in range(groups.shape[1]):
+                d = groups[g, gi]
+                if d < 0:
+                    break
+                k = dk[d]
+                al, be, ga = dal[d], dbe[d], dga[d]
+                # theta above the greedy v_k only lowers the cap on v_k+1
+                top = min(v_greedy[k], ga / al)
+                bottom = max(0.0, (ga - be * khi_greedy[k + 1]) / al)
+                if not top > bottom:
+                    continue
+                here = min(max(theta[d], bottom), top)
+                step = 1e-7 * (top - bottom)
+                c1 = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
+                                 v_start, cap, dk, dal, dbe, dga, theta, d,
+                                 max(here - step, bottom), wlo, whi, wv)
+                if c1 >= 0.0:
+                    if here >= top:
+                        continue
+                    c2 = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
+                                     v_start, cap, dk, dal, dbe, dga, theta, d,
+                                     min(here + step, top), wlo, whi, wv)
+                    if c2 >= 0.0:
+                        continue  # g is convex: its minimum is within a step of theta
+                # g is convex: where it does not decrease within the final bracket's width of
+                # an end, that end is the minimum (to the precision of the search below); the
+                # common case, where the box moves to the end that lets v_k+1 reach its bound
+                width = ratio**iterations * (top - bottom)
+                fb = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
+                                 v_start, cap, dk, dal, dbe, dga, theta, d, bottom, wlo, whi, wv)
+                xb = bottom
+                found = fb <= _box_change(rows, layout, delta, stage, flags, base_caps, klo,
+                                          khi, v, v_start, cap, dk, dal, dbe, dga, theta, d,
+                                          bottom + width, wlo, whi, wv)
+                if not found:
+                    ft = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
+                                     v_start, cap, dk, dal, dbe, dga, theta, d, top, wlo, whi, wv)
+                    if ft <= _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi,
+                                         v, v_start, cap, dk, dal, dbe, dga, theta, d,
+                                         top - width, wlo, whi, wv):
+                        fb, xb = ft, top
+                        found = True
+                if found:
+                    if fb < -1e-15 * best_t:
+                        theta[d] = xb
+                        c_low, c_high = _box_caps(cap, dk, dal, dbe, dga, theta, d, xb, k)
+                        window_trial(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
+                                     v_start, k, c_low, c_high, wlo, whi, wv, True)
+                        base_caps[k] = c_low
+                        base_caps[k + 1] = c_high
+                        best_t = duration(v, delta)
+                    continue
+                # golden-section search on [bottom, top]; ties go to the smaller theta
+                lo, hi = bottom, top
+                x1 = hi - ratio * (hi - lo)
+                x2 = lo + ratio * (hi - lo)
+                f1 = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
+                                 v_start, cap, dk, dal, dbe, dga, theta, d, x1, wlo, whi, wv)
+                f2 = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
+                                 v_start, cap, dk, dal, dbe, dga, theta, d, x2, wlo, whi, wv)
+                fb = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
+                                 v_start, cap, dk, dal, dbe, dga, theta, d, hi, wlo, whi, wv)
+                xb = hi
+                fl = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
+                                 v_start, cap, dk, dal, dbe, dga, theta, d, lo, wlo, whi, wv)
+                if fl < fb or (fl == fb and lo < xb):
+                    fb, xb = fl, lo
+                if f1 < fb or (f1 == fb and x1 < xb):
+                    fb, xb = f1, x1
+                if f2 < fb or (f2 == fb and x2 < xb):
+                    fb, xb = f2, x2
+                for _ in range(iterations):
+                    if f1 <= f2:
+                        hi, x2, f2 = x2, x1, f1
+                        x1 = hi - ratio * (hi - lo)
+                        f1 = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi,
+                                         v, v_start, cap, dk, dal, dbe, dga, theta, d, x1,
+                                         wlo, whi, wv)
+                        if f1 < fb or (f1 == fb and x1 < xb):
+                            fb, xb = f1, x1
+                    else:
+                        lo, x1, f1 = x1, x2, f2
+                        x2 = lo + ratio * (hi - lo)
+                        f2 = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi,
+                                         v, v_start, cap, dk, dal, dbe, dga, theta, d, x2,
+                                         wlo, whi, wv)
+                        if f2 < fb or (f2 == fb and x2 < xb):
+                            fb, xb = f2, x2
+                if fb < -1e-15 * best_t:
+                    theta[d] = xb
+                    c_low, c_high = _box_caps(cap, dk, dal, dbe, dga, theta, d, xb, k)
+                    window_trial(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
+                                 v_start, k, c_low, c_high, wlo, whi, wv, True)
+                    base_caps[k] = c_low
+                    base_caps[k + 1] = c_high
+                    best_t = duration(v, delta)
+            if best_t >= start_t * (1 - 1e-13):
+                break
+    return base_caps
