@@ -228,6 +228,12 @@ def insert_reversals(grid: Grid, dq_ends: FloatArray, slopes: SlopeFunction,
     # Keep roots strictly inside their interval and distinct within it.
     width = s1 - s0
     roots = np.clip(roots, s0 + 1e-9 * width, s1 - 1e-9 * width)
+    # An interval narrower than ~1e9 ulps (refined next to a micrometre block) may have no
+    # float strictly inside at that margin: it keeps its ends (the sign error spans < 1e-10 m).
+    inside = (roots > s0) & (roots < s1)
+    k, roots, width = k[inside], roots[inside], width[inside]
+    if k.size == 0:
+        return grid, np.zeros(0, np.int64), np.zeros(0)
     order = np.lexsort((roots, k))
     k, roots = k[order], roots[order]
     keep = np.ones(k.size, bool)

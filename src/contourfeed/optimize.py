@@ -35,6 +35,7 @@ from contourfeed.errors import (
     GeometryError,
     InfeasibleError,
     KinematicsError,
+    ResourceLimitError,
     SourceLocation,
 )
 from contourfeed.grid import DEFAULT_FINEST_SPACING, DEFAULT_SPACING, Grid, build_grid, insert_reversals, refine_near
@@ -269,6 +270,35 @@ class _ChunkPreparer:
         return Grid(s=s, segment=segment, segment_start=starts, reversals=sum(p.reversals for p in parts))
 
 
+#: Default bound on the grid (points before the reversal points of the solve are added): the
+#: grid arrays take about 16 bytes per point, the solve's chunks are bounded separately.
+MAX_GRID_POINTS = 20_000_000
+
+
+def _bounded_grid(path: Path, corners: tuple[CornerBound, ...], spacing: float, finest: float,
+                  max_points: int) -> Grid:
+    """The grid refined next to its bounded points, at most ``max_points`` points.
+
+    The refinement adds points next to every stop and corner bound; when the refined grid
+    exceeds the bound, the base grid is rebuilt with that many points fewer (a few rounds).
+    """
+    budget = max_points
+    for _ in range(6):
+        base = build_grid(path, spacing=spacing, max_points=budget)
+        bounded = [0, base.n_intervals, *(int(base.segment_start[c.point]) for c in corners)]
+        grid = refine_near(base, np.array(bounded, dtype=np.int64), finest=finest)
+        excess = grid.s.size - max_points
+        if excess <= 0:
+            return grid
+        budget = base.s.size - excess
+        if budget < 2:
+            break
+    raise ResourceLimitError(
+        f"grid: {grid.s.size} points (with the refinement next to the path's ends, stops and "
+        f"corner bounds) exceed the bound of {max_points} (max_grid_points, --max-grid-points); "
+        "allow more points or refine less (finest_spacing)")
+
+
 def optimize_program(
     program: Program | str | os.PathLike[str],
     machine: Machine | str = "hexaglide",
@@ -308,7 +338,8 @@ def optimize_program(
     grid_spacing : float
         Largest grid spacing along a segment (m), see :func:`contourfeed.grid.build_grid`.
     max_grid_points : int, optional
-        Cap on the grid size (the spacing widens to fit).
+        Cap on the grid size, refinement next to stops included (the spacing widens to fit);
+        default :data:`MAX_GRID_POINTS`. The solve adds a point where an actuator reverses.
     finest_spacing : float
         Smallest grid spacing next to stops and corner-feed bounds (m), see
         :func:`contourfeed.grid.refine_near`.
@@ -369,9 +400,8 @@ def optimize_program(
     corners = corner_bounds(path, program, policy)
     lap("path")
     tick("grid")
-    grid = build_grid(path, spacing=grid_spacing, max_points=max_grid_points)
-    bounded = [0, grid.n_intervals, *(int(grid.segment_start[c.point]) for c in corners)]
-    grid = refine_near(grid, np.array(bounded, dtype=np.int64), finest=finest_spacing)
+    grid = _bounded_grid(path, corners, grid_spacing, finest_spacing,
+                         MAX_GRID_POINTS if max_grid_points is None else max_grid_points)
     lap("grid")
     tick("dynamics")
     preparer = _ChunkPreparer(machine, path, grid, corners, program.source, jacobian_condition_limit,

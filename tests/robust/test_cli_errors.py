@@ -8,6 +8,7 @@ import os
 import re
 import subprocess
 import sys
+from importlib import resources
 from pathlib import Path
 
 import pytest
@@ -46,6 +47,13 @@ def files(tmp_path: Path) -> dict[str, Path]:
     paths["binary"].write_bytes(b"G1 X1 F1\nG1 X\xff\xfe2\nM2\n")
     paths["machine"] = tmp_path / "machine.toml"
     paths["machine"].write_text('[machine]\nkind = "hexaglide"\nname = 3\n')
+    paths["far"] = tmp_path / "far.ngc"
+    paths["far"].write_text("G21 G90 F1000\nG1 X10 Y0\nG1 X2000 Y10\nM2\n")
+    paths["existing"] = tmp_path / "existing.json"
+    paths["existing"].write_text("{}\n")
+    hexaglide = (resources.files("contourfeed.machines") / "data" / "hexaglide.toml").read_text()
+    paths["weak"] = tmp_path / "weak.toml"
+    paths["weak"].write_text(hexaglide.replace("force_limit = 1500.0", "force_limit = 300.0", 1))
     return paths
 
 
@@ -60,6 +68,15 @@ ANTICIPATED = [
     (["parse", "missing.ngc"], r"error: PROGRAM 'missing.ngc': no such file"),
     (["machines", "{machine}"], r"{machine}: machine.name: expected a string, got int 3"),
     (["machines", "no-such-machine"], r"no-such-machine: \(file\): no such machine file, and not a built-in"),
+    (["optimize", "{syntax}"], rf"{{syntax}}:2:8: error: bad number format"),
+    (["optimize", "{far}"], r"{far}:3:1: error: block 1, line 3, s = .* is unreachable for actuator 'slider \d'"),
+    (["optimize", "{ok}", "--machine", "{weak}"], r"{ok}:2:1: error: no feasible feed: block 0 .* limit \S+"),
+    (["optimize", "{ok}", "--machine", "{machine}"], r"{machine}: machine.name: expected a string"),
+    (["optimize", "{ok}", "--grid-spacing", "-1"], r"error: --grid-spacing -1.0: must be positive"),
+    (["optimize", "{ok}", "--origin", "1,2"], r"error: --origin '1,2': expected X,Y,Z in mm"),
+    (["optimize", "{ok}", "--max-grid-points", "3"], r"error: grid: \d+ points .* exceed the bound of 3 \(max_grid_points, --max-grid-points\)"),
+    (["optimize", "{ok}", "--report", "{existing}"], r"error: {existing}: file exists \(use --force to replace it\)"),
+    (["optimize", "{ok}", "--report", "{ok}", "--force"], r"error: {ok}: refusing to overwrite the input file"),
 ]
 
 

@@ -45,19 +45,22 @@ def test_mutated_examples(examples: list[tuple[str, str]]) -> None:
     run()
 
 
-def test_outcomes_are_varied() -> None:
-    """The generators reach both outcomes, so the properties above test something."""
+@pytest.mark.parametrize(("strategy", "ok", "errors"), [(token_programs(), 2, 100), (plausible_programs(), 40, 40)],
+                         ids=["tokens", "plausible"])
+def test_outcomes_are_varied(strategy: st.SearchStrategy[str], ok: int, errors: int) -> None:
+    """The generators reach both outcomes, so the properties above test something (of 200
+    cases: recorded 3 % of token soups and 25 % of plausible programs are accepted)."""
     outcomes: dict[str, int] = {}
 
-    @settings(max_examples=300)
-    @given(st.one_of(token_programs(), plausible_programs()))
+    @settings(max_examples=200)
+    @given(strategy)
     def run(text: str) -> None:
         result = interpret_checked(text)
         outcomes[result] = outcomes.get(result, 0) + 1
 
     run()
-    assert outcomes.get("ok", 0) >= 50, outcomes
-    assert outcomes.get("NCError", 0) >= 50, outcomes
+    assert outcomes.get("ok", 0) >= ok, outcomes
+    assert outcomes.get("NCError", 0) >= errors, outcomes
 
 
 def test_text_and_file_agree(tmp_path: Path) -> None:
