@@ -77,7 +77,10 @@ def atomic_open(path: str | os.PathLike[str], mode: str = "w", *, force: bool = 
         raise ValueError(f"atomic_open: mode must be 'w' or 'wb', not {mode!r}")
     target = check_writable(path, force=force)
     folder = target.parent if str(target.parent) else Path(".")
-    handle, temporary = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=folder)
+    try:
+        handle, temporary = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=folder)
+    except OSError as error:  # a read-only or full file system is the user's to fix, not a bug
+        raise OutputError(f"{target}: cannot write: {error.strerror or error}") from None
     try:
         with os.fdopen(handle, mode, encoding=None if "b" in mode else encoding) as stream:
             yield stream
@@ -87,11 +90,13 @@ def atomic_open(path: str | os.PathLike[str], mode: str = "w", *, force: bool = 
             # Appeared while we were writing: do not clobber it.
             raise OutputError(f"{target}: file exists (use --force to replace it)")
         os.replace(temporary, target)
-    except BaseException:
+    except BaseException as error:
         try:
             os.unlink(temporary)
         except FileNotFoundError:
             pass
+        if isinstance(error, OSError):
+            raise OutputError(f"{target}: cannot write: {error.strerror or error}") from None
         raise
 
 
