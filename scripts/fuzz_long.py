@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import collections
+import pickle
 import sys
 import time
 import traceback
@@ -34,6 +35,7 @@ from hypothesis import strategies as st  # noqa: E402
 from contourfeed.errors import ContourfeedError  # noqa: E402
 from contourfeed.nc import interpret  # noqa: E402
 from tests.robust import strategies as gen  # noqa: E402
+from tests.robust import test_fuzz_pipeline as pipeline  # noqa: E402
 from tests.robust import test_fuzz_stages as stages  # noqa: E402
 from tests.robust.checks import FUZZ_LOOP_BOUND, interpret_checked  # noqa: E402
 
@@ -57,11 +59,26 @@ def _machines() -> dict[str, object]:
     return {name: load_machine(name) for name in stages.MACHINES}
 
 
+def _pipeline_machines() -> list[object]:
+    """The machine variants of the pipeline fuzz (limits and masses scaled), from temporary files."""
+    import tempfile
+
+    from contourfeed import load_machine
+
+    folder = Path(tempfile.mkdtemp(prefix="fuzz-machines-"))
+    machines = []
+    for k, variant in enumerate(pipeline.VARIANTS):
+        path = folder / f"variant{k}.toml"
+        path.write_text(pipeline.variant_text(*variant))
+        machines.append(load_machine(path))
+    return machines
+
+
 def targets() -> dict[str, tuple[float, st.SearchStrategy, Callable[..., str]]]:
     """name -> (share of the cases, strategy, check returning the outcome)."""
     machines = _machines()
     table: dict[str, tuple[float, st.SearchStrategy, Callable[..., str]]] = {
-        "nc.tokens": (0.20, gen.token_programs(), interpret_checked),
+        "nc.tokens": (0.18, gen.token_programs(), interpret_checked),
         "nc.plausible": (0.15, gen.plausible_programs(), interpret_checked),
         "nc.contours": (0.10, gen.contour_programs(), interpret_checked),
         "path": (0.08, st.one_of(gen.contour_programs(), gen.plausible_programs()), _path_case),
@@ -70,8 +87,12 @@ def targets() -> dict[str, tuple[float, st.SearchStrategy, Callable[..., str]]]:
                               lambda p: stages.check_solver(p, rows_must_hold=False)),
         "solver.unstructured": (0.07, stages.constraint_problems(structured=False),
                                 lambda p: stages.check_solver(p, rows_must_hold=False)),
-        "fit": (0.05, st.tuples(stages.feed_profiles(), st.booleans()), lambda case: stages.check_fit(*case)),
+        "fit": (0.03, st.tuples(stages.feed_profiles(), st.booleans()), lambda case: stages.check_fit(*case)),
     }
+    pipeline_machines = _pipeline_machines()
+    table["pipeline"] = (0.04, st.tuples(gen.contour_programs(max_blocks=8, size_mm=60.0),
+                                         st.integers(0, len(pipeline.VARIANTS) - 1), pipeline.offsets, pipeline.options),
+                         lambda case: pipeline.check_optimize(case[0], pipeline_machines[case[1]], case[2], case[3]))
     if NCFILES.is_dir():
         examples = gen.example_programs(NCFILES)
         table["nc.mutated"] = (0.15, gen.mutated(examples), lambda case: interpret_checked(case[1], Path(case[0]).name))
@@ -98,7 +119,7 @@ def run_target(name: str, strategy: st.SearchStrategy, check: Callable[..., str]
             outcome = f"DEFECT {outcome}"
         outcomes[(name, outcome)] += 1
         if outcome.startswith("DEFECT") and len(defects.setdefault(f"{name}: {outcome}", [])) < 3:
-            defects[f"{name}: {outcome}"].append(repr(case)[:4000])
+            defects[f"{name}: {outcome}"].append(case)
 
     start = time.perf_counter()
     one()
@@ -140,13 +161,16 @@ def main() -> int:
     n_defects = sum(n for (_, o), n in outcomes.items() if o.startswith("DEFECT"))
     print(f"\ntotal: {total} cases in {sum(seconds.values()):.0f} s; {n_defects} defect cases, "
           f"{len(defects)} defect signatures")
+    np.set_printoptions(precision=17, threshold=100_000)
     with args.out.open("w") as stream:
         for signature, examples in defects.items():
             stream.write(f"== {signature}\n")
             for example in examples:
-                stream.write(example + "\n")
+                stream.write(repr(example) + "\n")
+    with args.out.with_suffix(".pkl").open("wb") as stream:  # exact inputs, to replay a defect
+        pickle.dump(defects, stream)
     if defects:
-        print(f"inputs of the defects: {args.out}")
+        print(f"inputs of the defects: {args.out} (exact: {args.out.with_suffix('.pkl')})")
     return 0
 
 

@@ -388,7 +388,15 @@ def check_fit(profile, with_check: bool) -> str:  # noqa: ANN001
         assert part.s_end >= part.s_start
         sigma = np.linspace(0.0, 1.0, 33)
         p = np.polyval(part.coefficients[::-1], sigma)
-        s_part = part.s_start + sigma * (part.s_end - part.s_start)
-        v_opt = np.interp(s_part, s, v)
+        # the optimum in the part's own coordinate: a part a few ulps long has no room for
+        # s values between its ends, but sigma does (v is linear between the nodes)
+        inside = (s > part.s_start) & (s < part.s_end)
+        nodes = np.concatenate(([0.0], (s[inside] - part.s_start) / (part.s_end - part.s_start), [1.0]))
+        ends = [np.interp(part.s_start, s, v, right=np.nan), np.interp(part.s_end, s, v)]
+        if np.any(s == part.s_start):  # a repeated point: the merged (smaller) value counts
+            ends[0] = v[s == part.s_start].min()
+        if np.any(s == part.s_end):
+            ends[1] = v[s == part.s_end].min()
+        v_opt = np.interp(sigma, nodes, np.concatenate(([ends[0]], v[inside], [ends[1]])))
         assert np.all(p <= v_opt + 1e-9 * max(v_max, 1e-12) + 1e-15), "fitted feed above the optimum"
     return "ok"
