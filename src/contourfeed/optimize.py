@@ -270,9 +270,10 @@ class _ChunkPreparer:
         return Grid(s=s, segment=segment, segment_start=starts, reversals=sum(p.reversals for p in parts))
 
 
-#: Default bound on the grid (points before the reversal points of the solve are added): the
-#: grid arrays take about 16 bytes per point, the solve's chunks are bounded separately.
-MAX_GRID_POINTS = 20_000_000
+#: Default bound on the grid (points before the reversal points of the solve are added). A
+#: whole optimisation takes about 3 kB per grid point (path, grid, profile, per-block results;
+#: measured 220 MB for 20 000 blocks and 74 000 points), so 4 M points stay near 12 GB.
+MAX_GRID_POINTS = 4_000_000
 
 
 def _bounded_grid(path: Path, corners: tuple[CornerBound, ...], spacing: float, finest: float,

@@ -35,4 +35,4 @@ def test_grid_bound_is_a_clear_error() -> None:
     text = "G21 G90 G61 F1000\n" + "".join(f"G1 X{k % 2 * 10} Y{k}\n" for k in range(30)) + "M2\n"
     with pytest.raises(ResourceLimitError, match=r"grid: .* below|exceed the bound of 20"):
         optimize_program(interpret(text), "cartesian", max_grid_points=20)
-    assert MAX_GRID_POINTS == 20_000_000
+    assert MAX_GRID_POINTS == 4_000_000
