@@ -47,6 +47,8 @@ def files(tmp_path: Path) -> dict[str, Path]:
     paths["binary"].write_bytes(b"G1 X1 F1\nG1 X\xff\xfe2\nM2\n")
     paths["machine"] = tmp_path / "machine.toml"
     paths["machine"].write_text('[machine]\nkind = "hexaglide"\nname = 3\n')
+    paths["badpoly"] = tmp_path / "badpoly.ngc"
+    paths["badpoly"].write_text("G21 F100\nG1 X1 F100 (CFPOLY zz 0 0 0 0 0)\nM2\n")
     paths["far"] = tmp_path / "far.ngc"
     paths["far"].write_text("G21 G90 F1000\nG1 X10 Y0\nG1 X2000 Y10\nM2\n")
     paths["existing"] = tmp_path / "existing.json"
@@ -77,6 +79,10 @@ ANTICIPATED = [
     (["optimize", "{ok}", "--max-grid-points", "3"], r"error: grid: \d+ points .* exceed the bound of 3 \(max_grid_points, --max-grid-points\)"),
     (["optimize", "{ok}", "--report", "{existing}"], r"error: {existing}: file exists \(use --force to replace it\)"),
     (["optimize", "{ok}", "--report", "{ok}", "--force"], r"error: {ok}: refusing to overwrite the input file"),
+    (["verify", "{ok}"], r"{ok}:2:1: error: motion block without a \(CFPOLY c0 .. c5\) comment \(block 0\)"),
+    (["verify", "{badpoly}"], r"{badpoly}:2:20: error: CFPOLY coefficient 0 is not a number: 'zz'"),
+    (["verify", "{ok}", "--period", "0"], r"error: --period 0.0: must be positive \(ms\)"),
+    (["verify", "missing.ngc"], r"error: PROGRAM 'missing.ngc': no such file"),
 ]
 
 
