@@ -4,12 +4,39 @@ from __future__ import annotations
 
 import os
 import shutil
+import warnings
 from pathlib import Path
 
 import pytest
+from hypothesis import HealthCheck, settings
 
 REPO = Path(__file__).resolve().parents[1]
 LINUXCNC_NCFILES = Path("/usr/share/linuxcnc/ncfiles")
+
+# Property tests are reproducible: the same examples on every run (derandomize), no example
+# database, no per-example deadline on a loaded machine, and a failure prints its blob to replay
+# it with @reproduce_failure. HYPOTHESIS_PROFILE=dev draws fresh random examples instead.
+settings.register_profile(
+    "ci",
+    derandomize=True,
+    database=None,
+    deadline=None,
+    print_blob=True,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+)
+settings.register_profile("dev", parent=settings.get_profile("ci"), derandomize=False)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
+
+# Hypothesis' pytest plugin imports its patch writer when a property fails; that import warns
+# (libcst uses the deprecated mypy_extensions.TypedDict), which with warnings as errors turns
+# every property failure into an INTERNALERROR without the falsifying example. Import it once
+# here, outside the tests, with that one warning silenced.
+with warnings.catch_warnings():
+    warnings.filterwarnings("ignore", message="mypy_extensions.TypedDict is deprecated", category=DeprecationWarning)
+    try:
+        import hypothesis.extra._patching  # noqa: F401
+    except ImportError:  # libcst not installed: the plugin then skips the patch
+        pass
 
 
 def in_ci() -> bool:

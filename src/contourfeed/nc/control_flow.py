@@ -5,7 +5,11 @@ LinuxCNC matches o-words by label: a false ``if`` skips forward to the ``elseif`
 skipped to its ``endsub``. Lines skipped are cleaned (comments must still be well formed)
 but their words are not read.
 
-Bounds: :data:`MAX_CALL_DEPTH` nested calls; every loop at most ``max_iterations`` passes.
+Bounds: :data:`MAX_CALL_DEPTH` nested calls; every loop at most ``max_iterations`` passes;
+all loops and calls of one program together at most :data:`MAX_TOTAL_PASSES` passes and calls
+(nested loops or a recursive subroutine tree multiply: 1000 x 1000 x 1000 passes of an empty
+body take hours); one program at most :data:`MAX_ITEMS` motions and events (about 0.4 kB
+each in memory).
 """
 
 from __future__ import annotations
@@ -19,6 +23,8 @@ from contourfeed.nc.source import LineSource
 
 MAX_CALL_DEPTH = 64
 DEFAULT_MAX_ITERATIONS = 1_000_000
+MAX_TOTAL_PASSES = 20_000_000
+MAX_ITEMS = 20_000_000
 
 
 @dataclass(slots=True)
@@ -166,6 +172,7 @@ class ControlFlowMixin:
             sub_source, start = found
             if len(control.frames) >= MAX_CALL_DEPTH:
                 raise self.error(f"Subroutine calls nested deeper than {MAX_CALL_DEPTH}", 0, resource=True)
+            self._check_work()
             arguments = self._arguments(oword)
             saved = self.params.enter_call(arguments)
             control.frames.append(
@@ -337,3 +344,14 @@ class ControlFlowMixin:
                 0,
                 resource=True,
             )
+        self._check_work()
+
+    def _check_work(self) -> None:
+        """Bound the work of loops and calls together, and the size of the result."""
+        self.passes += 1
+        if self.passes > MAX_TOTAL_PASSES:
+            raise self.error(f"more than {MAX_TOTAL_PASSES} loop passes and subroutine calls in all "
+                             "(bound on the program's work; nested loops or recursion multiply)", 0, resource=True)
+        if len(self.items) > MAX_ITEMS:
+            raise self.error(f"the program makes more than {MAX_ITEMS} motions and events "
+                             "(bound on the program's size)", 0, resource=True)

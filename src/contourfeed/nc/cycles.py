@@ -13,6 +13,7 @@ from collections.abc import Callable
 
 from contourfeed.nc.blocks import Block
 from contourfeed.nc.codes import AXES, PLANE_AXES, PLANE_OFFSETS
+from contourfeed.nc.control_flow import MAX_ITEMS
 from contourfeed.nc.program import Event, PathControl
 
 #: G73/G83 retract distance above the previous depth, inch (LinuxCNC G83_RAPID_DELTA).
@@ -110,6 +111,9 @@ class CannedCycleMixin:
             repeat = int(repeat)
         else:
             repeat = 1
+        if len(self.items) + 4 * repeat > MAX_ITEMS:
+            raise self.error(f"canned cycle L{repeat} would make more than {MAX_ITEMS} motions "
+                             "(bound on the program's size)", block.where["l"], resource=True)
         if self.previous_motion != code:
             # entering this cycle: R and the depth must be given (they are sticky only within it)
             if "r" not in words:

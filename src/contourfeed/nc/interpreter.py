@@ -25,6 +25,7 @@ from __future__ import annotations
 import gc
 import math
 from collections.abc import Mapping, Sequence
+from itertools import chain
 from pathlib import Path
 
 from contourfeed.errors import NCError, ResourceLimitError, SourceLocation
@@ -114,6 +115,7 @@ class Interpreter(ControlFlowMixin, FastPathMixin, CannedCycleMixin):
         self.fast_reader = FastReader(self.params)
         self.control = ControlState()
         self.items: list[Motion | Event] = []
+        self.passes = 0  # loop passes and subroutine calls so far (bounded by MAX_TOTAL_PASSES)
         self.pos: list[float] = [0.0] * 6
         # the end tuple of the last fast-path motion and the list it was made from: the next
         # motion's start shares it (fewer objects); any general block invalidates it
@@ -321,7 +323,30 @@ class Interpreter(ControlFlowMixin, FastPathMixin, CannedCycleMixin):
                 index += 1
             if self.ended:
                 break
+        self._check_finite()
         return Program(self.main_source.filename, tuple(self.items))
+
+    def _check_finite(self) -> None:
+        """Reject a motion whose coordinates overflowed (huge G91 steps, offsets, polar moves).
+
+        Values read from the program are finite (a bracket that overflows is an error), but
+        sums of them can still reach infinity; LinuxCNC would pass that on to the motion
+        planner. One summing pass finds whether any value is not finite (a few % of the run
+        time); only then the motions are searched for the first one.
+        """
+        motions = [item for item in self.items if item.__class__ is Motion]
+        total = sum(chain.from_iterable(m.end for m in motions)) + sum(m.feed or 0.0 for m in motions)
+        total += sum(chain.from_iterable(m.center for m in motions if m.center is not None))
+        if total - total == 0.0:
+            return
+        for motion in motions:
+            values = (*motion.end, motion.feed or 0.0, *(motion.center or ()))
+            if not all(map(math.isfinite, values)):
+                raise NCError(
+                    "Coordinate or feed out of range (not finite after offsets and incremental moves): "
+                    f"end {motion.end}, feed {motion.feed}",
+                    location=SourceLocation(self.main_source.filename, motion.line, 1),
+                )
 
     def _general(self, text: str, comments: tuple[str, ...]) -> None:
         """Read and execute one block with the full reader (any words, expressions)."""
