@@ -311,7 +311,6 @@ def test_solver_disjoint_ends() -> None:
         assert_rows_hold(data["s"], rows, result.sdd, result.sd**2)
 
 
-@pytest.mark.xfail(reason="solver: a row with a c sqrt(v) term (viscous friction) broken by 0.34 %")
 def test_solver_sqrt_term() -> None:
     """Found by the long fuzz run with physically proportioned rows: 18 intervals, 3 rows, a
     cap sd <= 10 m/s at grid point 11, no lattice defect. On interval 5 at its end the row

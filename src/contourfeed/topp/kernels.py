@@ -96,10 +96,11 @@ def quad_clip(lo, hi, qa, qb, r):
     if r1 <= 0.0:
         return max(lo, g2), hi
     g1 = r1 * r1
-    if hi < g2:
+    # the upper piece is kept wherever it meets [lo, hi], within the emptiness tolerance: a
+    # bound hi that equals g2 up to rounding (a speed on the braking curve computed by the
+    # reverse map) must not fall back to the lower piece, which the other rows may exclude
+    if hi < g2 - _tol(g2, hi):
         return lo, min(hi, g1)
-    if lo > g1:
-        return max(lo, g2), hi
     return max(lo, g2), hi
 
 
