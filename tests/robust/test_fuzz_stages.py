@@ -277,7 +277,6 @@ def test_solver_near_singular_rows() -> None:
     assert_rows_hold(data["s"], rows, result.sdd, result.sd**2, rtol=1e-8)
 
 
-@pytest.mark.xfail(reason="solver: optimal profile above the maximum-velocity curve (row with a = 0 at one end)")
 def test_solver_exceeds_mvc() -> None:
     """Found by the fuzz: 3 intervals, one row; at interval 1 the row has a = 0 at its end and
     a != 0 at its start. The result is "optimal" with v = 1301 at grid point 2 where that row

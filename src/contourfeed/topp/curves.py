@@ -21,12 +21,13 @@ FloatArray = NDArray[np.float64]
 
 
 def step_one(rows: ConstraintRows) -> tuple[FloatArray, FloatArray]:
-    """(boundary feed, maximum-velocity curve), each (N, 2) in m/s (finite: capped at the
-    largest float where no row bounds sd)."""
+    """(boundary feed, maximum-velocity curve), each (N, 2) in m/s (finite: capped at
+    sqrt of the largest float where no row bounds sd, so that sd^2 and unit conversions of
+    the curves stay finite)."""
     from contourfeed.topp.kernels import step_one_curves
 
     bf, mvc = step_one_curves(rows.a, rows.b, rows.c, rows.d, rows.lower, rows.upper)
-    big = np.finfo(float).max
+    big = np.sqrt(np.finfo(float).max)
     return np.minimum(bf, big), np.minimum(mvc, big)
 
 

@@ -432,9 +432,15 @@ def stage_backward_at(al, be, cs, ga, end, has_sqrt, qlo, qhi, plo, phi, lo_n, h
                 return 0.0, 0.0, False, at, h_lo, h_hi
         if lo > hi + _tol(lo, hi):
             return 0.0, 0.0, False, at, h_lo, h_hi
-        x_lo, x_hi, y_lo, y_hi = _linear_ranges(al, be, ga, hi, lo, lo_n, hi_n)
-        at, h_lo, h_hi = hi, x_lo, x_hi
-        if x_lo > x_hi + _tol(x_lo, x_hi) or y_lo > y_hi + _tol(y_lo, y_hi):
+        if hi < np.inf:
+            x_lo, x_hi, y_lo, y_hi = _linear_ranges(al, be, ga, hi, lo, lo_n, hi_n)
+            at, h_lo, h_hi = hi, x_lo, x_hi
+            attained = not (x_lo > x_hi + _tol(x_lo, x_hi) or y_lo > y_hi + _tol(y_lo, y_hi))
+        else:
+            # the one-step map at v = inf is 0 * inf = NaN for rows without v: the pairs
+            # above say nothing about the bounds on v' alone, project exactly
+            attained = False
+        if not attained:
             p_lo, p_hi = linear_projection(al, be, ga, pu, qu, pl, ql)
             lo = max(lo, p_lo)
             hi = min(hi, p_hi)
