@@ -293,7 +293,6 @@ def test_solver_exceeds_mvc() -> None:
         assert_rows_hold(data["s"], rows, result.sdd, result.sd**2)
 
 
-@pytest.mark.xfail(reason="solver: u admissible at each end separately but not at both (interval 17)")
 def test_solver_disjoint_ends() -> None:
     """Found by the fuzz: 24 intervals, one row. On interval 17 at v = 688 the row admits
     u in [-5.77e-4, -8.4e-5] at the interval's start and u <= -6.15e-4 at its end: no u

@@ -28,6 +28,8 @@ REL_TOL = 1e-10
 ABS_TOL = 1e-16
 #: Relative difference below which a trial window counts as merged with the base solution.
 MERGE_TOL = 1e-14
+#: Machine epsilon of float64.
+EPS = float(np.finfo(np.float64).eps)
 #: Codes of failures returned by the kernels.
 OK, EMPTY_INTERVAL, EMPTY_CONTROLLABLE, START_NOT_CONTROLLABLE, END_CAP = 0, 1, 2, 3, 4
 
@@ -35,6 +37,11 @@ OK, EMPTY_INTERVAL, EMPTY_CONTROLLABLE, START_NOT_CONTROLLABLE, END_CAP = 0, 1, 
 @njit(cache=True)
 def _tol(lo, hi):
     return REL_TOL * max(abs(lo), abs(hi) if hi < np.inf else 0.0) + ABS_TOL
+
+
+@njit(cache=True)
+def _ulps(lo, hi):
+    return 16.0 * EPS * max(abs(lo), abs(hi) if hi < np.inf else 0.0) + ABS_TOL
 
 
 @njit(cache=True)
@@ -435,7 +442,9 @@ def stage_backward_at(al, be, cs, ga, end, has_sqrt, qlo, qhi, plo, phi, lo_n, h
         if hi < np.inf:
             x_lo, x_hi, y_lo, y_hi = _linear_ranges(al, be, ga, hi, lo, lo_n, hi_n)
             at, h_lo, h_hi = hi, x_lo, x_hi
-            attained = not (x_lo > x_hi + _tol(x_lo, x_hi) or y_lo > y_hi + _tol(y_lo, y_hi))
+            # to rounding only: a gap of REL_TOL |v'| can exceed a row's whole range where it
+            # pins v' to v within a tiny band (a u with large a / Δ and a tight bound)
+            attained = not (x_lo > x_hi + _ulps(x_lo, x_hi) or y_lo > y_hi + _ulps(y_lo, y_hi))
         else:
             # the one-step map at v = inf is 0 * inf = NaN for rows without v: the pairs
             # above say nothing about the bounds on v' alone, project exactly
