@@ -261,7 +261,6 @@ def check_solver(problem, *, rows_must_hold: bool = True) -> str:  # noqa: ANN00
     return result.status
 
 
-@pytest.mark.xfail(reason="solver: a row with a ~ 1e-9 b delta is met only to 1.1e-7 relative (greedy pass too)")
 def test_solver_near_singular_rows() -> None:
     """Found by the fuzz: 7 intervals, one row whose u coefficient is 1e-9 of its v coefficient
     times the interval; the optimal profile exceeds the row by 1.1e-7 of its magnitude, 1000

@@ -178,13 +178,26 @@ def fill_stage(rows, layout, delta, k, al, be, cs, ga):
 
 @njit(cache=True)
 def forward_range(al, be, cs, ga, end, v, lo, hi):
-    """The admissible v' after v on one interval, intersected with [lo, hi] (empty: lo > hi)."""
+    """The admissible v' after v on one interval, intersected with [lo, hi] (empty: lo > hi).
+
+    A bound ``(gamma - alpha v - C sqrt(v)) / beta`` is known only to the rounding of its
+    numerator divided by |beta|, which is far more than the bound's own ulps where beta is
+    tiny next to alpha (a row with a ~ 0 against b): an empty range whose gap is within that
+    uncertainty of one end is closed at the other (:func:`_settle`).
+    """
     sv = np.sqrt(max(v, 0.0))
+    lo_unc = 0.0
+    hi_unc = 0.0
     for i in range(al.size):
         b = be[i]
         c = cs[i]
         if c != 0.0 and end[i] == 1:
-            lo, hi = quad_clip(lo, hi, b, c, ga[i] - al[i] * v)
+            lo_q, hi_q = quad_clip(lo, hi, b, c, ga[i] - al[i] * v)
+            if lo_q != lo:
+                lo_unc = 0.0
+            if hi_q != hi:
+                hi_unc = 0.0
+            lo, hi = lo_q, hi_q
             continue
         if b == 0.0:
             continue
@@ -192,8 +205,30 @@ def forward_range(al, be, cs, ga, end, v, lo, hi):
         if b > 0.0:
             if g < hi * b:
                 hi = g / b
+                hi_unc = _rounding(ga[i], al[i] * v, c * sv, b)
         elif g < lo * b:
             lo = g / b
+            lo_unc = _rounding(ga[i], al[i] * v, c * sv, b)
+    return _settle(lo, hi, lo_unc, hi_unc)
+
+
+@njit(cache=True)
+def _rounding(g, av, csv, b):
+    """Rounding uncertainty of the bound (g - av - csv) / b."""
+    return 8.0 * EPS * (abs(g) + abs(av) + abs(csv)) / abs(b)
+
+
+@njit(cache=True)
+def _settle(lo, hi, lo_unc, hi_unc):
+    """Close an empty range [lo, hi] whose gap one end's rounding uncertainty covers."""
+    if lo > hi:
+        gap = lo - hi
+        if gap <= lo_unc and lo_unc >= hi_unc:
+            return hi, hi
+        if gap <= hi_unc:
+            return lo, lo
+        if gap <= lo_unc:
+            return hi, hi
     return lo, hi
 
 
@@ -205,6 +240,7 @@ def _linear_ranges(al, be, ga, v1, v2, lo, hi):
     hi1 = hi
     lo2 = lo
     hi2 = hi
+    u_lo1 = u_hi1 = u_lo2 = u_hi2 = 0.0
     for i in range(al.size):
         b = be[i]
         if b == 0.0:
@@ -215,13 +251,19 @@ def _linear_ranges(al, be, ga, v1, v2, lo, hi):
         if b > 0.0:
             if g1 < hi1 * b:
                 hi1 = g1 / b
+                u_hi1 = _rounding(ga[i], a * v1, 0.0, b)
             if g2 < hi2 * b:
                 hi2 = g2 / b
+                u_hi2 = _rounding(ga[i], a * v2, 0.0, b)
         else:
             if g1 < lo1 * b:
                 lo1 = g1 / b
+                u_lo1 = _rounding(ga[i], a * v1, 0.0, b)
             if g2 < lo2 * b:
                 lo2 = g2 / b
+                u_lo2 = _rounding(ga[i], a * v2, 0.0, b)
+    lo1, hi1 = _settle(lo1, hi1, u_lo1, u_hi1)
+    lo2, hi2 = _settle(lo2, hi2, u_lo2, u_hi2)
     return lo1, hi1, lo2, hi2
 
 
