@@ -365,7 +365,7 @@ def _nonempty(al, be, cs, ga, end, x, which):
                     return False
     else:
         lo, hi = reverse_range(al, be, cs, ga, end, x, 0.0, np.inf)
-    return lo <= hi + _tol(lo, hi)
+    return lo <= hi + _ulps(lo, hi)
 
 
 @njit(cache=True)
