@@ -35,7 +35,7 @@ def files(tmp_path: Path) -> dict[str, Path]:
         "unsupported": "G21 F100\nG41 D1\nG1 X1\nM2\n",
         "no_end": "G21 F100\nG1 X1\n",
         "empty": "",
-        "loop": "#1=0\no1 while [1]\no1 endwhile\nM2\n",
+        "deep": "G21 F100\nG1 X" + "[" * 70 + "1" + "]" * 70 + "\nM2\n",
         "overflow": "G1 X[10**200*10**200] F1\nM2\n",
         "ok": "G21 F100\nG1 X1\nM2\n",
     }
@@ -65,7 +65,7 @@ ANTICIPATED = [
     (["parse", "{no_end}"], rf"{{no_end}}:2:1: error: File ended with no percent sign or program end"),
     (["parse", "{empty}"], rf"{{empty}}:1:1: error: empty program"),
     (["parse", "{binary}"], rf"{{binary}}:2:5: error: invalid UTF-8 byte 0xff"),
-    (["parse", "{loop}"], rf"{{loop}}:2:1: error: o1 while loop ran more than \d+ iterations"),
+    (["parse", "{deep}"], rf"{{deep}}:2:\d+: error: Expression nested deeper than 64 levels"),
     (["parse", "{overflow}"], rf"{{overflow}}:1:5: error: Calculation resulted in 'infinity'"),
     (["parse", "missing.ngc"], r"error: PROGRAM 'missing.ngc': no such file"),
     (["machines", "{machine}"], r"{machine}: machine.name: expected a string, got int 3"),
@@ -107,7 +107,7 @@ def test_anticipated_error_is_one_line_with_status_2(
 
 
 def test_every_file_error_has_a_place(files: dict[str, Path], capsys: pytest.CaptureFixture[str]) -> None:
-    for name in ("syntax", "unsupported", "no_end", "empty", "binary", "loop", "overflow"):
+    for name in ("syntax", "unsupported", "no_end", "empty", "binary", "deep", "overflow"):
         assert main(["parse", str(files[name])]) == 2
         assert re.fullmatch(PLACE + "\n", capsys.readouterr().err)
 
@@ -148,7 +148,7 @@ def test_debug_shows_the_traceback(
     assert main(["--debug", "parse", str(files["ok"])]) == 3
     err = capsys.readouterr().err
     assert err.startswith("Traceback (most recent call last):")
-    assert 'raise RuntimeError("injected failure")' in err
+    assert ", in broken\n" in err and "RuntimeError: injected failure\n" in err
     assert BUG_NOTICE in err.splitlines()[-1]
 
 
