@@ -16,7 +16,7 @@ from contourfeed.analysis.polar import PolarFeed
 from contourfeed.comparison.figure_data import ComparisonPlotData, FeedPlotData
 
 
-def plot_polar(result: PolarFeed, path: str | Path) -> Path:
+def plot_polar(result: PolarFeed, path: str | Path, *, force: bool = False) -> Path:
     """Polar plot of the model's feed and the conventional box's feed against direction (Fig. 2)."""
     names = {"yz": ("Y", "Z"), "xy": ("X", "Y"), "xz": ("X", "Z")}[result.plane]
     figure = Figure(figsize=(6.4, 6.4))
@@ -39,11 +39,11 @@ def plot_polar(result: PolarFeed, path: str | Path) -> Path:
     axes.legend(loc="lower center", bbox_to_anchor=(0.5, -0.22), fontsize=8)
     figure.subplots_adjust(bottom=0.2)
     path = Path(path)
-    figure.savefig(path, dpi=120)
+    _save(figure, path, 120, force)
     return path
 
 
-def plot_acceleration_map(result: AccelerationMap, path: str | Path) -> Path:
+def plot_acceleration_map(result: AccelerationMap, path: str | Path, *, force: bool = False) -> Path:
     """Colour map with contours of the acceleration from standstill over the plane (Fig. 3)."""
     u_name, v_name = (name.upper() for name in result.axis_names)
     normal = ({"yz": "X", "xy": "Z", "xz": "Y"})[result.plane]
@@ -65,8 +65,16 @@ def plot_acceleration_map(result: AccelerationMap, path: str | Path) -> Path:
                    f"min {result.minimum:.3g}, max {result.maximum:.3g} m/s^2; blank: unreachable or near-singular",
                    fontsize=9)
     path = Path(path)
-    figure.savefig(path, dpi=120)
+    _save(figure, path, 120, force)
     return path
+
+
+def _save(figure, path: str | Path, dpi: int, force: bool) -> None:  # noqa: ANN001 - Figure
+    """Write ``figure`` as PNG atomically (contourfeed.outputs: no overwrite without force)."""
+    from contourfeed.outputs import atomic_open
+
+    with atomic_open(path, "wb", force=force) as stream:
+        figure.savefig(stream, format="png", dpi=dpi)
 
 
 def _finite(values: np.ndarray) -> np.ndarray:
@@ -83,7 +91,7 @@ def _mark_blocks(axes, block_s: np.ndarray, lines: np.ndarray | None = None) -> 
             axes.text(0.5e3 * (a + b), top, f"N{line}", ha="center", va="bottom", fontsize=7, color="0.4")
 
 
-def plot_feed(data: FeedPlotData, path: str | Path, dpi: int = 110) -> Path:
+def plot_feed(data: FeedPlotData, path: str | Path, dpi: int = 110, *, force: bool = False) -> Path:
     """The step-1 boundary feed and the optimal feed against s, block boundaries marked (Fig. 6)."""
     figure = Figure(figsize=(7.6, 4.4))
     axes = figure.add_subplot()
@@ -101,11 +109,11 @@ def plot_feed(data: FeedPlotData, path: str | Path, dpi: int = 110) -> Path:
     axes.legend(loc="lower center", fontsize=8)
     figure.tight_layout()
     path = Path(path)
-    figure.savefig(path, dpi=dpi)
+    _save(figure, path, dpi, force)
     return path
 
 
-def plot_comparison(data: ComparisonPlotData, path: str | Path, dpi: int = 110) -> Path:
+def plot_comparison(data: ComparisonPlotData, path: str | Path, dpi: int = 110, *, force: bool = False) -> Path:
     """Every method's executed feed against s (top) and against time (bottom) (Fig. 7)."""
     figure = Figure(figsize=(7.6, 7.0))
     along_s, along_t = figure.add_subplot(2, 1, 1), figure.add_subplot(2, 1, 2)
@@ -130,5 +138,5 @@ def plot_comparison(data: ComparisonPlotData, path: str | Path, dpi: int = 110) 
                       "executed at the servo period against the exact model", fontsize=9)
     figure.tight_layout()
     path = Path(path)
-    figure.savefig(path, dpi=dpi)
+    _save(figure, path, dpi, force)
     return path

@@ -51,6 +51,12 @@ def files(tmp_path: Path) -> dict[str, Path]:
     paths["badpoly"].write_text("G21 F100\nG1 X1 F100 (CFPOLY zz 0 0 0 0 0)\nM2\n")
     paths["far"] = tmp_path / "far.ngc"
     paths["far"].write_text("G21 G90 F1000\nG1 X10 Y0\nG1 X2000 Y10\nM2\n")
+    paths["nonempty"] = tmp_path / "nonempty"
+    paths["nonempty"].mkdir()
+    (paths["nonempty"] / "keep.txt").write_text("keep\n")
+    paths["figures"] = tmp_path / "figures"
+    paths["figures"].mkdir()
+    (paths["figures"] / "polar_yz.png").write_bytes(b"an earlier figure")
     paths["existing"] = tmp_path / "existing.json"
     paths["existing"].write_text("{}\n")
     hexaglide = (resources.files("contourfeed.machines") / "data" / "hexaglide.toml").read_text()
@@ -83,6 +89,15 @@ ANTICIPATED = [
     (["verify", "{badpoly}"], r"{badpoly}:2:20: error: CFPOLY coefficient 0 is not a number: 'zz'"),
     (["verify", "{ok}", "--period", "0"], r"error: --period 0.0: must be positive \(ms\)"),
     (["verify", "missing.ngc"], r"error: PROGRAM 'missing.ngc': no such file"),
+    (["compare", "{syntax}"], rf"{{syntax}}:2:8: error: bad number format"),
+    (["compare", "{ok}", "--machine", "{machine}"], r"{machine}: machine.name: expected a string"),
+    (["compare", "{ok}", "--report", "{existing}"], r"error: {existing}: file exists \(use --force to replace it\)"),
+    (["polar", "--machine", "hexaglide", "--at", "0,0"], r"error: --at must be X,Y,Z in mm \(three numbers\), got '0,0'"),
+    (["polar", "--machine", "hexaglide", "--at", "0,0,5000"], r"error: hexaglide: pose 0 .* is unreachable for actuator 'slider 1'"),
+    (["accel-map", "--machine", "hexaglide", "--direction", "+q"], r"error: direction must be an axis with a sign"),
+    (["accel-map", "--machine", "no-such-machine"], r"no-such-machine: \(file\): no such machine file, and not a built-in"),
+    (["polar", "--machine", "hexaglide", "--out", "{figures}"], r"error: {figures}/polar_yz.png: file exists \(use --force to replace it\)"),
+    (["demo", "--out", "{nonempty}"], r"error: {nonempty}: folder exists and is not empty \(use --force to reuse it\)"),
 ]
 
 

@@ -131,7 +131,7 @@ def test_an_unwritable_folder_is_an_anticipated_error(
 
 #: Writing calls that bypass contourfeed.outputs (a partial file on a crash, no --force check).
 DIRECT_WRITE = re.compile(r"""(?<!\w)open\([^)]*["'](?:w|a|x)b?\+?["']|\.write_text\(|\.write_bytes\(|"""
-                          r"""savefig\(|np\.save(?:z|z_compressed|txt)?\(\s*(?!stream|buffer)""")
+                          r"""savefig\((?!stream|buffer)|np\.save(?:z|z_compressed|txt)?\(\s*(?!stream|buffer)""")
 #: (file, reason) of the writes that are allowed: the helpers themselves, a private temporary folder.
 ALLOWED = {"outputs.py": "the atomic writer", "rs274_frontend.py": "numbered copy in a TemporaryDirectory"}
 

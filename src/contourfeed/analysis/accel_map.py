@@ -21,6 +21,7 @@ from contourfeed.dynamics import JACOBIAN_CONDITION_LIMIT
 from contourfeed.errors import ConfigurationError
 from contourfeed.machines.base import BoolArray, FloatArray, Machine
 from contourfeed.machines.capability import max_acceleration_from_standstill
+from contourfeed.outputs import atomic_open
 
 #: Default grid points per in-plane axis.
 RESOLUTION = 181
@@ -82,12 +83,12 @@ class AccelerationMap:
         row, col = np.unravel_index(np.nanargmax(self.acceleration), self.acceleration.shape)
         return float(self.u[col]), float(self.v[row])
 
-    def write_csv(self, path: str | Path) -> Path:
+    def write_csv(self, path: str | Path, *, force: bool = False) -> Path:
         """One row per grid point: ``<u>_mm, <v>_mm, acceleration_m_per_s2`` (empty where masked)."""
         path = Path(path)
         names = self.axis_names
         uu, vv = np.meshgrid(self.u, self.v)
-        with path.open("w", newline="") as handle:
+        with atomic_open(path, "w", force=force) as handle:
             writer = csv.writer(handle)
             writer.writerow([f"{names[0]}_mm", f"{names[1]}_mm", "acceleration_m_per_s2"])
             for u, v, a in zip(uu.ravel(), vv.ravel(), self.acceleration.ravel()):

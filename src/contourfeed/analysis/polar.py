@@ -28,6 +28,7 @@ from contourfeed.conventional.limits import ToolLimits
 from contourfeed.dynamics import JACOBIAN_CONDITION_LIMIT
 from contourfeed.errors import ConfigurationError, KinematicsError
 from contourfeed.machines.base import FloatArray, Machine, format_pose
+from contourfeed.outputs import atomic_open
 
 #: Default number of directions over the full circle.
 ANGLES = 720
@@ -97,12 +98,12 @@ class PolarFeed:
         k = int(np.argmin(np.abs(np.angle(np.exp(1j * (self.angle - np.radians(angle_deg)))))))
         return float(60.0 * self.feed[k])
 
-    def write_csv(self, path: str | Path) -> Path:
+    def write_csv(self, path: str | Path, *, force: bool = False) -> Path:
         """Rows ``angle_deg, feed_m_per_min, conventional_m_per_min, speed_feed_m_per_min,
         force_feed_m_per_min, single_axis_m_per_min`` (feeds in m/min; ``inf`` where a limit
         does not bind, ``nan`` where there is no single-axis figure)."""
         path = Path(path)
-        with path.open("w", newline="") as handle:
+        with atomic_open(path, "w", force=force) as handle:
             writer = csv.writer(handle)
             writer.writerow(["angle_deg", "feed_m_per_min", "conventional_m_per_min", "speed_feed_m_per_min",
                              "force_feed_m_per_min", "single_axis_m_per_min"])

@@ -10,6 +10,7 @@ from contourfeed.analysis.accel_map import RESOLUTION, acceleration_map
 from contourfeed.analysis.scan import AXIS_LETTERS, parse_direction, plane_axes
 from contourfeed.errors import ConfigurationError, OutputError
 from contourfeed.machines.definition import load_machine
+from contourfeed.outputs import check_writable
 
 
 def _range_mm(text: str | None, option: str) -> tuple[float, float] | None:
@@ -40,10 +41,11 @@ def _range_mm(text: str | None, option: str) -> tuple[float, float] | None:
 @click.option("--v-range", default=None, metavar="MIN,MAX", help="Range of the plane's second axis in mm.")
 @click.option("--resolution", type=click.IntRange(2, 2001), default=RESOLUTION, show_default=True,
               help="Grid points per axis.")
+@click.option("--force", is_flag=True, help="Replace existing CSV and PNG files.")
 @click.option("--out", "out", type=click.Path(file_okay=False, path_type=Path), default=Path("."),
               show_default=True, help="Folder for accel_map_<direction>_<plane>.png and .csv.")
 def command(machine_name: str, direction: str, plane: str, at: float | None, u_range: str | None,
-            v_range: str | None, resolution: int, out: Path) -> None:
+            v_range: str | None, resolution: int, force: bool, out: Path) -> None:
     """Maximum acceleration from standstill in a direction over a plane.
 
     At each grid point (home orientation) the largest acceleration from rest along the
@@ -65,10 +67,12 @@ def command(machine_name: str, direction: str, plane: str, at: float | None, u_r
     stem = f"accel_map_{label.replace('+', 'p').replace('-', 'm')}_{plane}"
     if not label[1:].isalpha():
         stem = f"accel_map_vector_{plane}"
-    csv_path = result.write_csv(out / f"{stem}.csv")
+    for target in (out / f"{stem}.csv", out / f"{stem}.png"):  # both or neither
+        check_writable(target, force=force)
+    csv_path = result.write_csv(out / f"{stem}.csv", force=force)
     from contourfeed.plots import plot_acceleration_map  # matplotlib only when plotting
 
-    png_path = plot_acceleration_map(result, out / f"{stem}.png")
+    png_path = plot_acceleration_map(result, out / f"{stem}.png", force=force)
     u_name, v_name = result.axis_names
     where = result.argmax()
     normal = AXIS_LETTERS[plane_axes(plane)[2]].upper()

@@ -11,6 +11,7 @@ from contourfeed.analysis.scan import parse_point_mm, plane_axes
 from contourfeed.conventional.limits import tool_limits
 from contourfeed.errors import OutputError
 from contourfeed.machines.definition import load_machine
+from contourfeed.outputs import check_writable
 
 
 @click.command("polar", epilog="\b\nExample: contourfeed polar --machine hexaglide --at 0,0,-1000 --plane yz --out figures")
@@ -23,9 +24,10 @@ from contourfeed.machines.definition import load_machine
               help="Plane of the directions; angles run from its first axis towards its second.")
 @click.option("--angles", type=click.IntRange(8, 100000), default=ANGLES, show_default=True,
               help="Directions over the full circle.")
+@click.option("--force", is_flag=True, help="Replace existing CSV and PNG files.")
 @click.option("--out", "out", type=click.Path(file_okay=False, path_type=Path), default=Path("."),
               show_default=True, help="Folder for polar_<plane>.png and polar_<plane>.csv.")
-def command(machine_name: str, at: str | None, plane: str, angles: int, out: Path) -> None:
+def command(machine_name: str, at: str | None, plane: str, angles: int, force: bool, out: Path) -> None:
     """Maximum contour feed against direction in a plane at a point.
 
     The model's feed is the largest constant feed along a straight line in each direction that
@@ -45,10 +47,12 @@ def command(machine_name: str, at: str | None, plane: str, angles: int, out: Pat
         out.mkdir(parents=True, exist_ok=True)
     except OSError as error:
         raise OutputError(f"{out}: cannot create the output folder ({error.strerror})") from None
-    csv_path = result.write_csv(out / f"polar_{plane}.csv")
+    for target in (out / f"polar_{plane}.csv", out / f"polar_{plane}.png"):  # both or neither
+        check_writable(target, force=force)
+    csv_path = result.write_csv(out / f"polar_{plane}.csv", force=force)
     from contourfeed.plots import plot_polar  # matplotlib only when plotting
 
-    png_path = plot_polar(result, out / f"polar_{plane}.png")
+    png_path = plot_polar(result, out / f"polar_{plane}.png", force=force)
     names = plane.upper()
     click.echo(f"{machine.name}: feed against direction in the {names} plane at "
                f"({', '.join(f'{v * 1e3:g}' for v in position)}) mm")

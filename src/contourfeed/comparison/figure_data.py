@@ -15,6 +15,7 @@ from numpy.typing import NDArray
 
 from contourfeed.optimize import OptimizationResult
 from contourfeed.topp import FeedProfile
+from contourfeed.outputs import atomic_open
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -56,11 +57,11 @@ class FeedPlotData:
     machine: str
     duration: float
 
-    def write_csv(self, path: str | Path) -> Path:
+    def write_csv(self, path: str | Path, *, force: bool = False) -> Path:
         """Columns ``s_m, line, boundary_feed_m_per_min, max_velocity_m_per_min,
         optimal_feed_m_per_min`` (both ends of every interval; ``inf`` where unbounded)."""
         path = Path(path)
-        with path.open("w", newline="") as handle:
+        with atomic_open(path, "w", force=force) as handle:
             writer = csv.writer(handle)
             writer.writerow(["s_m", "line", "boundary_feed_m_per_min", "max_velocity_m_per_min",
                              "optimal_feed_m_per_min"])
@@ -106,10 +107,10 @@ class ComparisonPlotData:
     program: str
     machine: str
 
-    def write_csv(self, path: str | Path) -> Path:
+    def write_csv(self, path: str | Path, *, force: bool = False) -> Path:
         """Long format: ``method, t_s, s_m, feed_m_per_min`` at every servo sample of every method."""
         path = Path(path)
-        with path.open("w", newline="") as handle:
+        with atomic_open(path, "w", force=force) as handle:
             writer = csv.writer(handle)
             writer.writerow(["method", "t_s", "s_m", "feed_m_per_min"])
             for name in self.methods:

@@ -33,20 +33,21 @@ def is_html(path: str | Path) -> bool:
 
 
 def write_feed_figure(result: OptimizationResult, folder: Path, curves: object | None = None,
-                      stem: str = "feed_plot") -> tuple[Path, Path]:
+                      stem: str = "feed_plot", *, force: bool = False) -> tuple[Path, Path]:
     """Fig. 6 as ``<stem>.png`` and ``<stem>.csv`` in ``folder``; returns (png, csv)."""
     from contourfeed.plots import plot_feed
 
     data = feed_plot_data(result, curves if curves is not None else model_based_curves(result))
-    return plot_feed(data, folder / f"{stem}.png"), data.write_csv(folder / f"{stem}.csv")
+    return plot_feed(data, folder / f"{stem}.png", force=force), data.write_csv(folder / f"{stem}.csv", force=force)
 
 
-def write_comparison_figure(comparison: Comparison, folder: Path, stem: str = "comparison") -> tuple[Path, Path]:
+def write_comparison_figure(comparison: Comparison, folder: Path, stem: str = "comparison", *,
+                            force: bool = False) -> tuple[Path, Path]:
     """Fig. 7 as ``<stem>.png`` and ``<stem>.csv`` in ``folder``; returns (png, csv)."""
     from contourfeed.plots import plot_comparison
 
     data = comparison_plot_data(comparison)
-    return plot_comparison(data, folder / f"{stem}.png"), data.write_csv(folder / f"{stem}.csv")
+    return plot_comparison(data, folder / f"{stem}.png", force=force), data.write_csv(folder / f"{stem}.csv", force=force)
 
 
 def _num(value: float | None) -> float:
