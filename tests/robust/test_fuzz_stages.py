@@ -223,8 +223,8 @@ def test_solver_on_random_rows(problem) -> None:  # noqa: ANN001
 @given(constraint_problems(structured=False))
 def test_solver_on_unstructured_rows(problem) -> None:  # noqa: ANN001
     """Independent coefficients at every interval end: no exception, no NaN, a location when
-    infeasible. Such rows still find solver defects (the xfail tests below pin three); the long
-    run counts them."""
+    infeasible. Such rows found the solver defects pinned below (now fixed); the long run counts
+    any that remain."""
     check_solver(problem, rows_must_hold=False)
 
 
