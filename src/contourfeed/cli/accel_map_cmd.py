@@ -8,6 +8,7 @@ import click
 
 from contourfeed.analysis.accel_map import RESOLUTION, acceleration_map
 from contourfeed.analysis.scan import AXIS_LETTERS, parse_direction, plane_axes
+from contourfeed.cli.options import machine_option
 from contourfeed.errors import ConfigurationError, OutputError
 from contourfeed.machines.definition import load_machine
 from contourfeed.outputs import check_writable
@@ -27,8 +28,7 @@ def _range_mm(text: str | None, option: str) -> tuple[float, float] | None:
 
 @click.command("accel-map", epilog="\b\nExample: contourfeed accel-map --machine hexaglide --direction +y --plane yz "
                                    "--at 0 --out figures")
-@click.option("--machine", "machine_name", default="hexaglide", show_default=True,
-              help="Built-in machine name or machine definition file (TOML).")
+@machine_option
 @click.option("--direction", default="+y", show_default=True,
               help="Direction of the acceleration: +x, -x, +y, -y, +z, -z (or a vector dx,dy,dz).")
 @click.option("--plane", type=click.Choice(["yz", "xy", "xz"]), default="yz", show_default=True,

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import click
 
+from contourfeed.cli.options import grid_spacing_option, machine_option, origin_option
 from contourfeed.errors import ConfigurationError, NCError, SourceLocation
 
 
@@ -32,12 +33,9 @@ def parse_origin_mm(text: str | None) -> tuple[float, float, float] | None:
 @click.command("compare", epilog="\b\nExample: contourfeed compare examples/paper_path.ngc --machine hexaglide "
                                  "--report compare.html")
 @click.argument("program", type=click.Path(dir_okay=False))
-@click.option("--machine", "machine_name", default="hexaglide", show_default=True,
-              help="Built-in machine name or a machine definition file (TOML).")
-@click.option("--origin", default=None, metavar="X,Y,Z",
-              help="Machine coordinates (mm) of program zero [default: the working-volume centre].")
-@click.option("--grid-spacing", type=float, default=None, metavar="MM",
-              help="Largest grid spacing along a block (mm) [default: 2].")
+@machine_option
+@origin_option()
+@grid_spacing_option
 @click.option("--period", type=float, default=1.0, show_default=True, metavar="MS",
               help="Servo period (ms) of the execution against the model.")
 @click.option("--report", "report_path", type=click.Path(dir_okay=False), default=None,

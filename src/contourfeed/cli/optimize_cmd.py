@@ -8,6 +8,7 @@ from pathlib import Path
 
 import click
 
+from contourfeed.cli.options import grid_spacing_option, machine_option, origin_option
 from contourfeed.errors import ConfigurationError, NCError, SourceLocation
 
 
@@ -56,18 +57,15 @@ class _StageBar:
     epilog="Example: contourfeed optimize part.ngc --machine hexaglide -o part_cf.ngc --report part.json",
 )
 @click.argument("program", type=click.Path(dir_okay=False))
-@click.option("--machine", "machine_name", default="hexaglide", show_default=True,
-              help="Built-in machine name or a machine definition file (TOML).")
-@click.option("--origin", default=None, metavar="X,Y,Z",
-              help="Machine coordinates (mm) of program zero [default: the working-volume centre].")
+@machine_option
+@origin_option()
 @click.option("--corner-feed", type=float, default=None, metavar="F",
               help="Feed (mm/min) allowed at corners that are not smoothed (G61, G61.1, --exact-stop) [default: 0, a stop].")
 @click.option("--blend-tolerance", type=float, default=None, metavar="T",
               help="Blend tolerance (mm) at every G64 corner instead of the program's P.")
 @click.option("--exact-stop", is_flag=True, help="Treat every block as G61.1: no smoothing, stop at every corner.")
 @click.option("--blend-rapids", is_flag=True, help="Smooth corners with rapids instead of stopping at their ends.")
-@click.option("--grid-spacing", type=float, default=None, metavar="MM",
-              help="Largest grid spacing along a block (mm) [default: 2].")
+@grid_spacing_option
 @click.option("--max-grid-points", type=int, default=None, metavar="N", help="Cap on the number of grid points.")
 @click.option("--frontend", type=click.Choice(["builtin", "rs274"]), default="builtin", show_default=True,
               help="Built-in interpreter, or LinuxCNC's rs274 (must be installed) for features the built-in one lacks.")

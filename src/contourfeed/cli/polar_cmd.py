@@ -8,6 +8,7 @@ import click
 
 from contourfeed.analysis.polar import ANGLES, polar_feed
 from contourfeed.analysis.scan import parse_point_mm, plane_axes
+from contourfeed.cli.options import machine_option
 from contourfeed.conventional.limits import tool_limits
 from contourfeed.errors import OutputError
 from contourfeed.machines.definition import load_machine
@@ -15,8 +16,7 @@ from contourfeed.outputs import check_writable
 
 
 @click.command("polar", epilog="\b\nExample: contourfeed polar --machine hexaglide --at 0,0,-1000 --plane yz --out figures")
-@click.option("--machine", "machine_name", default="hexaglide", show_default=True,
-              help="Built-in machine name or machine definition file (TOML).")
+@machine_option
 @click.option("--at", "at", default=None, metavar="X,Y,Z",
               help="TCP position in mm, machine coordinates (the machine file's frame; for the Hexaglide X "
                    "along the rails, Z up, working-volume centre 0,0,-1000). Default: the home pose.")

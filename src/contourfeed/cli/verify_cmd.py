@@ -7,6 +7,7 @@ from pathlib import Path
 
 import click
 
+from contourfeed.cli.options import machine_option, origin_option
 from contourfeed.errors import ConfigurationError
 
 
@@ -15,11 +16,8 @@ from contourfeed.errors import ConfigurationError
     epilog="Example: contourfeed verify part_cf.ngc --machine hexaglide --origin 0,0,-1000",
 )
 @click.argument("program", type=click.Path(dir_okay=False))
-@click.option("--machine", "machine_name", default="hexaglide", show_default=True,
-              help="Built-in machine name or a machine definition file (TOML).")
-@click.option("--origin", default=None, metavar="X,Y,Z",
-              help="Machine coordinates (mm) of program zero [default: the program's CFORIGIN comment, "
-                   "else the working-volume centre].")
+@machine_option
+@origin_option("the program's CFORIGIN comment, else the working-volume centre")
 @click.option("--period", type=float, default=1.0, show_default=True, metavar="MS", help="Servo period (ms).")
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
 @click.pass_context
