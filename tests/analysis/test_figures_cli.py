@@ -61,9 +61,10 @@ def test_accel_map_centre_and_range(accel_map) -> None:
     assert data["acceleration_m_per_s2"][centre][0] == pytest.approx(12.4, rel=0.02)
     values = data["acceleration_m_per_s2"]
     assert np.nanmin(values) == 0.0  # gravity alone takes a slider's whole force somewhere
-    # hexaglide.md quotes "about 26" for the maximum; this model (and the machines' own check,
-    # 20 < max < 27) gives 22.09 m/s^2 at Y = -500, Z = -880 mm: recorded value, 1 %.
-    assert np.nanmax(values) == pytest.approx(22.09, rel=0.01)
+    # hexaglide.md quotes "about 26" for the maximum; this model gives 22.94 m/s^2 at
+    # Y = -430, Z = -790 mm on the 181 x 181 grid (continuous maximum 22.976, see
+    # tests/machines/test_hexaglide.py; "26" needs poses that gravity alone overloads): recorded, 0.1 %.
+    assert np.nanmax(values) == pytest.approx(22.9415, rel=1e-3)
     assert f"min {np.nanmin(values):.4g} m/s^2" in stdout and f"max {np.nanmax(values):.4g} m/s^2" in stdout
 
 

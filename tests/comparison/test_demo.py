@@ -116,8 +116,9 @@ def test_polar_and_accel_map_csv(demo) -> None:  # noqa: ANN001
     centre = float(values[(0.0, -1000.0)])
     assert centre == pytest.approx(12.4, rel=0.02)  # about 12.4 m/s^2 at the centre
     finite = [float(v) for v in values.values() if v not in ("", "nan")]
-    # hexaglide.md quotes "about 26"; this model gives 22.09 m/s^2 (recorded in tests/analysis too)
-    assert max(finite) == pytest.approx(22.09, rel=0.01)
+    # hexaglide.md quotes "about 26"; this model gives 22.88 m/s^2 on the demo's 91 x 91 grid
+    # (22.94 on the accel-map default grid, tests/analysis): recorded, 0.1 %
+    assert max(finite) == pytest.approx(22.879, rel=1e-3)
     assert min(finite) == pytest.approx(0.0, abs=0.5)
 
 

@@ -4,7 +4,8 @@ At every point of a regular grid in a plane of machine coordinates (the machine 
 definition file; for the Hexaglide X along the rails, Z up, the working-volume centre at
 (0, 0, -1) m), at the home orientation, the largest acceleration along the direction from
 rest that keeps every actuator force limit (gravity and Coulomb break-away friction
-included): :func:`contourfeed.machines.capability.max_acceleration_from_standstill`. Points
+included; 0 where gravity alone exceeds a limit):
+:func:`contourfeed.machines.capability.max_acceleration_from_standstill`. Points
 the machine cannot reach, or where its Jacobian is near-singular, are masked (NaN).
 """
 

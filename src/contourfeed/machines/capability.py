@@ -30,9 +30,16 @@ def max_acceleration_from_standstill(
     ``breakaway_friction`` (default) the drives must overcome it to start moving, so it takes
     the sign of the starting motion, ``w = coulomb * sign(J e)`` (the limit of qdot -> 0+
     along the motion); without, ``w = 0`` at ``qdot = 0`` as in the paper's eq. 6 (the
-    convention of the path dynamics at sd = 0). The result is the largest a with
-    ``|tau_i| <= force_i`` for every actuator (and ``|qdd_i| <= acceleration_i`` where the
-    machine has actuator acceleration limits): 0 where gravity alone exceeds a limit.
+    convention of the path dynamics at sd = 0).
+
+    Each actuator admits the accelerations ``a`` with ``|g_i + w_i + a m_i| <= force_i``, an
+    interval; their intersection with ``a >= 0`` is ``[a_min, a_max]``. ``a_min > 0`` where
+    gravity and break-away friction together exceed a limit that the acceleration relieves
+    (the slider's inertial force opposes its load): the drive holds the pose at rest and
+    starts with a step to at least ``a_min``. The result is ``a_max`` (and
+    ``|qdd_i| <= acceleration_i`` where the machine has actuator acceleration limits); it is 0
+    where the pose cannot be held at rest (``|g_i| > force_i``: gravity alone exceeds a
+    limit) or no acceleration along the direction meets every limit.
 
     Returns
     -------
@@ -43,21 +50,27 @@ def max_acceleration_from_standstill(
     zero = np.zeros_like(x)
     g = machine.inverse_dynamics(x, zero, zero, friction=False)
     m = machine.inverse_dynamics(x, zero, e, friction=False) - g
+    load = g
     if breakaway_friction:
         rate = np.einsum("nij,nj->ni", machine.jacobian(x), e)
         # A slider whose rate along e is round-off (|J_i e| ~ 1e-17) does not start moving.
         still = np.abs(rate) <= 1e-12 * np.max(np.abs(rate), axis=1, keepdims=True)
-        g = g + machine.friction.coulomb * np.where(still, 0.0, np.sign(rate))
-    limit = machine.limits.force
+        load = g + machine.friction.coulomb * np.where(still, 0.0, np.sign(rate))
+    limit = np.broadcast_to(machine.limits.force, g.shape)
     with np.errstate(divide="ignore", invalid="ignore"):
-        bound = np.where(m > 0, (limit - g) / m, np.where(m < 0, (-limit - g) / m, np.inf))
-    bound = np.where(np.abs(g) > limit, 0.0, bound)
-    best = np.min(bound, axis=1)
+        upper = np.where(m > 0, (limit - load) / m, np.where(m < 0, (-limit - load) / m, np.inf))
+        lower = np.where(m > 0, (-limit - load) / m, np.where(m < 0, (limit - load) / m, -np.inf))
+    # An actuator that the acceleration does not load (m_i = 0) admits every a or none.
+    empty = (m == 0) & (np.abs(load) > limit)
+    a_max = np.min(upper, axis=1)
+    a_min = np.maximum(np.max(lower, axis=1), 0.0)
     if machine.limits.acceleration is not None:
         qdd = np.abs(np.einsum("nij,nj->ni", machine.jacobian(x), e))
         with np.errstate(divide="ignore"):
-            best = np.minimum(best, np.min(np.where(qdd > 0, machine.limits.acceleration / qdd, np.inf), axis=1))
-    return np.maximum(best, 0.0)
+            a_max = np.minimum(a_max, np.min(np.where(qdd > 0, machine.limits.acceleration / qdd, np.inf), axis=1))
+    held = np.all(np.abs(g) <= limit, axis=1)
+    feasible = held & ~np.any(empty, axis=1) & (a_min <= a_max)
+    return np.where(feasible, np.maximum(a_max, 0.0), 0.0)
 
 
 def max_feed_from_speed_limit(machine: Machine, x: FloatArray, direction: FloatArray) -> FloatArray:
