@@ -85,12 +85,14 @@ def compiled_point_inverse_dynamics(machine):
               np.ascontiguousarray(machine.limits.travel_min), np.ascontiguousarray(machine.limits.travel_max),
               np.ascontiguousarray(machine.platform.center_of_mass - machine.tcp),
               np.ascontiguousarray(machine.platform.inertia), float(machine.platform.mass),
-              float(machine.slider_mass), float(machine.strut_mass), float(machine.gravity))
-    out = [np.empty((1, 6)) for _ in range(6)] + [np.empty(1), np.empty((1, 6), dtype=np.bool_)]
+              float(machine.slider_mass), float(machine.strut_mass), float(machine.gravity),
+              np.ascontiguousarray(machine.friction.viscous), np.ascontiguousarray(machine.friction.coulomb))
+    # q, dq, ddq, m, b, c, g, w, condition, reachable
+    out = [np.empty((1, 6)) for _ in range(8)] + [np.empty(1), np.empty((1, 6), dtype=np.bool_)]
 
     def inv_dyn(p, v, a):
         hexaglide_path_terms(p[None], v[None], a[None], *params, *out)
-        return out[4][0] + out[5][0]
+        return out[4][0] + out[6][0]
     return inv_dyn
 
 

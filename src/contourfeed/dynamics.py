@@ -124,8 +124,8 @@ def _check_inputs(x: FloatArray, dx: FloatArray, ddx: FloatArray) -> tuple[Float
             raise ConfigurationError(f"path_dynamics: {name} must have shape (N, 6), got {value.shape}")
         if arrays and value.shape != arrays[0].shape:
             raise ConfigurationError(f"path_dynamics: {name} has shape {value.shape}, x has {arrays[0].shape}")
-        bad = ~np.isfinite(value).all(axis=1)
-        if bad.any():
+        if not np.isfinite(value).all():  # locate only on failure: one pass in the common case
+            bad = ~np.isfinite(value).all(axis=1)
             raise ConfigurationError(f"path_dynamics: {name} is not finite at sample {int(np.argmax(bad))}")
         arrays.append(value)
     return tuple(arrays)
@@ -212,8 +212,8 @@ def path_dynamics(
     for start in range(0, len(x), chunk):
         part = slice(start, start + chunk)
         terms = terms_of(x[part], dx[part], ddx[part])
-        ok = terms["reachable"].all(axis=1)
-        if not ok.all():
+        if not terms["reachable"].all():  # whole-array test first: the common case is one pass
+            ok = terms["reachable"].all(axis=1)
             raise _unreachable(machine, x, context, start + int(np.argmin(ok)))
         condition[part] = terms["condition"]
         if not np.all(condition[part] <= jacobian_condition_limit):
@@ -226,9 +226,13 @@ def path_dynamics(
             break
         for name in out:
             out[name][part] = terms[name]
-    sign = np.sign(out["dq"]) if friction_sign is None else friction_sign
+    # A compiled path_terms may give the friction terms with the rest (each array written once).
+    c = out["c"] if "c" in out else machine.friction.viscous * out["dq"]
+    if friction_sign is not None:
+        w = machine.friction.coulomb * friction_sign
+    else:
+        w = out["w"] if "w" in out else machine.friction.coulomb * np.sign(out["dq"])
     return PathDynamics(
-        q=out["q"], dq=out["dq"], ddq=out["ddq"], m=out["m"], b=out["b"],
-        c=machine.friction.viscous * out["dq"], g=out["g"], w=machine.friction.coulomb * sign,
+        q=out["q"], dq=out["dq"], ddq=out["ddq"], m=out["m"], b=out["b"], c=c, g=out["g"], w=w,
         condition=out.get("condition", condition), actuator_names=tuple(machine.actuator_names),
     )

@@ -194,15 +194,16 @@ class Hexaglide:
     def path_terms(self, x: FloatArray, dx: FloatArray, ddx: FloatArray) -> dict[str, FloatArray]:
         """The path reduction's terms at N samples, compiled (see :mod:`.hexaglide_kernel`).
 
-        Returns arrays q, dq, ddq, m, b, g (N, 6), condition (N,) (Frobenius condition number
-        of the pose Jacobian) and reachable (N, 6); evaluation stops at the first sample with
-        an unreachable actuator (the later rows are then undefined).
+        Returns arrays q, dq, ddq, m, b, g (N, 6), the friction terms c = viscous q' and
+        w = coulomb sign(q') (N, 6), condition (N,) (Frobenius condition number of the pose
+        Jacobian) and reachable (N, 6); evaluation stops at the first sample with an
+        unreachable actuator or a singular Jacobian (the later rows are then undefined).
         """
         from contourfeed.machines.hexaglide_kernel import hexaglide_path_terms
 
         x, dx, ddx = (np.ascontiguousarray(a, dtype=float) for a in (x, dx, ddx))
         n = len(x)
-        out = {name: np.empty((n, 6)) for name in ("q", "dq", "ddq", "m", "b", "g")}
+        out = {name: np.empty((n, 6)) for name in ("q", "dq", "ddq", "m", "b", "c", "g", "w")}
         out["condition"] = np.full(n, np.inf)
         out["reachable"] = np.ones((n, 6), dtype=np.bool_)
         travel_min = self.limits.travel_min if self.limits.travel_min is not None else np.full(6, -np.inf)
@@ -213,7 +214,9 @@ class Hexaglide:
             np.ascontiguousarray(travel_min, dtype=float), np.ascontiguousarray(travel_max, dtype=float),
             np.ascontiguousarray(self.platform.center_of_mass - self.tcp), np.ascontiguousarray(self.platform.inertia),
             float(self.platform.mass), float(self.slider_mass), float(self.strut_mass), float(self.gravity),
-            out["q"], out["dq"], out["ddq"], out["m"], out["b"], out["g"], out["condition"], out["reachable"])
+            np.ascontiguousarray(self.friction.viscous, dtype=float),
+            np.ascontiguousarray(self.friction.coulomb, dtype=float),
+            *(out[name] for name in ("q", "dq", "ddq", "m", "b", "c", "g", "w", "condition", "reachable")))
         return out
 
     @property

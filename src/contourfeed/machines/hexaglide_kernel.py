@@ -17,109 +17,53 @@ from contourfeed.machines.linalg import _lu_inplace, _lu_solve_columns
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
-def _cross(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
-    out[0] = a[1] * b[2] - a[2] * b[1]
-    out[1] = a[2] * b[0] - a[0] * b[2]
-    out[2] = a[0] * b[1] - a[1] * b[0]
+def _cross(a: tuple, b: tuple) -> tuple:
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
 
-@numba.njit(cache=True, error_model="numpy")
-def _motion(v, rates, acc, accels, trig, offsets, struts, rotation_com, inertia_world, lu, perm, recip,
-            strut_mass, slider_mass, platform_mass, gravity, tau, qd, qdd, scratch, wrench, solved):
-    """Slider forces (friction off) for one pose and one motion; fills tau, qd, qdd (6,)."""
-    sb, cb, sc, cc = trig[0], trig[1], trig[2], trig[3]
-    ad, bd, cd = rates[0], rates[1], rates[2]
-    omega = scratch[0]
-    alpha = scratch[1]
-    omega[0] = cc * cb * ad - sc * bd
-    omega[1] = sc * cb * ad + cc * bd
-    omega[2] = -sb * ad + cd
-    alpha[0] = cc * cb * accels[0] - sc * accels[1] + ad * (-sc * cd * cb - cc * sb * bd) - bd * cc * cd
-    alpha[1] = sc * cb * accels[0] + cc * accels[1] + ad * (cc * cd * cb - sc * sb * bd) - bd * sc * cd
-    alpha[2] = -sb * accels[0] + accels[2] - ad * cb * bd
-    t1, t2, t3, vel, accel, end = scratch[2], scratch[3], scratch[4], scratch[5], scratch[6], scratch[7]
-    force = scratch[8]
-    moment = scratch[9]
-    for k in range(3):
-        force[k] = 0.0
-        moment[k] = 0.0
-    third, sixth = strut_mass / 3.0, strut_mass / 6.0
-    for i in range(6):
-        r = offsets[i]
-        d = struts[i]
-        _cross(omega, r, t1)
-        _cross(alpha, r, t2)
-        _cross(omega, t1, t3)
-        for k in range(3):
-            vel[k] = v[k] + t1[k]
-            accel[k] = acc[k] + t2[k] + t3[k]
-        rate = (d[0] * vel[0] + d[1] * vel[1] + d[2] * vel[2]) / d[0]
-        strut_rate0 = vel[0] - rate
-        square = strut_rate0 * strut_rate0 + vel[1] * vel[1] + vel[2] * vel[2]
-        rate2 = (d[0] * accel[0] + d[1] * accel[1] + d[2] * accel[2] + square) / d[0]
-        qd[i] = rate
-        qdd[i] = rate2
-        end[0] = third * accel[0] + sixth * rate2
-        end[1] = third * accel[1]
-        end[2] = third * accel[2] + 0.5 * strut_mass * gravity
-        tau[i] = (slider_mass + third) * rate2 + sixth * accel[0]
-        _cross(r, end, t1)
-        for k in range(3):
-            force[k] += end[k]
-            moment[k] += t1[k]
-    # platform: d'Alembert force at the centre of mass, moment about the TCP
-    _cross(alpha, rotation_com, t1)
-    _cross(omega, rotation_com, t2)
-    _cross(omega, t2, t3)
-    for k in range(3):
-        end[k] = platform_mass * (acc[k] + t1[k] + t3[k])
-    end[2] += platform_mass * gravity
-    _cross(rotation_com, end, t1)
-    for k in range(3):
-        force[k] += end[k]
-        vel[k] = inertia_world[k, 0] * omega[0] + inertia_world[k, 1] * omega[1] + inertia_world[k, 2] * omega[2]
-        accel[k] = inertia_world[k, 0] * alpha[0] + inertia_world[k, 1] * alpha[1] + inertia_world[k, 2] * alpha[2]
-    _cross(omega, vel, t2)
-    for k in range(3):
-        moment[k] += t1[k] + accel[k] + t2[k]
-        wrench[k, 0] = force[k]
-        wrench[3 + k, 0] = moment[k]
-    _lu_solve_columns(lu, perm, recip, wrench, solved)
-    for i in range(6):
-        tau[i] += solved[i, 0]
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _sign(value: float) -> float:
+    """numpy's sign: -1, 0 or +1 (0 at +-0, NaN stays NaN)."""
+    if value > 0.0:
+        return 1.0
+    if value < 0.0:
+        return -1.0
+    return value if value != value else 0.0
 
 
 @numba.njit(cache=True, error_model="numpy")
 def hexaglide_path_terms(x, dx, ddx, joints, rails, branches, length, travel_min, travel_max, com, inertia,
-                         platform_mass, slider_mass, strut_mass, gravity,
-                         q, dq, ddq, m, b, g, condition, reachable):
-    """Fill q, dq, ddq, m, b, g (N, 6), condition (N,), reachable (N, 6) for N path samples.
+                         platform_mass, slider_mass, strut_mass, gravity, viscous, coulomb,
+                         q, dq, ddq, m, b, c, g, w, condition, reachable):
+    """Fill q, dq, ddq, m, b, c, g, w (N, 6), condition (N,), reachable (N, 6) for N path samples.
 
     joints (6, 3) and com (3,) are relative to the TCP in the platform frame; travel_min/max
-    (6,) may be -inf/inf. Stops at the first unreachable sample (its row of ``reachable``).
+    (6,) may be -inf/inf; viscous and coulomb (6,) are the friction coefficients:
+    c = viscous q' and w = coulomb sign(q') (numpy's sign: 0 where q' = 0). Each output row is
+    written once. Stops at the first unreachable sample (its row of ``reachable``) or singular
+    Jacobian (``condition`` inf); the later rows are then undefined.
     """
     rotation = np.empty((3, 3))
     offsets = np.empty((6, 3))
     struts = np.empty((6, 3))
-    twist = np.empty((6, 6))
+    inv_d0 = np.empty(6)
     lu = np.empty((6, 6))
     perm = np.empty(6, dtype=np.int64)
     recip = np.empty(6)
     inverse = np.empty((6, 6))
     eye = np.eye(6)
-    rotation_com = np.empty(3)
-    inertia_world = np.empty((3, 3))
-    scratch = np.empty((10, 3))
-    wrench = np.empty((6, 1))
-    solved = np.empty((6, 1))
-    zero3 = np.zeros(3)
-    trig = np.empty(4)
-    tau = np.empty(6)
-    rate = np.empty(6)
-    rate2 = np.empty(6)
+    wrench = np.empty((6, 3))
+    solved = np.empty((6, 3))
+    direct_m = np.empty(6)
+    direct_b = np.empty(6)
+    third, sixth = strut_mass / 3.0, strut_mass / 6.0
+    slider_total = slider_mass + third
+    strut_weight = 0.5 * strut_mass * gravity  # vertical load of each strut on each of its ends
+    platform_weight = platform_mass * gravity
     for p in range(x.shape[0]):
-        a, bb, c = x[p, 3], x[p, 4], x[p, 5]
-        sa, ca, sb, cb, sc, cc = np.sin(a), np.cos(a), np.sin(bb), np.cos(bb), np.sin(c), np.cos(c)
+        sa, ca = np.sin(x[p, 3]), np.cos(x[p, 3])
+        sb, cb = np.sin(x[p, 4]), np.cos(x[p, 4])
+        sc, cc = np.sin(x[p, 5]), np.cos(x[p, 5])
         rotation[0, 0], rotation[0, 1], rotation[0, 2] = cc * cb, cc * sb * sa - sc * ca, cc * sb * ca + sc * sa
         rotation[1, 0], rotation[1, 1], rotation[1, 2] = sc * cb, sc * sb * sa + cc * ca, sc * sb * ca - cc * sa
         rotation[2, 0], rotation[2, 1], rotation[2, 2] = -sb, cb * sa, cb * ca
@@ -140,17 +84,19 @@ def hexaglide_path_terms(x, dx, ddx, joints, rails, branches, length, travel_min
             struts[i, 0], struts[i, 1], struts[i, 2] = -branches[i] * root, dy, dz
         if not all_ok:
             return
-        for i in range(6):
-            d, r = struts[i], offsets[i]
-            twist[i, 0], twist[i, 1], twist[i, 2] = 1.0, d[1] / d[0], d[2] / d[0]
-            twist[i, 3] = (r[1] * d[2] - r[2] * d[1]) / d[0]
-            twist[i, 4] = (r[2] * d[0] - r[0] * d[2]) / d[0]
-            twist[i, 5] = (r[0] * d[1] - r[1] * d[0]) / d[0]
+        # LU factors of the transposed twist Jacobian, whose row i is (1, d1, d2, r x d) / d0
         norm = 0.0
         for i in range(6):
+            d0, d1, d2 = struts[i, 0], struts[i, 1], struts[i, 2]
+            r0, r1, r2 = offsets[i, 0], offsets[i, 1], offsets[i, 2]
+            inv = 1.0 / d0
+            inv_d0[i] = inv
+            lu[0, i], lu[1, i], lu[2, i] = 1.0, d1 * inv, d2 * inv
+            lu[3, i] = (r1 * d2 - r2 * d1) * inv
+            lu[4, i] = (r2 * d0 - r0 * d2) * inv
+            lu[5, i] = (r0 * d1 - r1 * d0) * inv
             for k in range(6):
-                lu[i, k] = twist[k, i]
-                norm += twist[k, i] * twist[k, i]
+                norm += lu[k, i] * lu[k, i]
         if not _lu_inplace(lu, perm, recip):
             condition[p] = np.inf
             return
@@ -161,30 +107,99 @@ def hexaglide_path_terms(x, dx, ddx, joints, rails, branches, length, travel_min
             for k in range(6):
                 inverse_norm += inverse[i, k] * inverse[i, k]
         condition[p] = np.sqrt(norm * inverse_norm)
-        for k in range(3):
-            rotation_com[k] = rotation[k, 0] * com[0] + rotation[k, 1] * com[1] + rotation[k, 2] * com[2]
-        for i in range(3):
-            for k in range(3):
-                total = 0.0
-                for j in range(3):
-                    for l in range(3):
-                        total += rotation[i, j] * inertia[j, l] * rotation[k, l]
-                inertia_world[i, k] = total
-        trig[0], trig[1], trig[2], trig[3] = sb, cb, sc, cc
-        _motion(zero3, zero3, zero3, zero3, trig, offsets, struts, rotation_com, inertia_world, lu, perm,
-                recip, strut_mass, slider_mass, platform_mass, gravity, tau, rate, rate2, scratch, wrench,
-                solved)
+
+        # Inverse dynamics is linear in the accelerations and the gravity: the three motions
+        # of the reduction are evaluated without gravity (m: velocity 0, acceleration x';
+        # b: velocity x', acceleration x''), gravity once (g), and their wrenches mapped to the
+        # sliders by one three-column solve.
+        ad, bd, cd = dx[p, 3], dx[p, 4], dx[p, 5]
+        aa, ba, ca_ = ddx[p, 3], ddx[p, 4], ddx[p, 5]
+        alpha_m = (cc * cb * ad - sc * bd, sc * cb * ad + cc * bd, -sb * ad + cd)
+        omega = alpha_m  # the angular velocity of the b motion is the m motion's acceleration
+        alpha = (cc * cb * aa - sc * ba + ad * (-sc * cd * cb - cc * sb * bd) - bd * cc * cd,
+                 sc * cb * aa + cc * ba + ad * (cc * cd * cb - sc * sb * bd) - bd * sc * cd,
+                 -sb * aa + ca_ - ad * cb * bd)
+        fm0 = fm1 = fm2 = mm0 = mm1 = mm2 = 0.0
+        fb0 = fb1 = fb2 = mb0 = mb1 = mb2 = 0.0
+        mg0 = mg1 = 0.0
         for i in range(6):
-            g[p, i] = tau[i]
-        _motion(zero3, zero3, dx[p, 0:3], dx[p, 3:6], trig, offsets, struts, rotation_com, inertia_world,
-                lu, perm, recip, strut_mass, slider_mass, platform_mass, gravity, tau, rate, rate2, scratch,
-                wrench, solved)
+            r = (offsets[i, 0], offsets[i, 1], offsets[i, 2])
+            d0, d1, d2 = struts[i, 0], struts[i, 1], struts[i, 2]
+            inv = inv_d0[i]
+            # m motion: joint acceleration x' + alpha_m x r
+            t2 = _cross(alpha_m, r)
+            e0, e1, e2 = dx[p, 0] + t2[0], dx[p, 1] + t2[1], dx[p, 2] + t2[2]
+            rate2 = (d0 * e0 + d1 * e1 + d2 * e2) * inv
+            end = (third * e0 + sixth * rate2, third * e1, third * e2)
+            direct_m[i] = slider_total * rate2 + sixth * e0
+            t1 = _cross(r, end)
+            fm0, fm1, fm2 = fm0 + end[0], fm1 + end[1], fm2 + end[2]
+            mm0, mm1, mm2 = mm0 + t1[0], mm1 + t1[1], mm2 + t1[2]
+            # b motion: joint velocity x' + omega x r, acceleration x'' + alpha x r + omega x (omega x r)
+            t1 = _cross(omega, r)
+            t2 = _cross(alpha, r)
+            t3 = _cross(omega, t1)
+            v0, v1, v2 = dx[p, 0] + t1[0], dx[p, 1] + t1[1], dx[p, 2] + t1[2]
+            e0, e1, e2 = ddx[p, 0] + t2[0] + t3[0], ddx[p, 1] + t2[1] + t3[1], ddx[p, 2] + t2[2] + t3[2]
+            rate = (d0 * v0 + d1 * v1 + d2 * v2) * inv
+            strut_rate0 = v0 - rate
+            square = strut_rate0 * strut_rate0 + v1 * v1 + v2 * v2
+            rate2 = (d0 * e0 + d1 * e1 + d2 * e2 + square) * inv
+            dq[p, i] = rate
+            ddq[p, i] = rate2
+            c[p, i] = viscous[i] * rate
+            w[p, i] = coulomb[i] * _sign(rate)
+            end = (third * e0 + sixth * rate2, third * e1, third * e2)
+            direct_b[i] = slider_total * rate2 + sixth * e0
+            t1 = _cross(r, end)
+            fb0, fb1, fb2 = fb0 + end[0], fb1 + end[1], fb2 + end[2]
+            mb0, mb1, mb2 = mb0 + t1[0], mb1 + t1[1], mb2 + t1[2]
+            # gravity: r x (0, 0, strut_weight)
+            mg0, mg1 = mg0 + r[1] * strut_weight, mg1 - r[0] * strut_weight
+        # platform: d'Alembert force at the centre of mass, moment about the TCP
+        rc = (rotation[0, 0] * com[0] + rotation[0, 1] * com[1] + rotation[0, 2] * com[2],
+              rotation[1, 0] * com[0] + rotation[1, 1] * com[1] + rotation[1, 2] * com[2],
+              rotation[2, 0] * com[0] + rotation[2, 1] * com[1] + rotation[2, 2] * com[2])
+        # R I R^T applied to alpha_m (= omega), alpha
+        local_m0 = rotation[0, 0] * alpha_m[0] + rotation[1, 0] * alpha_m[1] + rotation[2, 0] * alpha_m[2]
+        local_m1 = rotation[0, 1] * alpha_m[0] + rotation[1, 1] * alpha_m[1] + rotation[2, 1] * alpha_m[2]
+        local_m2 = rotation[0, 2] * alpha_m[0] + rotation[1, 2] * alpha_m[1] + rotation[2, 2] * alpha_m[2]
+        local_b0 = rotation[0, 0] * alpha[0] + rotation[1, 0] * alpha[1] + rotation[2, 0] * alpha[2]
+        local_b1 = rotation[0, 1] * alpha[0] + rotation[1, 1] * alpha[1] + rotation[2, 1] * alpha[2]
+        local_b2 = rotation[0, 2] * alpha[0] + rotation[1, 2] * alpha[1] + rotation[2, 2] * alpha[2]
+        body_m = (inertia[0, 0] * local_m0 + inertia[0, 1] * local_m1 + inertia[0, 2] * local_m2,
+                  inertia[1, 0] * local_m0 + inertia[1, 1] * local_m1 + inertia[1, 2] * local_m2,
+                  inertia[2, 0] * local_m0 + inertia[2, 1] * local_m1 + inertia[2, 2] * local_m2)
+        body_b = (inertia[0, 0] * local_b0 + inertia[0, 1] * local_b1 + inertia[0, 2] * local_b2,
+                  inertia[1, 0] * local_b0 + inertia[1, 1] * local_b1 + inertia[1, 2] * local_b2,
+                  inertia[2, 0] * local_b0 + inertia[2, 1] * local_b1 + inertia[2, 2] * local_b2)
+        spin_m = (rotation[0, 0] * body_m[0] + rotation[0, 1] * body_m[1] + rotation[0, 2] * body_m[2],
+                  rotation[1, 0] * body_m[0] + rotation[1, 1] * body_m[1] + rotation[1, 2] * body_m[2],
+                  rotation[2, 0] * body_m[0] + rotation[2, 1] * body_m[1] + rotation[2, 2] * body_m[2])
+        spin_b = (rotation[0, 0] * body_b[0] + rotation[0, 1] * body_b[1] + rotation[0, 2] * body_b[2],
+                  rotation[1, 0] * body_b[0] + rotation[1, 1] * body_b[1] + rotation[1, 2] * body_b[2],
+                  rotation[2, 0] * body_b[0] + rotation[2, 1] * body_b[1] + rotation[2, 2] * body_b[2])
+        # m: I alpha_m; b: I alpha + omega x (I omega), and I omega = I alpha_m
+        t1 = _cross(alpha_m, rc)
+        end = (platform_mass * (dx[p, 0] + t1[0]), platform_mass * (dx[p, 1] + t1[1]),
+               platform_mass * (dx[p, 2] + t1[2]))
+        t1 = _cross(rc, end)
+        wrench[0, 1], wrench[1, 1], wrench[2, 1] = fm0 + end[0], fm1 + end[1], fm2 + end[2]
+        wrench[3, 1], wrench[4, 1], wrench[5, 1] = mm0 + t1[0] + spin_m[0], mm1 + t1[1] + spin_m[1], mm2 + t1[2] + spin_m[2]
+        t1 = _cross(alpha, rc)
+        t3 = _cross(omega, _cross(omega, rc))
+        end = (platform_mass * (ddx[p, 0] + t1[0] + t3[0]), platform_mass * (ddx[p, 1] + t1[1] + t3[1]),
+               platform_mass * (ddx[p, 2] + t1[2] + t3[2]))
+        t1 = _cross(rc, end)
+        t2 = _cross(omega, spin_m)
+        wrench[0, 2], wrench[1, 2], wrench[2, 2] = fb0 + end[0], fb1 + end[1], fb2 + end[2]
+        wrench[3, 2] = mb0 + t1[0] + spin_b[0] + t2[0]
+        wrench[4, 2] = mb1 + t1[1] + spin_b[1] + t2[1]
+        wrench[5, 2] = mb2 + t1[2] + spin_b[2] + t2[2]
+        wrench[0, 0], wrench[1, 0], wrench[2, 0] = 0.0, 0.0, 6.0 * strut_weight + platform_weight
+        wrench[3, 0], wrench[4, 0], wrench[5, 0] = mg0 + rc[1] * platform_weight, mg1 - rc[0] * platform_weight, 0.0
+        _lu_solve_columns(lu, perm, recip, wrench, solved)
         for i in range(6):
-            m[p, i] = tau[i] - g[p, i]
-        _motion(dx[p, 0:3], dx[p, 3:6], ddx[p, 0:3], ddx[p, 3:6], trig, offsets, struts, rotation_com,
-                inertia_world, lu, perm, recip, strut_mass, slider_mass, platform_mass, gravity, tau, rate, rate2,
-                scratch, wrench, solved)
-        for i in range(6):
-            b[p, i] = tau[i] - g[p, i]
-            dq[p, i] = rate[i]
-            ddq[p, i] = rate2[i]
+            g[p, i] = solved[i, 0]
+            m[p, i] = direct_m[i] + solved[i, 1]
+            b[p, i] = direct_b[i] + solved[i, 2]
