@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -9,6 +11,7 @@ import contourfeed.dynamics as dynamics
 from contourfeed import load_machine
 from contourfeed.dynamics import SampleContext, path_dynamics
 from contourfeed.errors import ConfigurationError, KinematicsError
+from contourfeed.machines.base import Friction
 from contourfeed.machines import builtin_names
 
 from machines.test_definitions import PointMassMachine
@@ -153,3 +156,43 @@ def test_compiled_hexaglide_terms_equal_the_inverse_dynamics_route() -> None:
         scale = np.max(np.abs(reference[name]))
         assert np.max(np.abs(compiled[name] - reference[name])) <= 1e-12 * scale, name
     assert compiled["reachable"].all()
+
+
+class GenericRoute:
+    """A machine without its compiled path terms: path_dynamics takes the numpy route."""
+
+    def __init__(self, machine) -> None:
+        self._machine = machine
+
+    def __getattr__(self, name: str):
+        if name == "path_terms":
+            raise AttributeError(name)
+        return getattr(self._machine, name)
+
+
+def test_fused_friction_terms_equal_their_definition_through_reversals() -> None:
+    """The Hexaglide kernel's c and w against c = viscous q', w = coulomb sign(q') (0 at q' = 0)."""
+    machine = load_machine("hexaglide")
+    machine = replace(machine, friction=Friction(coulomb=np.array([90.0, 95.0, 100.0, 105.0, 110.0, 115.0]),
+                                                 viscous=np.array([30.0, 35.0, 40.0, 45.0, 50.0, 55.0])))
+    x, dx, ddx = TiltedHelix(machine)(np.linspace(0.0, 0.6, 401))  # more than one turn of the helix
+    dx[::50], ddx[::50] = 0.0, 0.0  # standstill samples: q' = 0 exactly
+    fused = path_dynamics(machine, x, dx, ddx)
+    generic = path_dynamics(GenericRoute(machine), x, dx, ddx)
+    assert "c" in machine.path_terms(x[:2], dx[:2], ddx[:2])  # the fused route is the one tested
+    assert (fused.dq > 0).any(axis=0).all() and (fused.dq < 0).any(axis=0).all()  # every actuator reverses
+    friction = machine.friction
+    np.testing.assert_array_equal(fused.c, friction.viscous * fused.dq)
+    np.testing.assert_array_equal(fused.w, friction.coulomb * np.sign(fused.dq))
+    np.testing.assert_array_equal(fused.w[::50], 0.0)
+    np.testing.assert_array_equal(fused.c[::50], 0.0)
+    assert np.max(np.abs(fused.c - generic.c)) <= 1e-12 * np.max(np.abs(generic.c))
+    moving = np.abs(generic.dq) > 1e-9 * np.max(np.abs(generic.dq))
+    assert moving.sum() == moving.size - 6 * len(x[::50])  # only the standstill samples have q' ~ 0
+    np.testing.assert_array_equal(fused.w[moving], generic.w[moving])
+    np.testing.assert_array_equal(generic.w[~moving], 0.0)
+    # with the solver's sign per sample, w = coulomb * that sign on both routes
+    sign = np.where(np.arange(len(x))[:, None] % 3 == 0, 0.0, -np.sign(fused.dq))
+    np.testing.assert_array_equal(path_dynamics(machine, x, dx, ddx, friction_sign=sign).w, friction.coulomb * sign)
+    np.testing.assert_array_equal(path_dynamics(GenericRoute(machine), x, dx, ddx, friction_sign=sign).w,
+                                  friction.coulomb * sign)
