@@ -9,7 +9,8 @@ quadratic in the velocity, so the actuator forces are
 with, from three inverse-dynamics evaluations without friction (DESIGN.md, toppra's trick):
 ``g = ID(x, 0, 0)``, ``m = ID(x, 0, x') - g``, ``b = ID(x, x', x'') - g`` (the velocity terms
 are even in the velocity, so one evaluation at ``sd = +1`` gives b). Friction is added
-analytically: viscous ``c = viscous * q'`` and Coulomb ``w = coulomb * sign(q')``. Coulomb
+analytically: viscous ``c = viscous * q'`` and Coulomb ``w = coulomb * sign(q')`` (a compiled
+``path_terms`` may return both, computed with q'; numpy's sign, 0 where q' = 0). Coulomb
 friction acts only where the path moves: **w applies where sd > 0 and is zero at sd = 0**
 (eq. 6 of the paper), as :meth:`PathDynamics.force` does. The caller may give the sign of
 the motion per sample (``friction_sign``): the solver evaluates both ends of a grid interval

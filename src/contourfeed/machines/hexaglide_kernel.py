@@ -1,12 +1,14 @@
-"""Compiled path terms of the Hexaglide: g, m, b, q, q', q'' and the twist Jacobian's condition.
+"""Compiled path terms of the Hexaglide: q, q', q'', m, b, c, g, w and the twist Jacobian's condition.
 
 The same virtual-power model as :meth:`Hexaglide.inverse_dynamics` (the numpy reference,
-which the energy and Lagrange checks verify), fused per grid point so that the three
-inverse-dynamics evaluations of the path reduction share the pose-dependent work (rotation,
-joints, Jacobian and its LU factors) and stay in registers: numpy's elementwise passes over
-(N, 6, 3) arrays cost about 8 us per grid point, this kernel well under 1 us. The tests hold
-it to the numpy reference within 1e-12 (relative).
-"""
+which the energy and Lagrange checks verify), fused per grid point so that the inverse-dynamics
+evaluations of the path reduction share the pose-dependent work (rotation, joints, Jacobian
+and its LU factors) and stay in registers: numpy's elementwise passes over (N, 6, 3) arrays
+cost about 8 us per grid point, this kernel under 1 us. Inverse dynamics is linear in the
+accelerations and in gravity, so m and b are evaluated without gravity, g once, and the three
+wrenches mapped to the sliders by one solve; the friction terms are written with q', so every
+output array is written exactly once. The tests hold it to the numpy reference within 1e-12
+(relative)."""
 
 from __future__ import annotations
 
@@ -185,7 +187,9 @@ def hexaglide_path_terms(x, dx, ddx, joints, rails, branches, length, travel_min
                platform_mass * (dx[p, 2] + t1[2]))
         t1 = _cross(rc, end)
         wrench[0, 1], wrench[1, 1], wrench[2, 1] = fm0 + end[0], fm1 + end[1], fm2 + end[2]
-        wrench[3, 1], wrench[4, 1], wrench[5, 1] = mm0 + t1[0] + spin_m[0], mm1 + t1[1] + spin_m[1], mm2 + t1[2] + spin_m[2]
+        wrench[3, 1] = mm0 + t1[0] + spin_m[0]
+        wrench[4, 1] = mm1 + t1[1] + spin_m[1]
+        wrench[5, 1] = mm2 + t1[2] + spin_m[2]
         t1 = _cross(alpha, rc)
         t3 = _cross(omega, _cross(omega, rc))
         end = (platform_mass * (ddx[p, 0] + t1[0] + t3[0]), platform_mass * (ddx[p, 1] + t1[1] + t3[1]),
