@@ -15,7 +15,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from contourfeed.machines.linalg import _lu_inplace, _lu_solve_columns
+from contourfeed.machines.linalg import _lu_inplace
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
@@ -31,6 +31,48 @@ def _sign(value: float) -> float:
     if value < 0.0:
         return -1.0
     return value if value != value else 0.0
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _solve6(lu: np.ndarray, perm: np.ndarray, recip: np.ndarray, rhs: np.ndarray, out: np.ndarray) -> None:
+    """:func:`~contourfeed.machines.linalg._lu_solve_columns` for 6 x 6 factors (fixed loop
+    bounds, which the compiler unrolls)."""
+    for col in range(rhs.shape[1]):
+        for i in range(6):
+            total = rhs[perm[i], col]
+            for j in range(i):
+                total -= lu[i, j] * out[j, col]
+            out[i, col] = total
+        for i in range(5, -1, -1):
+            total = out[i, col]
+            for j in range(i + 1, 6):
+                total -= lu[i, j] * out[j, col]
+            out[i, col] = total * recip[i]
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _inverse_norm_squared(lu: np.ndarray, recip: np.ndarray, inverse: np.ndarray) -> float:
+    """Squared Frobenius norm of A^-1 from the 6 x 6 LU factors of P A: that of (LU)^-1, whose
+    columns are A^-1's permuted; the forward pass skips the identity's leading zeros."""
+    for col in range(6):
+        for i in range(col):
+            inverse[i, col] = 0.0
+        inverse[col, col] = 1.0
+        for i in range(col + 1, 6):
+            total = -lu[i, col]
+            for j in range(col + 1, i):
+                total -= lu[i, j] * inverse[j, col]
+            inverse[i, col] = total
+    norm = 0.0
+    for col in range(6):
+        for i in range(5, -1, -1):
+            total = inverse[i, col]
+            for j in range(i + 1, 6):
+                total -= lu[i, j] * inverse[j, col]
+            total *= recip[i]
+            inverse[i, col] = total
+            norm += total * total
+    return norm
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -53,7 +95,6 @@ def hexaglide_path_terms(x, dx, ddx, joints, rails, branches, length, travel_min
     perm = np.empty(6, dtype=np.int64)
     recip = np.empty(6)
     inverse = np.empty((6, 6))
-    eye = np.eye(6)
     wrench = np.empty((6, 3))
     solved = np.empty((6, 3))
     direct_m = np.empty(6)
@@ -103,12 +144,7 @@ def hexaglide_path_terms(x, dx, ddx, joints, rails, branches, length, travel_min
             condition[p] = np.inf
             return
         # condition number (Frobenius) of the twist Jacobian from the LU factors of its transpose
-        _lu_solve_columns(lu, perm, recip, eye, inverse)
-        inverse_norm = 0.0
-        for i in range(6):
-            for k in range(6):
-                inverse_norm += inverse[i, k] * inverse[i, k]
-        condition[p] = np.sqrt(norm * inverse_norm)
+        condition[p] = np.sqrt(norm * _inverse_norm_squared(lu, recip, inverse))
 
         # Inverse dynamics is linear in the accelerations and the gravity: the three motions
         # of the reduction are evaluated without gravity (m: velocity 0, acceleration x';
@@ -202,7 +238,7 @@ def hexaglide_path_terms(x, dx, ddx, joints, rails, branches, length, travel_min
         wrench[5, 2] = mb2 + t1[2] + spin_b[2] + t2[2]
         wrench[0, 0], wrench[1, 0], wrench[2, 0] = 0.0, 0.0, 6.0 * strut_weight + platform_weight
         wrench[3, 0], wrench[4, 0], wrench[5, 0] = mg0 + rc[1] * platform_weight, mg1 - rc[0] * platform_weight, 0.0
-        _lu_solve_columns(lu, perm, recip, wrench, solved)
+        _solve6(lu, perm, recip, wrench, solved)
         for i in range(6):
             g[p, i] = solved[i, 0]
             m[p, i] = direct_m[i] + solved[i, 1]
