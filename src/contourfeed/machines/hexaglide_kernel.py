@@ -4,11 +4,13 @@ The same virtual-power model as :meth:`Hexaglide.inverse_dynamics` (the numpy re
 which the energy and Lagrange checks verify), fused per grid point so that the inverse-dynamics
 evaluations of the path reduction share the pose-dependent work (rotation, joints, Jacobian
 and its LU factors) and stay in registers: numpy's elementwise passes over (N, 6, 3) arrays
-cost about 8 us per grid point, this kernel under 1 us. Inverse dynamics is linear in the
-accelerations and in gravity, so m and b are evaluated without gravity, g once, and the three
-wrenches mapped to the sliders by one solve; the friction terms are written with q', so every
-output array is written exactly once. The tests hold it to the numpy reference within 1e-12
-(relative)."""
+cost about 8 us per grid point, this kernel under 1 us. g = ID(x, 0, 0) needs only the weights,
+m = ID(x, 0, x') - g and b = ID(x, x', x'') - g each with the operations of a full evaluation
+of one motion in their order (so the terms do not change, to the last bit, with how the
+evaluations are fused: the solver and the fit downstream see the same numbers), and the three
+wrenches are mapped to the sliders by one solve; the friction terms are written with q', so
+every output array is written exactly once. The tests hold it to the numpy reference within
+1e-12 (relative)."""
 
 from __future__ import annotations
 
@@ -90,7 +92,7 @@ def hexaglide_path_terms(x, dx, ddx, joints, rails, branches, length, travel_min
     rotation = np.empty((3, 3))
     offsets = np.empty((6, 3))
     struts = np.empty((6, 3))
-    inv_d0 = np.empty(6)
+    inertia_world = np.empty((3, 3))
     lu = np.empty((6, 6))
     perm = np.empty(6, dtype=np.int64)
     recip = np.empty(6)
@@ -132,12 +134,10 @@ def hexaglide_path_terms(x, dx, ddx, joints, rails, branches, length, travel_min
         for i in range(6):
             d0, d1, d2 = struts[i, 0], struts[i, 1], struts[i, 2]
             r0, r1, r2 = offsets[i, 0], offsets[i, 1], offsets[i, 2]
-            inv = 1.0 / d0
-            inv_d0[i] = inv
-            lu[0, i], lu[1, i], lu[2, i] = 1.0, d1 * inv, d2 * inv
-            lu[3, i] = (r1 * d2 - r2 * d1) * inv
-            lu[4, i] = (r2 * d0 - r0 * d2) * inv
-            lu[5, i] = (r0 * d1 - r1 * d0) * inv
+            lu[0, i], lu[1, i], lu[2, i] = 1.0, d1 / d0, d2 / d0
+            lu[3, i] = (r1 * d2 - r2 * d1) / d0
+            lu[4, i] = (r2 * d0 - r0 * d2) / d0
+            lu[5, i] = (r0 * d1 - r1 * d0) / d0
             for k in range(6):
                 norm += lu[k, i] * lu[k, i]
         if not _lu_inplace(lu, perm, recip):
@@ -146,10 +146,10 @@ def hexaglide_path_terms(x, dx, ddx, joints, rails, branches, length, travel_min
         # condition number (Frobenius) of the twist Jacobian from the LU factors of its transpose
         condition[p] = np.sqrt(norm * _inverse_norm_squared(lu, recip, inverse))
 
-        # Inverse dynamics is linear in the accelerations and the gravity: the three motions
-        # of the reduction are evaluated without gravity (m: velocity 0, acceleration x';
-        # b: velocity x', acceleration x''), gravity once (g), and their wrenches mapped to the
-        # sliders by one three-column solve.
+        # The reduction's three inverse-dynamics evaluations share the pose's work: g (at rest),
+        # m + g (velocity 0, acceleration x') and b + g (velocity x', acceleration x''), each
+        # with the operations of a full evaluation of that motion in their order (the terms do
+        # not change with the fusion); their wrenches are mapped by one three-column solve.
         ad, bd, cd = dx[p, 3], dx[p, 4], dx[p, 5]
         aa, ba, ca_ = ddx[p, 3], ddx[p, 4], ddx[p, 5]
         alpha_m = (cc * cb * ad - sc * bd, sc * cb * ad + cc * bd, -sb * ad + cd)
@@ -157,89 +157,83 @@ def hexaglide_path_terms(x, dx, ddx, joints, rails, branches, length, travel_min
         alpha = (cc * cb * aa - sc * ba + ad * (-sc * cd * cb - cc * sb * bd) - bd * cc * cd,
                  sc * cb * aa + cc * ba + ad * (cc * cd * cb - sc * sb * bd) - bd * sc * cd,
                  -sb * aa + ca_ - ad * cb * bd)
+        fg2 = mg0 = mg1 = 0.0
         fm0 = fm1 = fm2 = mm0 = mm1 = mm2 = 0.0
         fb0 = fb1 = fb2 = mb0 = mb1 = mb2 = 0.0
-        mg0 = mg1 = 0.0
         for i in range(6):
             r = (offsets[i, 0], offsets[i, 1], offsets[i, 2])
             d0, d1, d2 = struts[i, 0], struts[i, 1], struts[i, 2]
-            inv = inv_d0[i]
-            # m motion: joint acceleration x' + alpha_m x r
+            # g: each strut end carries (0, 0, strut_weight); r x that is (r1, -r0, 0) strut_weight
+            fg2 += strut_weight
+            mg0, mg1 = mg0 + r[1] * strut_weight, mg1 - r[0] * strut_weight
+            # m: joint acceleration x' + alpha_m x r, velocity 0
             t2 = _cross(alpha_m, r)
             e0, e1, e2 = dx[p, 0] + t2[0], dx[p, 1] + t2[1], dx[p, 2] + t2[2]
-            rate2 = (d0 * e0 + d1 * e1 + d2 * e2) * inv
-            end = (third * e0 + sixth * rate2, third * e1, third * e2)
+            rate2 = (d0 * e0 + d1 * e1 + d2 * e2) / d0
+            end = (third * e0 + sixth * rate2, third * e1, third * e2 + strut_weight)
             direct_m[i] = slider_total * rate2 + sixth * e0
             t1 = _cross(r, end)
             fm0, fm1, fm2 = fm0 + end[0], fm1 + end[1], fm2 + end[2]
             mm0, mm1, mm2 = mm0 + t1[0], mm1 + t1[1], mm2 + t1[2]
-            # b motion: joint velocity x' + omega x r, acceleration x'' + alpha x r + omega x (omega x r)
+            # b: joint velocity x' + omega x r, acceleration x'' + alpha x r + omega x (omega x r)
             t1 = _cross(omega, r)
             t2 = _cross(alpha, r)
             t3 = _cross(omega, t1)
             v0, v1, v2 = dx[p, 0] + t1[0], dx[p, 1] + t1[1], dx[p, 2] + t1[2]
             e0, e1, e2 = ddx[p, 0] + t2[0] + t3[0], ddx[p, 1] + t2[1] + t3[1], ddx[p, 2] + t2[2] + t3[2]
-            rate = (d0 * v0 + d1 * v1 + d2 * v2) * inv
+            rate = (d0 * v0 + d1 * v1 + d2 * v2) / d0
             strut_rate0 = v0 - rate
             square = strut_rate0 * strut_rate0 + v1 * v1 + v2 * v2
-            rate2 = (d0 * e0 + d1 * e1 + d2 * e2 + square) * inv
+            rate2 = (d0 * e0 + d1 * e1 + d2 * e2 + square) / d0
             dq[p, i] = rate
             ddq[p, i] = rate2
             c[p, i] = viscous[i] * rate
             w[p, i] = coulomb[i] * _sign(rate)
-            end = (third * e0 + sixth * rate2, third * e1, third * e2)
+            end = (third * e0 + sixth * rate2, third * e1, third * e2 + strut_weight)
             direct_b[i] = slider_total * rate2 + sixth * e0
             t1 = _cross(r, end)
             fb0, fb1, fb2 = fb0 + end[0], fb1 + end[1], fb2 + end[2]
             mb0, mb1, mb2 = mb0 + t1[0], mb1 + t1[1], mb2 + t1[2]
-            # gravity: r x (0, 0, strut_weight)
-            mg0, mg1 = mg0 + r[1] * strut_weight, mg1 - r[0] * strut_weight
         # platform: d'Alembert force at the centre of mass, moment about the TCP
         rc = (rotation[0, 0] * com[0] + rotation[0, 1] * com[1] + rotation[0, 2] * com[2],
               rotation[1, 0] * com[0] + rotation[1, 1] * com[1] + rotation[1, 2] * com[2],
               rotation[2, 0] * com[0] + rotation[2, 1] * com[1] + rotation[2, 2] * com[2])
-        # R I R^T applied to alpha_m (= omega), alpha
-        local_m0 = rotation[0, 0] * alpha_m[0] + rotation[1, 0] * alpha_m[1] + rotation[2, 0] * alpha_m[2]
-        local_m1 = rotation[0, 1] * alpha_m[0] + rotation[1, 1] * alpha_m[1] + rotation[2, 1] * alpha_m[2]
-        local_m2 = rotation[0, 2] * alpha_m[0] + rotation[1, 2] * alpha_m[1] + rotation[2, 2] * alpha_m[2]
-        local_b0 = rotation[0, 0] * alpha[0] + rotation[1, 0] * alpha[1] + rotation[2, 0] * alpha[2]
-        local_b1 = rotation[0, 1] * alpha[0] + rotation[1, 1] * alpha[1] + rotation[2, 1] * alpha[2]
-        local_b2 = rotation[0, 2] * alpha[0] + rotation[1, 2] * alpha[1] + rotation[2, 2] * alpha[2]
-        body_m = (inertia[0, 0] * local_m0 + inertia[0, 1] * local_m1 + inertia[0, 2] * local_m2,
-                  inertia[1, 0] * local_m0 + inertia[1, 1] * local_m1 + inertia[1, 2] * local_m2,
-                  inertia[2, 0] * local_m0 + inertia[2, 1] * local_m1 + inertia[2, 2] * local_m2)
-        body_b = (inertia[0, 0] * local_b0 + inertia[0, 1] * local_b1 + inertia[0, 2] * local_b2,
-                  inertia[1, 0] * local_b0 + inertia[1, 1] * local_b1 + inertia[1, 2] * local_b2,
-                  inertia[2, 0] * local_b0 + inertia[2, 1] * local_b1 + inertia[2, 2] * local_b2)
-        spin_m = (rotation[0, 0] * body_m[0] + rotation[0, 1] * body_m[1] + rotation[0, 2] * body_m[2],
-                  rotation[1, 0] * body_m[0] + rotation[1, 1] * body_m[1] + rotation[1, 2] * body_m[2],
-                  rotation[2, 0] * body_m[0] + rotation[2, 1] * body_m[1] + rotation[2, 2] * body_m[2])
-        spin_b = (rotation[0, 0] * body_b[0] + rotation[0, 1] * body_b[1] + rotation[0, 2] * body_b[2],
-                  rotation[1, 0] * body_b[0] + rotation[1, 1] * body_b[1] + rotation[1, 2] * body_b[2],
-                  rotation[2, 0] * body_b[0] + rotation[2, 1] * body_b[1] + rotation[2, 2] * body_b[2])
-        # m: I alpha_m; b: I alpha + omega x (I omega), and I omega = I alpha_m
+        for i in range(3):
+            for k in range(3):
+                total = 0.0
+                for j in range(3):
+                    for l in range(3):
+                        total += rotation[i, j] * inertia[j, l] * rotation[k, l]
+                inertia_world[i, k] = total
+        wrench[0, 0], wrench[1, 0], wrench[2, 0] = 0.0, 0.0, fg2 + platform_weight
+        wrench[3, 0], wrench[4, 0], wrench[5, 0] = mg0 + rc[1] * platform_weight, mg1 - rc[0] * platform_weight, 0.0
+        # m: I alpha_m, no velocity terms
         t1 = _cross(alpha_m, rc)
         end = (platform_mass * (dx[p, 0] + t1[0]), platform_mass * (dx[p, 1] + t1[1]),
-               platform_mass * (dx[p, 2] + t1[2]))
+               platform_mass * (dx[p, 2] + t1[2]) + platform_weight)
         t1 = _cross(rc, end)
         wrench[0, 1], wrench[1, 1], wrench[2, 1] = fm0 + end[0], fm1 + end[1], fm2 + end[2]
-        wrench[3, 1] = mm0 + t1[0] + spin_m[0]
-        wrench[4, 1] = mm1 + t1[1] + spin_m[1]
-        wrench[5, 1] = mm2 + t1[2] + spin_m[2]
+        for k in range(3):
+            spin = (inertia_world[k, 0] * alpha_m[0] + inertia_world[k, 1] * alpha_m[1]
+                    + inertia_world[k, 2] * alpha_m[2])
+            wrench[3 + k, 1] = (mm0, mm1, mm2)[k] + (t1[k] + spin)
+        # b: I alpha + omega x (I omega)
         t1 = _cross(alpha, rc)
         t3 = _cross(omega, _cross(omega, rc))
         end = (platform_mass * (ddx[p, 0] + t1[0] + t3[0]), platform_mass * (ddx[p, 1] + t1[1] + t3[1]),
-               platform_mass * (ddx[p, 2] + t1[2] + t3[2]))
+               platform_mass * (ddx[p, 2] + t1[2] + t3[2]) + platform_weight)
         t1 = _cross(rc, end)
-        t2 = _cross(omega, spin_m)
         wrench[0, 2], wrench[1, 2], wrench[2, 2] = fb0 + end[0], fb1 + end[1], fb2 + end[2]
-        wrench[3, 2] = mb0 + t1[0] + spin_b[0] + t2[0]
-        wrench[4, 2] = mb1 + t1[1] + spin_b[1] + t2[1]
-        wrench[5, 2] = mb2 + t1[2] + spin_b[2] + t2[2]
-        wrench[0, 0], wrench[1, 0], wrench[2, 0] = 0.0, 0.0, 6.0 * strut_weight + platform_weight
-        wrench[3, 0], wrench[4, 0], wrench[5, 0] = mg0 + rc[1] * platform_weight, mg1 - rc[0] * platform_weight, 0.0
+        momentum = (inertia_world[0, 0] * omega[0] + inertia_world[0, 1] * omega[1] + inertia_world[0, 2] * omega[2],
+                    inertia_world[1, 0] * omega[0] + inertia_world[1, 1] * omega[1] + inertia_world[1, 2] * omega[2],
+                    inertia_world[2, 0] * omega[0] + inertia_world[2, 1] * omega[1] + inertia_world[2, 2] * omega[2])
+        t2 = _cross(omega, momentum)
+        for k in range(3):
+            spin = inertia_world[k, 0] * alpha[0] + inertia_world[k, 1] * alpha[1] + inertia_world[k, 2] * alpha[2]
+            wrench[3 + k, 2] = (mb0, mb1, mb2)[k] + (t1[k] + spin + t2[k])
         _solve6(lu, perm, recip, wrench, solved)
         for i in range(6):
-            g[p, i] = solved[i, 0]
-            m[p, i] = direct_m[i] + solved[i, 1]
-            b[p, i] = direct_b[i] + solved[i, 2]
+            gi = solved[i, 0]
+            g[p, i] = gi
+            m[p, i] = (direct_m[i] + solved[i, 1]) - gi
+            b[p, i] = (direct_b[i] + solved[i, 2]) - gi
