@@ -852,6 +852,27 @@ def tightest_rows(a, b, c, d, lower, upper, u, v):
     return idx, best
 
 
+@njit(cache=True)
+def profile_arrays(v, delta):
+    """sd (N + 1,), sdd (N,) and t (N + 1,) of the speeds v = sd^2 >= 0 on the grid, and the
+    first interval with zero speed at both ends (-1 if none; t is then not complete)."""
+    n = delta.size
+    sd = np.sqrt(v)
+    u = np.empty(n)
+    t = np.empty(n + 1)
+    t[0] = 0.0
+    total = 0.0
+    for k in range(n):
+        u[k] = (v[k + 1] - v[k]) / (2.0 * delta[k])
+    for k in range(n):
+        speed_sum = sd[k] + sd[k + 1]
+        if speed_sum <= 0.0:
+            return sd, u, t, k
+        total += 2.0 * delta[k] / speed_sum
+        t[k + 1] = total
+    return sd, u, t, -1
+
+
 
 
 @njit(cache=True)

@@ -288,7 +288,8 @@ def _resolve_defects(problem: _Problem, klo, khi, stage, flags, v_greedy):
             return v, khi
         # resolve first the rows the relaxation violates (they are the ones that bind), then,
         # unless that closes the gap to the relaxation, all
-        first = everyone[np.isin(ks, ks_r)]
+        violated = set(ks_r.tolist())
+        first = np.array([e for e, k in enumerate(ks.tolist()) if k in violated], np.int64)
         groups = np.full((2, ks.size), -1, np.int64)
         groups[0, : first.size] = first
         groups[1] = everyone
@@ -406,17 +407,12 @@ def solve(
     if resolve_defects:
         v, khi = _resolve_defects(problem, klo, khi, stage, flags, v)
     v = np.maximum(v, 0.0)
-    u = np.diff(v) / (2.0 * delta)
-    sd = np.sqrt(v)
-    speed_sum = sd[:-1] + sd[1:]
+    sd, u, t, k = kernels.profile_arrays(v, delta)
     active = _active(rows, u, v, cap)
-    if np.any(speed_sum <= 0.0):
-        k = int(np.flatnonzero(speed_sum <= 0.0)[0])
+    if k >= 0:
         j = active[k] if active[k] >= 0 and names[active[k]] != "sd_start" else active[k + 1]
         return fail(f"the speed is zero over the whole interval {k}", k,
                     names[j] if j >= 0 else "sd_max")
-    dt = 2.0 * delta / speed_sum
-    t = np.concatenate([[0.0], np.cumsum(dt)])
     return FeedProfile(
         s=s, sd=sd, sdd=u, t=t, duration=float(t[-1]), boundary_feed=bf, max_velocity=mvc,
         controllable=np.sqrt(np.maximum(khi, 0.0)), active_index=active, names=names,
