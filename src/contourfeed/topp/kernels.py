@@ -926,25 +926,22 @@ def fold_bounds(b, d, lower, upper, fold_e, fold_r):
 def column_masks(a, c, lower, upper):
     """Per (end, row): any finite bound (present) and a = c = 0 on every interval (pure), (2, R).
 
-    One sweep over the intervals that stops once every column is decided.
+    One sweep over the intervals without early exit: rows of speed limits (a = c = 0) are
+    read to the end anyway, and the branch-free sweep is vectorised.
     """
     n, _, r = a.shape
-    present = np.zeros((2, r), np.bool_)
-    pure = np.ones((2, r), np.bool_)
-    open_present = 2 * r
-    open_pure = 2 * r
+    m = 2 * r
+    a2 = a.reshape(n, m)
+    c2 = c.reshape(n, m)
+    lo2 = lower.reshape(n, m)
+    up2 = upper.reshape(n, m)
+    finite = np.zeros(m, np.bool_)
+    moving = np.zeros(m, np.bool_)
     for k in range(n):
-        for e in range(2):
-            for j in range(r):
-                if not present[e, j] and (upper[k, e, j] < np.inf or lower[k, e, j] > -np.inf):
-                    present[e, j] = True
-                    open_present -= 1
-                if pure[e, j] and (a[k, e, j] != 0.0 or c[k, e, j] != 0.0):
-                    pure[e, j] = False
-                    open_pure -= 1
-        if open_present == 0 and open_pure == 0:
-            break
-    return present, pure
+        for j in range(m):
+            finite[j] |= (up2[k, j] < np.inf) | (lo2[k, j] > -np.inf)
+            moving[j] |= (a2[k, j] != 0.0) | (c2[k, j] != 0.0)
+    return finite.reshape(2, r), ~moving.reshape(2, r)
 
 
 @njit(cache=True)

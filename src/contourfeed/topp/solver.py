@@ -239,6 +239,13 @@ DEFECT_SWEEPS = 6
 #: Relative duration gap below which the greedy profile is accepted as optimal (certified by
 #: the relaxation without the non-lattice rows).
 GAP_TOL = 1e-8
+#: Grids of at least this many intervals try the relaxation's certificate before the box
+#: search; smaller ones go to the box search directly.  The relaxation's gap falls like Δ^3
+#: (problem A of benchmarks/toppra_compare.py: 1.2e-6, 1.1e-9, 1.2e-12 relative at N = 1e3,
+#: 1e4, 1e5), so on small grids it hardly ever certifies (none of 900 random test problems with
+#: N <= 400) and costs more than the box search it would save; from about 2e4 intervals on it
+#: certifies and the box search's long windows cost more (A at N = 1e5: 6.8 ms against 19 ms).
+RELAX_FIRST_INTERVALS = 20_000
 
 
 def _resolve_defects(problem: _Problem, klo, khi, stage, flags, v_greedy):
@@ -270,13 +277,15 @@ def _resolve_defects(problem: _Problem, klo, khi, stage, flags, v_greedy):
     rerun = lambda caps, relax: kernels.rerun_passes(  # noqa: E731
         problem.rows, problem.layout, problem.delta, stage, flags, problem.cap, caps,
         problem.v_end, problem.v_start, klo, khi, v_greedy, relax)
-    # certificate: with the non-lattice rows relaxed to boxes (bounds on v and v' alone) the
-    # problem is a lattice, and its greedy duration (its optimum) is a lower bound
-    _, khi_r, v_relaxed, code = rerun(problem.cap, True)
     t_greedy = kernels.duration(v, problem.delta)
     t_relaxed = 0.0
     everyone = np.arange(ks.size)
     groups = everyone[None, :]
+    code = -1
+    if problem.delta.size >= RELAX_FIRST_INTERVALS:
+        # certificate: with the non-lattice rows relaxed to boxes (bounds on v and v' alone)
+        # the problem is a lattice, and its greedy duration (its optimum) is a lower bound
+        _, khi_r, v_relaxed, code = rerun(problem.cap, True)
     if code == kernels.OK:
         t_relaxed = kernels.duration(v_relaxed, problem.delta)
         ks_r, _ = kernels.tight_defects(problem.rows, problem.layout, problem.delta, flags,
