@@ -820,35 +820,49 @@ def step_one_curves(a, b, c, d, lower, upper):
     return bf, mvc
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def tightest_rows(a, b, c, d, lower, upper, u, v):
     """Per grid point the row with the least relative slack and that slack, shapes (N + 1,).
 
     Slack is scaled like :meth:`ConstraintRows.violation`; both ends touching a point count.
+    (The slacks of one end are computed branch-free, which vectorises; no division by zero can
+    occur, the scales are >= 1e-300.)
     """
     n, _, r = a.shape
     best = np.full(n + 1, np.inf)
     idx = np.full(n + 1, -1)
+    slacks = np.empty(r)
     for k in range(n):
         for e in range(2):
             x = v[k + e]
             sx = np.sqrt(max(x, 0.0))
+            uk = u[k]
             for j in range(r):
-                t1 = a[k, e, j] * u[k]
+                t1 = a[k, e, j] * uk
                 t2 = b[k, e, j] * x
                 t3 = c[k, e, j] * sx
-                val = t1 + t2 + t3 + d[k, e, j]
-                scale = abs(t1) + abs(t2) + abs(t3) + abs(d[k, e, j])
+                dd = d[k, e, j]
+                val = t1 + t2 + t3 + dd
+                scale = abs(t1) + abs(t2) + abs(t3) + abs(dd)
                 up = upper[k, e, j]
                 lo = lower[k, e, j]
-                slack = np.inf
-                if up < np.inf:
-                    slack = (up - val) / max(scale + abs(up) + (abs(lo) if lo > -np.inf else 0.0), 1e-300)
-                if lo > -np.inf:
-                    slack = min(slack, (val - lo) / max(scale + abs(lo) + (abs(up) if up < np.inf else 0.0), 1e-300))
-                if slack < best[k + e]:
-                    best[k + e] = slack
-                    idx[k + e] = j
+                has_up = up < np.inf
+                has_lo = lo > -np.inf
+                up_f = abs(up) if has_up else 0.0
+                lo_f = abs(lo) if has_lo else 0.0
+                s_up = (up - val) / max(scale + abs(up) + lo_f, 1e-300)
+                s_lo = (val - lo) / max(scale + abs(lo) + up_f, 1e-300)
+                s_up = s_up if has_up else np.inf
+                s_lo = s_lo if has_lo else np.inf
+                slacks[j] = min(s_up, s_lo)
+            top = best[k + e]
+            at = idx[k + e]
+            for j in range(r):
+                if slacks[j] < top:
+                    top = slacks[j]
+                    at = j
+            best[k + e] = top
+            idx[k + e] = at
     return idx, best
 
 
