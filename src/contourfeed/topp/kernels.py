@@ -1169,6 +1169,26 @@ def resolve_boxes(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, 
                     continue  # stays so: top and bottom do not depend on the others
                 here = min(max(theta[d], bottom), top)
                 step = 1e-7 * (top - bottom)
+                width = ratio**iterations * (top - bottom)
+                if here >= top and v_greedy[k] >= khi_greedy[k]:
+                    # greedy v_k on its braking curve: the box usually moves to its bottom end,
+                    # where v_k+1 reaches its bound; test that end first (the end test below)
+                    # and skip the probe next to theta when it is the minimum
+                    f_in = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
+                                       v_start, cap, dk, dal, dbe, dga, theta, d,
+                                       bottom + width, wlo, whi, wv, span)
+                    fb = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
+                                     v_start, cap, dk, dal, dbe, dga, theta, d, bottom, wlo, whi,
+                                     wv, span)
+                    if fb <= f_in and fb < -1e-15 * best_t:
+                        theta[d] = bottom
+                        c_low, c_high = _box_caps(cap, dk, dal, dbe, dga, theta, d, bottom, k)
+                        _commit_window(klo, khi, v, wlo, whi, wv, span[0], span[1], k + 1)
+                        base_caps[k] = c_low
+                        base_caps[k + 1] = c_high
+                        best_t = duration(v, delta)
+                        _touch(clean, read_lo, read_hi, span)
+                        continue
                 c1 = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
                                  v_start, cap, dk, dal, dbe, dga, theta, d,
                                  max(here - step, bottom), wlo, whi, wv, span)
@@ -1190,7 +1210,6 @@ def resolve_boxes(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, 
                 # common case, where the box moves to the end that lets v_k+1 reach its bound
                 # (the end itself is tried last: its window stays in the scratch arrays, to be
                 # committed from there)
-                width = ratio**iterations * (top - bottom)
                 f_in = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
                                    v_start, cap, dk, dal, dbe, dga, theta, d, bottom + width,
                                    wlo, whi, wv, span)
