@@ -848,10 +848,12 @@ def tightest_rows(a, b, c, d, lower, upper, u, v):
                 lo = lower[k, e, j]
                 has_up = up < np.inf
                 has_lo = lo > -np.inf
-                up_f = abs(up) if has_up else 0.0
-                lo_f = abs(lo) if has_lo else 0.0
-                s_up = (up - val) / max(scale + abs(up) + lo_f, 1e-300)
-                s_lo = (val - lo) / max(scale + abs(lo) + up_f, 1e-300)
+                up_c = up if has_up else 0.0
+                lo_c = lo if has_lo else 0.0
+                up_f = abs(up_c)
+                lo_f = abs(lo_c)
+                s_up = (up_c - val) / max(scale + up_f + lo_f, 1e-300)
+                s_lo = (val - lo_c) / max(scale + lo_f + up_f, 1e-300)
                 s_up = s_up if has_up else np.inf
                 s_lo = s_lo if has_lo else np.inf
                 slacks[j] = min(s_up, s_lo)
