@@ -647,7 +647,7 @@ def forward_pass(rows, layout, delta, klo, khi, v_start, stage, relax=False):
 
 @njit(cache=True)
 def window_trial(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, k_low, cap_low,
-                 cap_high, wlo, whi, wv, commit, span):
+                 cap_high, wlo, whi, wv, commit, span, wmap):
     """Change in duration when the caps at grid points k_low, k_low + 1 become cap_low, cap_high.
 
     The base (klo, khi, v) solves the problem with the caps ``cap`` (read elsewhere only).
@@ -659,7 +659,10 @@ def window_trial(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, k
     Only that window is recomputed (scratch arrays wlo, whi, wv of length N + 1).  With
     ``commit`` the window is written into klo, khi, v.  ``span`` (2,) receives the grid
     points j_stop .. k_last the trial read (the base outside them does not enter; all of
-    0 .. N when infeasible) and a commit wrote (inside them).
+    0 .. N when infeasible) and a commit wrote (inside them).  ``wmap`` (N, 3), scratch: the
+    one-step maps that the window's sets evaluated (:func:`stage_backward_at`), which the
+    window's forward part takes where it arrives at their v (on the new braking curve), as
+    :func:`forward_pass` does.
 
     Returns
     -------
@@ -680,25 +683,28 @@ def window_trial(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, k
     else:
         fill_stage(rows, layout, delta, k_high, al, be, cs, ga)
         st = stage[k_high]
-        lo, hi, ok = stage_backward(al, be, cs, ga, end, flags[k_high] & 1 == 1, st[0], st[1],
-                                    st[2], st[3], klo[k_high + 1], khi[k_high + 1], cap_high,
-                                    pu, qu, pl, ql)
+        lo, hi, ok, at, x_lo, x_hi = stage_backward_at(
+            al, be, cs, ga, end, flags[k_high] & 1 == 1, st[0], st[1], st[2], st[3],
+            klo[k_high + 1], khi[k_high + 1], cap_high, pu, qu, pl, ql)
         if not ok:
             return np.inf
         wlo[k_high] = lo
         whi[k_high] = hi
+        wmap[k_high, 0], wmap[k_high, 1], wmap[k_high, 2] = at, x_lo, x_hi
     j_stop = -1
     j = k_low
     while j >= 0:
         capj = cap_low if j == k_low else cap[j]
         fill_stage(rows, layout, delta, j, al, be, cs, ga)
         st = stage[j]
-        lo, hi, ok = stage_backward(al, be, cs, ga, end, flags[j] & 1 == 1, st[0], st[1], st[2],
-                                    st[3], wlo[j + 1], whi[j + 1], capj, pu, qu, pl, ql)
+        lo, hi, ok, at, x_lo, x_hi = stage_backward_at(
+            al, be, cs, ga, end, flags[j] & 1 == 1, st[0], st[1], st[2], st[3], wlo[j + 1],
+            whi[j + 1], capj, pu, qu, pl, ql)
         if not ok:
             return np.inf
         wlo[j] = lo
         whi[j] = hi
+        wmap[j, 0], wmap[j, 1], wmap[j, 2] = at, x_lo, x_hi
         # the base profile up to j stays inside the new sets (they are the pre-images of the
         # new K_j, which holds v_j), so the new greedy profile equals it up to j
         if j < k_low and lo <= v[j] <= hi:
@@ -717,8 +723,12 @@ def window_trial(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, k
             lo_n, hi_n = wlo[k + 1], whi[k + 1]
         else:
             lo_n, hi_n = klo[k + 1], khi[k + 1]
-        fill_stage(rows, layout, delta, k, al, be, cs, ga)
-        lo, hi = forward_range(al, be, cs, ga, end, wv[k], lo_n, hi_n)
+        if k < n and k <= k_high and wv[k] == wmap[k, 0]:
+            # the map the window's set K_k evaluated at this v, with the same K_k+1
+            lo, hi = wmap[k, 1], wmap[k, 2]
+        else:
+            fill_stage(rows, layout, delta, k, al, be, cs, ga)
+            lo, hi = forward_range(al, be, cs, ga, end, wv[k], lo_n, hi_n)
         x = _forward_value(lo, hi, lo_n, hi_n)
         wv[k + 1] = x
         s_new = np.sqrt(max(wv[k], 0.0)) + np.sqrt(max(x, 0.0))
@@ -1115,7 +1125,7 @@ def _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v, v_sta
     k = dk[d]
     c_low, c_high = _box_caps(cap, dk, dal, dbe, dga, theta, d, th, k)
     return window_trial(rows, layout, delta, stage, flags, base_caps, klo, khi, v, v_start, k,
-                        c_low, c_high, wlo, whi, wv, False, span)
+                        c_low, c_high, wlo, whi, wv[0], False, span, wv[1])
 
 
 @njit(cache=True)
@@ -1142,7 +1152,8 @@ def resolve_boxes(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, 
     base_caps = cap.copy()
     wlo = np.empty(n + 1)
     whi = np.empty(n + 1)
-    wv = np.empty(n + 1)
+    # the trial's profile and its one-step maps (window_trial's wv and wmap)
+    wv = (np.empty(n + 1), np.full((n, 3), np.nan))
     ratio = (np.sqrt(5.0) - 1.0) / 2.0
     best_t = duration(v, delta)
     # defects found at their minimum, and the grid points their checks read: until a commit
@@ -1185,7 +1196,7 @@ def resolve_boxes(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, 
                     if fb <= f_in and fb < -1e-15 * best_t:
                         theta[d] = bottom
                         c_low, c_high = _box_caps(cap, dk, dal, dbe, dga, theta, d, bottom, k)
-                        _commit_window(klo, khi, v, wlo, whi, wv, span[0], span[1], k + 1)
+                        _commit_window(klo, khi, v, wlo, whi, wv[0], span[0], span[1], k + 1)
                         base_caps[k] = c_low
                         base_caps[k + 1] = c_high
                         best_t = duration(v, delta)
@@ -1234,7 +1245,7 @@ def resolve_boxes(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, 
                     if fb < -1e-15 * best_t:
                         theta[d] = xb
                         c_low, c_high = _box_caps(cap, dk, dal, dbe, dga, theta, d, xb, k)
-                        _commit_window(klo, khi, v, wlo, whi, wv, span[0], span[1], k + 1)
+                        _commit_window(klo, khi, v, wlo, whi, wv[0], span[0], span[1], k + 1)
                         base_caps[k] = c_low
                         base_caps[k + 1] = c_high
                         best_t = duration(v, delta)
@@ -1280,7 +1291,7 @@ def resolve_boxes(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, 
                     theta[d] = xb
                     c_low, c_high = _box_caps(cap, dk, dal, dbe, dga, theta, d, xb, k)
                     window_trial(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
-                                 v_start, k, c_low, c_high, wlo, whi, wv, True, span)
+                                 v_start, k, c_low, c_high, wlo, whi, wv[0], True, span, wv[1])
                     base_caps[k] = c_low
                     base_caps[k + 1] = c_high
                     best_t = duration(v, delta)
