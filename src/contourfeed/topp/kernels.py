@@ -1138,7 +1138,9 @@ def resolve_boxes(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, 
     Each defect of each group (groups[g] lists defect indices, -1 padded) gets a
     golden-section search on its theta over windows of the grid (:func:`window_trial`), in
     sweeps until the duration stops improving; a group is skipped once the duration is within
-    gap_tol of the relaxation's (t_relaxed > 0).  klo, khi, v are updated in place.
+    gap_tol of the relaxation's (t_relaxed > 0).  A defect whose greedy v_k is on its braking
+    curve (v_k = khi_k) tests the bottom end of its box first, where such boxes usually end
+    up.  klo, khi, v are updated in place.
 
     Returns
     -------

@@ -20,7 +20,8 @@ Each interval is a set P_k of admissible pairs (v_k, v_k+1) (:mod:`halfplanes`).
    (:func:`kernels.forward_pass`): at every grid point the largest speed both reachable from
    the start and controllable to the end.
 4. Rows next to dynamic singularities that break the lattice property (below) are resolved
-   exactly (:func:`_resolve_defects`), unless a relaxation certifies the greedy profile.
+   exactly (:func:`_resolve_defects`), unless a relaxation certifies the greedy profile (tried
+   on grids of at least RELAX_FIRST_INTERVALS intervals, where it does).
    Both the relaxation and the final profile differ from the greedy passes only in windows
    around the defects: they are recomputed there alone (:func:`kernels.rerun_passes`, bitwise
    the full passes), and the search over the defects' boxes is one compiled kernel
@@ -257,7 +258,8 @@ def _resolve_defects(problem: _Problem, klo, khi, stage, flags, v_greedy):
     the greedy passes give its exact optimum g(theta), and g is convex in theta (the optimal
     value of a convex problem whose constraints are jointly convex in (v, theta)).  The defects
     that are active in the greedy solution are resolved -- unless the relaxation without them
-    certifies that the greedy duration is within GAP_TOL of the optimum -- by golden-section
+    certifies that the greedy duration is within GAP_TOL of the optimum (tried first on grids
+    of at least RELAX_FIRST_INTERVALS intervals) -- by golden-section
     search on their theta, evaluated on the window of the grid that changes
     (:func:`kernels.resolve_boxes`, :func:`kernels.window_trial`), in sweeps (block
     coordinate descent) until the duration stops improving.  The relaxation and the final
