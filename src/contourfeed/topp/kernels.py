@@ -647,7 +647,7 @@ def forward_pass(rows, layout, delta, klo, khi, v_start, stage, relax=False):
 
 @njit(cache=True)
 def window_trial(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, k_low, cap_low,
-                 cap_high, wlo, whi, wv, commit, span):
+                 cap_high, wlo, whi, wv, commit, span, wmap):
     """Change in duration when the caps at grid points k_low, k_low + 1 become cap_low, cap_high.
 
     The base (klo, khi, v) solves the problem with the caps ``cap`` (read elsewhere only).
@@ -659,7 +659,10 @@ def window_trial(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, k
     Only that window is recomputed (scratch arrays wlo, whi, wv of length N + 1).  With
     ``commit`` the window is written into klo, khi, v.  ``span`` (2,) receives the grid
     points j_stop .. k_last the trial read (the base outside them does not enter; all of
-    0 .. N when infeasible) and a commit wrote (inside them).
+    0 .. N when infeasible) and a commit wrote (inside them).  ``wmap`` (N, 3), scratch: the
+    one-step maps that the window's sets evaluated (:func:`stage_backward_at`), which the
+    window's forward part takes where it arrives at their v (on the new braking curve), as
+    :func:`forward_pass` does.
 
     Returns
     -------
@@ -680,25 +683,28 @@ def window_trial(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, k
     else:
         fill_stage(rows, layout, delta, k_high, al, be, cs, ga)
         st = stage[k_high]
-        lo, hi, ok = stage_backward(al, be, cs, ga, end, flags[k_high] & 1 == 1, st[0], st[1],
-                                    st[2], st[3], klo[k_high + 1], khi[k_high + 1], cap_high,
-                                    pu, qu, pl, ql)
+        lo, hi, ok, at, x_lo, x_hi = stage_backward_at(
+            al, be, cs, ga, end, flags[k_high] & 1 == 1, st[0], st[1], st[2], st[3],
+            klo[k_high + 1], khi[k_high + 1], cap_high, pu, qu, pl, ql)
         if not ok:
             return np.inf
         wlo[k_high] = lo
         whi[k_high] = hi
+        wmap[k_high, 0], wmap[k_high, 1], wmap[k_high, 2] = at, x_lo, x_hi
     j_stop = -1
     j = k_low
     while j >= 0:
         capj = cap_low if j == k_low else cap[j]
         fill_stage(rows, layout, delta, j, al, be, cs, ga)
         st = stage[j]
-        lo, hi, ok = stage_backward(al, be, cs, ga, end, flags[j] & 1 == 1, st[0], st[1], st[2],
-                                    st[3], wlo[j + 1], whi[j + 1], capj, pu, qu, pl, ql)
+        lo, hi, ok, at, x_lo, x_hi = stage_backward_at(
+            al, be, cs, ga, end, flags[j] & 1 == 1, st[0], st[1], st[2], st[3], wlo[j + 1],
+            whi[j + 1], capj, pu, qu, pl, ql)
         if not ok:
             return np.inf
         wlo[j] = lo
         whi[j] = hi
+        wmap[j, 0], wmap[j, 1], wmap[j, 2] = at, x_lo, x_hi
         # the base profile up to j stays inside the new sets (they are the pre-images of the
         # new K_j, which holds v_j), so the new greedy profile equals it up to j
         if j < k_low and lo <= v[j] <= hi:
@@ -717,8 +723,12 @@ def window_trial(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, k
             lo_n, hi_n = wlo[k + 1], whi[k + 1]
         else:
             lo_n, hi_n = klo[k + 1], khi[k + 1]
-        fill_stage(rows, layout, delta, k, al, be, cs, ga)
-        lo, hi = forward_range(al, be, cs, ga, end, wv[k], lo_n, hi_n)
+        if k < n and k <= k_high and wv[k] == wmap[k, 0]:
+            # the map the window's set K_k evaluated at this v, with the same K_k+1
+            lo, hi = wmap[k, 1], wmap[k, 2]
+        else:
+            fill_stage(rows, layout, delta, k, al, be, cs, ga)
+            lo, hi = forward_range(al, be, cs, ga, end, wv[k], lo_n, hi_n)
         x = _forward_value(lo, hi, lo_n, hi_n)
         wv[k + 1] = x
         s_new = np.sqrt(max(wv[k], 0.0)) + np.sqrt(max(x, 0.0))
@@ -820,36 +830,73 @@ def step_one_curves(a, b, c, d, lower, upper):
     return bf, mvc
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def tightest_rows(a, b, c, d, lower, upper, u, v):
     """Per grid point the row with the least relative slack and that slack, shapes (N + 1,).
 
     Slack is scaled like :meth:`ConstraintRows.violation`; both ends touching a point count.
+    (The slacks of one end are computed branch-free, which vectorises; no division by zero can
+    occur, the scales are >= 1e-300.)
     """
     n, _, r = a.shape
     best = np.full(n + 1, np.inf)
     idx = np.full(n + 1, -1)
+    slacks = np.empty(r)
     for k in range(n):
         for e in range(2):
             x = v[k + e]
             sx = np.sqrt(max(x, 0.0))
+            uk = u[k]
             for j in range(r):
-                t1 = a[k, e, j] * u[k]
+                t1 = a[k, e, j] * uk
                 t2 = b[k, e, j] * x
                 t3 = c[k, e, j] * sx
-                val = t1 + t2 + t3 + d[k, e, j]
-                scale = abs(t1) + abs(t2) + abs(t3) + abs(d[k, e, j])
+                dd = d[k, e, j]
+                val = t1 + t2 + t3 + dd
+                scale = abs(t1) + abs(t2) + abs(t3) + abs(dd)
                 up = upper[k, e, j]
                 lo = lower[k, e, j]
-                slack = np.inf
-                if up < np.inf:
-                    slack = (up - val) / max(scale + abs(up) + (abs(lo) if lo > -np.inf else 0.0), 1e-300)
-                if lo > -np.inf:
-                    slack = min(slack, (val - lo) / max(scale + abs(lo) + (abs(up) if up < np.inf else 0.0), 1e-300))
-                if slack < best[k + e]:
-                    best[k + e] = slack
-                    idx[k + e] = j
+                has_up = up < np.inf
+                has_lo = lo > -np.inf
+                up_c = up if has_up else 0.0
+                lo_c = lo if has_lo else 0.0
+                up_f = abs(up_c)
+                lo_f = abs(lo_c)
+                s_up = (up_c - val) / max(scale + up_f + lo_f, 1e-300)
+                s_lo = (val - lo_c) / max(scale + lo_f + up_f, 1e-300)
+                s_up = s_up if has_up else np.inf
+                s_lo = s_lo if has_lo else np.inf
+                slacks[j] = min(s_up, s_lo)
+            top = best[k + e]
+            at = idx[k + e]
+            for j in range(r):
+                if slacks[j] < top:
+                    top = slacks[j]
+                    at = j
+            best[k + e] = top
+            idx[k + e] = at
     return idx, best
+
+
+@njit(cache=True)
+def profile_arrays(v, delta):
+    """sd (N + 1,), sdd (N,) and t (N + 1,) of the speeds v = sd^2 >= 0 on the grid, and the
+    first interval with zero speed at both ends (-1 if none; t is then not complete)."""
+    n = delta.size
+    sd = np.sqrt(v)
+    u = np.empty(n)
+    t = np.empty(n + 1)
+    t[0] = 0.0
+    total = 0.0
+    for k in range(n):
+        u[k] = (v[k + 1] - v[k]) / (2.0 * delta[k])
+    for k in range(n):
+        speed_sum = sd[k] + sd[k + 1]
+        if speed_sum <= 0.0:
+            return sd, u, t, k
+        total += 2.0 * delta[k] / speed_sum
+        t[k + 1] = total
+    return sd, u, t, -1
 
 
 
@@ -905,25 +952,22 @@ def fold_bounds(b, d, lower, upper, fold_e, fold_r):
 def column_masks(a, c, lower, upper):
     """Per (end, row): any finite bound (present) and a = c = 0 on every interval (pure), (2, R).
 
-    One sweep over the intervals that stops once every column is decided.
+    One sweep over the intervals without early exit: rows of speed limits (a = c = 0) are
+    read to the end anyway, and the branch-free sweep is vectorised.
     """
     n, _, r = a.shape
-    present = np.zeros((2, r), np.bool_)
-    pure = np.ones((2, r), np.bool_)
-    open_present = 2 * r
-    open_pure = 2 * r
+    m = 2 * r
+    a2 = a.reshape(n, m)
+    c2 = c.reshape(n, m)
+    lo2 = lower.reshape(n, m)
+    up2 = upper.reshape(n, m)
+    finite = np.zeros(m, np.bool_)
+    moving = np.zeros(m, np.bool_)
     for k in range(n):
-        for e in range(2):
-            for j in range(r):
-                if not present[e, j] and (upper[k, e, j] < np.inf or lower[k, e, j] > -np.inf):
-                    present[e, j] = True
-                    open_present -= 1
-                if pure[e, j] and (a[k, e, j] != 0.0 or c[k, e, j] != 0.0):
-                    pure[e, j] = False
-                    open_pure -= 1
-        if open_present == 0 and open_pure == 0:
-            break
-    return present, pure
+        for j in range(m):
+            finite[j] |= (up2[k, j] < np.inf) | (lo2[k, j] > -np.inf)
+            moving[j] |= (a2[k, j] != 0.0) | (c2[k, j] != 0.0)
+    return finite.reshape(2, r), ~moving.reshape(2, r)
 
 
 @njit(cache=True)
@@ -1081,7 +1125,7 @@ def _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v, v_sta
     k = dk[d]
     c_low, c_high = _box_caps(cap, dk, dal, dbe, dga, theta, d, th, k)
     return window_trial(rows, layout, delta, stage, flags, base_caps, klo, khi, v, v_start, k,
-                        c_low, c_high, wlo, whi, wv, False, span)
+                        c_low, c_high, wlo, whi, wv[0], False, span, wv[1])
 
 
 @njit(cache=True)
@@ -1094,7 +1138,9 @@ def resolve_boxes(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, 
     Each defect of each group (groups[g] lists defect indices, -1 padded) gets a
     golden-section search on its theta over windows of the grid (:func:`window_trial`), in
     sweeps until the duration stops improving; a group is skipped once the duration is within
-    gap_tol of the relaxation's (t_relaxed > 0).  klo, khi, v are updated in place.
+    gap_tol of the relaxation's (t_relaxed > 0).  A defect whose greedy v_k is on its braking
+    curve (v_k = khi_k) tests the bottom end of its box first, where such boxes usually end
+    up.  klo, khi, v are updated in place.
 
     Returns
     -------
@@ -1108,7 +1154,8 @@ def resolve_boxes(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, 
     base_caps = cap.copy()
     wlo = np.empty(n + 1)
     whi = np.empty(n + 1)
-    wv = np.empty(n + 1)
+    # the trial's profile and its one-step maps (window_trial's wv and wmap)
+    wv = (np.empty(n + 1), np.full((n, 3), np.nan))
     ratio = (np.sqrt(5.0) - 1.0) / 2.0
     best_t = duration(v, delta)
     # defects found at their minimum, and the grid points their checks read: until a commit
@@ -1137,6 +1184,26 @@ def resolve_boxes(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, 
                     continue  # stays so: top and bottom do not depend on the others
                 here = min(max(theta[d], bottom), top)
                 step = 1e-7 * (top - bottom)
+                width = ratio**iterations * (top - bottom)
+                if here >= top and v_greedy[k] >= khi_greedy[k]:
+                    # greedy v_k on its braking curve: the box usually moves to its bottom end,
+                    # where v_k+1 reaches its bound; test that end first (the end test below)
+                    # and skip the probe next to theta when it is the minimum
+                    f_in = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
+                                       v_start, cap, dk, dal, dbe, dga, theta, d,
+                                       bottom + width, wlo, whi, wv, span)
+                    fb = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
+                                     v_start, cap, dk, dal, dbe, dga, theta, d, bottom, wlo, whi,
+                                     wv, span)
+                    if fb <= f_in and fb < -1e-15 * best_t:
+                        theta[d] = bottom
+                        c_low, c_high = _box_caps(cap, dk, dal, dbe, dga, theta, d, bottom, k)
+                        _commit_window(klo, khi, v, wlo, whi, wv[0], span[0], span[1], k + 1)
+                        base_caps[k] = c_low
+                        base_caps[k + 1] = c_high
+                        best_t = duration(v, delta)
+                        _touch(clean, read_lo, read_hi, span)
+                        continue
                 c1 = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
                                  v_start, cap, dk, dal, dbe, dga, theta, d,
                                  max(here - step, bottom), wlo, whi, wv, span)
@@ -1158,7 +1225,6 @@ def resolve_boxes(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, 
                 # common case, where the box moves to the end that lets v_k+1 reach its bound
                 # (the end itself is tried last: its window stays in the scratch arrays, to be
                 # committed from there)
-                width = ratio**iterations * (top - bottom)
                 f_in = _box_change(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
                                    v_start, cap, dk, dal, dbe, dga, theta, d, bottom + width,
                                    wlo, whi, wv, span)
@@ -1181,7 +1247,7 @@ def resolve_boxes(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, 
                     if fb < -1e-15 * best_t:
                         theta[d] = xb
                         c_low, c_high = _box_caps(cap, dk, dal, dbe, dga, theta, d, xb, k)
-                        _commit_window(klo, khi, v, wlo, whi, wv, span[0], span[1], k + 1)
+                        _commit_window(klo, khi, v, wlo, whi, wv[0], span[0], span[1], k + 1)
                         base_caps[k] = c_low
                         base_caps[k + 1] = c_high
                         best_t = duration(v, delta)
@@ -1227,7 +1293,7 @@ def resolve_boxes(rows, layout, delta, stage, flags, cap, klo, khi, v, v_start, 
                     theta[d] = xb
                     c_low, c_high = _box_caps(cap, dk, dal, dbe, dga, theta, d, xb, k)
                     window_trial(rows, layout, delta, stage, flags, base_caps, klo, khi, v,
-                                 v_start, k, c_low, c_high, wlo, whi, wv, True, span)
+                                 v_start, k, c_low, c_high, wlo, whi, wv[0], True, span, wv[1])
                     base_caps[k] = c_low
                     base_caps[k + 1] = c_high
                     best_t = duration(v, delta)

@@ -20,7 +20,8 @@ Each interval is a set P_k of admissible pairs (v_k, v_k+1) (:mod:`halfplanes`).
    (:func:`kernels.forward_pass`): at every grid point the largest speed both reachable from
    the start and controllable to the end.
 4. Rows next to dynamic singularities that break the lattice property (below) are resolved
-   exactly (:func:`_resolve_defects`), unless a relaxation certifies the greedy profile.
+   exactly (:func:`_resolve_defects`), unless a relaxation certifies the greedy profile (tried
+   on grids of at least RELAX_FIRST_INTERVALS intervals, where it does).
    Both the relaxation and the final profile differ from the greedy passes only in windows
    around the defects: they are recomputed there alone (:func:`kernels.rerun_passes`, bitwise
    the full passes), and the search over the defects' boxes is one compiled kernel
@@ -239,6 +240,13 @@ DEFECT_SWEEPS = 6
 #: Relative duration gap below which the greedy profile is accepted as optimal (certified by
 #: the relaxation without the non-lattice rows).
 GAP_TOL = 1e-8
+#: Grids of at least this many intervals try the relaxation's certificate before the box
+#: search; smaller ones go to the box search directly.  The relaxation's gap falls like Δ^3
+#: (problem A of benchmarks/toppra_compare.py: 1.2e-6, 1.1e-9, 1.2e-12 relative at N = 1e3,
+#: 1e4, 1e5), so on small grids it hardly ever certifies (none of 900 random test problems with
+#: N <= 400) and costs more than the box search it would save; from about 2e4 intervals on it
+#: certifies and the box search's long windows cost more (A at N = 1e5: 6.8 ms against 19 ms).
+RELAX_FIRST_INTERVALS = 20_000
 
 
 def _resolve_defects(problem: _Problem, klo, khi, stage, flags, v_greedy):
@@ -250,7 +258,8 @@ def _resolve_defects(problem: _Problem, klo, khi, stage, flags, v_greedy):
     the greedy passes give its exact optimum g(theta), and g is convex in theta (the optimal
     value of a convex problem whose constraints are jointly convex in (v, theta)).  The defects
     that are active in the greedy solution are resolved -- unless the relaxation without them
-    certifies that the greedy duration is within GAP_TOL of the optimum -- by golden-section
+    certifies that the greedy duration is within GAP_TOL of the optimum (tried first on grids
+    of at least RELAX_FIRST_INTERVALS intervals) -- by golden-section
     search on their theta, evaluated on the window of the grid that changes
     (:func:`kernels.resolve_boxes`, :func:`kernels.window_trial`), in sweeps (block
     coordinate descent) until the duration stops improving.  The relaxation and the final
@@ -270,13 +279,15 @@ def _resolve_defects(problem: _Problem, klo, khi, stage, flags, v_greedy):
     rerun = lambda caps, relax: kernels.rerun_passes(  # noqa: E731
         problem.rows, problem.layout, problem.delta, stage, flags, problem.cap, caps,
         problem.v_end, problem.v_start, klo, khi, v_greedy, relax)
-    # certificate: with the non-lattice rows relaxed to boxes (bounds on v and v' alone) the
-    # problem is a lattice, and its greedy duration (its optimum) is a lower bound
-    _, khi_r, v_relaxed, code = rerun(problem.cap, True)
     t_greedy = kernels.duration(v, problem.delta)
     t_relaxed = 0.0
     everyone = np.arange(ks.size)
     groups = everyone[None, :]
+    code = -1
+    if problem.delta.size >= RELAX_FIRST_INTERVALS:
+        # certificate: with the non-lattice rows relaxed to boxes (bounds on v and v' alone)
+        # the problem is a lattice, and its greedy duration (its optimum) is a lower bound
+        _, khi_r, v_relaxed, code = rerun(problem.cap, True)
     if code == kernels.OK:
         t_relaxed = kernels.duration(v_relaxed, problem.delta)
         ks_r, _ = kernels.tight_defects(problem.rows, problem.layout, problem.delta, flags,
@@ -288,7 +299,8 @@ def _resolve_defects(problem: _Problem, klo, khi, stage, flags, v_greedy):
             return v, khi
         # resolve first the rows the relaxation violates (they are the ones that bind), then,
         # unless that closes the gap to the relaxation, all
-        first = everyone[np.isin(ks, ks_r)]
+        violated = set(ks_r.tolist())
+        first = np.array([e for e, k in enumerate(ks.tolist()) if k in violated], np.int64)
         groups = np.full((2, ks.size), -1, np.int64)
         groups[0, : first.size] = first
         groups[1] = everyone
@@ -406,17 +418,12 @@ def solve(
     if resolve_defects:
         v, khi = _resolve_defects(problem, klo, khi, stage, flags, v)
     v = np.maximum(v, 0.0)
-    u = np.diff(v) / (2.0 * delta)
-    sd = np.sqrt(v)
-    speed_sum = sd[:-1] + sd[1:]
+    sd, u, t, k = kernels.profile_arrays(v, delta)
     active = _active(rows, u, v, cap)
-    if np.any(speed_sum <= 0.0):
-        k = int(np.flatnonzero(speed_sum <= 0.0)[0])
+    if k >= 0:
         j = active[k] if active[k] >= 0 and names[active[k]] != "sd_start" else active[k + 1]
         return fail(f"the speed is zero over the whole interval {k}", k,
                     names[j] if j >= 0 else "sd_max")
-    dt = 2.0 * delta / speed_sum
-    t = np.concatenate([[0.0], np.cumsum(dt)])
     return FeedProfile(
         s=s, sd=sd, sdd=u, t=t, duration=float(t[-1]), boundary_feed=bf, max_velocity=mvc,
         controllable=np.sqrt(np.maximum(khi, 0.0)), active_index=active, names=names,
