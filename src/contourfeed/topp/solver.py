@@ -83,6 +83,7 @@ from contourfeed.topp.halfplanes import (
     rows_tuple,
 )
 from contourfeed.topp.result import FeedProfile, Location
+from contourfeed.topp import viscous_sets
 
 FloatArray = NDArray[np.float64]
 
@@ -309,6 +310,57 @@ def _resolve_defects(problem: _Problem, klo, khi, stage, flags, v_greedy):
     return v_b, khi_b
 
 
+#: Relative feasibility of a profile on intervals with viscous terms below which it is taken
+#: from the main passes; beyond it the exact sets (:mod:`viscous_sets`) decide.
+FEASIBILITY_RTOL = 1e-9
+#: Relative feasibility a returned profile must have in any case (the precision the solver
+#: reaches on ill-conditioned rows: large v on narrow intervals).
+ACCEPT_RTOL = 1e-6
+
+
+def _sqrt_rows_excess(rows: ConstraintRows, delta: FloatArray, v: FloatArray,
+                      intervals: NDArray[np.int64], rtol: float) -> float:
+    """Largest violation of a row on ``intervals`` in units of its slack (<= 1: the rows hold).
+
+    The main passes represent the speeds of a grid point by one range; on intervals with
+    viscous terms the true set can be several (:mod:`viscous_sets`), and a profile through a gap
+    between them breaks a row.  The slack is ``rtol`` of the row's magnitude plus the precision
+    of v (a few ulps and kernels.ABS_TOL) and of u = dv / (2 Δ).
+    """
+    if intervals.size == 0 or not np.all(np.isfinite(v)):
+        return 0.0
+    eps = np.finfo(float).eps
+    v = np.maximum(v, 0.0)
+    vv = np.stack([v[intervals], v[intervals + 1]], axis=1)[:, :, None]
+    u = ((v[intervals + 1] - v[intervals]) / (2.0 * delta[intervals]))[:, None, None]
+    a, b, c, d = (x[intervals] for x in (rows.a, rows.b, rows.c, rows.d))
+    lower, upper = rows.lower[intervals], rows.upper[intervals]
+    value = a * u + b * vv + c * np.sqrt(vv) + d
+    v_tol = 10.0 * kernels.ABS_TOL
+    dv = 4.0 * eps * np.max(vv, axis=1, keepdims=True) + v_tol
+    du = dv / (2.0 * delta[intervals])[:, None, None]
+    bounds = np.maximum(np.abs(np.where(np.isfinite(upper), upper, 0.0)),
+                        np.abs(np.where(np.isfinite(lower), lower, 0.0)))
+    magnitude = np.abs(a * u) + np.abs(b * vv) + np.abs(c * np.sqrt(vv)) + np.abs(d) + bounds
+    slack = (rtol * magnitude + np.abs(a) * du + np.abs(b) * v_tol
+             + np.abs(c) * np.sqrt(v_tol) + 1e-300)
+    return float(np.max(np.maximum(value - upper, lower - value) / slack))
+
+
+def _exact_viscous(rows: ConstraintRows, delta: FloatArray, cap: FloatArray, v_start: float,
+                   v_end: float):
+    """Both passes with the exact (several-range) sets of :mod:`viscous_sets`: (v, khi, where).
+
+    v is None when infeasible, where its grid point (N + 1: the start speed).
+    """
+    hp = half_planes(rows, delta)
+    stages = [(hp.alpha[k], hp.beta[k], hp.csq[k], hp.gamma[k], hp.end)
+              for k in range(delta.size)]
+    v, sets, where = viscous_sets.exact_passes(stages, cap, v_start, v_end)
+    khi = np.array([ranges[-1][1] if ranges else 0.0 for ranges in sets])
+    return v, khi, where
+
+
 def _infeasible(s, bf, mvc, message: str, location: Location, names) -> FeedProfile:
     n = s.size - 1
     return FeedProfile(
@@ -383,6 +435,14 @@ def solve(
     fail = lambda msg, k, row: _infeasible(s, bf, mvc, msg, Location(k, float(s[k]), row), names)  # noqa: E731
 
     klo, khi, stage, flags, code, where, v = problem.passes(cap)
+    viscous = code != kernels.OK and bool(np.any(rows.c != 0.0))
+    if viscous:
+        # the main passes may have lost a range of speeds on an interval with viscous terms:
+        # the exact sets decide (and locate an infeasibility the same way if there is one)
+        v_exact, khi_exact, _ = _exact_viscous(rows, delta, cap, v_start, v_end)
+        if v_exact is not None:
+            v, khi, code = v_exact, khi_exact, kernels.OK
+            resolve_defects = False
     if code == kernels.END_CAP:
         return fail("the end speed exceeds the bound there", n, "sd_end")
     if code == kernels.EMPTY_CONTROLLABLE:
@@ -405,6 +465,28 @@ def solve(
         return fail("the speed is unbounded (no row limits it)", k, "none")
     if resolve_defects:
         v, khi = _resolve_defects(problem, klo, khi, stage, flags, v)
+    sqrt_intervals = (np.flatnonzero(np.any(rows.c != 0.0, axis=(1, 2))) if viscous
+                      else np.flatnonzero(flags & 1))
+    excess = lambda x: _sqrt_rows_excess(rows, delta, x, sqrt_intervals, FEASIBILITY_RTOL)  # noqa: E731
+    if not viscous and excess(v) > 1.0:
+        # a profile through a gap between the ranges of speeds of a viscous interval: the
+        # exact sets decide, unless they find the problem infeasible where the main profile
+        # holds to ACCEPT_RTOL (rounding at a tangency the exact sets resolve more strictly)
+        v_exact, khi_exact, where = _exact_viscous(rows, delta, cap, v_start, v_end)
+        if v_exact is not None and not np.all(np.isfinite(v_exact)):
+            k = int(np.flatnonzero(~np.isfinite(v_exact))[0])
+            return fail("the speed is unbounded (no row limits it)", k, "none")
+        if v_exact is None:
+            if _sqrt_rows_excess(rows, delta, v, sqrt_intervals, ACCEPT_RTOL) > 1.0:
+                k = 0 if where > n else where
+                return fail("no speed here from which the rest of the path can be followed"
+                            if where <= n else "the start speed cannot be followed", k,
+                            _culprit(rows, delta, min(k, n - 1), 0.0, np.inf, np.inf))
+        elif excess(v_exact) <= 1.0 or excess(v_exact) < excess(v):
+            v, khi = v_exact, khi_exact
+    if _sqrt_rows_excess(rows, delta, v, sqrt_intervals, ACCEPT_RTOL) > 1.0:
+        k = int(sqrt_intervals[0])
+        return fail("no profile found that meets the viscous rows (exact sets)", k, "none")
     v = np.maximum(v, 0.0)
     u = np.diff(v) / (2.0 * delta)
     sd = np.sqrt(v)
