@@ -229,7 +229,7 @@ def test_solver_on_unstructured_rows(problem) -> None:  # noqa: ANN001
 
 
 def check_solver(problem, *, rows_must_hold: bool = True) -> str:  # noqa: ANN001
-    """Solve; "optimal", "infeasible" or the error class; AssertionError on a defect.
+    """Solve; "optimal", "feasible", "infeasible" or the error class; AssertionError on a defect.
 
     Without ``rows_must_hold`` an "optimal" profile that breaks a row is the outcome
     ``"optimal, row violated"`` (counted by the long run) instead of an AssertionError.
@@ -244,7 +244,7 @@ def check_solver(problem, *, rows_must_hold: bool = True) -> str:  # noqa: ANN00
         return type(error).__name__
     for array in (result.sd, result.sdd, result.t, result.boundary_feed, result.max_velocity, result.controllable):
         assert not np.any(np.isnan(array))
-    if result.success:
+    if result.status in ("optimal", "feasible"):  # feasible: optimality not certified
         assert_finite("profile", result.sd, result.sdd, result.t, result.duration)
         assert np.all(result.sd >= 0.0)
         for k, cap in boundary.sd_max.items():

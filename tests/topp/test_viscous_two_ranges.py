@@ -119,3 +119,42 @@ def test_coupled_gap_against_brute_force() -> None:
     t_ref, _ = _brute_force(s, rows, 2.6)
     assert result.duration <= t_ref * (1 + 1e-9)  # the brute force's grid optimum is feasible
     assert result.duration == pytest.approx(t_ref, rel=1e-8)
+
+
+def _non_lattice_problem():
+    """s = 0, 1, 2, 12; |u| <= 0.5 on interval 0 (v_1 <= 1), ``u - v + 3 sqrt(v) <= 2`` at the
+    start of interval 1: v_2 <= 4 + 3 v_1 - 6 sqrt(v_1), which *decreases* in v_1 on [0, 1]
+    (the row is not closed under componentwise max there).  The greedy profile takes v_1 = 1,
+    v_2 = 1 (T = 23 s); the long last interval rewards a slower v_1 and a faster v_2: brute force
+    gives T = 19.952 s at v_1 = 0.164, v_2 = 2.062."""
+    _, rows = _rows(3, [0.5, 5.0, 5.0], coupled=(1, 5.0))
+    return np.array([0.0, 1.0, 2.0, 12.0]), rows
+
+
+def test_exact_sets_bound_the_optimum_where_greedy_is_not_certified() -> None:
+    """The exact sets' greedy profile is not certified here: its gap (from the lower bound of
+    the largest speeds on any feasible profile) must be positive and must bound the true loss."""
+    from contourfeed.topp.solver import _exact_viscous
+
+    s, rows = _non_lattice_problem()
+    delta = np.diff(s)
+    v, _, where, gap = _exact_viscous(rows, delta, np.full(4, np.inf), 0.0, 0.0)
+    assert where == -1
+    np.testing.assert_allclose(v, [0.0, 1.0, 1.0, 0.0], atol=1e-12)
+    t_greedy = _duration(v, delta)
+    assert t_greedy == pytest.approx(23.0, rel=1e-12)
+    t_ref, _ = _brute_force(s, rows, 4.5)
+    assert t_ref < 0.9 * t_greedy
+    assert gap > 0.0
+    assert t_greedy * (1 - gap) <= t_ref * (1 + 1e-12)  # the bound holds
+
+
+@pytest.mark.xfail(strict=True, reason="solver: greedy profile reported optimal on a viscous row "
+                   "that is not closed under componentwise max (T = 23 s, optimum 19.95 s)")
+def test_non_lattice_viscous_row_is_not_reported_optimal() -> None:
+    """The main passes' profile keeps every row, so no exact fallback runs, and the status
+    claims optimality for a profile 15 % slower than the optimum."""
+    s, rows = _non_lattice_problem()
+    result = solve(s, rows)
+    t_ref, _ = _brute_force(s, rows, 4.5)
+    assert not result.success or result.duration <= t_ref * (1 + 1e-8)

@@ -65,7 +65,10 @@ class FeedProfile:
     names : tuple of str
         The rows' names followed by ``"sd_start"``, ``"sd_end"``, ``"sd_max"``.
     status : str
-        ``"optimal"`` or ``"infeasible"``.
+        ``"optimal"`` or ``"infeasible"``; rarely ``"feasible"``: every row holds, but viscous
+        rows not closed under componentwise max leave the optimality uncertified (the message
+        gives the bound on the time lost), or ``"failed"``: no profile that keeps every row
+        was found (a defect; the location says where).
     message : str
         What happened, with the location when infeasible.
     location : Location or None

@@ -53,6 +53,19 @@ found by scan and bisection on the exact rows (:func:`kernels.sqrt_projection`),
 admissible speeds of one interval form one interval.  Non-lattice rows are only resolved on
 intervals without viscous terms.
 
+That assumption fails where a row is concave in sd (b < 0 < c, or with the u term folded in):
+the speeds from which a step exists are then two ranges, and the main passes hold their hull
+(or drop the lower one).  A profile through the gap breaks a row; a lost range can make a
+feasible problem look infeasible.  Both are caught: a profile that breaks a row on a viscous
+interval by more than FEASIBILITY_RTOL, and an infeasible status of a problem with viscous
+rows, hand the problem to :mod:`viscous_sets`, which computes every controllable set exactly
+as a union of ranges and takes the greedy profile inside them.  That profile is "optimal"
+where a certificate (:func:`viscous_sets.greedy_certified`: no constraint can admit a larger
+v_k+1 to a profile below the greedy one) holds or its duration meets the lower bound from the largest
+speeds on any feasible profile (:func:`viscous_sets.duration_bound`) within GAP_TOL;
+otherwise the status is "feasible" and the message gives the bound.  No profile that breaks a
+row by more than ACCEPT_RTOL is returned as a success.
+
 Edge cases
 ----------
 - Block joins: rows are evaluated one-sided (each interval with its own block), so a curvature
@@ -349,24 +362,65 @@ def _sqrt_rows_excess(rows: ConstraintRows, delta: FloatArray, v: FloatArray,
 
 def _exact_viscous(rows: ConstraintRows, delta: FloatArray, cap: FloatArray, v_start: float,
                    v_end: float):
-    """Both passes with the exact (several-range) sets of :mod:`viscous_sets`: (v, khi, where).
+    """Both passes with the exact (several-range) sets of :mod:`viscous_sets`.
 
-    v is None when infeasible, where its grid point (N + 1: the start speed).
+    Returns
+    -------
+    v : ndarray, shape (N + 1,), or None when infeasible (+inf where unbounded)
+    khi : ndarray, shape (N + 1,)
+        Top of every controllable set.
+    where : int
+        Grid point of the infeasibility (N + 1: the start speed), -1 if none.
+    gap : float
+        Relative gap between the profile's duration and the lower bound of
+        :func:`viscous_sets.duration_bound` (0 where :func:`viscous_sets.greedy_certified`
+        certifies the greedy profile): the optimality lost at most.
     """
     hp = half_planes(rows, delta)
-    stages = [(hp.alpha[k], hp.beta[k], hp.csq[k], hp.gamma[k], hp.end)
+    beta = _exact_beta(rows, delta, hp)
+    stages = [(hp.alpha[k], beta[k], hp.csq[k], hp.gamma[k], hp.end)
               for k in range(delta.size)]
     v, sets, where = viscous_sets.exact_passes(stages, cap, v_start, v_end)
     khi = np.array([ranges[-1][1] if ranges else 0.0 for ranges in sets])
-    return v, khi, where
+    klo = np.array([ranges[0][0] if ranges else 0.0 for ranges in sets])
+    gap = 0.0
+    if (v is not None and np.all(np.isfinite(v))
+            and not viscous_sets.greedy_certified(hp.alpha, hp.beta, hp.csq, hp.gamma, hp.end,
+                                                  v, klo, khi)):
+        t = kernels.duration(v, delta)
+        bound = viscous_sets.duration_bound(
+            delta, viscous_sets.reachable_ranges(stages, sets, cap, v_start))
+        gap = max(t - bound, 0.0) / t if 0.0 < t < np.inf else 0.0
+    return v, khi, where, gap
 
 
-def _infeasible(s, bf, mvc, message: str, location: Location, names) -> FeedProfile:
+def _exact_beta(rows: ConstraintRows, delta: FloatArray, hp: HalfPlanes) -> FloatArray:
+    """The v' coefficients of all constraints (N, M) without the kernels' BETA_ZERO rounding.
+
+    The kernels set beta = 0 where it is below 1e-12 of the constraint's other coefficients (a
+    bound on v alone, as near a dynamic singularity); a row whose u term a / 2Δ is that small
+    next to a large b or c term still bounds v' where v is small, and the exact sets keep it.
+    """
+    m = hp.end.size - 4
+    beta = hp.beta.copy()
+    if m == 0:
+        return beta
+    col = np.arange(m)
+    r, e = hp.row[:m], hp.end[:m]
+    h = (0.5 / delta)[:, None]
+    value = rows.a[:, e, r] * h + np.where(e == 1, rows.b[:, e, r], 0.0)
+    sign = np.where(col % 2 == 0, 1.0, -1.0)
+    beta[:, :m] = np.where(np.isfinite(hp.gamma[:, :m]), sign * value, 0.0)
+    return beta
+
+
+def _infeasible(s, bf, mvc, message: str, location: Location, names,
+                status: str = "infeasible") -> FeedProfile:
     n = s.size - 1
     return FeedProfile(
         s=s, sd=np.zeros(n + 1), sdd=np.zeros(n), t=np.zeros(n + 1), duration=np.inf,
         boundary_feed=bf, max_velocity=mvc, controllable=np.zeros(n + 1),
-        active_index=np.full(n + 1, -1), names=names, status="infeasible",
+        active_index=np.full(n + 1, -1), names=names, status=status,
         message=f"{message} at {location}", location=location,
     )
 
@@ -436,10 +490,11 @@ def solve(
 
     klo, khi, stage, flags, code, where, v = problem.passes(cap)
     viscous = code != kernels.OK and bool(np.any(rows.c != 0.0))
+    gap = 0.0  # optimality lost at most (relative), where the exact viscous sets decide
     if viscous:
         # the main passes may have lost a range of speeds on an interval with viscous terms:
         # the exact sets decide (and locate an infeasibility the same way if there is one)
-        v_exact, khi_exact, _ = _exact_viscous(rows, delta, cap, v_start, v_end)
+        v_exact, khi_exact, _, gap = _exact_viscous(rows, delta, cap, v_start, v_end)
         if v_exact is not None:
             v, khi, code = v_exact, khi_exact, kernels.OK
             resolve_defects = False
@@ -472,7 +527,7 @@ def solve(
         # a profile through a gap between the ranges of speeds of a viscous interval: the
         # exact sets decide, unless they find the problem infeasible where the main profile
         # holds to ACCEPT_RTOL (rounding at a tangency the exact sets resolve more strictly)
-        v_exact, khi_exact, where = _exact_viscous(rows, delta, cap, v_start, v_end)
+        v_exact, khi_exact, where, gap_exact = _exact_viscous(rows, delta, cap, v_start, v_end)
         if v_exact is not None and not np.all(np.isfinite(v_exact)):
             k = int(np.flatnonzero(~np.isfinite(v_exact))[0])
             return fail("the speed is unbounded (no row limits it)", k, "none")
@@ -483,10 +538,12 @@ def solve(
                             if where <= n else "the start speed cannot be followed", k,
                             _culprit(rows, delta, min(k, n - 1), 0.0, np.inf, np.inf))
         elif excess(v_exact) <= 1.0 or excess(v_exact) < excess(v):
-            v, khi = v_exact, khi_exact
-    if _sqrt_rows_excess(rows, delta, v, sqrt_intervals, ACCEPT_RTOL) > 1.0:
-        k = int(sqrt_intervals[0])
-        return fail("no profile found that meets the viscous rows (exact sets)", k, "none")
+            v, khi, gap, viscous = v_exact, khi_exact, gap_exact, True
+    checked = np.arange(n) if viscous else sqrt_intervals  # exact sets: check every interval
+    if _sqrt_rows_excess(rows, delta, v, checked, ACCEPT_RTOL) > 1.0:
+        k = int(checked[0])
+        return _infeasible(s, bf, mvc, "no profile found that meets the viscous rows",
+                           Location(k, float(s[k]), "none"), names, status="failed")
     v = np.maximum(v, 0.0)
     u = np.diff(v) / (2.0 * delta)
     sd = np.sqrt(v)
@@ -502,5 +559,9 @@ def solve(
     return FeedProfile(
         s=s, sd=sd, sdd=u, t=t, duration=float(t[-1]), boundary_feed=bf, max_velocity=mvc,
         controllable=np.sqrt(np.maximum(khi, 0.0)), active_index=active, names=names,
-        status="optimal", message="optimal feed of the discretised problem", location=None,
+        status="optimal" if gap <= GAP_TOL else "feasible",
+        message="optimal feed of the discretised problem" if gap <= GAP_TOL else
+        f"feasible feed, at most {100 * gap:.3g} % slower than the optimum (viscous rows that"
+        " are not closed under componentwise max: the greedy profile is not certified)",
+        location=None,
     )

@@ -214,8 +214,8 @@ def _in_ranges(q_ranges: Ranges, v_ranges: Ranges, tol: float) -> Ranges:
     out = []
     for lo1, hi1 in sq:
         for lo2, hi2 in v_ranges:
-            slack = tol * max(abs(lo2), abs(hi2) if hi2 < np.inf else 0.0)
-            lo, hi = max(lo1, lo2 - slack), min(hi1, hi2 + slack)
+            # each end within its own rounding (a range's far end can be 1e35 (m/s)^2)
+            lo, hi = max(lo1, lo2 - tol * lo2), min(hi1, hi2 + tol * hi2)
             if lo <= hi:
                 out.append((max(min(lo, hi2), lo2), min(max(hi, lo2), hi2)))
     out.sort()
@@ -325,3 +325,112 @@ def exact_passes(stages: list[tuple], cap: FloatArray, v_start: float, v_end: fl
             v[k + 1:] = np.inf
             break
     return v, sets, -1
+
+
+def reachable_ranges(stages: list[tuple], sets: list[Ranges], cap: FloatArray,
+                     v_start: float) -> list[Ranges]:
+    """S_k = R_k ∩ K_k: the speeds at s_k that lie on some feasible profile.
+
+    R_k+1 = {v' <= cap : some v in S_k admits v'} is :func:`controllable_ranges` of the interval
+    read backwards (v and v' swapped); empty lists past an empty S_k.
+    """
+    n = len(stages)
+    out: list[Ranges] = [[] for _ in range(n + 1)]
+    out[0] = _intersect(sets[0], [(v_start, v_start)]) or [(v_start, v_start)]
+    for k in range(n):
+        al, be, cs, ga, end = stages[k]
+        reach = controllable_ranges(be, al, cs, ga, 1 - end, out[k], float(cap[k + 1]))
+        out[k + 1] = _widen_intersect(reach, sets[k + 1])
+        if not out[k + 1]:
+            break
+    return out
+
+
+def _widen_intersect(a: Ranges, b: Ranges) -> Ranges:
+    """Intersection of two unions of ranges that were found to rounding: a point where they
+    touch within a few ulps counts."""
+    out = []
+    for lo1, hi1 in a:
+        for lo2, hi2 in b:
+            lo, hi = max(lo1, lo2), min(hi1, hi2)
+            slack = 1e-12 * max(abs(lo), abs(hi) if hi < np.inf else 0.0) + 1e-300
+            if lo <= hi + slack:
+                out.append((min(lo, hi), hi))
+    out.sort()
+    return out
+
+
+def duration_bound(delta: FloatArray, feasible_sets: list[Ranges]) -> float:
+    """A lower bound on the optimal duration: every feasible v_k is at most max S_k (s)."""
+    top = np.array([r[-1][1] if r else 0.0 for r in feasible_sets])
+    sd = np.sqrt(np.maximum(top, 0.0))
+    total = sd[:-1] + sd[1:]
+    with np.errstate(divide="ignore"):
+        return float(np.sum(np.where(total > 0, 2.0 * delta / np.where(total > 0, total, 1.0), np.inf)))
+
+
+def _parabola_extremes(qa: FloatArray, qb: FloatArray, w1: FloatArray, w2: FloatArray):
+    """min and max of qa w^2 + qb w over [w1, w2] (w2 may be +inf), elementwise."""
+    with np.errstate(invalid="ignore", over="ignore"):
+        f1 = qa * w1 * w1 + qb * w1
+        finite = np.isfinite(w2)
+        w2f = np.where(finite, w2, 0.0)
+        f2 = np.where(finite, qa * w2f * w2f + qb * w2f,
+                      np.where(qa > 0, np.inf, np.where(qa < 0, -np.inf,
+                                                        np.sign(qb) * np.inf)))
+        vert = np.where(qa != 0.0, -qb / np.where(qa != 0.0, 2.0 * qa, 1.0), -1.0)
+        inside = (vert > w1) & (vert < w2)
+        fv = np.where(inside, qa * vert * vert + qb * vert, np.nan)
+    lo = np.fmin(np.minimum(f1, f2), fv)
+    hi = np.fmax(np.maximum(f1, f2), fv)
+    return lo, hi
+
+
+def greedy_certified(al: FloatArray, be: FloatArray, cs: FloatArray, ga: FloatArray,
+                     end: NDArray, v: FloatArray, klo: FloatArray, khi: FloatArray,
+                     intervals: NDArray | None = None) -> bool:
+    """Certificate that a greedy profile v is the optimum, given the controllable sets' hulls.
+
+    Greedy: v_k+1 is the largest admissible v' after v_k in K_k+1.  Let w be any feasible
+    profile with w_k <= v_k (w_k in [klo_k, v_k]) and w_k+1 > v_k+1 (in (v_k+1, khi_k+1]).
+    Each constraint ``F(v) + H(v') <= gamma`` is separable (F = alpha v [+ C sqrt v],
+    H = beta v' [+ C sqrt v']); (v_k, w_k+1) meets it if F(v_k) <= F(w_k), or
+    H(w_k+1) <= H(v_k+1), or F(v_k) + H(w_k+1) <= gamma, so it suffices that one of
+
+        F(v_k) <= min F over [klo_k, v_k],   max H over [v_k+1, khi_k+1] <= H(v_k+1),
+        F(v_k) + max H over [v_k+1, khi_k+1] <= gamma
+
+    holds for every constraint of every interval: then (v_k, w_k+1) is admissible, a
+    contradiction with the greedy step, so by induction v >= w componentwise and T(v) <= T(w).
+    Valid when the greedy step and K are exact (as in :func:`exact_passes`); F, H are
+    parabolas in sqrt, so the extremes are in closed form.
+
+    Parameters
+    ----------
+    al, be, cs, ga : ndarray, shape (N, M)
+        Every interval's constraints; ``end`` (M,).
+    v, klo, khi : ndarray, shape (N + 1,)
+        The profile and the bottom and top of every controllable set.
+    intervals : ndarray of int, optional
+        The intervals to check (default all).
+    """
+    k = np.arange(al.shape[0]) if intervals is None else np.asarray(intervals)
+    if k.size == 0:
+        return True
+    al, be, cs, ga = al[k], be[k], cs[k], ga[k]
+    e1 = (end == 1)[None, :]
+    c0 = np.where(e1, 0.0, cs)
+    c1 = np.where(e1, cs, 0.0)
+    sv0 = np.sqrt(np.maximum(v[k], 0.0))[:, None]
+    sv1 = np.sqrt(np.maximum(v[k + 1], 0.0))[:, None]
+    slo = np.sqrt(np.maximum(np.minimum(klo[k], v[k]), 0.0))[:, None]
+    shi = np.sqrt(np.maximum(khi[k + 1], v[k + 1]))[:, None]
+    f_v = al * sv0 * sv0 + c0 * sv0
+    h_v = be * sv1 * sv1 + c1 * sv1
+    f_min, _ = _parabola_extremes(al, c0, np.broadcast_to(slo, al.shape), np.broadcast_to(sv0, al.shape))
+    _, h_max = _parabola_extremes(be, c1, np.broadcast_to(sv1, al.shape), np.broadcast_to(shi, al.shape))
+    with np.errstate(invalid="ignore"):
+        tol = 1e-12 * (np.abs(f_v) + np.abs(h_v) + np.where(np.isfinite(ga), np.abs(ga), 0.0)) + 1e-300
+        ok = ((f_v <= f_min + tol) | (h_max <= h_v + tol) | (f_v + h_max <= ga + tol)
+              | ~(ga < np.inf))
+    return bool(np.all(ok))
