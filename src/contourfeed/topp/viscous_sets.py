@@ -38,7 +38,7 @@ Ranges = list[tuple[float, float]]
 
 #: Relative slack of a constraint in the fibre tests: a few ulps of its terms (the rounding of
 #: v itself; where alpha ~ a / 2Δ is large, more would break the row measurably).
-FIBRE_TOL = 4.0 * float(np.finfo(np.float64).eps)
+FIBRE_TOL = 2.0 * float(np.finfo(np.float64).eps)
 #: Bisection steps locating an end of a range (in p = sqrt(v)).
 BISECTIONS = 80
 
@@ -317,7 +317,7 @@ def exact_passes(stages: list[tuple], cap: FloatArray, v_start: float, v_end: fl
     for k in range(n):
         nxt = step_ranges(*stages[k], v[k], sets[k + 1])
         if not nxt:  # only by rounding at an end of K_k: take the range with more slack
-            nxt = step_ranges(*stages[k], v[k], sets[k + 1], 8.0 * FIBRE_TOL)
+            nxt = step_ranges(*stages[k], v[k], sets[k + 1], 2.0 * FIBRE_TOL)
         if not nxt:
             return None, sets, k
         v[k + 1] = nxt[-1][1]
