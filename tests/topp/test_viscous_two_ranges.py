@@ -158,4 +158,3 @@ def test_non_lattice_viscous_row_is_not_reported_optimal() -> None:
     result = solve(s, rows)
     t_ref, _ = _brute_force(s, rows, 4.5)
     assert not result.success or result.duration <= t_ref * (1 + 1e-8)
-
