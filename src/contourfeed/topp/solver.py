@@ -54,6 +54,19 @@ found by scan and bisection on the exact rows (:func:`kernels.sqrt_projection`),
 admissible speeds of one interval form one interval.  Non-lattice rows are only resolved on
 intervals without viscous terms.
 
+That assumption fails where a row is concave in sd (b < 0 < c, or with the u term folded in):
+the speeds from which a step exists are then two ranges, and the main passes hold their hull
+(or drop the lower one).  A profile through the gap breaks a row; a lost range can make a
+feasible problem look infeasible.  Both are caught: a profile that breaks a row on a viscous
+interval by more than FEASIBILITY_RTOL, and an infeasible status of a problem with viscous
+rows, hand the problem to :mod:`viscous_sets`, which computes every controllable set exactly
+as a union of ranges and takes the greedy profile inside them.  That profile is "optimal"
+where a certificate (:func:`viscous_sets.greedy_certified`: no constraint can admit a larger
+v_k+1 to a profile below the greedy one) holds or its duration meets the lower bound from the largest
+speeds on any feasible profile (:func:`viscous_sets.duration_bound`) within GAP_TOL;
+otherwise the status is "feasible" and the message gives the bound.  No profile that breaks a
+row by more than ACCEPT_RTOL is returned as a success.
+
 Edge cases
 ----------
 - Block joins: rows are evaluated one-sided (each interval with its own block), so a curvature
@@ -84,6 +97,7 @@ from contourfeed.topp.halfplanes import (
     rows_tuple,
 )
 from contourfeed.topp.result import FeedProfile, Location
+from contourfeed.topp import viscous_sets
 
 FloatArray = NDArray[np.float64]
 
@@ -321,12 +335,104 @@ def _resolve_defects(problem: _Problem, klo, khi, stage, flags, v_greedy):
     return v_b, khi_b
 
 
-def _infeasible(s, bf, mvc, message: str, location: Location, names) -> FeedProfile:
+#: Relative feasibility of a profile on intervals with viscous terms below which it is taken
+#: from the main passes; beyond it the exact sets (:mod:`viscous_sets`) decide.
+FEASIBILITY_RTOL = 1e-9
+#: Relative feasibility a returned profile must have in any case (the precision the solver
+#: reaches on ill-conditioned rows: large v on narrow intervals).
+ACCEPT_RTOL = 1e-6
+
+
+def _sqrt_rows_excess(rows: ConstraintRows, delta: FloatArray, v: FloatArray,
+                      intervals: NDArray[np.int64], rtol: float) -> float:
+    """Largest violation of a row on ``intervals`` in units of its slack (<= 1: the rows hold).
+
+    The main passes represent the speeds of a grid point by one range; on intervals with
+    viscous terms the true set can be several (:mod:`viscous_sets`), and a profile through a gap
+    between them breaks a row.  The slack is ``rtol`` of the row's magnitude plus the precision
+    of v (a few ulps and kernels.ABS_TOL) and of u = dv / (2 Δ).
+    """
+    if intervals.size == 0 or not np.all(np.isfinite(v)):
+        return 0.0
+    eps = np.finfo(float).eps
+    v = np.maximum(v, 0.0)
+    vv = np.stack([v[intervals], v[intervals + 1]], axis=1)[:, :, None]
+    u = ((v[intervals + 1] - v[intervals]) / (2.0 * delta[intervals]))[:, None, None]
+    a, b, c, d = (x[intervals] for x in (rows.a, rows.b, rows.c, rows.d))
+    lower, upper = rows.lower[intervals], rows.upper[intervals]
+    value = a * u + b * vv + c * np.sqrt(vv) + d
+    v_tol = 10.0 * kernels.ABS_TOL
+    dv = 4.0 * eps * np.max(vv, axis=1, keepdims=True) + v_tol
+    du = dv / (2.0 * delta[intervals])[:, None, None]
+    bounds = np.maximum(np.abs(np.where(np.isfinite(upper), upper, 0.0)),
+                        np.abs(np.where(np.isfinite(lower), lower, 0.0)))
+    magnitude = np.abs(a * u) + np.abs(b * vv) + np.abs(c * np.sqrt(vv)) + np.abs(d) + bounds
+    slack = (rtol * magnitude + np.abs(a) * du + np.abs(b) * v_tol
+             + np.abs(c) * np.sqrt(v_tol) + 1e-300)
+    return float(np.max(np.maximum(value - upper, lower - value) / slack))
+
+
+def _exact_viscous(rows: ConstraintRows, delta: FloatArray, cap: FloatArray, v_start: float,
+                   v_end: float):
+    """Both passes with the exact (several-range) sets of :mod:`viscous_sets`.
+
+    Returns
+    -------
+    v : ndarray, shape (N + 1,), or None when infeasible (+inf where unbounded)
+    khi : ndarray, shape (N + 1,)
+        Top of every controllable set.
+    where : int
+        Grid point of the infeasibility (N + 1: the start speed), -1 if none.
+    gap : float
+        Relative gap between the profile's duration and the lower bound of
+        :func:`viscous_sets.duration_bound` (0 where :func:`viscous_sets.greedy_certified`
+        certifies the greedy profile): the optimality lost at most.
+    """
+    hp = half_planes(rows, delta)
+    beta = _exact_beta(rows, delta, hp)
+    stages = [(hp.alpha[k], beta[k], hp.csq[k], hp.gamma[k], hp.end)
+              for k in range(delta.size)]
+    v, sets, where = viscous_sets.exact_passes(stages, cap, v_start, v_end)
+    khi = np.array([ranges[-1][1] if ranges else 0.0 for ranges in sets])
+    klo = np.array([ranges[0][0] if ranges else 0.0 for ranges in sets])
+    gap = 0.0
+    if (v is not None and np.all(np.isfinite(v))
+            and not viscous_sets.greedy_certified(hp.alpha, hp.beta, hp.csq, hp.gamma, hp.end,
+                                                  v, klo, khi)):
+        t = kernels.duration(v, delta)
+        bound = viscous_sets.duration_bound(
+            delta, viscous_sets.reachable_ranges(stages, sets, cap, v_start))
+        gap = max(t - bound, 0.0) / t if 0.0 < t < np.inf else 0.0
+    return v, khi, where, gap
+
+
+def _exact_beta(rows: ConstraintRows, delta: FloatArray, hp: HalfPlanes) -> FloatArray:
+    """The v' coefficients of all constraints (N, M) without the kernels' BETA_ZERO rounding.
+
+    The kernels set beta = 0 where it is below 1e-12 of the constraint's other coefficients (a
+    bound on v alone, as near a dynamic singularity); a row whose u term a / 2Δ is that small
+    next to a large b or c term still bounds v' where v is small, and the exact sets keep it.
+    """
+    m = hp.end.size - 4
+    beta = hp.beta.copy()
+    if m == 0:
+        return beta
+    col = np.arange(m)
+    r, e = hp.row[:m], hp.end[:m]
+    h = (0.5 / delta)[:, None]
+    value = rows.a[:, e, r] * h + np.where(e == 1, rows.b[:, e, r], 0.0)
+    sign = np.where(col % 2 == 0, 1.0, -1.0)
+    beta[:, :m] = np.where(np.isfinite(hp.gamma[:, :m]), sign * value, 0.0)
+    return beta
+
+
+def _infeasible(s, bf, mvc, message: str, location: Location, names,
+                status: str = "infeasible") -> FeedProfile:
     n = s.size - 1
     return FeedProfile(
         s=s, sd=np.zeros(n + 1), sdd=np.zeros(n), t=np.zeros(n + 1), duration=np.inf,
         boundary_feed=bf, max_velocity=mvc, controllable=np.zeros(n + 1),
-        active_index=np.full(n + 1, -1), names=names, status="infeasible",
+        active_index=np.full(n + 1, -1), names=names, status=status,
         message=f"{message} at {location}", location=location,
     )
 
@@ -395,6 +501,15 @@ def solve(
     fail = lambda msg, k, row: _infeasible(s, bf, mvc, msg, Location(k, float(s[k]), row), names)  # noqa: E731
 
     klo, khi, stage, flags, code, where, v = problem.passes(cap)
+    viscous = code != kernels.OK and bool(np.any(rows.c != 0.0))
+    gap = 0.0  # optimality lost at most (relative), where the exact viscous sets decide
+    if viscous:
+        # the main passes may have lost a range of speeds on an interval with viscous terms:
+        # the exact sets decide (and locate an infeasibility the same way if there is one)
+        v_exact, khi_exact, _, gap = _exact_viscous(rows, delta, cap, v_start, v_end)
+        if v_exact is not None:
+            v, khi, code = v_exact, khi_exact, kernels.OK
+            resolve_defects = False
     if code == kernels.END_CAP:
         return fail("the end speed exceeds the bound there", n, "sd_end")
     if code == kernels.EMPTY_CONTROLLABLE:
@@ -417,6 +532,30 @@ def solve(
         return fail("the speed is unbounded (no row limits it)", k, "none")
     if resolve_defects:
         v, khi = _resolve_defects(problem, klo, khi, stage, flags, v)
+    sqrt_intervals = (np.flatnonzero(np.any(rows.c != 0.0, axis=(1, 2))) if viscous
+                      else np.flatnonzero(flags & 1))
+    excess = lambda x: _sqrt_rows_excess(rows, delta, x, sqrt_intervals, FEASIBILITY_RTOL)  # noqa: E731
+    if not viscous and excess(v) > 1.0:
+        # a profile through a gap between the ranges of speeds of a viscous interval: the
+        # exact sets decide, unless they find the problem infeasible where the main profile
+        # holds to ACCEPT_RTOL (rounding at a tangency the exact sets resolve more strictly)
+        v_exact, khi_exact, where, gap_exact = _exact_viscous(rows, delta, cap, v_start, v_end)
+        if v_exact is not None and not np.all(np.isfinite(v_exact)):
+            k = int(np.flatnonzero(~np.isfinite(v_exact))[0])
+            return fail("the speed is unbounded (no row limits it)", k, "none")
+        if v_exact is None:
+            if _sqrt_rows_excess(rows, delta, v, sqrt_intervals, ACCEPT_RTOL) > 1.0:
+                k = 0 if where > n else where
+                return fail("no speed here from which the rest of the path can be followed"
+                            if where <= n else "the start speed cannot be followed", k,
+                            _culprit(rows, delta, min(k, n - 1), 0.0, np.inf, np.inf))
+        elif excess(v_exact) <= 1.0 or excess(v_exact) < excess(v):
+            v, khi, gap, viscous = v_exact, khi_exact, gap_exact, True
+    checked = np.arange(n) if viscous else sqrt_intervals  # exact sets: check every interval
+    if _sqrt_rows_excess(rows, delta, v, checked, ACCEPT_RTOL) > 1.0:
+        k = int(checked[0])
+        return _infeasible(s, bf, mvc, "no profile found that meets the viscous rows",
+                           Location(k, float(s[k]), "none"), names, status="failed")
     v = np.maximum(v, 0.0)
     sd, u, t, k = kernels.profile_arrays(v, delta)
     active = _active(rows, u, v, cap)
@@ -427,5 +566,9 @@ def solve(
     return FeedProfile(
         s=s, sd=sd, sdd=u, t=t, duration=float(t[-1]), boundary_feed=bf, max_velocity=mvc,
         controllable=np.sqrt(np.maximum(khi, 0.0)), active_index=active, names=names,
-        status="optimal", message="optimal feed of the discretised problem", location=None,
+        status="optimal" if gap <= GAP_TOL else "feasible",
+        message="optimal feed of the discretised problem" if gap <= GAP_TOL else
+        f"feasible feed, at most {100 * gap:.3g} % slower than the optimum (viscous rows that"
+        " are not closed under componentwise max: the greedy profile is not certified)",
+        location=None,
     )
