@@ -17,6 +17,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+_EPS = float(np.finfo(float).eps)
+
 
 @dataclass(frozen=True, slots=True)
 class QPResult:
@@ -40,6 +42,17 @@ class QPResult:
 class DualActiveSetQP:
     """Goldfarb-Idnani dual active-set solver that keeps its state between added rows.
 
+    The active set is kept factorised as in the original method: with ``H = L L'`` (Cholesky)
+    and the active rows ``N`` (q, n), an orthogonal ``Q`` gives ``L^-1 N' = Q [R; 0]`` with
+    ``R`` (q, q) upper triangular; the solver stores ``J = L^-T Q`` (n, n) and ``R`` and updates
+    both per added row (one Householder reflection) and per dropped row (Givens rotations), so
+    no system in ``N H^-1 N'`` is ever formed or solved. With ``d = J' g`` for a row ``g``, the
+    primal step direction is ``z = J[:, q:] d[q:]`` and the multiplier direction
+    ``r = R^-1 d[:q]``. A row whose ``d[q:]`` is zero to working precision (relative to the
+    size of the terms that cancel in it) is linearly dependent on the active rows: it never
+    joins the active set; the step then only moves the multipliers, dropping the active row
+    whose multiplier reaches zero first, or proves the problem infeasible when none can drop.
+
     Parameters
     ----------
     H : (n, n) array
@@ -49,14 +62,30 @@ class DualActiveSetQP:
         Allowed violation of a row normalised to unit length.
     max_iter : int
         Active-set changes per :meth:`solve` before giving up.
+
+    Raises
+    ------
+    ValueError
+        When H is not symmetric positive definite or H, f are not finite.
     """
 
     def __init__(self, H: NDArray[np.float64], f: NDArray[np.float64], *, feasibility_tol: float = 1e-12,
                  max_iter: int = 500) -> None:
+        H = np.asarray(H, dtype=float)
+        f = np.asarray(f, dtype=float)
+        if not (np.all(np.isfinite(H)) and np.all(np.isfinite(f))):
+            raise ValueError("H and f must be finite")
         self.n = H.shape[0]
-        self.Hinv = np.linalg.inv(H)
-        self.Hinv = 0.5 * (self.Hinv + self.Hinv.T)
-        self.y = -self.Hinv @ f
+        try:
+            chol = np.linalg.cholesky(0.5 * (H + H.T))
+        except np.linalg.LinAlgError:
+            raise ValueError("H must be symmetric positive definite") from None
+        Linv = np.linalg.inv(chol)  # lower triangular, well defined: the diagonal is positive
+        self.J = np.ascontiguousarray(Linv.T)  # J = L^-T Q with Q = I while no row is active
+        self.R = np.zeros((self.n, self.n))  # R[:q, :q] is the active part
+        # ||L^-1||_F bounds the size of d = J' g for a unit row g (J has the norm of L^-1)
+        self.J_norm = float(np.linalg.norm(Linv))
+        self.y = -(self.J @ (self.J.T @ f))  # -H^-1 f
         self.G = np.empty((0, self.n))
         self.h = np.empty(0)
         self.active: list[int] = []
@@ -66,7 +95,17 @@ class DualActiveSetQP:
         self.infeasible = False
 
     def add(self, G: NDArray[np.float64], h: NDArray[np.float64]) -> None:
-        """Add rows G y <= h (rows of zero norm must have h >= 0, else the problem is infeasible)."""
+        """Add rows G y <= h (rows of zero norm must have h >= 0, else the problem is infeasible).
+
+        Raises
+        ------
+        ValueError
+            When G or h is not finite.
+        """
+        G = np.asarray(G, dtype=float).reshape(-1, self.n)
+        h = np.asarray(h, dtype=float).reshape(-1)
+        if not (np.all(np.isfinite(G)) and np.all(np.isfinite(h))):
+            raise ValueError("G and h must be finite")
         norms = np.linalg.norm(G, axis=1)
         keep = norms > 0.0
         if np.any(h[~keep] < -self.tol):
@@ -74,58 +113,110 @@ class DualActiveSetQP:
         self.G = np.vstack([self.G, G[keep] / norms[keep, None]])
         self.h = np.concatenate([self.h, h[keep] / norms[keep]])
 
+    def _dependent_tol(self, r: NDArray[np.float64]) -> float:
+        """Size below which ``d[q:]`` is rounding: ``z = H^-1 (g - N' r)`` cancels terms of size
+        ||J|| (|g| + sum |r_i| |n_i|) with unit rows, each with a relative error of a few eps."""
+        return 10.0 * self.n * _EPS * self.J_norm * (1.0 + float(np.abs(r).sum()))
+
+    def _append(self, d: NDArray[np.float64], q: int) -> None:
+        """Add the row with ``d = J' g`` as active row q: reflect ``d[q:]`` onto its first axis."""
+        J, R = self.J, self.R
+        d2 = d[q:]
+        norm = float(np.sqrt(d2 @ d2))
+        alpha = -norm if d2[0] >= 0.0 else norm
+        if d2.size > 1:
+            v = d2.copy()
+            v[0] -= alpha
+            vv = float(v @ v)
+            if vv > 0.0:
+                J2 = J[:, q:]
+                J2 -= np.outer(J2 @ v, v * (2.0 / vv))
+        else:
+            alpha = float(d2[0])
+        R[:q, q] = d[:q]
+        R[q, q] = alpha
+
+    def _remove(self, k: int, q: int) -> None:
+        """Drop active row k of q: delete column k of R and restore its triangle by Givens
+        rotations of rows k..q-1, applied to the same columns of J."""
+        J, R = self.J, self.R
+        R[:q, k : q - 1] = R[:q, k + 1 : q].copy()
+        R[:q, q - 1] = 0.0
+        for j in range(k, q - 1):
+            a, b = float(R[j, j]), float(R[j + 1, j])
+            if b == 0.0:
+                continue
+            rho = float(np.hypot(a, b))
+            c, s = a / rho, b / rho
+            rows = R[j : j + 2, j : q - 1].copy()
+            R[j, j : q - 1] = c * rows[0] + s * rows[1]
+            R[j + 1, j : q - 1] = c * rows[1] - s * rows[0]
+            R[j + 1, j] = 0.0
+            cols = J[:, j : j + 2].copy()
+            J[:, j] = c * cols[:, 0] + s * cols[:, 1]
+            J[:, j + 1] = c * cols[:, 1] - s * cols[:, 0]
+        R[q - 1, :q] = 0.0
+
+    def _multiplier_direction(self, d1: NDArray[np.float64], q: int) -> NDArray[np.float64]:
+        """``R[:q, :q]^-1 d1`` by back substitution (q <= n is tiny; R's diagonal is nonzero)."""
+        R = self.R
+        r = np.empty(q)
+        for i in range(q - 1, -1, -1):
+            r[i] = (d1[i] - R[i, i + 1 : q] @ r[i + 1 :]) / R[i, i]
+        return r
+
     def solve(self) -> QPResult:
         """Minimise over all rows added so far, from the previous solution."""
         if self.infeasible:
             return QPResult(None, "infeasible", 0)
-        y, Hinv, G, h = self.y, self.Hinv, self.G, self.h
-        active, lam = list(self.active), self.lam.copy()
+        y, G, h, J = self.y, self.G, self.h, self.J
+        active, lam = self.active, self.lam
+        n = self.n
         for iteration in range(self.max_iter):
             violation = G @ y - h
             if active:
                 violation[active] = -np.inf
             p = int(np.argmax(violation)) if violation.size else -1
             if p < 0 or violation[p] <= self.tol:
-                self.y, self.active, self.lam = y, active, lam
+                self.y, self.lam = y, lam
                 return QPResult(y.copy(), "optimal", iteration)
             lam_p = 0.0
             gp = G[p]
             while True:  # raise the multiplier of row p until it is active
-                if active:
-                    N = G[active]  # (q, n)
-                    NH = N @ Hinv
-                    r = np.linalg.solve(NH @ N.T, NH @ gp)
-                    z = Hinv @ (gp - N.T @ r)
-                else:
-                    r = np.empty(0)
-                    z = Hinv @ gp
-                gz = float(gp @ z)
+                q = len(active)
                 slack = float(gp @ y - h[p])
+                d = J.T @ gp
+                r = self._multiplier_direction(d[:q], q)
+                d2 = d[q:]
+                gz = float(d2 @ d2)  # g' z = |d[q:]|^2
+                dependent = q == n or np.sqrt(gz) <= self._dependent_tol(r)
                 # largest step keeping the active multipliers >= 0
                 t1, drop = np.inf, -1
                 pos = np.flatnonzero(r > 1e-14 * (1.0 + np.abs(r).max(initial=0.0)))
                 if pos.size:
-                    ratios = lam[pos] / r[pos]
+                    ratios = np.maximum(lam[pos], 0.0) / r[pos]
                     j = int(np.argmin(ratios))
                     t1, drop = float(ratios[j]), int(pos[j])
-                full = gz > 1e-14 * float(gp @ Hinv @ gp)
-                t2 = slack / gz if full else np.inf
-                if not np.isfinite(t1) and not full:
+                t2 = np.inf if dependent else slack / gz
+                if dependent and not np.isfinite(t1):
                     self.infeasible = True
+                    self.y, self.lam = y, lam
                     return QPResult(None, "infeasible", iteration)
                 t = min(t1, t2)
-                if full:
-                    y = y - t * z
-                lam = lam - t * r
+                if not dependent:
+                    y = y - t * (J[:, q:] @ d2)
+                lam = np.maximum(lam - t * r, 0.0)
                 lam_p += t
                 if t2 <= t1:
-                    active = active + [p]
+                    self._append(d, q)
+                    active.append(p)
                     lam = np.append(lam, lam_p)
                     break
                 # partial step: drop the row whose multiplier reached zero, keep raising lam_p
+                self._remove(drop, q)
                 del active[drop]
                 lam = np.delete(lam, drop)
-        self.y, self.active, self.lam = y, active, lam
+        self.y, self.lam = y, lam
         return QPResult(None, "max_iter", self.max_iter)
 
 
