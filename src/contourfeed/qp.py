@@ -7,11 +7,15 @@ this exactly: it starts from the unconstrained minimiser, needs no feasible star
 violated row at a time while keeping the multipliers non-negative, proves infeasibility when a
 violated row cannot be satisfied, and resumes from the previous solution when rows are added.
 Active rows hold to rounding at the solution, which matters for "the fit never exceeds the
-optimum". With n <= 6 every step is a few tiny dense solves.
+optimum". The active set is kept as the method's orthogonal factorisation, updated per change,
+so rows that are (nearly) linearly dependent on it, as the fit's rows often are, are
+recognised to working precision instead of making a system singular. With n <= 6 every step
+is a few tiny dense products.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -51,7 +55,11 @@ class DualActiveSetQP:
     ``r = R^-1 d[:q]``. A row whose ``d[q:]`` is zero to working precision (relative to the
     size of the terms that cancel in it) is linearly dependent on the active rows: it never
     joins the active set; the step then only moves the multipliers, dropping the active row
-    whose multiplier reaches zero first, or proves the problem infeasible when none can drop.
+    whose multiplier reaches zero first, or proves the problem infeasible when none can drop
+    (``g = N' r`` with ``r <= 0`` and a bound below ``r' h_N``). A dependent row that the active
+    rows imply, violated only by their tolerance and rounding amplified by ``r``, holds: it
+    is passed over until the active set changes (such a row may end violated by up to
+    ``feasibility_tol * (1 + sum |r|)`` plus rounding, every other row by ``feasibility_tol``).
 
     Parameters
     ----------
@@ -83,6 +91,7 @@ class DualActiveSetQP:
         Linv = np.linalg.inv(chol)  # lower triangular, well defined: the diagonal is positive
         self.J = np.ascontiguousarray(Linv.T)  # J = L^-T Q with Q = I while no row is active
         self.R = np.zeros((self.n, self.n))  # R[:q, :q] is the active part
+        self.Rinv = np.zeros((self.n, self.n))  # its inverse (upper triangular), for r = R^-1 d[:q]
         # ||L^-1||_F bounds the size of d = J' g for a unit row g (J has the norm of L^-1)
         self.J_norm = float(np.linalg.norm(Linv))
         self.y = -(self.J @ (self.J.T @ f))  # -H^-1 f
@@ -122,19 +131,22 @@ class DualActiveSetQP:
         """Add the row with ``d = J' g`` as active row q: reflect ``d[q:]`` onto its first axis."""
         J, R = self.J, self.R
         d2 = d[q:]
-        norm = float(np.sqrt(d2 @ d2))
-        alpha = -norm if d2[0] >= 0.0 else norm
         if d2.size > 1:
+            norm = math.sqrt(float(d2 @ d2))
+            alpha = -norm if d2[0] >= 0.0 else norm
             v = d2.copy()
             v[0] -= alpha
             vv = float(v @ v)
             if vv > 0.0:
                 J2 = J[:, q:]
-                J2 -= np.outer(J2 @ v, v * (2.0 / vv))
+                J2 -= (J2 @ v)[:, None] * (v * (2.0 / vv))
         else:
             alpha = float(d2[0])
         R[:q, q] = d[:q]
         R[q, q] = alpha
+        # inverse of [[R, d1], [0, alpha]]: [[R^-1, -R^-1 d1 / alpha], [0, 1 / alpha]]
+        self.Rinv[:q, q] = self.Rinv[:q, :q] @ d[:q] * (-1.0 / alpha)
+        self.Rinv[q, q] = 1.0 / alpha
 
     def _remove(self, k: int, q: int) -> None:
         """Drop active row k of q: delete column k of R and restore its triangle by Givens
@@ -146,7 +158,7 @@ class DualActiveSetQP:
             a, b = float(R[j, j]), float(R[j + 1, j])
             if b == 0.0:
                 continue
-            rho = float(np.hypot(a, b))
+            rho = math.hypot(a, b)
             c, s = a / rho, b / rho
             rows = R[j : j + 2, j : q - 1].copy()
             R[j, j : q - 1] = c * rows[0] + s * rows[1]
@@ -156,14 +168,14 @@ class DualActiveSetQP:
             J[:, j] = c * cols[:, 0] + s * cols[:, 1]
             J[:, j + 1] = c * cols[:, 1] - s * cols[:, 0]
         R[q - 1, :q] = 0.0
-
-    def _multiplier_direction(self, d1: NDArray[np.float64], q: int) -> NDArray[np.float64]:
-        """``R[:q, :q]^-1 d1`` by back substitution (q <= n is tiny; R's diagonal is nonzero)."""
-        R = self.R
-        r = np.empty(q)
-        for i in range(q - 1, -1, -1):
-            r[i] = (d1[i] - R[i, i + 1 : q] @ r[i + 1 :]) / R[i, i]
-        return r
+        # R^-1 anew by back substitution (q <= n is tiny; R's diagonal is nonzero: each entry is
+        # a row's |d[q:]| above the dependence tolerance, or a hypot of such entries)
+        m = q - 1
+        Rinv = self.Rinv
+        Rinv[:q, :q] = 0.0
+        for i in range(m - 1, -1, -1):
+            Rinv[i, i] = 1.0 / R[i, i]
+            Rinv[i, i + 1 : m] = -(R[i, i + 1 : m] @ Rinv[i + 1 : m, i + 1 : m]) * Rinv[i, i]
 
     def solve(self) -> QPResult:
         """Minimise over all rows added so far, from the previous solution."""
@@ -172,10 +184,13 @@ class DualActiveSetQP:
         y, G, h, J = self.y, self.G, self.h, self.J
         active, lam = self.active, self.lam
         n = self.n
+        held: list[int] = []  # dependent rows that hold to rounding while the active set stays
         for iteration in range(self.max_iter):
             violation = G @ y - h
             if active:
                 violation[active] = -np.inf
+            if held:
+                violation[held] = -np.inf
             p = int(np.argmax(violation)) if violation.size else -1
             if p < 0 or violation[p] <= self.tol:
                 self.y, self.lam = y, lam
@@ -186,10 +201,10 @@ class DualActiveSetQP:
                 q = len(active)
                 slack = float(gp @ y - h[p])
                 d = J.T @ gp
-                r = self._multiplier_direction(d[:q], q)
+                r = self.Rinv[:q, :q] @ d[:q]
                 d2 = d[q:]
                 gz = float(d2 @ d2)  # g' z = |d[q:]|^2
-                dependent = q == n or np.sqrt(gz) <= self._dependent_tol(r)
+                dependent = q == n or math.sqrt(gz) <= self._dependent_tol(r)
                 # largest step keeping the active multipliers >= 0
                 t1, drop = np.inf, -1
                 pos = np.flatnonzero(r > 1e-14 * (1.0 + np.abs(r).max(initial=0.0)))
@@ -199,6 +214,21 @@ class DualActiveSetQP:
                     t1, drop = float(ratios[j]), int(pos[j])
                 t2 = np.inf if dependent else slack / gz
                 if dependent and not np.isfinite(t1):
+                    # g_p = N' r with r <= 0, so every y with N y <= h_N has g_p y >= r' h_N: the
+                    # row is infeasible unless h_p reaches r' h_N (to the tolerance of each row
+                    # and the rounding of the sums). If it does and its violation is within the
+                    # same bound (the active rows' tolerance, amplified by r), it holds as far as
+                    # they do: it is passed over until the active set changes. Otherwise r is
+                    # not accurate enough to tell, and infeasible is the safe answer.
+                    h_act = h[active]
+                    gap = float(r @ h_act) - float(h[p])
+                    r_sum = 1.0 + float(np.abs(r).sum())
+                    y_size = float(np.abs(y).max())
+                    slop = (self.tol * r_sum
+                            + 8.0 * q * _EPS * (abs(float(h[p])) + float(np.abs(r) @ np.abs(h_act)) + r_sum * y_size))
+                    if lam_p == 0.0 and gap <= slop and slack <= slop:
+                        held.append(p)
+                        break
                     self.infeasible = True
                     self.y, self.lam = y, lam
                     return QPResult(None, "infeasible", iteration)
@@ -207,6 +237,7 @@ class DualActiveSetQP:
                     y = y - t * (J[:, q:] @ d2)
                 lam = np.maximum(lam - t * r, 0.0)
                 lam_p += t
+                held.clear()  # the active set changes
                 if t2 <= t1:
                     self._append(d, q)
                     active.append(p)

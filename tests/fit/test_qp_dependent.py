@@ -203,3 +203,27 @@ def test_fuzz_dependent_rows(block: int) -> None:
             continue
         assert res.status == "optimal", seed
         assert_matches_reference(H, f, G, h, res.y)
+
+
+
+@pytest.mark.parametrize("block", range(3))
+def test_a_single_feasible_point_held_by_a_dependent_row(block: int) -> None:
+    """300 seeded problems whose feasible set is one point: n orthonormal rows N y <= N y0 and
+    the row -(sum of them) y <= -(sum of their bounds), which the others imply only to rounding
+    (at |y0| up to 1e5 that rounding exceeds the feasibility tolerance of 1e-12). The dependent
+    row is no proof of infeasibility: the solution is y0 (analytic reference) to 1e-12
+    relative."""
+    for seed in range(100 * block, 100 * (block + 1)):
+        rng = np.random.default_rng(2000 + seed)
+        n = int(rng.integers(2, 7))
+        Q, _ = np.linalg.qr(rng.normal(size=(n, n)))
+        A = rng.normal(size=(n, n))
+        H = A @ A.T + 0.1 * np.eye(n)
+        y0 = rng.normal(size=n) * 10 ** rng.uniform(2, 5)
+        hN = Q @ y0
+        G = np.vstack([Q, -Q.sum(axis=0)])
+        h = np.concatenate([hN, [-hN.sum()]])
+        f = -H @ (y0 + rng.normal(size=n) * 10 ** rng.uniform(0, 1) * np.abs(y0).max())
+        res = solve_qp(H, f, G, h)
+        assert res.status == "optimal", seed
+        np.testing.assert_allclose(res.y, y0, rtol=0.0, atol=1e-12 * np.abs(y0).max())
