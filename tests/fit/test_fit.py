@@ -199,3 +199,23 @@ def test_checker_errors_are_reported() -> None:
         fit_feed(problem.s, problem.v, lambda s, v, u: np.zeros(3))
     with pytest.raises(FeedProfileError, match="non-finite utilisation"):
         fit_feed(problem.s, problem.v, lambda s, v, u: np.full(s.shape, np.nan))
+
+
+@pytest.mark.parametrize("status", ["infeasible", "max_iter"])
+def test_a_qp_that_fails_splits_the_part(status: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Where the QP returns no solution the part is split, down to single intervals (the linear
+    interpolation of the optimum, which needs no QP): still safe and continuous, never an error."""
+    import contourfeed.fit as fit_module
+    from contourfeed.qp import DualActiveSetQP, QPResult
+
+    class Failing(DualActiveSetQP):
+        def solve(self) -> QPResult:
+            return QPResult(None, status, 0)
+
+    monkeypatch.setattr(fit_module, "DualActiveSetQP", Failing)
+    problem = acceleration_problem(0, n=60)
+    fit = fit_feed(problem.s, problem.v, problem.check, boundary=problem.boundary)
+    assert len(fit.parts) == problem.s.size - 1  # every part one grid interval
+    assert_safe(problem, fit)
+    assert_continuous(fit)
+    np.testing.assert_allclose(fit.evaluate(problem.s)[0], problem.v, rtol=0.0, atol=1e-15 * problem.v.max())
