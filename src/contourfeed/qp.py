@@ -81,19 +81,21 @@ class DualActiveSetQP:
                  max_iter: int = 500) -> None:
         H = np.asarray(H, dtype=float)
         f = np.asarray(f, dtype=float)
-        if not (np.all(np.isfinite(H)) and np.all(np.isfinite(f))):
-            raise ValueError("H and f must be finite")
         self.n = H.shape[0]
         try:
-            chol = np.linalg.cholesky(0.5 * (H + H.T))
+            chol = np.linalg.cholesky(H)  # reads the lower triangle only
         except np.linalg.LinAlgError:
             raise ValueError("H must be symmetric positive definite") from None
+        if not (np.isfinite(chol).all() and np.isfinite(f).all()):  # NaN in H gives NaN here
+            raise ValueError("H and f must be finite")
         Linv = np.linalg.inv(chol)  # lower triangular, well defined: the diagonal is positive
         self.J = np.ascontiguousarray(Linv.T)  # J = L^-T Q with Q = I while no row is active
         self.R = np.zeros((self.n, self.n))  # R[:q, :q] is the active part
         self.Rinv = np.zeros((self.n, self.n))  # its inverse (upper triangular), for r = R^-1 d[:q]
         # ||L^-1||_F bounds the size of d = J' g for a unit row g (J has the norm of L^-1)
-        self.J_norm = float(np.linalg.norm(Linv))
+        J_norm = math.sqrt(float((Linv * Linv).sum()))
+        # below this size (times 1 + sum |r|), d[q:] is rounding, see _dependent_tol
+        self._dependent_scale = 10.0 * self.n * _EPS * J_norm
         self.y = -(self.J @ (self.J.T @ f))  # -H^-1 f
         self.G = np.empty((0, self.n))
         self.h = np.empty(0)
@@ -113,19 +115,20 @@ class DualActiveSetQP:
         """
         G = np.asarray(G, dtype=float).reshape(-1, self.n)
         h = np.asarray(h, dtype=float).reshape(-1)
-        if not (np.all(np.isfinite(G)) and np.all(np.isfinite(h))):
-            raise ValueError("G and h must be finite")
         norms = np.linalg.norm(G, axis=1)
+        if not (np.isfinite(norms).all() and np.isfinite(h).all()):  # NaN or inf in G: in norms
+            raise ValueError("G and h must be finite")
         keep = norms > 0.0
         if np.any(h[~keep] < -self.tol):
             self.infeasible = True
         self.G = np.vstack([self.G, G[keep] / norms[keep, None]])
         self.h = np.concatenate([self.h, h[keep] / norms[keep]])
 
-    def _dependent_tol(self, r: NDArray[np.float64]) -> float:
+    def _dependent_tol(self, r_sum: float) -> float:
         """Size below which ``d[q:]`` is rounding: ``z = H^-1 (g - N' r)`` cancels terms of size
-        ||J|| (|g| + sum |r_i| |n_i|) with unit rows, each with a relative error of a few eps."""
-        return 10.0 * self.n * _EPS * self.J_norm * (1.0 + float(np.abs(r).sum()))
+        ||J|| (|g| + sum |r_i| |n_i|) with unit rows (``r_sum = 1 + sum |r_i|``), each with a
+        relative error of a few eps; ||J|| = ||L^-1|| bounds |d| = |J' g| for a unit row g."""
+        return self._dependent_scale * r_sum
 
     def _append(self, d: NDArray[np.float64], q: int) -> None:
         """Add the row with ``d = J' g`` as active row q: reflect ``d[q:]`` onto its first axis."""
@@ -159,14 +162,10 @@ class DualActiveSetQP:
             if b == 0.0:
                 continue
             rho = math.hypot(a, b)
-            c, s = a / rho, b / rho
-            rows = R[j : j + 2, j : q - 1].copy()
-            R[j, j : q - 1] = c * rows[0] + s * rows[1]
-            R[j + 1, j : q - 1] = c * rows[1] - s * rows[0]
+            rot = np.array([[a / rho, b / rho], [-b / rho, a / rho]])
+            R[j : j + 2, j : q - 1] = rot @ R[j : j + 2, j : q - 1]
             R[j + 1, j] = 0.0
-            cols = J[:, j : j + 2].copy()
-            J[:, j] = c * cols[:, 0] + s * cols[:, 1]
-            J[:, j + 1] = c * cols[:, 1] - s * cols[:, 0]
+            J[:, j : j + 2] = J[:, j : j + 2] @ rot.T
         R[q - 1, :q] = 0.0
         # R^-1 anew by back substitution (q <= n is tiny; R's diagonal is nonzero: each entry is
         # a row's |d[q:]| above the dependence tolerance, or a hypot of such entries)
@@ -204,10 +203,12 @@ class DualActiveSetQP:
                 r = self.Rinv[:q, :q] @ d[:q]
                 d2 = d[q:]
                 gz = float(d2 @ d2)  # g' z = |d[q:]|^2
-                dependent = q == n or math.sqrt(gz) <= self._dependent_tol(r)
+                abs_r = np.abs(r)
+                r_sum = 1.0 + float(abs_r.sum())
+                dependent = q == n or math.sqrt(gz) <= self._dependent_tol(r_sum)
                 # largest step keeping the active multipliers >= 0
                 t1, drop = np.inf, -1
-                pos = np.flatnonzero(r > 1e-14 * (1.0 + np.abs(r).max(initial=0.0)))
+                pos = np.flatnonzero(r > 1e-14 * (1.0 + abs_r.max(initial=0.0)))
                 if pos.size:
                     ratios = np.maximum(lam[pos], 0.0) / r[pos]
                     j = int(np.argmin(ratios))
@@ -222,10 +223,9 @@ class DualActiveSetQP:
                     # not accurate enough to tell, and infeasible is the safe answer.
                     h_act = h[active]
                     gap = float(r @ h_act) - float(h[p])
-                    r_sum = 1.0 + float(np.abs(r).sum())
                     y_size = float(np.abs(y).max())
                     slop = (self.tol * r_sum
-                            + 8.0 * q * _EPS * (abs(float(h[p])) + float(np.abs(r) @ np.abs(h_act)) + r_sum * y_size))
+                            + 8.0 * q * _EPS * (abs(float(h[p])) + float(abs_r @ np.abs(h_act)) + r_sum * y_size))
                     if lam_p == 0.0 and gap <= slop and slack <= slop:
                         held.append(p)
                         break
