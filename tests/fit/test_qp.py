@@ -54,3 +54,19 @@ def test_infeasible_detected(seed: int) -> None:
     rng = np.random.default_rng(100 + seed)
     H, f, G, h = random_problem(rng, 4, 200, feasible=False)
     assert solve_qp(H, f, G, h).status == "infeasible"
+
+
+@pytest.mark.parametrize(
+    ("H", "f", "G", "h", "message"),
+    [
+        (np.diag([1.0, -1.0]), np.zeros(2), np.eye(2), np.ones(2), "positive definite"),
+        (np.diag([1.0, np.nan]), np.zeros(2), np.eye(2), np.ones(2), "finite"),
+        (np.eye(2), np.array([0.0, np.inf]), np.eye(2), np.ones(2), "finite"),
+        (np.eye(2), np.zeros(2), np.array([[1.0, np.nan]]), np.ones(1), "finite"),
+        (np.eye(2), np.zeros(2), np.eye(2), np.array([1.0, np.inf]), "finite"),
+    ],
+)
+def test_bad_input_is_a_value_error_not_a_numpy_error(H, f, G, h, message) -> None:
+    with pytest.raises(ValueError, match=message) as raised:
+        solve_qp(H, f, G, h)
+    assert not isinstance(raised.value, np.linalg.LinAlgError)  # a subclass of ValueError
