@@ -20,8 +20,6 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-#: |beta| below this (constraints scaled to unit size) counts as zero: a bound on v alone.
-BETA_ZERO = 1e-12
 #: Relative tolerance of the emptiness tests on v (m^2/s^2).
 REL_TOL = 1e-10
 #: Absolute floor of the emptiness tests.
@@ -141,8 +139,7 @@ def fill_stage(rows, layout, delta, k, al, be, cs, ga):
             alpha = -ak * h
             beta = b[k, e, r] + ak * h
         cc = c[k, e, r]
-        if abs(beta) < BETA_ZERO * max(abs(alpha), abs(cc)):
-            beta = 0.0
+        # beta is kept however small against alpha or cc: where v ~ 0 it alone bounds v'
         if cc != 0.0:
             has_sqrt = True
         up = upper[k, e, r]

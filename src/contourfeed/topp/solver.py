@@ -389,8 +389,7 @@ def _exact_viscous(rows: ConstraintRows, delta: FloatArray, cap: FloatArray, v_s
         certifies the greedy profile): the optimality lost at most.
     """
     hp = half_planes(rows, delta)
-    beta = _exact_beta(rows, delta, hp)
-    stages = [(hp.alpha[k], beta[k], hp.csq[k], hp.gamma[k], hp.end)
+    stages = [(hp.alpha[k], hp.beta[k], hp.csq[k], hp.gamma[k], hp.end)
               for k in range(delta.size)]
     v, sets, where = viscous_sets.exact_passes(stages, cap, v_start, v_end)
     khi = np.array([ranges[-1][1] if ranges else 0.0 for ranges in sets])
@@ -404,26 +403,6 @@ def _exact_viscous(rows: ConstraintRows, delta: FloatArray, cap: FloatArray, v_s
             delta, viscous_sets.reachable_ranges(stages, sets, cap, v_start))
         gap = max(t - bound, 0.0) / t if 0.0 < t < np.inf else 0.0
     return v, khi, where, gap
-
-
-def _exact_beta(rows: ConstraintRows, delta: FloatArray, hp: HalfPlanes) -> FloatArray:
-    """The v' coefficients of all constraints (N, M) without the kernels' BETA_ZERO rounding.
-
-    The kernels set beta = 0 where it is below 1e-12 of the constraint's other coefficients (a
-    bound on v alone, as near a dynamic singularity); a row whose u term a / 2Δ is that small
-    next to a large b or c term still bounds v' where v is small, and the exact sets keep it.
-    """
-    m = hp.end.size - 4
-    beta = hp.beta.copy()
-    if m == 0:
-        return beta
-    col = np.arange(m)
-    r, e = hp.row[:m], hp.end[:m]
-    h = (0.5 / delta)[:, None]
-    value = rows.a[:, e, r] * h + np.where(e == 1, rows.b[:, e, r], 0.0)
-    sign = np.where(col % 2 == 0, 1.0, -1.0)
-    beta[:, :m] = np.where(np.isfinite(hp.gamma[:, :m]), sign * value, 0.0)
-    return beta
 
 
 def _infeasible(s, bf, mvc, message: str, location: Location, names,
