@@ -117,7 +117,8 @@ def solve_in_chunks(chunks: int, prepare: Prepare) -> tuple[FeedProfile, int]:
             s=s, sd=part.sd[: n + 1], sdd=part.sdd[:n], t=part.t[: n + 1] + t0, duration=0.0,
             boundary_feed=np.zeros((n, 2)), max_velocity=np.zeros((n, 2)),
             controllable=part.controllable[: n + 1], active_index=part.active_index[: n + 1],
-            names=part.names, status=part.status, message=part.message))
+            names=part.names, status=part.status, message=part.message,
+            optimality_gap=part.optimality_gap))
         t0 = float(part.t[n]) + t0
         sd_start = float(part.sd[n])
     return _joined(pieces), -1
@@ -133,8 +134,19 @@ def _joined(pieces: list[FeedProfile]) -> FeedProfile:
 
     t = cat("t", True)
     n = t.size - 1
+    feasible = [c for c, p in enumerate(pieces) if p.status != "optimal"]
+    if feasible:
+        # each bound is relative to the optimum of its chunk from the speed it starts with,
+        # which a better profile of the chunks before could raise: no bound on the whole
+        status, gap = "feasible", np.inf
+        message = ("feasible feed, optimality not certified in chunk(s) "
+                   + "; ".join(f"{c}: {pieces[c].message}" for c in feasible)
+                   + f" (solved in {len(pieces)} chunks with exact joins; no bound on the whole)")
+    else:
+        status, gap = "optimal", 0.0
+        message = f"optimal feed of the discretised problem (solved in {len(pieces)} chunks with exact joins)"
     return FeedProfile(
         s=cat("s", True), sd=cat("sd", True), sdd=cat("sdd", False), t=t, duration=float(t[-1]),
         boundary_feed=np.zeros((n, 2)), max_velocity=np.zeros((n, 2)), controllable=cat("controllable", True),
-        active_index=cat("active_index", True), names=pieces[0].names, status="optimal",
-        message=f"optimal feed of the discretised problem (solved in {len(pieces)} chunks with exact joins)")
+        active_index=cat("active_index", True), names=pieces[0].names, status=status,
+        message=message, optimality_gap=gap)

@@ -96,7 +96,9 @@ class OptimizationResult:
         Wall time per stage (s): ``total_s``, ``parse_s``, ``path_s``, ``grid_s``,
         ``dynamics_s``, ``solve_s``.
     status, message : str
-        ``"optimal"`` or ``"infeasible"``, and what happened.
+        ``"optimal"`` or ``"infeasible"``, rarely ``"feasible"`` (a profile that meets every
+        limit whose optimality is not certified; the message bounds the time lost), and what
+        happened.
     location : SourceLocation or None
         Where the problem is infeasible (program file and source line).
     """
@@ -116,6 +118,12 @@ class OptimizationResult:
 
     @property
     def success(self) -> bool:
+        """True when a feed that meets every limit is available ("optimal" or "feasible")."""
+        return self.status in ("optimal", "feasible")
+
+    @property
+    def certified_optimal(self) -> bool:
+        """True only when the feed is certified the optimum (status "optimal")."""
         return self.status == "optimal"
 
     @property
@@ -129,7 +137,8 @@ class OptimizationResult:
         return float(sum(b.duration_s for b in self.block_durations if b.kind in ("line", "arc")))
 
     def raise_for_status(self) -> OptimizationResult:
-        """Return self if optimal, else raise :class:`InfeasibleError` with the place."""
+        """Return self if a feed was found (optimal or feasible), else raise
+        :class:`InfeasibleError` with the place."""
         if not self.success:
             raise InfeasibleError(self.message, location=self.location)
         return self
@@ -140,6 +149,8 @@ class OptimizationResult:
             "program": self.program.source,
             "machine": self.machine.name,
             "status": self.status,
+            "message": self.message,
+            "optimality_gap": self.profile.optimality_gap if self.success else None,
             "blocks": len(self.program.motions),
             "segments": len(self.path),
             "grid_points": int(self.grid.s.size),

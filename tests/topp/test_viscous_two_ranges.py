@@ -149,12 +149,16 @@ def test_exact_sets_bound_the_optimum_where_greedy_is_not_certified() -> None:
     assert t_greedy * (1 - gap) <= t_ref * (1 + 1e-12)  # the bound holds
 
 
-@pytest.mark.xfail(strict=True, reason="solver: greedy profile reported optimal on a viscous row "
-                   "that is not closed under componentwise max (T = 23 s, optimum 19.95 s)")
 def test_non_lattice_viscous_row_is_not_reported_optimal() -> None:
-    """The main passes' profile keeps every row, so no exact fallback runs, and the status
-    claims optimality for a profile 15 % slower than the optimum."""
+    """The main passes' profile keeps every row, but the per-constraint certificate fails (the
+    row is not closed under componentwise max): the result is "feasible", usable (every row
+    holds), with a bound on the time lost that holds against the brute force's optimum."""
     s, rows = _non_lattice_problem()
     result = solve(s, rows)
     t_ref, _ = _brute_force(s, rows, 4.5)
-    assert not result.success or result.duration <= t_ref * (1 + 1e-8)
+    assert result.status == "feasible" and result.success and not result.certified_optimal
+    assert_rows_hold(s, rows, result.sdd, result.sd**2, rtol=1e-9)
+    assert result.duration == pytest.approx(23.0, rel=1e-12)
+    assert 0.0 < result.optimality_gap < 1.0
+    assert result.duration * (1 - result.optimality_gap) <= t_ref * (1 + 1e-12)  # the bound holds
+    assert f"at most {100 * result.optimality_gap:.3g} % slower" in result.message

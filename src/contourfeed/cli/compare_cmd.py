@@ -73,6 +73,8 @@ def command(program: str, machine_name: str, origin: str | None, grid_spacing: f
     comparison = compare_program(program, machine_name, origin=parse_origin_mm(origin),
                                  grid_spacing=DEFAULT_SPACING if grid_spacing is None else grid_spacing * 1e-3,
                                  period=period * 1e-3, progress=_Steps(not quiet and sys.stderr.isatty()))
+    if not comparison.optimization.certified_optimal:
+        click.echo(f"{program}: warning: {comparison.optimization.message}", err=True)
     if report_path is not None:
         if is_html(report_path):
             write_comparison_html(comparison, report_path, force=force)

@@ -33,6 +33,8 @@ def command(out: Path, force: bool) -> None:
     click.echo(f"The paper's example on {opt.machine.name} (program zero at (0, 0, -1000) mm); "
                "feed blocks: the paper's path after the rapid")
     click.echo(comparison.table())
+    if not opt.certified_optimal:
+        click.echo(f"demo: warning: {opt.message}", err=True)
     v = result.verification
     click.echo(f"optimised program {result.files['optimized_program']}: verified {'ok' if v.ok else 'FAILED'}, "
                f"executed {v.duration_s:.4f} s")

@@ -142,6 +142,8 @@ def command(program: str, machine_name: str, origin: str | None, corner_feed: fl
     finally:
         bar.close()
     result.raise_for_status()
+    if not result.certified_optimal:  # a feed that meets every limit, optimality bounded
+        click.echo(f"{program}: warning: {result.message}", err=True)
     report = result.report()
     if emitted is not None:
         report.update(emitted.report())

@@ -131,7 +131,8 @@ def optimization_page(result: OptimizationResult, figures: Sequence[Figure] = ()
     sections = [Section("Summary", paragraphs=[
         f"Program {result.program.source} on the machine {result.machine.name}: cycle time {result.duration:.4f} s, "
         f"{result.feed_duration:.4f} s in the feed blocks (G1/G2/G3); {len(result.program.motions)} blocks, "
-        f"path length {result.path.length * 1e3:.1f} mm, {result.grid.s.size} grid points, status {result.status}."]),
+        f"path length {result.path.length * 1e3:.1f} mm, {result.grid.s.size} grid points, status {result.status}."]
+        + ([] if result.certified_optimal else [f"Warning: {result.message}."])),
         Section("Time per block", tables=[blocks]),
         Section("Corners and stops", tables=[corners])]
     if verification is not None:

@@ -65,14 +65,19 @@ class FeedProfile:
     names : tuple of str
         The rows' names followed by ``"sd_start"``, ``"sd_end"``, ``"sd_max"``.
     status : str
-        ``"optimal"`` or ``"infeasible"``; rarely ``"feasible"``: every row holds, but viscous
-        rows not closed under componentwise max leave the optimality uncertified (the message
-        gives the bound on the time lost), or ``"failed"``: no profile that keeps every row
-        was found (a defect; the location says where).
+        ``"optimal"`` (every row holds and the profile is certified the optimum of the
+        discretised problem) or ``"infeasible"``; rarely ``"feasible"``: every row holds, but
+        viscous rows not closed under componentwise max leave the optimality uncertified
+        (``optimality_gap`` and the message give the bound on the time lost), or
+        ``"failed"``: no profile that keeps every row was found (a defect; the location says
+        where).
     message : str
         What happened, with the location when infeasible.
     location : Location or None
         Where the problem is infeasible.
+    optimality_gap : float
+        Upper bound on ``(duration - optimum) / duration``: 0 when ``"optimal"``, the proven
+        bound when ``"feasible"`` (``inf`` if none could be proven), ``inf`` otherwise.
     """
 
     s: FloatArray
@@ -88,6 +93,7 @@ class FeedProfile:
     status: str
     message: str
     location: Location | None = None
+    optimality_gap: float = 0.0
 
     @property
     def active(self) -> tuple[str, ...]:
@@ -96,7 +102,12 @@ class FeedProfile:
 
     @property
     def success(self) -> bool:
-        """True when an optimal feed was found."""
+        """True when a profile that meets every row is available ("optimal" or "feasible")."""
+        return self.status in ("optimal", "feasible")
+
+    @property
+    def certified_optimal(self) -> bool:
+        """True only when the profile is certified the optimum (status "optimal")."""
         return self.status == "optimal"
 
     def plot(self, ax: Axes | None = None, **kwargs: Any) -> Axes:

@@ -412,7 +412,7 @@ def _infeasible(s, bf, mvc, message: str, location: Location, names,
         s=s, sd=np.zeros(n + 1), sdd=np.zeros(n), t=np.zeros(n + 1), duration=np.inf,
         boundary_feed=bf, max_velocity=mvc, controllable=np.zeros(n + 1),
         active_index=np.full(n + 1, -1), names=names, status=status,
-        message=f"{message} at {location}", location=location,
+        message=f"{message} at {location}", location=location, optimality_gap=np.inf,
     )
 
 
@@ -536,18 +536,102 @@ def solve(
         return _infeasible(s, bf, mvc, "no profile found that meets the viscous rows",
                            Location(k, float(s[k]), "none"), names, status="failed")
     v = np.maximum(v, 0.0)
+    if np.any(rows.c != 0.0) and (not viscous or gap > GAP_TOL):
+        v, khi, gap = _certify_viscous(s, rows, boundary, delta, cap, v, klo, khi, viscous, gap)
     sd, u, t, k = kernels.profile_arrays(v, delta)
     active = _active(rows, u, v, cap)
     if k >= 0:
         j = active[k] if active[k] >= 0 and names[active[k]] != "sd_start" else active[k + 1]
         return fail(f"the speed is zero over the whole interval {k}", k,
                     names[j] if j >= 0 else "sd_max")
+    certified = gap <= GAP_TOL
+    bound = (f"at most {100 * gap:.3g} % slower than the optimum" if np.isfinite(gap)
+             else "no bound on the time lost could be proven")
     return FeedProfile(
         s=s, sd=sd, sdd=u, t=t, duration=float(t[-1]), boundary_feed=bf, max_velocity=mvc,
         controllable=np.sqrt(np.maximum(khi, 0.0)), active_index=active, names=names,
-        status="optimal" if gap <= GAP_TOL else "feasible",
-        message="optimal feed of the discretised problem" if gap <= GAP_TOL else
-        f"feasible feed, at most {100 * gap:.3g} % slower than the optimum (viscous rows that"
-        " are not closed under componentwise max: the greedy profile is not certified)",
-        location=None,
+        status="optimal" if certified else "feasible",
+        message="optimal feed of the discretised problem" if certified else
+        f"feasible feed, {bound} (viscous rows that are not closed under componentwise max:"
+        " the greedy profile is not certified)",
+        location=None, optimality_gap=0.0 if certified else gap,
     )
+
+
+#: Largest grid (intervals) on which an uncertified profile is recomputed with the exact
+#: several-range sets of :mod:`viscous_sets` (pure Python, about 0.2 s per interval with 12
+#: rows); larger grids keep the main profile with the relaxation's bound.
+EXACT_MAX_INTERVALS = 40
+
+
+def _certify_viscous(s, rows: ConstraintRows, boundary: BoundaryConditions, delta: FloatArray,
+                     cap: FloatArray, v: FloatArray, klo: FloatArray, khi: FloatArray,
+                     exact: bool, gap: float):
+    """Certify a profile of a problem with viscous rows, or improve and bound it.
+
+    The per-constraint certificate (:func:`viscous_sets.greedy_certified`) runs on every
+    profile with viscous rows (vectorised: a few operations per constraint).  Where it fails,
+    small grids get the exact sets' profile (if not computed already, ``exact``), and the
+    relative gap is the tightest proven bound: the exact sets' (``gap`` on input, where
+    ``exact``) and the linear relaxation's (:func:`_relaxation_bound`).
+
+    Returns
+    -------
+    v, khi, gap : the profile, its controllable tops and its gap (0: certified).
+    """
+    hp = half_planes(rows, delta)
+    if not exact and viscous_sets.greedy_certified(hp.alpha, hp.beta, hp.csq, hp.gamma, hp.end,
+                                                   v, klo, khi):
+        return v, khi, 0.0
+    if not exact:
+        gap = np.inf
+        if delta.size <= EXACT_MAX_INTERVALS:
+            v_exact, khi_exact, _, gap_exact = _exact_viscous(rows, delta, cap, v[0], v[-1])
+            n = delta.size
+            if (v_exact is not None and np.all(np.isfinite(v_exact))
+                    and _sqrt_rows_excess(rows, delta, v_exact, np.arange(n), FEASIBILITY_RTOL) <= 1.0
+                    and kernels.duration(v_exact, delta) <= kernels.duration(v, delta)):
+                v, khi, gap = np.maximum(v_exact, 0.0), khi_exact, gap_exact
+                if gap <= GAP_TOL:
+                    return v, khi, gap
+    t = kernels.duration(v, delta)
+    lower = _relaxation_bound(s, rows, boundary, v)
+    if 0.0 < t < np.inf and lower > 0.0:
+        gap = min(gap, max(t - lower, 0.0) / t)
+    return v, khi, gap
+
+
+def _relaxation_bound(s, rows: ConstraintRows, boundary: BoundaryConditions,
+                      v: FloatArray) -> float:
+    """A lower bound on the optimal duration (s) from a linear relaxation of the viscous rows.
+
+    Each side of a row with a term c sqrt(x) is relaxed to a linear constraint that every
+    admissible x meets: sqrt is concave, so sqrt(x) <= its tangent at any X0 > 0,
+    sqrt(X0) / 2 + x / (2 sqrt(X0)), and sqrt(x) >= 0.  An upper side (value <= upper) needs a
+    lower estimate of c sqrt(x): 0 where c > 0, c times the tangent where c < 0; a lower side
+    the opposite.  The tangent is taken at the profile ``v`` (where the profile is tight the
+    relaxation is too).  The relaxed problem has linear rows, whose optimum the solver finds
+    exactly; its duration bounds every feasible profile's.  0 when it cannot be computed.
+    """
+    vv = np.maximum(np.stack([v[:-1], v[1:]], axis=1), 0.0)[:, :, None]
+    x0 = np.maximum(vv, max(float(np.max(v)), 1.0) * 1e-12)
+    slope, offset = 0.5 / np.sqrt(x0), 0.5 * np.sqrt(x0)
+    c = rows.c
+    tangent_up, tangent_lo = c < 0.0, c > 0.0  # the sides where the tangent is the estimate
+    no_c = np.zeros_like(c)
+    b_up = rows.b + np.where(tangent_up, c * slope, 0.0)
+    d_up = rows.d + np.where(tangent_up, c * offset, 0.0)
+    b_lo = rows.b + np.where(tangent_lo, c * slope, 0.0)
+    d_lo = rows.d + np.where(tangent_lo, c * offset, 0.0)
+    inf = np.full_like(c, np.inf)
+    cat = lambda x, y: np.concatenate([x, y], axis=2)  # noqa: E731
+    relaxed = ConstraintRows(
+        cat(rows.a, rows.a), cat(b_up, b_lo), cat(no_c, no_c), cat(d_up, d_lo),
+        cat(-inf, rows.lower), cat(rows.upper, inf),
+        names=tuple(f"{n} (upper)" for n in rows.names) + tuple(f"{n} (lower)" for n in rows.names))
+    try:
+        result = solve(s, relaxed, boundary, curves=False)
+    except ConfigurationError:
+        return 0.0
+    # infeasible only by rounding (the relaxation contains the problem): no bound then
+    return float(result.duration) if result.status == "optimal" else 0.0
