@@ -50,7 +50,7 @@ def random_case(seed: int):
 
 
 def test_thousand_random_problems() -> None:
-    counts = {"optimal": 0, "infeasible": 0, "checked_infeasible": 0}
+    counts = {"optimal": 0, "feasible": 0, "infeasible": 0, "checked_infeasible": 0}
     for seed in range(COUNT):
         s, rows, bc, viscous = random_case(seed)
         r = solve(s, rows, bc)
@@ -58,7 +58,10 @@ def test_thousand_random_problems() -> None:
         for arr in (r.sd, r.sdd, r.t, r.boundary_feed, r.max_velocity, r.controllable):
             assert not np.any(np.isnan(arr)), seed
         counts[r.status] += 1
-        if r.status == "optimal":
+        if r.status == "feasible":  # every row holds, optimality bounded (viscous rows only)
+            assert viscous and r.success and not r.certified_optimal, seed
+            assert 0.0 < r.optimality_gap and "slower than the optimum" in r.message, seed
+        if r.status in ("optimal", "feasible"):
             assert rows.violation(r.sdd, r.sd**2).max() <= 1e-9, seed
             assert np.isfinite(r.duration) and np.all(np.diff(r.t) > 0), seed
             assert abs(r.sd[0] - bc.sd_start) <= 1e-9 * max(1, bc.sd_start), seed
@@ -81,6 +84,6 @@ def test_thousand_random_problems() -> None:
                     k = loc.index
                     assert max(ref[k], ref[k + 1]) <= 1e-7, (seed, ref[k], ref[k + 1])
                 counts["checked_infeasible"] += 1
-    assert counts["optimal"] + counts["infeasible"] == COUNT
+    assert counts["optimal"] + counts["feasible"] + counts["infeasible"] == COUNT
     # both outcomes occur in the suite (recorded: about a third infeasible)
     assert counts["optimal"] > 300 and counts["infeasible"] > 100, counts

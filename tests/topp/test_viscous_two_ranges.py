@@ -150,15 +150,40 @@ def test_exact_sets_bound_the_optimum_where_greedy_is_not_certified() -> None:
 
 
 def test_non_lattice_viscous_row_is_not_reported_optimal() -> None:
-    """The main passes' profile keeps every row, but the per-constraint certificate fails (the
-    row is not closed under componentwise max): the result is "feasible", usable (every row
-    holds), with a bound on the time lost that holds against the brute force's optimum."""
+    """The main passes' profile (T = 23 s) keeps every row, but the per-constraint certificate
+    fails (the row is not closed under componentwise max): the relaxation's speeds as caps
+    improve it (to 20.6 s), and the result is "feasible", usable (every row holds), with a
+    bound on the time lost that holds against the brute force's optimum (19.95 s)."""
     s, rows = _non_lattice_problem()
     result = solve(s, rows)
     t_ref, _ = _brute_force(s, rows, 4.5)
     assert result.status == "feasible" and result.success and not result.certified_optimal
     assert_rows_hold(s, rows, result.sdd, result.sd**2, rtol=1e-9)
-    assert result.duration == pytest.approx(23.0, rel=1e-12)
+    assert t_ref * (1 - 1e-9) <= result.duration < 23.0 * (1 - 1e-3)
     assert 0.0 < result.optimality_gap < 1.0
     assert result.duration * (1 - result.optimality_gap) <= t_ref * (1 + 1e-12)  # the bound holds
     assert f"at most {100 * result.optimality_gap:.3g} % slower" in result.message
+
+
+#: The exact sets' greedy profile of random_problem(9, n=300, viscous=True) (s), recorded:
+#: ``solver._exact_viscous`` takes about 50 s there.  The main passes gave 0.3236326 s.
+SEED_9_EXACT = 0.3236055346439104
+
+
+def test_physical_viscous_rows_next_to_a_singularity_are_bounded() -> None:
+    """Physical-style rows whose backward pass settles for too small a controllable set (a
+    non-lattice row on a viscous interval): the certificate fails, the relaxation's speeds as
+    caps improve the profile, and the bound on the loss holds against the exact sets' profile
+    (a feasible profile, so no faster than the optimum)."""
+    from tests.topp.problems import random_problem
+
+    s, rows = random_problem(9, n=300, viscous=True)
+    result = solve(s, rows)
+    assert result.success
+    assert_rows_hold(s, rows, result.sdd, result.sd**2, rtol=1e-9)
+    assert result.duration < 0.3236326 * (1 - 5e-5)  # improved on the main passes' profile
+    if result.certified_optimal:
+        assert result.duration <= SEED_9_EXACT * (1 + 1e-9)
+    else:
+        assert 0.0 < result.optimality_gap < 1e-5
+        assert result.duration * (1 - result.optimality_gap) <= SEED_9_EXACT * (1 + 1e-12)

@@ -142,8 +142,6 @@ def command(program: str, machine_name: str, origin: str | None, corner_feed: fl
     finally:
         bar.close()
     result.raise_for_status()
-    if not result.certified_optimal:  # a feed that meets every limit, optimality bounded
-        click.echo(f"{program}: warning: {result.message}", err=True)
     report = result.report()
     if emitted is not None:
         report.update(emitted.report())
@@ -154,6 +152,8 @@ def command(program: str, machine_name: str, origin: str | None, corner_feed: fl
                                 verification=None if emitted is None else emitted.report())
     elif report_path is not None:
         write_text(report_path, json.dumps(report, indent=1) + "\n", force=force)
+    if not result.certified_optimal:  # a feed that meets every limit, optimality bounded
+        click.echo(f"{program}: warning: {result.message}", err=True)
     if not quiet:
         click.echo(f"{program}: {result.duration:.4f} s on {result.machine.name} "
                    f"({len(result.program.motions)} blocks, {result.grid.s.size} grid points, "

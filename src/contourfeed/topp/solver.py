@@ -60,12 +60,17 @@ the speeds from which a step exists are then two ranges, and the main passes hol
 feasible problem look infeasible.  Both are caught: a profile that breaks a row on a viscous
 interval by more than FEASIBILITY_RTOL, and an infeasible status of a problem with viscous
 rows, hand the problem to :mod:`viscous_sets`, which computes every controllable set exactly
-as a union of ranges and takes the greedy profile inside them.  That profile is "optimal"
-where a certificate (:func:`viscous_sets.greedy_certified`: no constraint can admit a larger
-v_k+1 to a profile below the greedy one) holds or its duration meets the lower bound from the largest
-speeds on any feasible profile (:func:`viscous_sets.duration_bound`) within GAP_TOL;
-otherwise the status is "feasible" and the message gives the bound.  No profile that breaks a
-row by more than ACCEPT_RTOL is returned as a success.
+as a union of ranges and takes the greedy profile inside them.
+
+No profile of a problem with viscous rows is "optimal" without a certificate
+(:func:`_certify_viscous`, run on every such profile): speed bounds from a linear relaxation,
+the per-constraint certificate (:func:`viscous_sets.uncertified_intervals`: no constraint can
+admit a larger v_k+1 to a faster profile below the greedy one); where it fails, the
+relaxation's optimum bounds the duration from below and its speeds, as caps around the
+uncertified intervals, improve the profile (a non-lattice viscous row makes the backward pass
+keep too small a controllable set).  Within GAP_TOL of the bound the profile is "optimal",
+otherwise "feasible" with the bound (``optimality_gap``, and in the message).  No profile that
+breaks a row by more than ACCEPT_RTOL is returned as a success.
 
 Edge cases
 ----------
@@ -457,7 +462,9 @@ def solve(
     Returns
     -------
     FeedProfile
-        ``status == "optimal"`` with the optimum, or ``"infeasible"`` with the location.
+        ``status == "optimal"`` with the certified optimum, ``"feasible"`` (viscous rows: every
+        row holds, ``optimality_gap`` bounds the time lost), or ``"infeasible"`` with the
+        location.
 
     Raises
     ------
@@ -569,69 +576,149 @@ def _certify_viscous(s, rows: ConstraintRows, boundary: BoundaryConditions, delt
                      exact: bool, gap: float):
     """Certify a profile of a problem with viscous rows, or improve and bound it.
 
-    The per-constraint certificate (:func:`viscous_sets.greedy_certified`) runs on every
-    profile with viscous rows (vectorised: a few operations per constraint).  Where it fails,
-    small grids get the exact sets' profile (if not computed already, ``exact``), and the
-    relative gap is the tightest proven bound: the exact sets' (``gap`` on input, where
-    ``exact``) and the linear relaxation's (:func:`_relaxation_bound`).
+    1. Speed bounds: the greedy profile of a lattice relaxation of the linear relaxation
+       (:func:`_linear_relaxation`, non-lattice constraints as boxes) bounds every feasible
+       speed componentwise; RELAXATION_ROUNDS rounds tighten it (chords up to the last bound).
+    2. The per-constraint certificate (:func:`viscous_sets.uncertified_intervals`) over the
+       ranges a faster profile could take (:func:`_certificate_ranges` up to those bounds)
+       runs on every profile with viscous rows (vectorised: a few operations per constraint).
+    3. Where it fails: the linear relaxation's optimum (exact: linear rows) is a lower bound
+       on the duration; its speeds, as caps on the grid points around the uncertified
+       intervals, lead the main passes to a better profile where a non-lattice row made them
+       settle for a worse one (their passes take the largest v before the largest v').  Small
+       grids also get the exact sets' profile (if not computed already, ``exact``).  The best
+       profile that meets every row is kept; its gap to the lower bound (and, with the exact
+       sets, to theirs, ``gap`` on input) is the bound on the time lost.
 
     Returns
     -------
     v, khi, gap : the profile, its controllable tops and its gap (0: certified).
     """
+    n = delta.size
     hp = half_planes(rows, delta)
-    if not exact and viscous_sets.greedy_certified(hp.alpha, hp.beta, hp.csq, hp.gamma, hp.end,
-                                                   v, klo, khi):
+    top = None
+    for _ in range(RELAXATION_ROUNDS):
+        relaxed = _linear_relaxation(rows, v, top)
+        passes = _Problem(relaxed, delta, cap, v[0], v[-1]).passes(cap, relax=True)
+        if passes[4] != kernels.OK:  # the relaxation is infeasible only by rounding: no bound
+            return v, khi, (gap if exact else np.inf)
+        top = np.maximum(passes[6], v) if top is None else np.clip(passes[6], v, top)
+    bad = viscous_sets.uncertified_intervals(hp.alpha, hp.beta, hp.csq, hp.gamma, hp.end, v,
+                                             _certificate_ranges(delta, v, top), top)
+    if not exact and not np.any(bad):
         return v, khi, 0.0
-    if not exact:
-        gap = np.inf
-        if delta.size <= EXACT_MAX_INTERVALS:
-            v_exact, khi_exact, _, gap_exact = _exact_viscous(rows, delta, cap, v[0], v[-1])
-            n = delta.size
-            if (v_exact is not None and np.all(np.isfinite(v_exact))
-                    and _sqrt_rows_excess(rows, delta, v_exact, np.arange(n), FEASIBILITY_RTOL) <= 1.0
-                    and kernels.duration(v_exact, delta) <= kernels.duration(v, delta)):
-                v, khi, gap = np.maximum(v_exact, 0.0), khi_exact, gap_exact
-                if gap <= GAP_TOL:
-                    return v, khi, gap
-    t = kernels.duration(v, delta)
-    lower = _relaxation_bound(s, rows, boundary, v)
-    if 0.0 < t < np.inf and lower > 0.0:
-        gap = min(gap, max(t - lower, 0.0) / t)
+    gap = gap if exact else np.inf
+    try:
+        lower = solve(s, relaxed, boundary, curves=False)
+    except ConfigurationError:
+        lower = None
+    t_lower = lower.duration if lower is not None and lower.status == "optimal" else 0.0
+
+    def gap_of(x: FloatArray) -> float:
+        t = kernels.duration(x, delta)
+        return max(t - t_lower, 0.0) / t if 0.0 < t < np.inf and t_lower > 0.0 else np.inf
+
+    def better(x: FloatArray | None, x_khi: FloatArray) -> bool:
+        nonlocal v, khi
+        if (x is None or not np.all(np.isfinite(x))
+                or _sqrt_rows_excess(rows, delta, x, np.arange(n), FEASIBILITY_RTOL) > 1.0
+                or not kernels.duration(x, delta) < kernels.duration(v, delta)):
+            return False
+        v, khi = np.maximum(x, 0.0), x_khi
+        return True
+
+    if t_lower > 0.0 and np.any(bad):
+        points = np.unique((np.flatnonzero(bad)[:, None] + np.arange(-1, 3)[None, :]).ravel())
+        points = points[(points > 0) & (points < n)]
+        caps = cap.copy()
+        caps[points] = np.minimum(cap[points], lower.sd[points] ** 2)
+        klo_c, khi_c, *_, code, _, v_c = _Problem(rows, delta, caps, v[0], v[-1]).passes(caps)
+        if code == kernels.OK:
+            better(v_c, khi_c)
+    gap = min(gap, gap_of(v))
+    if gap > GAP_TOL and not exact and n <= EXACT_MAX_INTERVALS:
+        v_exact, khi_exact, _, gap_exact = _exact_viscous(rows, delta, cap, v[0], v[-1])
+        if better(v_exact, khi_exact):
+            gap = min(gap_exact, gap_of(v))
     return v, khi, gap
 
 
-def _relaxation_bound(s, rows: ConstraintRows, boundary: BoundaryConditions,
-                      v: FloatArray) -> float:
-    """A lower bound on the optimal duration (s) from a linear relaxation of the viscous rows.
+def _certificate_ranges(delta: FloatArray, v: FloatArray, top: FloatArray) -> FloatArray:
+    """Smallest v_k of any profile faster than ``v``, shape (N + 1,) ((m/s)^2).
+
+    ``top`` bounds every feasible profile's speeds componentwise, so a profile with
+    w_k <= x takes at least T(top) with top_k replaced by x (only the two intervals at k
+    change); where that exceeds T(v), no faster profile has w_k <= x.  Bisection in sqrt(x),
+    vectorised over k, kept one step on the safe (low) side.
+    """
+    n = delta.size
+    w = np.sqrt(np.maximum(top, 0.0))
+    with np.errstate(divide="ignore"):
+        base = np.where(w[:-1] + w[1:] > 0, 2.0 * delta / (w[:-1] + w[1:]), np.inf)
+    t_top, t_v = float(np.sum(base)), kernels.duration(v, delta)
+    if not (np.isfinite(t_top) and np.isfinite(t_v)):
+        return np.zeros(n + 1)
+    left = np.concatenate([[0.0], w[:-1]])  # neighbours (0 and no interval at the ends)
+    right = np.concatenate([w[1:], [0.0]])
+    d_left = np.concatenate([[0.0], delta])
+    d_right = np.concatenate([delta, [0.0]])
+    own = (np.concatenate([[0.0], base]) + np.concatenate([base, [0.0]]))
+
+    def t_with(p: FloatArray) -> FloatArray:
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            a = np.where(d_left > 0, 2.0 * d_left / (left + p), 0.0)
+            b = np.where(d_right > 0, 2.0 * d_right / (p + right), 0.0)
+            return t_top - own + a + b  # inf where a stop at k meets a stop next to it
+
+    lo, hi = np.zeros(n + 1), w.copy()
+    slower = t_with(lo) > t_v  # else even a stop at k need not be slower: x* = 0
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        above = t_with(mid) > t_v  # still slower: x* is above mid
+        lo = np.where(above, mid, lo)
+        hi = np.where(above, hi, mid)
+    low = np.where(slower, lo * (1.0 - 1e-9), 0.0) ** 2
+    return np.minimum(low, v)
+
+
+#: Rounds of the linear relaxation: each uses the speed bounds of the one before for its
+#: chords (:func:`_linear_relaxation`).
+RELAXATION_ROUNDS = 5
+
+
+def _linear_relaxation(rows: ConstraintRows, v: FloatArray,
+                       top: FloatArray | None = None) -> ConstraintRows:
+    """Linear rows whose admissible set contains that of ``rows`` (viscous terms relaxed).
 
     Each side of a row with a term c sqrt(x) is relaxed to a linear constraint that every
     admissible x meets: sqrt is concave, so sqrt(x) <= its tangent at any X0 > 0,
-    sqrt(X0) / 2 + x / (2 sqrt(X0)), and sqrt(x) >= 0.  An upper side (value <= upper) needs a
-    lower estimate of c sqrt(x): 0 where c > 0, c times the tangent where c < 0; a lower side
-    the opposite.  The tangent is taken at the profile ``v`` (where the profile is tight the
-    relaxation is too).  The relaxed problem has linear rows, whose optimum the solver finds
-    exactly; its duration bounds every feasible profile's.  0 when it cannot be computed.
+    sqrt(X0) / 2 + x / (2 sqrt(X0)), and sqrt(x) >= x / sqrt(X1) (its chord) for x in [0, X1].
+    An upper side (value <= upper) needs a lower estimate of c sqrt(x): c times the tangent
+    where c < 0, c times the chord where c > 0; a lower side the opposite.  The tangent is
+    taken at the profile ``v`` (where the profile is tight the relaxation is too), the chord
+    up to ``top`` (N + 1,), a bound on every feasible speed (without it, sqrt(x) >= 0).  The
+    relaxed rows are linear, so the solver finds their optimum exactly: a lower bound on the
+    duration of every feasible profile.
     """
-    vv = np.maximum(np.stack([v[:-1], v[1:]], axis=1), 0.0)[:, :, None]
-    x0 = np.maximum(vv, max(float(np.max(v)), 1.0) * 1e-12)
+    pair = lambda x: np.maximum(np.stack([x[:-1], x[1:]], axis=1), 0.0)[:, :, None]  # noqa: E731
+    x0 = np.maximum(pair(v), max(float(np.max(v)), 1.0) * 1e-12)
     slope, offset = 0.5 / np.sqrt(x0), 0.5 * np.sqrt(x0)
+    if top is None:
+        chord = np.zeros_like(x0)
+    else:
+        with np.errstate(divide="ignore"):
+            x1 = pair(top)
+            chord = np.where((x1 > 0) & np.isfinite(x1), 1.0 / np.sqrt(np.where(x1 > 0, x1, 1.0)), 0.0)
     c = rows.c
     tangent_up, tangent_lo = c < 0.0, c > 0.0  # the sides where the tangent is the estimate
     no_c = np.zeros_like(c)
-    b_up = rows.b + np.where(tangent_up, c * slope, 0.0)
+    b_up = rows.b + np.where(tangent_up, c * slope, c * chord)
     d_up = rows.d + np.where(tangent_up, c * offset, 0.0)
-    b_lo = rows.b + np.where(tangent_lo, c * slope, 0.0)
+    b_lo = rows.b + np.where(tangent_lo, c * slope, c * chord)
     d_lo = rows.d + np.where(tangent_lo, c * offset, 0.0)
     inf = np.full_like(c, np.inf)
     cat = lambda x, y: np.concatenate([x, y], axis=2)  # noqa: E731
-    relaxed = ConstraintRows(
+    return ConstraintRows(
         cat(rows.a, rows.a), cat(b_up, b_lo), cat(no_c, no_c), cat(d_up, d_lo),
         cat(-inf, rows.lower), cat(rows.upper, inf),
         names=tuple(f"{n} (upper)" for n in rows.names) + tuple(f"{n} (lower)" for n in rows.names))
-    try:
-        result = solve(s, relaxed, boundary, curves=False)
-    except ConfigurationError:
-        return 0.0
-    # infeasible only by rounding (the relaxation contains the problem): no bound then
-    return float(result.duration) if result.status == "optimal" else 0.0

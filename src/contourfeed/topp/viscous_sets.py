@@ -389,6 +389,13 @@ def _parabola_extremes(qa: FloatArray, qb: FloatArray, w1: FloatArray, w2: Float
 def greedy_certified(al: FloatArray, be: FloatArray, cs: FloatArray, ga: FloatArray,
                      end: NDArray, v: FloatArray, klo: FloatArray, khi: FloatArray,
                      intervals: NDArray | None = None) -> bool:
+    """True where :func:`uncertified_intervals` finds none (see there)."""
+    return not np.any(uncertified_intervals(al, be, cs, ga, end, v, klo, khi, intervals))
+
+
+def uncertified_intervals(al: FloatArray, be: FloatArray, cs: FloatArray, ga: FloatArray,
+                          end: NDArray, v: FloatArray, klo: FloatArray, khi: FloatArray,
+                          intervals: NDArray | None = None) -> NDArray[np.bool_]:
     """Certificate that a greedy profile v is the optimum, given the controllable sets' hulls.
 
     Greedy: v_k+1 is the largest admissible v' after v_k in K_k+1.  Let w be any feasible
@@ -413,10 +420,15 @@ def greedy_certified(al: FloatArray, be: FloatArray, cs: FloatArray, ga: FloatAr
         The profile and the bottom and top of every controllable set.
     intervals : ndarray of int, optional
         The intervals to check (default all).
+
+    Returns
+    -------
+    ndarray of bool, shape (len(intervals),)
+        True on the intervals where some constraint meets none of the three conditions.
     """
     k = np.arange(al.shape[0]) if intervals is None else np.asarray(intervals)
     if k.size == 0:
-        return True
+        return np.zeros(0, bool)
     al, be, cs, ga = al[k], be[k], cs[k], ga[k]
     e1 = (end == 1)[None, :]
     c0 = np.where(e1, 0.0, cs)
@@ -433,4 +445,4 @@ def greedy_certified(al: FloatArray, be: FloatArray, cs: FloatArray, ga: FloatAr
         tol = 1e-12 * (np.abs(f_v) + np.abs(h_v) + np.where(np.isfinite(ga), np.abs(ga), 0.0)) + 1e-300
         ok = ((f_v <= f_min + tol) | (h_max <= h_v + tol) | (f_v + h_max <= ga + tol)
               | ~(ga < np.inf))
-    return bool(np.all(ok))
+    return ~np.all(ok, axis=1)
