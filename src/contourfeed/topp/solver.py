@@ -65,11 +65,11 @@ as a union of ranges and takes the greedy profile inside them.
 No profile of a problem with viscous rows is "optimal" without a certificate
 (:func:`_certify_viscous`, run on every such profile): speed bounds from a linear relaxation,
 the per-constraint certificate (:func:`viscous_sets.uncertified_intervals`: no constraint can
-admit a larger v_k+1 to a faster profile below the greedy one); where it fails, the
-relaxation's optimum bounds the duration from below and its speeds, as caps around the
-uncertified intervals, improve the profile (a non-lattice viscous row makes the backward pass
-keep too small a controllable set).  Within GAP_TOL of the bound the profile is "optimal",
-otherwise "feasible" with the bound (``optimality_gap``, and in the message).  No profile that
+admit a larger v_k+1 to a faster profile below the greedy one); where it fails, the speed
+bounds' duration bounds the optimum from below, and the linear relaxation's speeds, as caps
+around the uncertified intervals, improve the profile (a non-lattice viscous row makes the
+backward pass keep too small a controllable set).  Within GAP_TOL of the bound the profile is
+"optimal", otherwise "feasible" with the bound (``optimality_gap``, and in the message).  No profile that
 breaks a row by more than ACCEPT_RTOL is returned as a success.
 
 Edge cases
@@ -582,13 +582,13 @@ def _certify_viscous(s, rows: ConstraintRows, boundary: BoundaryConditions, delt
     2. The per-constraint certificate (:func:`viscous_sets.uncertified_intervals`) over the
        ranges a faster profile could take (:func:`_certificate_ranges` up to those bounds)
        runs on every profile with viscous rows (vectorised: a few operations per constraint).
-    3. Where it fails: the linear relaxation's optimum (exact: linear rows) is a lower bound
-       on the duration; its speeds, as caps on the grid points around the uncertified
-       intervals, lead the main passes to a better profile where a non-lattice row made them
-       settle for a worse one (their passes take the largest v before the largest v').  Small
-       grids also get the exact sets' profile (if not computed already, ``exact``).  The best
-       profile that meets every row is kept; its gap to the lower bound (and, with the exact
-       sets, to theirs, ``gap`` on input) is the bound on the time lost.
+    3. Where it fails: the speed bounds' duration is a lower bound on the optimum; the linear
+       relaxation's optimum, as caps on the grid points around the uncertified intervals,
+       leads the main passes to a better profile where a non-lattice row made them settle for
+       a worse one (their passes take the largest v before the largest v').  Small grids also
+       get the exact sets' profile (if not computed already, ``exact``).  The best profile
+       that meets every row is kept; its gap to the lower bound (and, with the exact sets, to
+       theirs, ``gap`` on input) is the bound on the time lost.
 
     Returns
     -------
@@ -608,11 +608,11 @@ def _certify_viscous(s, rows: ConstraintRows, boundary: BoundaryConditions, delt
     if not exact and not np.any(bad):
         return v, khi, 0.0
     gap = gap if exact else np.inf
-    try:
-        lower = solve(s, relaxed, boundary, curves=False)
-    except ConfigurationError:
-        lower = None
-    t_lower = lower.duration if lower is not None and lower.status == "optimal" else 0.0
+    # the lattice relaxation's greedy profile is the componentwise largest of a set that holds
+    # every feasible profile: its duration is a lower bound (the linear relaxation's optimum
+    # would be tighter, but the solver's box search is not proven exact with many coupled
+    # non-lattice rows, so it only guides the improvement below)
+    t_lower = kernels.duration(top, delta)
 
     def gap_of(x: FloatArray) -> float:
         t = kernels.duration(x, delta)
@@ -624,14 +624,18 @@ def _certify_viscous(s, rows: ConstraintRows, boundary: BoundaryConditions, delt
                 or _sqrt_rows_excess(rows, delta, x, np.arange(n), FEASIBILITY_RTOL) > 1.0
                 or not kernels.duration(x, delta) < kernels.duration(v, delta)):
             return False
-        v, khi = np.maximum(x, 0.0), x_khi
+        v, khi = np.maximum(x, 0.0), np.maximum(khi, x_khi)
         return True
 
-    if t_lower > 0.0 and np.any(bad):
+    try:
+        guide = solve(s, relaxed, boundary, curves=False) if np.any(bad) else None
+    except ConfigurationError:
+        guide = None
+    if guide is not None and guide.status == "optimal":
         points = np.unique((np.flatnonzero(bad)[:, None] + np.arange(-1, 3)[None, :]).ravel())
         points = points[(points > 0) & (points < n)]
         caps = cap.copy()
-        caps[points] = np.minimum(cap[points], lower.sd[points] ** 2)
+        caps[points] = np.minimum(cap[points], guide.sd[points] ** 2)
         klo_c, khi_c, *_, code, _, v_c = _Problem(rows, delta, caps, v[0], v[-1]).passes(caps)
         if code == kernels.OK:
             better(v_c, khi_c)
@@ -697,8 +701,8 @@ def _linear_relaxation(rows: ConstraintRows, v: FloatArray,
     where c < 0, c times the chord where c > 0; a lower side the opposite.  The tangent is
     taken at the profile ``v`` (where the profile is tight the relaxation is too), the chord
     up to ``top`` (N + 1,), a bound on every feasible speed (without it, sqrt(x) >= 0).  The
-    relaxed rows are linear, so the solver finds their optimum exactly: a lower bound on the
-    duration of every feasible profile.
+    relaxed rows are linear; with their non-lattice rows as boxes their greedy profile bounds
+    every feasible speed componentwise.
     """
     pair = lambda x: np.maximum(np.stack([x[:-1], x[1:]], axis=1), 0.0)[:, :, None]  # noqa: E731
     x0 = np.maximum(pair(v), max(float(np.max(v)), 1.0) * 1e-12)
