@@ -106,7 +106,8 @@ def comparison_page(comparison: Comparison, figures: Sequence[Figure] = (), extr
         f"the servo period ({comparison.period * 1e3:g} ms) against the exact model of the machine (inverse dynamics "
         "with friction) and the largest utilisation of every limit is shown as measured: a value above 1 means the "
         f"method exceeds that limit (counted within the limits up to 1 + {TOLERANCE:g}, the discretisation's "
-        "excess between grid points)."],
+        "excess between grid points)."]
+        + ([] if opt.certified_optimal else [f"Warning (model-based method): {opt.message}."]),
         tables=[methods_table(comparison)])
     sections = [summary,
                 Section("Where each limit is used most", tables=[_peaks_table(comparison)]),
