@@ -597,16 +597,16 @@ def _certify_viscous(s, rows: ConstraintRows, boundary: BoundaryConditions, delt
     n = delta.size
     hp = half_planes(rows, delta)
     top = None
-    for _ in range(RELAXATION_ROUNDS):
+    for _ in range(RELAXATION_ROUNDS):  # further rounds only while the certificate fails
         relaxed = _linear_relaxation(rows, v, top)
         passes = _Problem(relaxed, delta, cap, v[0], v[-1]).passes(cap, relax=True)
         if passes[4] != kernels.OK:  # the relaxation is infeasible only by rounding: no bound
             return v, khi, (gap if exact else np.inf)
         top = np.maximum(passes[6], v) if top is None else np.clip(passes[6], v, top)
-    bad = viscous_sets.uncertified_intervals(hp.alpha, hp.beta, hp.csq, hp.gamma, hp.end, v,
-                                             _certificate_ranges(delta, v, top), top)
-    if not exact and not np.any(bad):
-        return v, khi, 0.0
+        bad = viscous_sets.uncertified_intervals(hp.alpha, hp.beta, hp.csq, hp.gamma, hp.end,
+                                                 v, _certificate_ranges(delta, v, top), top)
+        if not exact and not np.any(bad):
+            return v, khi, 0.0
     gap = gap if exact else np.inf
     # the lattice relaxation's greedy profile is the componentwise largest of a set that holds
     # every feasible profile: its duration is a lower bound (the linear relaxation's optimum
