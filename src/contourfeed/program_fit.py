@@ -69,7 +69,8 @@ def fit_program_feed(result: OptimizationResult, options: FitOptions | None = No
     Parameters
     ----------
     result : OptimizationResult
-        An optimal result (``result.success``).
+        A result with a feed that meets every limit (``result.success``: "optimal" or
+        "feasible").
     options : FitOptions, optional
 
     Returns

@@ -636,7 +636,7 @@ def _certify_viscous(s, rows: ConstraintRows, boundary: BoundaryConditions, delt
         points = points[(points > 0) & (points < n)]
         caps = cap.copy()
         caps[points] = np.minimum(cap[points], guide.sd[points] ** 2)
-        klo_c, khi_c, *_, code, _, v_c = _Problem(rows, delta, caps, v[0], v[-1]).passes(caps)
+        _, khi_c, *_, code, _, v_c = _Problem(rows, delta, caps, v[0], v[-1]).passes(caps)
         if code == kernels.OK:
             better(v_c, khi_c)
     gap = min(gap, gap_of(v))
