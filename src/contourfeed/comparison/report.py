@@ -106,7 +106,8 @@ def comparison_page(comparison: Comparison, figures: Sequence[Figure] = (), extr
         f"the servo period ({comparison.period * 1e3:g} ms) against the exact model of the machine (inverse dynamics "
         "with friction) and the largest utilisation of every limit is shown as measured: a value above 1 means the "
         f"method exceeds that limit (counted within the limits up to 1 + {TOLERANCE:g}, the discretisation's "
-        "excess between grid points)."],
+        "excess between grid points)."]
+        + ([] if opt.certified_optimal else [f"Warning (model-based method): {opt.message}."]),
         tables=[methods_table(comparison)])
     sections = [summary,
                 Section("Where each limit is used most", tables=[_peaks_table(comparison)]),
@@ -131,7 +132,8 @@ def optimization_page(result: OptimizationResult, figures: Sequence[Figure] = ()
     sections = [Section("Summary", paragraphs=[
         f"Program {result.program.source} on the machine {result.machine.name}: cycle time {result.duration:.4f} s, "
         f"{result.feed_duration:.4f} s in the feed blocks (G1/G2/G3); {len(result.program.motions)} blocks, "
-        f"path length {result.path.length * 1e3:.1f} mm, {result.grid.s.size} grid points, status {result.status}."]),
+        f"path length {result.path.length * 1e3:.1f} mm, {result.grid.s.size} grid points, status {result.status}."]
+        + ([] if result.certified_optimal else [f"Warning: {result.message}."])),
         Section("Time per block", tables=[blocks]),
         Section("Corners and stops", tables=[corners])]
     if verification is not None:
