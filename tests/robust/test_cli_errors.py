@@ -89,6 +89,8 @@ ANTICIPATED = [
     (["verify", "{badpoly}"], r"{badpoly}:2:20: error: CFPOLY coefficient 0 is not a number: 'zz'"),
     (["verify", "{ok}", "--period", "0"], r"error: --period 0.0: must be positive \(ms\)"),
     (["verify", "missing.ngc"], r"error: PROGRAM 'missing.ngc': no such file"),
+    (["verify", "{empty}"], rf"{{empty}}:1:1: error: empty program"),
+    (["compare", "{empty}"], rf"{{empty}}:1:1: error: empty program"),
     (["compare", "{syntax}"], rf"{{syntax}}:2:8: error: bad number format"),
     (["compare", "{ok}", "--machine", "{machine}"], r"{machine}: machine.name: expected a string"),
     (["compare", "{ok}", "--report", "{existing}"], r"error: {existing}: file exists \(use --force to replace it\)"),

@@ -4,12 +4,11 @@ from __future__ import annotations
 
 import json
 import sys
-from pathlib import Path
 
 import click
 
-from contourfeed.cli.options import grid_spacing_option, machine_option, origin_option
-from contourfeed.errors import ConfigurationError, NCError, SourceLocation
+from contourfeed.cli.options import program_file, grid_spacing_option, machine_option, origin_option
+from contourfeed.errors import ConfigurationError
 
 
 class _Steps:
@@ -59,11 +58,7 @@ def command(program: str, machine_name: str, origin: str | None, grid_spacing: f
     from contourfeed.grid import DEFAULT_SPACING
     from contourfeed.outputs import check_writable, write_text
 
-    source = Path(program)
-    if not source.is_file():
-        raise ConfigurationError(f"PROGRAM {program!r}: no such file")
-    if source.stat().st_size == 0:
-        raise NCError("empty program (no blocks, no program end)", location=SourceLocation(program, 1, 1))
+    program_file(program)
     if report_path is not None:
         check_writable(report_path, force=force, inputs=(program,))
     if not (0 < period < float("inf")):

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import click
 
-from contourfeed.cli.options import grid_spacing_option, machine_option, origin_option
-from contourfeed.errors import ConfigurationError, NCError, SourceLocation
+from contourfeed.cli.options import program_file, grid_spacing_option, machine_option, origin_option
+from contourfeed.errors import ConfigurationError
 
 
 def _origin(text: str | None) -> tuple[float, float, float] | None:
@@ -98,11 +98,7 @@ def command(program: str, machine_name: str, origin: str | None, corner_feed: fl
     from contourfeed.optimize import optimize_program
     from contourfeed.outputs import check_writable, write_text
 
-    source = Path(program)
-    if not source.is_file():
-        raise ConfigurationError(f"PROGRAM {program!r}: no such file")
-    if source.stat().st_size == 0:
-        raise NCError("empty program (no blocks, no program end)", location=SourceLocation(program, 1, 1))
+    program_file(program)
     if report_path is not None:
         check_writable(report_path, force=force, inputs=(program,))
     if output_path is not None:

@@ -2,7 +2,21 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import click
+
+from contourfeed.errors import ConfigurationError, NCError, SourceLocation
+
+
+def program_file(program: str) -> Path:
+    """The PROGRAM argument as a path: an existing, non-empty file, else the error that says so."""
+    path = Path(program)
+    if not path.is_file():
+        raise ConfigurationError(f"PROGRAM {program!r}: no such file")
+    if path.stat().st_size == 0:
+        raise NCError("empty program (no blocks, no program end)", location=SourceLocation(program, 1, 1))
+    return path
 
 #: ``--machine``: a built-in machine or a definition file, passed as ``machine_name``.
 machine_option = click.option(

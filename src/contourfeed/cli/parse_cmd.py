@@ -3,22 +3,17 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import click
 
-from contourfeed.errors import ConfigurationError, NCError, SourceLocation
+from contourfeed.cli.options import program_file
 
 
 def _load(program: str, frontend: str):  # noqa: ANN202 - returns a Program
     from contourfeed.nc import interpret_file
     from contourfeed.nc.rs274_frontend import interpret_rs274
 
-    path = Path(program)
-    if not path.is_file():
-        raise ConfigurationError(f"PROGRAM {program!r}: no such file")
-    if path.stat().st_size == 0:
-        raise NCError("empty program (no blocks, no program end)", location=SourceLocation(program, 1, 1))
+    path = program_file(program)
     if frontend == "rs274":
         return interpret_rs274(path, filename=program)
     return interpret_file(path, filename=program)

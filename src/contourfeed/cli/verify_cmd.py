@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import click
 
-from contourfeed.cli.options import machine_option, origin_option
+from contourfeed.cli.options import program_file, machine_option, origin_option
 from contourfeed.errors import ConfigurationError
 
 
@@ -35,8 +34,7 @@ def command(ctx: click.Context, program: str, machine_name: str, origin: str | N
     from contourfeed.cli.optimize_cmd import _origin
     from contourfeed.verify import TOLERANCE, verify_program
 
-    if not Path(program).is_file():
-        raise ConfigurationError(f"PROGRAM {program!r}: no such file")
+    program_file(program)
     if not (period > 0 and period < float("inf")):
         raise ConfigurationError(f"--period {period!r}: must be positive (ms)")
     result = verify_program(program, machine_name, origin=_origin(origin), period=period * 1e-3)
