@@ -30,10 +30,10 @@ sys.path.insert(0, str(REPO / "tests" / "fit"))
 import clarabel  # noqa: E402
 from fit_reference import acceleration_problem  # noqa: E402
 
-import contourfeed.fit as fit_module  # noqa: E402
-from contourfeed.execute import execute  # noqa: E402
-from contourfeed.feedpoly import PiecewiseFeed  # noqa: E402
-from contourfeed.qp import solve_qp  # noqa: E402
+import contourfeed.output.fit as fit_module  # noqa: E402
+from contourfeed.execution.interpolator import execute  # noqa: E402
+from contourfeed.execution.feedpoly import PiecewiseFeed  # noqa: E402
+from contourfeed.output.qp import solve_qp  # noqa: E402
 
 
 def record_qps(problem) -> list[tuple[np.ndarray, ...]]:

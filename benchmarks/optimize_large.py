@@ -62,7 +62,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
 
     from contourfeed.nc import interpret
-    from contourfeed.optimize import optimize_program
+    from contourfeed.planning.optimize import optimize_program
 
     text = surfacing_program(args.blocks, args.step, tolerance_mm=args.tolerance)
     with tempfile.TemporaryDirectory() as folder:

@@ -1,6 +1,6 @@
 """Benchmark: path dynamics of the Hexaglide, us per grid point, against toppra-style callbacks.
 
-Ours: ``contourfeed.dynamics.path_dynamics`` (compiled fused kernel for the Hexaglide), and the
+Ours: ``contourfeed.dynamics.reduction.path_dynamics`` (compiled fused kernel for the Hexaglide), and the
 generic numpy route (three stacked inverse-dynamics evaluations) for reference. Peer: toppra's
 own ``SecondOrderConstraint.compute_constraint_params``, which calls the inverse dynamics once
 per grid point and term through a Python callback. Two callbacks into the same model: a
@@ -26,7 +26,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
 import contourfeed  # noqa: E402
-from contourfeed import dynamics  # noqa: E402
+from contourfeed.dynamics import reduction as dynamics  # noqa: E402
 
 
 class Loop:

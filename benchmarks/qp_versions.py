@@ -1,7 +1,7 @@
 """Benchmark two versions of the feed fit's QP on the same recorded problems, interleaved.
 
 The per-part QPs of ``benchmarks/fit_execute.py`` (synthetic acceleration-bounded optima, seed 4)
-are solved from scratch by the working tree's ``contourfeed.qp.solve_qp`` and by the one in a
+are solved from scratch by the working tree's ``contourfeed.output.qp.solve_qp`` and by the one in a
 baseline file, alternately, best of ``--repeats`` runs each, so that the load of a shared
 machine hits both alike. Reported: ms per QP, ratio, status agreement, largest difference of
 the solutions, iterations.
@@ -28,7 +28,7 @@ sys.path.insert(0, str(REPO / "benchmarks"))
 from fit_execute import record_qps  # noqa: E402
 from fit_reference import acceleration_problem  # noqa: E402
 
-import contourfeed.qp as current  # noqa: E402
+import contourfeed.output.qp as current  # noqa: E402
 
 
 def load_baseline(path: str):

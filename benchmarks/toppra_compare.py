@@ -34,7 +34,7 @@ import toppra.algorithm
 import toppra.constraint as tc
 from toppra.constraint import DiscretizationType
 
-from contourfeed.dynamics import path_dynamics
+from contourfeed.dynamics.reduction import path_dynamics
 from contourfeed.machines.definition import load_machine
 from contourfeed.topp import (
     ConstraintRows,

@@ -1,7 +1,7 @@
 """Optimise every LinuxCNC example program on a machine (issue 5, acceptance 2).
 
 Each program the built-in front end accepts is placed in the machine's working volume by
-:func:`contourfeed.placement.fit_program` (bounding-box centre to the working-volume centre,
+:func:`contourfeed.planning.placement.fit_program` (bounding-box centre to the working-volume centre,
 scaled uniformly to fit if larger) and optimised; the outcome is one of
 
 - ``optimised``: an optimal feed was found;
@@ -27,8 +27,8 @@ from contourfeed.errors import ContourfeedError, NCError, ResourceLimitError
 from contourfeed.machines import load_machine
 from contourfeed.nc import interpret_file
 from contourfeed.nc.rs274_frontend import interpret_rs274
-from contourfeed.optimize import optimize_program
-from contourfeed.placement import fit_program
+from contourfeed.planning.optimize import optimize_program
+from contourfeed.planning.placement import fit_program
 
 FOLDER = Path("/usr/share/linuxcnc/ncfiles")
 

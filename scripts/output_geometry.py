@@ -25,7 +25,7 @@ FRACTIONS = np.linspace(0.0, 1.0, 9)
 
 
 def _scaled(program: Program, factor: float) -> Program:
-    from contourfeed.placement import _scaled as scale_motion
+    from contourfeed.planning.placement import _scaled as scale_motion
 
     if factor == 1.0:
         return program

@@ -2,7 +2,7 @@
 
 Programs the built-in interpreter declines (cutter compensation, probing, splines) are read with
 LinuxCNC's ``rs274`` front end. Each program is placed in the Hexaglide's working volume by
-:func:`contourfeed.placement.fit_program` (bounding-box centre to the volume centre, uniform
+:func:`contourfeed.planning.placement.fit_program` (bounding-box centre to the volume centre, uniform
 scale-down to fit), optimised, fitted, written as an annotated program, verified by simulated
 execution at 1 ms and run through LinuxCNC's ``rs274`` (geometry compared with
 :func:`output_geometry.compare`). Prints one line per program; ``--markdown`` a table.
@@ -23,13 +23,13 @@ sys.path.insert(0, str(REPO / "scripts"))
 
 from output_geometry import output_deviation  # noqa: E402
 
-from contourfeed.emit import optimize_and_emit  # noqa: E402
+from contourfeed.output.emit import optimize_and_emit  # noqa: E402
 from contourfeed.machines import load_machine  # noqa: E402
 from contourfeed.nc import interpret_file  # noqa: E402
 from contourfeed.errors import NCError  # noqa: E402
 from contourfeed.nc.interpreter import RS274_DEFAULT_TOOLS_MM  # noqa: E402
 from contourfeed.nc.rs274_frontend import interpret_rs274  # noqa: E402
-from contourfeed.placement import fit_program  # noqa: E402
+from contourfeed.planning.placement import fit_program  # noqa: E402
 
 FOLDER = Path("/usr/share/linuxcnc/ncfiles")
 

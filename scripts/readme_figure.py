@@ -13,8 +13,8 @@ sys.path.insert(0, str(REPO / "src"))
 
 from contourfeed.comparison import compare_program  # noqa: E402
 from contourfeed.comparison.figure_data import comparison_plot_data  # noqa: E402
-from contourfeed.demo import MACHINE, ORIGIN  # noqa: E402
-from contourfeed.plots import plot_comparison  # noqa: E402
+from contourfeed.report.demo import MACHINE, ORIGIN  # noqa: E402
+from contourfeed.report.plots import plot_comparison  # noqa: E402
 
 
 def main() -> None:

@@ -7,9 +7,9 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-import contourfeed.dynamics as dynamics
+import contourfeed.dynamics.reduction as dynamics
 from contourfeed import load_machine
-from contourfeed.dynamics import SampleContext, path_dynamics
+from contourfeed.dynamics.reduction import SampleContext, path_dynamics
 from contourfeed.errors import ConfigurationError, KinematicsError
 from contourfeed.machines.base import Friction
 from contourfeed.machines import builtin_names

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from contourfeed.errors import OutputError
-from contourfeed.outputs import atomic_open, check_writable, write_text
+from contourfeed.files import atomic_open, check_writable, write_text
 
 
 def test_write_creates_file_with_content(tmp_path: Path) -> None:

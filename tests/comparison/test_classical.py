@@ -7,9 +7,9 @@ import pytest
 
 from contourfeed.comparison.classical import block_limits, classical_profile
 from contourfeed.conventional import ToolLimits
-from contourfeed.corners_policy import CornerPolicy, corner_bounds
+from contourfeed.planning.corner_policy import CornerPolicy, corner_bounds
 from contourfeed.nc import interpret
-from contourfeed.program_path import build_program_path
+from contourfeed.planning.program_path import build_program_path
 
 NAN6 = np.full(6, np.nan)
 

@@ -143,6 +143,6 @@ def test_demo_refuses_a_used_folder_without_force(demo) -> None:  # noqa: ANN001
 
 
 def test_packaged_program_is_the_example() -> None:
-    from contourfeed.demo import paper_program_text
+    from contourfeed.report.demo import paper_program_text
 
     assert paper_program_text() == (REPO / "examples" / "paper_path.ngc").read_text()

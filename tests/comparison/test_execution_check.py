@@ -7,10 +7,10 @@ import pytest
 
 from contourfeed.comparison.classical import classical_profile
 from contourfeed.conventional import ToolLimits
-from contourfeed.corners_policy import CornerPolicy, corner_bounds
-from contourfeed.execution_check import check_execution, feed_from_profile
+from contourfeed.planning.corner_policy import CornerPolicy, corner_bounds
+from contourfeed.execution.check import check_execution, feed_from_profile
 from contourfeed.nc import interpret
-from contourfeed.program_path import build_program_path
+from contourfeed.planning.program_path import build_program_path
 from tests.pipeline.helpers import frictionless_cartesian
 
 NAN6 = np.full(6, np.nan)

@@ -7,7 +7,7 @@ import re
 import subprocess
 import sys
 
-from contourfeed.report_html import Section, Table, render
+from contourfeed.report.html import Section, Table, render
 from tests.conftest import REPO
 
 

@@ -8,8 +8,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from contourfeed.errors import NCError
-from contourfeed.feedpoly import PiecewiseFeed
-from contourfeed.nc.cfpoly import (
+from contourfeed.execution.feedpoly import PiecewiseFeed
+from contourfeed.execution.cfpoly import (
     blocks_to_feed,
     feed_scale,
     find_cfpoly,

@@ -7,9 +7,9 @@ import pytest
 from fit_reference import acceleration_problem, force_problem
 
 from contourfeed.errors import FeedProfileError
-from contourfeed.execute import execute
-from contourfeed.feedpoly import PiecewiseFeed
-from contourfeed.fit import fit_feed
+from contourfeed.execution.interpolator import execute
+from contourfeed.execution.feedpoly import PiecewiseFeed
+from contourfeed.output.fit import fit_feed
 
 ACCEL = 2.0
 
@@ -117,7 +117,7 @@ def test_fourth_order_convergence() -> None:
 
 def test_round_trip_through_cfpoly_text() -> None:
     """fit -> CFPOLY comments in mm/min -> parsed -> executed: the duration is the fit's."""
-    from contourfeed.nc.cfpoly import blocks_to_feed, find_cfpoly, format_cfpoly, to_program_units
+    from contourfeed.execution.cfpoly import blocks_to_feed, find_cfpoly, format_cfpoly, to_program_units
 
     problem = acceleration_problem(11, n=200)
     fit = fit_feed(problem.s, problem.v, problem.check, boundary=problem.boundary)

@@ -7,7 +7,7 @@ import pytest
 from scipy.integrate import quad
 
 from contourfeed.errors import FeedProfileError
-from contourfeed.feedpoly import PiecewiseFeed, polyval_sigma, restrict
+from contourfeed.execution.feedpoly import PiecewiseFeed, polyval_sigma, restrict
 
 
 def test_durations_closed_forms() -> None:

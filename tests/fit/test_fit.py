@@ -9,8 +9,8 @@ from fit_reference import Problem, acceleration_problem, dense_sample, force_pro
 from scipy.integrate import quad
 
 from contourfeed.errors import FeedProfileError
-from contourfeed.feedpoly import polyval_sigma
-from contourfeed.fit import FeedFit, FitOptions, fit_feed
+from contourfeed.execution.feedpoly import polyval_sigma
+from contourfeed.output.fit import FeedFit, FitOptions, fit_feed
 
 UTIL_TOL = FitOptions().util_tol
 
@@ -205,8 +205,8 @@ def test_checker_errors_are_reported() -> None:
 def test_a_qp_that_fails_splits_the_part(status: str, monkeypatch: pytest.MonkeyPatch) -> None:
     """Where the QP returns no solution the part is split, down to single intervals (the linear
     interpolation of the optimum, which needs no QP): still safe and continuous, never an error."""
-    import contourfeed.fit as fit_module
-    from contourfeed.qp import DualActiveSetQP, QPResult
+    import contourfeed.output.fit as fit_module
+    from contourfeed.output.qp import DualActiveSetQP, QPResult
 
     class Failing(DualActiveSetQP):
         def solve(self) -> QPResult:

@@ -6,7 +6,7 @@ import cvxpy as cp
 import numpy as np
 import pytest
 
-from contourfeed.qp import solve_qp
+from contourfeed.output.qp import solve_qp
 
 
 def random_problem(rng: np.random.Generator, n: int, m: int, feasible: bool = True):

@@ -14,7 +14,7 @@ import cvxpy as cp
 import numpy as np
 import pytest
 
-from contourfeed.qp import DualActiveSetQP, solve_qp
+from contourfeed.output.qp import DualActiveSetQP, solve_qp
 from tests.conftest import REPO
 
 #: normalised row violation allowed for our solution (the solver's own tolerance is 1e-12)

@@ -8,7 +8,7 @@ import pytest
 
 from contourfeed.errors import NCError, ResourceLimitError
 from contourfeed.nc import interpret
-from contourfeed.nc.interpreter import new_motion
+from contourfeed.nc.fast_path import new_motion
 from contourfeed.nc.program import Motion, PathControl
 
 

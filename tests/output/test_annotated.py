@@ -33,8 +33,8 @@ def _cli(*args: str) -> subprocess.CompletedProcess[str]:
 
 @pytest.fixture(scope="module")
 def paper(tmp_path_factory: pytest.TempPathFactory):  # noqa: ANN201
-    from contourfeed.emit import emit_program
-    from contourfeed.optimize import optimize_program
+    from contourfeed.output.emit import emit_program
+    from contourfeed.planning.optimize import optimize_program
 
     folder = tmp_path_factory.mktemp("paper")
     result = optimize_program(PAPER).raise_for_status()
@@ -112,7 +112,7 @@ def test_round_trip_through_the_cli(tmp_path: Path) -> None:
 
 def test_a_faster_polynomial_fails_and_is_named(paper, tmp_path: Path) -> None:  # noqa: ANN001
     """One block's feed 5 % faster (P scaled by 1.05^2) at the place where a limit binds."""
-    from contourfeed.nc.cfpoly import format_cfpoly, parse_cfpoly_line
+    from contourfeed.execution.cfpoly import format_cfpoly, parse_cfpoly_line
 
     _, emitted, out = paper
     v = emitted.verification

@@ -29,8 +29,8 @@ RECORDED_COEFFICIENTS = [
 
 
 def test_recorded_short_parts_before_a_stop() -> None:
-    from contourfeed.execute import execute
-    from contourfeed.feedpoly import PiecewiseFeed
+    from contourfeed.execution.interpolator import execute
+    from contourfeed.execution.feedpoly import PiecewiseFeed
 
     # the first part's length shifts the phase of the servo steps against the short parts
     for shift in np.linspace(0.0, 0.0127e-3, 101):
@@ -47,8 +47,8 @@ def test_recorded_short_parts_before_a_stop() -> None:
 
 @pytest.mark.parametrize("short", [1.5e-6, 1e-7, 4e-6])
 def test_short_part_into_a_stop(short: float) -> None:
-    from contourfeed.execute import execute
-    from contourfeed.feedpoly import PiecewiseFeed
+    from contourfeed.execution.interpolator import execute
+    from contourfeed.execution.feedpoly import PiecewiseFeed
 
     v0 = 0.0127**2  # 30 in/min, squared, (m/s)^2
     lengths = np.array([1.2345e-3, short, 2e-3])

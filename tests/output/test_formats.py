@@ -16,14 +16,14 @@ PAPER = REPO / "examples" / "paper_path.ngc"
 
 @pytest.fixture(scope="module")
 def result():  # noqa: ANN201
-    from contourfeed.optimize import optimize_program
+    from contourfeed.planning.optimize import optimize_program
 
     return optimize_program(PAPER).raise_for_status()
 
 
 def test_segments_constant_feed_within_ten_percent(result, tmp_path: Path, rs274: str) -> None:  # noqa: ANN001
-    from contourfeed.emit import emit_program
-    from contourfeed.feedpoly import polyval_sigma
+    from contourfeed.output.emit import emit_program
+    from contourfeed.execution.feedpoly import polyval_sigma
     from contourfeed.nc.rs274_frontend import interpret_rs274
 
     out = tmp_path / "seg.ngc"
@@ -41,7 +41,7 @@ def test_segments_constant_feed_within_ten_percent(result, tmp_path: Path, rs274
     assert [m.line for m in motions] == written
     assert all(re.search(r"\bF[0-9.]+", lines[m.line - 1]) for m in feeds)
     # the same rule on the writer's own cut, with the fitted feed sampled independently
-    from contourfeed.nc.writer import constant_feed_blocks
+    from contourfeed.output.writer import constant_feed_blocks
 
     position = 0.0
     for part in fit.parts:
@@ -60,7 +60,7 @@ def test_segments_constant_feed_within_ten_percent(result, tmp_path: Path, rs274
 
 
 def test_setpoints_csv_and_npz(result, tmp_path: Path) -> None:  # noqa: ANN001
-    from contourfeed.emit import emit_program
+    from contourfeed.output.emit import emit_program
 
     out = tmp_path / "sp.csv"
     emitted = emit_program(result, out, fmt="setpoints", period=1e-3)
@@ -85,7 +85,7 @@ def test_setpoints_csv_and_npz(result, tmp_path: Path) -> None:  # noqa: ANN001
 
 
 def test_no_overwrite_and_input_never_written(result, tmp_path: Path) -> None:  # noqa: ANN001
-    from contourfeed.emit import emit_program
+    from contourfeed.output.emit import emit_program
     from contourfeed.errors import OutputError
 
     out = tmp_path / "o.ngc"
@@ -103,8 +103,8 @@ def test_no_overwrite_and_input_never_written(result, tmp_path: Path) -> None:  
 
 def test_failed_verification_is_not_written_unless_forced(result, tmp_path: Path,  # noqa: ANN001
                                                           monkeypatch: pytest.MonkeyPatch) -> None:
-    import contourfeed.verify as verify
-    from contourfeed.emit import emit_program
+    import contourfeed.execution.verify as verify
+    from contourfeed.output.emit import emit_program
     from contourfeed.errors import OutputError
 
     monkeypatch.setattr(verify, "TOLERANCE", 0.9)  # the optimum uses its limits fully: fails

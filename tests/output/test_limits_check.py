@@ -17,8 +17,8 @@ from tests.conftest import REPO
 
 @pytest.fixture(scope="module")
 def feed():  # noqa: ANN201
-    from contourfeed.optimize import optimize_program
-    from contourfeed.program_fit import fit_program_feed
+    from contourfeed.planning.optimize import optimize_program
+    from contourfeed.output.program_fit import fit_program_feed
 
     return fit_program_feed(optimize_program(REPO / "examples" / "paper_path.ngc").raise_for_status())
 
@@ -36,8 +36,8 @@ def _row_utilisation(rows, v: np.ndarray, u: np.ndarray, end: int) -> np.ndarray
 
 @pytest.mark.parametrize("seed", [0, 1])
 def test_checker_equals_the_rows_at_grid_points(feed, seed: int) -> None:  # noqa: ANN001
-    from contourfeed.interval_dynamics import interval_terms
-    from contourfeed.program_rows import program_rows
+    from contourfeed.dynamics.intervals import interval_terms
+    from contourfeed.planning.rows import program_rows
 
     result = feed.result
     grid, path = result.grid, result.path

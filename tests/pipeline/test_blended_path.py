@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from contourfeed.nc import interpret
-from contourfeed.optimize import optimize_program
+from contourfeed.planning.optimize import optimize_program
 
 from .helpers import frictionless_cartesian
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from contourfeed.grid import build_grid, insert_reversals
-from contourfeed.interval_dynamics import evaluate_points, interval_terms
+from contourfeed.path.grid import build_grid, insert_reversals
+from contourfeed.dynamics.intervals import evaluate_points, interval_terms
 from contourfeed.machines import load_machine
 from contourfeed.nc import interpret
 from contourfeed.path import build_path

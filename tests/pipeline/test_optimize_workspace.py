@@ -11,7 +11,7 @@ import pytest
 
 from contourfeed.errors import KinematicsError
 from contourfeed.nc import interpret
-from contourfeed.optimize import optimize_program
+from contourfeed.planning.optimize import optimize_program
 from tests.conftest import REPO
 
 PROGRAM = "G21 G90 G64\nG0 X0 Y0 Z0\nG1 X100 F3000\nG1 X2000 Y0\nM2\n"

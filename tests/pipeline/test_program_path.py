@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from contourfeed import program_path
-from contourfeed.corners_policy import CornerPolicy
+from contourfeed.planning import program_path
+from contourfeed.planning.corner_policy import CornerPolicy
 from contourfeed.nc import interpret
 
 

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import contourfeed.emit
+import contourfeed.output.emit
 from contourfeed.cli import main
 
 PROGRAM = "G21 G90 G64 P0.01 F3000\nG1 X20 Y0\nG1 X20 Y20\nG1 X0 Y20\nM2\n"
@@ -26,7 +26,7 @@ PROGRAM = "G21 G90 G64 P0.01 F3000\nG1 X20 Y0\nG1 X20 Y20\nG1 X0 Y20\nM2\n"
 def test_optimize_survives_ulp_changes_of_the_fit_inputs(
     seed: int, tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch,
 ) -> None:
-    real = contourfeed.emit.fit_program_feed
+    real = contourfeed.output.emit.fit_program_feed
 
     def perturbed(result, options=None):  # noqa: ANN001, ANN202
         sd = result.profile.sd
@@ -34,7 +34,7 @@ def test_optimize_survives_ulp_changes_of_the_fit_inputs(
         moved = sd * (1.0 + np.finfo(float).eps * ulps)
         return real(dataclasses.replace(result, profile=dataclasses.replace(result.profile, sd=moved)), options)
 
-    monkeypatch.setattr(contourfeed.emit, "fit_program_feed", perturbed)
+    monkeypatch.setattr(contourfeed.output.emit, "fit_program_feed", perturbed)
     program = tmp_path / "part.ngc"
     program.write_text(PROGRAM)
     out = tmp_path / "out.ngc"

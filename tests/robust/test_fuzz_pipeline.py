@@ -78,7 +78,7 @@ offsets = st.sampled_from([(0.0, 0.0, 0.0), (0.05, -0.05, 0.02), (0.3, 0.0, 0.0)
 
 def check_optimize(text: str, machine, offset: tuple[float, float, float], kwargs: dict) -> str:  # noqa: ANN001
     """Optimise; "optimal", "infeasible" or the error class; AssertionError on a defect."""
-    from contourfeed.optimize import optimize_program
+    from contourfeed.planning.optimize import optimize_program
 
     try:
         program = interpret(text, filename="fuzz.ngc", max_loop_iterations=FUZZ_LOOP_BOUND)

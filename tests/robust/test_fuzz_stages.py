@@ -97,7 +97,7 @@ def test_dynamics_at_random_poses(machines: dict[str, object]) -> None:
 
 def check_dynamics(machine, n: int, spread: float, dx0: list[float], ddx0: list[float], seed: int) -> str:  # noqa: ANN001
     """Path dynamics at random poses around home; "ok" or the error class."""
-    from contourfeed.dynamics import SampleContext, path_dynamics
+    from contourfeed.dynamics.reduction import SampleContext, path_dynamics
 
     rng = np.random.default_rng(seed)
     # poses around home, up to `spread` times the working volume's size away (many unreachable)
@@ -365,7 +365,7 @@ def test_fit_on_random_profiles(profile, with_check: bool) -> None:  # noqa: ANN
 
 def check_fit(profile, with_check: bool) -> str:  # noqa: ANN001
     """Fit; "ok" or the error class; AssertionError on a defect."""
-    from contourfeed.fit import fit_feed
+    from contourfeed.output.fit import fit_feed
 
     s, v, blocks = profile
     v_max = float(v.max())

@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 
 from contourfeed import load_machine
-from contourfeed.dynamics import path_dynamics
+from contourfeed.dynamics.reduction import path_dynamics
 from contourfeed.errors import ConfigurationError, ContourfeedError, FeedProfileError, MachineDefinitionError
-from contourfeed.execute import execute
-from contourfeed.feedpoly import PiecewiseFeed
-from contourfeed.fit import fit_feed
+from contourfeed.execution.interpolator import execute
+from contourfeed.execution.feedpoly import PiecewiseFeed
+from contourfeed.output.fit import fit_feed
 from contourfeed.topp import BoundaryConditions, solve, tool_feed_rows
 from tests.robust.checks import check_error
 

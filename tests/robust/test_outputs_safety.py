@@ -1,7 +1,7 @@
 """Outputs across the command line: the input is never modified, nothing is overwritten without
 --force, an output that fails verification is written only with --force (and says so), writes
 are atomic (no partial or temporary file is ever left), and every write goes through
-contourfeed.outputs."""
+contourfeed.files."""
 
 from __future__ import annotations
 
@@ -13,8 +13,8 @@ from pathlib import Path
 
 import pytest
 
-import contourfeed.emit
-import contourfeed.outputs
+import contourfeed.output.emit
+import contourfeed.files
 from contourfeed.cli import main
 from tests.conftest import REPO
 
@@ -76,7 +76,7 @@ def test_nothing_is_overwritten_without_force(program: Path, tmp_path: Path, cap
 @pytest.fixture
 def failing_verification(monkeypatch: pytest.MonkeyPatch) -> None:
     """The real verification, with the force peak raised to 5 % over its limit."""
-    real = contourfeed.emit.verify_program
+    real = contourfeed.output.emit.verify_program
 
     def failing(*args: object, **kwargs: object):  # noqa: ANN202
         verification = real(*args, **kwargs)
@@ -84,7 +84,7 @@ def failing_verification(monkeypatch: pytest.MonkeyPatch) -> None:
         peaks["actuator_force"] = dataclasses.replace(peaks["actuator_force"], value=1.05)
         return dataclasses.replace(verification, peaks=peaks)
 
-    monkeypatch.setattr(contourfeed.emit, "verify_program", failing)
+    monkeypatch.setattr(contourfeed.output.emit, "verify_program", failing)
 
 
 @pytest.mark.usefixtures("failing_verification")
@@ -110,7 +110,7 @@ def test_a_write_that_fails_leaves_nothing_and_is_an_anticipated_error(
     def full_disk(source: str, target: object) -> None:
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
 
-    monkeypatch.setattr(contourfeed.outputs.os, "replace", full_disk)
+    monkeypatch.setattr(contourfeed.files.os, "replace", full_disk)
     files = listing(tmp_path)
     out = tmp_path / "out.ngc"
     assert optimize(str(program), "-o", str(out)) == 2
@@ -124,12 +124,12 @@ def test_an_unwritable_folder_is_an_anticipated_error(
     def read_only(*args: object, **kwargs: object) -> None:
         raise PermissionError(errno.EACCES, os.strerror(errno.EACCES))
 
-    monkeypatch.setattr(contourfeed.outputs.tempfile, "mkstemp", read_only)
+    monkeypatch.setattr(contourfeed.files.tempfile, "mkstemp", read_only)
     assert optimize(str(program), "--report", str(tmp_path / "r.json")) == 2
     assert capsys.readouterr().err == f"error: {tmp_path / 'r.json'}: cannot write: Permission denied\n"
 
 
-#: Writing calls that bypass contourfeed.outputs (a partial file on a crash, no --force check).
+#: Writing calls that bypass contourfeed.files (a partial file on a crash, no --force check).
 DIRECT_WRITE = re.compile(r"""(?<!\w)open\([^)]*["'](?:w|a|x)b?\+?["']|\.write_text\(|\.write_bytes\(|"""
                           r"""savefig\((?!stream|buffer)|np\.save(?:z|z_compressed|txt)?\(\s*(?!stream|buffer)""")
 #: (file, reason) of the writes that are allowed: the helpers themselves, a private temporary folder.

@@ -7,7 +7,7 @@ import pytest
 
 from contourfeed.errors import ResourceLimitError
 from contourfeed.nc import interpret
-from contourfeed.optimize import MAX_GRID_POINTS, optimize_program
+from contourfeed.planning.optimize import MAX_GRID_POINTS, optimize_program
 
 
 def test_reversal_inside_a_refined_micrometre_interval() -> None:

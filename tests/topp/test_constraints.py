@@ -93,7 +93,9 @@ def test_active_rows_and_plot() -> None:
     assert r.active[0] in rows.names + ("sd_start",)
     named = [name for name in r.active if name]
     assert len(named) >= 0.9 * s.size  # an optimal profile is limited nearly everywhere
-    ax = r.plot()
+    from contourfeed.report.profile_plot import plot_profile
+
+    ax = plot_profile(r)
     line = [ln for ln in ax.get_lines() if ln.get_label() == "optimal feed"][0]
     np.testing.assert_allclose(line.get_ydata(), r.sd)
     import matplotlib.pyplot as plt

@@ -7,6 +7,8 @@ import numpy as np
 import pytest
 
 from contourfeed.topp import kernels
+from contourfeed.topp.kernels.passes import _forward_value
+from contourfeed.topp.kernels.stage import _relax
 from contourfeed.topp.halfplanes import rows_tuple
 
 from .problems import random_problem
@@ -22,9 +24,9 @@ def _full_passes(rows_t, layout, delta, cap, relax):
     for k in range(delta.size):
         sq = kernels.fill_stage(rows_t, layout, delta, k, al, be, cs, ga)
         if relax and not sq:
-            kernels._relax(al, be, cs, ga)
+            _relax(al, be, cs, ga)
         lo, hi = kernels.forward_range(al, be, cs, ga, layout[2], v[k], klo[k + 1], khi[k + 1])
-        v[k + 1] = kernels._forward_value(lo, hi, klo[k + 1], khi[k + 1])
+        v[k + 1] = _forward_value(lo, hi, klo[k + 1], khi[k + 1])
     return klo, khi, stage, flags, v
 
 

@@ -18,11 +18,11 @@ from pathlib import Path
 import numpy as np
 
 from contourfeed.analysis.scan import AXIS_LETTERS, plane_axes, scannable
-from contourfeed.dynamics import JACOBIAN_CONDITION_LIMIT
+from contourfeed.dynamics.reduction import JACOBIAN_CONDITION_LIMIT
 from contourfeed.errors import ConfigurationError
 from contourfeed.machines.base import BoolArray, FloatArray, Machine
 from contourfeed.machines.capability import max_acceleration_from_standstill
-from contourfeed.outputs import atomic_open
+from contourfeed.files import atomic_open
 
 #: Default grid points per in-plane axis.
 RESOLUTION = 181

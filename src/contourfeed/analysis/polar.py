@@ -25,10 +25,10 @@ import numpy as np
 
 from contourfeed.analysis.scan import AXIS_LETTERS, plane_axes, scannable
 from contourfeed.conventional.limits import ToolLimits
-from contourfeed.dynamics import JACOBIAN_CONDITION_LIMIT
+from contourfeed.dynamics.reduction import JACOBIAN_CONDITION_LIMIT
 from contourfeed.errors import ConfigurationError, KinematicsError
 from contourfeed.machines.base import FloatArray, Machine, format_pose
-from contourfeed.outputs import atomic_open
+from contourfeed.files import atomic_open
 
 #: Default number of directions over the full circle.
 ANGLES = 720

@@ -6,7 +6,7 @@ import re
 
 import numpy as np
 
-from contourfeed.dynamics import JACOBIAN_CONDITION_LIMIT
+from contourfeed.dynamics.reduction import JACOBIAN_CONDITION_LIMIT
 from contourfeed.errors import ConfigurationError
 from contourfeed.machines.base import BoolArray, FloatArray, Machine
 from contourfeed.machines.linalg import condition_number

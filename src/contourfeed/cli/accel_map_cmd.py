@@ -11,7 +11,7 @@ from contourfeed.analysis.scan import AXIS_LETTERS, parse_direction, plane_axes
 from contourfeed.cli.options import machine_option
 from contourfeed.errors import ConfigurationError, OutputError
 from contourfeed.machines.definition import load_machine
-from contourfeed.outputs import check_writable
+from contourfeed.files import check_writable
 
 
 def _range_mm(text: str | None, option: str) -> tuple[float, float] | None:
@@ -70,7 +70,7 @@ def command(machine_name: str, direction: str, plane: str, at: float | None, u_r
     for target in (out / f"{stem}.csv", out / f"{stem}.png"):  # both or neither
         check_writable(target, force=force)
     csv_path = result.write_csv(out / f"{stem}.csv", force=force)
-    from contourfeed.plots import plot_acceleration_map  # matplotlib only when plotting
+    from contourfeed.report.plots import plot_acceleration_map  # matplotlib only when plotting
 
     png_path = plot_acceleration_map(result, out / f"{stem}.png", force=force)
     u_name, v_name = result.axis_names

@@ -54,9 +54,9 @@ def command(program: str, machine_name: str, origin: str | None, grid_spacing: f
     largest force and speed utilisation); a method that exceeds a limit is marked EXCEEDS.
     """
     from contourfeed.comparison import compare_program
-    from contourfeed.comparison.report import is_html, write_comparison_html
-    from contourfeed.grid import DEFAULT_SPACING
-    from contourfeed.outputs import check_writable, write_text
+    from contourfeed.report.comparison import is_html, write_comparison_html
+    from contourfeed.path.grid import DEFAULT_SPACING
+    from contourfeed.files import check_writable, write_text
 
     program_file(program)
     if report_path is not None:

@@ -21,7 +21,7 @@ def command(out: Path, force: bool) -> None:
     report.json, report.html (self-contained), the polar feed, the acceleration map, the feed
     plot and the comparison plot (PNG with their CSV data), and prints the comparison table.
     """
-    from contourfeed.demo import run_demo
+    from contourfeed.report.demo import run_demo
 
     def tick(step: str) -> None:
         if sys.stderr.isatty():

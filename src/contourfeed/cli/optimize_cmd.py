@@ -34,7 +34,7 @@ class _StageBar:
         if enabled:
             from tqdm import tqdm
 
-            from contourfeed.optimize import STAGES
+            from contourfeed.planning.optimize import STAGES
 
             self.bar = tqdm(total=len(STAGES), desc="optimize", unit="stage", file=sys.stderr, leave=False)
         self.started = False
@@ -94,15 +94,15 @@ def command(program: str, machine_name: str, origin: str | None, corner_feed: fl
     fast as the machine allows and stop at their ends; dwells, tool changes, spindle commands
     and the program end stop the motion. Prints the cycle time; --report writes the details.
     """
-    from contourfeed.grid import DEFAULT_SPACING
-    from contourfeed.optimize import optimize_program
-    from contourfeed.outputs import check_writable, write_text
+    from contourfeed.path.grid import DEFAULT_SPACING
+    from contourfeed.planning.optimize import optimize_program
+    from contourfeed.files import check_writable, write_text
 
     program_file(program)
     if report_path is not None:
         check_writable(report_path, force=force, inputs=(program,))
     if output_path is not None:
-        from contourfeed.emit import setpoints_paths
+        from contourfeed.output.emit import setpoints_paths
 
         targets = setpoints_paths(output_path) if output_format == "setpoints" else (output_path,)
         for target in targets:
@@ -129,7 +129,7 @@ def command(program: str, machine_name: str, origin: str | None, corner_feed: fl
         if output_path is None:
             result = optimize_program(program, machine_name, grid_spacing=spacing, **options)
         else:
-            from contourfeed.emit import optimize_and_emit
+            from contourfeed.output.emit import optimize_and_emit
 
             # verifies its output; refines the grid when the output fails verification
             emitted = optimize_and_emit(program, output_path, machine_name, fmt=output_format, force=force,
@@ -142,7 +142,7 @@ def command(program: str, machine_name: str, origin: str | None, corner_feed: fl
     if emitted is not None:
         report.update(emitted.report())
     if report_path is not None and report_path.lower().endswith((".html", ".htm")):
-        from contourfeed.comparison.report import write_optimization_html
+        from contourfeed.report.comparison import write_optimization_html
 
         write_optimization_html(result, report_path, force=force,
                                 verification=None if emitted is None else emitted.report())

@@ -12,7 +12,7 @@ from contourfeed.cli.options import machine_option
 from contourfeed.conventional.limits import tool_limits
 from contourfeed.errors import OutputError
 from contourfeed.machines.definition import load_machine
-from contourfeed.outputs import check_writable
+from contourfeed.files import check_writable
 
 
 @click.command("polar", epilog="\b\nExample: contourfeed polar --machine hexaglide --at 0,0,-1000 --plane yz --out figures")
@@ -50,7 +50,7 @@ def command(machine_name: str, at: str | None, plane: str, angles: int, force: b
     for target in (out / f"polar_{plane}.csv", out / f"polar_{plane}.png"):  # both or neither
         check_writable(target, force=force)
     csv_path = result.write_csv(out / f"polar_{plane}.csv", force=force)
-    from contourfeed.plots import plot_polar  # matplotlib only when plotting
+    from contourfeed.report.plots import plot_polar  # matplotlib only when plotting
 
     png_path = plot_polar(result, out / f"polar_{plane}.png", force=force)
     names = plane.upper()

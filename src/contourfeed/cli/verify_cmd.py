@@ -32,7 +32,7 @@ def command(ctx: click.Context, program: str, machine_name: str, origin: str | N
     without CFPOLY names its line).
     """
     from contourfeed.cli.optimize_cmd import _origin
-    from contourfeed.verify import TOLERANCE, verify_program
+    from contourfeed.execution.verify import TOLERANCE, verify_program
 
     program_file(program)
     if not (period > 0 and period < float("inf")):

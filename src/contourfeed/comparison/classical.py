@@ -36,9 +36,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from contourfeed.conventional import ToolLimits
-from contourfeed.corners_policy import CornerBound
+from contourfeed.planning.corner_policy import CornerBound
 from contourfeed.errors import InfeasibleError, SourceLocation
-from contourfeed.feedpoly import PiecewiseFeed
+from contourfeed.execution.feedpoly import PiecewiseFeed
 from contourfeed.path import Path
 
 FloatArray = NDArray[np.float64]
@@ -179,7 +179,7 @@ def classical_profile(path: Path, limits: ToolLimits, corners: tuple[CornerBound
     limits : ToolLimits
         The conventional tool-space axis limits.
     corners : tuple of CornerBound
-        Where the feed is bounded (stops: 0), from :func:`contourfeed.corners_policy.corner_bounds`.
+        Where the feed is bounded (stops: 0), from :func:`contourfeed.planning.corner_policy.corner_bounds`.
     shape : {"trapezoid", "sin2"}
     source : str, optional
         Program file, for errors.

@@ -1,13 +1,13 @@
 """The comparison of the model-based method with the conventional ones on one program.
 
 Every method runs on the same smoothed path with the same corner and stop policy
-(:mod:`contourfeed.corners_policy`); each method's feed is then executed at the servo period
-against the exact model (:func:`contourfeed.execution_check.check_execution`), so the report
+(:mod:`contourfeed.planning.corner_policy`); each method's feed is then executed at the servo period
+against the exact model (:func:`contourfeed.execution.check.check_execution`), so the report
 shows what each method really demands of the machine:
 
 ``model_based``
     the time-optimal feed under the model's actuator speed and force limits
-    (:func:`contourfeed.optimize.optimize_program`);
+    (:func:`contourfeed.planning.optimize.optimize_program`);
 ``conventional_tool``, ``conventional_actuator``
     the same solver under constant tool-space axis or actuator limits
     (:mod:`contourfeed.comparison.solved`);
@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from contourfeed.block_times import handovers
+from contourfeed.planning.block_times import handovers
 from contourfeed.comparison.classical import ClassicalProfile, classical_profile
 from contourfeed.comparison.solved import (
     conventional_actuator_rows,
@@ -41,16 +41,16 @@ from contourfeed.comparison.solved import (
 )
 from contourfeed.conventional import ActuatorConstantLimits, ToolLimits, actuator_limits, tool_limits
 from contourfeed.errors import InfeasibleError
-from contourfeed.execute import DEFAULT_PERIOD
-from contourfeed.execution_check import ExecutionCheck, check_execution, feed_from_profile
-from contourfeed.feedpoly import PiecewiseFeed, restrict
-from contourfeed.grid import DEFAULT_SPACING
+from contourfeed.execution.interpolator import DEFAULT_PERIOD
+from contourfeed.execution.check import ExecutionCheck, check_execution, feed_from_profile
+from contourfeed.execution.feedpoly import PiecewiseFeed, restrict
+from contourfeed.path.grid import DEFAULT_SPACING
 from contourfeed.nc.program import Motion, Program
-from contourfeed.optimize import OptimizationResult, optimize_program
-from contourfeed.interval_dynamics import interval_terms
+from contourfeed.planning.optimize import OptimizationResult, optimize_program
+from contourfeed.dynamics.intervals import interval_terms
 from contourfeed.machines import load_machine
 from contourfeed.machines.base import Machine
-from contourfeed.program_rows import program_rows
+from contourfeed.planning.rows import program_rows
 from contourfeed.topp import BoundaryConditions, FeedProfile, solve
 
 FloatArray = NDArray[np.float64]
@@ -239,7 +239,7 @@ def feed_block_durations(opt: OptimizationResult, feed: PiecewiseFeed, cumulativ
     """Time (s) in every motion block of a method's feed (len(program.motions),).
 
     The path is cut where one block hands over to the next
-    (:func:`contourfeed.block_times.handovers`); the time at a cut inside a part is the exact
+    (:func:`contourfeed.planning.block_times.handovers`); the time at a cut inside a part is the exact
     time integral over the part's polynomial restricted to the part's share before the cut.
     """
     s, blocks = handovers(opt.path, opt.program)
@@ -308,7 +308,7 @@ def _derive_in_background(machine: Machine, want_tool: bool, want_actuator: bool
 def model_based_curves(opt: OptimizationResult) -> FeedProfile:
     """The model-based problem on its final grid with the solver's step-1 curves (for the feed plot).
 
-    :func:`~contourfeed.optimize.optimize_program` solves in chunks without the curves; this
+    :func:`~contourfeed.planning.optimize.optimize_program` solves in chunks without the curves; this
     rebuilds the same rows on the same (refined) grid and solves once with them.
     """
     terms = interval_terms(opt.machine, opt.path, opt.grid, source=opt.program.source)
@@ -343,7 +343,7 @@ def compare_program(
     Parameters
     ----------
     program, machine, origin, corner_feed, blend_tolerance, exact_stop, blend_rapids, grid_spacing
-        As for :func:`contourfeed.optimize.optimize_program` (SI units).
+        As for :func:`contourfeed.planning.optimize.optimize_program` (SI units).
     period : float
         Servo period of the execution (s).
     tool, actuator : optional

@@ -1,6 +1,6 @@
 """The data behind the feed plot (Fig. 6) and the comparison plot (Fig. 7), with their CSV files.
 
-The plots (:mod:`contourfeed.plots`) draw exactly these arrays, and the CSV written next to each
+The plots (:mod:`contourfeed.report.plots`) draw exactly these arrays, and the CSV written next to each
 PNG holds them, so a figure can be checked (and redrawn) from numbers.
 """
 
@@ -13,9 +13,9 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from contourfeed.optimize import OptimizationResult
+from contourfeed.planning.optimize import OptimizationResult
 from contourfeed.topp import FeedProfile
-from contourfeed.outputs import atomic_open
+from contourfeed.files import atomic_open
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]

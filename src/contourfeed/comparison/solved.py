@@ -26,7 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from contourfeed.conventional import ActuatorConstantLimits, ToolLimits
-from contourfeed.grid import Grid
+from contourfeed.path.grid import Grid
 from contourfeed.machines.base import Machine
 from contourfeed.path import Path
 from contourfeed.topp import (

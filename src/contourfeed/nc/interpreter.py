@@ -11,6 +11,8 @@ spindle, coolant, G4, plane, units, cutter radius compensation, tool length, coo
 system, path control, distance modes, retract mode, G10/G28/G30/G92, motion, stops.
 
 The :class:`Interpreter` is assembled from mixins with one job each:
+:class:`~contourfeed.nc.modal.ModalMixin` (units, offsets, path control, non-modal codes),
+:class:`~contourfeed.nc.motion.MotionMixin` (targets, straight moves, arcs),
 :class:`~contourfeed.nc.control_flow.ControlFlowMixin` (o-words),
 :class:`~contourfeed.nc.fast_path.FastPathMixin` (plain motion lines) and
 :class:`~contourfeed.nc.cycles.CannedCycleMixin` (G73, G81-G83, G85, G89).
@@ -29,7 +31,6 @@ from itertools import chain
 from pathlib import Path
 
 from contourfeed.errors import NCError, ResourceLimitError, SourceLocation
-from contourfeed.nc.arcs import ArcError, center_from_offsets, center_from_radius
 from contourfeed.nc.blocks import Block, BlockError, read_block
 from contourfeed.nc.control_flow import DEFAULT_MAX_ITERATIONS, ControlFlowMixin, ControlState
 from contourfeed.nc.cycles import CannedCycleMixin
@@ -38,19 +39,16 @@ from contourfeed.nc.fast_reader import FastReader
 from contourfeed.nc.codes import (
     AXES,
     AXES_AND_POLAR,
-    AXIS_INDEX,
     COORD_SYSTEMS,
     CYCLES,
     MM_PER_INCH,
-    NORMALS,
-    PLANE_AXES,
-    PLANE_LETTERS,
-    PLANE_OFFSETS,
     REJECTED_G,
     RS274_DEFAULT_TOOLS_MM,  # noqa: F401 - re-exported: the table of rs274 for callers and tests
 )
-from contourfeed.nc.fast_path import _FAST_CODES, _FAST_LETTERS, FastPathMixin, new_event, new_motion
+from contourfeed.nc.fast_path import _FAST_CODES, _FAST_LETTERS, FastPathMixin, new_event
 from contourfeed.nc.lexer import raw_column
+from contourfeed.nc.modal import ModalMixin
+from contourfeed.nc.motion import MotionMixin
 from contourfeed.nc.parameters import ParameterError, Parameters
 from contourfeed.nc.program import Event, Motion, PathControl, Program
 from contourfeed.nc.source import LineSource
@@ -74,7 +72,7 @@ _UNUSED_WORD = {
 }
 
 
-class Interpreter(ControlFlowMixin, FastPathMixin, CannedCycleMixin):
+class Interpreter(ModalMixin, MotionMixin, ControlFlowMixin, FastPathMixin, CannedCycleMixin):
     """Interprets one program into a :class:`Program`.
 
     Parameters
@@ -565,317 +563,3 @@ class Interpreter(ControlFlowMixin, FastPathMixin, CannedCycleMixin):
         elif 100 <= code <= 199:
             raise self.error(f"Unknown m code used: M{code}", block.m_where[10])
         # M62..M68 digital/analog outputs: no effect on the path
-
-    # ---------------------------------------------------------------- modal helpers
-    def _set_units(self, inch: bool) -> None:
-        if inch == self.inch:
-            return
-        factor = 1.0 / MM_PER_INCH if inch else MM_PER_INCH
-        for i in range(3):
-            self.pos[i] *= factor
-        numbered = self.params.numbered
-        for base in [5161, 5181, 5211] + [5221 + 20 * k for k in range(9)]:
-            for i in range(3):
-                numbered[base + i] *= factor
-        for i in range(3):
-            self.g92[i] *= factor
-        self.cycle_r *= factor
-        self.tool_length *= factor
-        self.cycle_cc *= factor
-        self.inch = inch
-
-    def _g5x(self, system: int) -> list[float]:
-        base = 5221 + 20 * (system - 1)
-        return self.params.numbered[base : base + 6]
-
-    def _tlo(self, axis: int) -> float:
-        """Tool length offset along one axis (Z only), program units."""
-        return self.tool_length if axis == 2 else 0.0
-
-    def _g92(self) -> list[float]:
-        return self.g92
-
-    def _set_coord_system(self, system: int) -> None:
-        old = self._g5x(self.coord_system)
-        new = self._g5x(system)
-        for i in range(6):
-            self.pos[i] += old[i] - new[i]
-        self.coord_system = system
-        self.params.numbered[5220] = float(system)
-
-    def _set_path_control(self, code: int, block: Block) -> None:
-        words = block.words
-        if code == 610:
-            self.path_control = PathControl("G61", None, None)
-        elif code == 611:
-            self.path_control = PathControl("G61.1", None, None)
-        else:
-            p = words.get("p")
-            q = words.get("q")
-            if p is not None and p < 0.0:
-                raise self.error("Negative P word used with G64", block.where["p"])
-            if q is not None and p is None:
-                q = None
-            self.path_control = PathControl("G64", p if p else None, q)
-
-    def _non_modal(self, code: int, block: Block) -> None:
-        words = block.words
-        where = block.where
-        pos = self.pos
-        numbered = self.params.numbered
-        if code == 100:
-            if "l" not in words:
-                raise self.error("Line number L missing with G10", block.g_where[0])
-            level = round(words["l"])
-            if level in (1, 10, 11):
-                return  # tool table entries: tool offsets are not applied
-            if level not in (2, 20):
-                raise self.error(f"Unsupported G10 L{level}", where["l"])
-            if "p" not in words:
-                raise self.error(f"P word missing with G10 L{level}", block.g_where[0])
-            system = round(words["p"])
-            if system == 0:
-                system = self.coord_system
-            if not 1 <= system <= 9:
-                raise self.error("P value out of range with G10 L2", where["p"])
-            base = 5221 + 20 * (system - 1)
-            g92 = self._g92()
-            active = self._g5x(self.coord_system)
-            before = self._g5x(system)
-            for i, letter in enumerate(AXES):
-                if letter not in words:
-                    continue
-                value = words[letter]
-                if level == 2:
-                    numbered[base + i] = value
-                else:
-                    # the current position becomes `value` in that system
-                    machine = pos[i] + active[i] + g92[i]
-                    numbered[base + i] = machine - value - g92[i]
-            if system == self.coord_system:
-                # the machine stays where it is: re-express the position in the changed system
-                after = self._g5x(system)
-                for i in range(6):
-                    pos[i] += before[i] - after[i]
-            return
-        if code in (280, 300):
-            home_base = 5161 if code == 280 else 5181
-            # rapid to the intermediate point (the current one without axis words), then the
-            # given axes (all without axis words) to the stored position
-            self._straight(block, self._target(words), rapid=True)
-            selected = [letter in words for letter in AXES]
-            if not any(selected):
-                selected = [True] * 6
-            offsets = self._g5x(self.coord_system)
-            g92 = self._g92()
-            target = list(pos)
-            for i in range(6):
-                if selected[i]:
-                    target[i] = numbered[home_base + i] - offsets[i] - g92[i] - self._tlo(i)
-            self._straight(block, target, rapid=True)
-            return
-        if code in (281, 301):
-            home_base = 5161 if code == 281 else 5181
-            offsets = self._g5x(self.coord_system)
-            g92 = self._g92()
-            for i in range(6):
-                numbered[home_base + i] = pos[i] + offsets[i] + g92[i] + self._tlo(i)
-            return
-        if code == 920:
-            if not any(letter in words for letter in AXES):
-                raise self.error("All axes missing with G92", block.g_where[0])
-            for i, letter in enumerate(AXES):
-                if letter in words:
-                    value = words[letter]
-                    if i == 0 and self.diameter_mode:
-                        value /= 2.0
-                    self.g92[i] = pos[i] + self.g92[i] - value
-                    numbered[5211 + i] = self.g92[i]
-                    pos[i] = value
-            numbered[5210] = 1.0
-            return
-        if code in (921, 922, 923):
-            # G92.1: offsets and parameters to zero; G92.2: offsets to zero, parameters kept;
-            # G92.3: offsets from the parameters
-            old = self.g92
-            new = list(numbered[5211:5217]) if code == 923 else [0.0] * 6
-            for i in range(6):
-                pos[i] += old[i] - new[i]
-            self.g92 = new
-            if code == 921:
-                numbered[5211:5217] = [0.0] * 6
-                numbered[5210] = 0.0
-            return
-
-    # ---------------------------------------------------------------- motion
-    def _target(self, words: dict[str, float]) -> list[float]:
-        pos = self.pos
-        target = pos[:]
-        absolute = self.absolute
-        for letter, value in words.items():
-            i = AXIS_INDEX.get(letter)
-            if i is None:
-                continue
-            if i == 0 and self.diameter_mode:
-                value /= 2.0
-            target[i] = value if absolute else pos[i] + value
-        if "@" in words or "^" in words:
-            # polar coordinates in the XY plane about the origin; G91 adds to the current ones
-            if "x" in words or "y" in words:
-                raise self.error("Cannot specify X or Y words with polar coordinates", 0)
-            radius = math.hypot(pos[0], pos[1])
-            theta = math.degrees(math.atan2(pos[1], pos[0]))
-            if absolute:
-                radius = words.get("@", radius)
-                theta = words.get("^", theta)
-            else:
-                radius += words.get("@", 0.0)
-                theta += words.get("^", 0.0)
-            target[0] = radius * math.cos(math.radians(theta))
-            target[1] = radius * math.sin(math.radians(theta))
-        return target
-
-    def _straight(self, block: Block, target: list[float], rapid: bool, feed: float | None = None) -> None:
-        start = tuple(self.pos)
-        self.items.append(
-            Motion(
-                self._line(),
-                "rapid" if rapid else "line",
-                start,  # type: ignore[arg-type]
-                tuple(target),  # type: ignore[arg-type]
-                None if rapid else (self.feed if feed is None else feed),
-                "inch" if self.inch else "mm",
-                path_control=self.path_control,
-                inverse_time=self.inverse_time and not rapid,
-            )
-        )
-        self.pos = list(target)
-
-    def _motion(self, motion: int, block: Block, g53: bool) -> None:
-        words = block.words
-        if motion in (0, 10):
-            if g53:
-                if not self.absolute:
-                    raise self.error("Cannot use G53 incremental", block.g_where[0])
-                offsets = self._g5x(self.coord_system)
-                g92 = self._g92()
-                target = list(self.pos)
-                for i, letter in enumerate(AXES):
-                    if letter in words:
-                        target[i] = words[letter] - offsets[i] - g92[i] - self._tlo(i)
-            else:
-                target = self._target(words)
-            if motion == 0:
-                self._straight(block, target, rapid=True)
-                return
-            feed = self._line_feed(block, target)
-            self._straight(block, target, rapid=False, feed=feed)
-            return
-        if g53:
-            raise self.error("Must use G0 or G1 with G53", block.g_where[0])
-        if motion in (20, 30):
-            self._arc(motion == 20, block.words, block.where)
-            return
-        if motion in CYCLES:
-            self._cycle(motion, block)
-            return
-        raise self.unsupported(f"G{motion / 10:g}", block.g_where.get(1))  # pragma: no cover
-
-    def _line_feed(self, block: Block, target: list[float]) -> float:
-        if self.inverse_time:
-            if "f" not in block.words:
-                raise self.error("F word missing with inverse time g1 move", 0)
-            length = math.dist(self.pos[:3], target[:3])
-            if length == 0.0:
-                length = math.dist(self.pos[3:], target[3:])
-            return block.words["f"] * length
-        if self.feed <= 0.0:
-            raise self.error("Cannot do g1 with zero feed rate", 0)
-        return self.feed
-
-    def _arc(self, clockwise: bool, words: dict[str, float], where: dict[str, int]) -> None:
-        plane = self.plane
-        first, second, axis = PLANE_AXES[plane]
-        off1, off2, forbidden, plane_name = PLANE_OFFSETS[plane]
-        if forbidden in words:
-            raise self.error(f"{forbidden.upper()} word given for arc in {plane_name} plane", where[forbidden])
-        has_r = "r" in words
-        has_ij = off1 in words or off2 in words
-        if not has_r and not has_ij:
-            raise self.error("R i j k words all missing for arc", 0)
-        if has_r and has_ij:
-            raise self.error("Mixed radius-ijk format for arc", where["r"])
-        letters = AXES[first], AXES[second]
-        if not (letters[0] in words or letters[1] in words):
-            if has_r:
-                raise self.error(
-                    f"{letters[0].upper()} and {letters[1].upper()} words missing for arc in {plane_name} plane", 0
-                )
-        turns = 1
-        if "p" in words:
-            p = words["p"]
-            if p != int(p) or p < 1:
-                raise self.error("P value not an integer with arc" if p != int(p) else "P value not a positive integer with arc", where["p"])
-            turns = int(p)
-        if self.inverse_time:
-            if "f" not in words:
-                raise self.error("F word missing with inverse time arc move", 0)
-        elif self.feed <= 0.0:
-            raise self.error("Cannot make arc with zero feed rate", 0)
-        target = self._target(words)
-        pos = self.pos
-        current = (pos[first], pos[second])
-        end = (target[first], target[second])
-        try:
-            if has_r:
-                center = center_from_radius(clockwise, current, end, words["r"], self.inch)
-            else:
-                c1 = words.get(off1, 0.0)
-                c2 = words.get(off2, 0.0)
-                if self.arc_absolute:
-                    center = (c1, c2)
-                else:
-                    center = (current[0] + c1, current[1] + c2)
-                center_from_offsets(clockwise, current, end, center, PLANE_LETTERS[plane], self.inch)
-        except ArcError as error:
-            raise self.error(str(error), 0) from None
-        center3 = [0.0, 0.0, 0.0]
-        center3[first] = center[0]
-        center3[second] = center[1]
-        center3[axis] = pos[axis]
-        if self.inverse_time:
-            feed = words["f"] * _arc_length(current, end, center, -turns if clockwise else turns, target[axis] - pos[axis])
-        else:
-            feed = self.feed
-        self.items.append(
-            new_motion(
-                self._line(), "arc", tuple(pos), tuple(target), feed, "inch" if self.inch else "mm",
-                tuple(center3), NORMALS[plane, clockwise], turns - 1,  # type: ignore[arg-type]
-                self.path_control, self.inverse_time,
-            )
-        )
-        self.pos = target
-
-
-    _cycle_q: float | None = None
-
-
-def _arc_length(
-    current: tuple[float, float], end: tuple[float, float], center: tuple[float, float], turn: int, dz: float
-) -> float:
-    """Helical arc length as LinuxCNC's ``find_arc_length`` (turn: signed rotation count)."""
-    radius = math.hypot(current[0] - center[0], current[1] - center[1])
-    alpha = math.atan2(current[1] - center[1], current[0] - center[0])
-    beta = math.atan2(end[1] - center[1], end[0] - center[0])
-    if turn > 0:
-        if beta <= alpha:
-            beta += 2.0 * math.pi
-        theta = beta - alpha + (turn - 1) * 2.0 * math.pi
-    else:
-        if alpha <= beta:
-            alpha += 2.0 * math.pi
-        theta = beta - alpha + (turn + 1) * 2.0 * math.pi
-    if dz == 0.0:
-        return radius * abs(theta)
-    return math.hypot(radius * theta, dz)
-

@@ -3,13 +3,9 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
-
-if TYPE_CHECKING:
-    from matplotlib.axes import Axes
 
 FloatArray = NDArray[np.float64]
 
@@ -109,9 +105,3 @@ class FeedProfile:
     def certified_optimal(self) -> bool:
         """True only when the profile is certified the optimum (status "optimal")."""
         return self.status == "optimal"
-
-    def plot(self, ax: Axes | None = None, **kwargs: Any) -> Axes:
-        """Plot sd(s) with the step-1 curves (see :func:`contourfeed.topp.plotting.plot_feed`)."""
-        from contourfeed.topp.plotting import plot_feed
-
-        return plot_feed(self, ax=ax, **kwargs)

@@ -1,11 +1,11 @@
 """Verification of an annotated program by simulated execution on the exact machine model.
 
-:func:`verify_program` reads an annotated program (written by :mod:`contourfeed.nc.writer`, or
+:func:`verify_program` reads an annotated program (written by :mod:`contourfeed.output.writer`, or
 edited by hand) with the built-in interpreter, builds its path as written (no further corner
 smoothing: the output is G61; chords marked ``(CFBLEND sigma0 sigma1)`` are replaced by the
 smoothing block their neighbours determine, :class:`contourfeed.path.blend.Blend`), reads the
 ``(CFPOLY ..)`` polynomial of every motion block and runs the feed as an interpolator would
-(:func:`contourfeed.execute.execute`: sd = sqrt(P(s)), sdd = P'(s)/2 at the servo period).
+(:func:`contourfeed.execution.interpolator.execute`: sd = sqrt(P(s)), sdd = P'(s)/2 at the servo period).
 At every step it evaluates the machine's exact model with x' = dx/ds sd and
 x'' = d2x/ds2 sd^2 + dx/ds sdd:
 
@@ -33,11 +33,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from contourfeed.errors import ConfigurationError, NCError, SourceLocation
-from contourfeed.execute import DEFAULT_PERIOD, Execution, execute
-from contourfeed.feedpoly import PiecewiseFeed
+from contourfeed.execution.interpolator import DEFAULT_PERIOD, Execution, execute
+from contourfeed.execution.feedpoly import PiecewiseFeed
 from contourfeed.machines import load_machine
 from contourfeed.machines.base import Machine
-from contourfeed.nc.cfpoly import feed_scale, find_cfpoly, from_program_units
+from contourfeed.execution.cfpoly import feed_scale, find_cfpoly, from_program_units
 from contourfeed.nc.program import Event, Program
 from contourfeed.path import Path
 from contourfeed.path.blend import Blend
@@ -271,7 +271,7 @@ def measure_execution(machine: Machine, path: Path, run: Execution, piece_segmen
     path : Path
         The path the feed runs along.
     run : Execution
-        The servo steps (:func:`contourfeed.execute.execute` of the feed).
+        The servo steps (:func:`contourfeed.execution.interpolator.execute` of the feed).
     piece_segment, piece_line : ndarray of int (K,)
         Path segment and source line of every part of the feed.
     feed_limit : ndarray (M,)

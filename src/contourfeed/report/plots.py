@@ -70,8 +70,8 @@ def plot_acceleration_map(result: AccelerationMap, path: str | Path, *, force: b
 
 
 def _save(figure, path: str | Path, dpi: int, force: bool) -> None:  # noqa: ANN001 - Figure
-    """Write ``figure`` as PNG atomically (contourfeed.outputs: no overwrite without force)."""
-    from contourfeed.outputs import atomic_open
+    """Write ``figure`` as PNG atomically (contourfeed.files: no overwrite without force)."""
+    from contourfeed.files import atomic_open
 
     with atomic_open(path, "wb", force=force) as stream:
         figure.savefig(stream, format="png", dpi=dpi)

@@ -1,4 +1,4 @@
-"""Plots of a :class:`~contourfeed.topp.result.FeedProfile` (the only place matplotlib is used)."""
+"""Plot of a solver result, :class:`~contourfeed.topp.result.FeedProfile`: sd(s) with its step-1 curves."""
 
 from __future__ import annotations
 
@@ -18,7 +18,7 @@ def _segments(s: np.ndarray, ends: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return x, ends.ravel()
 
 
-def plot_feed(profile: FeedProfile, ax: Axes | None = None, **kwargs: Any) -> Axes:
+def plot_profile(profile: FeedProfile, ax: Axes | None = None, **kwargs: Any) -> Axes:
     """Path speed sd(s), the boundary feed and the maximum-velocity curve.
 
     Parameters

@@ -2,11 +2,11 @@
 
 The paper's overall routine (section 3.1): interpret the program, build its exact path in
 machine coordinates, apply the corner strategy of every block transition
-(:mod:`contourfeed.corners_policy`: smoothing blocks for G64 P, corner feed bounds for G61 and
+(:mod:`contourfeed.planning.corner_policy`: smoothing blocks for G64 P, corner feed bounds for G61 and
 G61.1, stops at rapids' ends and at stopping events), lay the grid
-(:mod:`contourfeed.grid`, with points where an actuator reverses), evaluate the machine's path
-dynamics at both ends of every interval (:mod:`contourfeed.interval_dynamics`), build the rows
-(:mod:`contourfeed.program_rows`) and solve once, from rest at the program's start to rest at
+(:mod:`contourfeed.path.grid`, with points where an actuator reverses), evaluate the machine's path
+dynamics at both ends of every interval (:mod:`contourfeed.dynamics.intervals`), build the rows
+(:mod:`contourfeed.planning.rows`) and solve once, from rest at the program's start to rest at
 its end (:func:`contourfeed.topp.solve`).
 
 An infeasible problem is a result with ``status == "infeasible"`` and its place (block, source
@@ -26,9 +26,9 @@ from pathlib import Path as FilePath
 import numpy as np
 from numpy.typing import NDArray
 
-from contourfeed.block_times import block_durations
-from contourfeed.chunked_solve import DEFAULT_CHUNK_INTERVALS, solve_in_chunks
-from contourfeed.corners_policy import CornerBound, CornerPolicy, corner_bounds
+from contourfeed.planning.block_times import block_durations
+from contourfeed.planning.chunks import DEFAULT_CHUNK_INTERVALS, solve_in_chunks
+from contourfeed.planning.corner_policy import CornerBound, CornerPolicy, corner_bounds
 from contourfeed.errors import (
     ConfigurationError,
     ContourfeedError,
@@ -38,14 +38,14 @@ from contourfeed.errors import (
     ResourceLimitError,
     SourceLocation,
 )
-from contourfeed.grid import DEFAULT_FINEST_SPACING, DEFAULT_SPACING, Grid, build_grid, insert_reversals, refine_near
-from contourfeed.interval_dynamics import evaluate_points, interval_terms
+from contourfeed.path.grid import DEFAULT_FINEST_SPACING, DEFAULT_SPACING, Grid, build_grid, insert_reversals, refine_near
+from contourfeed.dynamics.intervals import evaluate_points, interval_terms
 from contourfeed.machines import load_machine
 from contourfeed.machines.base import Machine
 from contourfeed.nc.program import Motion, Program
 from contourfeed.path import Path
-from contourfeed.program_path import build_program_path
-from contourfeed.program_rows import program_rows
+from contourfeed.planning.program_path import build_program_path
+from contourfeed.planning.rows import program_rows
 from contourfeed.topp import ConstraintRows, FeedProfile
 
 FloatArray = NDArray[np.float64]
@@ -210,7 +210,7 @@ def _infeasible_location(result: FeedProfile, path: Path, grid: Grid, source: st
 
 
 class _ChunkPreparer:
-    """Grid, rows and caps of one grid chunk at a time (see :mod:`contourfeed.chunked_solve`).
+    """Grid, rows and caps of one grid chunk at a time (see :mod:`contourfeed.planning.chunks`).
 
     The first call for a chunk inserts the reversal points and keeps the refined chunk grid;
     later calls rebuild the rows on it. ``seconds`` accumulates the time spent here.
@@ -348,21 +348,21 @@ def optimize_program(
     blend_rapids : bool
         Smooth corners with rapids instead of stopping at the ends of rapids.
     grid_spacing : float
-        Largest grid spacing along a segment (m), see :func:`contourfeed.grid.build_grid`.
+        Largest grid spacing along a segment (m), see :func:`contourfeed.path.grid.build_grid`.
     max_grid_points : int, optional
         Cap on the grid size, refinement next to stops included (the spacing widens to fit);
         default :data:`MAX_GRID_POINTS`. The solve adds a point where an actuator reverses.
     finest_spacing : float
         Smallest grid spacing next to stops and corner-feed bounds (m), see
-        :func:`contourfeed.grid.refine_near`.
+        :func:`contourfeed.path.grid.refine_near`.
     jacobian_condition_limit : float, optional
-        Near-singularity bound passed to :func:`contourfeed.dynamics.path_dynamics`.
+        Near-singularity bound passed to :func:`contourfeed.dynamics.reduction.path_dynamics`.
     workers : int, optional
         Processes for building and smoothing the path of long programs
-        (:func:`contourfeed.program_path.build_program_path`; default 1, 0: one per CPU).
+        (:func:`contourfeed.planning.program_path.build_program_path`; default 1, 0: one per CPU).
     chunk_intervals : int
         Grid intervals solved at a time (bounds the memory; the joins are exact, see
-        :mod:`contourfeed.chunked_solve`).
+        :mod:`contourfeed.planning.chunks`).
     frontend : {"builtin", "rs274"}
         Interpreter for a program given as a file (LinuxCNC's ``rs274`` must be installed).
     progress : callable, optional

@@ -34,7 +34,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from contourfeed.errors import FeedProfileError
-from contourfeed.feedpoly import PiecewiseFeed
+from contourfeed.execution.feedpoly import PiecewiseFeed
 
 DEFAULT_PERIOD = 1e-3
 """Servo period in s."""
@@ -42,7 +42,7 @@ DEFAULT_PERIOD = 1e-3
 
 class PiecewiseSquaredFeed(Protocol):
     """Anything with ``breaks`` (K+1,) in m and ``coefficients`` (K, D+1) of P(sigma) in (m/s)^2,
-    e.g. :class:`contourfeed.feedpoly.PiecewiseFeed` or :class:`contourfeed.fit.FeedFit`."""
+    e.g. :class:`contourfeed.execution.feedpoly.PiecewiseFeed` or :class:`contourfeed.output.fit.FeedFit`."""
 
     @property
     def breaks(self) -> NDArray[np.float64]: ...
@@ -227,7 +227,7 @@ def execute(feed: PiecewiseSquaredFeed, period: float = DEFAULT_PERIOD) -> Execu
     Parameters
     ----------
     feed : PiecewiseSquaredFeed
-        The polynomials (e.g. a :class:`~contourfeed.fit.FeedFit`).
+        The polynomials (e.g. a :class:`~contourfeed.output.fit.FeedFit`).
     period : float
         Servo period T in s (default 1 ms).
 

@@ -1,8 +1,8 @@
 """The optimised feed of a whole program as safe 5th-order polynomials (the NC interface).
 
-:func:`fit_program_feed` takes an :class:`~contourfeed.optimize.OptimizationResult` and fits
-its squared feed by :func:`contourfeed.fit.fit_feed` with the limit check of the machine model
-(:class:`contourfeed.limits_check.LimitChecker`), part boundaries at every segment join (so a
+:func:`fit_program_feed` takes an :class:`~contourfeed.planning.optimize.OptimizationResult` and fits
+its squared feed by :func:`contourfeed.output.fit.fit_feed` with the limit check of the machine model
+(:class:`contourfeed.output.limits_check.LimitChecker`), part boundaries at every segment join (so a
 part never straddles a block or a smoothing block) and at the switching points the fit finds
 itself. It also returns the step-1 boundary feed (the largest constant feed the machine can
 hold, at both ends of every interval) from which the writers take the F words.
@@ -16,11 +16,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from contourfeed.errors import FeedProfileError
-from contourfeed.fit import FeedFit, FitOptions, fit_feed
-from contourfeed.interval_dynamics import interval_terms
-from contourfeed.limits_check import LimitChecker
-from contourfeed.optimize import OptimizationResult
-from contourfeed.program_rows import program_rows
+from contourfeed.output.fit import FeedFit, FitOptions, fit_feed
+from contourfeed.dynamics.intervals import interval_terms
+from contourfeed.output.limits_check import LimitChecker
+from contourfeed.planning.optimize import OptimizationResult
+from contourfeed.planning.rows import program_rows
 from contourfeed.topp.constraints import coulomb_terms
 from contourfeed.topp.curves import step_one
 

@@ -1,6 +1,6 @@
 """The limit check of a feed profile on a fine grid: what the feed fit needs from the machine.
 
-:class:`LimitChecker` is the ``check(s, v, u)`` callable of :func:`contourfeed.fit.fit_feed`:
+:class:`LimitChecker` is the ``check(s, v, u)`` callable of :func:`contourfeed.output.fit.fit_feed`:
 for samples s (global path parameter, m), squared feed v = sd^2 ((m/s)^2) and path
 acceleration u = sdd (m/s^2) it returns the largest utilisation |value| / limit over
 
@@ -28,8 +28,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from contourfeed.grid import Grid
-from contourfeed.interval_dynamics import evaluate_points
+from contourfeed.path.grid import Grid
+from contourfeed.dynamics.intervals import evaluate_points
 from contourfeed.machines.base import Machine
 from contourfeed.path import Path
 
@@ -97,7 +97,7 @@ class LimitTerms:
 def interval_signs(machine: Machine, path: Path, grid: Grid, *, source: str | None = None) -> FloatArray:
     """Sign of q'_j inside every interval (N, n), read at the interval's midpoint.
 
-    The grid has points where q'_j = 0 (:func:`contourfeed.grid.insert_reversals`), so the
+    The grid has points where q'_j = 0 (:func:`contourfeed.path.grid.insert_reversals`), so the
     sign is constant inside an interval; the midpoint reads it away from the roots.
     """
     mid = 0.5 * (grid.s[:-1] + grid.s[1:])
@@ -115,7 +115,7 @@ class LimitChecker:
     grid : Grid
         The solver's grid (intervals inside one segment, reversal points included).
     samples_per_interval : int
-        The fit's dense sample per interval (:class:`contourfeed.fit.FitOptions`); those
+        The fit's dense sample per interval (:class:`contourfeed.output.fit.FitOptions`); those
         positions are precomputed.
     source : str, optional
         Program file, for error messages.
@@ -162,7 +162,7 @@ class LimitChecker:
             np.maximum(out, value.max(axis=1), out=out)
         return out
 
-    #: :func:`contourfeed.fit.fit_feed` passes the side of grid points (see there).
+    #: :func:`contourfeed.output.fit.fit_feed` passes the side of grid points (see there).
     accepts_side = True
 
     def __call__(self, s: FloatArray, v: FloatArray, u: FloatArray, side: NDArray[np.int_] | None = None) -> FloatArray:

@@ -13,7 +13,7 @@ one NC block per fitted part:
   and curvatures, :class:`contourfeed.path.blend.Blend`), so a reader that knows the format
   (``contourfeed verify``) rebuilds the exact smoothing block from its neighbours;
 - every motion block, rapids included, carries exactly one ``(CFPOLY c0 .. c5)`` comment
-  (:mod:`contourfeed.nc.cfpoly`): the squared feed in (program units per minute)^2 over the
+  (:mod:`contourfeed.execution.cfpoly`): the squared feed in (program units per minute)^2 over the
   block's normalised arc length (for a chord: over its share of the blend, for a rotary-only
   block: over its angle, in (deg/min)^2);
 - the F word of a feed block is the smallest step-1 boundary feed over the block, rounded
@@ -40,14 +40,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from contourfeed.errors import GeometryError, OutputError
-from contourfeed.feedpoly import restrict
-from contourfeed.nc.cfpoly import feed_scale, format_cfpoly, to_program_units
+from contourfeed.execution.feedpoly import restrict
+from contourfeed.execution.cfpoly import feed_scale, format_cfpoly, to_program_units
 from contourfeed.nc.program import Event, Motion
 from contourfeed.path.blend import Blend
 from contourfeed.path.build import unit_scale
 from contourfeed.path.corners import DEFAULT_BLEND_TOLERANCE
 from contourfeed.path.segments import HelicalArc, Line, Segment
-from contourfeed.program_fit import ProgramFeed
+from contourfeed.output.program_fit import ProgramFeed
 
 FloatArray = NDArray[np.float64]
 
@@ -121,7 +121,7 @@ def constant_feed_blocks(s_start: float, s_end: float, coefficients: FloatArray)
     # uniform, plus geometric towards both ends (near a stop the feed grows like sqrt(sigma))
     ends = np.geomspace(1e-9, 0.5, SEGMENT_SAMPLES // 2)
     sigma = np.unique(np.concatenate([np.linspace(0.0, 1.0, SEGMENT_SAMPLES + 1), ends, 1.0 - ends]))
-    from contourfeed.feedpoly import polyval_sigma
+    from contourfeed.execution.feedpoly import polyval_sigma
 
     f = np.sqrt(np.maximum(polyval_sigma(np.asarray(coefficients, dtype=float), sigma), 0.0))
     s = s_start + sigma * (s_end - s_start)
@@ -379,7 +379,7 @@ def write_annotated(feed: ProgramFeed, *, header: tuple[str, ...] = ()) -> Annot
     Parameters
     ----------
     feed : ProgramFeed
-        From :func:`contourfeed.program_fit.fit_program_feed`.
+        From :func:`contourfeed.output.program_fit.fit_program_feed`.
     header : tuple of str
         Comment lines for the top of the program (without parentheses).
 

@@ -145,7 +145,7 @@ def blocks_to_feed(
     *,
     s_start: float = 0.0,
 ):
-    """A :class:`~contourfeed.feedpoly.PiecewiseFeed` from the CFPOLY polynomials of consecutive
+    """A :class:`~contourfeed.execution.feedpoly.PiecewiseFeed` from the CFPOLY polynomials of consecutive
     blocks.
 
     Parameters
@@ -159,7 +159,7 @@ def blocks_to_feed(
     s_start : float
         Path parameter at the start of the first block in m.
     """
-    from contourfeed.feedpoly import PiecewiseFeed
+    from contourfeed.execution.feedpoly import PiecewiseFeed
 
     c = np.asarray(coefficients_nc, dtype=float)
     lengths = np.asarray(lengths_si, dtype=float)

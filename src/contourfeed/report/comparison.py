@@ -1,8 +1,8 @@
 """Figures and the HTML report of an optimisation or a comparison.
 
 ``write_*_figures`` write each figure's PNG with its CSV data next to it; ``*_page`` turn the
-results and the figures into one self-contained HTML page (:mod:`contourfeed.report_html`).
-Matplotlib is imported only when a figure is drawn (in :mod:`contourfeed.plots`).
+results and the figures into one self-contained HTML page (:mod:`contourfeed.report.html`).
+Matplotlib is imported only when a figure is drawn (in :mod:`contourfeed.report.plots`).
 """
 
 from __future__ import annotations
@@ -15,9 +15,9 @@ from pathlib import Path
 
 from contourfeed.comparison.compare import TOLERANCE, Comparison, model_based_curves
 from contourfeed.comparison.figure_data import comparison_plot_data, feed_plot_data
-from contourfeed.optimize import OptimizationResult
-from contourfeed.outputs import check_writable, write_text
-from contourfeed.report_html import Section, Table, render
+from contourfeed.planning.optimize import OptimizationResult
+from contourfeed.files import check_writable, write_text
+from contourfeed.report.html import Section, Table, render
 
 Figure = tuple[Path, str]
 
@@ -35,7 +35,7 @@ def is_html(path: str | Path) -> bool:
 def write_feed_figure(result: OptimizationResult, folder: Path, curves: object | None = None,
                       stem: str = "feed_plot", *, force: bool = False) -> tuple[Path, Path]:
     """Fig. 6 as ``<stem>.png`` and ``<stem>.csv`` in ``folder``; returns (png, csv)."""
-    from contourfeed.plots import plot_feed
+    from contourfeed.report.plots import plot_feed
 
     data = feed_plot_data(result, curves if curves is not None else model_based_curves(result))
     return plot_feed(data, folder / f"{stem}.png", force=force), data.write_csv(folder / f"{stem}.csv", force=force)
@@ -44,7 +44,7 @@ def write_feed_figure(result: OptimizationResult, folder: Path, curves: object |
 def write_comparison_figure(comparison: Comparison, folder: Path, stem: str = "comparison", *,
                             force: bool = False) -> tuple[Path, Path]:
     """Fig. 7 as ``<stem>.png`` and ``<stem>.csv`` in ``folder``; returns (png, csv)."""
-    from contourfeed.plots import plot_comparison
+    from contourfeed.report.plots import plot_comparison
 
     data = comparison_plot_data(comparison)
     return plot_comparison(data, folder / f"{stem}.png", force=force), data.write_csv(folder / f"{stem}.csv", force=force)

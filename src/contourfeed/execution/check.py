@@ -1,10 +1,10 @@
 """Execute any method's squared feed at the servo period against the exact machine model.
 
 A method's feed along a path (the model-based optimum, a conventional method's optimum, a
-classical per-block profile) is a :class:`~contourfeed.feedpoly.PiecewiseFeed` whose parts each
+classical per-block profile) is a :class:`~contourfeed.execution.feedpoly.PiecewiseFeed` whose parts each
 lie inside one path segment. :func:`check_execution` steps it as the interpolator does
-(:func:`contourfeed.execute.execute`) and measures every limit at every servo step with the
-verifier's own measurement (:func:`contourfeed.verify.measure_execution`: exact inverse
+(:func:`contourfeed.execution.interpolator.execute`) and measures every limit at every servo step with the
+verifier's own measurement (:func:`contourfeed.execution.verify.measure_execution`: exact inverse
 dynamics with friction, Coulomb at rest with the sign of the motion that starts or ends there),
 so the comparison and ``contourfeed verify`` judge feeds by the same rule. Nothing is clipped: a
 feed that exceeds a limit shows a utilisation above 1.
@@ -17,11 +17,11 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from contourfeed.execute import DEFAULT_PERIOD, Execution, execute
-from contourfeed.feedpoly import PiecewiseFeed
+from contourfeed.execution.interpolator import DEFAULT_PERIOD, Execution, execute
+from contourfeed.execution.feedpoly import PiecewiseFeed
 from contourfeed.machines.base import Machine
 from contourfeed.path import Path
-from contourfeed.verify import LimitPeak, measure_execution
+from contourfeed.execution.verify import LimitPeak, measure_execution
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]

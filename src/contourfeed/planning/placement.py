@@ -6,7 +6,7 @@ centre; if the box is larger than the working volume in any direction, the progr
 uniformly about program zero by the largest factor that makes it fit (translations only, never
 an enlargement). Orientations and feeds are kept. The result is a new :class:`Program` and the
 origin (machine coordinates of the scaled program's zero) to pass to
-:func:`contourfeed.optimize.optimize_program`.
+:func:`contourfeed.planning.optimize.optimize_program`.
 """
 
 from __future__ import annotations

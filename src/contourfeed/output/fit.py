@@ -32,7 +32,7 @@ conditioned) subject to
 
 Each part's problem has 4 unknowns (P minus the chord through its end values is
 sigma (1 - sigma) times a cubic in a Chebyshev basis) and is solved by the dual active-set QP of
-:mod:`contourfeed.qp`, resumed from the previous solution after each round of added rows.
+:mod:`contourfeed.output.qp`, resumed from the previous solution after each round of added rows.
 
 A part that cannot be fitted so, or that loses more than ``max_time_loss`` of its time against
 the optimum, is split at an interior grid node (its largest kink, else its middle node). A part
@@ -56,8 +56,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from contourfeed.errors import FeedProfileError
-from contourfeed.feedpoly import PiecewiseFeed, polyder_sigma, polyval_sigma
-from contourfeed.qp import DualActiveSetQP
+from contourfeed.execution.feedpoly import PiecewiseFeed, polyder_sigma, polyval_sigma
+from contourfeed.output.qp import DualActiveSetQP
 
 #: ``check(s, v, u) -> utilisation``, all (M,): <= 1 where every limit holds with sdot^2 = v
 #: and sddot = u at s.

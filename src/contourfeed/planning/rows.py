@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from contourfeed.interval_dynamics import IntervalTerms
+from contourfeed.dynamics.intervals import IntervalTerms
 from contourfeed.machines.base import Machine
 from contourfeed.topp import (
     ConstraintRows,

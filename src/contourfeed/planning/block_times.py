@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from contourfeed.grid import Grid
+from contourfeed.path.grid import Grid
 from contourfeed.nc.program import Program
 from contourfeed.path import Path
 

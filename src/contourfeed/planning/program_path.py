@@ -17,7 +17,7 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
-from contourfeed.corners_policy import CornerPolicy, smooth_program_path
+from contourfeed.planning.corner_policy import CornerPolicy, smooth_program_path
 from contourfeed.nc.program import Motion, Program
 from contourfeed.path import Path, Segment, SkippedBlock, build_path
 from contourfeed.path.build import segment_from_motion

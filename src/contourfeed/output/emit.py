@@ -1,12 +1,12 @@
 """The NC output of an optimisation: fit, write, verify, then (and only then) save.
 
-:func:`emit_program` fits the optimal feed (:func:`contourfeed.program_fit.fit_program_feed`),
-writes the annotated program (:func:`contourfeed.nc.writer.write_annotated`), verifies that text
-by simulated execution (:func:`contourfeed.verify.verify_program`) and saves the requested
+:func:`emit_program` fits the optimal feed (:func:`contourfeed.output.program_fit.fit_program_feed`),
+writes the annotated program (:func:`contourfeed.output.writer.write_annotated`), verifies that text
+by simulated execution (:func:`contourfeed.execution.verify.verify_program`) and saves the requested
 format:
 
 - ``annotated``: the annotated program (RS274/NGC with CFPOLY comments);
-- ``segments``: plain G1/G2/G3 with constant F per block (:func:`contourfeed.nc.writer.write_segments`);
+- ``segments``: plain G1/G2/G3 with constant F per block (:func:`contourfeed.output.writer.write_segments`);
 - ``setpoints``: the interpolator's set points at the servo period: ``OUT`` as CSV and the same
   arrays in ``OUT`` with the suffix ``.npz`` (t, s, pose x y z a b c in machine coordinates,
   m and rad, actuator positions q_1..q_n in the machine's units).
@@ -27,16 +27,16 @@ from pathlib import Path as FilePath
 import numpy as np
 
 from contourfeed.errors import OutputError
-from contourfeed.execute import DEFAULT_PERIOD, execute
-from contourfeed.fit import FitOptions
-from contourfeed.nc.writer import AnnotatedProgram, write_annotated, write_segments
-from contourfeed.grid import DEFAULT_SPACING
+from contourfeed.execution.interpolator import DEFAULT_PERIOD, execute
+from contourfeed.output.fit import FitOptions
+from contourfeed.output.writer import AnnotatedProgram, write_annotated, write_segments
+from contourfeed.path.grid import DEFAULT_SPACING
 from contourfeed.machines.base import Machine
 from contourfeed.nc.program import Program
-from contourfeed.optimize import OptimizationResult, optimize_program
-from contourfeed.outputs import atomic_open, check_writable, write_text
-from contourfeed.program_fit import ProgramFeed, fit_program_feed
-from contourfeed.verify import TOLERANCE, Verification, verify_program
+from contourfeed.planning.optimize import OptimizationResult, optimize_program
+from contourfeed.files import atomic_open, check_writable, write_text
+from contourfeed.output.program_fit import ProgramFeed, fit_program_feed
+from contourfeed.execution.verify import TOLERANCE, Verification, verify_program
 
 FORMATS = ("annotated", "segments", "setpoints")
 
@@ -222,7 +222,7 @@ def optimize_and_emit(
     fit_options: FitOptions | None = None,
     **optimize_options: object,
 ) -> EmittedProgram:
-    """:func:`contourfeed.optimize.optimize_program`, then :func:`emit_program`; when the
+    """:func:`contourfeed.planning.optimize.optimize_program`, then :func:`emit_program`; when the
     output fails verification, optimise again on a grid of half the spacing (at most
     ``refinements`` times) before giving up.
 

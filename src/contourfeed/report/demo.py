@@ -4,7 +4,7 @@ examples/paper_path.ngc (packaged as ``contourfeed/data/paper_path.ngc``), progr
 working-volume centre (0, 0, -1 m): a rapid to the start point that ends at rest, then the
 paper's path, three feed blocks (-X line, quarter circle, -Y line). The demo compares every
 method (:func:`contourfeed.comparison.compare_program`), writes the optimised program (fitted
-and verified, :func:`contourfeed.emit.emit_program`), the four figures with their CSV data (the
+and verified, :func:`contourfeed.output.emit.emit_program`), the four figures with their CSV data (the
 polar feed at the centre in the YZ plane, the +Y acceleration map over YZ at X = 0, the feed
 plot, the comparison plot), the report JSON and the self-contained HTML report.
 """
@@ -64,13 +64,13 @@ def run_demo(out: str | Path, *, force: bool = False, progress=None) -> DemoResu
     from contourfeed.analysis.polar import polar_feed
     from contourfeed.analysis.scan import parse_direction
     from contourfeed.comparison import compare_program
-    from contourfeed.comparison.report import (
+    from contourfeed.report.comparison import (
         COMPARISON_CAPTION, FEED_CAPTION, comparison_page, write_comparison_figure, write_feed_figure,
     )
-    from contourfeed.emit import emit_program
-    from contourfeed.outputs import write_text
-    from contourfeed.plots import plot_acceleration_map, plot_polar
-    from contourfeed.report_html import Section
+    from contourfeed.output.emit import emit_program
+    from contourfeed.files import write_text
+    from contourfeed.report.plots import plot_acceleration_map, plot_polar
+    from contourfeed.report.html import Section
 
     tick = progress or (lambda step: None)
     started = time.perf_counter()

@@ -3,7 +3,7 @@
 A grid point inside a segment is evaluated once and serves as the end of one interval and the
 start of the next; a join point is evaluated twice, once with each neighbour's geometry, so
 every interval sees only its own segment (the contract of :mod:`contourfeed.topp`). Errors name
-the block, the source line, s and the pose (:class:`contourfeed.dynamics.SampleContext`).
+the block, the source line, s and the pose (:class:`contourfeed.dynamics.reduction.SampleContext`).
 """
 
 from __future__ import annotations
@@ -14,8 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from contourfeed.dynamics import SampleContext, path_dynamics
-from contourfeed.grid import Grid
+from contourfeed.dynamics.reduction import SampleContext, path_dynamics
+from contourfeed.path.grid import Grid
 from contourfeed.machines.base import Machine
 from contourfeed.path import Path
 
@@ -39,7 +39,7 @@ class IntervalTerms:
         q' (m/m) and q'' (1/m).
     m, b, g : ndarray (N, 2, n)
         The reduction tau = m sdd + b sd^2 + c sd + g + w without friction (see
-        :mod:`contourfeed.dynamics`).
+        :mod:`contourfeed.dynamics.reduction`).
     """
 
     dq: FloatArray
@@ -49,7 +49,7 @@ class IntervalTerms:
     g: FloatArray
 
     def split(self, interval: IntArray, root_terms: dict[str, FloatArray]) -> IntervalTerms:
-        """Split intervals at inner points (see :func:`contourfeed.grid.insert_reversals`).
+        """Split intervals at inner points (see :func:`contourfeed.path.grid.insert_reversals`).
 
         ``interval`` (R,) sorted old interval indices, ``root_terms`` the terms (R, n) at the
         new points (which lie inside one segment, so one evaluation serves both sides).

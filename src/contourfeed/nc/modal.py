@@ -1,0 +1,152 @@
+"""Modal state of the interpreter: units, offsets, coordinate systems, path control, non-modal codes."""
+
+from __future__ import annotations
+
+from contourfeed.nc.blocks import Block
+from contourfeed.nc.codes import AXES, MM_PER_INCH
+from contourfeed.nc.program import PathControl
+
+
+class ModalMixin:
+    """Modal state of the interpreter: units, offsets, coordinate systems, path control, non-modal codes (mixed into :class:`~contourfeed.nc.interpreter.Interpreter`)."""
+
+    # ---------------------------------------------------------------- modal helpers
+    def _set_units(self, inch: bool) -> None:
+        if inch == self.inch:
+            return
+        factor = 1.0 / MM_PER_INCH if inch else MM_PER_INCH
+        for i in range(3):
+            self.pos[i] *= factor
+        numbered = self.params.numbered
+        for base in [5161, 5181, 5211] + [5221 + 20 * k for k in range(9)]:
+            for i in range(3):
+                numbered[base + i] *= factor
+        for i in range(3):
+            self.g92[i] *= factor
+        self.cycle_r *= factor
+        self.tool_length *= factor
+        self.cycle_cc *= factor
+        self.inch = inch
+
+    def _g5x(self, system: int) -> list[float]:
+        base = 5221 + 20 * (system - 1)
+        return self.params.numbered[base : base + 6]
+
+    def _tlo(self, axis: int) -> float:
+        """Tool length offset along one axis (Z only), program units."""
+        return self.tool_length if axis == 2 else 0.0
+
+    def _g92(self) -> list[float]:
+        return self.g92
+
+    def _set_coord_system(self, system: int) -> None:
+        old = self._g5x(self.coord_system)
+        new = self._g5x(system)
+        for i in range(6):
+            self.pos[i] += old[i] - new[i]
+        self.coord_system = system
+        self.params.numbered[5220] = float(system)
+
+    def _set_path_control(self, code: int, block: Block) -> None:
+        words = block.words
+        if code == 610:
+            self.path_control = PathControl("G61", None, None)
+        elif code == 611:
+            self.path_control = PathControl("G61.1", None, None)
+        else:
+            p = words.get("p")
+            q = words.get("q")
+            if p is not None and p < 0.0:
+                raise self.error("Negative P word used with G64", block.where["p"])
+            if q is not None and p is None:
+                q = None
+            self.path_control = PathControl("G64", p if p else None, q)
+
+    def _non_modal(self, code: int, block: Block) -> None:
+        words = block.words
+        where = block.where
+        pos = self.pos
+        numbered = self.params.numbered
+        if code == 100:
+            if "l" not in words:
+                raise self.error("Line number L missing with G10", block.g_where[0])
+            level = round(words["l"])
+            if level in (1, 10, 11):
+                return  # tool table entries: tool offsets are not applied
+            if level not in (2, 20):
+                raise self.error(f"Unsupported G10 L{level}", where["l"])
+            if "p" not in words:
+                raise self.error(f"P word missing with G10 L{level}", block.g_where[0])
+            system = round(words["p"])
+            if system == 0:
+                system = self.coord_system
+            if not 1 <= system <= 9:
+                raise self.error("P value out of range with G10 L2", where["p"])
+            base = 5221 + 20 * (system - 1)
+            g92 = self._g92()
+            active = self._g5x(self.coord_system)
+            before = self._g5x(system)
+            for i, letter in enumerate(AXES):
+                if letter not in words:
+                    continue
+                value = words[letter]
+                if level == 2:
+                    numbered[base + i] = value
+                else:
+                    # the current position becomes `value` in that system
+                    machine = pos[i] + active[i] + g92[i]
+                    numbered[base + i] = machine - value - g92[i]
+            if system == self.coord_system:
+                # the machine stays where it is: re-express the position in the changed system
+                after = self._g5x(system)
+                for i in range(6):
+                    pos[i] += before[i] - after[i]
+            return
+        if code in (280, 300):
+            home_base = 5161 if code == 280 else 5181
+            # rapid to the intermediate point (the current one without axis words), then the
+            # given axes (all without axis words) to the stored position
+            self._straight(block, self._target(words), rapid=True)
+            selected = [letter in words for letter in AXES]
+            if not any(selected):
+                selected = [True] * 6
+            offsets = self._g5x(self.coord_system)
+            g92 = self._g92()
+            target = list(pos)
+            for i in range(6):
+                if selected[i]:
+                    target[i] = numbered[home_base + i] - offsets[i] - g92[i] - self._tlo(i)
+            self._straight(block, target, rapid=True)
+            return
+        if code in (281, 301):
+            home_base = 5161 if code == 281 else 5181
+            offsets = self._g5x(self.coord_system)
+            g92 = self._g92()
+            for i in range(6):
+                numbered[home_base + i] = pos[i] + offsets[i] + g92[i] + self._tlo(i)
+            return
+        if code == 920:
+            if not any(letter in words for letter in AXES):
+                raise self.error("All axes missing with G92", block.g_where[0])
+            for i, letter in enumerate(AXES):
+                if letter in words:
+                    value = words[letter]
+                    if i == 0 and self.diameter_mode:
+                        value /= 2.0
+                    self.g92[i] = pos[i] + self.g92[i] - value
+                    numbered[5211 + i] = self.g92[i]
+                    pos[i] = value
+            numbered[5210] = 1.0
+            return
+        if code in (921, 922, 923):
+            # G92.1: offsets and parameters to zero; G92.2: offsets to zero, parameters kept;
+            # G92.3: offsets from the parameters
+            old = self.g92
+            new = list(numbered[5211:5217]) if code == 923 else [0.0] * 6
+            for i in range(6):
+                pos[i] += old[i] - new[i]
+            self.g92 = new
+            if code == 921:
+                numbered[5211:5217] = [0.0] * 6
+                numbered[5210] = 0.0
+            return
