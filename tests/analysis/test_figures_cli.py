@@ -58,14 +58,36 @@ def test_accel_map_centre_and_range(accel_map) -> None:
     data, stdout = accel_map
     centre = (data["y_mm"] == 0) & (data["z_mm"] == -1000)
     assert centre.sum() == 1
-    assert data["acceleration_m_per_s2"][centre][0] == pytest.approx(12.4, rel=0.02)
+    assert data["acceleration_m_per_s2"][centre][0] == pytest.approx(12.4, rel=0.02)  # hexaglide.md: about 12.4
     values = data["acceleration_m_per_s2"]
-    assert np.nanmin(values) == 0.0  # gravity alone takes a slider's whole force somewhere
-    # hexaglide.md quotes "about 26" for the maximum; this model gives 22.94 m/s^2 at
-    # Y = -430, Z = -790 mm on the 181 x 181 grid (continuous maximum 22.976, see
-    # tests/machines/test_hexaglide.py; "26" needs poses that gravity alone overloads): recorded, 0.1 %.
+    # Over the poses that can be held at rest: 0 (held, but no +y start keeps every limit) ...
+    assert np.nanmin(values) == 0.0
+    # ... to about 23 m/s^2: hexaglide.md, 22.98 at (Y, Z) = (-371, -743) mm (2 %) ...
+    assert np.nanmax(values) == pytest.approx(22.98, rel=0.02)
+    # ... and recorded on this 181 x 181 grid: 22.94 m/s^2 at (-430, -790) mm (continuous
+    # maximum 22.976, tests/machines/test_hexaglide.py), 0.1 %.
     assert np.nanmax(values) == pytest.approx(22.9415, rel=1e-3)
+    best = np.nanargmax(values)
+    assert (data["y_mm"][best], data["z_mm"][best]) == (-430.0, -790.0)
     assert f"min {np.nanmin(values):.4g} m/s^2" in stdout and f"max {np.nanmax(values):.4g} m/s^2" in stdout
+
+
+def test_accel_map_marks_poses_that_cannot_be_held_at_rest(accel_map) -> None:
+    """Gravity alone beyond a force limit: held_at_rest 0 and no acceleration (not 0), checked
+    by inverse dynamics; every held pose has an acceleration."""
+    data, stdout = accel_map
+    machine = load_machine("hexaglide")
+    reachable = ~np.isnan(data["held_at_rest"])
+    x = np.zeros((int(reachable.sum()), 6))
+    x[:, 1], x[:, 2] = data["y_mm"][reachable] * 1e-3, data["z_mm"][reachable] * 1e-3
+    zero = np.zeros_like(x)
+    gravity = machine.inverse_dynamics(x, zero, zero, friction=False)
+    holds = np.all(np.abs(gravity) <= machine.limits.force, axis=1)
+    assert np.array_equal(data["held_at_rest"][reachable] == 1, holds)
+    assert 1000 < (~holds).sum() < holds.sum() + (~holds).sum() - 1000  # both kinds are there
+    assert np.all(np.isnan(data["acceleration_m_per_s2"][reachable][~holds]))
+    assert np.all(np.isfinite(data["acceleration_m_per_s2"][reachable][holds]))
+    assert f"{int((~holds).sum())} of them cannot be held at rest" in stdout
 
 
 def test_accel_map_masks_unreachable_points(accel_map) -> None:

@@ -4,9 +4,11 @@ At every point of a regular grid in a plane of machine coordinates (the machine 
 definition file; for the Hexaglide X along the rails, Z up, the working-volume centre at
 (0, 0, -1) m), at the home orientation, the largest acceleration along the direction from
 rest that keeps every actuator force limit (gravity and Coulomb break-away friction
-included; 0 where gravity alone exceeds a limit):
-:func:`contourfeed.machines.capability.max_acceleration_from_standstill`. Points
-the machine cannot reach, or where its Jacobian is near-singular, are masked (NaN).
+included): :func:`contourfeed.machines.capability.max_acceleration_from_standstill`. Points the
+machine cannot reach, or where its Jacobian is near-singular, are masked (NaN, ``mask`` False);
+poses it reaches but cannot hold at rest (gravity alone exceeds a force limit,
+:func:`contourfeed.machines.capability.held_at_rest`) have no acceleration either (NaN,
+``held`` False) and are marked as such, never counted as 0.
 """
 
 from __future__ import annotations
@@ -21,8 +23,8 @@ from contourfeed.analysis.scan import AXIS_LETTERS, plane_axes, scannable
 from contourfeed.dynamics.reduction import JACOBIAN_CONDITION_LIMIT
 from contourfeed.errors import ConfigurationError
 from contourfeed.machines.base import BoolArray, FloatArray, Machine
-from contourfeed.machines.capability import max_acceleration_from_standstill
 from contourfeed.files import atomic_open
+from contourfeed.machines.capability import held_at_rest, max_acceleration_from_standstill
 
 #: Default grid points per in-plane axis.
 RESOLUTION = 181
@@ -48,9 +50,12 @@ class AccelerationMap:
     u, v : (nu,), (nv,) arrays
         Grid coordinates, m.
     acceleration : (nv, nu) array
-        m/s^2 (rad/s^2 for a rotary direction); NaN where masked.
+        m/s^2 (rad/s^2 for a rotary direction); NaN where masked or not held at rest.
     mask : (nv, nu) bool array
         True where reachable and well conditioned.
+    held : (nv, nu) bool array
+        True where the pose can be held at rest (gravity within every force limit); False
+        also where masked.
     """
 
     machine: str
@@ -62,6 +67,7 @@ class AccelerationMap:
     v: FloatArray
     acceleration: FloatArray
     mask: BoolArray
+    held: BoolArray
 
     @property
     def axis_names(self) -> tuple[str, str]:
@@ -71,29 +77,42 @@ class AccelerationMap:
 
     @property
     def minimum(self) -> float:
-        """Smallest acceleration over the reachable points, m/s^2."""
-        return float(np.nanmin(self.acceleration))
+        """Smallest acceleration over the reachable poses that can be held at rest, m/s^2 (NaN: none)."""
+        return float(np.nanmin(self.acceleration)) if self.held.any() else float("nan")
 
     @property
     def maximum(self) -> float:
-        """Largest acceleration over the reachable points, m/s^2."""
-        return float(np.nanmax(self.acceleration))
+        """Largest acceleration over the reachable poses that can be held at rest, m/s^2 (NaN: none)."""
+        return float(np.nanmax(self.acceleration)) if self.held.any() else float("nan")
 
     def argmax(self) -> tuple[float, float]:
-        """(u, v) in m where the maximum is."""
+        """(u, v) in m where the maximum is (NaN where no pose can be held at rest)."""
+        if not self.held.any():
+            return float("nan"), float("nan")
         row, col = np.unravel_index(np.nanargmax(self.acceleration), self.acceleration.shape)
         return float(self.u[col]), float(self.v[row])
 
+    @property
+    def not_held(self) -> BoolArray:
+        """(nv, nu) True where the pose is reachable but cannot be held at rest."""
+        return self.mask & ~self.held
+
     def write_csv(self, path: str | Path, *, force: bool = False) -> Path:
-        """One row per grid point: ``<u>_mm, <v>_mm, acceleration_m_per_s2`` (empty where masked)."""
+        """One row per grid point: ``<u>_mm, <v>_mm, acceleration_m_per_s2, held_at_rest``.
+
+        The acceleration is empty where masked or not held at rest; ``held_at_rest`` is 1 or 0
+        at reachable points and empty where masked.
+        """
         path = Path(path)
         names = self.axis_names
         uu, vv = np.meshgrid(self.u, self.v)
         with atomic_open(path, "w", force=force) as handle:
             writer = csv.writer(handle)
-            writer.writerow([f"{names[0]}_mm", f"{names[1]}_mm", "acceleration_m_per_s2"])
-            for u, v, a in zip(uu.ravel(), vv.ravel(), self.acceleration.ravel()):
-                writer.writerow([f"{u * 1e3:.6g}", f"{v * 1e3:.6g}", "" if np.isnan(a) else f"{a:.9g}"])
+            writer.writerow([f"{names[0]}_mm", f"{names[1]}_mm", "acceleration_m_per_s2", "held_at_rest"])
+            for u, v, a, m, h in zip(uu.ravel(), vv.ravel(), self.acceleration.ravel(), self.mask.ravel(),
+                                     self.held.ravel()):
+                writer.writerow([f"{u * 1e3:.6g}", f"{v * 1e3:.6g}", "" if np.isnan(a) else f"{a:.9g}",
+                                 (1 if h else 0) if m else ""])
         return path
 
 
@@ -146,11 +165,12 @@ def acceleration_map(
     x = np.tile(np.asarray(machine.home_pose, float), (uu.size, 1))
     x[:, iu], x[:, iv], x[:, normal] = uu.ravel(), vv.ravel(), at
     mask = scannable(machine, x, condition_limit)
-    values = np.full(uu.size, np.nan)
-    if mask.any():
-        values[mask] = max_acceleration_from_standstill(machine, x[mask], e)
-    else:
+    if not mask.any():
         raise ConfigurationError(f"{machine.name}: no point of the {plane} plane at {AXIS_LETTERS[normal]} = "
                                  f"{at * 1e3:g} mm in the scanned range is reachable")
+    held = np.zeros(uu.size, dtype=bool)
+    held[mask] = held_at_rest(machine, x[mask])
+    values = np.full(uu.size, np.nan)
+    values[held] = max_acceleration_from_standstill(machine, x[held], e)
     return AccelerationMap(machine.name, plane.lower(), e, direction_label, float(at), u, v,
-                           values.reshape(uu.shape), mask.reshape(uu.shape))
+                           values.reshape(uu.shape), mask.reshape(uu.shape), held.reshape(uu.shape))

@@ -51,8 +51,10 @@ def command(machine_name: str, direction: str, plane: str, at: float | None, u_r
     At each grid point (home orientation) the largest acceleration from rest along the
     direction that keeps every actuator force limit (gravity and Coulomb break-away friction
     included). Unreachable or near-singular points are masked: blank in the PNG, an empty
-    acceleration field in the CSV (columns <u>_mm, <v>_mm, acceleration_m_per_s2). Prints the
-    minimum and maximum.
+    acceleration field in the CSV (columns <u>_mm, <v>_mm, acceleration_m_per_s2,
+    held_at_rest). Poses that cannot be held at rest (gravity alone exceeds a force limit) are
+    grey in the PNG, held_at_rest 0 and no acceleration in the CSV. Prints the minimum and
+    maximum over the poses that can be held.
     """
     machine = load_machine(machine_name)
     e, label = parse_direction(direction)
@@ -77,7 +79,8 @@ def command(machine_name: str, direction: str, plane: str, at: float | None, u_r
     where = result.argmax()
     normal = AXIS_LETTERS[plane_axes(plane)[2]].upper()
     click.echo(f"{machine.name}: acceleration from standstill along {label} over the {plane.upper()} plane at "
-               f"{normal} = {result.at * 1e3:g} mm ({int(result.mask.sum())} of {result.mask.size} points reachable)")
+               f"{normal} = {result.at * 1e3:g} mm ({int(result.mask.sum())} of {result.mask.size} points reachable, "
+               f"{int(result.not_held.sum())} of them cannot be held at rest)")
     click.echo(f"min {result.minimum:.4g} m/s^2")
     click.echo(f"max {result.maximum:.4g} m/s^2 at {u_name.upper()} = {where[0] * 1e3:g} mm, "
                f"{v_name.upper()} = {where[1] * 1e3:g} mm")

@@ -9,6 +9,7 @@ the magnitude along the direction in its units (m/s^2 and m/s for a unit transla
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import NDArray
 
 from contourfeed.machines.base import FloatArray, Machine, as_poses
 
@@ -18,6 +19,27 @@ def _direction(direction: FloatArray, n: int) -> FloatArray:
     if e.shape != (6,) or not np.any(e):
         raise ValueError(f"direction must be a non-zero (6,) vector, got {e!r}")
     return np.broadcast_to(e, (n, 6))
+
+
+def held_at_rest(machine: Machine, x: FloatArray) -> NDArray[np.bool_]:
+    """Whether each pose x (N, 6) can be held at rest: gravity alone within every force limit.
+
+    A pose whose gravity load ``|g_i| = |ID(x, 0, 0)_i|`` exceeds a slider's force limit cannot
+    be held; it lies outside the machine's usable region whatever the motion (an acceleration
+    figure there is meaningless, not 0).
+
+    Returns
+    -------
+    (N,) bool array
+    """
+    x = as_poses(x)
+    zero = np.zeros_like(x)
+    return _holds(machine.inverse_dynamics(x, zero, zero, friction=False), machine.limits.force)
+
+
+def _holds(g: FloatArray, force: FloatArray) -> NDArray[np.bool_]:
+    """(N,) True where the gravity loads g (N, n) are within the force limits (n,)."""
+    return np.all(np.abs(g) <= force, axis=1)
 
 
 def max_acceleration_from_standstill(
@@ -68,7 +90,7 @@ def max_acceleration_from_standstill(
         qdd = np.abs(np.einsum("nij,nj->ni", machine.jacobian(x), e))
         with np.errstate(divide="ignore"):
             a_max = np.minimum(a_max, np.min(np.where(qdd > 0, machine.limits.acceleration / qdd, np.inf), axis=1))
-    held = np.all(np.abs(g) <= limit, axis=1)
+    held = _holds(g, machine.limits.force)
     feasible = held & ~np.any(empty, axis=1) & (a_min <= a_max)
     return np.where(feasible, np.maximum(a_max, 0.0), 0.0)
 

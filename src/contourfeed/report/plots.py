@@ -9,11 +9,16 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
+from matplotlib.patches import Patch
 
 from contourfeed.analysis.accel_map import AccelerationMap
 from contourfeed.analysis.polar import PolarFeed
 from contourfeed.comparison.figure_data import ComparisonPlotData, FeedPlotData
+
+#: Colour of the poses an acceleration map marks as not holdable at rest.
+NOT_HELD_COLOUR = "0.55"
 
 
 def plot_polar(result: PolarFeed, path: str | Path, *, force: bool = False) -> Path:
@@ -57,13 +62,20 @@ def plot_acceleration_map(result: AccelerationMap, path: str | Path, *, force: b
         axes.clabel(lines, fontsize=7, fmt="%.3g")
     colour = figure.colorbar(mesh, ax=axes)
     colour.set_label("maximum acceleration from standstill (m/s^2)")
+    not_held = result.not_held
+    if not_held.any():
+        # Poses the machine reaches but cannot hold at rest: their own colour, not 0 on the scale.
+        axes.pcolormesh(u_mm, v_mm, np.ma.masked_where(~not_held, np.ones(not_held.shape)), shading="nearest",
+                        cmap=ListedColormap([NOT_HELD_COLOUR]), vmin=0.0, vmax=1.0)
+        axes.legend(handles=[Patch(facecolor=NOT_HELD_COLOUR, label="cannot be held at rest "
+                                   "(gravity alone exceeds a force limit)")], loc="lower left", fontsize=7)
     axes.set_xlabel(f"{u_name} (mm)")
     axes.set_ylabel(f"{v_name} (mm)")
     axes.set_aspect("equal")
     axes.set_title(f"{result.machine}: acceleration from standstill along {result.direction_label or 'e'} in the "
                    f"{result.plane.upper()} plane at {normal} = {result.at * 1e3:g} mm\n"
-                   f"min {result.minimum:.3g}, max {result.maximum:.3g} m/s^2; blank: unreachable or near-singular",
-                   fontsize=9)
+                   f"min {result.minimum:.3g}, max {result.maximum:.3g} m/s^2 where the pose can be held at rest; "
+                   f"blank: unreachable or near-singular", fontsize=9)
     path = Path(path)
     _save(figure, path, 120, force)
     return path
