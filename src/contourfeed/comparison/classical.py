@@ -119,7 +119,7 @@ def block_limits(path: Path, limits: ToolLimits, source: str | None = None) -> t
         by_velocity = np.where(dx > tiny, velocity / dx, np.inf).min(axis=(1, 2))
         rest = acceleration - dx * a[:, None, None]
         by_normal = np.sqrt(np.where(ddx > tiny, rest / ddx, np.inf).min(axis=(1, 2)))
-    programmed = np.array([np.inf if seg.feed is None else seg.feed for seg in path.segments])
+    programmed = path.segment_feeds
     feed = np.minimum(np.minimum(programmed, by_velocity), by_normal)
     return feed, a
 

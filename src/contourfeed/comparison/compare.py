@@ -36,7 +36,6 @@ from contourfeed.comparison.classical import ClassicalProfile, classical_profile
 from contourfeed.comparison.solved import (
     conventional_actuator_rows,
     conventional_tool_rows,
-    segment_feeds,
     solve_with_rows,
 )
 from contourfeed.conventional import ActuatorConstantLimits, ToolLimits, actuator_limits, tool_limits
@@ -312,7 +311,7 @@ def model_based_curves(opt: OptimizationResult) -> FeedProfile:
     rebuilds the same rows on the same (refined) grid and solves once with them.
     """
     terms = interval_terms(opt.machine, opt.path, opt.grid, source=opt.program.source)
-    rows = program_rows(opt.machine, terms, segment_feeds(opt.path, opt.grid))
+    rows = program_rows(opt.machine, terms, opt.path.segment_feeds[opt.grid.segment])
     return solve(opt.grid.s, rows, _boundary(opt), curves=True)
 
 

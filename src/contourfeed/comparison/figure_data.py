@@ -73,7 +73,7 @@ class FeedPlotData:
 
 def feed_plot_data(opt: OptimizationResult, curves: FeedProfile) -> FeedPlotData:
     """Fig. 6's data from the model-based result and its profile with step-1 curves."""
-    lines = np.fromiter((seg.line for seg in opt.path.segments), np.int64, len(opt.path))
+    lines = opt.path.segment_lines
     s = np.stack([curves.s[:-1], curves.s[1:]], axis=1).ravel()
     optimal = np.stack([curves.sd[:-1], curves.sd[1:]], axis=1).ravel()
     return FeedPlotData(s=s, line=np.repeat(lines[opt.grid.segment], 2), boundary_feed=curves.boundary_feed.ravel(),

@@ -54,18 +54,12 @@ def geometry_at_ends(path: Path, grid: Grid) -> tuple[FloatArray, FloatArray, Fl
     return x.reshape(shape), dx.reshape(shape), ddx.reshape(shape)
 
 
-def segment_feeds(path: Path, grid: Grid) -> FloatArray:
-    """Programmed feed of every interval (N,), m/s; ``inf`` for rapids."""
-    feeds = np.array([np.inf if seg.feed is None else seg.feed for seg in path.segments])
-    return feeds[grid.segment]
-
-
 def conventional_tool_rows(path: Path, grid: Grid, limits: ToolLimits) -> ConstraintRows:
     """Feed, axis velocity and axis acceleration rows on ``grid``."""
     _, dx, ddx = geometry_at_ends(path, grid)
     moved = np.flatnonzero(np.any(dx != 0.0, axis=(0, 1)) | np.any(ddx != 0.0, axis=(0, 1)))
     names = [AXIS_NAMES[i] for i in moved]
-    rows = [tool_feed_rows(segment_feeds(path, grid)),
+    rows = [tool_feed_rows(path.segment_feeds[grid.segment]),
             axis_velocity_rows(dx[:, :, moved], limits.velocity[moved], names),
             axis_acceleration_rows(dx[:, :, moved], ddx[:, :, moved], limits.acceleration[moved], names)]
     return ConstraintRows.stack(rows)
@@ -85,7 +79,7 @@ def conventional_actuator_rows(machine: Machine, path: Path, grid: Grid,
     """Feed, actuator speed and actuator acceleration rows on ``grid``."""
     dq, ddq = actuator_slopes(machine, path, grid)
     names = list(machine.actuator_names)
-    return ConstraintRows.stack([tool_feed_rows(segment_feeds(path, grid)),
+    return ConstraintRows.stack([tool_feed_rows(path.segment_feeds[grid.segment]),
                                  actuator_speed_rows(dq, limits.speed, names),
                                  actuator_acceleration_rows(dq, ddq, limits.acceleration, names)])
 

@@ -68,8 +68,7 @@ def evaluate_points(machine: Machine, path: Path, s: FloatArray, segment: IntArr
                     source: str | None = None, jacobian_condition_limit: float | None = None,
                     tick: Callable[[int], None] | None = None) -> dict[str, FloatArray]:
     """The terms (K, n) at global s (K,) with the geometry of ``segment`` (K,), in chunks."""
-    blocks = np.fromiter((seg.info.block for seg in path.segments), np.int64, len(path))
-    lines = np.fromiter((seg.line for seg in path.segments), np.int64, len(path))
+    blocks, lines = path.segment_blocks, path.segment_lines
     n = len(machine.actuator_names)
     out = {name: np.empty((s.size, n)) for name in TERMS}
     keywords = {} if jacobian_condition_limit is None else {"jacobian_condition_limit": jacobian_condition_limit}

@@ -92,8 +92,8 @@ def check_execution(machine: Machine, path: Path, feed: PiecewiseFeed, part_segm
     """
     part_segment = np.asarray(part_segment, np.int64)
     if tool_feed is None:
-        tool_feed = np.array([np.inf if seg.feed is None else seg.feed for seg in path.segments])
-    lines = np.fromiter((seg.line for seg in path.segments), np.int64, len(path))
+        tool_feed = path.segment_feeds
+    lines = path.segment_lines
     run = execute(feed, period)
     peaks = measure_execution(machine, path, run, part_segment, lines[part_segment], np.asarray(tool_feed, float))
     return ExecutionCheck(execution=run, peaks=peaks)

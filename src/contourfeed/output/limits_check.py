@@ -127,7 +127,7 @@ class LimitChecker:
                  source: str | None = None, signs: FloatArray | None = None) -> None:
         self.machine, self.path, self.grid, self.source = machine, path, grid, source
         self.signs = interval_signs(machine, path, grid, source=source) if signs is None else np.asarray(signs)
-        self.feeds = np.array([np.inf if seg.feed is None else seg.feed for seg in path.segments])
+        self.feeds = path.segment_feeds
         s = grid.s
         n_int = grid.n_intervals
         ns = int(samples_per_interval)

@@ -89,8 +89,7 @@ def fit_program_feed(result: OptimizationResult, options: FitOptions | None = No
     machine, path, grid = result.machine, result.path, result.grid
     source = result.program.source
     terms = interval_terms(machine, path, grid, source=source)
-    feeds = np.array([np.inf if seg.feed is None else seg.feed for seg in path.segments])
-    rows = program_rows(machine, terms, feeds[grid.segment])
+    rows = program_rows(machine, terms, path.segment_feeds[grid.segment])
     boundary_feed, _ = step_one(rows)
     signs = np.sign(coulomb_terms(terms.dq, np.ones(len(machine.actuator_names)))[:, 0, :])
     del rows, terms

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -125,6 +126,32 @@ class Path:
 
     def __len__(self) -> int:
         return len(self.segments)
+
+    # Per-segment attributes as arrays (M,), built once: callers index them per sample, so a
+    # call never costs O(M) Python work (the fit and the checks call per part).
+    def _frozen(self, values: np.ndarray) -> np.ndarray:
+        values.flags.writeable = False
+        return values
+
+    @cached_property
+    def segment_blocks(self) -> np.ndarray:
+        """(M,) int: index in ``Program.motions`` of each segment's (first) block."""
+        return self._frozen(np.fromiter((seg.info.block for seg in self.segments), np.int64, len(self)))
+
+    @cached_property
+    def segment_last_blocks(self) -> np.ndarray:
+        """(M,) int: index of each segment's last block (a merged or smoothing segment spans several)."""
+        return self._frozen(np.fromiter((seg.info.last_block for seg in self.segments), np.int64, len(self)))
+
+    @cached_property
+    def segment_lines(self) -> np.ndarray:
+        """(M,) int: source line of each segment."""
+        return self._frozen(np.fromiter((seg.line for seg in self.segments), np.int64, len(self)))
+
+    @cached_property
+    def segment_feeds(self) -> np.ndarray:
+        """(M,) float: programmed feed of each segment (m/s; rad/s when rotary-only), inf for rapids."""
+        return self._frozen(np.array([np.inf if seg.feed is None else seg.feed for seg in self.segments], dtype=float))
 
     @property
     def length(self) -> float:

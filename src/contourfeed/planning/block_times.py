@@ -24,9 +24,8 @@ IntArray = NDArray[np.int64]
 
 def handovers(path: Path, program: Program) -> tuple[FloatArray, IntArray]:
     """Global s (K,) where each block's share of the path begins, and that block (K,), sorted."""
-    m = len(path)
-    first = np.fromiter((p.info.block for p in path.segments), np.int64, m)
-    last = np.fromiter((p.info.last_block for p in path.segments), np.int64, m)
+    first = path.segment_blocks
+    last = path.segment_last_blocks
     blend = np.array([p.kind == "blend" for p in path.segments], dtype=bool)
     before = np.concatenate(([first[0]], last[:-1]))
     positions = [path.offsets[:-1]]

@@ -128,7 +128,7 @@ def stops(program: Program) -> tuple[Stop, ...]:
 
 def _stop_points(path: Path, stop_after: np.ndarray) -> np.ndarray:
     """Segment indices (sorted, unique, inside 1..M-1) whose start is a stopping event's place."""
-    last = np.fromiter((seg.info.last_block for seg in path.segments), np.int64, len(path))
+    last = path.segment_last_blocks
     points = np.unique(np.searchsorted(last, stop_after, side="left"))
     return points[(points > 0) & (points < len(path))]
 
@@ -192,7 +192,7 @@ def corner_bounds(path: Path, program: Program, policy: CornerPolicy) -> tuple[C
             mode = before.info.control.mode
             reason = "exact stop" if policy.exact_stop else (mode if mode != "G64" else "corner")
             add(point, policy.corner_speed, reason, join.angle)
-    last_block = np.array([seg.info.last_block for seg in path.segments], dtype=np.int64)
+    last_block = path.segment_last_blocks
     for stop in stops(program):
         point = int(np.searchsorted(last_block, stop.before_motion, side="left"))
         if 0 < point < m:

@@ -193,11 +193,6 @@ def _with_column(error: ContourfeedError) -> ContourfeedError:
     return error
 
 
-def _segment_feeds(path: Path, segment: NDArray[np.int64]) -> FloatArray:
-    feeds = np.array([np.inf if seg.feed is None else seg.feed for seg in path.segments])
-    return feeds[segment]
-
-
 def _infeasible_location(result: FeedProfile, path: Path, grid: Grid, source: str | None) -> tuple[str, SourceLocation]:
     loc = result.location
     k = 0 if loc is None else min(max(int(loc.index), 0), grid.n_intervals - 1)
@@ -261,7 +256,7 @@ class _ChunkPreparer:
             refined = self.refined[c]
             terms = interval_terms(self.machine, self.path, refined, source=self.source,
                                    jacobian_condition_limit=self.condition_limit)
-        rows = program_rows(self.machine, terms, _segment_feeds(self.path, refined.segment))
+        rows = program_rows(self.machine, terms, self.path.segment_feeds[refined.segment])
         del terms
         index = np.searchsorted(refined.s, self.cap_s)
         inside = (index < refined.s.size)
