@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from contourfeed.cli import cli, main
+from contourfeed.cli import COMMANDS, main
 
 
 def test_top_level_help_has_example(capsys: pytest.CaptureFixture[str]) -> None:
@@ -16,7 +16,7 @@ def test_top_level_help_has_example(capsys: pytest.CaptureFixture[str]) -> None:
     assert "Example:" in out
 
 
-@pytest.mark.parametrize("name", sorted(cli.commands))
+@pytest.mark.parametrize("name", sorted(COMMANDS))
 def test_subcommand_help_has_example(name: str, capsys: pytest.CaptureFixture[str]) -> None:
     assert main([name, "--help"]) == 0
     out = capsys.readouterr().out

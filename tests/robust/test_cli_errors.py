@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 import contourfeed.nc
-from contourfeed.cli import cli, main
+from contourfeed.cli import COMMANDS, main
 from tests.conftest import REPO
 
 PLACE = r"[^\n]+:\d+:\d+: error: [^\n]+"
@@ -228,7 +228,7 @@ def test_a_folder_as_program_is_a_usage_error(tmp_path: Path, capsys: pytest.Cap
 
 def test_every_command_is_covered_by_an_anticipated_error() -> None:
     covered = {args[0] for args, _ in ANTICIPATED}
-    assert set(cli.commands) <= covered | set(EXTRA_COMMANDS), set(cli.commands) - covered
+    assert set(COMMANDS) <= covered | set(EXTRA_COMMANDS), set(COMMANDS) - covered
 
 
 #: Commands whose anticipated errors are tested in their own stage's test files.

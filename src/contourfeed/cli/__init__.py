@@ -1,7 +1,7 @@
 """The ``contourfeed`` command line: a thin layer over the library.
 
 Each subcommand lives in its own module in this package and defines ``command`` (a
-:class:`click.Command`); :data:`COMMAND_MODULES` lists them. Anticipated errors
+:class:`click.Command`); :data:`COMMANDS` lists them by name (each loaded on first use). Anticipated errors
 (:class:`contourfeed.errors.ContourfeedError`) print ``file:line:col: error: message`` on
 stderr and exit with status 2; anything else is a bug: a short notice, the traceback only with
 ``--debug``, exit status 3.
@@ -18,24 +18,38 @@ import click
 from contourfeed import __version__
 from contourfeed.errors import ContourfeedError
 
-#: Subcommand modules, in the order ``--help`` lists them.
-COMMAND_MODULES: tuple[str, ...] = (
-    "contourfeed.cli.parse_cmd",
-    "contourfeed.cli.machines_cmd",
-    "contourfeed.cli.optimize_cmd",
-    "contourfeed.cli.verify_cmd",
-    "contourfeed.cli.compare_cmd",
-    "contourfeed.cli.demo_cmd",
-    "contourfeed.cli.polar_cmd",
-    "contourfeed.cli.accel_map_cmd",
-)
+#: Subcommand name -> its module, in the order ``--help`` lists them. A module is imported only
+#: when its command runs (or ``--help`` lists it), so ``parse`` never loads the solver.
+COMMANDS: dict[str, str] = {
+    "parse": "contourfeed.cli.parse_cmd",
+    "machines": "contourfeed.cli.machines_cmd",
+    "optimize": "contourfeed.cli.optimize_cmd",
+    "verify": "contourfeed.cli.verify_cmd",
+    "compare": "contourfeed.cli.compare_cmd",
+    "demo": "contourfeed.cli.demo_cmd",
+    "polar": "contourfeed.cli.polar_cmd",
+    "accel-map": "contourfeed.cli.accel_map_cmd",
+}
 
 EXIT_USER_ERROR = 2
 EXIT_BUG = 3
 
 
 class _ContourfeedGroup(click.Group):
-    """A group that turns our errors into one line on stderr and bugs into a notice."""
+    """A group that loads its commands on demand, turns our errors into one line on stderr and
+    bugs into a notice."""
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        return list(COMMANDS)
+
+    def get_command(self, ctx: click.Context, cmd_name: str) -> click.Command | None:
+        module = COMMANDS.get(cmd_name)
+        if module is None:
+            return None
+        command = importlib.import_module(module).command
+        if command.name != cmd_name:
+            raise RuntimeError(f"{module} defines the command {command.name!r}, listed as {cmd_name!r}")
+        return command
 
     def invoke(self, ctx: click.Context) -> object:
         debug = bool(ctx.params.get("debug"))
@@ -75,10 +89,6 @@ def cli(debug: bool) -> None:
     machine) and computes the fastest feed along the programmed path that keeps every actuator
     speed and force limit.
     """
-
-
-for _module_name in COMMAND_MODULES:
-    cli.add_command(importlib.import_module(_module_name).command)
 
 
 def main(argv: list[str] | None = None) -> int:
