@@ -59,6 +59,35 @@ def test_segments_constant_feed_within_ten_percent(result, tmp_path: Path, rs274
     assert position == pytest.approx(path.length, rel=1e-9)
 
 
+def test_segments_rapids_run_at_their_optimised_feed(result, tmp_path: Path, rs274: str) -> None:  # noqa: ANN001
+    """A controller runs G0 at its own rapid rate: the segments format writes the rapid's pieces
+    as G1 with F, and rs274 reads feed moves at exactly those feeds where the program had a rapid."""
+    from contourfeed.output.emit import emit_program
+    from contourfeed.output.writer import RAPIDS_AS_FEED, constant_feed_blocks
+    from contourfeed.nc.rs274_frontend import interpret_rs274
+
+    path = result.path
+    rapids = [j for j, seg in enumerate(path.segments) if seg.kind == "rapid"]
+    assert rapids, "the paper's example starts with a rapid"
+    out = tmp_path / "seg.ngc"
+    emitted = emit_program(result, out, fmt="segments")
+    text = out.read_text()
+    assert f"({RAPIDS_AS_FEED})" in text.splitlines()[:5]
+    motions = interpret_rs274(out, filename=str(out)).motions
+    assert not [m for m in motions if m.kind == "rapid"], "no G0 is left"
+    # the pieces of the rapid, in order, with the writer's constant feeds (mm/min, rounded down)
+    fit = emitted.feed.fit
+    expected = [value * 60e3 for j in rapids for p in emitted.feed.segment_parts(j)
+                for _, _, value in constant_feed_blocks(fit.parts[int(p)].s_start, fit.parts[int(p)].s_end,
+                                                        fit.parts[int(p)].coefficients)]
+    assert len(expected) > 1
+    written = [m.feed for m in motions[: len(expected)]]
+    assert written == pytest.approx(expected, rel=1e-6, abs=1e-3)
+    assert all(f > 0 for f in written)
+    # the first feed block's feed follows the rapid's pieces (not a G0 at the controller's rate)
+    assert motions[len(expected)].feed is not None
+
+
 def test_setpoints_csv_and_npz(result, tmp_path: Path) -> None:  # noqa: ANN001
     from contourfeed.output.emit import emit_program
 

@@ -103,6 +103,10 @@ def floor_feed(value: float) -> float:
     return max(math.floor(round(value * 1000.0, 3)) / 1000.0, 0.001)
 
 
+#: Header line of the ``segments`` format: what became of the program's rapids.
+RAPIDS_AS_FEED = ("rapids are written as G1 with their optimised feed F: a G0 would run at the "
+                  "controller's own rapid rate")
+
 #: Largest ratio of the fitted feed within one block of the ``segments`` format.
 SEGMENT_RATIO = 1.1
 
@@ -229,7 +233,7 @@ class _Writer:
             self.programmed = value
 
     def _f_word(self, seg: Segment, bound: float | None, units: str) -> str:
-        if seg.feed is None or bound is None:
+        if bound is None:
             return ""
         scale = feed_scale("deg" if seg.rotary_only else units)  # type: ignore[arg-type]
         return f" F{_number(floor_feed(bound * scale), 3)}"
@@ -252,8 +256,9 @@ class _Writer:
                 bound = None if seg.feed is None else min(self.feed.min_boundary_feed(part.s_start, part.s_end), seg.feed)
                 out.append((part.s_start, part.s_end, part.coefficients, bound))
             else:
+                # a rapid's optimised feed is kept as an F word too (the block is written as G1)
                 for s0, s1, value in constant_feed_blocks(part.s_start, part.s_end, part.coefficients):
-                    out.append((s0, s1, None, None if seg.feed is None else min(value, seg.feed)))
+                    out.append((s0, s1, None, value if seg.feed is None else min(value, seg.feed)))
         return out
 
     def segment(self, j: int) -> None:
@@ -272,7 +277,9 @@ class _Writer:
             end = seg.evaluate(np.array([b]))[0][0]
             tail = self._f_word(seg, bound, units) + self._cfpoly(coefficients, seg, units)
             if isinstance(seg, Line):
-                code = "G0" if seg.kind == "rapid" else "G1"
+                # segments format: a controller runs G0 at its own rapid rate, so a rapid whose
+                # feed was optimised is a G1 with that feed
+                code = "G0" if seg.kind == "rapid" and self.mode == "annotated" else "G1"
                 text = f"{code} {self._coordinates(end, units)}{tail}"
                 kind = "rapid" if seg.kind == "rapid" else "line"
             elif isinstance(seg, HelicalArc):
@@ -395,6 +402,9 @@ def write_segments(feed: ProgramFeed, *, header: tuple[str, ...] = ()) -> Annota
 
     Each fitted part is cut by :func:`constant_feed_blocks` (the fitted feed changes by at most
     10 % within a block, F its minimum there, rounded down); smoothing blocks are chords as in
-    :func:`write_annotated` (without CFBLEND), rapids are G0. No comments besides the header.
+    :func:`write_annotated` (without CFBLEND). Rapids are written as G1 with the optimised feed
+    (a controller runs every G0 at its own rapid rate, which would lose the optimised feed and
+    gain nothing from the pieces): the header says so. No other comments.
     """
-    return _Writer(feed, tuple(h.replace("(", "[").replace(")", "]") for h in header), mode="segments").run()
+    header = tuple(h.replace("(", "[").replace(")", "]") for h in header) + (RAPIDS_AS_FEED,)
+    return _Writer(feed, header, mode="segments").run()
