@@ -50,6 +50,7 @@ from scipy.spatial import cKDTree
 
 from contourfeed.errors import GeometryError
 from contourfeed.path.blend import Blend, polynomial_derivatives
+from contourfeed.path.collinear_runs import collinear_runs
 from contourfeed.path.path import Path
 from contourfeed.path.segments import FloatArray, HelicalArc, Line, Segment, SegmentInfo
 
@@ -182,59 +183,40 @@ def _mergeable(seg: Segment) -> bool:
     )
 
 
-def _run_fits(vertices: FloatArray, tolerance: float) -> bool:
-    """Whether inner vertices (K, 3) lie within tolerance of the chord vertices[0] -> vertices[-1], in order."""
-    a, b = vertices[0], vertices[-1]
-    chord = b - a
-    length2 = float(chord @ chord)
-    if length2 == 0.0:
-        return False
-    t = (vertices[1:-1] - a) @ chord / length2
-    if np.any(t < 0.0) or np.any(t > 1.0) or np.any(np.diff(t) < 0.0):
-        return False
-    foot = a + t[:, None] * chord
-    return bool(np.all(np.linalg.norm(vertices[1:-1] - foot, axis=1) <= tolerance))
-
-
 def merge_collinear(path: Path) -> Path:
     """Merge runs of nearly collinear feed lines within each block's G64 Q tolerance.
 
     Returns a new Path; a merged line keeps the first block (``block``) and records the last
-    (``info.last_block``).
+    (``info.last_block``). The runs are found in one compiled sweep
+    (:func:`contourfeed.path.collinear_runs.collinear_runs`).
     """
     segments = path.segments
+    m = len(segments)
+    if m == 0:
+        return Path(segments, path.origin, path.skipped, path.source)
+    mergeable = np.fromiter((_mergeable(seg) for seg in segments), bool, m)
+    lines = np.flatnonzero(mergeable)
+    start = np.zeros((m, 6))
+    end = np.zeros((m, 6))
+    feed = np.full(m, np.nan)
+    tolerance = np.zeros(m)
+    for k in lines:
+        seg = segments[k]
+        start[k], end[k], feed[k] = seg.start, seg.end, seg.feed
+        tolerance[k] = seg.info.control.naive_cam_tolerance
+    joinable = np.zeros(m, bool)
+    joinable[1:] = (feed[1:] == feed[:-1]) & np.all(start[1:, 3:] == start[:-1, 3:], axis=1)
+    last = collinear_runs(np.ascontiguousarray(start[:, :3]), np.ascontiguousarray(end[:, :3]), mergeable,
+                          joinable, tolerance, MAX_MERGED_BLOCKS)
     out: list[Segment] = []
-    i = 0
-    while i < len(segments):
-        seg = segments[i]
-        if not _mergeable(seg):
-            out.append(seg)
-            i += 1
-            continue
-        assert isinstance(seg, Line)
-        tol = seg.info.control.naive_cam_tolerance
-        assert tol is not None
-        vertices = [seg.start[:3], seg.end[:3]]
-        j = i
-        while j + 1 < len(segments) and j + 1 - i < MAX_MERGED_BLOCKS:
-            nxt = segments[j + 1]
-            if not (_mergeable(nxt) and nxt.feed == seg.feed and isinstance(nxt, Line)):
-                break
-            if not np.array_equal(nxt.start[3:], seg.start[3:]):
-                break
-            candidate = np.array(vertices + [nxt.end[:3]])
-            if not _run_fits(candidate, tol):
-                break
-            vertices.append(nxt.end[:3])
-            j += 1
+    for i in np.flatnonzero(last >= 0):
+        seg, j = segments[i], int(last[i])
         if j == i:
             out.append(seg)
-        else:
-            last = segments[j]
-            assert isinstance(last, Line)
-            merged_info = replace(seg.info, last_block=last.info.last_block)
-            out.append(Line(seg.start, last.end, merged_info))
-        i = j + 1
+            continue
+        tail = segments[j]
+        assert isinstance(seg, Line) and isinstance(tail, Line)
+        out.append(Line(seg.start, tail.end, replace(seg.info, last_block=tail.info.last_block)))
     return Path(out, path.origin, path.skipped, path.source)
 
 
