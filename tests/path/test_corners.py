@@ -348,3 +348,70 @@ def test_merged_and_smoothed_polyline_stays_within_p_plus_q() -> None:
     there = _polyline_distance(pts[:, :3], dense, cKDTree(dense))
     back = _polyline_distance(programmed, pts[:, :3], cKDTree(pts[:, :3]))
     assert max(there.max(), back.max()) <= (p_tol + q_tol) * 1e-3
+
+
+def _reference_runs(path) -> list[tuple[int, int]]:  # noqa: ANN001
+    """The former numpy implementation of the G64 Q runs (first and last segment of each run)."""
+    from contourfeed.path.corners import MAX_MERGED_BLOCKS, _mergeable
+
+    def fits(vertices: np.ndarray, tolerance: float) -> bool:
+        a, b = vertices[0], vertices[-1]
+        chord = b - a
+        length2 = float(chord @ chord)
+        if length2 == 0.0:
+            return False
+        t = (vertices[1:-1] - a) @ chord / length2
+        if np.any(t < 0.0) or np.any(t > 1.0) or np.any(np.diff(t) < 0.0):
+            return False
+        return bool(np.all(np.linalg.norm(vertices[1:-1] - (a + t[:, None] * chord), axis=1) <= tolerance))
+
+    segments, runs, i = path.segments, [], 0
+    while i < len(segments):
+        seg, j = segments[i], i
+        if _mergeable(seg):
+            vertices = [seg.start[:3], seg.end[:3]]
+            while j + 1 < len(segments) and j + 1 - i < MAX_MERGED_BLOCKS:
+                nxt = segments[j + 1]
+                if not (_mergeable(nxt) and nxt.feed == seg.feed and np.array_equal(nxt.start[3:], seg.start[3:])):
+                    break
+                if not fits(np.array(vertices + [nxt.end[:3]]), seg.info.control.naive_cam_tolerance):
+                    break
+                vertices.append(nxt.end[:3])
+                j += 1
+        runs.append((i, j))
+        i = j + 1
+    return runs
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_compiled_q_runs_equal_the_reference(seed: int) -> None:
+    """Seeded noisy polylines (straight stretches, kinks, back-steps, feed changes, several Q):
+    the compiled sweep merges exactly the runs the reference implementation merges."""
+    rng = np.random.default_rng(seed)
+    n = 400
+    steps = rng.uniform(0.05, 0.5, n)
+    heading = np.cumsum(rng.choice([0.0, 0.0, 0.0, 0.02, 0.3, np.pi * 0.97, np.pi], n) * rng.choice([-1, 1], n))
+    points = np.zeros((n + 1, 3))
+    points[1:, 0] = np.cumsum(steps * np.cos(heading))
+    points[1:, 1] = np.cumsum(steps * np.sin(heading))
+    points[1:, 2] = rng.normal(0, 2e-3, n)
+    q = float(rng.choice([0.001, 0.005, 0.02]))
+    feeds = list(np.where(rng.uniform(size=n) < 0.05, 300.0, 600.0))
+    path = build_path(_polyline_program(points, q, feeds))
+    merged = merge_collinear(path)
+    runs = _reference_runs(path)
+    assert len(merged) == len(runs) < len(path)  # something merges, and as much as the reference
+    for seg, (i, j) in zip(merged.segments, runs):
+        assert np.array_equal(seg.start, path.segments[i].start) and np.array_equal(seg.end, path.segments[j].end)
+        assert (seg.info.block, seg.info.last_block) == (path.segments[i].info.block, path.segments[j].info.last_block)
+
+
+def test_q_runs_stop_where_the_vertices_step_back_along_the_chord() -> None:
+    """Vertices on the chord but out of order (a back-step along the line) end a run: LinuxCNC
+    would otherwise skip the back-and-forth motion."""
+    x = np.array([0.0, 1.0, 2.0, 1.5, 3.0, 4.0, 5.0])
+    points = np.c_[x, np.zeros_like(x), np.zeros_like(x)]
+    path = build_path(_polyline_program(points, 0.005))
+    merged = merge_collinear(path)
+    assert [(s.info.block, s.info.last_block) for s in merged.segments] == [(i, j) for i, j in _reference_runs(path)]
+    assert [(s.info.block, s.info.last_block) for s in merged.segments] == [(0, 1), (2, 2), (3, 5)]
