@@ -15,7 +15,9 @@ Programs (deterministic, seeded):
   rs274`` where the built-in one rejects the program.
 
 Each run is ``python -m contourfeed optimize PROG [-o OUT] --report R.json --force -q`` in a
-subprocess (the CLI is the stable interface). The subprocess is started through a small
+subprocess (the CLI is the stable interface). ``--force`` replaces earlier files and also
+writes an output that fails verification: such a run is reported as VERIFICATION FAILED (the
+CLI without ``--force`` would exit with an error and write no report). The subprocess is started through a small
 bootstrap that wraps, where they exist, a few package functions with timers (the report's
 ``timing`` dict covers parse, path, grid, dynamics, solve of the *last* optimisation only; it has
 no certificate, fit, write or verify times and no time for the optimisations repeated by grid
@@ -388,9 +390,10 @@ def run_case(name: str, program: Path, mode: str, extra: list[str], folder: Path
                       optimality_gap=data.get("optimality_gap"))
         fit = data.get("fit")
         if isinstance(fit, dict):
+            verification = data.get("verification") or {}
             record.update(parts=fit.get("parts"), time_loss=fit.get("time_loss"),
-                          grid_refinements=data.get("grid_refinements"),
-                          verified=(data.get("verification") or {}).get("ok"))
+                          grid_refinements=data.get("grid_refinements"), verified=verification.get("ok"),
+                          verified_max_utilization=max((verification.get("max_utilization") or {"-": None}).values()))
     if raw is not None and raw.exists():
         record["profile_file"] = str(raw)
     return record
@@ -462,7 +465,9 @@ def table(records: list[dict[str, object]]) -> str:
             note += f"optimum {r.get('duration_s', 0):.2f} s" + (
                 f"; {refinements} grid refinement(s)" if refinements else "") + (
                 f"; loss {100 * r['time_loss']:.2f} %" if r.get("time_loss") is not None else "") + (
-                f"; verified {r['verified']}" if r.get("verified") is not None else "")
+                "; verified" if r.get("verified") else "")
+            if r.get("verified") is False:  # --force writes it anyway (the CLI alone would refuse)
+                note += f"; VERIFICATION FAILED (max utilisation {_fmt(r.get('verified_max_utilization'), 4)})"
         status = "timeout" if r["timed_out"] else r.get("status")
         rows.append("| " + " | ".join([str(r["case"]), str(r["mode"]), _fmt(r.get("blocks")), _fmt(r.get("grid_points")),
                                        _fmt(r.get("parts")), _fmt(status), *cells, _fmt(r["wall_s"]),
