@@ -9,7 +9,7 @@ Programs (deterministic, seeded):
   segments, same feeds and G64 P0.01), rapids between the levels;
 - ``ncfile:NAME``: the largest LinuxCNC example programs (``--ncfiles N`` takes the N largest
   ``.ngc`` under /usr/share/linuxcnc/ncfiles), placed in the working volume as
-  ``scripts/optimize_ncfiles.py`` does (``contourfeed.placement.fit_program``: bounding-box
+  ``scripts/optimize_ncfiles.py`` does (``contourfeed.planning.placement.fit_program``: bounding-box
   centre to the working-volume centre; passed as ``--origin``; a program that would need
   scaling is skipped, the CLI has no scale option); the built-in front end, or ``--frontend
   rs274`` where the built-in one rejects the program.
@@ -156,7 +156,7 @@ def place_ncfile(path: Path) -> tuple[list[str], str]:
     from contourfeed.errors import ContourfeedError
     from contourfeed.machines import load_machine
     from contourfeed.nc import interpret_file
-    from contourfeed.placement import fit_program
+    from contourfeed.planning.placement import fit_program
 
     options: list[str] = []
     try:
@@ -217,21 +217,21 @@ def _with_ticks(f):
             _ev("end", "optimize")
     wrapper.__cf_bench__ = True
     return wrapper
-for _m in ("contourfeed.cli", "contourfeed.cli.optimize_cmd", "contourfeed.emit", "contourfeed.optimize",
-           "contourfeed.program_fit", "contourfeed.fit", "contourfeed.limits_check", "contourfeed.verify",
-           "contourfeed.execute", "contourfeed.topp.solver", "contourfeed.chunked_solve", "contourfeed.nc.writer"):
+for _m in ("contourfeed.cli", "contourfeed.cli.optimize_cmd", "contourfeed.output.emit", "contourfeed.planning.optimize",
+           "contourfeed.output.program_fit", "contourfeed.output.fit", "contourfeed.output.limits_check", "contourfeed.execution.verify",
+           "contourfeed.execution.interpolator", "contourfeed.topp.solver", "contourfeed.planning.chunks", "contourfeed.output.writer"):
     try:
         importlib.import_module(_m)
     except Exception:
         pass
-_HOOKS = [("contourfeed.optimize", "optimize_program", None, "ticks"),
+_HOOKS = [("contourfeed.planning.optimize", "optimize_program", None, "ticks"),
           ("contourfeed.topp.solver", "_certify_viscous", None, "certificate"),
-          ("contourfeed.program_fit", "fit_program_feed", None, "fit"),
-          ("contourfeed.limits_check", "LimitChecker", "__call__", "fit_check"),
-          ("contourfeed.nc.writer", "write_annotated", None, "write"),
-          ("contourfeed.verify", "verify_program", None, "verify"),
-          ("contourfeed.verify", "measure_execution", None, "verify_measure"),
-          ("contourfeed.execute", "execute", None, "execute")]
+          ("contourfeed.output.program_fit", "fit_program_feed", None, "fit"),
+          ("contourfeed.output.limits_check", "LimitChecker", "__call__", "fit_check"),
+          ("contourfeed.output.writer", "write_annotated", None, "write"),
+          ("contourfeed.execution.verify", "verify_program", None, "verify"),
+          ("contourfeed.execution.verify", "measure_execution", None, "verify_measure"),
+          ("contourfeed.execution.interpolator", "execute", None, "execute")]
 _found = []
 for _mod, _name, _attr, _stage in _HOOKS:
     module = sys.modules.get(_mod)
