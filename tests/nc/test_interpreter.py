@@ -101,7 +101,8 @@ def test_unknown_word_column() -> None:
 
 def test_fast_motion_constructor_equals_dataclass() -> None:
     pc = PathControl("G64", 0.1, None)
-    args = (3, "arc", (0.0,) * 6, (1.0,) * 6, 12.0, "inch", (0.5, 0.0, 0.0), (0.0, 0.0, -1.0), 2, pc, True)
+    args = (3, "arc", (0.0,) * 6, (1.0,) * 6, 12.0, "inch", (0.5, 0.0, 0.0), (0.0, 0.0, -1.0), 2, pc, True,
+            (0.0, 0.0, 1.5, 0.0, 0.0, 0.0))
     assert new_motion(*args) == Motion(*args)
     assert hash(new_motion(*args)) == hash(Motion(*args))
 

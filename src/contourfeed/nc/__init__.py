@@ -22,8 +22,11 @@ Documented bounds (``ResourceLimitError`` with the location, or LinuxCNC's own e
   the file is read in chunks of lines, never whole.
 
 Behaviour as ``rs274`` without options: block delete ``/`` is off (the line runs), no tool
-table unless ``tools`` is given, subroutine files ``name.ngc`` are looked up in the program's
-directory.
+table unless ``tools`` is given (then any tool number is accepted, all offsets zero), all
+parameters zero unless ``parameters`` is given (G54, no G92, G28/G30 at machine zero),
+subroutine files ``name.ngc`` are looked up in the program's directory. Tool tables, parameter
+files and LinuxCNC INI files: :mod:`~contourfeed.nc.tool_table`, :mod:`~contourfeed.nc.var_file`,
+:mod:`~contourfeed.nc.ini`, put together by :class:`~contourfeed.nc.setup.NCSetup`.
 """
 
 from __future__ import annotations
@@ -33,8 +36,12 @@ from pathlib import Path
 
 from contourfeed.nc.control_flow import DEFAULT_MAX_ITERATIONS
 from contourfeed.nc.program import Event, Motion, PathControl, Program
+from contourfeed.nc.setup import NCSetup, read_program
+from contourfeed.nc.tool_table import ToolTable
+from contourfeed.nc.var_file import ParameterFile
 
-__all__ = ["Event", "Motion", "PathControl", "Program", "interpret", "interpret_file"]
+__all__ = ["Event", "Motion", "NCSetup", "ParameterFile", "PathControl", "Program", "ToolTable", "interpret",
+           "interpret_file", "read_program"]
 
 
 def interpret(
@@ -42,7 +49,8 @@ def interpret(
     *,
     filename: str | None = None,
     max_loop_iterations: int = DEFAULT_MAX_ITERATIONS,
-    tools: Mapping[int, float] | None = None,
+    tools: ToolTable | Mapping[int, float] | None = None,
+    parameters: ParameterFile | Mapping[int, float] | None = None,
 ) -> Program:
     """Interpret program text.
 
@@ -55,9 +63,13 @@ def interpret(
         Name used in error messages and in :attr:`Program.source`.
     max_loop_iterations : int
         Bound on the passes of any one o-word loop.
-    tools : mapping of int to float, optional
-        Tool table, tool number -> Z length offset in mm (G43). Default: any tool, length 0.
+    tools : ToolTable or mapping of int to float, optional
+        Tool table (:func:`contourfeed.nc.tool_table.read_tool_table`), or tool number -> Z
+        length offset in mm. Default: any tool, all offsets 0.
         ``contourfeed.nc.interpreter.RS274_DEFAULT_TOOLS_MM`` is the table of ``rs274``.
+    parameters : ParameterFile or mapping of int to float, optional
+        Numbered parameters at the start (:func:`contourfeed.nc.var_file.read_parameter_file`;
+        a mapping holds lengths in mm). Default: all zero, G54.
 
     Returns
     -------
@@ -75,9 +87,10 @@ def interpret(
     from contourfeed.nc.source import LineSource
 
     if isinstance(source, Path):
-        return interpret_file(source, filename=filename, max_loop_iterations=max_loop_iterations, tools=tools)
+        return interpret_file(source, filename=filename, max_loop_iterations=max_loop_iterations, tools=tools,
+                              parameters=parameters)
     lines = LineSource.from_text(source, filename)
-    return Interpreter(lines, max_loop_iterations=max_loop_iterations, tools=tools).run()
+    return Interpreter(lines, max_loop_iterations=max_loop_iterations, tools=tools, parameters=parameters).run()
 
 
 def interpret_file(
@@ -85,7 +98,8 @@ def interpret_file(
     *,
     filename: str | None = None,
     max_loop_iterations: int = DEFAULT_MAX_ITERATIONS,
-    tools: Mapping[int, float] | None = None,
+    tools: ToolTable | Mapping[int, float] | None = None,
+    parameters: ParameterFile | Mapping[int, float] | None = None,
 ) -> Program:
     """Interpret a program file, read line by line (see :func:`interpret`).
 
@@ -98,5 +112,6 @@ def interpret_file(
     lines, handle = LineSource.from_path(path, filename)
     with handle:
         return Interpreter(
-            lines, max_loop_iterations=max_loop_iterations, tools=tools, search_dirs=[Path(path).resolve().parent]
+            lines, max_loop_iterations=max_loop_iterations, tools=tools, search_dirs=[Path(path).resolve().parent],
+            parameters=parameters,
         ).run()

@@ -41,7 +41,7 @@ REJECTED_G = {
     410: "G41 cutter radius compensation", 411: "G41.1 cutter radius compensation",
     420: "G42 cutter radius compensation", 421: "G42.1 cutter radius compensation",
     950: "G95 feed per revolution", 520: "G52 local offset",
-    432: "G43.2 additional tool length offset", 171: "G17.1 plane", 181: "G18.1 plane", 191: "G19.1 plane",
+    171: "G17.1 plane", 181: "G18.1 plane", 191: "G19.1 plane",
 }
 
 CYCLES = (730, 810, 820, 830, 850, 890)

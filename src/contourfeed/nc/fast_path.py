@@ -42,12 +42,13 @@ _FAST_G = {"0": 0, "00": 0, "1": 10, "01": 10, "2": 20, "02": 20, "3": 30, "03":
            "0.0": 0, "1.0": 10, "2.0": 20, "3.0": 30}
 
 _MOTION_SLOTS = [getattr(Motion, name).__set__ for name in (
-    "line", "kind", "start", "end", "feed", "units", "center", "normal", "turns", "path_control", "inverse_time")]
+    "line", "kind", "start", "end", "feed", "units", "center", "normal", "turns", "path_control", "inverse_time",
+    "tool_offset")]
 
 def new_motion(
     line: int, kind: str, start: tuple[float, ...], end: tuple[float, ...], feed: float | None, units: str,
     center: tuple[float, float, float] | None, normal: tuple[float, float, float] | None, turns: int,
-    path_control: PathControl, inverse_time: bool,
+    path_control: PathControl, inverse_time: bool, tool_offset: tuple[float, ...],
     _new: object = Motion.__new__, _set: list = _MOTION_SLOTS,  # type: ignore[type-arg]
 ) -> Motion:
     """``Motion(...)`` with every field given, built without the frozen ``__init__``.
@@ -69,6 +70,7 @@ def new_motion(
     s[8](motion, turns)
     s[9](motion, path_control)
     s[10](motion, inverse_time)
+    s[11](motion, tool_offset)
     return motion
 
 _EVENT_SLOTS = [getattr(Event, name).__set__ for name in ("line", "kind", "seconds", "text")]
@@ -185,7 +187,7 @@ class FastPathMixin:
         self.items.append(
             new_motion(line, "rapid" if rapid else "line", tuple(pos), tuple(target),
                        None if rapid else self.feed, "inch" if self.inch else "mm", None, None, 0,
-                       self.path_control, False)
+                       self.path_control, False, self.tool_offset_tuple)
         )
         self.pos = target
         return True
@@ -234,7 +236,7 @@ class FastPathMixin:
         self.items.append(
             new_motion(line, "arc", self._pos_tuple if self._pos_tuple_of is pos else tuple(pos), end, feed,
                        "inch" if self.inch else "mm", (center[0], center[1], pos[2]), NORMALS[170, clockwise], 0,
-                       self.path_control, False)
+                       self.path_control, False, self.tool_offset_tuple)
         )
         self.pos = target
         self._pos_tuple = end
@@ -297,7 +299,7 @@ class FastPathMixin:
             new_motion(line, "rapid" if rapid else "line",
                        self._pos_tuple if self._pos_tuple_of is pos else tuple(pos), end,
                        None if rapid else self.feed, "inch" if self.inch else "mm", None, None, 0,
-                       self.path_control, False)
+                       self.path_control, False, self.tool_offset_tuple)
         )
         self.pos = target
         self._pos_tuple = end

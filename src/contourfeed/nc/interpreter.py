@@ -41,7 +41,6 @@ from contourfeed.nc.codes import (
     AXES_AND_POLAR,
     COORD_SYSTEMS,
     CYCLES,
-    MM_PER_INCH,
     REJECTED_G,
     RS274_DEFAULT_TOOLS_MM,  # noqa: F401 - re-exported: the table of rs274 for callers and tests
 )
@@ -52,6 +51,9 @@ from contourfeed.nc.motion import MotionMixin
 from contourfeed.nc.parameters import ParameterError, Parameters
 from contourfeed.nc.program import Event, Motion, PathControl, Program
 from contourfeed.nc.source import LineSource
+from contourfeed.nc.tool_length import ToolLengthMixin
+from contourfeed.nc.tool_table import ToolTable, as_tool_table
+from contourfeed.nc.var_file import ParameterFile
 
 _AXIS_LETTERS_POLAR = frozenset("xyzabc@^")
 _CHECKED_WORDS = frozenset("dehijklpqr")
@@ -72,7 +74,7 @@ _UNUSED_WORD = {
 }
 
 
-class Interpreter(ModalMixin, MotionMixin, ControlFlowMixin, FastPathMixin, CannedCycleMixin):
+class Interpreter(ToolLengthMixin, ModalMixin, MotionMixin, ControlFlowMixin, FastPathMixin, CannedCycleMixin):
     """Interprets one program into a :class:`Program`.
 
     Parameters
@@ -81,11 +83,14 @@ class Interpreter(ModalMixin, MotionMixin, ControlFlowMixin, FastPathMixin, Cann
         The program's lines.
     max_loop_iterations : int
         Bound on the passes of any one o-word loop (ResourceLimitError when exceeded).
-    tools : mapping of int to float, optional
-        Tool table: tool number -> Z length offset in mm (used by G43). ``None`` (default):
-        every tool number is accepted and all lengths are zero. With a table, selecting a tool
-        that is not in it is an error, as in LinuxCNC (:data:`RS274_DEFAULT_TOOLS_MM` is the
-        table ``rs274`` uses without a tool file).
+    tools : ToolTable or mapping of int to float, optional
+        Tool table (:class:`~contourfeed.nc.tool_table.ToolTable`, or tool number -> Z length
+        offset in mm). ``None`` (default): every tool number is accepted and all offsets are
+        zero. With a table, selecting a tool that is not in it is an error, as in LinuxCNC
+        (:data:`RS274_DEFAULT_TOOLS_MM` is the table ``rs274`` uses without a tool file).
+    parameters : ParameterFile or mapping of int to float, optional
+        Numbered parameters at the start (a LinuxCNC ``.var`` file: G54-G59.3, G92, G28/G30;
+        a mapping holds lengths in mm). ``None``: all zero, G54, as ``rs274`` without ``-v``.
     search_dirs : sequence of Path, optional
         Where ``o<name> call`` of a subroutine not defined in the program looks for the file
         ``name.ngc`` (as LinuxCNC's subroutine path). Motions of such a subroutine carry the
@@ -97,13 +102,14 @@ class Interpreter(ModalMixin, MotionMixin, ControlFlowMixin, FastPathMixin, Cann
         source: LineSource,
         *,
         max_loop_iterations: int = DEFAULT_MAX_ITERATIONS,
-        tools: Mapping[int, float] | None = None,
+        tools: ToolTable | Mapping[int, float] | None = None,
         search_dirs: Sequence[Path] | None = None,
+        parameters: ParameterFile | Mapping[int, float] | None = None,
     ) -> None:
         self.source = source
         self.main_source = source
         self.max_loop_iterations = max_loop_iterations
-        self.tools = tools
+        self.tools = as_tool_table(tools)
         self.search_dirs = list(search_dirs) if search_dirs is not None else []
         self.sub_files: dict[str, LineSource] = {}
         self.handles: list[object] = []
@@ -136,7 +142,7 @@ class Interpreter(ModalMixin, MotionMixin, ControlFlowMixin, FastPathMixin, Cann
         self.cycle_r = 0.0
         self.cycle_cc = 0.0
         self.tool = 0
-        self.tool_length = 0.0
+        self._init_tools(self.tools)
         self.g92 = [0.0] * 6  # G92 offsets in force (parameters 5211-5216 keep them for G92.3)
         self.selected_tool = 0
         self.spindle_on = 0
@@ -146,6 +152,25 @@ class Interpreter(ModalMixin, MotionMixin, ControlFlowMixin, FastPathMixin, Cann
         self.value = 0.0
         self.value_returned = 0.0
         self.params.numbered[5220] = 1.0
+        if parameters is not None:
+            self._restore_parameters(parameters)
+
+    def _restore_parameters(self, parameters: ParameterFile | Mapping[int, float]) -> None:
+        """The parameter file's values; G5x from 5220, G92 from 5211-5216 when 5210 is set, the
+        position at machine zero (LinuxCNC's ``init``)."""
+        values = parameters.program_values() if isinstance(parameters, ParameterFile) else dict(parameters)
+        numbered = self.params.numbered
+        for index, value in values.items():
+            numbered[index] = value
+        system = int(numbered[5220] + 0.0001)
+        if not 1 <= system <= 9:
+            system = 1
+            numbered[5220] = 1.0
+        self.coord_system = system
+        self.g92 = list(numbered[5211:5217]) if numbered[5210] else [0.0] * 6
+        g5x = self._g5x(system)
+        self.pos = [-(g5x[i] + self.g92[i]) for i in range(6)]
+        self._pos_tuple_of = None
 
     # ---------------------------------------------------------------- errors
     def error(self, message: str, index: int | None = None, *, resource: bool = False) -> NCError:
@@ -202,7 +227,7 @@ class Interpreter(ModalMixin, MotionMixin, ControlFlowMixin, FastPathMixin, Cann
             "_lathe_radius_mode": 0.0 if self.diameter_mode else 1.0,
             "_spindle_css_mode": 0.0,
             "_ijk_absolute_mode": 1.0 if self.arc_absolute else 0.0,
-            "_tool_offset": 0.0,
+            "_tool_offset": 1.0 if any(self.tool_offset) else 0.0,
         }
         return table.get(name)
 
@@ -322,6 +347,8 @@ class Interpreter(ModalMixin, MotionMixin, ControlFlowMixin, FastPathMixin, Cann
             if self.ended:
                 break
         self._check_finite()
+        if self._resync_marks:
+            self._fix_resync_starts()
         return Program(self.main_source.filename, tuple(self.items))
 
     def _check_finite(self) -> None:
@@ -413,21 +440,25 @@ class Interpreter(ModalMixin, MotionMixin, ControlFlowMixin, FastPathMixin, Cann
             tool = words["t"]
             if tool < 0 or tool != int(tool):
                 raise self.error("Negative tool id used" if tool < 0 else "Non-integer value for integer", block.where["t"])
-            if self.tools is not None and tool != 0 and int(tool) not in self.tools:
+            if not self._known_tool(int(tool)):
                 raise self.error(f"Requested tool {int(tool)} not found in the tool table", block.where["t"])
             self.selected_tool = int(tool)
         mcodes = m
+        tool_changed = False
         if 6 in mcodes:
             if mcodes[6] == 6:
                 self.tool = self.selected_tool
                 self.items.append(Event(line, "tool_change", text=f"M6 T{self.tool}"))
+                self._change_tool(self.tool)
+                tool_changed = True
             else:  # M61
                 if "q" not in words:
                     raise self.error("Q word missing with M61", block.m_where[6])
                 tool = int(words["q"])
-                if self.tools is not None and tool != 0 and tool not in self.tools:
+                if not self._known_tool(tool):
                     raise self.error(f"Requested tool {tool} not found in the tool table", block.where["q"])
                 self.tool = self.selected_tool = tool
+                self.pocket_tool = tool
         if 7 in mcodes:
             code = mcodes[7]
             self.spindle_on = {3: 1, 4: -1, 5: 0, 19: 0}[code]
@@ -489,6 +520,8 @@ class Interpreter(ModalMixin, MotionMixin, ControlFlowMixin, FastPathMixin, Cann
                 self._motion(motion, block, group0 == 530)
         elif group0 == 530:
             raise self.error("Must use G0 or G1 with G53", block.g_where[0])
+        if tool_changed:
+            self._resync_after_tool_change()
         # stops
         if 4 in mcodes:
             code = mcodes[4]
@@ -497,23 +530,6 @@ class Interpreter(ModalMixin, MotionMixin, ControlFlowMixin, FastPathMixin, Cann
                 self.ended = True
             else:
                 self.items.append(Event(line, "stop", text=f"M{code}"))
-
-    def _tool_length(self, code: int, block: Block) -> None:
-        """G43 [H] / G49: the program Z moves by the change of the tool length offset."""
-        if code == 490:
-            new = 0.0
-        elif code == 431:
-            # G43.1: the length offset is given by the Z word (current units)
-            new = block.words.get("z", 0.0)
-        else:
-            tool = self.tool
-            if "h" in block.words:
-                tool = int(block.words["h"])
-            length_mm = (self.tools or {}).get(tool, 0.0)
-            new = length_mm / MM_PER_INCH if self.inch else length_mm
-        if 6 not in block.m:  # rs274 keeps the position when M6 is on the same line
-            self.pos[2] += self.tool_length - new
-        self.tool_length = new
 
     def _check_word_use(self, block: Block) -> None:
         """LinuxCNC's rule that every D E H I J K L P Q R word has a code that uses it."""
@@ -530,7 +546,7 @@ class Interpreter(ModalMixin, MotionMixin, ControlFlowMixin, FastPathMixin, Cann
         uses = {
             "e": bool(m & {66, 67, 68}),
             "d": g.get(14) == 960,
-            "h": g.get(8) == 430,
+            "h": g.get(8) in (430, 432),
             "q": group0 == 100 or g.get(13) == 640 or motion in (730, 830) or bool(m & {61, 66, 67, 68}),
             "p": arc or group0 in (40, 100) or g.get(13) == 640 or motion in (820, 890)
             or bool(m & {50, 51, 52, 53, 62, 63, 64, 65, 66}),

@@ -24,17 +24,17 @@ class ModalMixin:
         for i in range(3):
             self.g92[i] *= factor
         self.cycle_r *= factor
-        self.tool_length *= factor
+        for i in range(3):
+            self.tool_offset[i] *= factor
+            self._unsynced[i] *= factor
+        if any(self.tool_offset):
+            self.tool_offset_tuple = tuple(self.tool_offset)
         self.cycle_cc *= factor
         self.inch = inch
 
     def _g5x(self, system: int) -> list[float]:
         base = 5221 + 20 * (system - 1)
         return self.params.numbered[base : base + 6]
-
-    def _tlo(self, axis: int) -> float:
-        """Tool length offset along one axis (Z only), program units."""
-        return self.tool_length if axis == 2 else 0.0
 
     def _g92(self) -> list[float]:
         return self.g92
@@ -72,7 +72,8 @@ class ModalMixin:
                 raise self.error("Line number L missing with G10", block.g_where[0])
             level = round(words["l"])
             if level in (1, 10, 11):
-                return  # tool table entries: tool offsets are not applied
+                self._set_tool_entry(level, block)  # the tool table in memory
+                return
             if level not in (2, 20):
                 raise self.error(f"Unsupported G10 L{level}", where["l"])
             if "p" not in words:

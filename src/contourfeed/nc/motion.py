@@ -54,6 +54,7 @@ class MotionMixin:
                 "inch" if self.inch else "mm",
                 path_control=self.path_control,
                 inverse_time=self.inverse_time and not rapid,
+                tool_offset=self.tool_offset_tuple,
             )
         )
         self.pos = list(target)
@@ -158,7 +159,7 @@ class MotionMixin:
             new_motion(
                 self._line(), "arc", tuple(pos), tuple(target), feed, "inch" if self.inch else "mm",
                 tuple(center3), NORMALS[plane, clockwise], turns - 1,  # type: ignore[arg-type]
-                self.path_control, self.inverse_time,
+                self.path_control, self.inverse_time, self.tool_offset_tuple,
             )
         )
         self.pos = target

@@ -65,6 +65,10 @@ class Motion:
         G61 / G61.1 / G64 P Q in force.
     inverse_time : bool
         True when the block was programmed in G93 (then ``feed`` is already converted).
+    tool_offset : Pose6
+        Tool length offset in force (G43/G43.1/G43.2; program units, degrees). The canonical
+        coordinates exclude it, as LinuxCNC's; the controlled point's path adds it (so that a
+        change of the offset, which does not move the machine, leaves the path continuous).
     """
 
     line: int
@@ -78,6 +82,7 @@ class Motion:
     turns: int = 0
     path_control: PathControl = field(default_factory=PathControl)
     inverse_time: bool = False
+    tool_offset: Pose6 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
     def to_json_dict(self) -> dict[str, object]:
         """The stable ``contourfeed parse --json`` record of this motion."""
@@ -89,6 +94,8 @@ class Motion:
             "feed": self.feed,
             "units": self.units,
         }
+        if any(self.tool_offset):
+            record["tool_offset"] = list(self.tool_offset)
         if self.kind == "arc":
             record["center"] = list(self.center) if self.center is not None else None
             record["normal"] = list(self.normal) if self.normal is not None else None

@@ -24,6 +24,8 @@ from pathlib import Path
 
 from contourfeed.errors import ConfigurationError, NCError, SourceLocation
 from contourfeed.nc.program import Event, Motion, PathControl, Program
+from contourfeed.nc.tool_table import ToolTable, as_tool_table
+from contourfeed.nc.var_file import ParameterFile
 
 MAX_N = 99999
 MAX_LINE_LENGTH = 252  # rs274 2.9: longer lines are "Command too long"
@@ -61,11 +63,17 @@ def numbered_copy(text: str) -> str:
     return "\n".join(out) + "\n"
 
 
-def run_rs274(path: str | Path, *, timeout: float = 120.0) -> tuple[int, str, str]:
+def run_rs274(
+    path: str | Path, *, timeout: float = 120.0, tools: ToolTable | None = None,
+    parameters: ParameterFile | None = None,
+) -> tuple[int, str, str]:
     """Run ``rs274 -g`` on a line-numbered copy of ``path``.
 
     rs274 runs in the program's directory, where it looks for subroutine files
-    (``o<name> call`` of a subroutine not in the program opens ``name.ngc`` there).
+    (``o<name> call`` of a subroutine not in the program opens ``name.ngc`` there). A tool
+    table and a parameter file are passed as temporary copies in inches (``-t``, ``-v``):
+    rs274 2.9 reads both in inches and writes the parameters back into its ``-v`` file. Without
+    a tool table rs274 uses its built-in one (tools 1-3).
 
     Returns
     -------
@@ -82,9 +90,18 @@ def run_rs274(path: str | Path, *, timeout: float = 120.0) -> tuple[int, str, st
         program = Path(tmp) / (Path(path).stem + ".ngc")
         output = Path(tmp) / "canon.txt"
         program.write_text(numbered_copy(text), encoding="utf-8")
+        command = [rs274]
+        if tools is not None:
+            table = Path(tmp) / "tools.tbl"
+            table.write_text(tools.rs274_text(), encoding="utf-8")
+            command += ["-t", str(table)]
+        if parameters is not None:
+            var = Path(tmp) / "parameters.var"
+            var.write_text(parameters.rs274_text(), encoding="utf-8")
+            command += ["-v", str(var)]
         try:
             done = subprocess.run(
-                [rs274, "-g", str(program), str(output)],
+                [*command, "-g", str(program), str(output)],
                 stdin=subprocess.DEVNULL, capture_output=True, text=True, errors="replace",
                 timeout=timeout, check=False, cwd=Path(path).resolve().parent,
             )
@@ -113,7 +130,8 @@ def parse_canon(canon: str, filename: str) -> Program:
     g5x = [0.0] * 6
     g92 = [0.0] * 6
     tool = [0.0] * 6  # tool length offset (x, y, z, a, b, c)
-    tool_changed_on = -1
+    tool_tuple = tuple(tool)
+    last_tool = tool_tuple  # the offset of the last motion: the machine is at pos + last_tool
     inch = False
     feed = 0.0
     plane = "XY"
@@ -130,9 +148,12 @@ def parse_canon(canon: str, filename: str) -> Program:
         if name in ("STRAIGHT_TRAVERSE", "STRAIGHT_FEED"):
             values = _floats(args)[:6]
             rapid = name == "STRAIGHT_TRAVERSE"
-            items.append(Motion(line, "rapid" if rapid else "line", tuple(pos), tuple(values),  # type: ignore[arg-type]
-                                None if rapid else feed, "inch" if inch else "mm", path_control=control))
+            start = tuple(p + a - b for p, a, b in zip(pos, last_tool, tool_tuple, strict=True))
+            items.append(Motion(line, "rapid" if rapid else "line", start, tuple(values),  # type: ignore[arg-type]
+                                None if rapid else feed, "inch" if inch else "mm", path_control=control,
+                                tool_offset=tool_tuple))  # type: ignore[arg-type]
             pos = values
+            last_tool = tool_tuple
         elif name == "ARC_FEED":
             v = _floats(args)
             first_end, second_end, first_c, second_c, rotation, axis_end = v[:6]
@@ -146,9 +167,12 @@ def parse_canon(canon: str, filename: str) -> Program:
             normal = [0.0, 0.0, 0.0]
             normal[axis] = 1.0 if rotation > 0 else -1.0
             turns = int(abs(round(rotation))) - 1
-            items.append(Motion(line, "arc", tuple(pos), tuple(end), feed, "inch" if inch else "mm",  # type: ignore[arg-type]
-                                center=tuple(center), normal=tuple(normal), turns=turns, path_control=control))  # type: ignore[arg-type]
+            start = tuple(p + a - b for p, a, b in zip(pos, last_tool, tool_tuple, strict=True))
+            items.append(Motion(line, "arc", start, tuple(end), feed, "inch" if inch else "mm",  # type: ignore[arg-type]
+                                center=tuple(center), normal=tuple(normal), turns=turns, path_control=control,  # type: ignore[arg-type]
+                                tool_offset=tool_tuple))  # type: ignore[arg-type]
             pos = end
+            last_tool = tool_tuple
         elif name == "SET_FEED_RATE":
             feed = _floats(args)[0]
             items.append(Event(line, "feed_change", text=f"F{feed:g}"))
@@ -156,9 +180,10 @@ def parse_canon(canon: str, filename: str) -> Program:
             new_inch = "INCH" in args
             if new_inch != inch:
                 factor = 1.0 / _MM_PER_INCH if new_inch else _MM_PER_INCH
-                for vec in (pos, g5x, g92, tool):
+                for vec in (pos, g5x, g92):
                     for i in range(3):
                         vec[i] *= factor
+                # rs274's canonical interface keeps the offset as given (not converted)
                 inch = new_inch
         elif name == "SELECT_PLANE":
             plane = args.replace("CANON_PLANE_", "").strip()
@@ -170,11 +195,10 @@ def parse_canon(canon: str, filename: str) -> Program:
                 pos[i] += old[i] - new[i]
                 old[i] = new[i]
         elif name == "USE_TOOL_LENGTH_OFFSET":
-            values = [float(item) for item in args.replace(",", " ").split()][:6]
-            if line != tool_changed_on:  # rs274 keeps the position when M6 is on the same line
-                for i in range(6):
-                    pos[i] -= values[i] - tool[i]  # the program position moves opposite to the offset
-            tool = values
+            # canonical positions exclude the offset; rs274 prints the next end point as its
+            # interpreter has it, the start is where the machine is (pos with the last offset)
+            tool = [float(item) for item in args.replace(",", " ").split()][:6]
+            tool_tuple = tuple(tool)
         elif name == "SET_MOTION_CONTROL_MODE":
             parts = [item.strip() for item in args.split(",")]
             if "EXACT_STOP" in parts[0]:
@@ -190,7 +214,6 @@ def parse_canon(canon: str, filename: str) -> Program:
         elif name == "DWELL":
             items.append(Event(line, "dwell", seconds=_floats(args)[0], text="G4"))
         elif name == "CHANGE_TOOL":
-            tool_changed_on = line
             items.append(Event(line, "tool_change", text=f"M6 T{args}"))
         elif name in ("PROGRAM_STOP", "OPTIONAL_PROGRAM_STOP"):
             items.append(Event(line, "stop", text=name))
@@ -221,8 +244,12 @@ def rs274_error(messages: str, filename: str) -> NCError:
     return NCError(f"rs274: {message}", location=SourceLocation(filename, line, 1 if line else None))
 
 
-def interpret_rs274(path: str | Path, *, filename: str | None = None) -> Program:
-    """Interpret a program file with LinuxCNC's ``rs274`` (see module docstring).
+def interpret_rs274(
+    path: str | Path, *, filename: str | None = None, tools: ToolTable | None = None,
+    parameters: ParameterFile | None = None,
+) -> Program:
+    """Interpret a program file with LinuxCNC's ``rs274`` (see module docstring), with a tool
+    table and a parameter file when given (see :func:`run_rs274`).
 
     Raises
     ------
@@ -232,7 +259,7 @@ def interpret_rs274(path: str | Path, *, filename: str | None = None) -> Program
         rs274 rejected the program (its message, with the line).
     """
     name = filename or str(path)
-    status, canon, messages = run_rs274(path)
+    status, canon, messages = run_rs274(path, tools=as_tool_table(tools), parameters=parameters)
     if status != 0:
         raise rs274_error(messages, name)
     return parse_canon(canon, name)

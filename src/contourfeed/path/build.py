@@ -4,7 +4,8 @@ Lengths are converted from each block's own program units (``mm``, or ``inch`` =
 angles A/B/C from degrees to rad, feeds from units (or degrees, for rotary-only moves) per
 minute to m/s (rad/s). Program zero is placed at ``origin`` (machine coordinates, m; the
 caller passes e.g. the machine's working-volume centre -- this module knows no machines).
-Zero-length blocks are skipped and recorded in ``Path.skipped``.
+Zero-length blocks are skipped and recorded in ``Path.skipped``. A motion's tool length offset
+(``Motion.tool_offset``) is added to its coordinates: the path is the controlled point's.
 """
 
 from __future__ import annotations
@@ -73,6 +74,14 @@ def segment_from_motion(motion: Motion, block: int, origin: FloatArray, source: 
         Program file name for messages.
     """
     scale = unit_scale(motion.units)
+    offset = motion.tool_offset
+    if any(offset):
+        # the controlled point's path: canonical coordinates plus the tool length offset
+        motion = replace(
+            motion, start=tuple(a + b for a, b in zip(motion.start, offset, strict=True)),
+            end=tuple(a + b for a, b in zip(motion.end, offset, strict=True)),
+            center=None if motion.center is None else tuple(a + b for a, b in zip(motion.center, offset[:3], strict=True)),
+        )
     start = _pose(motion.start, scale, origin)
     end = _pose(motion.end, scale, origin)
     if not (np.all(np.isfinite(start)) and np.all(np.isfinite(end))):

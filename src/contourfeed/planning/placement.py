@@ -28,10 +28,11 @@ def program_bounds(program: Program) -> tuple[FloatArray, FloatArray]:
     points = []
     for motion in program.motions:
         scale = unit_scale(motion.units)
+        offset = np.asarray(motion.tool_offset[:3], float) * scale  # the controlled point's path
         for pose in (motion.start, motion.end):
-            points.append(np.asarray(pose[:3], float) * scale)
+            points.append(np.asarray(pose[:3], float) * scale + offset)
         if motion.kind == "arc" and motion.center is not None:
-            center = np.asarray(motion.center, float) * scale
+            center = np.asarray(motion.center, float) * scale + offset
             radius = float(np.linalg.norm(np.asarray(motion.start[:3], float) * scale - center))
             points.append(center - radius)
             points.append(center + radius)
@@ -47,7 +48,8 @@ def _scaled(motion: Motion, factor: float) -> Motion:
         return (values[0] * factor, values[1] * factor, values[2] * factor, *values[3:])
 
     center = None if motion.center is None else tuple(c * factor for c in motion.center)
-    return replace(motion, start=pose(motion.start), end=pose(motion.end), center=center)  # type: ignore[arg-type]
+    return replace(motion, start=pose(motion.start), end=pose(motion.end), center=center,  # type: ignore[arg-type]
+                   tool_offset=pose(motion.tool_offset))  # type: ignore[arg-type]
 
 
 def fit_program(program: Program, box: Box, *, fill: float = 1.0) -> tuple[Program, FloatArray, float]:
