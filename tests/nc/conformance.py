@@ -6,6 +6,12 @@ import math
 
 from contourfeed.nc.program import Motion, Program
 
+#: The tool table both interpreters get in the conformance test: tools 1-20 with non-zero
+#: lengths and diameters (inch, as rs274 reads its table).
+CONFORMANCE_TOOL_TABLE = "".join(
+    f"T{n} P{n} Z{0.1 * n + 0.05:.3f} D{0.01 * n + 0.1:.3f} ;tool {n}\n" for n in range(1, 21)
+)
+
 TOLERANCE = 1e-4  # program units (rs274 prints 4 decimals)
 NC_SUFFIXES = {".ngc", ".nc", ".tap", ".gcode", ".cnc", ".gcmc"}
 

@@ -1,6 +1,7 @@
 """Conformance with LinuxCNC: every example program under /usr/share/linuxcnc/ncfiles.
 
-For each program ``rs274 -g`` interprets without error, our motions must equal its
+Both interpreters get the same tool table (:data:`CONFORMANCE_TOOL_TABLE`: tools 1-20 with
+non-zero lengths and diameters). For each program ``rs274 -g`` interprets without error, our motions must equal its
 STRAIGHT_TRAVERSE / STRAIGHT_FEED / ARC_FEED sequence (count, order, end points, arc centres,
 direction, turns, feed within 1e-4 program units). A program rs274 rejects must be rejected by
 us too, on the line rs274 names (when it names one). The exceptions are listed with a reason;
@@ -16,26 +17,35 @@ import pytest
 
 from contourfeed.errors import ContourfeedError
 from contourfeed.nc import interpret_file
-from contourfeed.nc.interpreter import RS274_DEFAULT_TOOLS_MM
 from contourfeed.nc.rs274_frontend import parse_canon, rs274_error, run_rs274
+from contourfeed.nc.tool_table import parse_tool_table
 
-from .conformance import NC_SUFFIXES, first_difference
+from .conformance import CONFORMANCE_TOOL_TABLE, NC_SUFFIXES, first_difference
 
+TOOLS = parse_tool_table(CONFORMANCE_TOOL_TABLE, "conformance.tbl")
+
+#: Every program that differs, with the reason: cutter radius compensation (another branch),
+#: and the features excluded from the acceptance (lathe cycles G7x, G33/G76, probing G38.x),
+#: G5.1 splines (another branch). docs/nc_conformance.md lists them.
 EXCEPTIONS: dict[str, str] = {
-    "comp.ngc": "cutter radius compensation G41/G42 (rejected, use --frontend rs274)",
+    "comp.ngc": "cutter radius compensation G42 (rejected, use --frontend rs274)",
+    "comp-g1.ngc": "cutter radius compensation G41 (rejected)",
+    "comp311.ngc": "cutter radius compensation G41 (rejected)",
+    "comp311_2.ngc": "cutter radius compensation G41 (rejected)",
+    "mmount.ngc": "cutter radius compensation G41 (rejected)",
     "gmoccapy_2_tools_with_cutter_radius_compensation.ngc": "cutter radius compensation G41 (rejected)",
     "useful-subroutines.ngc": "cutter radius compensation G41 (rejected)",
+    "lathecomp.ngc": "cutter compensation G42: we reject line 20, rs274 an entry move on line 30",
     "gridprobe.ngc": "G38.2 probing: the end point depends on the probe (rejected)",
     "smartprobe.ngc": "G38.x probing (rejected)",
     "x-trim.ngc": "calls touchoff.ngc, which probes with G38.2 (rejected)",
     "lathe_g7x_face_boring.ngc": "lathe roughing/finishing cycles G70/G72 (rejected)",
     "lathe_g7x_quadrants.ngc": "lathe roughing/finishing cycles G70/G71 (rejected)",
-    "lathe_g70_71_demo.ngc": "we reject G71.1 on line 28; rs274 gets past it and rejects T10 on line 29",
+    "lathe_g70_71_demo.ngc": "lathe roughing cycle G71.1 (rejected)",
     "systems.ngc": "G5.1 quadratic B-spline (rejected)",
     "threading.ngc": "G33 spindle-synchronised motion (rejected)",
     "g76.ngc": "G76 threading and cutter compensation: we reject line 25, rs274 an entry move on 26",
     "lathe-g76.ngc": "G76 threading and cutter compensation: we reject line 25, rs274 an entry move on 26",
-    "lathecomp.ngc": "cutter compensation G42: we reject line 20, rs274 rejects tool 7 on line 30",
 }
 
 
@@ -45,9 +55,9 @@ def _programs(root: Path) -> list[Path]:
 
 def _compare(path: Path) -> str | None:
     """None when we agree with rs274 on ``path``, else the disagreement."""
-    status, canon, messages = run_rs274(path)
+    status, canon, messages = run_rs274(path, tools=TOOLS)
     try:
-        ours = interpret_file(path, tools=RS274_DEFAULT_TOOLS_MM)
+        ours = interpret_file(path, tools=TOOLS)
         our_error: ContourfeedError | None = None
     except ContourfeedError as error:
         ours = None

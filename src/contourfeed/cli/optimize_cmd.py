@@ -60,10 +60,13 @@ class _StageBar:
 @machine_option
 @origin_option()
 @click.option("--corner-feed", type=float, default=None, metavar="F",
-              help="Feed (mm/min) allowed at corners that are not smoothed (G61, G61.1, --exact-stop) [default: 0, a stop].")
+              help="Feed (mm/min) allowed at corners that are not smoothed (G61, G64 corners that cannot be blended) "
+                   "[default: 0, a stop]; G61.1 and --exact-stop always stop.")
 @click.option("--blend-tolerance", type=float, default=None, metavar="T",
               help="Blend tolerance (mm) at every G64 corner instead of the program's P.")
-@click.option("--exact-stop", is_flag=True, help="Treat every block as G61.1: no smoothing, stop at every corner.")
+@click.option("--exact-stop", is_flag=True,
+              help="Treat every block as G61.1 (LinuxCNC's exact stop): no smoothing, the motion stops at the "
+                   "end of every block, tangent joins included (G61, exact path, stops only at corners).")
 @click.option("--blend-rapids", is_flag=True, help="Smooth corners with rapids instead of stopping at their ends.")
 @grid_spacing_option
 @click.option("--max-grid-points", type=int, default=None, metavar="N", help="Cap on the number of grid points.")

@@ -16,6 +16,7 @@ subroutine the line inside the subroutine (same file).
 
 from __future__ import annotations
 
+import os
 import re
 import shutil
 import subprocess
@@ -75,6 +76,10 @@ def run_rs274(
     rs274 2.9 reads both in inches and writes the parameters back into its ``-v`` file. Without
     a tool table rs274 uses its built-in one (tools 1-3).
 
+    rs274 2.9 keeps its tool table in ``$HOME/.tool.mmap``, a file shared (``MAP_SHARED``) by
+    every rs274 running as the same user: two concurrent runs would read each other's tools.
+    Each run therefore gets its own ``HOME`` (the temporary directory).
+
     Returns
     -------
     (int, str, str)
@@ -103,7 +108,7 @@ def run_rs274(
             done = subprocess.run(
                 [*command, "-g", str(program), str(output)],
                 stdin=subprocess.DEVNULL, capture_output=True, text=True, errors="replace",
-                timeout=timeout, check=False, cwd=Path(path).resolve().parent,
+                timeout=timeout, check=False, cwd=Path(path).resolve().parent, env={**os.environ, "HOME": tmp},
             )
         except subprocess.TimeoutExpired:
             raise NCError(f"rs274 did not finish within {timeout:g} s", location=SourceLocation(str(path))) from None

@@ -5,9 +5,14 @@ join); the API and the CLI can override:
 
 - G64 P tol: the corner is replaced by a smoothing block within tol (``blend_tolerance``
   overrides tol; G64 without P uses :data:`contourfeed.path.DEFAULT_BLEND_TOLERANCE`);
-- G61 (exact path) and G61.1 (exact stop): no smoothing; the feed at the corner is bounded by
-  the corner feed (default 0: a stop; the paper's first strategy with ``corner_feed`` > 0);
-- ``exact_stop``: every corner is treated as G61.1 (no smoothing anywhere);
+- G61 (exact path, LinuxCNC: "moves will slow or stop as needed to reach every programmed
+  point; if two sequential moves are exactly co-linear movement will not stop"): no smoothing;
+  the feed at a corner is bounded by the corner feed (default 0: a stop; the paper's first
+  strategy with ``corner_feed`` > 0), tangent joins run through;
+- G61.1 (exact stop, LinuxCNC: "movement will stop at the end of each programmed segment"):
+  no smoothing and a stop (sd = 0) at the end of every block, tangent joins included, whatever
+  the corner feed;
+- ``exact_stop``: every block is treated as G61.1 (no smoothing, a stop at every block end);
 - rapids (G0) run as fast as the machine allows and stop at both ends, unless
   ``blend_rapids`` (then their corners are smoothed like any G64 corner);
 - an event that stops the motion (dwell, M0/M1, program end, tool change, spindle command:
@@ -43,7 +48,8 @@ class CornerPolicy:
     blend_tolerance : float, optional
         Blend tolerance (m) for every G64 corner, instead of the program's P value.
     exact_stop : bool
-        Treat every block as G61.1: no smoothing, the corner feed at every corner.
+        Treat every block as G61.1: no smoothing, a stop at the end of every block (tangent
+        joins included).
     blend_rapids : bool
         Smooth corners with a rapid instead of stopping at the ends of rapids.
     """
@@ -188,10 +194,13 @@ def corner_bounds(path: Path, program: Program, policy: CornerPolicy) -> tuple[C
             add(point, 0.0, "rotary", join.angle)
         if not policy.blend_rapids and (before.kind == "rapid" or after.kind == "rapid"):
             add(point, 0.0, "rapid", join.angle)
-        if join.kind == "corner":
-            mode = before.info.control.mode
-            reason = "exact stop" if policy.exact_stop else (mode if mode != "G64" else "corner")
-            add(point, policy.corner_speed, reason, join.angle)
+        mode = before.info.control.mode
+        if policy.exact_stop or mode == "G61.1":
+            # exact stop: the motion stops at the end of every programmed segment (a smoothing
+            # block never follows a G61.1 block, so every join here is a block end)
+            add(point, 0.0, "exact stop" if policy.exact_stop else "G61.1", join.angle)
+        elif join.kind == "corner":
+            add(point, policy.corner_speed, mode if mode != "G64" else "corner", join.angle)
     last_block = np.array([seg.info.last_block for seg in path.segments], dtype=np.int64)
     for stop in stops(program):
         point = int(np.searchsorted(last_block, stop.before_motion, side="left"))

@@ -340,11 +340,12 @@ def optimize_program(
     origin : array_like (3,), optional
         Machine coordinates (m) of program zero; default the centre of the working volume.
     corner_feed : float, optional
-        Bound on sd (m/s) at corners that are not smoothed (G61, G61.1, exact stop); default 0.
+        Bound on sd (m/s) at corners that are not smoothed (G61, unblended G64 corners); default 0.
+        G61.1 and ``exact_stop`` stop at every block end whatever this is.
     blend_tolerance : float, optional
         Blend tolerance (m) at every G64 corner instead of the program's P.
     exact_stop : bool
-        Treat every block as G61.1 (no smoothing, the corner feed at every corner).
+        Treat every block as G61.1 (no smoothing, a stop at the end of every block).
     blend_rapids : bool
         Smooth corners with rapids instead of stopping at the ends of rapids.
     grid_spacing : float
