@@ -7,7 +7,16 @@ import sys
 
 import click
 
-from contourfeed.cli.options import program_file, grid_spacing_option, machine_option, origin_option
+from contourfeed.cli.options import (
+    frontend_option,
+    grid_spacing_option,
+    ini_tool_limits,
+    machine_option,
+    nc_setup,
+    nc_setup_options,
+    origin_option,
+    program_file,
+)
 from contourfeed.errors import ConfigurationError
 
 
@@ -41,8 +50,11 @@ def parse_origin_mm(text: str | None) -> tuple[float, float, float] | None:
               help="Write the report here: JSON, or a self-contained HTML page when the name ends in .html.")
 @click.option("--force", is_flag=True, help="Replace an existing report file.")
 @click.option("-q", "--quiet", is_flag=True, help="No progress, no table.")
+@frontend_option
+@nc_setup_options
 def command(program: str, machine_name: str, origin: str | None, grid_spacing: float | None, period: float,
-            report_path: str | None, force: bool, quiet: bool) -> None:
+            report_path: str | None, force: bool, quiet: bool, frontend: str, tool_table: str | None,
+            parameter_file: str | None, ini_file: str | None) -> None:
     """Compare the model-based feed with the conventional methods on an RS274/NGC PROGRAM.
 
     Methods: model_based (the model's speed and force limits); conventional_tool and
@@ -50,7 +62,9 @@ def command(program: str, machine_name: str, origin: str | None, grid_spacing: f
     actuator limits, from the machine file or derived over the working volume); trapezoid_tool
     and sin2_tool (classical per-block velocity profiles under the constant tool-space limits).
     All use the same path and corner/stop policy; every method's feed is executed at the servo
-    period against the exact model. Prints the table (durations, the model-based speed-up, the
+    period against the exact model. With --ini, the INI's [AXIS_X/Y/Z/A/B/C] MAX_VELOCITY and
+    MAX_ACCELERATION are the constant tool-space limits (an axis it does not limit must not
+    move) instead of the machine file's or derived ones. Prints the table (durations, the model-based speed-up, the
     largest force and speed utilisation); a method that exceeds a limit is marked EXCEEDS.
     """
     from contourfeed.comparison import compare_program
@@ -58,14 +72,18 @@ def command(program: str, machine_name: str, origin: str | None, grid_spacing: f
     from contourfeed.path.grid import DEFAULT_SPACING
     from contourfeed.files import check_writable, write_text
 
+    from contourfeed.nc.setup import read_program
+
     program_file(program)
+    setup, ini = nc_setup(frontend, tool_table, parameter_file, ini_file)
     if report_path is not None:
         check_writable(report_path, force=force, inputs=(program,))
     if not (0 < period < float("inf")):
         raise ConfigurationError(f"--period {period!r}: must be positive (ms)")
     if grid_spacing is not None and not grid_spacing > 0:
         raise ConfigurationError(f"--grid-spacing {grid_spacing!r}: must be positive")
-    comparison = compare_program(program, machine_name, origin=parse_origin_mm(origin),
+    parsed = read_program(program, setup, filename=program)
+    comparison = compare_program(parsed, machine_name, origin=parse_origin_mm(origin), tool=ini_tool_limits(ini),
                                  grid_spacing=DEFAULT_SPACING if grid_spacing is None else grid_spacing * 1e-3,
                                  period=period * 1e-3, progress=_Steps(not quiet and sys.stderr.isatty()))
     if not comparison.optimization.certified_optimal:

@@ -8,7 +8,15 @@ from pathlib import Path
 
 import click
 
-from contourfeed.cli.options import program_file, grid_spacing_option, machine_option, origin_option
+from contourfeed.cli.options import (
+    frontend_option,
+    grid_spacing_option,
+    machine_option,
+    nc_setup,
+    nc_setup_options,
+    origin_option,
+    program_file,
+)
 from contourfeed.errors import ConfigurationError
 
 
@@ -70,8 +78,8 @@ class _StageBar:
 @click.option("--blend-rapids", is_flag=True, help="Smooth corners with rapids instead of stopping at their ends.")
 @grid_spacing_option
 @click.option("--max-grid-points", type=int, default=None, metavar="N", help="Cap on the number of grid points.")
-@click.option("--frontend", type=click.Choice(["builtin", "rs274"]), default="builtin", show_default=True,
-              help="Built-in interpreter, or LinuxCNC's rs274 (must be installed) for features the built-in one lacks.")
+@frontend_option
+@nc_setup_options
 @click.option("--report", "report_path", type=click.Path(dir_okay=False), default=None,
               help="Write the report here (atomically): JSON, or a self-contained HTML page with the feed plot "
                    "when the name ends in .html.")
@@ -88,7 +96,8 @@ class _StageBar:
 @click.option("-q", "--quiet", is_flag=True, help="No progress bar, no summary.")
 def command(program: str, machine_name: str, origin: str | None, corner_feed: float | None,
             blend_tolerance: float | None, exact_stop: bool, blend_rapids: bool, grid_spacing: float | None,
-            max_grid_points: int | None, frontend: str, output_path: str | None, output_format: str,
+            max_grid_points: int | None, frontend: str, tool_table: str | None, parameter_file: str | None,
+            ini_file: str | None, output_path: str | None, output_format: str,
             period: float, report_path: str | None, force: bool, quiet: bool) -> None:
     """Compute the time-optimal feed along an RS274/NGC PROGRAM on a machine.
 
@@ -118,13 +127,14 @@ def command(program: str, machine_name: str, origin: str | None, corner_feed: fl
                         ("--grid-spacing", grid_spacing)):
         if value is not None and not (value >= 0 if name == "--corner-feed" else value > 0):
             raise ConfigurationError(f"{name} {value!r}: must be {'>= 0' if name == '--corner-feed' else 'positive'}")
+    setup, _ = nc_setup(frontend, tool_table, parameter_file, ini_file)
     bar = _StageBar(enabled=not quiet and sys.stderr.isatty())
     options = dict(
         origin=_origin(origin),
         corner_feed=None if corner_feed is None else corner_feed * 1e-3 / 60.0,
         blend_tolerance=None if blend_tolerance is None else blend_tolerance * 1e-3,
         exact_stop=exact_stop, blend_rapids=blend_rapids,
-        max_grid_points=max_grid_points, frontend=frontend, progress=bar,
+        max_grid_points=max_grid_points, frontend=frontend, nc_setup=setup, progress=bar,
     )
     spacing = DEFAULT_SPACING if grid_spacing is None else grid_spacing * 1e-3
     emitted = None

@@ -36,3 +36,84 @@ grid_spacing_option = click.option(
     "--grid-spacing", type=float, default=None, metavar="MM",
     help="Largest grid spacing along a block (mm) [default: 2].",
 )
+
+
+#: ``--frontend``: the interpreter (parse, optimize, compare, verify).
+frontend_option = click.option(
+    "--frontend", type=click.Choice(["builtin", "rs274"]), default="builtin", show_default=True,
+    help="Built-in interpreter, or LinuxCNC's rs274 (must be installed) for features the built-in one lacks.",
+)
+
+
+def nc_setup_options(function):  # noqa: ANN001, ANN201 - a click decorator
+    """``--tool-table``, ``--parameters``, ``--ini``: what the program is interpreted with."""
+    function = click.option(
+        "--ini", "ini_file", type=click.Path(dir_okay=False), default=None, metavar="FILE",
+        help="LinuxCNC INI file: [EMCIO]TOOL_TABLE, [RS274NGC]PARAMETER_FILE, [TRAJ]LINEAR_UNITS (the units "
+             "of both files), [AXIS_*]MAX_VELOCITY/MAX_ACCELERATION (compare: the conventional tool-space limits).",
+    )(function)
+    function = click.option(
+        "--parameters", "parameter_file", type=click.Path(dir_okay=False), default=None, metavar="FILE",
+        help="LinuxCNC parameter file (.var): numbered parameters, G54-G59.3, G92, G28/G30 at the start "
+             "[default: the INI's, else all zero, G54].",
+    )(function)
+    function = click.option(
+        "--tool-table", "tool_table", type=click.Path(dir_okay=False), default=None, metavar="FILE",
+        help="LinuxCNC tool table (.tbl: T P X Y Z A B C U V W D I J Q, ; comments), lengths in the INI's "
+             "units, else inches as rs274 [default: the INI's, else any tool with zero offsets].",
+    )(function)
+    return function
+
+
+def nc_setup(frontend: str = "builtin", tool_table: str | None = None, parameter_file: str | None = None,
+             ini_file: str | None = None, defaults: dict[str, str] | None = None):  # noqa: ANN201
+    """The :class:`~contourfeed.nc.setup.NCSetup` and the INI (or None) the options name.
+
+    A file named on the command line wins over the INI's, the INI's over ``defaults`` (a
+    machine definition's ``[nc]`` table: ``tool_table``, ``parameters``, ``ini``).
+    """
+    from contourfeed.nc.ini import read_ini
+    from contourfeed.nc.setup import NCSetup
+    from contourfeed.nc.tool_table import read_tool_table
+    from contourfeed.nc.var_file import read_parameter_file
+
+    defaults = defaults or {}
+    ini_name = ini_file or defaults.get("ini")
+    ini = read_ini(_existing(ini_name, "--ini")) if ini_name else None
+    units = ini.linear_units if ini is not None else "inch"
+    table_name = tool_table or (ini.tool_table if ini is not None and ini.tool_table else defaults.get("tool_table"))
+    var_name = parameter_file or (ini.parameter_file if ini is not None and ini.parameter_file
+                                  else defaults.get("parameters"))
+    tools = read_tool_table(_existing(table_name, "--tool-table"), units) if table_name else None
+    parameters = None
+    if var_name:
+        if parameter_file is None and not Path(var_name).exists():
+            parameters = None  # LinuxCNC: a parameter file that does not exist yet is created later
+        else:
+            parameters = read_parameter_file(_existing(var_name, "--parameters"), units)
+    return NCSetup(frontend, tools, parameters), ini
+
+
+def _existing(name: str | Path, option: str) -> Path:
+    path = Path(name)
+    if not path.is_file():
+        raise ConfigurationError(f"{option} {str(name)!r}: no such file")
+    return path
+
+
+def ini_tool_limits(ini):  # noqa: ANN001, ANN201 - IniConfig -> ToolLimits | None
+    """The INI's axis limits as the conventional tool-space limits (None without X, Y and Z);
+    an axis the INI does not limit gets 0 (it must not move)."""
+    import numpy as np
+
+    from contourfeed.conventional.limits import ToolLimits
+
+    if ini is None:
+        return None
+    axes = ini.axes.axes
+    if not set("XYZ") <= set(axes):
+        return None
+    velocity = np.nan_to_num(np.array(ini.axes.velocity, float), nan=0.0)
+    acceleration = np.nan_to_num(np.array(ini.axes.acceleration, float), nan=0.0)
+    nan = np.full(6, np.nan)
+    return ToolLimits(velocity, acceleration, f"INI file {ini.source}", axes, nan, nan, nan)

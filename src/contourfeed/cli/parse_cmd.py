@@ -6,17 +6,14 @@ import json
 
 import click
 
-from contourfeed.cli.options import program_file
+from contourfeed.cli.options import frontend_option, nc_setup, nc_setup_options, program_file
 
 
-def _load(program: str, frontend: str):  # noqa: ANN202 - returns a Program
-    from contourfeed.nc import interpret_file
-    from contourfeed.nc.rs274_frontend import interpret_rs274
+def _load(program: str, setup):  # noqa: ANN001, ANN202 - NCSetup -> Program
+    from contourfeed.nc.setup import read_program
 
     path = program_file(program)
-    if frontend == "rs274":
-        return interpret_rs274(path, filename=program)
-    return interpret_file(path, filename=program)
+    return read_program(path, setup, filename=program)
 
 
 def _fmt(values: object) -> str:
@@ -29,20 +26,19 @@ def _fmt(values: object) -> str:
 )
 @click.argument("program", type=click.Path(dir_okay=False))
 @click.option("--json", "as_json", is_flag=True, help="One JSON object per motion per line (the stable contract).")
-@click.option(
-    "--frontend",
-    type=click.Choice(["builtin", "rs274"]),
-    default="builtin",
-    show_default=True,
-    help="Built-in interpreter, or LinuxCNC's rs274 (must be installed) for features the built-in one lacks.",
-)
-def command(program: str, as_json: bool, frontend: str) -> None:
+@frontend_option
+@nc_setup_options
+def command(program: str, as_json: bool, frontend: str, tool_table: str | None, parameter_file: str | None,
+            ini_file: str | None) -> None:
     """Interpret an RS274/NGC PROGRAM as LinuxCNC 2.9 does and list its motions.
 
     Coordinates are those of LinuxCNC's canonical motion commands: program units after all
-    offsets, A/B/C in degrees, feed in units per minute (null for rapids).
+    offsets, A/B/C in degrees, feed in units per minute (null for rapids); a motion under a tool
+    length offset (G43) lists it as tool_offset (the controlled point is end + tool_offset).
     """
-    result = _load(program, frontend)
+    program_file(program)
+    setup, _ = nc_setup(frontend, tool_table, parameter_file, ini_file)
+    result = _load(program, setup)
     motions = result.motions
     if as_json:
         for motion in motions:

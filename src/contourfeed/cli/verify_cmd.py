@@ -6,7 +6,7 @@ import json
 
 import click
 
-from contourfeed.cli.options import program_file, machine_option, origin_option
+from contourfeed.cli.options import machine_option, nc_setup, nc_setup_options, origin_option, program_file
 from contourfeed.errors import ConfigurationError
 
 
@@ -19,9 +19,10 @@ from contourfeed.errors import ConfigurationError
 @origin_option("the program's CFORIGIN comment, else the working-volume centre")
 @click.option("--period", type=float, default=1.0, show_default=True, metavar="MS", help="Servo period (ms).")
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
+@nc_setup_options
 @click.pass_context
 def command(ctx: click.Context, program: str, machine_name: str, origin: str | None, period: float,
-            as_json: bool) -> None:
+            as_json: bool, tool_table: str | None, parameter_file: str | None, ini_file: str | None) -> None:
     """Execute an annotated PROGRAM (CFPOLY feed polynomials) on the exact machine model.
 
     Steps the feed of every block's CFPOLY polynomial at the servo period (sd = sqrt(P),
@@ -35,9 +36,10 @@ def command(ctx: click.Context, program: str, machine_name: str, origin: str | N
     from contourfeed.execution.verify import TOLERANCE, verify_program
 
     program_file(program)
+    setup, _ = nc_setup("builtin", tool_table, parameter_file, ini_file)
     if not (period > 0 and period < float("inf")):
         raise ConfigurationError(f"--period {period!r}: must be positive (ms)")
-    result = verify_program(program, machine_name, origin=_origin(origin), period=period * 1e-3)
+    result = verify_program(program, machine_name, origin=_origin(origin), period=period * 1e-3, nc_setup=setup)
     if as_json:
         click.echo(json.dumps(result.to_json_dict(), indent=1))
     else:

@@ -39,6 +39,7 @@ from contourfeed.machines import load_machine
 from contourfeed.machines.base import Machine
 from contourfeed.execution.cfpoly import feed_scale, find_cfpoly, from_program_units
 from contourfeed.nc.program import Event, Program
+from contourfeed.nc.setup import NCSetup
 from contourfeed.path import Path
 from contourfeed.path.blend import Blend
 from contourfeed.path.build import build_path
@@ -326,6 +327,7 @@ def verify_program(
     origin: FloatArray | tuple[float, float, float] | None = None,
     period: float = DEFAULT_PERIOD,
     text: str | None = None,
+    nc_setup: NCSetup | None = None,
 ) -> Verification:
     """Execute an annotated program at the servo period and measure every limit.
 
@@ -341,6 +343,9 @@ def verify_program(
         Servo period, s.
     text : str, optional
         The program text (default: read from ``program``).
+    nc_setup : NCSetup, optional
+        Tool table and parameter file the program is interpreted with (the built-in
+        interpreter always: it reads the CFPOLY comments).
 
     Returns
     -------
@@ -363,7 +368,9 @@ def verify_program(
         box = machine.working_volume
         origin = 0.5 * (np.asarray(box.lower) + np.asarray(box.upper))
     origin = np.asarray(origin, dtype=float).reshape(3)
-    parsed = interpret(text, filename=source)
+    tools = nc_setup.tools if nc_setup is not None else None
+    parameters = nc_setup.parameters if nc_setup is not None else None
+    parsed = interpret(text, filename=source, tools=tools, parameters=parameters)
     path, pieces, limits = build_verified_path(parsed, text, origin)
     if not pieces:
         raise NCError("the program has no motion of non-zero length", location=SourceLocation(source, 1, 1))

@@ -21,7 +21,6 @@ import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from pathlib import Path as FilePath
 
 import numpy as np
 from numpy.typing import NDArray
@@ -43,6 +42,7 @@ from contourfeed.dynamics.intervals import evaluate_points, interval_terms
 from contourfeed.machines import load_machine
 from contourfeed.machines.base import Machine
 from contourfeed.nc.program import Motion, Program
+from contourfeed.nc.setup import NCSetup
 from contourfeed.path import Path
 from contourfeed.planning.program_path import build_program_path
 from contourfeed.planning.rows import program_rows
@@ -169,20 +169,15 @@ class OptimizationResult:
         }
 
 
-def _read_program(program: Program | str | os.PathLike[str], frontend: str) -> Program:
+def _read_program(program: Program | str | os.PathLike[str], frontend: str, setup: NCSetup | None = None) -> Program:
     if isinstance(program, Program):
         return program
-    from contourfeed.nc import interpret_file
-    from contourfeed.nc.rs274_frontend import interpret_rs274
+    from dataclasses import replace
 
-    path = FilePath(program)
-    if not path.is_file():
-        raise ConfigurationError(f"program {str(program)!r}: no such file")
-    if frontend == "rs274":
-        return interpret_rs274(path, filename=str(program))
-    if frontend != "builtin":
-        raise ConfigurationError(f"frontend {frontend!r}: expected 'builtin' or 'rs274'")
-    return interpret_file(path, filename=str(program))
+    from contourfeed.nc.setup import read_program
+
+    setup = NCSetup(frontend) if setup is None else replace(setup, frontend=frontend)
+    return read_program(program, setup, filename=str(program))
 
 
 def _with_column(error: ContourfeedError) -> ContourfeedError:
@@ -327,6 +322,7 @@ def optimize_program(
     workers: int | None = None,
     chunk_intervals: int = DEFAULT_CHUNK_INTERVALS,
     frontend: str = "builtin",
+    nc_setup: NCSetup | None = None,
     progress: Progress | None = None,
 ) -> OptimizationResult:
     """Time-optimal feed along a whole NC program on a machine.
@@ -366,6 +362,9 @@ def optimize_program(
         :mod:`contourfeed.planning.chunks`).
     frontend : {"builtin", "rs274"}
         Interpreter for a program given as a file (LinuxCNC's ``rs274`` must be installed).
+    nc_setup : NCSetup, optional
+        Tool table and parameter file for a program given as a file
+        (:class:`contourfeed.nc.setup.NCSetup`; its front end is replaced by ``frontend``).
     progress : callable, optional
         Called with each stage's name (:data:`STAGES`) as it starts.
 
@@ -392,7 +391,7 @@ def optimize_program(
         clock = now
 
     tick("parse")
-    program = _read_program(program, frontend)
+    program = _read_program(program, frontend, nc_setup)
     lap("parse")
     tick("path")
     machine = load_machine(machine)
