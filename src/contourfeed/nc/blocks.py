@@ -158,11 +158,21 @@ def read_block(text: str, reader: ValueReader) -> Block:
 def _store(block: Block, letter: str, value: float, index: int) -> None:
     if letter == "g":
         code = round(value * 10.0)
-        if abs(value * 10.0 - code) > 1e-6 or code not in G_GROUPS:
+        if code not in G_GROUPS or abs(value * 10.0 - code) > 1e-6:
+            # LinuxCNC's read_g: a fraction finer than tenths or a code above G99.9 is out of
+            # range, a negative code is its own error, the rest unknown
+            if value < 0.0:
+                raise BlockError("Negative g code used", index)
+            if code > 999 or abs(value * 10.0 - code) > 1e-3:
+                raise BlockError(f"G-code out of range: G{_fmt(value)}", index)
             raise BlockError(f"Unknown g code used: G{_fmt(value)}", index)
         group = G_GROUPS[code]
         if group in block.g:
-            raise BlockError("Two g codes used from same modal group", index)
+            # LinuxCNC's read_g: G80 with another motion code in one block gives way to it
+            if code == 800:
+                return
+            if block.g[group] != 800:
+                raise BlockError("Two g codes used from same modal group", index)
         block.g[group] = code
         block.g_where[group] = index
         return

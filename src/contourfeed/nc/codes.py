@@ -32,9 +32,9 @@ COORD_SYSTEMS = {540: 1, 550: 2, 560: 3, 570: 4, 580: 5, 590: 6, 591: 7, 592: 8,
 
 REJECTED_G = {
     51: "G5.1 quadratic B-spline", 50: "G5 cubic spline", 52: "G5.2 NURBS",
-    330: "G33 spindle-synchronised motion", 331: "G33.1 rigid tapping",
+    330: "G33 spindle-synchronised motion (rs274 needs the spindle on, M3/M4)", 331: "G33.1 rigid tapping (rs274 needs the spindle on, M3/M4)",
     382: "G38.2 probing", 383: "G38.3 probing", 384: "G38.4 probing", 385: "G38.5 probing",
-    760: "G76 threading cycle", 700: "G70 lathe finishing cycle", 710: "G71 lathe roughing cycle",
+    760: "G76 threading cycle (rs274 needs the spindle on, M3/M4)", 700: "G70 lathe finishing cycle", 710: "G71 lathe roughing cycle",
     720: "G72 lathe roughing cycle", 711: "G71.1 lathe roughing cycle", 712: "G71.2 lathe roughing cycle",
     721: "G72.1 lathe roughing cycle", 722: "G72.2 lathe roughing cycle", 740: "G74 tapping cycle", 840: "G84 tapping cycle",
     860: "G86 boring cycle (spindle stop)", 870: "G87 back boring cycle", 880: "G88 boring cycle (manual)",
@@ -43,6 +43,9 @@ REJECTED_G = {
     950: "G95 feed per revolution", 520: "G52 local offset",
     171: "G17.1 plane", 181: "G18.1 plane", 191: "G19.1 plane",
 }
+
+#: G38.2-G38.5: the probing moves (no front end can plan them: they end where the probe trips).
+PROBING = frozenset((382, 383, 384, 385))
 
 CYCLES = (730, 810, 820, 830, 850, 890)
 

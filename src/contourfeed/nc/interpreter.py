@@ -41,6 +41,7 @@ from contourfeed.nc.codes import (
     AXES_AND_POLAR,
     COORD_SYSTEMS,
     CYCLES,
+    PROBING,
     REJECTED_G,
     RS274_DEFAULT_TOOLS_MM,  # noqa: F401 - re-exported: the table of rs274 for callers and tests
 )
@@ -417,8 +418,12 @@ class Interpreter(ToolLengthMixin, ModalMixin, MotionMixin, ControlFlowMixin, Fa
             return
         for group, code in g.items():
             if code in REJECTED_G:
+                if code in PROBING:
+                    raise self.error(f"{REJECTED_G[code]} is not supported: the end point of a probing move is where "
+                                     "the probe trips, which no front end can know offline", block.g_where[group])
                 raise self.unsupported(REJECTED_G[code], block.g_where[group])
         self._check_word_use(block)
+        self._check_codes(block)
         # feed mode
         if 5 in g:
             inverse = g[5] == 930
@@ -530,6 +535,21 @@ class Interpreter(ToolLengthMixin, ModalMixin, MotionMixin, ControlFlowMixin, Fa
                 self.ended = True
             else:
                 self.items.append(Event(line, "stop", text=f"M{code}"))
+
+    def _check_codes(self, block: Block) -> None:
+        """The rest of LinuxCNC's ``check_g_codes`` and ``check_other_codes`` (docs/nc_conformance.md)."""
+        g = block.g
+        words = block.words
+        if g.get(0) == 40 and g.get(1) in (20, 30):
+            raise self.error("G4 not allowed with G2 or G3 because they both use P", block.g_where[0])
+        if g.get(14) == 960 and "s" not in words:
+            raise self.error("S word missing with G96", block.g_where[14])
+        if words.keys() & {"a", "b", "c"}:
+            motion = g.get(1, self.motion_mode)
+            if motion in CYCLES:
+                letter = next(letter for letter in "abc" if letter in words)
+                article = "an" if letter == "a" else "a"
+                raise self.error(f"Cannot put {article} {letter} in canned cycle", block.where[letter])
 
     def _check_word_use(self, block: Block) -> None:
         """LinuxCNC's rule that every D E H I J K L P Q R word has a code that uses it."""

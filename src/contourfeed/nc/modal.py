@@ -71,6 +71,10 @@ class ModalMixin:
             if "l" not in words:
                 raise self.error("Line number L missing with G10", block.g_where[0])
             level = round(words["l"])
+            if level not in (0, 1, 2, 10, 11, 20):
+                raise self.error("Line with G10 does not have L0, L1, L10, L11, L2, or L20", where["l"])
+            if level in (1, 10, 11) and round(words.get("p", 0.0)) < 1:
+                raise self.error(f"P value out of range with G10 L{level}", where.get("p", block.g_where[0]))
             if level in (1, 10, 11):
                 self._set_tool_entry(level, block)  # the tool table in memory
                 return
