@@ -48,7 +48,8 @@ class ToolLengthMixin:
         self.tool_offset_tuple = ZERO6
         self._unsynced = [0.0] * 6  # offset changes not yet seen by a motion
         self._unsynced_mark = 0
-        self._resync_marks: list[int] = []  # item indices where M6 undid an offset change
+        # (item index, shift undone) where an M6 undid offset changes in the program position
+        self._resync_marks: list[tuple[int, tuple[float, ...]]] = []
 
     # ---------------------------------------------------------------- table
     def _known_tool(self, tool: int) -> bool:
@@ -138,24 +139,22 @@ class ToolLengthMixin:
         if any(self._unsynced):
             for i in range(6):
                 self.pos[i] -= self._unsynced[i]
-            self._resync_marks.append(len(self.items))
+            self._resync_marks.append((len(self.items), tuple(self._unsynced)))
         self._unsynced = [0.0] * 6
         self._unsynced_mark = len(self.items)
         self._pos_tuple_of = None
 
     def _fix_resync_starts(self) -> None:
         """The first straight motion after an undone offset change starts where the machine is
-        (the previous end with its offset), not where the re-read position says: canonical
-        commands carry only end points."""
+        (the re-read position plus the shift undone), not where the re-read position says:
+        canonical commands carry only end points."""
         items = self.items
-        for mark in self._resync_marks:
+        for mark, undone in self._resync_marks:
             after = next((k for k in range(mark, len(items)) if items[k].__class__ is Motion), None)
-            before = next((k for k in range(mark - 1, -1, -1) if items[k].__class__ is Motion), None)
-            if after is None or before is None or items[after].kind == "arc":
+            if after is None or items[after].kind == "arc":
                 continue
-            prev, motion = items[before], items[after]
-            start = tuple(e + a - b for e, a, b in zip(prev.end, prev.tool_offset, motion.tool_offset, strict=True))
-            items[after] = replace(motion, start=start)
+            motion = items[after]
+            items[after] = replace(motion, start=tuple(a + b for a, b in zip(motion.start, undone, strict=True)))
 
     def _tlo(self, axis: int) -> float:
         """Tool length offset in force along one axis, program units."""
