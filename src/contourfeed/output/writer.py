@@ -350,7 +350,7 @@ class _Writer:
 
     def run(self) -> AnnotatedProgram:
         units0 = self.motions[0].units if self.motions else "mm"
-        self._emit("G90 G91.1 G94 G40 G17 G61")
+        self._emit("G90 G91.1 G94 G40 G49 G17 G61")
         self._set_units(units0)
         items = self.result.program.items
         # events between motions: flushed before the first segment of a later block
