@@ -183,3 +183,35 @@ def test_bad_inputs_exit_2(args: list[str], expected: str, setup_files: dict[str
     assert len(lines) == 1 and "Traceback" not in captured.err, captured.err
     assert lines[0].startswith(expected.format(**names)), lines[0]
     assert not (tmp_path / "out.ngc").exists()
+
+
+def test_machine_definition_names_default_files(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from importlib import resources
+
+    from contourfeed.cli.options import machine_nc_files
+
+    (tmp_path / "tools.tbl").write_text("T1 P1 Z0.5\n")
+    hexaglide = (resources.files("contourfeed.machines") / "data" / "hexaglide.toml").read_text()
+    machine = tmp_path / "machine.toml"
+    machine.write_text(hexaglide + '\n[nc]\ntool_table = "tools.tbl"\n')
+    assert machine_nc_files(str(machine)) == {"tool_table": str(tmp_path / "tools.tbl")}
+    assert machine_nc_files("hexaglide") == {}
+    program = tmp_path / "p.ngc"
+    program.write_text("G21 F100\nT1 M6 G43\nG1 X1\nM2\n")
+    bad = tmp_path / "bad.toml"
+    bad.write_text(hexaglide + '\n[nc]\ntool_tabel = "tools.tbl"\n')
+    assert main(["verify", str(program), "--machine", str(bad)]) == 2
+    assert "nc.tool_tabel: unknown key" in capsys.readouterr().err
+
+
+def test_ini_axis_limits_become_the_conventional_tool_limits() -> None:
+    from contourfeed.cli.options import ini_tool_limits
+
+    ini = parse_ini("[TRAJ]\nLINEAR_UNITS = mm\n[AXIS_X]\nMAX_VELOCITY = 100\nMAX_ACCELERATION = 1000\n"
+                    "[AXIS_Y]\nMAX_VELOCITY = 200\nMAX_ACCELERATION = 2000\n"
+                    "[AXIS_Z]\nMAX_VELOCITY = 50\nMAX_ACCELERATION = 500\n", "m.ini")
+    limits = ini_tool_limits(ini)
+    assert limits.velocity == pytest.approx([0.1, 0.2, 0.05, 0, 0, 0])
+    assert limits.acceleration == pytest.approx([1.0, 2.0, 0.5, 0, 0, 0])
+    assert limits.axes == "XYZ" and limits.source == "INI file m.ini"
+    assert ini_tool_limits(parse_ini("[AXIS_X]\nMAX_VELOCITY = 1\nMAX_ACCELERATION = 1\n", "x.ini")) is None

@@ -12,6 +12,7 @@ from contourfeed.cli.options import (
     grid_spacing_option,
     ini_tool_limits,
     machine_option,
+    machine_nc_files,
     nc_setup,
     nc_setup_options,
     origin_option,
@@ -75,7 +76,7 @@ def command(program: str, machine_name: str, origin: str | None, grid_spacing: f
     from contourfeed.nc.setup import read_program
 
     program_file(program)
-    setup, ini = nc_setup(frontend, tool_table, parameter_file, ini_file)
+    setup, ini = nc_setup(frontend, tool_table, parameter_file, ini_file, machine_nc_files(machine_name))
     if report_path is not None:
         check_writable(report_path, force=force, inputs=(program,))
     if not (0 < period < float("inf")):

@@ -12,6 +12,7 @@ from contourfeed.cli.options import (
     frontend_option,
     grid_spacing_option,
     machine_option,
+    machine_nc_files,
     nc_setup,
     nc_setup_options,
     origin_option,
@@ -127,7 +128,7 @@ def command(program: str, machine_name: str, origin: str | None, corner_feed: fl
                         ("--grid-spacing", grid_spacing)):
         if value is not None and not (value >= 0 if name == "--corner-feed" else value > 0):
             raise ConfigurationError(f"{name} {value!r}: must be {'>= 0' if name == '--corner-feed' else 'positive'}")
-    setup, _ = nc_setup(frontend, tool_table, parameter_file, ini_file)
+    setup, _ = nc_setup(frontend, tool_table, parameter_file, ini_file, machine_nc_files(machine_name))
     bar = _StageBar(enabled=not quiet and sys.stderr.isatty())
     options = dict(
         origin=_origin(origin),

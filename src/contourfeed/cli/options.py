@@ -94,6 +94,17 @@ def nc_setup(frontend: str = "builtin", tool_table: str | None = None, parameter
     return NCSetup(frontend, tools, parameters), ini
 
 
+def machine_nc_files(machine_name: str) -> dict[str, str]:
+    """The default tool table, parameter file and INI a machine definition names (``[nc]``)."""
+    from contourfeed.machines.definition import builtin_names, read_definition
+
+    if ":" in machine_name and not machine_name.lower().endswith(".toml") and not Path(machine_name).exists():
+        return {}  # a "module:Class" machine has no definition file
+    if machine_name not in builtin_names() and not Path(machine_name).is_file():
+        return {}  # the machine loader reports it
+    return read_definition(machine_name).nc_files
+
+
 def _existing(name: str | Path, option: str) -> Path:
     path = Path(name)
     if not path.is_file():

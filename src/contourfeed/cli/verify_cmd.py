@@ -6,7 +6,14 @@ import json
 
 import click
 
-from contourfeed.cli.options import machine_option, nc_setup, nc_setup_options, origin_option, program_file
+from contourfeed.cli.options import (
+    machine_nc_files,
+    machine_option,
+    nc_setup,
+    nc_setup_options,
+    origin_option,
+    program_file,
+)
 from contourfeed.errors import ConfigurationError
 
 
@@ -36,7 +43,7 @@ def command(ctx: click.Context, program: str, machine_name: str, origin: str | N
     from contourfeed.execution.verify import TOLERANCE, verify_program
 
     program_file(program)
-    setup, _ = nc_setup("builtin", tool_table, parameter_file, ini_file)
+    setup, _ = nc_setup("builtin", tool_table, parameter_file, ini_file, machine_nc_files(machine_name))
     if not (period > 0 and period < float("inf")):
         raise ConfigurationError(f"--period {period!r}: must be positive (ms)")
     result = verify_program(program, machine_name, origin=_origin(origin), period=period * 1e-3, nc_setup=setup)

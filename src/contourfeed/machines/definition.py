@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import importlib
 import tomllib
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from typing import Any, Callable
@@ -154,6 +154,9 @@ class MachineDefinition:
     description: str
     machine: Machine
     entries: tuple[Entry, ...]
+    #: Default files for interpreting programs on this machine (the optional ``[nc]`` table:
+    #: ``tool_table``, ``parameters``, ``ini``), paths relative to the definition's folder.
+    nc_files: dict[str, str] = field(default_factory=dict)
 
 
 #: Model family -> module whose ``build(reader, name)`` makes the machine.
@@ -206,9 +209,29 @@ def read_definition(name_or_path: str | Path) -> MachineDefinition:
     name = reader.string("machine.name", "name shown in reports")
     description = reader.string("machine.description", "one-line description", default="")
     machine = _builder(kind)(reader, name)
+    nc_files = _nc_files(reader, None if file.startswith("<built-in") else Path(name_or_path).resolve().parent)
     reader.check_unused()
     check_home_pose(reader, machine)
-    return MachineDefinition(file, kind, description, machine, tuple(reader.entries))
+    return MachineDefinition(file, kind, description, machine, tuple(reader.entries), nc_files)
+
+
+#: The ``[nc]`` keys: default files of ``--tool-table``, ``--parameters``, ``--ini``.
+NC_FILE_KEYS = {"tool_table": "LinuxCNC tool table (.tbl)", "parameters": "LinuxCNC parameter file (.var)",
+                "ini": "LinuxCNC INI file"}
+
+
+def _nc_files(reader: Reader, folder: Path | None) -> dict[str, str]:
+    files = {}
+    for key, meaning in NC_FILE_KEYS.items():
+        if reader.raw(f"nc.{key}", False) is None:
+            continue
+        value = reader.string(f"nc.{key}", f"default {meaning} for programs on this machine")
+        if value:
+            path = Path(value).expanduser()
+            if folder is not None and not path.is_absolute():
+                path = folder / path
+            files[key] = str(path)
+    return files
 
 
 def check_home_pose(reader: Reader, machine: Machine) -> None:
