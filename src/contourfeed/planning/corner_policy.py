@@ -134,7 +134,7 @@ def stops(program: Program) -> tuple[Stop, ...]:
 
 def _stop_points(path: Path, stop_after: np.ndarray) -> np.ndarray:
     """Segment indices (sorted, unique, inside 1..M-1) whose start is a stopping event's place."""
-    last = np.fromiter((seg.info.last_block for seg in path.segments), np.int64, len(path))
+    last = path.segment_last_blocks
     points = np.unique(np.searchsorted(last, stop_after, side="left"))
     return points[(points > 0) & (points < len(path))]
 
@@ -201,7 +201,7 @@ def corner_bounds(path: Path, program: Program, policy: CornerPolicy) -> tuple[C
             add(point, 0.0, "exact stop" if policy.exact_stop else "G61.1", join.angle)
         elif join.kind == "corner":
             add(point, policy.corner_speed, mode if mode != "G64" else "corner", join.angle)
-    last_block = np.array([seg.info.last_block for seg in path.segments], dtype=np.int64)
+    last_block = path.segment_last_blocks
     for stop in stops(program):
         point = int(np.searchsorted(last_block, stop.before_motion, side="left"))
         if 0 < point < m:
