@@ -62,7 +62,7 @@ CASES: list[tuple[str, bytes, int, str]] = [
     ("line_too_long", b"G0 X1" + b" " * 300 + b"\nM2\n", 1, "Command too long"),
     ("g53_incremental", b"G91 G53 G0 X1\nM2\n", 1, "G53 incremental"),
     ("cutter_comp", b"G41 D1\nM2\n", 1, "--frontend rs274"),
-    ("probe", b"G38.2 Z-1 F10\nM2\n", 1, "--frontend rs274"),
+    ("probe", b"G38.2 Z-1 F10\nM2\n", 1, "G38.2 probing is not supported: the end point of a probing move"),
     ("dwell_without_p", b"G4\nM2\n", 1, "Dwell time P word missing"),
     ("cycle_r_below_z", b"G0 Z1\nG81 X1 Y1 R-1 Z0 F10\nM2\n", 2, "R less than Z"),
     ("deep_expression", b"G0 X" + b"[" * 80 + b"1" + b"]" * 80 + b"\nM2\n", 1, "nested deeper"),
