@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from contourfeed.errors import ContourfeedError
@@ -82,6 +83,8 @@ AUDIT: dict[str, str] = {
     "unknown_tool_t": "G0 X1\nT99\nM2",
     "unknown_tool_m61": "G0 X1\nM61 Q99\nM2",
     "g43_inch": "G20 T1 M6 G43\nG0 X1 Z1\nG21\nG0 X2\nM2",
+    "tool_changes_mixed": ("G21 G90\nT1 M6\nG43 H1\nG0 X50 Y0 Z10\nG1 Z0 F3000\nG1 X0 Y50\nT2 M6 G43 H2\nG0 Z20\n"
+                           "G1 X0 Y-50 Z0\nG43 H3\nT3 M6\nG1 X5\nG43.1 Z3\nG1 X6\nG49\nG1 X7\nM2"),
     "g43_after_units_change": "G21 T1 M6 G43\nG0 X0 Z0\nG20\nG43 H2\nG0 X1\nM2",
 }
 
@@ -93,6 +96,8 @@ UNITS_QUIRK = ("rs274 keeps the tool length offset's number through G20/G21 (its
 #: Probes where we differ on purpose: what rs274 does and why we do not.
 DIFFERENT: dict[str, str] = {
     "g43_inch": UNITS_QUIRK + " (the end points agree, the offset in force does not)",
+    "tool_changes_mixed": ("G21 G90\nT1 M6\nG43 H1\nG0 X50 Y0 Z10\nG1 Z0 F3000\nG1 X0 Y50\nT2 M6 G43 H2\nG0 Z20\n"
+                           "G1 X0 Y-50 Z0\nG43 H3\nT3 M6\nG1 X5\nG43.1 Z3\nG1 X6\nG49\nG1 X7\nM2"),
     "g43_after_units_change": UNITS_QUIRK + " (the next G43 moves the program position by the difference)",
     "g38_unsupported": "rs274 prints a STRAIGHT_PROBE to the programmed point; the move ends where the probe "
                        "trips, which no offline planner knows: rejected (so is the rs274 front end's import)",
@@ -154,3 +159,34 @@ def test_parameter_file_against_rs274(tmp_path: Path, rs274: str) -> None:
     ours = interpret_file(path, tools=TOOLS, parameters=params)
     reference = parse_canon(canon, str(path))
     assert first_difference(ours, reference) is None, first_difference(ours, reference)
+
+
+def _assert_continuous(program) -> None:  # noqa: ANN001 - Program
+    from contourfeed.path.build import build_path
+
+    path = build_path(program)  # raises GeometryError where two segments do not meet
+    for before, after in zip(path.segments[:-1], path.segments[1:], strict=False):
+        end = before.evaluate(np.array([before.length]))[0][0]
+        start = after.evaluate(np.array([0.0]))[0][0]
+        assert np.allclose(end, start, atol=1e-6), (before.info.line, after.info.line, end, start)
+
+
+def test_tool_changes_keep_the_controlled_point_path_continuous() -> None:
+    from contourfeed.nc import interpret
+
+    text = ("G21 G90\nT1 M6\nG43 H1\nG0 X50 Y0 Z10\nG1 Z0 F3000\nG1 X0 Y50\nT2 M6 G43 H2\nG0 Z20\n"
+            "G1 X0 Y-50 Z0\nG43 H3\nT3 M6\nG1 X5\nG43.1 Z3\nG1 X6\nG49\nG1 X7\nM2\n")
+    program = interpret(text, tools=TOOLS)
+    lengths = sorted({round(m.tool_offset[2], 9) for m in program.motions})
+    assert lengths == pytest.approx(sorted([0.0, 3.0] + [TOOLS.tools[n].length for n in (1, 2, 3)]))
+    _assert_continuous(program)
+
+
+@pytest.mark.rs274
+def test_rs274_front_end_tool_change_path_closes(linuxcnc_ncfiles: Path, rs274: str) -> None:
+    """gmoccapy's two tools with G43: the rs274 import used to leave a 19.4 mm gap (block 7/8)."""
+    from contourfeed.nc.rs274_frontend import interpret_rs274
+
+    program = interpret_rs274(linuxcnc_ncfiles / "gmoccapy_2_tools_with_cutter_radius_compensation.ngc")
+    assert len({m.tool_offset for m in program.motions}) == 2  # tool 3, then tool 1 (rs274's table)
+    _assert_continuous(program)
