@@ -96,8 +96,6 @@ UNITS_QUIRK = ("rs274 keeps the tool length offset's number through G20/G21 (its
 #: Probes where we differ on purpose: what rs274 does and why we do not.
 DIFFERENT: dict[str, str] = {
     "g43_inch": UNITS_QUIRK + " (the end points agree, the offset in force does not)",
-    "tool_changes_mixed": ("G21 G90\nT1 M6\nG43 H1\nG0 X50 Y0 Z10\nG1 Z0 F3000\nG1 X0 Y50\nT2 M6 G43 H2\nG0 Z20\n"
-                           "G1 X0 Y-50 Z0\nG43 H3\nT3 M6\nG1 X5\nG43.1 Z3\nG1 X6\nG49\nG1 X7\nM2"),
     "g43_after_units_change": UNITS_QUIRK + " (the next G43 moves the program position by the difference)",
     "g38_unsupported": "rs274 prints a STRAIGHT_PROBE to the programmed point; the move ends where the probe "
                        "trips, which no offline planner knows: rejected (so is the rs274 front end's import)",
