@@ -215,3 +215,8 @@ def test_ini_axis_limits_become_the_conventional_tool_limits() -> None:
     assert limits.acceleration == pytest.approx([1.0, 2.0, 0.5, 0, 0, 0])
     assert limits.axes == "XYZ" and limits.source == "INI file m.ini"
     assert ini_tool_limits(parse_ini("[AXIS_X]\nMAX_VELOCITY = 1\nMAX_ACCELERATION = 1\n", "x.ini")) is None
+
+
+def test_without_a_table_every_tool_exists_and_g10_l1_sets_one() -> None:
+    program = interpret("G10 L1 P3 Z1.5\nT3 M6 G43\nG0 X1\nG43 H7\nG0 X2\nM2\n")
+    assert [m.tool_offset[2] for m in program.motions] == [1.5, 0.0]

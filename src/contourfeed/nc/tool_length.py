@@ -37,8 +37,10 @@ class ToolLengthMixin:
 
     def _init_tools(self, table: ToolTable | None) -> None:
         self.tool_table = table
-        self.tool_entries: dict[int, list[float]] | None = (
-            None if table is None else {n: list(e.offset[:6]) for n, e in table.tools.items()})
+        # without a table every tool exists with zero offsets (G10 L1 gives it some)
+        self._any_tool = table is None
+        self.tool_entries: dict[int, list[float]] = (
+            {} if table is None else {n: list(e.offset[:6]) for n, e in table.tools.items()})
         # the spindle's entry (index 0 of LinuxCNC's table: what G43 and H0 use, set by M6 and by
         # G10 L1/L10/L11 of the tool in the current pocket) and the current pocket's tool (rs274
         # starts with pocket 1, the table's first line; M6 and M61 set it)
@@ -53,18 +55,18 @@ class ToolLengthMixin:
 
     # ---------------------------------------------------------------- table
     def _known_tool(self, tool: int) -> bool:
-        return self.tool_entries is None or tool == 0 or tool in self.tool_entries
+        return self._any_tool or tool == 0 or tool in self.tool_entries
 
     def _tool_values(self, tool: int, where: int | None) -> list[float]:
         """Offsets of a tool in program units (find_tool_index; tool 0: the spindle's entry)."""
         if tool == 0:
             entry = self.spindle_entry
-        elif self.tool_entries is None:
-            return [0.0] * 6
         else:
             found = self.tool_entries.get(tool)
             if found is None:
-                raise self.error(f"Requested tool {tool} not found in the tool table", where)
+                if not self._any_tool:
+                    raise self.error(f"Requested tool {tool} not found in the tool table", where)
+                found = [0.0] * 6
             entry = found
         scale = 1.0 / MM_PER_INCH if self.inch else 1.0
         return [v * scale if i < 3 else v for i, v in enumerate(entry)]
@@ -125,7 +127,7 @@ class ToolLengthMixin:
 
     def _change_tool(self, tool: int) -> None:
         """M6: the selected tool goes into the spindle."""
-        if self.tool_entries is not None and tool in self.tool_entries:
+        if tool in self.tool_entries:
             self.spindle_entry = list(self.tool_entries[tool])
         else:
             self.spindle_entry = [0.0] * 6
@@ -167,13 +169,11 @@ class ToolLengthMixin:
         if "p" not in words:
             raise self.error(f"P word missing with G10 L{level}", block.g_where[0])
         tool = round(words["p"])
-        if self.tool_entries is None:
-            self.tool_entries = {}
-        if tool != 0 and tool not in self.tool_entries:
+        if not self._known_tool(tool):
             raise self.error(f"Requested tool {tool} not found in the tool table", where["p"])
         if not any(letter in words for letter in "xyzabcrqij"):
             raise self.error("G10 L1 without offsets has no effect", block.g_where[0])
-        entry = self.spindle_entry if tool == 0 else self.tool_entries[tool]
+        entry = self.spindle_entry if tool == 0 else self.tool_entries.setdefault(tool, [0.0] * 6)
         scale = MM_PER_INCH if self.inch else 1.0
         if level == 1:
             for i, letter in enumerate(AXES):
@@ -201,6 +201,4 @@ class ToolLengthMixin:
 
     def tool_table_now(self) -> dict[int, ToolEntry]:
         """The tool table as it is now (after G10 L1/L10/L11), mm."""
-        if self.tool_entries is None:
-            return {}
         return {n: ToolEntry(n, None, tuple(v) + (0.0, 0.0, 0.0)) for n, v in self.tool_entries.items()}

@@ -88,7 +88,7 @@ class ToolTable:
     def rs274_text(self) -> str:
         """The table in inches, for ``rs274 -t`` (which reads its table in inches)."""
         lines = []
-        for pocket, number in enumerate(sorted(self.tools), start=1):
+        for pocket, number in enumerate(self.tools, start=1):  # file order: rs274 numbers its slots so
             entry = self.tools[number]
             words = [f"T{number}", f"P{entry.pocket if entry.pocket is not None else pocket}"]
             for letter, value, length in zip(OFFSET_LETTERS, entry.offset, _LENGTH, strict=True):
