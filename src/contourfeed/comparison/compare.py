@@ -13,7 +13,11 @@ shows what each method really demands of the machine:
     (:mod:`contourfeed.comparison.solved`);
 ``trapezoid_tool``, ``sin2_tool``
     the classical per-block velocity profiles under the constant tool-space limits
-    (:mod:`contourfeed.comparison.classical`).
+    (:mod:`contourfeed.comparison.classical`);
+``conventional_tool_tuned``
+    ``conventional_tool`` with its box scaled up by the largest common factor this program
+    allows (:mod:`contourfeed.comparison.tuned`): the best any constant-limit controller could
+    do on it, so the model-based gain over it is a lower bound.
 
 A method whose feed exceeds a limit somewhere is reported with a utilisation above 1 and
 ``within_limits = false``: never clipped, never dropped.
@@ -26,13 +30,14 @@ import multiprocessing
 import os
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numpy.typing import NDArray
 
 from contourfeed.block_times import handovers
 from contourfeed.comparison.classical import ClassicalProfile, classical_profile
+from contourfeed.comparison.tuned import Tuning, scaled_tool_limits, tune_factor
 from contourfeed.comparison.solved import (
     conventional_actuator_rows,
     conventional_tool_rows,
@@ -57,14 +62,18 @@ FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
 #: Methods in report order.
-METHODS = ("model_based", "conventional_tool", "conventional_actuator", "trapezoid_tool", "sin2_tool")
+METHODS = ("model_based", "conventional_tool", "conventional_actuator", "trapezoid_tool", "sin2_tool",
+           "conventional_tool_tuned")
 LABELS = {
     "model_based": "model-based (speed and force limits of the model)",
     "conventional_tool": "conventional: constant tool-space axis limits, time-optimal",
     "conventional_actuator": "conventional: constant actuator speed/acceleration limits, time-optimal",
     "trapezoid_tool": "classical per-block trapezoidal profile, tool-space limits",
     "sin2_tool": "classical per-block sin^2 profile, tool-space limits",
+    "conventional_tool_tuned": "conventional: the tool-space box scaled up as far as this program allows, time-optimal",
 }
+#: Methods that use the constant tool-space limits.
+TOOL_METHODS = ("conventional_tool", "trapezoid_tool", "sin2_tool", "conventional_tool_tuned")
 #: A utilisation up to 1 + this counts as within the limits (the rows hold at grid points; in
 #: between, the discretisation leaves a small excess).
 TOLERANCE = 1e-3
@@ -112,6 +121,7 @@ class MethodResult:
     executed_duration: float = math.inf
     block_durations: tuple[float, ...] = ()
     profile: FeedProfile | None = None
+    tuning: Tuning | None = None
 
     @property
     def max_utilization(self) -> dict[str, float]:
@@ -127,8 +137,8 @@ class Comparison:
     """All methods on one program (see the module docstring)."""
 
     optimization: OptimizationResult
-    tool_limits: ToolLimits
-    actuator_limits: ActuatorConstantLimits
+    tool_limits: ToolLimits | None
+    actuator_limits: ActuatorConstantLimits | None
     methods: dict[str, MethodResult]
     period: float
     timing: dict[str, float] = field(default_factory=dict)
@@ -165,6 +175,8 @@ class Comparison:
                 "block_durations": [{"line": motion.line, "kind": motion.kind, "duration_s": t}
                                     for motion, t in zip(opt.program.motions, m.block_durations)],
             }
+            if m.tuning is not None:
+                methods[name]["tuning"] = m.tuning.to_json_dict()
         tl, al = self.tool_limits, self.actuator_limits
         return {
             "program": opt.program.source,
@@ -173,10 +185,12 @@ class Comparison:
             "utilization_tolerance": TOLERANCE,
             "methods": methods,
             "conventional_limits": {
-                "tool": {"source": tl.source, "axes": "XYZABC", "velocity": tl.velocity.tolist(),
-                         "acceleration": tl.acceleration.tolist(), "description": tl.describe()},
-                "actuator": {"source": al.source, "actuators": list(al.actuator_names), "speed": al.speed.tolist(),
-                             "acceleration": al.acceleration.tolist(), "description": al.describe()},
+                "tool": None if tl is None else {
+                    "source": tl.source, "axes": "XYZABC", "velocity": tl.velocity.tolist(),
+                    "acceleration": tl.acceleration.tolist(), "description": tl.describe()},
+                "actuator": None if al is None else {
+                    "source": al.source, "actuators": list(al.actuator_names), "speed": al.speed.tolist(),
+                    "acceleration": al.acceleration.tolist(), "description": al.describe()},
             },
             "optimization": opt.report(),
             "timing": dict(self.timing),
@@ -184,7 +198,7 @@ class Comparison:
 
     def table(self) -> str:
         """The comparison table as text."""
-        head = (f"{'method':22s} {'duration':>10s} {'feed blocks':>12s} {'speed-up':>9s} {'(feed)':>7s} "
+        head = (f"{'method':24s} {'duration':>10s} {'feed blocks':>12s} {'speed-up':>9s} {'(feed)':>7s} "
                 f"{'force':>7s} {'speed':>7s}  verdict")
         lines = [head, "-" * len(head)]
         for name, m in self.methods.items():
@@ -192,9 +206,16 @@ class Comparison:
             verdict = ("infeasible: " + m.message[:60]) if m.check is None else (
                 "within limits" if m.within_limits else "EXCEEDS " + ", ".join(
                     k for k, v in use.items() if v > 1 + TOLERANCE))
-            lines.append(f"{name:22s} {_s(m.duration):>10s} {_s(m.feed_duration):>12s} "
+            lines.append(f"{name:24s} {_s(m.duration):>10s} {_s(m.feed_duration):>12s} "
                          f"{_x(self.speedup(name)):>9s} {_x(self.speedup(name, True)):>7s} "
                          f"{_u(use.get('actuator_force')):>7s} {_u(use.get('actuator_speed')):>7s}  {verdict}")
+        tuned = self.methods.get("conventional_tool_tuned")
+        if tuned is not None and tuned.tuning is not None:
+            t = tuned.tuning
+            lines.append(f"conventional_tool_tuned: the certified box x{t.factor:.4f} ({t.candidates} candidates "
+                         f"executed; largest utilisation {t.peak:.4f}); model-based gain {_x(self.speedup('conventional_tool'))} "
+                         f"over the certified box, {_x(self.speedup('conventional_tool_tuned'))} over the tuned one "
+                         "(a lower bound)")
         lines.append("speed-up: a method's duration / the model-based duration (whole program; feed blocks "
                      "G1/G2/G3 only); force, speed: largest utilisation of the actuator limits, executed at "
                      f"{self.period * 1e3:g} ms against the exact model")
@@ -337,6 +358,8 @@ def compare_program(
     actuator: ActuatorConstantLimits | None = None,
     methods: tuple[str, ...] = METHODS,
     progress: Progress | None = None,
+    optimization: OptimizationResult | None = None,
+    curves: bool = True,
 ) -> Comparison:
     """Run every method on ``program`` and execute each against the exact model.
 
@@ -350,9 +373,16 @@ def compare_program(
         The conventional constant limits; default :func:`contourfeed.conventional.tool_limits`
         and :func:`~contourfeed.conventional.actuator_limits` of the machine.
     methods : tuple of str
-        Which of :data:`METHODS` to run (``model_based`` always runs).
+        Which of :data:`METHODS` to run (``model_based`` always runs). Only the constant limits
+        the chosen methods use are derived (the others are ``None`` in the result).
     progress : callable, optional
         Called with each step's name as it starts.
+    optimization : OptimizationResult, optional
+        The model-based result of this program on this machine, if already computed (e.g. by
+        :func:`contourfeed.emit.optimize_and_emit`); then ``program`` and the optimisation
+        keywords are not used again.
+    curves : bool
+        Re-solve the model-based rows with the step-1 curves (for the feed plot).
 
     Returns
     -------
@@ -379,14 +409,18 @@ def compare_program(
     machine_obj = load_machine(machine)
     # The constant limits' derivation (numpy, seconds) does not depend on the program: derive
     # them in a second process while this one optimises (and compiles its kernels).
-    pending = _derive_in_background(machine_obj, tool is None, actuator is None)
+    want_tool = tool is None and any(m in methods for m in TOOL_METHODS)
+    pending = _derive_in_background(machine_obj, want_tool, actuator is None and "conventional_actuator" in methods)
     try:
         tick("model_based")
-        opt = optimize_program(program, machine_obj, origin=origin, corner_feed=corner_feed,
-                               blend_tolerance=blend_tolerance, exact_stop=exact_stop, blend_rapids=blend_rapids,
-                               grid_spacing=grid_spacing).raise_for_status()
+        if optimization is None:
+            opt = optimize_program(program, machine_obj, origin=origin, corner_feed=corner_feed,
+                                   blend_tolerance=blend_tolerance, exact_stop=exact_stop, blend_rapids=blend_rapids,
+                                   grid_spacing=grid_spacing).raise_for_status()
+        else:
+            opt = optimization.raise_for_status()
         results = {"model_based": _solved("model_based", opt, opt.profile, period)}
-        curves = model_based_curves(opt)
+        feed_curves = model_based_curves(opt) if curves else None
         lap("model_based")
         tick("conventional limits")
         derived_tool, derived_actuator = pending.result()
@@ -404,6 +438,8 @@ def compare_program(
         if name == "conventional_tool":
             results[name] = _solved(name, opt, solve_with_rows(opt.grid, conventional_tool_rows(opt.path, opt.grid, tool),
                                                                boundary), period)
+        elif name == "conventional_tool_tuned":
+            results[name] = _tuned(opt, tool, boundary, period)
         elif name == "conventional_actuator":
             rows = conventional_actuator_rows(machine_obj, opt.path, opt.grid, actuator)
             results[name] = _solved(name, opt, solve_with_rows(opt.grid, rows, boundary), period)
@@ -417,4 +453,21 @@ def compare_program(
                 results[name] = _evaluate(name, opt, classical.feed, classical.part_segment, period)
         lap(name)
     return Comparison(optimization=opt, tool_limits=tool, actuator_limits=actuator, methods=results,
-                      period=period, timing=timing, curves=curves)
+                      period=period, timing=timing, curves=feed_curves)
+
+
+def _tuned(opt: OptimizationResult, tool: ToolLimits, boundary: BoundaryConditions, period: float) -> MethodResult:
+    """``conventional_tool_tuned``: the certified box times the largest factor this program allows."""
+    tried: dict[float, MethodResult] = {}
+
+    def peak_of(factor: float) -> float:
+        rows = conventional_tool_rows(opt.path, opt.grid, scaled_tool_limits(tool, factor))
+        tried[factor] = result = _solved("conventional_tool_tuned", opt, solve_with_rows(opt.grid, rows, boundary),
+                                         period)
+        return max(result.max_utilization.values()) if result.check is not None else math.inf
+
+    tuning = tune_factor(peak_of)
+    if tuning.factor <= 0.0:
+        return MethodResult(name="conventional_tool_tuned", label=LABELS["conventional_tool_tuned"],
+                            status="infeasible", message=tuning.reason, tuning=tuning)
+    return replace(tried[tuning.factor], tuning=tuning)

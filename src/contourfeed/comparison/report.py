@@ -115,7 +115,8 @@ def comparison_page(comparison: Comparison, figures: Sequence[Figure] = (), extr
                 Section("The conventional constant limits",
                         paragraphs=["The conventional methods' constants must hold throughout the working volume; "
                                     "they are taken from the machine file or derived from the model (docs/analysis.md)."],
-                        preformatted=[comparison.tool_limits.describe(), comparison.actuator_limits.describe()]),
+                        preformatted=[limits.describe() for limits in (comparison.tool_limits, comparison.actuator_limits)
+                                      if limits is not None]),
                 *extra]
     if figures:
         sections.append(Section("Figures", figures=list(figures)))
