@@ -186,11 +186,11 @@ def run_job(job: Job, limits: Any = None) -> Outcome:
             raise _DesignError(limits.error)
         row, report, files = _run(job, limits, row)
     except InfeasibleError as error:
-        row.update(status="infeasible", error=error.format())
+        row.update(status="infeasible", error=_untemporary(error.format()))
     except _DesignError as error:
         row.update(status="error", error=str(error))
     except ContourfeedError as error:
-        row.update(status="error", error=error.format())
+        row.update(status="error", error=_untemporary(error.format()))
     except Exception as error:  # noqa: BLE001 - one program's bug never stops the others
         row.update(status="error", error=f"{job.program}: internal error ({type(error).__name__}: {error}); "
                                          "this is a bug, please report it")
@@ -198,6 +198,13 @@ def run_job(job: Job, limits: Any = None) -> Outcome:
         cacheable = False
     row["wall_s"] = time.perf_counter() - started
     return Outcome(row=row, report=report, files=files, cacheable=cacheable)
+
+
+def _untemporary(text: str) -> str:
+    """A message that names the worker's temporary output by its name in the batch's folder."""
+    import re
+
+    return re.sub(r"\S*contourfeed-batch-[^/\s]+/out/", "", text)
 
 
 class _DesignError(Exception):

@@ -112,6 +112,7 @@ def execute(jobs: list[Job], out: Path, *, workers: int | None = None, scheduler
     """
     started = time.perf_counter()
     out.mkdir(parents=True, exist_ok=True)
+    store.remove_stale_temporaries(out)
     rows: dict[int, dict[str, Any]] = {}
     index = {id(job): i for i, job in enumerate(jobs)}
     bar = Progress(len(jobs), unit=unit, enabled=progress)

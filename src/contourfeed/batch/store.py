@@ -32,6 +32,17 @@ def _folder(out: Path, job: Job) -> Path:
     return out / "runs" / job.design.name if job.design.name else out
 
 
+def remove_stale_temporaries(out: Path) -> list[Path]:
+    """Delete the hidden temporary files (``.NAME.*.tmp``) a killed batch left behind."""
+    removed = []
+    for folder in [out, out / "figures", *sorted((out / "runs").glob("*"))]:
+        for path in folder.glob(".*.tmp"):
+            if path.is_file():
+                path.unlink()
+                removed.append(path)
+    return removed
+
+
 def cached_row(out: Path, job: Job) -> dict[str, Any] | None:
     """The job's row from an earlier run with the same key and complete outputs, else None."""
     path = report_path(out, job)

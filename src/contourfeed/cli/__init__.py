@@ -25,6 +25,8 @@ COMMAND_MODULES: tuple[str, ...] = (
     "contourfeed.cli.optimize_cmd",
     "contourfeed.cli.verify_cmd",
     "contourfeed.cli.compare_cmd",
+    "contourfeed.cli.batch_cmd",
+    "contourfeed.cli.sweep_cmd",
     "contourfeed.cli.demo_cmd",
     "contourfeed.cli.polar_cmd",
     "contourfeed.cli.accel_map_cmd",

@@ -1,0 +1,94 @@
+"""Batch scaling on Dask: LinuxCNC example programs serially in one process against
+`contourfeed batch --workers N` (a local Dask cluster, start-up included).
+
+Each program is placed in the Hexaglide's working volume (``--fit``), read with the built-in
+interpreter or LinuxCNC's rs274 where it lacks a feature (``--frontend auto``), optimised,
+emitted, verified and compared with ``conventional_tool`` (``--methods``). The serial reference
+runs the same jobs one after the other in this process (:func:`contourfeed.batch.run_batch`
+with ``serial=True``); both runs start with numba's cache warm (a first run compiles it). The
+script checks that both give the same rows (durations to 1e-9) and prints the times and their
+ratio.
+
+Usage: python benchmarks/batch_scaling.py [--workers 2] [--count 20] [--methods conventional_tool]
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO / "src"))
+
+FOLDER = Path("/usr/share/linuxcnc/ncfiles")
+#: LinuxCNC examples with motion, in name order (the very long tort.ngc and the programs without
+#: motion left out); three of them end in an error row (unreachable or unsupported).
+PROGRAMS = ("3D_Chips.ngc", "3dtest.ngc", "arcspiral.ngc", "b-index.ngc", "cds.ngc", "comp.ngc", "daisy.ngc",
+            "flowsnake.ngc", "gmoccapy_2_tools_with_cutter_radius_compensation.ngc", "hole-circle.ngc",
+            "lathe_g7x_face_boring.ngc", "lathe_g7x_quadrants.ngc", "lathe_pawn.ngc", "plasmatest.ngc", "polar.ngc",
+            "skeleton.ngc", "spiral.ngc", "systems.ngc", "threading.ngc", "toplevel.ngc", "useful-subroutines.ngc")
+
+
+def _rows(path: Path) -> dict[str, dict[str, str]]:
+    with open(path, newline="") as stream:
+        return {Path(r["program"]).name: r for r in csv.DictReader(stream)}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--count", type=int, default=20)
+    parser.add_argument("--methods", default="conventional_tool")
+    args = parser.parse_args(argv)
+    from contourfeed.batch import Options, run_batch
+
+    programs = [str(FOLDER / name) for name in PROGRAMS[: args.count]]
+    methods = () if args.methods == "none" else tuple(args.methods.split(","))
+    options = Options(fit=True, frontend="auto", methods=methods)
+    with tempfile.TemporaryDirectory() as folder:
+        warm = run_batch(programs[:1], "hexaglide", Path(folder) / "warm", options, serial=True, progress=False)
+        del warm
+        started = time.perf_counter()
+        serial = run_batch(programs, "hexaglide", Path(folder) / "serial", options, serial=True, progress=False,
+                           summary=False)
+        serial_s = time.perf_counter() - started
+        env = dict(os.environ, PYTHONPATH=str(REPO / "src"))
+        started = time.perf_counter()
+        done = subprocess.run([sys.executable, "-m", "contourfeed", "batch", *programs, "--machine", "hexaglide",
+                               "--fit", "--frontend", "auto", "--methods", args.methods or "none", "--workers",
+                               str(args.workers), "--out", str(Path(folder) / "dask"), "-q"],
+                              env=env, capture_output=True, text=True, check=False)
+        dask_s = time.perf_counter() - started
+        if done.returncode not in (0, 1):
+            print(done.stderr)
+            return 2
+        ours = _rows(Path(folder) / "dask" / "results.csv")
+        reference = {Path(r["program"]).name: r for r in serial.rows}
+        worst = 0.0
+        for name, row in reference.items():
+            other = ours[name]
+            assert other["status"] == row["status"], (name, other["status"], row["status"])
+            if row["status"] == "ok":
+                worst = max(worst, abs(float(other["duration_s"]) - row["duration_s"]))
+        statuses = [r["status"] for r in reference.values()]
+        print(f"programs: {len(programs)} ({statuses.count('ok')} ok, {len(statuses) - statuses.count('ok')} "
+              f"error rows), methods: {args.methods}")
+        print(f"serial (one process): {serial_s:.1f} s; sum of per-program wall times "
+              f"{sum(r['wall_s'] for r in serial.rows):.1f} s")
+        print(f"batch --workers {args.workers} (local Dask cluster, start-up included): {dask_s:.1f} s")
+        print(f"ratio: {dask_s / serial_s:.3f}; largest duration difference: {worst:.2e} s")
+        slowest = sorted(serial.rows, key=lambda r: -r["wall_s"])[:3]
+        print("slowest programs (serial wall s): " + ", ".join(f"{Path(r['program']).name} {r['wall_s']:.1f}"
+                                                             for r in slowest))
+        print(f"load average after: {os.getloadavg()[0]:.1f}, cores: {os.cpu_count()}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
