@@ -90,7 +90,7 @@ def test_worker_killed_mid_batch(cluster: Cluster, examples: list[str], tmp_path
     finally:
         if batch.poll() is None:
             batch.kill()
-            batch.wait()
+            batch.communicate()
     cluster.add_worker()  # back to two workers for the next test
     assert batch.returncode == 0, err
     rows = _rows(out)
@@ -106,11 +106,11 @@ def test_interrupted_batch_recomputes_only_the_missing(cluster: Cluster, example
     try:
         _wait_for_line(batch, "[1/3]")
         os.kill(batch.pid, signal.SIGKILL)  # the client dies mid-batch
-        batch.wait(timeout=30)
+        batch.communicate(timeout=30)
     finally:
         if batch.poll() is None:
             batch.kill()
-            batch.wait()
+            batch.communicate()
     # only complete files: every report present parses, no temporary file is left
     reports = sorted(out.glob("*.json"))
     assert 1 <= len(reports) < 3
@@ -129,8 +129,19 @@ def test_interrupted_batch_recomputes_only_the_missing(cluster: Cluster, example
         assert (out / name).stat().st_mtime_ns == stamp  # not recomputed
     assert len(_rows(out)) == 3
     assert not list(out.glob(".*.tmp"))  # a killed run's temporaries are cleared
-    # a changed option is a different key: everything is recomputed
-    again = run_cli("batch", *examples, "--machine", "hexaglide", "--fit", "--methods", "none", "--grid-spacing", "1.5",
-                    "--scheduler", cluster.address, "--out", str(out))
-    assert again.returncode == 0, again.stderr
-    assert "3 computed, 0 up to date" in again.stdout
+
+
+def test_key_changes_with_program_machine_and_options(examples: list[str]) -> None:
+    from dataclasses import replace
+
+    from contourfeed.batch.jobs import Options, job_key
+    from contourfeed.batch.run import machine_design
+
+    design = machine_design("hexaglide")
+    text = Path(examples[0]).read_bytes()
+    key = job_key(text, design, Options())
+    assert key == job_key(text, machine_design("hexaglide"), Options())  # deterministic
+    assert key != job_key(text + b"\n", design, Options())
+    assert key != job_key(text, replace(design, text=design.text.replace("1500.0", "1501.0")), Options())
+    assert key != job_key(text, design, Options(grid_spacing=1.5e-3))
+    assert key != job_key(text, design, Options(methods=()))

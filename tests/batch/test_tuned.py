@@ -40,3 +40,29 @@ def test_jump_and_infeasible_candidates() -> None:
     # nothing feasible except tiny boxes
     t = tune_factor(lambda f: 2.0 * f / 1e-3)
     assert t.factor <= 1e-3 / 2.0 * (1 + 1e-9) and t.peak <= TARGET
+
+
+@pytest.mark.slow
+def test_paper_example_tuned_box() -> None:
+    from contourfeed.comparison import compare_program
+    from tests.conftest import REPO
+
+    comparison = compare_program(REPO / "examples" / "paper_path.ngc", "hexaglide",
+                                 methods=("model_based", "conventional_tool", "conventional_tool_tuned"))
+    tuned = comparison.methods["conventional_tool_tuned"]
+    certified = comparison.methods["conventional_tool"]
+    assert tuned.tuning is not None and tuned.tuning.factor > 1.0
+    peak = max(tuned.max_utilization.values())
+    assert 1.0 - 1e-3 <= peak <= 1.0, tuned.max_utilization  # one limit at 1.000, none above
+    assert tuned.within_limits
+    assert max(certified.max_utilization.values()) < peak
+    # faster than the certified box, slower than the model-based feed: the gain is a lower bound
+    assert comparison.methods["model_based"].duration < tuned.duration < certified.duration
+    assert 1.0 < comparison.speedup("conventional_tool_tuned") < comparison.speedup("conventional_tool")
+    # a larger factor was tried and broke a limit
+    assert tuned.tuning.factor < tuned.tuning.rejected < 1e3
+    table = comparison.table()
+    assert "conventional_tool_tuned" in table and f"x{tuned.tuning.factor:.4f}" in table
+    report = comparison.report()["methods"]["conventional_tool_tuned"]
+    assert report["tuning"]["factor"] == tuned.tuning.factor
+    assert report["model_based_speedup"] == pytest.approx(tuned.duration / comparison.methods["model_based"].duration)

@@ -85,7 +85,8 @@ def against_key(rows: list[dict[str, Any]], key: str, keys: tuple[str, ...], pro
                     marker="o", label=label)
             failed = [r for r in members if r.get("status") != "ok"]
             if failed:
-                ax.plot([_number(r.get(key)) for r in failed], [0.0] * len(failed), "rx", markersize=9)
+                ax.plot([_number(r.get(key)) for r in failed], [0.04] * len(failed), "rx", markersize=9,
+                        transform=ax.get_xaxis_transform())
         ax.set_title(program, fontsize=9)
         ax.set_xlabel(key)
         ax.set_ylabel("cycle time (s)")
@@ -93,7 +94,8 @@ def against_key(rows: list[dict[str, Any]], key: str, keys: tuple[str, ...], pro
             ax.legend(fontsize=6)
     for ax in list(axes.flat)[n:]:
         ax.set_visible(False)
-    fig.suptitle(f"Cycle time against {key} (x at 0: the design cannot run the program)", fontsize=10)
+    fig.suptitle(f"Cycle time against {key} (red x at the bottom: the design cannot run the program)",
+                 fontsize=10)
     fig.tight_layout()
     return _save(fig, path)
 
