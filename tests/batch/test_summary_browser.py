@@ -61,11 +61,11 @@ def _check_page(page: Path, screenshot: Path, rows: int, figures: int) -> None:
     assert screenshot.stat().st_size > 10_000
 
 
-def test_batch_summary_in_chromium(faults, tmp_path: Path) -> None:  # noqa: ANN001
+def test_batch_summary_in_chromium(faults, tmp_path: Path) -> None:
     out, _ = faults
     _check_page(out / "summary.html", tmp_path / "batch.png", rows=4, figures=1)
 
 
-def test_sweep_summary_in_chromium(sweep, tmp_path: Path) -> None:  # noqa: ANN001
+def test_sweep_summary_in_chromium(sweep, tmp_path: Path) -> None:
     out, _ = sweep
     _check_page(out / "summary.html", tmp_path / "sweep.png", rows=45, figures=3)

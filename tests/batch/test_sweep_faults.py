@@ -22,7 +22,7 @@ def _read(path: Path) -> list[dict[str, str]]:
         return list(csv.DictReader(stream))
 
 
-def test_bad_and_unreachable_programs_are_rows(faults) -> None:  # noqa: ANN001
+def test_bad_and_unreachable_programs_are_rows(faults) -> None:
     out, done = faults
     assert done.returncode == 1, done.stderr  # not all succeeded
     assert "Traceback" not in done.stderr
@@ -41,7 +41,7 @@ def test_bad_and_unreachable_programs_are_rows(faults) -> None:  # noqa: ANN001
     assert "1 ok" not in done.stdout and "2 ok, 0 infeasible, 2 error" in done.stdout
 
 
-def test_sweep_table_figures_and_unreachable_design(sweep) -> None:  # noqa: ANN001
+def test_sweep_table_figures_and_unreachable_design(sweep) -> None:
     out, done = sweep
     assert done.returncode == 1, done.stderr  # the short-strut designs cannot run every program
     rows = _read(out / "results.csv")

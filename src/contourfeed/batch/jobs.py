@@ -221,8 +221,8 @@ def _run(job: Job, limits: Any, row: dict[str, Any]) -> tuple[dict[str, Any], di
         scale = 1.0
         if o.fit:
             program, origin, scale = pipeline.fit_program(program, machine.working_volume)
-        keywords = dict(origin=origin, corner_feed=o.corner_feed, blend_tolerance=o.blend_tolerance,
-                        exact_stop=o.exact_stop, blend_rapids=o.blend_rapids, max_grid_points=o.max_grid_points)
+        keywords = {"origin": origin, "corner_feed": o.corner_feed, "blend_tolerance": o.blend_tolerance,
+                    "exact_stop": o.exact_stop, "blend_rapids": o.blend_rapids, "max_grid_points": o.max_grid_points}
         files: dict[str, bytes] = {}
         if o.fmt is None:
             result = pipeline.optimize_program(program, machine, grid_spacing=o.grid_spacing, **keywords)

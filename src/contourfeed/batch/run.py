@@ -65,7 +65,7 @@ def _read(programs: Sequence[str]) -> list[bytes]:
         if not data:
             raise NCError("empty program (no blocks, no program end)", location=SourceLocation(program, 1, 1))
         texts.append(data)
-    if len(set(Path(p).resolve() for p in programs)) != len(programs):
+    if len({Path(p).resolve() for p in programs}) != len(programs):
         raise ConfigurationError("PROGRAM: a program is given twice")
     return texts
 
@@ -153,7 +153,7 @@ def _label(job: Job) -> str:
     return f"{job.design.name}/{job.name}" if job.design.name else job.name
 
 
-def run_batch(programs: Sequence[str], machine: str, out: str | Path, options: Options = Options(), *,
+def run_batch(programs: Sequence[str], machine: str, out: str | Path, options: Options | None = None, *,
               workers: int | None = None, scheduler: str | None = None, progress: bool = True,
               summary: bool = True, serial: bool = False) -> BatchResult:
     """Optimise every program on ``machine``: outputs, reports, ``results.csv``, ``summary.html``.
@@ -166,7 +166,8 @@ def run_batch(programs: Sequence[str], machine: str, out: str | Path, options: O
         Built-in machine or definition file.
     out : path-like
         The batch's folder.
-    options : Options
+    options : Options, optional
+        Default :class:`Options` () (annotated outputs, conventional_tool and its tuned box).
     workers, scheduler, progress, serial
         See :func:`execute`.
     summary : bool
@@ -177,6 +178,7 @@ def run_batch(programs: Sequence[str], machine: str, out: str | Path, options: O
     BatchResult
     """
     folder = Path(out)
+    options = Options() if options is None else options
     jobs = build_jobs(programs, [machine_design(machine)], options)
     result = execute(jobs, folder, workers=workers, scheduler=scheduler, progress=progress, serial=serial)
     if summary:
@@ -187,7 +189,7 @@ def run_batch(programs: Sequence[str], machine: str, out: str | Path, options: O
 
 
 def run_sweep(programs: Sequence[str], machine: str, varied: list[tuple[str, tuple[float, ...]]],
-              out: str | Path, options: Options = Options(fmt=None, methods=()), *,
+              out: str | Path, options: Options | None = None, *,
               workers: int | None = None, scheduler: str | None = None, progress: bool = True,
               summary: bool = True, serial: bool = False) -> BatchResult:
     """Every program on every design of the Cartesian product of ``varied``.
@@ -205,6 +207,7 @@ def run_sweep(programs: Sequence[str], machine: str, varied: list[tuple[str, tup
 
     if not varied:
         raise ConfigurationError("sweep: give at least one --vary KEY=LIST")
+    options = Options(fmt=None, methods=()) if options is None else options
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
     designs = make_designs(machine, varied, folder / "designs")

@@ -38,9 +38,9 @@ def write_batch_summary(out: Path, rows: list[dict[str, Any]], machine: str, opt
     folder = out / "figures"
     folder.mkdir(exist_ok=True)
     made = [figures.cycle_times(rows, options.methods, folder / "cycle_times.png")]
-    paragraphs = [_counts(rows), f"Machine: {machine}. Durations in s; speedup_X: X's cycle time over the "
-                                 "model-based one. conventional_tool_tuned: the certified tool-space box scaled up "
-                                 "as far as each program allows, so its speed-up is a lower bound of the gain."]
+    paragraphs = [_counts(rows), (f"Machine: {machine}. Durations in s; speedup_X: X's cycle time over the "
+                                  "model-based one. conventional_tool_tuned: the certified tool-space box scaled up "
+                                  "as far as each program allows, so its speed-up is a lower bound of the gain.")]
     page = pipeline.html_page(f"contourfeed batch: {len(rows)} programs on {machine}", [
         ("Results", paragraphs, [_table(rows, ())], []),
         ("Figures", [], [], [(made[0], "Cycle time of every program, model-based and conventional")]),

@@ -6,7 +6,13 @@ from typing import Any
 
 import click
 
-from contourfeed.cli.batch_cmd import build_options, engine_options, methods_option, optimize_options, report_end
+from contourfeed.cli.batch_cmd import (
+    build_options,
+    engine_options,
+    methods_option,
+    optimize_options,
+    report_end,
+)
 from contourfeed.cli.options import machine_option
 
 
