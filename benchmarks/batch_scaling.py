@@ -27,12 +27,13 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "src"))
 
 FOLDER = Path("/usr/share/linuxcnc/ncfiles")
-#: LinuxCNC examples with motion, in name order (the very long tort.ngc and the programs without
-#: motion left out); three of them end in an error row (unreachable or unsupported).
-PROGRAMS = ("3D_Chips.ngc", "3dtest.ngc", "arcspiral.ngc", "b-index.ngc", "cds.ngc", "comp.ngc", "daisy.ngc",
-            "flowsnake.ngc", "gmoccapy_2_tools_with_cutter_radius_compensation.ngc", "hole-circle.ngc",
-            "lathe_g7x_face_boring.ngc", "lathe_g7x_quadrants.ngc", "lathe_pawn.ngc", "plasmatest.ngc", "polar.ngc",
-            "skeleton.ngc", "spiral.ngc", "systems.ngc", "threading.ngc", "toplevel.ngc", "useful-subroutines.ngc")
+#: 20 LinuxCNC examples: 13 that optimise once placed in the working volume, 7 that end in an
+#: error row (unreachable, segments that do not meet, unsupported words, a failed verification);
+#: the slowest ones (3D_Chips, arcspiral, flowsnake, plasmatest, tort: minutes each) left out.
+PROGRAMS = ("3dtest.ngc", "b-index.ngc", "comp.ngc", "daisy.ngc", "gmoccapy_2_tools_with_cutter_radius_compensation.ngc",
+            "hole-circle.ngc", "lathe_g7x_face_boring.ngc", "lathe_g7x_quadrants.ngc", "lathe_pawn.ngc", "polar.ngc",
+            "skeleton.ngc", "spiral.ngc", "systems.ngc", "threading.ngc", "toplevel.ngc", "useful-subroutines.ngc",
+            "cone.ngc", "comp311.ngc", "nestedcall.ngc", "cds.ngc")
 
 
 def _rows(path: Path) -> dict[str, dict[str, str]]:
@@ -83,6 +84,9 @@ def main(argv: list[str] | None = None) -> int:
               f"{sum(r['wall_s'] for r in serial.rows):.1f} s")
         print(f"batch --workers {args.workers} (local Dask cluster, start-up included): {dask_s:.1f} s")
         print(f"ratio: {dask_s / serial_s:.3f}; largest duration difference: {worst:.2e} s")
+        busy = sum(float(r["wall_s"]) for r in ours.values())
+        print(f"sum of the per-program wall times on the workers: {busy:.1f} s, i.e. {busy / dask_s:.2f} programs "
+              "running at a time on average (contention from other jobs stretches each program, not this)")
         slowest = sorted(serial.rows, key=lambda r: -r["wall_s"])[:3]
         print("slowest programs (serial wall s): " + ", ".join(f"{Path(r['program']).name} {r['wall_s']:.1f}"
                                                              for r in slowest))
