@@ -93,6 +93,17 @@ def _blocks_table(comparison: Comparison) -> Table:
     return Table(["block"] + [f"{n} (s)" for n in names], rows)
 
 
+def _tuned_paragraph(comparison: Comparison) -> list[str]:
+    tuned = comparison.methods.get("conventional_tool_tuned")
+    if tuned is None or tuned.tuning is None:
+        return []
+    t = tuned.tuning
+    return [(f"conventional_tool_tuned: the certified tool-space box scaled by x{t.factor:.4f}, the largest common "
+             f"factor this program allows ({t.candidates} candidates executed against the model; largest utilisation "
+             f"{t.peak:.4f}). The model-based gain over it, {comparison.speedup('conventional_tool_tuned'):.2f}, is a "
+             "lower bound of what the model gives over any constant-limit controller on this program.")]
+
+
 def comparison_page(comparison: Comparison, figures: Sequence[Figure] = (), extra: Sequence[Section] = ()) -> str:
     """The comparison as one HTML page."""
     opt = comparison.optimization
@@ -107,7 +118,8 @@ def comparison_page(comparison: Comparison, figures: Sequence[Figure] = (), extr
         "with friction) and the largest utilisation of every limit is shown as measured: a value above 1 means the "
         f"method exceeds that limit (counted within the limits up to 1 + {TOLERANCE:g}, the discretisation's "
         "excess between grid points)."]
-        + ([] if opt.certified_optimal else [f"Warning (model-based method): {opt.message}."]),
+        + ([] if opt.certified_optimal else [f"Warning (model-based method): {opt.message}."])
+        + _tuned_paragraph(comparison),
         tables=[methods_table(comparison)])
     sections = [summary,
                 Section("Where each limit is used most", tables=[_peaks_table(comparison)]),
