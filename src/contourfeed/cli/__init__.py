@@ -26,6 +26,8 @@ COMMANDS: dict[str, str] = {
     "optimize": "contourfeed.cli.optimize_cmd",
     "verify": "contourfeed.cli.verify_cmd",
     "compare": "contourfeed.cli.compare_cmd",
+    "batch": "contourfeed.cli.batch_cmd",
+    "sweep": "contourfeed.cli.sweep_cmd",
     "demo": "contourfeed.cli.demo_cmd",
     "polar": "contourfeed.cli.polar_cmd",
     "accel-map": "contourfeed.cli.accel_map_cmd",
