@@ -38,10 +38,72 @@ def polyval_sigma(coefficients: NDArray[np.float64], sigma: NDArray[np.float64])
     sigma : (...) array
         Normalised parameter.
     """
-    out = np.zeros(np.broadcast_shapes(coefficients.shape[:-1], np.shape(sigma)))
-    for k in range(coefficients.shape[-1] - 1, -1, -1):
-        out = out * sigma + coefficients[..., k]
+    shape = np.broadcast_shapes(coefficients.shape[:-1], np.shape(sigma))
+    top = coefficients.shape[-1] - 1
+    # the same operations as ``out = 0; out = out * sigma + c_k`` (0 * sigma + c_D = c_D),
+    # in place: no temporary per coefficient
+    out = np.array(np.broadcast_to(coefficients[..., top], shape), dtype=float)
+    if out.ndim == 0:
+        for k in range(top - 1, -1, -1):
+            out = out * sigma + coefficients[..., k]
+        return out
+    for k in range(top - 1, -1, -1):
+        out *= sigma
+        out += coefficients[..., k]
     return out
+
+
+def _horner_scalar(c: tuple[float, ...], x: float) -> float:
+    """Horner's rule on Python floats: the same IEEE operations as :func:`polyval_sigma`."""
+    out = c[-1]
+    for k in range(len(c) - 2, -1, -1):
+        out = out * x + c[k]
+    return out
+
+
+# The quadrature of part_durations and the stall scan of stalls, computed once.
+_DUR_TAU = _GL_NODES
+_DUR_SIGMA = np.concatenate([0.5 * _DUR_TAU**2, 1.0 - 0.5 * _DUR_TAU**2])  # (128,)
+_DUR_WEIGHTS = np.concatenate([_GL_WEIGHTS, _GL_WEIGHTS]) * np.concatenate([_DUR_TAU, _DUR_TAU])
+_STALL_SIGMA = np.linspace(0.0, 1.0, 257)[1:-1]  # (255,)
+
+
+def part_duration(coefficients: NDArray[np.float64], length: float) -> float:
+    """``PiecewiseFeed([0, length], coefficients[None]).part_durations()[0]`` for one part, to
+    the last bit, without building the feed (the fit asks for it once per part)."""
+    c = np.asarray(coefficients, dtype=float)
+    cl = tuple(float(x) for x in c)
+    if all(x == 0.0 for x in cl[2:]):
+        p0, p1 = c[0], c[:2].sum()
+        if p0 >= 0 and p1 >= 0 and p0 + p1 > 0:
+            return float(2.0 * length / (np.sqrt(max(p0, 0)) + np.sqrt(max(p1, 0))))
+        return float("inf")
+    if _stalls_one(c, cl):
+        return float("inf")
+    value = polyval_sigma(c, _DUR_SIGMA)
+    if np.all(value > 0.0):
+        integrand = _DUR_WEIGHTS / np.sqrt(value)
+    else:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            integrand = np.where(value > 0.0, _DUR_WEIGHTS / np.sqrt(np.where(value > 0.0, value, 1.0)), np.inf)
+    return float(length * integrand.sum())
+
+
+def _stalls_one(c: NDArray[np.float64], cl: tuple[float, ...]) -> bool:
+    """:meth:`PiecewiseFeed.stalls` of one part (the same operations on scalars)."""
+    value = polyval_sigma(c, _STALL_SIGMA)
+    scale = max(float(np.abs(value).max()), float(np.abs(c).sum())) * 1e-12
+    d1 = tuple(cl[k] * float(k) for k in range(1, len(cl)))
+    d2 = tuple(d1[k] * float(k) for k in range(1, len(d1)))
+    x = float(_STALL_SIGMA[int(np.argmin(value))])
+    for _ in range(8):
+        f1 = _horner_scalar(d1, x)
+        f2 = _horner_scalar(d2, x)
+        x = min(max(x - (f1 / f2 if f2 > 0 else 0.0), 1e-9), 1 - 1e-9)
+    low = min(float(value.min()), _horner_scalar(cl, x))
+    start, end = cl[0], float(c.sum())
+    return bool(low <= scale or (start <= scale and _horner_scalar(d1, 0.0) <= 0)
+                or (end <= scale and _horner_scalar(d1, 1.0) >= 0))
 
 
 def polyder_sigma(coefficients: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -56,7 +56,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from contourfeed.errors import FeedProfileError
-from contourfeed.execution.feedpoly import PiecewiseFeed, polyder_sigma, polyval_sigma
+from contourfeed.execution.feedpoly import PiecewiseFeed, part_duration, polyder_sigma, polyval_sigma
 from contourfeed.output.qp import DualActiveSetQP
 
 #: ``check(s, v, u) -> utilisation``, all (M,): <= 1 where every limit holds with sdot^2 = v
@@ -316,7 +316,7 @@ def _dphi(sigma: NDArray[np.float64]) -> NDArray[np.float64]:
 
 
 def _part_duration(c: NDArray[np.float64], length: float) -> float:
-    return float(PiecewiseFeed(np.array([0.0, length]), c[None, :]).part_durations()[0])
+    return part_duration(c, length)
 
 
 def _pin_end(c: NDArray[np.float64], value: float, free: tuple[int, ...] = (1, 2, 3, 4, 5)) -> NDArray[np.float64]:

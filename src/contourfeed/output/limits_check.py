@@ -32,6 +32,7 @@ from contourfeed.path.grid import Grid
 from contourfeed.dynamics.intervals import evaluate_points
 from contourfeed.machines.base import Machine
 from contourfeed.path import Path
+from contourfeed.output.limits_kernel import max_utilisation
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -138,12 +139,25 @@ class LimitChecker:
         # grid points with the interval to their right (0..N-1) and to their left (1..N)
         node_s = np.concatenate([s[:-1], s[1:]])
         node_interval = np.concatenate([np.arange(n_int), np.arange(n_int)])
-        self._node_terms = self.terms(node_s, node_interval)
+        node_terms = self.terms(node_s, node_interval)
         self._sub_s = sub
         order = np.argsort(sub, kind="stable")
         self._sub_sorted = sub[order]
         self._sub_order = order
-        self._sub_terms = self.terms(sub, sub_interval)
+        sub_terms = self.terms(sub, sub_interval)
+        # one store of the precomputed terms: the 2N grid-point rows, then the sub-samples
+        self._store = _Store.of(node_terms, sub_terms)
+        self._sub_base = node_s.size
+        # samples evaluated on demand (gap points, probes), kept while they are asked again
+        self._extra = _Extra()
+        limits, friction = machine.limits, machine.friction
+        n = len(machine.actuator_names)
+        self._limit_args = (np.ascontiguousarray(limits.speed, dtype=float).reshape(n),
+                            np.ascontiguousarray(limits.force, dtype=float).reshape(n),
+                            np.empty(0) if limits.acceleration is None
+                            else np.ascontiguousarray(limits.acceleration, dtype=float).reshape(n),
+                            np.ascontiguousarray(np.broadcast_to(friction.viscous, (n,)), dtype=float),
+                            np.ascontiguousarray(np.broadcast_to(friction.coulomb, (n,)), dtype=float))
         self.evaluations = 0
 
     def terms(self, s: FloatArray, interval: IntArray) -> LimitTerms:
@@ -156,11 +170,16 @@ class LimitChecker:
                           self.signs[interval], self.feeds[segment])
 
     def _max(self, terms: LimitTerms, v: FloatArray, u: FloatArray) -> FloatArray:
+        """Largest utilisation per sample of ``terms`` (numpy; the reference of the kernel)."""
         parts = terms.utilisation(self.machine, v, u)
         out = parts.pop("tool_feed").copy()
         for value in parts.values():
             np.maximum(out, value.max(axis=1), out=out)
         return out
+
+    def _kernel(self, store: _Store, first: IntArray, second: IntArray, v: FloatArray, u: FloatArray) -> FloatArray:
+        out = np.empty(first.size)
+        return max_utilisation(first, second, v, u, *store.arrays, *self._limit_args, out)
 
     #: :func:`contourfeed.output.fit.fit_feed` passes the side of grid points (see there).
     accepts_side = True
@@ -178,9 +197,13 @@ class LimitChecker:
         grid_s = self.grid.s
         n_int = self.grid.n_intervals
         out = np.empty(s.size)
-        # grid points: both neighbouring intervals
+        first = np.empty(s.size, dtype=np.int64)
+        second = np.full(s.size, -1, dtype=np.int64)
+        # grid points: both neighbouring intervals (node rows 0..N-1 start interval k, N..2N-1
+        # end interval k - N)
         k = np.searchsorted(grid_s, s)
         on_node = (k <= n_int) & (grid_s[np.minimum(k, n_int)] == s)
+        stored = on_node.copy()
         nodes = np.flatnonzero(on_node)
         if nodes.size:
             kn = k[nodes]
@@ -188,19 +211,78 @@ class LimitChecker:
             left = np.maximum(kn - 1, 0)
             idx_right = np.where(kn < n_int, right, n_int + (n_int - 1))
             idx_left = np.where(kn > 0, n_int + left, right)
-            a = self._max(self._node_terms.take(idx_right), v[nodes], u[nodes])
-            b = self._max(self._node_terms.take(idx_left), v[nodes], u[nodes])
             which = np.zeros(nodes.size, dtype=np.int64) if side is None else np.asarray(side).reshape(-1)[nodes]
-            out[nodes] = np.where(which > 0, a, np.where(which < 0, b, np.maximum(a, b)))
+            first[nodes] = np.where(which < 0, idx_left, idx_right)
+            second[nodes] = np.where(which == 0, idx_left, -1)
         rest = np.flatnonzero(~on_node)
+        miss = rest[:0]
         if rest.size:
             sr = s[rest]
             j = np.clip(np.searchsorted(self._sub_sorted, sr), 0, self._sub_sorted.size - 1)
             cached = self._sub_sorted[j] == sr
             hit, miss = rest[cached], rest[~cached]
-            if hit.size:
-                out[hit] = self._max(self._sub_terms.take(self._sub_order[j[cached]]), v[hit], u[hit])
-            if miss.size:
-                interval = np.clip(np.searchsorted(grid_s, s[miss], side="right") - 1, 0, n_int - 1)
-                out[miss] = self._max(self.terms(s[miss], interval), v[miss], u[miss])
+            first[hit] = self._sub_base + self._sub_order[j[cached]]
+            stored[hit] = True
+        at = np.flatnonzero(stored)
+        if at.size == s.size:
+            return self._kernel(self._store, first, second, v, u)
+        if at.size:
+            out[at] = self._kernel(self._store, first[at], second[at], v[at], u[at])
+        if miss.size:
+            store, rows = self._extra.rows(self, s[miss])
+            out[miss] = self._kernel(store, rows, np.full(miss.size, -1, dtype=np.int64), v[miss], u[miss])
         return out
+
+
+@dataclass(frozen=True)
+class _Store:
+    """Terms of many samples as contiguous arrays, in the kernel's argument order."""
+
+    arrays: tuple[FloatArray, ...]  # dq, ddq, m, b, g, sign, feed
+
+    @classmethod
+    def of(cls, *terms: LimitTerms) -> _Store:
+        names = ("dq", "ddq", "m", "b", "g", "sign", "feed")
+        return cls(tuple(np.ascontiguousarray(np.concatenate([getattr(t, name) for t in terms]), dtype=float)
+                         for name in names))
+
+
+class _Extra:
+    """The terms of samples off the precomputed ones, kept for the next calls (the fit asks for
+    the same gap points with the optimum's and with the fitted feed, and again each round);
+    at most ``capacity`` samples (then the oldest half is forgotten). A sample's interval
+    follows from s, so s alone is the key."""
+
+    capacity = 4096
+
+    def __init__(self) -> None:
+        self.s = np.empty(0)  # sorted keys
+        self.row = np.empty(0, dtype=np.int64)  # row in the store of each key
+        self.store: _Store | None = None
+        self.stored_s = np.empty(0)  # s of each store row, in insertion order
+
+    def rows(self, checker: LimitChecker, s: FloatArray) -> tuple[_Store, IntArray]:
+        new = s
+        if self.s.size:
+            j = np.clip(np.searchsorted(self.s, s), 0, self.s.size - 1)
+            found = self.s[j] == s
+            if np.all(found):
+                assert self.store is not None
+                return self.store, self.row[j]
+            new = s[~found]
+        new = np.unique(new)
+        grid = checker.grid
+        interval = np.clip(np.searchsorted(grid.s, new, side="right") - 1, 0, grid.n_intervals - 1)
+        fresh = _Store.of(checker.terms(new, interval))
+        if self.store is None or self.stored_s.size + new.size > self.capacity:
+            keep = 0 if self.store is None else max(0, min(self.stored_s.size, self.capacity // 2 - new.size))
+            old = None if keep == 0 else _Store(tuple(a[a.shape[0] - keep:] for a in self.store.arrays))
+            old_s = self.stored_s[self.stored_s.size - keep:]
+        else:
+            old, old_s = self.store, self.stored_s
+        self.store = fresh if old is None else _Store(tuple(np.concatenate([a, b]) for a, b in zip(old.arrays, fresh.arrays)))
+        self.stored_s = np.concatenate([old_s, new])
+        order = np.argsort(self.stored_s, kind="stable")
+        self.s, self.row = self.stored_s[order], order
+        j = np.searchsorted(self.s, s)
+        return self.store, self.row[j]
