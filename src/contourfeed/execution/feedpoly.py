@@ -42,11 +42,14 @@ def polyval_sigma(coefficients: NDArray[np.float64], sigma: NDArray[np.float64])
     top = coefficients.shape[-1] - 1
     # the same operations as ``out = 0; out = out * sigma + c_k`` (0 * sigma + c_D = c_D),
     # in place: no temporary per coefficient
-    out = np.array(np.broadcast_to(coefficients[..., top], shape), dtype=float)
-    if out.ndim == 0:
+    if not shape:  # one value: Python floats, the same IEEE operations
+        c = coefficients.tolist() if isinstance(coefficients, np.ndarray) else list(coefficients)
+        x = float(sigma)
+        value = float(c[top])
         for k in range(top - 1, -1, -1):
-            out = out * sigma + coefficients[..., k]
-        return out
+            value = value * x + c[k]
+        return np.float64(value)
+    out = np.array(np.broadcast_to(coefficients[..., top], shape), dtype=float)
     for k in range(top - 1, -1, -1):
         out *= sigma
         out += coefficients[..., k]

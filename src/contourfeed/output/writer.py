@@ -304,9 +304,9 @@ class _Writer:
         limit = CHORD_SHARE * tolerance
         for s_start, s_end, part_c, bound in pieces:
             a, b = _local(s_start, s_end, offset, seg.length)
-            cuts = self._chord_points(seg, a, b, limit)
-            for s0, s1 in zip(cuts[:-1], cuts[1:]):
-                end = seg.evaluate(np.array([s1]))[0][0]
+            cuts, ends = self._chord_points(seg, a, b, limit)
+            for i, (s0, s1) in enumerate(zip(cuts[:-1].tolist(), cuts[1:].tolist())):
+                end = ends[i + 1]
                 coefficients = None
                 if part_c is not None:
                     ta = 0.0 if s0 == a else (s0 - a) / (b - a)
@@ -322,23 +322,25 @@ class _Writer:
                 self.blocks.append(WrittenBlock(line, "chord", j, offset + s0, offset + s1, seg.line))
 
     @staticmethod
-    def _chord_points(seg: Blend, a: float, b: float, limit: float) -> FloatArray:
-        """Local s of chord ends on [a, b] so that every chord stays within ``limit`` (m)."""
+    def _chord_points(seg: Blend, a: float, b: float, limit: float) -> tuple[FloatArray, FloatArray]:
+        """Local s (n+1,) of chord ends on [a, b] so that every chord stays within ``limit`` (m),
+        and the poses (n+1, 6) there (the chord ends and the probes of each try in one call)."""
         n = 1
         while True:
             cuts = np.linspace(a, b, n + 1)
             cuts[0], cuts[-1] = a, b
             probe = (cuts[:-1, None] + np.diff(cuts)[:, None] * np.linspace(0.0, 1.0, 9)[None, 1:-1]).ravel()
-            x = seg.evaluate(probe)[0][:, :3].reshape(n, 7, 3)
-            p0 = seg.evaluate(cuts[:-1])[0][:, :3]
-            p1 = seg.evaluate(cuts[1:])[0][:, :3]
+            pose = seg.evaluate(np.concatenate([cuts, probe]))[0]
+            x = pose[n + 1:, :3].reshape(n, 7, 3)
+            p0 = pose[:n, :3]
+            p1 = pose[1:n + 1, :3]
             d = p1 - p0
             length = np.maximum(np.linalg.norm(d, axis=1), 1e-300)
             rel = x - p0[:, None, :]
             along = np.einsum("nkj,nj->nk", rel, d) / length[:, None]
             dist = np.linalg.norm(rel - along[:, :, None] * (d / length[:, None])[:, None, :], axis=2)
             if dist.max() <= 0.5 * limit or n >= 4096:
-                return cuts
+                return cuts, pose[: n + 1]
             n *= 2
 
     def event(self, item: Event) -> None:
