@@ -57,6 +57,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from contourfeed.errors import FeedProfileError
 from contourfeed.execution.feedpoly import PiecewiseFeed, part_duration, polyder_sigma, polyval_sigma
+from contourfeed.output.fit_kernels import interval_excess
 from contourfeed.output.qp import DualActiveSetQP
 
 #: ``check(s, v, u) -> utilisation``, all (M,): <= 1 where every limit holds with sdot^2 = v
@@ -554,29 +555,8 @@ class _Fitter:
         ns = self.o.samples_per_interval
         n_int = sig_nodes.size - 1
         sub = sig[sig_nodes.size :].reshape(n_int, ns)
-        cand = np.concatenate([sub, sig_nodes[:-1, None], sig_nodes[1:, None]], axis=1)  # (K, ns+2)
-        slope = np.diff(v_nodes) / np.diff(sig_nodes)  # dv/dsigma per interval
-        lo, hi = sig_nodes[:-1], sig_nodes[1:]
-
-        def excess(x):
-            return polyval_sigma(c, x) - (v_nodes[:-1, None] + slope[:, None] * (x - lo[:, None]))
-
-        # Newton on (P - v_opt)' = 0 from every sample (the function is nearly quadratic on an
-        # interval, so a local maximum is found to rounding), clipped to the interval
-        d1, d2 = polyder_sigma(c), polyder_sigma(polyder_sigma(c))
-        x = cand.copy()
-        for _ in range(5):
-            f1 = polyval_sigma(d1, x) - slope[:, None]
-            f2 = polyval_sigma(d2, x)
-            step = np.where(f2 < 0, -f1 / np.where(f2 < 0, f2, -1.0), 0.0)
-            x = np.clip(x + step, lo[:, None], hi[:, None])
-        x = np.concatenate([cand, x], axis=1)
-        e = excess(x)
-        j = np.argmax(e, axis=1)
-        e_best = e[np.arange(n_int), j]
-        x = x[np.arange(n_int), j]
-        bad = (e_best > 1e-13 * vs) & (x > 0) & (x < 1)
-        return x[bad]
+        return interval_excess(np.ascontiguousarray(c, dtype=float), np.ascontiguousarray(sub), sig_nodes,
+                               np.ascontiguousarray(v_nodes, dtype=float), float(vs))
 
     def _probe(self, s, P, u_cur, v_opt, u_opt, allowed):
         """Bracket the admissible sddot at (s, P) between u_cur (bad) and a known good one."""

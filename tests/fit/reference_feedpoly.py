@@ -1,0 +1,224 @@
+"""The previous ``contourfeed/execution/feedpoly.py``, the reference of ``reference_fit.py``.
+
+A piecewise-polynomial squared feed: the common currency of fit, execute, NC output and verify.
+
+On part ``i`` (``breaks[i] <= s <= breaks[i+1]``, length ``L_i``) the squared feed is
+
+    P(s) = sum_k coefficients[i, k] * sigma**k,    sigma = (s - breaks[i]) / L_i in [0, 1],
+
+in (m/s)^2, the feed is ``sdot = sqrt(max(P, 0))`` and the path acceleration is
+``sddot = dP/ds / 2 = P'(sigma) / (2 L_i)``.
+
+The squared feed (not the feed itself, as in the paper) is what is represented: at a stop the
+feed grows like ``sqrt(s)``, which no polynomial follows, while ``sdot^2`` grows linearly in s
+and is the time-optimal solver's own state. An interpolator integrating ``ds/dt = sqrt(P)``
+leaves a stop because ``sddot = P'/2 > 0`` there.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from contourfeed.errors import FeedProfileError
+
+# Gauss-Legendre rule on [0, 1] for the part times (see part_durations).
+_GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(64)
+_GL_NODES = 0.5 * (_GL_NODES + 1.0)
+_GL_WEIGHTS = 0.5 * _GL_WEIGHTS
+
+
+def polyval_sigma(coefficients: NDArray[np.float64], sigma: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Evaluate ``sum_k c[..., k] sigma^k`` by Horner's rule.
+
+    Parameters
+    ----------
+    coefficients : (..., D+1) array
+        Ascending coefficients, broadcast against ``sigma``.
+    sigma : (...) array
+        Normalised parameter.
+    """
+    out = np.zeros(np.broadcast_shapes(coefficients.shape[:-1], np.shape(sigma)))
+    for k in range(coefficients.shape[-1] - 1, -1, -1):
+        out = out * sigma + coefficients[..., k]
+    return out
+
+
+def polyder_sigma(coefficients: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Ascending coefficients of dP/dsigma, shape (..., D) (a constant has derivative 0)."""
+    degree = coefficients.shape[-1] - 1
+    if degree == 0:
+        return np.zeros_like(coefficients)
+    return coefficients[..., 1:] * np.arange(1, degree + 1, dtype=float)
+
+
+def restrict(coefficients: ArrayLike, sigma_a: float, sigma_b: float) -> NDArray[np.float64]:
+    """Coefficients of ``Q(tau) = P(sigma_a + (sigma_b - sigma_a) tau)`` (exact composition).
+
+    Used when a part is written as several NC blocks (chords of a blend, a split block): each
+    block gets the polynomial over its own normalised parameter.
+
+    Parameters
+    ----------
+    coefficients : (D+1,) array
+        Ascending coefficients of P in sigma.
+    sigma_a, sigma_b : float
+        The sub-interval of [0, 1] (``sigma_b > sigma_a``).
+    """
+    c = np.asarray(coefficients, dtype=float)
+    d = sigma_b - sigma_a
+    # Taylor shift to sigma_a, then scale: Q_k = d^k * P^(k)(sigma_a) / k!
+    out = np.empty_like(c)
+    work = c.copy()
+    factorial = 1.0
+    for k in range(c.size):
+        out[k] = polyval_sigma(work, np.float64(sigma_a)) / factorial * d**k
+        work = polyder_sigma(work)
+        factorial *= k + 1
+    return out
+
+
+@dataclass(frozen=True)
+class PiecewiseFeed:
+    """A squared feed made of polynomial parts in the normalised parameter of each part.
+
+    Parameters
+    ----------
+    breaks : (K+1,) array
+        Part boundaries in m, strictly increasing.
+    coefficients : (K, D+1) array
+        Ascending coefficients of P over sigma for each part, P in (m/s)^2.
+    """
+
+    breaks: NDArray[np.float64]
+    coefficients: NDArray[np.float64]
+
+    def __post_init__(self) -> None:
+        breaks = np.array(self.breaks, dtype=float)
+        coefficients = np.array(self.coefficients, dtype=float)
+        if breaks.ndim != 1 or breaks.size < 2:
+            raise FeedProfileError(f"breaks must be a 1-D array of at least 2 values, got shape {breaks.shape}")
+        if coefficients.ndim != 2 or coefficients.shape[0] != breaks.size - 1:
+            raise FeedProfileError(
+                f"coefficients must have shape ({breaks.size - 1}, D+1) for {breaks.size} breaks, "
+                f"got {coefficients.shape}"
+            )
+        if not (np.all(np.isfinite(breaks)) and np.all(np.isfinite(coefficients))):
+            raise FeedProfileError("breaks and coefficients must be finite")
+        bad = np.flatnonzero(np.diff(breaks) <= 0.0)
+        if bad.size:
+            raise FeedProfileError(
+                f"breaks must increase strictly: part {bad[0]} spans [{float(breaks[bad[0]])!r}, {float(breaks[bad[0] + 1])!r}] m"
+            )
+        breaks.flags.writeable = False
+        coefficients.flags.writeable = False
+        object.__setattr__(self, "breaks", breaks)
+        object.__setattr__(self, "coefficients", coefficients)
+
+    @property
+    def n_parts(self) -> int:
+        """Number of parts K."""
+        return self.coefficients.shape[0]
+
+    @property
+    def lengths(self) -> NDArray[np.float64]:
+        """Part lengths in m, shape (K,)."""
+        return np.diff(self.breaks)
+
+    def part_index(self, s: ArrayLike) -> NDArray[np.intp]:
+        """Index of the part holding each s (a break belongs to the part that starts there; the
+        end of the path to the last part). Values outside the path are clipped to the end parts."""
+        idx = np.searchsorted(self.breaks, np.asarray(s, dtype=float), side="right") - 1
+        return np.clip(idx, 0, self.n_parts - 1)
+
+    def evaluate(self, s: ArrayLike, part: ArrayLike | None = None) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """The squared feed and its derivative with respect to s.
+
+        Parameters
+        ----------
+        s : (M,) array
+            Path parameter in m.
+        part : (M,) int array, optional
+            Part to evaluate each sample with (so a break can be evaluated one-sided with either
+            neighbour); default :meth:`part_index`.
+
+        Returns
+        -------
+        value : (M,) array
+            P in (m/s)^2.
+        derivative : (M,) array
+            dP/ds in m/s^2 (twice the path acceleration).
+        """
+        s = np.asarray(s, dtype=float)
+        idx = self.part_index(s) if part is None else np.asarray(part, dtype=np.intp)
+        lengths = self.lengths[idx]
+        sigma = (s - self.breaks[idx]) / lengths
+        c = self.coefficients[idx]
+        value = polyval_sigma(c, sigma)
+        derivative = polyval_sigma(polyder_sigma(c), sigma) / lengths
+        return value, derivative
+
+    def feed(self, s: ArrayLike) -> NDArray[np.float64]:
+        """The feed sqrt(max(P, 0)) in m/s at s (M,)."""
+        value, _ = self.evaluate(s)
+        return np.sqrt(np.maximum(value, 0.0))
+
+    def part_durations(self) -> NDArray[np.float64]:
+        """Time to traverse each part, integral of ds / sqrt(P), in s, shape (K,).
+
+        The integrand is singular like 1/sqrt(sigma) at a stop (P = 0 at an end with P' != 0);
+        each half of the part is integrated with the substitution sigma = tau^2 / 2 (and
+        sigma = 1 - tau^2 / 2), which makes it smooth, then by a 64-point Gauss-Legendre rule.
+        A part whose P is not positive inside has infinite duration (the interpolator stalls).
+        """
+        tau = _GL_NODES
+        sigma = np.concatenate([0.5 * tau**2, 1.0 - 0.5 * tau**2])  # (128,)
+        jac = np.concatenate([tau, tau])  # d sigma / d tau
+        weights = np.concatenate([_GL_WEIGHTS, _GL_WEIGHTS]) * jac
+        value = polyval_sigma(self.coefficients[:, None, :], sigma[None, :])  # (K, 128)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            integrand = np.where(value > 0.0, weights / np.sqrt(np.where(value > 0.0, value, 1.0)), np.inf)
+        # A sample exactly at a stop (tau -> 0 has weight*jac -> 0) cannot occur: GL nodes are interior.
+        durations = self.lengths * integrand.sum(axis=1)
+        durations[self.stalls()] = np.inf
+        linear = np.all(self.coefficients[:, 2:] == 0.0, axis=1)
+        if np.any(linear):
+            # exact: 2 L / (sqrt(P(0)) + sqrt(P(1)))
+            p0 = self.coefficients[linear, 0]
+            p1 = self.coefficients[linear, :2].sum(axis=1)
+            with np.errstate(divide="ignore"):
+                exact = np.where(
+                    (p0 >= 0) & (p1 >= 0) & (p0 + p1 > 0),
+                    2.0 * self.lengths[linear] / (np.sqrt(np.maximum(p0, 0)) + np.sqrt(np.maximum(p1, 0))),
+                    np.inf,
+                )
+            durations[linear] = exact
+        return durations
+
+    def stalls(self) -> NDArray[np.bool_]:
+        """Parts (K,) on which an interpolator would never arrive: P not positive inside (below
+        1e-12 of its largest value: a root or a touch), or a stop at the start that does not
+        accelerate (P(0) = 0, P'(0) <= 0) or at the end that is approached with P'(1) >= 0."""
+        c = self.coefficients
+        d1, d2 = polyder_sigma(c), polyder_sigma(polyder_sigma(c))
+        sigma = np.broadcast_to(np.linspace(0.0, 1.0, 257)[1:-1], (c.shape[0], 255)).copy()
+        value = polyval_sigma(c[:, None, :], sigma)
+        scale = np.maximum(np.abs(value).max(axis=1), np.abs(c).sum(axis=1)) * 1e-12
+        # Newton on P' = 0 from the lowest sample of each part
+        x = sigma[np.arange(c.shape[0]), np.argmin(value, axis=1)]
+        for _ in range(8):
+            f1 = polyval_sigma(d1, x)
+            f2 = polyval_sigma(d2, x)
+            x = np.clip(x - np.where(f2 > 0, f1 / np.where(f2 > 0, f2, 1.0), 0.0), 1e-9, 1 - 1e-9)
+        low = np.minimum(value.min(axis=1), polyval_sigma(c, x))
+        start, end = c[:, 0], c.sum(axis=1)
+        bad = low <= scale
+        bad |= (start <= scale) & (polyval_sigma(d1, np.zeros(c.shape[0])) <= 0)
+        bad |= (end <= scale) & (polyval_sigma(d1, np.ones(c.shape[0])) >= 0)
+        return bad
+
+    def duration(self) -> float:
+        """Total traversal time in s (inf when the feed stalls inside a part)."""
+        return float(self.part_durations().sum())

@@ -1,0 +1,116 @@
+"""The fast fit (compiled kernels, batched dynamics) against the previous per-part code.
+
+``reference_fit.py`` is the fit as it was before issue 16 (numpy per part and per round). On
+seeded problems, with their checkers and with the machine model's :class:`LimitChecker`, the
+package's :func:`fit_feed` gives the same parts: breaks, coefficients, times and utilisations
+to the last bit. So do the single-part helpers it now uses.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import reference_feedpoly
+import reference_fit
+from fit_reference import acceleration_problem, force_problem
+
+from contourfeed.execution import feedpoly
+from contourfeed.output import fit as fast_fit
+
+
+def assert_same_fit(new, old) -> None:  # noqa: ANN001
+    assert len(new.parts) == len(old.parts)
+    assert np.array_equal(new.breaks, old.breaks)
+    assert np.array_equal(new.coefficients, old.coefficients)
+    assert [p.time for p in new.parts] == [p.time for p in old.parts]
+    assert [p.time_optimal for p in new.parts] == [p.time_optimal for p in old.parts]
+    assert np.array_equal([p.max_utilization for p in new.parts], [p.max_utilization for p in old.parts], equal_nan=True)
+    assert [p.block for p in new.parts] == [p.block for p in old.parts]
+    assert new.duration == old.duration
+    assert new.duration_optimal == old.duration_optimal
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_acceleration_problems_as_before(seed: int) -> None:
+    p = acceleration_problem(seed, n=200)
+    blocks = np.array([0, 37, 120, 200])
+    new = fast_fit.fit_feed(p.s, p.v, p.check, boundary=p.boundary, blocks=blocks)
+    old = reference_fit.fit_feed(p.s, p.v, p.check, boundary=p.boundary, blocks=blocks)
+    assert_same_fit(new, old)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_force_problems_as_before(seed: int) -> None:
+    p = force_problem(seed, n=150)
+    new = fast_fit.fit_feed(p.s, p.v, p.check, boundary=p.boundary)
+    old = reference_fit.fit_feed(p.s, p.v, p.check, boundary=p.boundary)
+    assert_same_fit(new, old)
+
+
+def test_without_checker_as_before() -> None:
+    p = acceleration_problem(11, n=120)
+    assert_same_fit(fast_fit.fit_feed(p.s, p.v), reference_fit.fit_feed(p.s, p.v))
+
+
+def test_single_part_duration_and_horner_as_before() -> None:
+    rng = np.random.default_rng(3)
+    for i in range(3000):
+        c = rng.normal(size=6) * 10.0 ** rng.uniform(-6, 0, 6)
+        if i % 4 == 0:
+            c[0], c[1] = 0.0, abs(c[1])
+        if i % 4 == 1:
+            c[2:] = 0.0
+        if i % 4 == 2:
+            c = np.abs(c)
+        length = 10 ** rng.uniform(-5, -2)
+        old = reference_feedpoly.PiecewiseFeed(np.array([0.0, length]), c[None]).part_durations()[0]
+        assert feedpoly.part_duration(c, length) == old or (np.isinf(old) and np.isinf(feedpoly.part_duration(c, length)))
+        x = rng.uniform(0, 1, 7)
+        assert np.array_equal(feedpoly.polyval_sigma(c, x), reference_feedpoly.polyval_sigma(c, x))
+        assert feedpoly.polyval_sigma(c, np.float64(x[0])) == reference_feedpoly.polyval_sigma(c, np.float64(x[0]))
+    many = rng.normal(size=(50, 6))
+    x = rng.uniform(0, 1, (50, 9))
+    assert np.array_equal(feedpoly.polyval_sigma(many[:, None, :], x), reference_feedpoly.polyval_sigma(many[:, None, :], x))
+
+
+RASTER = """G21 G90 G64 P0.01
+G0 X-20 Y-5 Z2
+G1 Z-1 F3000
+G1 X-19.7 Y-5 Z-1.05 F6000
+G1 X-19.3 Y-5 Z-1.12
+G1 X-19.0 Y-5 Z-1.10
+G1 X-18.6 Y-5 Z-1.02
+G1 X-18.6 Y-4.7 Z-1.00
+G1 X-19.0 Y-4.7 Z-1.08
+G1 X-19.4 Y-4.7 Z-1.15
+G1 X-19.8 Y-4.7 Z-1.11
+G0 Z2
+M2
+"""
+
+
+@pytest.fixture(scope="module")
+def raster_result():  # noqa: ANN201
+    from contourfeed.nc import interpret
+    from contourfeed.planning.optimize import optimize_program
+
+    return optimize_program(interpret(RASTER)).raise_for_status()
+
+
+def test_machine_checker_as_before(raster_result) -> None:  # noqa: ANN001
+    """The fit of a small raster with the Hexaglide's limit check: the same parts as the
+    per-part reference with the same checker (gap points prefetched in batches or not)."""
+    from contourfeed.output.program_fit import fit_program_feed
+
+    new = fit_program_feed(raster_result)
+    grid = raster_result.grid
+    v = raster_result.profile.sd ** 2
+    check = type(new.checker)(raster_result.machine, raster_result.path, grid, signs=new.checker.signs)
+    bnd = np.empty(grid.s.size)
+    bf = new.boundary_feed
+    bnd[:-1] = bf[:, 0]
+    bnd[-1] = bf[-1, 1]
+    bnd[1:-1] = np.minimum(bnd[1:-1], bf[:-1, 1])
+    old = reference_fit.fit_feed(grid.s, v, check, boundary=np.minimum(bnd, 1e150) ** 2,
+                                 blocks=np.asarray(grid.segment_start, dtype=np.int64))
+    assert_same_fit(new.fit, old)
