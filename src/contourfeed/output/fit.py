@@ -369,6 +369,15 @@ class _Fitter:
         self.sub_v = grid.v[:-1, None] + (grid.v[1:] - grid.v[:-1])[:, None] * frac[None, :]
         self.vmax = float(grid.v.max())
         self._part = (grid.s[0], grid.s[-1])
+        # a checker that can evaluate many samples at once gets the gap points of a window of
+        # parts in one batch (see _prefetch)
+        self._prefetch_to = -1
+        if check is not None and callable(getattr(check, "prefetch", None)):
+            n = grid.s.size - 1
+            lattice = np.empty(n * (ns + 1) + 1)  # node k, its interval's sub-samples, node k+1, ...
+            lattice[:: ns + 1] = grid.s
+            lattice[np.arange(n)[:, None] * (ns + 1) + 1 + np.arange(ns)[None, :]] = self.sub_s
+            self._lattice = lattice
         if check is not None:
             sub_u = np.broadcast_to(grid.u[:, None], self.sub_s.shape)
             util = self._check(self.sub_s.ravel(), self.sub_v.ravel(), sub_u.ravel(), side=0).reshape(self.sub_s.shape)
@@ -578,6 +587,43 @@ class _Fitter:
         sign = np.where(u_cur > u_good, 1.0, -1.0)
         return sign, lo
 
+    # -- gap points of many parts in one batch -------------------------------------------
+
+    #: Gap points per batch of :meth:`_prefetch`.
+    PREFETCH_POINTS = 8192
+
+    def _prefetch(self, parts: NDArray[np.int64], first: int) -> None:
+        """Give the checker the first round's candidate gap points of the parts from ``first``
+        on (rows (i0, i1) of ``parts``), up to about PREFETCH_POINTS: 3 points in every gap
+        between consecutive samples, computed as :meth:`_gap_points` computes them, so the
+        fit finds their dynamics evaluated."""
+        g, ns = self.g, self.o.samples_per_interval
+        width = parts[first:, 1] - parts[first:, 0]
+        count = width * (ns + 1) + 1
+        take = max(1, int(np.searchsorted(np.cumsum(3 * count), self.PREFETCH_POINTS)))
+        chosen = parts[first : first + take]
+        self._prefetch_to = int(chosen[-1, 1])
+        chosen = chosen[chosen[:, 1] - chosen[:, 0] > 1]  # single intervals have no gap points
+        if chosen.size == 0:
+            return
+        i0, i1 = chosen[:, 0], chosen[:, 1]
+        count = (i1 - i0) * (ns + 1) + 1
+        pid = np.repeat(np.arange(chosen.shape[0]), count)
+        ends = np.cumsum(count)
+        idx = np.arange(ends[-1]) - np.repeat(ends - count, count) + np.repeat(i0 * (ns + 1), count)
+        a, L = g.s[i0], g.s[i1] - g.s[i0]
+        sig = (self._lattice[idx] - a[pid]) / L[pid]
+        sig[ends - count] = 0.0
+        sig[ends - 1] = 1.0
+        order = np.lexsort((sig, pid))
+        ss, pid = sig[order], pid[order]
+        gap = np.flatnonzero((pid[1:] == pid[:-1]) & (ss[1:] > ss[:-1]))
+        frac = np.array([0.25, 0.5, 0.75])
+        gs = ss[gap, None] + (ss[gap + 1] - ss[gap])[:, None] * frac[None, :]
+        p = pid[gap]
+        s = (a[p][:, None] + gs * L[p][:, None]).ravel()
+        self.check.prefetch(s)  # type: ignore[union-attr]
+
     # -- the whole path ----------------------------------------------------------------------
 
     def run(self, block_s: NDArray[np.float64] | None) -> FeedFit:
@@ -588,8 +634,11 @@ class _Fitter:
         # parts complete in path order (the leftmost pending part is always on top), so each
         # starts from the exact end value of the one before
         start_value = float(g.v[0])
+        initial = np.column_stack([nodes[:-1], nodes[1:]]).astype(np.int64)
         while stack:
             i0, i1 = stack.pop()
+            if i1 > self._prefetch_to and i1 - i0 > 1 and hasattr(self, "_lattice"):
+                self._prefetch(initial, int(np.searchsorted(initial[:, 1], i1)))
             if i1 - i0 == 1:
                 c, util = self.linear_part(i0, i1, start_value)
                 L = g.s[i1] - g.s[i0]

@@ -181,6 +181,18 @@ class LimitChecker:
         out = np.empty(first.size)
         return max_utilisation(first, second, v, u, *store.arrays, *self._limit_args, out)
 
+    def prefetch(self, s: FloatArray) -> None:
+        """Evaluate the path dynamics at samples s (K,) that later calls will ask for, in one
+        batch (the fit's gap points of many parts at once); off-grid samples only."""
+        s = np.asarray(s, dtype=float).reshape(-1)
+        grid_s = self.grid.s
+        k = np.searchsorted(grid_s, s)
+        on_node = (k <= self.grid.n_intervals) & (grid_s[np.minimum(k, self.grid.n_intervals)] == s)
+        j = np.clip(np.searchsorted(self._sub_sorted, s), 0, self._sub_sorted.size - 1)
+        rest = s[~on_node & (self._sub_sorted[j] != s)]
+        if rest.size:
+            self._extra.add(self, rest)
+
     #: :func:`contourfeed.output.fit.fit_feed` passes the side of grid points (see there).
     accepts_side = True
 
@@ -262,18 +274,25 @@ class _Extra:
         self.stored_s = np.empty(0)  # s of each store row, in insertion order
 
     def rows(self, checker: LimitChecker, s: FloatArray) -> tuple[_Store, IntArray]:
+        """The store and the rows of the samples s (evaluated now where not kept)."""
+        self.add(checker, s)
+        assert self.store is not None
+        return self.store, self.row[np.searchsorted(self.s, s)]
+
+    def add(self, checker: LimitChecker, s: FloatArray) -> None:
+        """Evaluate and keep the samples of s not kept yet (in one batch)."""
         new = s
         if self.s.size:
             j = np.clip(np.searchsorted(self.s, s), 0, self.s.size - 1)
             found = self.s[j] == s
             if np.all(found):
-                assert self.store is not None
-                return self.store, self.row[j]
+                return
             new = s[~found]
         new = np.unique(new)
         grid = checker.grid
         interval = np.clip(np.searchsorted(grid.s, new, side="right") - 1, 0, grid.n_intervals - 1)
         fresh = _Store.of(checker.terms(new, interval))
+        self.capacity = max(self.capacity, 3 * new.size)
         if self.store is None or self.stored_s.size + new.size > self.capacity:
             keep = 0 if self.store is None else max(0, min(self.stored_s.size, self.capacity // 2 - new.size))
             old = None if keep == 0 else _Store(tuple(a[a.shape[0] - keep:] for a in self.store.arrays))
@@ -284,5 +303,3 @@ class _Extra:
         self.stored_s = np.concatenate([old_s, new])
         order = np.argsort(self.stored_s, kind="stable")
         self.s, self.row = self.stored_s[order], order
-        j = np.searchsorted(self.s, s)
-        return self.store, self.row[j]
