@@ -50,6 +50,33 @@ class _StageBar:
     def close(self) -> None:
         if self.bar is not None:
             self.bar.close()
+            self.bar = None
+
+
+class _OutputBar:
+    """A tqdm bar over fit, write and verify of ``-o`` on stderr (only on a terminal)."""
+
+    def __init__(self, enabled: bool) -> None:
+        self.enabled = enabled
+        self.bar = None
+        self.stage = ""
+
+    def __call__(self, stage: str, fraction: float) -> None:
+        if not self.enabled:
+            return
+        if stage != self.stage:
+            from tqdm import tqdm
+
+            self.close()
+            self.bar = tqdm(total=100, desc=stage, unit="%", file=sys.stderr, leave=False)
+            self.stage = stage
+        assert self.bar is not None
+        self.bar.update(max(0, int(round(100 * fraction)) - self.bar.n))
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
 
 
 @click.command(
@@ -116,6 +143,7 @@ def command(program: str, machine_name: str, origin: str | None, corner_feed: fl
         if value is not None and not (value >= 0 if name == "--corner-feed" else value > 0):
             raise ConfigurationError(f"{name} {value!r}: must be {'>= 0' if name == '--corner-feed' else 'positive'}")
     bar = _StageBar(enabled=not quiet and sys.stderr.isatty())
+    output_bar = _OutputBar(enabled=not quiet and sys.stderr.isatty())
     options = dict(
         origin=_origin(origin),
         corner_feed=None if corner_feed is None else corner_feed * 1e-3 / 60.0,
@@ -132,15 +160,24 @@ def command(program: str, machine_name: str, origin: str | None, corner_feed: fl
             from contourfeed.output.emit import optimize_and_emit
 
             # verifies its output; refines the grid when the output fails verification
+            def stages(stage: str, fraction: float) -> None:
+                bar.close()  # the optimisation is done once the output stages start
+                output_bar(stage, fraction)
+
             emitted = optimize_and_emit(program, output_path, machine_name, fmt=output_format, force=force,
-                                        period=period * 1e-3, grid_spacing=spacing, **options)
+                                        period=period * 1e-3, grid_spacing=spacing, output_progress=stages if output_bar.enabled else None,
+                                        **options)
             result = emitted.result
     finally:
         bar.close()
+        output_bar.close()
     result.raise_for_status()
     report = result.report()
     if emitted is not None:
-        report.update(emitted.report())
+        extra = emitted.report()
+        output_timing = extra.pop("timing")
+        report.update(extra)
+        report["timing"] = {**report.get("timing", {}), **output_timing}  # type: ignore[dict-item]
     if report_path is not None and report_path.lower().endswith((".html", ".htm")):
         from contourfeed.report.comparison import write_optimization_html
 

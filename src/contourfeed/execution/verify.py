@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import os
 import re
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path as FilePath
 
@@ -189,6 +190,7 @@ def build_verified_path(program: Program, text: str, origin: FloatArray) -> tupl
     polys, blend_lines, feeds = _annotations(text, source)
     motions = program.motions
     segments, pieces, limits = [], [], []
+    total = 0.0  # sum of the lengths of ``segments``, added in order (as the path's offsets)
     j = 0
     raw_segments = raw.segments
     while j < len(raw_segments):
@@ -223,8 +225,9 @@ def build_verified_path(program: Program, text: str, origin: FloatArray) -> tupl
                                last_block=raw_segments[group[-1]].info.block, source=source)
             blend = Blend((x0[1], dx0[1], ddx0[1]), (x1[0], dx1[0], ddx1[0]), info)
             index = len(segments)
-            start = float(sum(s.length for s in segments))
+            start = total
             segments.append(blend)
+            total += blend.length
             limits.append(limit)
             for k in group:
                 chord = raw_segments[k]
@@ -233,10 +236,11 @@ def build_verified_path(program: Program, text: str, origin: FloatArray) -> tupl
                 pieces.append(_Piece(index, chord.line, start + sig0 * blend.length, start + sig1 * blend.length, c))
             j = group[-1] + 1
             continue
-        start = float(sum(s.length for s in segments))
+        start = total
         c = from_program_units(polys[line], units)  # type: ignore[arg-type]
         pieces.append(_Piece(len(segments), line, start, start + seg.length, c))
         segments.append(seg)
+        total += seg.length
         limits.append(limit)
         j += 1
     path = Path(segments, origin, raw.skipped, source, join_tolerance=1e-7)
@@ -326,6 +330,7 @@ def verify_program(
     origin: FloatArray | tuple[float, float, float] | None = None,
     period: float = DEFAULT_PERIOD,
     text: str | None = None,
+    progress: Callable[[str], None] | None = None,
 ) -> Verification:
     """Execute an annotated program at the servo period and measure every limit.
 
@@ -341,6 +346,8 @@ def verify_program(
         Servo period, s.
     text : str, optional
         The program text (default: read from ``program``).
+    progress : callable, optional
+        ``progress(stage)`` as each stage starts: ``"read"``, ``"execute"``, ``"measure"``.
 
     Returns
     -------
@@ -363,13 +370,17 @@ def verify_program(
         box = machine.working_volume
         origin = 0.5 * (np.asarray(box.lower) + np.asarray(box.upper))
     origin = np.asarray(origin, dtype=float).reshape(3)
+    tick = progress or (lambda stage: None)
+    tick("read")
     parsed = interpret(text, filename=source)
     path, pieces, limits = build_verified_path(parsed, text, origin)
     if not pieces:
         raise NCError("the program has no motion of non-zero length", location=SourceLocation(source, 1, 1))
     breaks = np.array([p.s0 for p in pieces] + [pieces[-1].s1])
     feed = PiecewiseFeed(breaks, np.array([p.coefficients for p in pieces]))
+    tick("execute")
     run = execute(feed, period=period)
+    tick("measure")
     piece_segment = np.array([p.segment for p in pieces], dtype=np.int64)
     piece_line = np.array([p.line for p in pieces], dtype=np.int64)
     worst = measure_execution(machine, path, run, piece_segment, piece_line, np.asarray(limits, dtype=float))

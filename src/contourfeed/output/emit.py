@@ -21,7 +21,9 @@ from __future__ import annotations
 
 import io
 import os
-from dataclasses import dataclass
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
 from pathlib import Path as FilePath
 
 import numpy as np
@@ -63,6 +65,9 @@ class EmittedProgram:
         The optimisation written (after grid refinements, see :func:`optimize_and_emit`).
     refinements : int
         Grid halvings :func:`optimize_and_emit` needed for the output to pass verification.
+    timing : dict
+        Wall time (s) of the fit (``fit_s``), the writer (``write_s``) and the verification
+        (``verify_s``) of the output written.
     """
 
     feed: ProgramFeed
@@ -71,11 +76,15 @@ class EmittedProgram:
     files: tuple[FilePath, ...]
     result: OptimizationResult | None = None
     refinements: int = 0
+    timing: dict[str, float] = field(default_factory=dict)
 
     def report(self) -> dict[str, object]:
-        """Entries for the report JSON: ``verification``, ``fit`` and ``output``."""
+        """Entries for the report JSON: ``verification``, ``fit``, ``output`` and ``timing``
+        (``fit_s``, ``write_s``, ``verify_s`` of the output written; the CLI merges them into the
+        optimisation's ``timing``)."""
         fit = self.feed.fit
         return {
+            "timing": dict(self.timing),
             "verification": self.verification.to_json_dict(),
             "fit": {"parts": len(fit.parts), "duration_s": fit.duration, "duration_optimal_s": fit.duration_optimal,
                     "time_loss": fit.time_loss, "max_utilization": fit.max_utilization},
@@ -126,19 +135,42 @@ def _check_targets(result: OptimizationResult, out: str | os.PathLike[str], fmt:
     return targets
 
 
-def _verified(result: OptimizationResult, name: str, period: float,
-              fit_options: FitOptions | None) -> tuple[ProgramFeed, AnnotatedProgram, Verification]:
-    """Fit, write the annotated text (with its verdict line) and verify it."""
-    feed = fit_program_feed(result, fit_options)
+#: ``progress(stage, fraction)`` of the output stages: ``"fit"`` (fraction of the path fitted),
+#: ``"write"``, ``"verify"`` (0 at the start, 1 at the end of each).
+OutputProgress = Callable[[str, float], None]
+
+
+def _verified(result: OptimizationResult, name: str, period: float, fit_options: FitOptions | None,
+              progress: OutputProgress | None = None
+              ) -> tuple[ProgramFeed, AnnotatedProgram, Verification, dict[str, float]]:
+    """Fit, write the annotated text (with its verdict line) and verify it; the wall times."""
+    tick = progress or (lambda stage, fraction: None)
+    timing: dict[str, float] = {}
+    clock = time.perf_counter()
+    tick("fit", 0.0)
+    if progress is None:
+        feed = fit_program_feed(result, fit_options)
+    else:
+        feed = fit_program_feed(result, fit_options, progress=lambda fraction: tick("fit", fraction))
+    now = time.perf_counter()
+    timing["fit_s"], clock = now - clock, now
+    tick("write", 0.0)
     header = _header(result)
     draft = write_annotated(feed, header=header)
     lines = draft.text.split("\n")
     lines.insert(len(header), _PENDING)
     text = "\n".join(lines)
     blocks = tuple(type(b)(b.line + 1, b.kind, b.segment, b.s_start, b.s_end, b.source_line) for b in draft.blocks)
-    verification = verify_program(name, result.machine, origin=result.path.origin, period=period, text=text)
+    now = time.perf_counter()
+    timing["write_s"], clock = now - clock, now
+    stages = ("read", "execute", "measure")
+    tick("verify", 0.0)
+    verification = verify_program(name, result.machine, origin=result.path.origin, period=period, text=text,
+                                  progress=lambda stage: tick("verify", stages.index(stage) / len(stages)))
+    timing["verify_s"] = time.perf_counter() - clock
+    tick("verify", 1.0)
     text = text.replace(_PENDING, _verdict(verification), 1)
-    return feed, AnnotatedProgram(text, blocks), verification
+    return feed, AnnotatedProgram(text, blocks), verification, timing
 
 
 def emit_program(
@@ -149,7 +181,8 @@ def emit_program(
     force: bool = False,
     period: float = DEFAULT_PERIOD,
     fit_options: FitOptions | None = None,
-    _prepared: tuple[ProgramFeed, AnnotatedProgram, Verification] | None = None,
+    progress: OutputProgress | None = None,
+    _prepared: tuple[ProgramFeed, AnnotatedProgram, Verification, dict[str, float]] | None = None,
 ) -> EmittedProgram:
     """Fit, write, verify and save the output of an optimisation.
 
@@ -166,6 +199,8 @@ def emit_program(
     period : float
         Servo period (s) of the verification and of the set points.
     fit_options : FitOptions, optional
+    progress : callable, optional
+        ``progress(stage, fraction)`` of fit, write and verify (see ``OutputProgress``).
 
     Returns
     -------
@@ -179,7 +214,7 @@ def emit_program(
     """
     targets = _check_targets(result, out, fmt, force)
     name = str(targets[0]) if fmt == "annotated" else f"{targets[0]} (annotated)"
-    feed, annotated, verification = _prepared or _verified(result, name, period, fit_options)
+    feed, annotated, verification, timing = _prepared or _verified(result, name, period, fit_options, progress)
     if not verification.ok and not force:
         worst = max(verification.peaks.values(), key=lambda p: p.value)
         raise OutputError(f"{targets[0]}: not written, the output fails verification: utilisation "
@@ -206,7 +241,8 @@ def emit_program(
             np.savez(stream, t=data["t"], s=data["s"], pose=data["pose"], q=data["q"],
                      actuators=np.array(names), ok=np.array(verification.ok))
         files = (csv_path, targets[1])
-    return EmittedProgram(feed=feed, annotated=annotated, verification=verification, files=files, result=result)
+    return EmittedProgram(feed=feed, annotated=annotated, verification=verification, files=files, result=result,
+                          timing=timing)
 
 
 def optimize_and_emit(
@@ -220,6 +256,7 @@ def optimize_and_emit(
     refinements: int = MAX_REFINEMENTS,
     grid_spacing: float = DEFAULT_SPACING,
     fit_options: FitOptions | None = None,
+    output_progress: OutputProgress | None = None,
     **optimize_options: object,
 ) -> EmittedProgram:
     """:func:`contourfeed.planning.optimize.optimize_program`, then :func:`emit_program`; when the
@@ -229,16 +266,18 @@ def optimize_and_emit(
     The solver keeps the limits at its grid points; where the dynamics change fast inside an
     interval the optimum (and so the fit, which never exceeds it) can break a limit between
     grid points by more than the verification's 0.1 % margin. A finer grid removes that.
-    ``EmittedProgram.refinements`` says how many halvings were needed.
+    ``EmittedProgram.refinements`` says how many halvings were needed. ``output_progress`` is
+    the ``progress`` of :func:`emit_program`.
     """
     spacing = grid_spacing
     for attempt in range(refinements + 1):
         result = optimize_program(program, machine, grid_spacing=spacing, **optimize_options).raise_for_status()  # type: ignore[arg-type]
         targets = _check_targets(result, out, fmt, force)
         name = str(targets[0]) if fmt == "annotated" else f"{targets[0]} (annotated)"
-        prepared = _verified(result, name, period, fit_options)
+        prepared = _verified(result, name, period, fit_options, output_progress)
         if prepared[2].ok or attempt == refinements:
             break
         spacing *= 0.5
     emitted = emit_program(result, out, fmt=fmt, force=force, period=period, _prepared=prepared)
-    return EmittedProgram(emitted.feed, emitted.annotated, emitted.verification, emitted.files, result, attempt)
+    return EmittedProgram(emitted.feed, emitted.annotated, emitted.verification, emitted.files, result, attempt,
+                          emitted.timing)

@@ -357,8 +357,10 @@ def _pin_end(c: NDArray[np.float64], value: float, free: tuple[int, ...] = (1, 2
 class _Fitter:
     """Holds the prepared grid, the checker and the optimum's utilisation on the dense sample."""
 
-    def __init__(self, grid: _Grid, check: Checker | None, options: FitOptions) -> None:
+    def __init__(self, grid: _Grid, check: Checker | None, options: FitOptions,
+                 progress: Callable[[float], None] | None = None) -> None:
         self.g = grid
+        self.progress = progress
         self.check = check
         self.o = options
         ns = options.samples_per_interval
@@ -635,8 +637,13 @@ class _Fitter:
         # starts from the exact end value of the one before
         start_value = float(g.v[0])
         initial = np.column_stack([nodes[:-1], nodes[1:]]).astype(np.int64)
+        total = float(g.s[-1] - g.s[0])
+        reported = 0.0
         while stack:
             i0, i1 = stack.pop()
+            if self.progress is not None and total > 0 and (g.s[i0] - g.s[0]) / total >= reported + 0.01:
+                reported = float(g.s[i0] - g.s[0]) / total
+                self.progress(reported)
             if i1 > self._prefetch_to and i1 - i0 > 1 and hasattr(self, "_lattice"):
                 self._prefetch(initial, int(np.searchsorted(initial[:, 1], i1)))
             if i1 - i0 == 1:
@@ -656,6 +663,8 @@ class _Fitter:
             mid = self._split_node(i0, i1)
             stack.append((mid, i1))
             stack.append((i0, mid))
+        if self.progress is not None:
+            self.progress(1.0)
         done.sort(key=lambda r: r[0])
         parts = []
         interior_blocks = None
@@ -705,6 +714,7 @@ def fit_feed(
     boundary: ArrayLike | None = None,
     blocks: ArrayLike | None = None,
     options: FitOptions | None = None,
+    progress: Callable[[float], None] | None = None,
 ) -> FeedFit:
     """Fit the optimal squared feed by safe 5th-order polynomial parts.
 
@@ -728,6 +738,9 @@ def fit_feed(
         Block boundaries: grid indices (integer array) or s values in m. Parts never straddle
         one, and each part records the index of its block.
     options : FitOptions, optional
+    progress : callable, optional
+        ``progress(fraction)``: the share of the path fitted so far (0..1), about every 1 %
+        and 1.0 at the end.
 
     Returns
     -------
@@ -735,4 +748,4 @@ def fit_feed(
     """
     opts = options or FitOptions()
     grid, block_s = _prepare(s, v, boundary, blocks, opts)
-    return _Fitter(grid, check, opts).run(block_s)
+    return _Fitter(grid, check, opts, progress).run(block_s)

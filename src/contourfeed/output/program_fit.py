@@ -10,6 +10,7 @@ hold, at both ends of every interval) from which the writers take the F words.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -63,7 +64,8 @@ class ProgramFeed:
         return float(self.boundary_feed[k0 : k1 + 1].min())
 
 
-def fit_program_feed(result: OptimizationResult, options: FitOptions | None = None) -> ProgramFeed:
+def fit_program_feed(result: OptimizationResult, options: FitOptions | None = None, *,
+                     progress: Callable[[float], None] | None = None) -> ProgramFeed:
     """Fit the optimal feed of ``result`` by polynomials that keep every limit of the model.
 
     Parameters
@@ -72,6 +74,8 @@ def fit_program_feed(result: OptimizationResult, options: FitOptions | None = No
         A result with a feed that meets every limit (``result.success``: "optimal" or
         "feasible").
     options : FitOptions, optional
+    progress : callable, optional
+        ``progress(fraction)`` of the path fitted (see :func:`contourfeed.output.fit.fit_feed`).
 
     Returns
     -------
@@ -101,7 +105,7 @@ def fit_program_feed(result: OptimizationResult, options: FitOptions | None = No
     bnd[-1] = boundary_feed[-1, 1]
     bnd[1:-1] = np.minimum(bnd[1:-1], boundary_feed[:-1, 1])
     fit = fit_feed(grid.s, v, checker, boundary=np.minimum(bnd, 1e150) ** 2,
-                   blocks=np.asarray(grid.segment_start, dtype=np.int64), options=opts)
+                   blocks=np.asarray(grid.segment_start, dtype=np.int64), options=opts, progress=progress)
     part_segment = np.array([-1 if p.block is None else p.block for p in fit.parts], dtype=np.int64)
     if np.any(part_segment < 0) or np.any(part_segment >= len(path)):
         raise FeedProfileError("a fitted part does not lie inside one path segment")
