@@ -2,8 +2,9 @@
 
 A program file (e.g. a CAM raster) or the generated surfacing raster of
 ``benchmarks/optimize_large.py`` (``--blocks``) is optimised on the Hexaglide and written as an
-annotated program by :func:`contourfeed.output.emit.optimize_and_emit` (no grid refinement:
-``refinements=0``, so each stage runs once). Reported per stage: wall time, CPU time of the
+annotated program by :func:`contourfeed.output.emit.optimize_and_emit` (by default no grid
+refinement, ``--refinements 0``, so each stage runs once; written even when verification
+fails, which is reported). Reported per stage: wall time, CPU time of the
 process, parts, servo steps, and the per-block cost; the machine is shared, so the CPU time is
 the steadier figure.
 
@@ -32,6 +33,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("program", nargs="?", default=None)
     parser.add_argument("--blocks", type=int, default=1500, help="size of the generated raster (no PROGRAM)")
     parser.add_argument("--origin", default=None, help="program zero in machine coordinates, mm (X,Y,Z)")
+    parser.add_argument("--refinements", type=int, default=0,
+                        help="grid halvings allowed when verification fails (the CLI allows 2)")
     args = parser.parse_args(argv)
 
     import contourfeed.output.emit as emit
@@ -63,7 +66,8 @@ def main(argv: list[str] | None = None) -> int:
     started = time.perf_counter()
     with tempfile.TemporaryDirectory() as folder:
         kw = {} if origin is None else {"origin": origin}
-        emitted = emit.optimize_and_emit(program, Path(folder) / "out.ngc", "hexaglide", refinements=0, **kw)
+        emitted = emit.optimize_and_emit(program, Path(folder) / "out.ngc", "hexaglide", refinements=args.refinements,
+                                         force=True, **kw)
     total = time.perf_counter() - started
     result = emitted.result
     blocks = len(program.motions)
@@ -76,6 +80,8 @@ def main(argv: list[str] | None = None) -> int:
     print(f"program: {blocks} blocks, {len(result.path)} segments, {result.grid.s.size} grid points, "
           f"{len(emitted.feed.fit.parts)} parts, {emitted.verification.steps} servo steps")
     wall = {"optimize": result.timing["total_s"], **{k[:-2]: v for k, v in emitted.timing.items()}}
+    if emitted.refinements:
+        print(f"grid halvings: {emitted.refinements} (CPU times are sums over all attempts, wall times the last)")
     print("stages (wall / CPU s): " + ", ".join(f"{k} {wall.get(k, float('nan')):.2f} / {cpu.get(k, float('nan')):.2f}"
                                                for k in ("optimize", "fit", "write", "verify")))
     output_cpu = cpu["fit"] + cpu["write"] + cpu["verify"]

@@ -114,3 +114,12 @@ def test_machine_checker_as_before(raster_result) -> None:  # noqa: ANN001
     old = reference_fit.fit_feed(grid.s, v, check, boundary=np.minimum(bnd, 1e150) ** 2,
                                  blocks=np.asarray(grid.segment_start, dtype=np.int64))
     assert_same_fit(new.fit, old)
+
+
+def test_restrict_as_before() -> None:
+    rng = np.random.default_rng(5)
+    for _ in range(2000):
+        c = rng.normal(size=6) * 10.0 ** rng.uniform(-6, 2, 6)
+        a, b = np.sort(rng.uniform(0, 1, 2))
+        for sa, sb in ((a, b), (float(a), float(b)), (0.0, float(b))):
+            assert np.array_equal(feedpoly.restrict(c, sa, sb), reference_feedpoly.restrict(c, sa, sb))

@@ -56,7 +56,7 @@ def polyval_sigma(coefficients: NDArray[np.float64], sigma: NDArray[np.float64])
     return out
 
 
-def _horner_scalar(c: tuple[float, ...], x: float) -> float:
+def _horner_scalar(c: tuple[float, ...] | list[float], x: float) -> float:
     """Horner's rule on Python floats: the same IEEE operations as :func:`polyval_sigma`."""
     out = c[-1]
     for k in range(len(c) - 2, -1, -1):
@@ -130,17 +130,18 @@ def restrict(coefficients: ArrayLike, sigma_a: float, sigma_b: float) -> NDArray
     sigma_a, sigma_b : float
         The sub-interval of [0, 1] (``sigma_b > sigma_a``).
     """
-    c = np.asarray(coefficients, dtype=float)
+    work = np.asarray(coefficients, dtype=float).tolist()
     d = sigma_b - sigma_a
-    # Taylor shift to sigma_a, then scale: Q_k = d^k * P^(k)(sigma_a) / k!
-    out = np.empty_like(c)
-    work = c.copy()
+    x = float(sigma_a)
+    # Taylor shift to sigma_a, then scale: Q_k = d^k * P^(k)(sigma_a) / k! (on Python floats:
+    # the operations of polyval_sigma and polyder_sigma, one value at a time)
+    out = []
     factorial = 1.0
-    for k in range(c.size):
-        out[k] = polyval_sigma(work, np.float64(sigma_a)) / factorial * d**k
-        work = polyder_sigma(work)
+    for k in range(len(work)):
+        out.append(_horner_scalar(work, x) / factorial * d**k)
+        work = [work[j + 1] * float(j + 1) for j in range(len(work) - 1)] if len(work) > 1 else [0.0]
         factorial *= k + 1
-    return out
+    return np.array(out, dtype=float)
 
 
 @dataclass(frozen=True)

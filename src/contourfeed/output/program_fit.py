@@ -59,8 +59,8 @@ class ProgramFeed:
     def min_boundary_feed(self, s0: float, s1: float) -> float:
         """Smallest step-1 boundary feed (m/s) over the grid intervals that meet [s0, s1]."""
         s = self.result.grid.s
-        k0 = int(np.clip(np.searchsorted(s, s0, side="right") - 1, 0, s.size - 2))
-        k1 = int(np.clip(np.searchsorted(s, s1, side="left") - 1, k0, s.size - 2))
+        k0 = min(max(int(s.searchsorted(s0, side="right")) - 1, 0), s.size - 2)
+        k1 = min(max(int(s.searchsorted(s1, side="left")) - 1, k0), s.size - 2)
         return float(self.boundary_feed[k0 : k1 + 1].min())
 
 
