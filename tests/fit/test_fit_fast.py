@@ -123,3 +123,12 @@ def test_restrict_as_before() -> None:
         a, b = np.sort(rng.uniform(0, 1, 2))
         for sa, sb in ((a, b), (float(a), float(b)), (0.0, float(b))):
             assert np.array_equal(feedpoly.restrict(c, sa, sb), reference_feedpoly.restrict(c, sa, sb))
+
+
+def test_fit_progress_rises_to_one_and_changes_nothing() -> None:
+    p = acceleration_problem(2, n=200)
+    seen: list[float] = []
+    with_progress = fast_fit.fit_feed(p.s, p.v, p.check, boundary=p.boundary, progress=seen.append)
+    plain = fast_fit.fit_feed(p.s, p.v, p.check, boundary=p.boundary)
+    assert seen and seen[-1] == 1.0 and all(0.0 <= a <= b <= 1.0 for a, b in zip(seen, seen[1:]))
+    assert np.array_equal(with_progress.coefficients, plain.coefficients)
