@@ -393,16 +393,30 @@ class _Fitter:
                side: int | None = None) -> NDArray[np.float64]:
         assert self.check is not None
         if getattr(self.check, "accepts_side", False):
-            # a one-sided checker learns which interval a grid point belongs to: +1 the one to
-            # its right (a part's first node), -1 the one to its left (its last node), 0 either
-            if side is None:
-                a, b = self._part
-                sides = np.where(s == a, 1, np.where(s == b, -1, 0))
-            else:
-                sides = np.full(s.shape, side)
-            out = np.asarray(self.check(s, v, u, side=sides), dtype=float)
+            out = np.asarray(self.check(s, v, u, side=self._sides(s, side)), dtype=float)
         else:
             out = np.asarray(self.check(s, v, u), dtype=float)
+        return self._valid(s, out)
+
+    def _sides(self, s: NDArray[np.float64], side: int | None) -> NDArray[np.int_]:
+        # a one-sided checker learns which interval a grid point belongs to: +1 the one to
+        # its right (a part's first node), -1 the one to its left (its last node), 0 either
+        if side is None:
+            a, b = self._part
+            return np.where(s == a, 1, np.where(s == b, -1, 0))
+        return np.full(s.shape, side)
+
+    def _bound(self, s: NDArray[np.float64]) -> Callable[[NDArray[np.float64], NDArray[np.float64]], NDArray[np.float64]]:
+        """``check(v, u)`` at the fixed samples s of the current part (the checker's ``bind``
+        where it has one: the samples are located once for many calls)."""
+        assert self.check is not None
+        bind = getattr(self.check, "bind", None)
+        if bind is None or not getattr(self.check, "accepts_side", False):
+            return lambda v, u: self._check(s, v, u)
+        bound = bind(s, self._sides(s, None))
+        return lambda v, u: self._valid(s, np.asarray(bound(v, u), dtype=float))
+
+    def _valid(self, s: NDArray[np.float64], out: NDArray[np.float64]) -> NDArray[np.float64]:
         if out.shape != s.shape:
             raise FeedProfileError(f"check returned shape {out.shape} for {s.shape} samples")
         if not np.all(np.isfinite(out)):
@@ -486,6 +500,7 @@ class _Fitter:
                                lin[interior] - o.min_fraction * target[interior]]))
         sig_nodes = sig[:n_nodes]
         xs: tuple[NDArray[np.float64], ...] = tuple(np.empty(0) for _ in range(5))  # s, sigma, v, u, allowed
+        bound = None
         for _round in range(o.max_rounds):
             res = qp.solve()  # resumes from the previous round's solution
             if res.y is None:
@@ -509,7 +524,9 @@ class _Fitter:
                                          np.concatenate([allowed, xs[4]]))
                 P = polyval_sigma(c, csig)
                 u_fit = polyval_sigma(polyder_sigma(c), csig) / (2 * L)
-                util = self._check(cs, P, u_fit)
+                if bound is None or bound[0] != cs.size:
+                    bound = (cs.size, self._bound(cs))  # the sample grows only by gap points
+                util = bound[1](P, u_fit)
                 bad = np.flatnonzero(util > cal + o.util_tol)
                 util_max = float(util.max())
                 if bad.size == 0:
@@ -553,10 +570,11 @@ class _Fitter:
         k = np.clip(np.searchsorted(g.s, s, side="right") - 1, i0, i1 - 1)
         v_opt = np.interp(s, g.s[i0 : i1 + 1], g.v[i0 : i1 + 1])
         u_opt = g.u[k]
-        allowed_g = np.maximum(self._check(s, v_opt, u_opt), 1.0)
+        check = self._bound(s)
+        allowed_g = np.maximum(check(v_opt, u_opt), 1.0)
         P = polyval_sigma(c, gs)
         u_fit = polyval_sigma(polyder_sigma(c), gs) / (2 * L)
-        bad = self._check(s, P, u_fit) > allowed_g + self.o.util_tol
+        bad = check(P, u_fit) > allowed_g + self.o.util_tol
         if not np.any(bad):
             return None
         return s[bad], gs[bad], v_opt[bad], u_opt[bad], allowed_g[bad]
@@ -573,17 +591,18 @@ class _Fitter:
         """Bracket the admissible sddot at (s, P) between u_cur (bad) and a known good one."""
         tol = self.o.util_tol
         u_good = np.where(v_opt > 0, np.clip(P / np.where(v_opt > 0, v_opt, 1.0), 0.0, 1.0) * u_opt, 0.0)
-        ok = self._check(s, P, u_good) <= allowed + 0.5 * tol
+        check = self._bound(s)
+        ok = check(P, u_good) <= allowed + 0.5 * tol
         if not np.all(ok):
             u_zero = np.zeros_like(u_good)
-            ok0 = self._check(s, P, u_zero) <= allowed + 0.5 * tol
+            ok0 = check(P, u_zero) <= allowed + 0.5 * tol
             u_good = np.where(ok, u_good, u_zero)
             if not np.all(ok | ok0):
                 return None
         lo, hi = u_good.copy(), u_cur.copy()  # lo admissible, hi not
         for _ in range(50):
             mid = 0.5 * (lo + hi)
-            good = self._check(s, P, mid) <= allowed + 0.5 * tol
+            good = check(P, mid) <= allowed + 0.5 * tol
             lo = np.where(good, mid, lo)
             hi = np.where(good, hi, mid)
         sign = np.where(u_cur > u_good, 1.0, -1.0)

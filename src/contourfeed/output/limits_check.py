@@ -23,6 +23,7 @@ positions) and at the grid points are computed once; other samples are evaluated
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -202,15 +203,18 @@ class LimitChecker:
         ``side`` (M,): +1 a grid point as the start of the interval to its right, -1 as the end
         of the interval to its left, 0 (default) the larger of both.
         """
+        return self.bind(s, side)(v, u)
+
+    def bind(self, s: FloatArray, side: NDArray[np.int_] | None = None) -> Callable[[FloatArray, FloatArray], FloatArray]:
+        """``check(v, u)`` at fixed samples s (M,) (and ``side``, see :meth:`__call__`): the
+        samples are located (and evaluated where new) once, each call only computes the
+        utilisation. The fit checks the same samples with many (v, u)."""
         s = np.asarray(s, dtype=float).reshape(-1)
-        v = np.asarray(v, dtype=float).reshape(-1)
-        u = np.asarray(u, dtype=float).reshape(-1)
-        self.evaluations += s.size
+        size = s.size
         grid_s = self.grid.s
         n_int = self.grid.n_intervals
-        out = np.empty(s.size)
-        first = np.empty(s.size, dtype=np.int64)
-        second = np.full(s.size, -1, dtype=np.int64)
+        first = np.empty(size, dtype=np.int64)
+        second = np.full(size, -1, dtype=np.int64)
         # grid points: both neighbouring intervals (node rows 0..N-1 start interval k, N..2N-1
         # end interval k - N)
         k = np.searchsorted(grid_s, s)
@@ -236,14 +240,30 @@ class LimitChecker:
             first[hit] = self._sub_base + self._sub_order[j[cached]]
             stored[hit] = True
         at = np.flatnonzero(stored)
-        if at.size == s.size:
-            return self._kernel(self._store, first, second, v, u)
-        if at.size:
-            out[at] = self._kernel(self._store, first[at], second[at], v[at], u[at])
-        if miss.size:
-            store, rows = self._extra.rows(self, s[miss])
-            out[miss] = self._kernel(store, rows, np.full(miss.size, -1, dtype=np.int64), v[miss], u[miss])
-        return out
+        store, kernel = self._store, self._kernel
+
+        def prepared(v: FloatArray) -> FloatArray:
+            return np.asarray(v, dtype=float).reshape(-1)
+
+        if at.size == size:
+            def check_all(v: FloatArray, u: FloatArray) -> FloatArray:
+                self.evaluations += size
+                return kernel(store, first, second, prepared(v), prepared(u))
+            return check_all
+        first_at, second_at = first[at], second[at]
+        extra_store, extra_rows = self._extra.rows(self, s[miss]) if miss.size else (None, None)
+        no_second = np.full(miss.size, -1, dtype=np.int64)
+
+        def check_mixed(v: FloatArray, u: FloatArray) -> FloatArray:
+            self.evaluations += size
+            v, u = prepared(v), prepared(u)
+            out = np.empty(size)
+            if at.size:
+                out[at] = kernel(store, first_at, second_at, v[at], u[at])
+            if miss.size:
+                out[miss] = kernel(extra_store, extra_rows, no_second, v[miss], u[miss])
+            return out
+        return check_mixed
 
 
 @dataclass(frozen=True)
