@@ -55,3 +55,31 @@ def test_checker_equals_the_rows_at_grid_points(feed, seed: int) -> None:  # noq
     end = check(grid.s[1:], v, u, side=-np.ones(n, dtype=int))
     assert start == pytest.approx(_row_utilisation(rows, v, u, 0), rel=1e-9, abs=1e-12)
     assert end == pytest.approx(_row_utilisation(rows, v, u, 1), rel=1e-9, abs=1e-12)
+
+
+def test_compiled_utilisation_is_the_numpy_one_to_the_last_bit(feed) -> None:  # noqa: ANN001
+    """The kernel of LimitChecker against LimitTerms.utilisation on the same terms, and a bound
+    check against a fresh call (grid points one- and two-sided, sub-samples, new samples)."""
+    from contourfeed.output.limits_check import LimitTerms
+
+    checker = feed.checker
+    store = checker._store
+    terms = LimitTerms(*store.arrays)
+    rng = np.random.default_rng(7)
+    rows = rng.integers(0, store.arrays[0].shape[0], 5000)
+    v = rng.uniform(-1e-3, 0.05, rows.size)
+    v[::50] = 0.0
+    u = rng.normal(0.0, 5.0, rows.size)
+    want = checker._max(terms.take(rows), v, u)
+    got = checker._kernel(store, rows, np.full(rows.size, -1), v, u)
+    assert np.array_equal(got, want)
+    grid = checker.grid
+    k = rng.integers(0, grid.n_intervals, 200)
+    s = np.concatenate([grid.s[k], checker._sub_s[rng.integers(0, checker._sub_s.size, 200)],
+                        grid.s[k] + rng.uniform(0, 1, k.size) * (grid.s[k + 1] - grid.s[k])])
+    side = rng.integers(-1, 2, s.size)
+    bound = checker.bind(s, side)
+    for _ in range(3):
+        v = rng.uniform(0.0, 0.05, s.size)
+        u = rng.normal(0.0, 5.0, s.size)
+        assert np.array_equal(bound(v, u), checker(s, v, u, side=side))
