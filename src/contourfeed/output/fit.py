@@ -56,7 +56,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from contourfeed.errors import FeedProfileError
-from contourfeed.execution.feedpoly import PiecewiseFeed, polyder_sigma, polyval_sigma
+from contourfeed.execution.feedpoly import PiecewiseFeed, part_duration, polyder_sigma, polyval_sigma
+from contourfeed.output.fit_kernels import interval_excess
 from contourfeed.output.qp import DualActiveSetQP
 
 #: ``check(s, v, u) -> utilisation``, all (M,): <= 1 where every limit holds with sdot^2 = v
@@ -316,7 +317,7 @@ def _dphi(sigma: NDArray[np.float64]) -> NDArray[np.float64]:
 
 
 def _part_duration(c: NDArray[np.float64], length: float) -> float:
-    return float(PiecewiseFeed(np.array([0.0, length]), c[None, :]).part_durations()[0])
+    return part_duration(c, length)
 
 
 def _pin_end(c: NDArray[np.float64], value: float, free: tuple[int, ...] = (1, 2, 3, 4, 5)) -> NDArray[np.float64]:
@@ -356,8 +357,10 @@ def _pin_end(c: NDArray[np.float64], value: float, free: tuple[int, ...] = (1, 2
 class _Fitter:
     """Holds the prepared grid, the checker and the optimum's utilisation on the dense sample."""
 
-    def __init__(self, grid: _Grid, check: Checker | None, options: FitOptions) -> None:
+    def __init__(self, grid: _Grid, check: Checker | None, options: FitOptions,
+                 progress: Callable[[float], None] | None = None) -> None:
         self.g = grid
+        self.progress = progress
         self.check = check
         self.o = options
         ns = options.samples_per_interval
@@ -368,6 +371,15 @@ class _Fitter:
         self.sub_v = grid.v[:-1, None] + (grid.v[1:] - grid.v[:-1])[:, None] * frac[None, :]
         self.vmax = float(grid.v.max())
         self._part = (grid.s[0], grid.s[-1])
+        # a checker that can evaluate many samples at once gets the gap points of a window of
+        # parts in one batch (see _prefetch)
+        self._prefetch_to = -1
+        if check is not None and callable(getattr(check, "prefetch", None)):
+            n = grid.s.size - 1
+            lattice = np.empty(n * (ns + 1) + 1)  # node k, its interval's sub-samples, node k+1, ...
+            lattice[:: ns + 1] = grid.s
+            lattice[np.arange(n)[:, None] * (ns + 1) + 1 + np.arange(ns)[None, :]] = self.sub_s
+            self._lattice = lattice
         if check is not None:
             sub_u = np.broadcast_to(grid.u[:, None], self.sub_s.shape)
             util = self._check(self.sub_s.ravel(), self.sub_v.ravel(), sub_u.ravel(), side=0).reshape(self.sub_s.shape)
@@ -381,16 +393,30 @@ class _Fitter:
                side: int | None = None) -> NDArray[np.float64]:
         assert self.check is not None
         if getattr(self.check, "accepts_side", False):
-            # a one-sided checker learns which interval a grid point belongs to: +1 the one to
-            # its right (a part's first node), -1 the one to its left (its last node), 0 either
-            if side is None:
-                a, b = self._part
-                sides = np.where(s == a, 1, np.where(s == b, -1, 0))
-            else:
-                sides = np.full(s.shape, side)
-            out = np.asarray(self.check(s, v, u, side=sides), dtype=float)
+            out = np.asarray(self.check(s, v, u, side=self._sides(s, side)), dtype=float)
         else:
             out = np.asarray(self.check(s, v, u), dtype=float)
+        return self._valid(s, out)
+
+    def _sides(self, s: NDArray[np.float64], side: int | None) -> NDArray[np.int_]:
+        # a one-sided checker learns which interval a grid point belongs to: +1 the one to
+        # its right (a part's first node), -1 the one to its left (its last node), 0 either
+        if side is None:
+            a, b = self._part
+            return np.where(s == a, 1, np.where(s == b, -1, 0))
+        return np.full(s.shape, side)
+
+    def _bound(self, s: NDArray[np.float64]) -> Callable[[NDArray[np.float64], NDArray[np.float64]], NDArray[np.float64]]:
+        """``check(v, u)`` at the fixed samples s of the current part (the checker's ``bind``
+        where it has one: the samples are located once for many calls)."""
+        assert self.check is not None
+        bind = getattr(self.check, "bind", None)
+        if bind is None or not getattr(self.check, "accepts_side", False):
+            return lambda v, u: self._check(s, v, u)
+        bound = bind(s, self._sides(s, None))
+        return lambda v, u: self._valid(s, np.asarray(bound(v, u), dtype=float))
+
+    def _valid(self, s: NDArray[np.float64], out: NDArray[np.float64]) -> NDArray[np.float64]:
         if out.shape != s.shape:
             raise FeedProfileError(f"check returned shape {out.shape} for {s.shape} samples")
         if not np.all(np.isfinite(out)):
@@ -474,6 +500,7 @@ class _Fitter:
                                lin[interior] - o.min_fraction * target[interior]]))
         sig_nodes = sig[:n_nodes]
         xs: tuple[NDArray[np.float64], ...] = tuple(np.empty(0) for _ in range(5))  # s, sigma, v, u, allowed
+        bound = None
         for _round in range(o.max_rounds):
             res = qp.solve()  # resumes from the previous round's solution
             if res.y is None:
@@ -497,7 +524,9 @@ class _Fitter:
                                          np.concatenate([allowed, xs[4]]))
                 P = polyval_sigma(c, csig)
                 u_fit = polyval_sigma(polyder_sigma(c), csig) / (2 * L)
-                util = self._check(cs, P, u_fit)
+                if bound is None or bound[0] != cs.size:
+                    bound = (cs.size, self._bound(cs))  # the sample grows only by gap points
+                util = bound[1](P, u_fit)
                 bad = np.flatnonzero(util > cal + o.util_tol)
                 util_max = float(util.max())
                 if bad.size == 0:
@@ -541,10 +570,11 @@ class _Fitter:
         k = np.clip(np.searchsorted(g.s, s, side="right") - 1, i0, i1 - 1)
         v_opt = np.interp(s, g.s[i0 : i1 + 1], g.v[i0 : i1 + 1])
         u_opt = g.u[k]
-        allowed_g = np.maximum(self._check(s, v_opt, u_opt), 1.0)
+        check = self._bound(s)
+        allowed_g = np.maximum(check(v_opt, u_opt), 1.0)
         P = polyval_sigma(c, gs)
         u_fit = polyval_sigma(polyder_sigma(c), gs) / (2 * L)
-        bad = self._check(s, P, u_fit) > allowed_g + self.o.util_tol
+        bad = check(P, u_fit) > allowed_g + self.o.util_tol
         if not np.any(bad):
             return None
         return s[bad], gs[bad], v_opt[bad], u_opt[bad], allowed_g[bad]
@@ -554,49 +584,66 @@ class _Fitter:
         ns = self.o.samples_per_interval
         n_int = sig_nodes.size - 1
         sub = sig[sig_nodes.size :].reshape(n_int, ns)
-        cand = np.concatenate([sub, sig_nodes[:-1, None], sig_nodes[1:, None]], axis=1)  # (K, ns+2)
-        slope = np.diff(v_nodes) / np.diff(sig_nodes)  # dv/dsigma per interval
-        lo, hi = sig_nodes[:-1], sig_nodes[1:]
-
-        def excess(x):
-            return polyval_sigma(c, x) - (v_nodes[:-1, None] + slope[:, None] * (x - lo[:, None]))
-
-        # Newton on (P - v_opt)' = 0 from every sample (the function is nearly quadratic on an
-        # interval, so a local maximum is found to rounding), clipped to the interval
-        d1, d2 = polyder_sigma(c), polyder_sigma(polyder_sigma(c))
-        x = cand.copy()
-        for _ in range(5):
-            f1 = polyval_sigma(d1, x) - slope[:, None]
-            f2 = polyval_sigma(d2, x)
-            step = np.where(f2 < 0, -f1 / np.where(f2 < 0, f2, -1.0), 0.0)
-            x = np.clip(x + step, lo[:, None], hi[:, None])
-        x = np.concatenate([cand, x], axis=1)
-        e = excess(x)
-        j = np.argmax(e, axis=1)
-        e_best = e[np.arange(n_int), j]
-        x = x[np.arange(n_int), j]
-        bad = (e_best > 1e-13 * vs) & (x > 0) & (x < 1)
-        return x[bad]
+        return interval_excess(np.ascontiguousarray(c, dtype=float), np.ascontiguousarray(sub), sig_nodes,
+                               np.ascontiguousarray(v_nodes, dtype=float), float(vs))
 
     def _probe(self, s, P, u_cur, v_opt, u_opt, allowed):
         """Bracket the admissible sddot at (s, P) between u_cur (bad) and a known good one."""
         tol = self.o.util_tol
         u_good = np.where(v_opt > 0, np.clip(P / np.where(v_opt > 0, v_opt, 1.0), 0.0, 1.0) * u_opt, 0.0)
-        ok = self._check(s, P, u_good) <= allowed + 0.5 * tol
+        check = self._bound(s)
+        ok = check(P, u_good) <= allowed + 0.5 * tol
         if not np.all(ok):
             u_zero = np.zeros_like(u_good)
-            ok0 = self._check(s, P, u_zero) <= allowed + 0.5 * tol
+            ok0 = check(P, u_zero) <= allowed + 0.5 * tol
             u_good = np.where(ok, u_good, u_zero)
             if not np.all(ok | ok0):
                 return None
         lo, hi = u_good.copy(), u_cur.copy()  # lo admissible, hi not
         for _ in range(50):
             mid = 0.5 * (lo + hi)
-            good = self._check(s, P, mid) <= allowed + 0.5 * tol
+            good = check(P, mid) <= allowed + 0.5 * tol
             lo = np.where(good, mid, lo)
             hi = np.where(good, hi, mid)
         sign = np.where(u_cur > u_good, 1.0, -1.0)
         return sign, lo
+
+    # -- gap points of many parts in one batch -------------------------------------------
+
+    #: Gap points per batch of :meth:`_prefetch`.
+    PREFETCH_POINTS = 8192
+
+    def _prefetch(self, parts: NDArray[np.int64], first: int) -> None:
+        """Give the checker the first round's candidate gap points of the parts from ``first``
+        on (rows (i0, i1) of ``parts``), up to about PREFETCH_POINTS: 3 points in every gap
+        between consecutive samples, computed as :meth:`_gap_points` computes them, so the
+        fit finds their dynamics evaluated."""
+        g, ns = self.g, self.o.samples_per_interval
+        width = parts[first:, 1] - parts[first:, 0]
+        count = width * (ns + 1) + 1
+        take = max(1, int(np.searchsorted(np.cumsum(3 * count), self.PREFETCH_POINTS)))
+        chosen = parts[first : first + take]
+        self._prefetch_to = int(chosen[-1, 1])
+        chosen = chosen[chosen[:, 1] - chosen[:, 0] > 1]  # single intervals have no gap points
+        if chosen.size == 0:
+            return
+        i0, i1 = chosen[:, 0], chosen[:, 1]
+        count = (i1 - i0) * (ns + 1) + 1
+        pid = np.repeat(np.arange(chosen.shape[0]), count)
+        ends = np.cumsum(count)
+        idx = np.arange(ends[-1]) - np.repeat(ends - count, count) + np.repeat(i0 * (ns + 1), count)
+        a, L = g.s[i0], g.s[i1] - g.s[i0]
+        sig = (self._lattice[idx] - a[pid]) / L[pid]
+        sig[ends - count] = 0.0
+        sig[ends - 1] = 1.0
+        order = np.lexsort((sig, pid))
+        ss, pid = sig[order], pid[order]
+        gap = np.flatnonzero((pid[1:] == pid[:-1]) & (ss[1:] > ss[:-1]))
+        frac = np.array([0.25, 0.5, 0.75])
+        gs = ss[gap, None] + (ss[gap + 1] - ss[gap])[:, None] * frac[None, :]
+        p = pid[gap]
+        s = (a[p][:, None] + gs * L[p][:, None]).ravel()
+        self.check.prefetch(s)  # type: ignore[union-attr]
 
     # -- the whole path ----------------------------------------------------------------------
 
@@ -608,8 +655,16 @@ class _Fitter:
         # parts complete in path order (the leftmost pending part is always on top), so each
         # starts from the exact end value of the one before
         start_value = float(g.v[0])
+        initial = np.column_stack([nodes[:-1], nodes[1:]]).astype(np.int64)
+        total = float(g.s[-1] - g.s[0])
+        reported = 0.0
         while stack:
             i0, i1 = stack.pop()
+            if self.progress is not None and total > 0 and (g.s[i0] - g.s[0]) / total >= reported + 0.01:
+                reported = float(g.s[i0] - g.s[0]) / total
+                self.progress(reported)
+            if i1 > self._prefetch_to and i1 - i0 > 1 and hasattr(self, "_lattice"):
+                self._prefetch(initial, int(np.searchsorted(initial[:, 1], i1)))
             if i1 - i0 == 1:
                 c, util = self.linear_part(i0, i1, start_value)
                 L = g.s[i1] - g.s[i0]
@@ -627,6 +682,8 @@ class _Fitter:
             mid = self._split_node(i0, i1)
             stack.append((mid, i1))
             stack.append((i0, mid))
+        if self.progress is not None:
+            self.progress(1.0)
         done.sort(key=lambda r: r[0])
         parts = []
         interior_blocks = None
@@ -676,6 +733,7 @@ def fit_feed(
     boundary: ArrayLike | None = None,
     blocks: ArrayLike | None = None,
     options: FitOptions | None = None,
+    progress: Callable[[float], None] | None = None,
 ) -> FeedFit:
     """Fit the optimal squared feed by safe 5th-order polynomial parts.
 
@@ -699,6 +757,9 @@ def fit_feed(
         Block boundaries: grid indices (integer array) or s values in m. Parts never straddle
         one, and each part records the index of its block.
     options : FitOptions, optional
+    progress : callable, optional
+        ``progress(fraction)``: the share of the path fitted so far (0..1), about every 1 %
+        and 1.0 at the end.
 
     Returns
     -------
@@ -706,4 +767,4 @@ def fit_feed(
     """
     opts = options or FitOptions()
     grid, block_s = _prepare(s, v, boundary, blocks, opts)
-    return _Fitter(grid, check, opts).run(block_s)
+    return _Fitter(grid, check, opts, progress).run(block_s)
