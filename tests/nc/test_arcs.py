@@ -38,7 +38,8 @@ def test_radius_too_small_tolerance_mm() -> None:
     with pytest.raises(ArcError, match="Arc radius too small to reach end point"):
         center_from_radius(True, (0.0, 0.0), (1.0, 1.0), half - 0.0013, False)
     with pytest.raises(ArcError, match="Arc radius too small"):
-        center_from_radius(True, (0.0, 0.0), (1.0, 1.0), half - 1e-6, True)  # no tolerance in inch
+        center_from_radius(True, (0.0, 0.0), (1.0, 1.0), half - 0.0001, True)  # 0.00005 in inch
+    center_from_radius(True, (0.0, 0.0), (1.0, 1.0), half - 0.00004, True)
 
 
 def test_same_point_radius_arc() -> None:

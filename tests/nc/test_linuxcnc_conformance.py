@@ -16,15 +16,12 @@ import pytest
 
 from contourfeed.errors import ContourfeedError
 from contourfeed.nc import interpret_file
-from contourfeed.nc.interpreter import RS274_DEFAULT_TOOLS_MM
+from contourfeed.nc.codes import RS274_DEFAULT_TOOL_TABLE_MM as RS274_DEFAULT_TOOLS_MM
 from contourfeed.nc.rs274_frontend import parse_canon, rs274_error, run_rs274
 
 from .conformance import NC_SUFFIXES, first_difference
 
 EXCEPTIONS: dict[str, str] = {
-    "comp.ngc": "cutter radius compensation G41/G42 (rejected, use --frontend rs274)",
-    "gmoccapy_2_tools_with_cutter_radius_compensation.ngc": "cutter radius compensation G41 (rejected)",
-    "useful-subroutines.ngc": "cutter radius compensation G41 (rejected)",
     "gridprobe.ngc": "G38.2 probing: the end point depends on the probe (rejected)",
     "smartprobe.ngc": "G38.x probing (rejected)",
     "x-trim.ngc": "calls touchoff.ngc, which probes with G38.2 (rejected)",
@@ -33,9 +30,6 @@ EXCEPTIONS: dict[str, str] = {
     "lathe_g70_71_demo.ngc": "we reject G71.1 on line 28; rs274 gets past it and rejects T10 on line 29",
     "systems.ngc": "G5.1 quadratic B-spline (rejected)",
     "threading.ngc": "G33 spindle-synchronised motion (rejected)",
-    "g76.ngc": "G76 threading and cutter compensation: we reject line 25, rs274 an entry move on 26",
-    "lathe-g76.ngc": "G76 threading and cutter compensation: we reject line 25, rs274 an entry move on 26",
-    "lathecomp.ngc": "cutter compensation G42: we reject line 20, rs274 rejects tool 7 on line 30",
 }
 
 

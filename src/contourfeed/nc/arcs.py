@@ -9,7 +9,7 @@ Tolerances (program units), measured against ``rs274`` 2.9 on probe programs:
 - centre format: the radii to start and end may differ by at most ``abs_tol`` when they also
   differ by more than 0.1 % relative, and by at most ``100 * abs_tol`` in any case;
   ``abs_tol`` = 0.02*sqrt(2) mm or 0.002*sqrt(2) inch;
-- radius format: the chord may exceed the diameter by at most 0.00127 mm (0 in inch).
+- radius format: half the chord may exceed the radius by at most 0.00127 mm (0.00005 inch).
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ SPIRAL_ABS_TOLERANCE_MM = 0.02 * math.sqrt(2.0)
 SPIRAL_ABS_TOLERANCE_INCH = 0.002 * math.sqrt(2.0)
 SPIRAL_REL_TOLERANCE = 0.001
 RADIUS_TOLERANCE_MM = 0.00127
-RADIUS_TOLERANCE_INCH = 0.0
+RADIUS_TOLERANCE_INCH = 0.00005
 ZERO_RADIUS_MM = 0.00127
 ZERO_RADIUS_INCH = 0.00005
 TINY = 1e-12

@@ -12,6 +12,16 @@ AXES_AND_POLAR = "xyzabc@^"
 #: 0.511, 0.1 and 1.273 inch; any other tool is "not found in the tool table").
 RS274_DEFAULT_TOOLS_MM: dict[int, float] = {1: 0.511 * 25.4, 2: 0.1 * 25.4, 3: 1.273 * 25.4}
 
+#: rs274's external length unit: its tool table holds inches, read as value / this (mm).
+RS274_INCH_PER_MM = 0.03937007874016
+
+#: The same default table with the diameters (tool -> (Z length, diameter) in mm), converted as
+#: rs274 converts its inch table (``/usr/share/doc/linuxcnc/examples/sample-configs/common/tool.tbl``).
+RS274_DEFAULT_TOOL_TABLE_MM: dict[int, tuple[float, float]] = {
+    tool: (z / RS274_INCH_PER_MM, d / RS274_INCH_PER_MM)
+    for tool, (z, d) in {1: (0.511, 0.125), 2: (0.1, 0.0625), 3: (1.273, 0.201), 99999: (0.1, 0.0)}.items()
+}
+
 #: plane G code -> (first, second, helix axis) indices, LinuxCNC's order.
 PLANE_AXES = {170: (0, 1, 2), 180: (2, 0, 1), 190: (1, 2, 0)}
 
@@ -38,8 +48,6 @@ REJECTED_G = {
     720: "G72 lathe roughing cycle", 711: "G71.1 lathe roughing cycle", 712: "G71.2 lathe roughing cycle",
     721: "G72.1 lathe roughing cycle", 722: "G72.2 lathe roughing cycle", 740: "G74 tapping cycle", 840: "G84 tapping cycle",
     860: "G86 boring cycle (spindle stop)", 870: "G87 back boring cycle", 880: "G88 boring cycle (manual)",
-    410: "G41 cutter radius compensation", 411: "G41.1 cutter radius compensation",
-    420: "G42 cutter radius compensation", 421: "G42.1 cutter radius compensation",
     950: "G95 feed per revolution", 520: "G52 local offset",
     432: "G43.2 additional tool length offset", 171: "G17.1 plane", 181: "G18.1 plane", 191: "G19.1 plane",
 }

@@ -102,7 +102,7 @@ class FastPathMixin:
         Returns False, with no state changed, when the line needs the general path (any other
         word, an expression, a rare mode, or an error to be reported with its column).
         """
-        if self.diameter_mode or self.inverse_time:
+        if self.diameter_mode or self.inverse_time or self.comp_side or self.arc_not_allowed:
             return False
         canonical = _CANONICAL_LINE.fullmatch(text)
         if canonical is not None:

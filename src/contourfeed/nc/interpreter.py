@@ -33,6 +33,7 @@ from pathlib import Path
 from contourfeed.errors import NCError, ResourceLimitError, SourceLocation
 from contourfeed.nc.blocks import Block, BlockError, read_block
 from contourfeed.nc.control_flow import DEFAULT_MAX_ITERATIONS, ControlFlowMixin, ControlState
+from contourfeed.nc.cutter_comp import CutterCompMixin, tool_geometry
 from contourfeed.nc.cycles import CannedCycleMixin
 from contourfeed.nc.expressions import ExpressionError, ValueReader
 from contourfeed.nc.fast_reader import FastReader
@@ -72,7 +73,7 @@ _UNUSED_WORD = {
 }
 
 
-class Interpreter(ModalMixin, MotionMixin, ControlFlowMixin, FastPathMixin, CannedCycleMixin):
+class Interpreter(ModalMixin, MotionMixin, ControlFlowMixin, FastPathMixin, CannedCycleMixin, CutterCompMixin):
     """Interprets one program into a :class:`Program`.
 
     Parameters
@@ -180,7 +181,7 @@ class Interpreter(ModalMixin, MotionMixin, ControlFlowMixin, FastPathMixin, Cann
             "_selected_tool": float(self.selected_tool),
             "_current_pocket": float(self.tool),
             "_selected_pocket": float(self.selected_tool),
-            "_ccomp": 40.0,
+            "_ccomp": {1: 410.0, 2: 420.0}.get(self.comp_side, 400.0),
             "_spindle_on": 1.0 if self.spindle_on else 0.0,
             "_spindle_cw": 1.0 if self.spindle_on > 0 else 0.0,
             "_value": self.value,
@@ -355,7 +356,7 @@ class Interpreter(ModalMixin, MotionMixin, ControlFlowMixin, FastPathMixin, Cann
             if block is not None:
                 self._assign(block)
                 g = block.g
-                if (not block.m and not self.diameter_mode and not self.inverse_time
+                if (not block.m and not self.diameter_mode and not self.inverse_time and not self.comp_side and not self.arc_not_allowed
                         and block.words.keys() <= _FAST_LETTERS and (not g or (len(g) == 1 and g.get(1) in _FAST_CODES))):
                     if self._fast_words(dict(block.words), g.get(1)):
                         return
@@ -392,6 +393,7 @@ class Interpreter(ModalMixin, MotionMixin, ControlFlowMixin, FastPathMixin, Cann
             if code in REJECTED_G:
                 raise self.unsupported(REJECTED_G[code], block.g_where[group])
         self._check_word_use(block)
+        self.comp_check_early(block)
         # feed mode
         if 5 in g:
             inverse = g[5] == 930
@@ -421,6 +423,7 @@ class Interpreter(ModalMixin, MotionMixin, ControlFlowMixin, FastPathMixin, Cann
             if mcodes[6] == 6:
                 self.tool = self.selected_tool
                 self.items.append(Event(line, "tool_change", text=f"M6 T{self.tool}"))
+                self.comp_sync()
             else:  # M61
                 if "q" not in words:
                     raise self.error("Q word missing with M61", block.m_where[6])
@@ -447,7 +450,9 @@ class Interpreter(ModalMixin, MotionMixin, ControlFlowMixin, FastPathMixin, Cann
             self.plane = g[2]
         if 6 in g:
             self._set_units(g[6] == 200)
-        # cutter compensation: only G40 is accepted (G41/G42 are rejected above)
+        if 7 in g:
+            self._cutter_comp(g[7], block)
+        self.comp_check_late(block)
         if 8 in g:
             self._tool_length(g[8], block)
         if 12 in g:
@@ -492,6 +497,7 @@ class Interpreter(ModalMixin, MotionMixin, ControlFlowMixin, FastPathMixin, Cann
         # stops
         if 4 in mcodes:
             code = mcodes[4]
+            self.comp_flush()
             if code in (2, 30):
                 self.items.append(Event(line, "end", text=f"M{code}"))
                 self.ended = True
@@ -509,7 +515,7 @@ class Interpreter(ModalMixin, MotionMixin, ControlFlowMixin, FastPathMixin, Cann
             tool = self.tool
             if "h" in block.words:
                 tool = int(block.words["h"])
-            length_mm = (self.tools or {}).get(tool, 0.0)
+            length_mm = tool_geometry((self.tools or {}).get(tool))[0]
             new = length_mm / MM_PER_INCH if self.inch else length_mm
         if 6 not in block.m:  # rs274 keeps the position when M6 is on the same line
             self.pos[2] += self.tool_length - new
@@ -529,14 +535,14 @@ class Interpreter(ModalMixin, MotionMixin, ControlFlowMixin, FastPathMixin, Cann
         group0 = g.get(0)
         uses = {
             "e": bool(m & {66, 67, 68}),
-            "d": g.get(14) == 960,
+            "d": g.get(14) == 960 or g.get(7) in (410, 411, 420, 421),
             "h": g.get(8) == 430,
             "q": group0 == 100 or g.get(13) == 640 or motion in (730, 830) or bool(m & {61, 66, 67, 68}),
             "p": arc or group0 in (40, 100) or g.get(13) == 640 or motion in (820, 890)
             or bool(m & {50, 51, 52, 53, 62, 63, 64, 65, 66}),
             "i": arc or group0 == 100, "j": arc or group0 == 100, "k": arc or group0 == 100,
-            "r": arc or cycle or group0 == 100,
-            "l": group0 == 100 or cycle or 66 in m,
+            "r": arc or cycle or group0 == 100 or g.get(7) in (411, 421),
+            "l": group0 == 100 or cycle or 66 in m or g.get(7) in (410, 411, 420, 421),
         }
         for letter in _CHECKED_ORDER:
             if letter in words and not uses[letter]:

@@ -26,6 +26,8 @@ class ModalMixin:
         self.cycle_r *= factor
         self.tool_length *= factor
         self.cycle_cc *= factor
+        if self.comp_side:
+            self.comp_scale(factor)
         self.inch = inch
 
     def _g5x(self, system: int) -> list[float]:

@@ -16,7 +16,7 @@ class MotionMixin:
 
     # ---------------------------------------------------------------- motion
     def _target(self, words: dict[str, float]) -> list[float]:
-        pos = self.pos
+        pos = self.comp_base()  # the programmed point while compensating
         target = pos[:]
         absolute = self.absolute
         for letter, value in words.items():
@@ -43,7 +43,10 @@ class MotionMixin:
         return target
 
     def _straight(self, block: Block, target: list[float], rapid: bool, feed: float | None = None) -> None:
-        start = tuple(self.pos)
+        if self.comp_active:
+            self.comp_straight(block, target, rapid, feed)
+            return
+        start = self.comp_motion_start()
         self.items.append(
             Motion(
                 self._line(),
@@ -61,6 +64,7 @@ class MotionMixin:
     def _motion(self, motion: int, block: Block, g53: bool) -> None:
         words = block.words
         if motion in (0, 10):
+            self.arc_not_allowed = False
             if g53:
                 if not self.absolute:
                     raise self.error("Cannot use G53 incremental", block.g_where[0])
@@ -101,6 +105,8 @@ class MotionMixin:
         return self.feed
 
     def _arc(self, clockwise: bool, words: dict[str, float], where: dict[str, int]) -> None:
+        if self.arc_not_allowed:
+            raise self.error("The move just after exiting cutter compensation mode must be straight, not an arc", 0)
         plane = self.plane
         first, second, axis = PLANE_AXES[plane]
         off1, off2, forbidden, plane_name = PLANE_OFFSETS[plane]
@@ -130,6 +136,9 @@ class MotionMixin:
         elif self.feed <= 0.0:
             raise self.error("Cannot make arc with zero feed rate", 0)
         target = self._target(words)
+        if self.comp_active:
+            self.comp_arc(clockwise, words, target, turns)
+            return
         pos = self.pos
         current = (pos[first], pos[second])
         end = (target[first], target[second])

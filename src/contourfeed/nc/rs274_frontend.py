@@ -61,11 +61,12 @@ def numbered_copy(text: str) -> str:
     return "\n".join(out) + "\n"
 
 
-def run_rs274(path: str | Path, *, timeout: float = 120.0) -> tuple[int, str, str]:
+def run_rs274(path: str | Path, *, timeout: float = 120.0, tool_table: str | Path | None = None) -> tuple[int, str, str]:
     """Run ``rs274 -g`` on a line-numbered copy of ``path``.
 
     rs274 runs in the program's directory, where it looks for subroutine files
     (``o<name> call`` of a subroutine not in the program opens ``name.ngc`` there).
+    ``tool_table``: a LinuxCNC ``.tbl`` file passed as ``-t`` (values in inch for rs274).
 
     Returns
     -------
@@ -84,7 +85,8 @@ def run_rs274(path: str | Path, *, timeout: float = 120.0) -> tuple[int, str, st
         program.write_text(numbered_copy(text), encoding="utf-8")
         try:
             done = subprocess.run(
-                [rs274, "-g", str(program), str(output)],
+                [rs274, *(["-t", str(Path(tool_table).resolve())] if tool_table is not None else []),
+                 "-g", str(program), str(output)],
                 stdin=subprocess.DEVNULL, capture_output=True, text=True, errors="replace",
                 timeout=timeout, check=False, cwd=Path(path).resolve().parent,
             )
