@@ -98,9 +98,16 @@ def tool_table(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return write_tbl(tmp_path_factory.mktemp("tools") / "tools.tbl", TOOLS_1_20_INCH)
 
 
-def compare_with_rs274(path: Path, tool_table: Path, tools: dict[int, tuple[float, float, int]]) -> str | None:
-    """None when the built-in interpreter agrees with rs274 on ``path``, else the difference."""
+def compare_with_rs274(
+    path: Path, tool_table: Path, tools: dict[int, tuple[float, float, int]], outcome: list[str] | None = None
+) -> str | None:
+    """None when the built-in interpreter agrees with rs274 on ``path``, else the difference.
+
+    ``outcome`` receives rs274's verdict: ``"accepted"`` or ``"rejected: <message>"``.
+    """
     status, canon, messages = run_rs274(path, tool_table=tool_table)
+    if outcome is not None:
+        outcome.append("accepted" if status == 0 else f"rejected: {rs274_error(messages, str(path)).message}")
     try:
         ours = interpret_file(path, tools=tools)
         our_error: ContourfeedError | None = None
