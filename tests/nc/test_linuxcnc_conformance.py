@@ -1,6 +1,7 @@
 """Conformance with LinuxCNC: every example program under /usr/share/linuxcnc/ncfiles.
 
-For each program ``rs274 -g`` interprets without error, our motions must equal its
+Both interpreters get one tool table (tools 1-20 with non-zero lengths and diameters: ``-t`` for
+rs274, the same values in mm for us). For each program ``rs274 -g`` interprets without error, our motions must equal its
 STRAIGHT_TRAVERSE / STRAIGHT_FEED / ARC_FEED sequence (count, order, end points, arc centres,
 direction, turns, feed within 1e-4 program units). A program rs274 rejects must be rejected by
 us too, on the line rs274 names (when it names one). The exceptions are listed with a reason;
@@ -16,10 +17,12 @@ import pytest
 
 from contourfeed.errors import ContourfeedError
 from contourfeed.nc import interpret_file
-from contourfeed.nc.codes import RS274_DEFAULT_TOOL_TABLE_MM as RS274_DEFAULT_TOOLS_MM
 from contourfeed.nc.rs274_frontend import parse_canon, rs274_error, run_rs274
 
 from .conformance import NC_SUFFIXES, first_difference
+from .tool_tables import TOOLS_1_20_INCH, mm_table, write_tbl
+
+TOOLS_MM = mm_table(TOOLS_1_20_INCH)
 
 EXCEPTIONS: dict[str, str] = {
     "gridprobe.ngc": "G38.2 probing: the end point depends on the probe (rejected)",
@@ -27,7 +30,8 @@ EXCEPTIONS: dict[str, str] = {
     "x-trim.ngc": "calls touchoff.ngc, which probes with G38.2 (rejected)",
     "lathe_g7x_face_boring.ngc": "lathe roughing/finishing cycles G70/G72 (rejected)",
     "lathe_g7x_quadrants.ngc": "lathe roughing/finishing cycles G70/G71 (rejected)",
-    "lathe_g70_71_demo.ngc": "we reject G71.1 on line 28; rs274 gets past it and rejects T10 on line 29",
+    "lathe_g70_71_demo.ngc": "lathe roughing cycle G71.1 (rejected)",
+    "mmount.ngc": "G33.1 rigid tapping (rejected) after its cutter-compensated contours",
     "systems.ngc": "G5.1 quadratic B-spline (rejected)",
     "threading.ngc": "G33 spindle-synchronised motion (rejected)",
 }
@@ -37,11 +41,11 @@ def _programs(root: Path) -> list[Path]:
     return sorted(p for p in root.rglob("*") if p.is_file() and p.suffix.lower() in NC_SUFFIXES)
 
 
-def _compare(path: Path) -> str | None:
-    """None when we agree with rs274 on ``path``, else the disagreement."""
-    status, canon, messages = run_rs274(path)
+def _compare(path: Path, tool_table: Path) -> str | None:
+    """None when we agree with rs274 on ``path``, else the disagreement (one tool table for both)."""
+    status, canon, messages = run_rs274(path, tool_table=tool_table)
     try:
-        ours = interpret_file(path, tools=RS274_DEFAULT_TOOLS_MM)
+        ours = interpret_file(path, tools=TOOLS_MM)
         our_error: ContourfeedError | None = None
     except ContourfeedError as error:
         ours = None
@@ -66,12 +70,15 @@ def _compare(path: Path) -> str | None:
 
 
 @pytest.mark.rs274
-def test_linuxcnc_example_programs(linuxcnc_ncfiles: Path, rs274: str, capsys: pytest.CaptureFixture[str]) -> None:
+def test_linuxcnc_example_programs(
+    linuxcnc_ncfiles: Path, rs274: str, capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    tool_table = write_tbl(tmp_path / "tools.tbl", TOOLS_1_20_INCH)
     programs = _programs(linuxcnc_ncfiles)
     assert len(programs) > 100
     differing: dict[str, str] = {}
     for path in programs:
-        problem = _compare(path)
+        problem = _compare(path, tool_table)
         if problem is not None:
             differing[str(path.relative_to(linuxcnc_ncfiles))] = problem
     identical = len(programs) - len(differing)
