@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 from contourfeed.nc.program import Motion, Program
 
@@ -16,9 +17,22 @@ def _close(a: tuple[float, ...] | None, b: tuple[float, ...] | None, tol: float)
     return all(abs(x - y) <= tol for x, y in zip(a, b, strict=True))
 
 
-def first_difference(ours: Program, reference: Program, tol: float = TOLERANCE) -> str | None:
-    """None when the motion sequences agree, else a description of the first difference."""
-    mine = ours.motions
+_NURBS = re.compile(r"^\s*\d+\s+N(\d+)\S*\s+NURBS_FEED\((\d+)", re.MULTILINE)
+
+
+def spline_lines(canon: str) -> set[int]:
+    """Source lines where rs274 printed a NURBS_FEED (a spline, printed without its points)."""
+    return {int(match.group(1)) for match in _NURBS.finditer(canon)}
+
+
+def first_difference(ours: Program, reference: Program, tol: float = TOLERANCE,
+                     splines: set[int] = frozenset()) -> str | None:  # type: ignore[assignment]
+    """None when the motion sequences agree, else a description of the first difference.
+
+    ``splines``: lines whose spline rs274 did not print (:func:`spline_lines`); our motions of
+    those lines are left out of the comparison (their end is checked by the next motion's).
+    """
+    mine = tuple(m for m in ours.motions if m.line not in splines)
     theirs = reference.motions
     for k, (a, b) in enumerate(zip(mine, theirs)):
         problem = _motion_difference(a, b, tol)

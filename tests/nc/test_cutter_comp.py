@@ -17,7 +17,7 @@ from contourfeed.nc import interpret, interpret_file
 from contourfeed.nc.cutter_comp import tool_geometry
 from contourfeed.nc.rs274_frontend import parse_canon, rs274_error, run_rs274
 
-from .conformance import first_difference
+from .conformance import first_difference, spline_lines
 from .tool_tables import TOOLS_1_20_INCH, mm_table, write_tbl
 
 TOOLS_MM = mm_table(TOOLS_1_20_INCH)
@@ -127,7 +127,7 @@ def compare_with_rs274(
     if our_error is not None:
         return f"we reject: {our_error.format()}"
     assert ours is not None
-    return first_difference(ours, parse_canon(canon, str(path)))
+    return first_difference(ours, parse_canon(canon, str(path), skip_splines=True), splines=spline_lines(canon))
 
 
 @pytest.mark.rs274

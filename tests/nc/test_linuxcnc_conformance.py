@@ -19,7 +19,7 @@ from contourfeed.errors import ContourfeedError
 from contourfeed.nc import interpret_file
 from contourfeed.nc.rs274_frontend import parse_canon, rs274_error, run_rs274
 
-from .conformance import NC_SUFFIXES, first_difference
+from .conformance import NC_SUFFIXES, first_difference, spline_lines
 from .tool_tables import TOOLS_1_20_INCH, mm_table, write_tbl
 
 TOOLS_MM = mm_table(TOOLS_1_20_INCH)
@@ -32,7 +32,6 @@ EXCEPTIONS: dict[str, str] = {
     "lathe_g7x_quadrants.ngc": "lathe roughing/finishing cycles G70/G71 (rejected)",
     "lathe_g70_71_demo.ngc": "lathe roughing cycle G71.1 (rejected)",
     "mmount.ngc": "G33.1 rigid tapping (rejected) after its cutter-compensated contours",
-    "systems.ngc": "G5.1 quadratic B-spline (rejected)",
     "threading.ngc": "G33 spindle-synchronised motion (rejected)",
 }
 
@@ -62,11 +61,11 @@ def _compare(path: Path, tool_table: Path) -> str | None:
     if our_error is not None:
         return f"we reject: {our_error.format()}"
     try:
-        reference_program = parse_canon(canon, str(path))
+        reference_program = parse_canon(canon, str(path), skip_splines=True)
     except ContourfeedError as error:
         return f"rs274 output not importable: {error.message}"
     assert ours is not None
-    return first_difference(ours, reference_program)
+    return first_difference(ours, reference_program, splines=spline_lines(canon))
 
 
 @pytest.mark.rs274

@@ -41,7 +41,6 @@ NORMALS = {
 COORD_SYSTEMS = {540: 1, 550: 2, 560: 3, 570: 4, 580: 5, 590: 6, 591: 7, 592: 8, 593: 9}
 
 REJECTED_G = {
-    51: "G5.1 quadratic B-spline", 50: "G5 cubic spline", 52: "G5.2 NURBS",
     330: "G33 spindle-synchronised motion", 331: "G33.1 rigid tapping",
     382: "G38.2 probing", 383: "G38.3 probing", 384: "G38.4 probing", 385: "G38.5 probing",
     760: "G76 threading cycle", 700: "G70 lathe finishing cycle", 710: "G71 lathe roughing cycle",

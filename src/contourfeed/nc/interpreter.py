@@ -53,6 +53,7 @@ from contourfeed.nc.motion import MotionMixin
 from contourfeed.nc.parameters import ParameterError, Parameters
 from contourfeed.nc.program import Event, Motion, PathControl, Program
 from contourfeed.nc.source import LineSource
+from contourfeed.nc.splines import SplineMixin
 
 _AXIS_LETTERS_POLAR = frozenset("xyzabc@^")
 _CHECKED_WORDS = frozenset("dehijklpqr")
@@ -73,7 +74,8 @@ _UNUSED_WORD = {
 }
 
 
-class Interpreter(ModalMixin, MotionMixin, ControlFlowMixin, FastPathMixin, CannedCycleMixin, CutterCompMixin):
+class Interpreter(ModalMixin, MotionMixin, ControlFlowMixin, FastPathMixin, CannedCycleMixin, CutterCompMixin,
+                  SplineMixin):
     """Interprets one program into a :class:`Program`.
 
     Parameters
@@ -537,12 +539,13 @@ class Interpreter(ModalMixin, MotionMixin, ControlFlowMixin, FastPathMixin, Cann
             "e": bool(m & {66, 67, 68}),
             "d": g.get(14) == 960 or g.get(7) in (410, 411, 420, 421),
             "h": g.get(8) == 430,
-            "q": group0 == 100 or g.get(13) == 640 or motion in (730, 830) or bool(m & {61, 66, 67, 68}),
-            "p": arc or group0 in (40, 100) or g.get(13) == 640 or motion in (820, 890)
+            "q": group0 == 100 or g.get(13) == 640 or motion in (730, 830, 50) or bool(m & {61, 66, 67, 68}),
+            "p": arc or group0 in (40, 100) or g.get(13) == 640 or motion in (820, 890, 50, 52)
             or bool(m & {50, 51, 52, 53, 62, 63, 64, 65, 66}),
-            "i": arc or group0 == 100, "j": arc or group0 == 100, "k": arc or group0 == 100,
+            "i": arc or group0 == 100 or motion in (50, 51), "j": arc or group0 == 100 or motion in (50, 51),
+            "k": arc or group0 == 100,
             "r": arc or cycle or group0 == 100 or g.get(7) in (411, 421),
-            "l": group0 == 100 or cycle or 66 in m or g.get(7) in (410, 411, 420, 421),
+            "l": group0 == 100 or cycle or 66 in m or g.get(7) in (410, 411, 420, 421) or motion == 52,
         }
         for letter in _CHECKED_ORDER:
             if letter in words and not uses[letter]:

@@ -90,6 +90,12 @@ class MotionMixin:
         if motion in CYCLES:
             self._cycle(motion, block)
             return
+        if motion in (50, 51):
+            self._spline(motion, block)
+            return
+        if motion in (52, 53):
+            self._nurbs(motion, block)
+            return
         raise self.unsupported(f"G{motion / 10:g}", block.g_where.get(1))  # pragma: no cover
 
     def _line_feed(self, block: Block, target: list[float]) -> float:

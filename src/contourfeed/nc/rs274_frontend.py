@@ -100,7 +100,7 @@ def _floats(args: str) -> list[float]:
     return [float(item) for item in args.replace(" ", "").split(",") if item]
 
 
-def parse_canon(canon: str, filename: str) -> Program:
+def parse_canon(canon: str, filename: str, *, skip_splines: bool = False) -> Program:
     """Turn rs274's canonical output into a :class:`Program`.
 
     Parameters
@@ -109,6 +109,10 @@ def parse_canon(canon: str, filename: str) -> Program:
         Text written by ``rs274 -g``.
     filename : str
         Program name for the result.
+    skip_splines : bool
+        rs274 prints a spline (G5, G5.1, G5.2/G5.3) as ``NURBS_FEED(n, ...)`` without its control
+        points, so its motion cannot be imported: an NCError at that line unless this is True
+        (then the spline is left out; the conformance tests compare the rest).
     """
     items: list[Motion | Event] = []
     pos = [0.0] * 6  # program coordinates
@@ -204,6 +208,10 @@ def parse_canon(canon: str, filename: str) -> Program:
             items.append(Event(line, "coolant", text=name))
         elif name == "COMMENT":
             items.append(Event(line, "comment", text=args.strip('"')))
+        elif name == "NURBS_FEED" and not skip_splines:
+            raise NCError("rs274 prints a spline (G5, G5.1, G5.2) as NURBS_FEED without its control points; "
+                          "use the built-in interpreter (--frontend builtin)",
+                          location=SourceLocation(filename, line or None, 1))
         elif name == "STRAIGHT_PROBE":
             raise NCError("rs274 commanded a probing move (G38.x): its end point depends on the probe",
                           location=SourceLocation(filename, line or None, 1))
