@@ -26,7 +26,7 @@ from contourfeed.errors import GeometryError, SourceLocation
 from contourfeed.path.arclength import ArcLengthTable
 
 FloatArray: TypeAlias = NDArray[np.float64]
-SegmentKind: TypeAlias = Literal["rapid", "line", "arc", "blend"]
+SegmentKind: TypeAlias = Literal["rapid", "line", "arc", "blend", "nurbs"]
 
 ZERO_LENGTH = 1e-12
 """Below this translational length (m) a move has no translation; below it in rad as well,

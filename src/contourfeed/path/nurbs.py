@@ -1,0 +1,137 @@
+"""NURBS path segment: an exact rational B-spline with analytic x(s), x'(s), x''(s) in arc length.
+
+A NURBS of degree p with control poses P_i (M, 6), weights w_i (M,) and a clamped knot vector
+U (M + p + 1,) is evaluated exactly in homogeneous coordinates: A(t) = sum N_i,p(t) w_i P_i and
+W(t) = sum N_i,p(t) w_i are B-splines, so their derivatives are B-splines of degree p - 1 and
+p - 2 with the differenced control points (the standard derivative rule), all evaluated with
+de Boor's algorithm vectorised over the samples (numpy, one loop over the degree). The curve
+C = A / W and its parameter derivatives follow by the quotient rule,
+
+    C' = (A' - W' C) / W,        C'' = (A'' - 2 W' C' - W'' C) / W,
+
+and the arc-length parameterisation is the blend's (:mod:`contourfeed.path.arclength`): a table
+of the cumulative length by Gauss-Legendre quadrature of |C'_xyz| and Newton's method for
+t(s); then x' = C' / |C'_xyz| and x'' = (C'' - C' (C'.C''_xyz) / |C'_xyz|^2) / |C'_xyz|^2.
+
+Why not a library: geomdl evaluates point by point in pure Python (slow for grids of thousands
+of samples) and scipy's BSpline has no rational form; the derivative rule plus de Boor is a few
+dozen lines, exact to rounding, and vectorised. The tests compare it with scipy's BSpline (the
+homogeneous parts) and with an exact circle.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from contourfeed.errors import GeometryError
+from contourfeed.path.arclength import ArcLengthTable
+from contourfeed.path.segments import FloatArray, Segment, SegmentInfo
+
+
+def de_boor(knots: FloatArray, control: FloatArray, degree: int, t: FloatArray) -> FloatArray:
+    """The B-spline of ``control`` (M, D) on ``knots`` (M + degree + 1,) at ``t`` (N,): (N, D)."""
+    t = np.asarray(t, dtype=float).reshape(-1)
+    count = len(control)
+    if degree < 0:
+        return np.zeros((len(t), control.shape[1]))
+    span = np.clip(np.searchsorted(knots, t, side="right") - 1, degree, count - 1)
+    d = control[span[:, None] + np.arange(-degree, 1)[None, :]].copy()  # (N, p + 1, D)
+    for r in range(1, degree + 1):
+        for j in range(degree, r - 1, -1):
+            lo = knots[span + j - degree]
+            hi = knots[span + j + 1 - r]
+            width = hi - lo
+            alpha = np.where(width > 0.0, (t - lo) / np.where(width > 0.0, width, 1.0), 0.0)[:, None]
+            d[:, j] = (1.0 - alpha) * d[:, j - 1] + alpha * d[:, j]
+    return d[:, degree]
+
+
+def derivative_control(knots: FloatArray, control: FloatArray, degree: int) -> tuple[FloatArray, FloatArray]:
+    """Knots and control points of the derivative B-spline (degree - 1)."""
+    if degree == 0:
+        return knots[1:-1], np.zeros((max(len(control) - 1, 1), control.shape[1]))
+    width = knots[degree + 1 : degree + len(control)] - knots[1 : len(control)]
+    safe = np.where(width > 0.0, width, 1.0)[:, None]
+    diff = np.where(width[:, None] > 0.0, degree * (control[1:] - control[:-1]) / safe, 0.0)
+    return knots[1:-1], diff
+
+
+class Nurbs(Segment):
+    """An exact NURBS segment (G5.2/G5.3) parameterised by its arc length.
+
+    Parameters
+    ----------
+    control : ndarray (M, 6)
+        Control poses (x, y, z in m, a, b, c in rad).
+    weights : ndarray (M,)
+        Positive weights.
+    knots : ndarray (M + degree + 1,)
+        Non-decreasing knot vector; the curve runs over [knots[degree], knots[M]].
+    degree : int
+        Polynomial degree p >= 1 (LinuxCNC's order L is p + 1).
+    info : SegmentInfo
+    """
+
+    __slots__ = ("control", "weights", "knots", "degree", "info", "length", "_table", "_offset", "_derivs")
+
+    def __init__(self, control: FloatArray, weights: FloatArray, knots: FloatArray, degree: int,
+                 info: SegmentInfo) -> None:
+        control = np.asarray(control, dtype=float).reshape(-1, 6)
+        weights = np.asarray(weights, dtype=float).reshape(-1)
+        knots = np.asarray(knots, dtype=float).reshape(-1)
+        if degree < 1 or len(weights) != len(control) or len(knots) != len(control) + degree + 1:
+            raise GeometryError(f"NURBS with {len(control)} control points, {len(weights)} weights, "
+                                f"{len(knots)} knots and degree {degree} (block {info.block})")
+        if np.any(weights <= 0.0) or np.any(np.diff(knots) < 0.0):
+            raise GeometryError(f"NURBS with a weight <= 0 or decreasing knots (block {info.block})")
+        self.control, self.weights, self.knots, self.degree, self.info = control, weights, knots, degree, info
+        homogeneous = np.concatenate([control * weights[:, None], weights[:, None]], axis=1)  # (M, 7)
+        k1, c1 = derivative_control(knots, homogeneous, degree)
+        k2, c2 = derivative_control(k1, c1, degree - 1)
+        self._derivs = ((knots, homogeneous, degree), (k1, c1, degree - 1), (k2, c2, degree - 2))
+        t0, t1 = float(knots[degree]), float(knots[len(control)])
+        if not t1 > t0:
+            raise GeometryError(f"NURBS with an empty parameter range (block {info.block})")
+        self._table = ArcLengthTable(self._speed, t0, t1)
+        self.length = self._table.length
+        self._offset = 0.0
+
+    def derivatives(self, t: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """C(t), C'(t), C''(t) in the NURBS parameter: 3 x (N, 6)."""
+        t = np.asarray(t, dtype=float).reshape(-1)
+        (a, da, dda) = (de_boor(k, c, p, t) for k, c, p in self._derivs)
+        w, dw, ddw = a[:, 6:], da[:, 6:], dda[:, 6:]
+        x = a[:, :6] / w
+        dx = (da[:, :6] - dw * x) / w
+        ddx = (dda[:, :6] - 2.0 * dw * dx - ddw * x) / w
+        return x, dx, ddx
+
+    def _speed(self, t: FloatArray) -> FloatArray:
+        t = np.asarray(t, dtype=float)
+        _, dx, _ = self.derivatives(t.reshape(-1))
+        return np.sqrt(np.einsum("ij,ij->i", dx[:, :3], dx[:, :3])).reshape(t.shape)
+
+    def parameter(self, s: FloatArray) -> FloatArray:
+        """The NURBS parameter t (N,) at local arc length s (N,)."""
+        return self._table.t_of_s(np.asarray(s, dtype=float).reshape(-1) + self._offset)
+
+    def evaluate(self, s: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        x, dx, ddx = self.derivatives(self.parameter(s))
+        speed2 = np.einsum("ij,ij->i", dx[:, :3], dx[:, :3])[:, None]
+        along = np.einsum("ij,ij->i", dx[:, :3], ddx[:, :3])[:, None] / speed2
+        return x, dx / np.sqrt(speed2), (ddx - dx * along) / speed2
+
+    def trimmed(self, s0: float, s1: float) -> Nurbs:
+        part = object.__new__(Nurbs)
+        for name in Nurbs.__slots__:
+            setattr(part, name, getattr(self, name))
+        part._offset = self._offset + s0
+        part.length = s1 - s0
+        return part
+
+
+def linuxcnc_knots(count: int, order: int) -> FloatArray:
+    """LinuxCNC's knot vector for ``count`` control points of order L (degree L - 1): clamped,
+    integer, uniform (``knot_vector_creator``)."""
+    n, k = count - 1, order
+    return np.array([0 if i < k else (i - k + 1 if i <= n else n - k + 2) for i in range(n + k + 1)], dtype=float)
