@@ -64,7 +64,7 @@ def test_arc_length_derivatives_match_finite_differences() -> None:
     curve = Nurbs(control, np.array([1, 2, 0.5, 1, 3, 1]), linuxcnc_knots(6, 3), 2, INFO)
     s = np.linspace(0.001, curve.length - 0.001, 25)
     h = 1e-6
-    x, dx, ddx = curve.evaluate(s)
+    _, dx, ddx = curve.evaluate(s)
     xp, dxp, _ = curve.evaluate(s + h)
     xm, dxm, _ = curve.evaluate(s - h)
     np.testing.assert_allclose(dx, (xp - xm) / (2 * h), atol=1e-7)

@@ -55,9 +55,11 @@ def interpret(
         Name used in error messages and in :attr:`Program.source`.
     max_loop_iterations : int
         Bound on the passes of any one o-word loop.
-    tools : mapping of int to float, optional
-        Tool table, tool number -> Z length offset in mm (G43). Default: any tool, length 0.
-        ``contourfeed.nc.interpreter.RS274_DEFAULT_TOOLS_MM`` is the table of ``rs274``.
+    tools : mapping of int to float or (z, diameter[, orientation]), optional
+        Tool table, tool number -> Z length offset in mm (G43) or (Z length, diameter) in mm
+        (cutter compensation). Default: any tool, length and diameter 0.
+        ``contourfeed.nc.interpreter.RS274_DEFAULT_TOOLS_MM`` is the table of ``rs274``
+        (``contourfeed.nc.codes.RS274_DEFAULT_TOOL_TABLE_MM`` with its diameters).
 
     Returns
     -------

@@ -14,12 +14,14 @@ The :class:`Interpreter` is assembled from mixins with one job each:
 :class:`~contourfeed.nc.modal.ModalMixin` (units, offsets, path control, non-modal codes),
 :class:`~contourfeed.nc.motion.MotionMixin` (targets, straight moves, arcs),
 :class:`~contourfeed.nc.control_flow.ControlFlowMixin` (o-words),
-:class:`~contourfeed.nc.fast_path.FastPathMixin` (plain motion lines) and
-:class:`~contourfeed.nc.cycles.CannedCycleMixin` (G73, G81-G83, G85, G89).
+:class:`~contourfeed.nc.fast_path.FastPathMixin` (plain motion lines),
+:class:`~contourfeed.nc.cycles.CannedCycleMixin` (G73, G81-G83, G85, G89),
+:class:`~contourfeed.nc.cutter_comp.CutterCompMixin` (G40-G42.1, LinuxCNC's compensation queue)
+and :class:`~contourfeed.nc.splines.SplineMixin` (G5, G5.1, G5.2/G5.3).
 
 Features that need a machine configuration or feedback (probing, threading, spindle-synced
-and lathe cycles, cutter radius compensation, feed per revolution) are rejected with an error
-naming the line and pointing to ``--frontend rs274``.
+and lathe cycles, feed per revolution) are rejected with an error naming the line and pointing
+to ``--frontend rs274``.
 """
 
 from __future__ import annotations
@@ -84,9 +86,11 @@ class Interpreter(ModalMixin, MotionMixin, ControlFlowMixin, FastPathMixin, Cann
         The program's lines.
     max_loop_iterations : int
         Bound on the passes of any one o-word loop (ResourceLimitError when exceeded).
-    tools : mapping of int to float, optional
-        Tool table: tool number -> Z length offset in mm (used by G43). ``None`` (default):
-        every tool number is accepted and all lengths are zero. With a table, selecting a tool
+    tools : mapping of int to float or (z, diameter[, orientation]), optional
+        Tool table: tool number -> Z length offset in mm (used by G43), or a pair (Z length,
+        diameter) in mm, optionally with the lathe orientation (cutter compensation by D word or
+        by the loaded tool; see :func:`~contourfeed.nc.cutter_comp.tool_geometry`). ``None``
+        (default): every tool number is accepted and all lengths and diameters are zero. With a table, selecting a tool
         that is not in it is an error, as in LinuxCNC (:data:`RS274_DEFAULT_TOOLS_MM` is the
         table ``rs274`` uses without a tool file).
     search_dirs : sequence of Path, optional
