@@ -67,6 +67,25 @@ PROBES: dict[str, str] = {
     "rapid_convex_corner": "G21 F100\nG0 X-5 Y-5\nG41 D10\nG0 X0 Y0\nG0 X10\nG0 Y10\nG40\nG0 X-5\nM2",
     "collinear_and_tangent": "G21 F100\nG0 X-5 Y-5\nG41.1 D2\nG1 X0 Y0\nG1 X5\nG1 X10\nG3 X15 Y5 R5\nG1 Y10\nG40\nG0 X-5\nM2",
     "m2_flushes": "G21 F100\nG0 X-5 Y-5\nG41.1 D2\nG1 X0 Y0\nG1 X10\nM2",
+    "helix_and_turns": (
+        "G21 F100\nG0 X-5 Y-5 Z0\nG41.1 D2\nG1 X0 Y0\nG1 X10\nG3 X10 Y0 Z-5 I0 J5 P2\nG1 X20 Z-6\nG40\nG0 Z5\nM2"
+    ),
+    "absolute_ijk": "G21 G90.1 F100\nG0 X-5 Y-5\nG42.1 D2\nG1 X0 Y0\nG1 X10\nG3 X20 Y0 I15 J0\nG2 X30 Y0 I25 J0\nG40\nG0 Y-10\nM2",
+    "rotary_axes": "G21 F100\nG0 X-5 Y-5 A0\nG41.1 D2\nG1 X0 Y0 A10\nG1 X10 A20\nG1 Y10 A30 C5\nG3 X0 Y10 R5 A40\nG40\nG0 X-5\nM2",
+    "subroutine_contour": (
+        "o<side> sub\nG1 X[#1] Y[#2]\no<side> endsub\nG21 F100\nG0 X-5 Y-5\nG41 D6\nG1 X0 Y0\n"
+        "o<side> call [20] [0]\no<side> call [20] [20]\no<side> call [0] [20]\no<side> call [0] [0]\nG40\nG0 X-5 Y-5\nM2"
+    ),
+    "polar_words": "G21 F100\nG0 X-5 Y-5\nG41.1 D2\nG1 X0 Y0\nG1 @10 ^0\nG1 @10 ^90\nG40\nG0 X-5\nM2",
+    "xz_inch_arcs": (
+        "G18 G20 F10\nG0 X-.2 Z-.2\nG42 D9\nG1 X0 Z0\nG1 Z1\nG3 X-.25 Z1.25 R.25\nG1 X-.5\nG2 X-.75 Z1.5 R.25\n"
+        "G1 Z1.75\nG40\nG0 X-1\nM2"
+    ),
+    "g40_same_line_as_move": "G21 F100\nG0 X-5 Y-5\nG41.1 D2\nG1 X0 Y0\nG1 X10\nG40 G0 X20 Y-5\nM2",
+    "g41_same_line_as_move": "G21 F100\nG0 X-5 Y-5\nG41.1 D2 G1 X0 Y0\nG1 X10\nG40 G0 X20 Y-5\nM2",
+    "zero_diameter_tool": "G21 F100\nG0 X-5 Y-5\nG41.1 D0\nG1 X0 Y0\nG1 X10\nG3 X10 Y10 R5\nG40\nG0 X-5\nM2",
+    "line_reversal_gouge": "G21 F100\nG0 X-5 Y0\nG41.1 D4\nG1 X0 Y0\nG1 X10\nG1 X9\nG1 Y10\nM2",
+    "arc_entry_inside_too_big": "G21 F100\nG0 X0 Y0\nG41.1 D8\nG3 X6 Y6 I0 J3\nM2",
     # rejections
     "entry_too_short": "G21 F100\nG0 X0 Y0\nG41 D10\nG1 X0.05\nM2",
     "entry_arc_too_short": "G21 F100\nG0 X0 Y0\nG41.1 D4\nG3 X1 Y1 R1\nM2",

@@ -1,5 +1,5 @@
 """Acceptance: generated closed contours of lines and arcs with cutter compensation, both sides,
-several radii, against rs274 (end points, arc centres, feeds to 1e-4; the same rejections on the
+several radii, XY and XZ planes, mm and inch, against rs274 (end points, arc centres, feeds to 1e-4; the same rejections on the
 same line with the same message). Deterministic: the "ci" hypothesis profile derandomizes."""
 
 from __future__ import annotations
@@ -22,9 +22,12 @@ _coord = st.integers(min_value=-80, max_value=80).map(lambda k: k * 0.5)
 
 @st.composite
 def contour_programs(draw: st.DrawFn) -> str:
-    """A closed contour (3-7 segments: lines, R arcs, I J arcs) with G41/G42 entry and G40 exit."""
-    inch = draw(st.booleans().filter(lambda _: True)) and draw(st.integers(0, 4)) == 0
+    """A closed contour (3-7 segments: lines, R arcs, centre arcs) with G41/G42 entry and G40 exit,
+    in G17 or G18 (plane coordinates a, b: X Y or Z X; centre words I J or K I), mm or inch."""
+    inch = draw(st.integers(0, 4)) == 0
     scale = 1.0 / 25.4 if inch else 1.0
+    xz = draw(st.integers(0, 3)) == 0
+    a_, b_, i_, j_ = ("Z", "X", "K", "I") if xz else ("X", "Y", "I", "J")
     start = (draw(_coord), draw(_coord))
     points = [start]
     lines = []
@@ -38,18 +41,18 @@ def contour_programs(draw: st.DrawFn) -> str:
         code = draw(st.sampled_from(["G2", "G3"]))
         x0, y0 = points[-1]
         if kind == "line":
-            lines.append(f"G1 X{end[0] * scale:.4f} Y{end[1] * scale:.4f}")
+            lines.append(f"G1 {a_}{end[0] * scale:.4f} {b_}{end[1] * scale:.4f}")
         elif kind == "arc_r":
             half = math.hypot(end[0] - x0, end[1] - y0) / 2.0
             radius = half * draw(st.sampled_from([1.0, 1.05, 1.3, 2.0, 4.0])) * draw(st.sampled_from([1, -1]))
-            lines.append(f"{code} X{end[0] * scale:.4f} Y{end[1] * scale:.4f} R{radius * scale:.4f}")
+            lines.append(f"{code} {a_}{end[0] * scale:.4f} {b_}{end[1] * scale:.4f} R{radius * scale:.4f}")
         else:
             # centre on the chord's bisector: the end lies on the circle exactly
             mx, my = (x0 + end[0]) / 2.0, (y0 + end[1]) / 2.0
             nx, ny = -(end[1] - y0), end[0] - x0
             t = draw(st.sampled_from([-1.5, -0.5, -0.2, 0.0, 0.2, 0.5, 1.5]))
             i, j = mx + t * nx - x0, my + t * ny - y0
-            lines.append(f"{code} X{end[0] * scale:.4f} Y{end[1] * scale:.4f} I{i * scale:.4f} J{j * scale:.4f}")
+            lines.append(f"{code} {a_}{end[0] * scale:.4f} {b_}{end[1] * scale:.4f} {i_}{i * scale:.4f} {j_}{j * scale:.4f}")
         points.append(end)
     side = draw(st.sampled_from(["G41", "G42"]))
     if draw(st.booleans()):
@@ -58,13 +61,13 @@ def contour_programs(draw: st.DrawFn) -> str:
         comp = f"{side}.1 D{draw(st.sampled_from([0.5, 2.0, 4.0, 7.5])) * scale:.4f}"
     entry = (start[0] + draw(st.sampled_from([-12.0, -6.0, 6.0, 12.0])), start[1] + draw(st.sampled_from([-9.0, 0.0, 9.0])))
     program = [
-        f"{'G20' if inch else 'G21'} G17 G90 F{draw(st.sampled_from([100, 250, 1200])) * scale:.4f}",
-        f"G0 X{entry[0] * scale:.4f} Y{entry[1] * scale:.4f} Z0",
+        f"{'G20' if inch else 'G21'} {'G18' if xz else 'G17'} G90 F{draw(st.sampled_from([100, 250, 1200])) * scale:.4f}",
+        f"G0 {a_}{entry[0] * scale:.4f} {b_}{entry[1] * scale:.4f} {'Y' if xz else 'Z'}0",
         comp,
-        f"G1 X{start[0] * scale:.4f} Y{start[1] * scale:.4f}",
+        f"G1 {a_}{start[0] * scale:.4f} {b_}{start[1] * scale:.4f}",
         *lines,
         "G40",
-        f"G0 X{entry[0] * scale:.4f} Y{entry[1] * scale:.4f}",
+        f"G0 {a_}{entry[0] * scale:.4f} {b_}{entry[1] * scale:.4f}",
         "M2",
     ]
     return "\n".join(program) + "\n"
