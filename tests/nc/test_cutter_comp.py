@@ -108,6 +108,7 @@ PROBES: dict[str, str] = {
     "d_not_whole": "G21 F100\nG41 D1.5\nM2",
     "g41_1_without_d": "G21 F100\nG41.1\nM2",
     "l_not_in_g18": "G21 F100\nG41.1 D1 L3\nM2",
+    "position_read_with_comp": "G21 F100\nG0 X-5\nG41 D1\nG1 X[#5420+10]\nM2",
     "d_without_comp": "G21 F100\nG1 X1 D1\nM2",
 }
 

@@ -45,6 +45,8 @@ class Parameters:
 
     def get(self, index: int) -> float:
         if 5420 <= index <= 5425:  # current position (program coordinates)
+            if self._predefined("_ccomp") not in (None, 400.0):
+                raise ParameterError("Cannot read current position with cutter radius compensation on")
             value = self._predefined("_" + "xyzabc"[index - 5420])
             return 0.0 if value is None else value
         self.check_index(index)
