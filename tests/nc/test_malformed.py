@@ -69,6 +69,7 @@ CASES: list[tuple[str, bytes, int, str]] = [
      "Tool radius not less than arc radius with comp"),
     ("comp_concave_gouge", b"G0 X0 Y0\nG41.1 D4 F100\nG1 X10\nG1 Y1\nG1 X20\nM2\n", 5,
      "Straight feed in concave corner cannot be reached by the tool without gouging"),
+    ("comp_without_tool_table", b"G0 X-5\nG42 D3\nM2\n", 2, "G42 needs the diameter of tool 3, and there is no tool table"),
     ("comp_twice", b"G41.1 D1\nG42.1 D1\nM2\n", 2, "Cannot turn cutter radius comp on when on"),
     ("comp_in_g19", b"G19 G41.1 D1\nM2\n", 1, "Cutter radius compensation allowed only in XY, XZ planes"),
     ("comp_arc_after_g40", b"G0 X0 Y0\nG41.1 D2 F100\nG1 X10\nG40\nG2 X12 Y2 R2\nM2\n", 5,

@@ -345,6 +345,10 @@ class CutterCompMixin:
                     raise CompError(f"Requested tool {tool} not found in the tool table")
             else:
                 tool = self.tool
+            if self.tools is None and tool != 0:
+                # never compensate silently with a diameter of 0
+                raise CompError(f"{name} needs the diameter of tool {tool}, and there is no tool table "
+                                f"(give one, program {name}.1 D<diameter>, or use --frontend rs274)")
             _, diameter, orientation = tool_geometry((self.tools or {}).get(tool))
             radius = (diameter / MM_PER_INCH if self.inch else diameter) / 2.0
             if self.plane != 180 and orientation not in (0, 9):
