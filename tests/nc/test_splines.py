@@ -9,12 +9,15 @@ rejections on the same lines with the same messages)."""
 from __future__ import annotations
 
 import math
+import re
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from contourfeed.nc import interpret
+from contourfeed.nc import interpret, interpret_file
+from contourfeed.nc.rs274_frontend import run_rs274
 from contourfeed.nc.splines import knot_vector, nurbs_pieces, nurbs_point
 
 from .test_cutter_comp import compare_with_rs274
@@ -52,7 +55,14 @@ def tool_table(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def test_spline_probe_matches_rs274(name: str, tmp_path: Path, tool_table: Path, rs274: str) -> None:
     path = tmp_path / f"{name}.ngc"
     path.write_text(PROBES[name] + "\n", encoding="ascii")
-    assert compare_with_rs274(path, tool_table, mm_table(TOOLS_1_20_INCH)) is None
+    tools = mm_table(TOOLS_1_20_INCH)
+    assert compare_with_rs274(path, tool_table, tools) is None
+    status, canon, _ = run_rs274(path, tool_table=tool_table)
+    if status == 0:
+        # rs274 prints the number of control points: we run 2 arcs per step, 4 steps per point
+        counts = {int(line): int(n) for line, n in re.findall(r"N(\d+)\S*\s+NURBS_FEED\((\d+)", canon)}
+        ours = Counter(m.line for m in interpret_file(path, tools=tools).motions)
+        assert counts and all(ours[line] == 8 * n for line, n in counts.items()), (counts, ours)
 
 
 def _bezier(points: np.ndarray, t: np.ndarray) -> np.ndarray:
