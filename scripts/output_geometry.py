@@ -147,8 +147,14 @@ def output_deviation(placed: Program, result, annotated, out: Path, *, scale: fl
     input_program = _scaled(interpret_rs274(source, filename=str(source)), scale)
     input_path = build_path(input_program, origin)
     by_line: dict[int, list] = {}
+    by_block: dict[int, list] = {}
     for segment in input_path.segments:
         by_line.setdefault(segment.line, []).append(_Sampled(segment))
+        by_block.setdefault(segment.block, []).append(by_line[segment.line][-1])
+    # the same motions in the same order (the built-in interpreter agrees with rs274): compare
+    # block by block; rs274 prints a move queued by cutter compensation with the line of the
+    # block that flushes it, so its lines cannot pair them
+    same_motions = len(input_program.motions) == len(placed.motions)
     max_input = 0.0
     for motion, block in zip(written, blocks):
         if block.kind == "chord":
@@ -158,7 +164,11 @@ def output_deviation(placed: Program, result, annotated, out: Path, *, scale: fl
             continue
         seg = single.segments[0]
         points = seg.evaluate(FRACTIONS * seg.length)[0][:, :3]
-        candidates = by_line.get(block.source_line, [])
+        if same_motions:
+            info = path.segments[block.segment].info
+            candidates = [c for b in range(info.block, info.last_block + 1) for c in by_block.get(b, [])]
+        else:
+            candidates = by_line.get(block.source_line, [])
         if not candidates:
             ok = False
             continue

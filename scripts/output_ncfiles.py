@@ -1,6 +1,6 @@
 """Optimise, write, verify and rs274-check LinuxCNC example programs (and the paper's example).
 
-Programs the built-in interpreter declines (cutter compensation, probing, splines) are read with
+Programs the built-in interpreter declines (probing, threading, lathe cycles) are read with
 LinuxCNC's ``rs274`` front end. Each program is placed in the Hexaglide's working volume by
 :func:`contourfeed.planning.placement.fit_program` (bounding-box centre to the volume centre, uniform
 scale-down to fit), optimised, fitted, written as an annotated program, verified by simulated
@@ -27,7 +27,7 @@ from contourfeed.output.emit import optimize_and_emit  # noqa: E402
 from contourfeed.machines import load_machine  # noqa: E402
 from contourfeed.nc import interpret_file  # noqa: E402
 from contourfeed.errors import NCError  # noqa: E402
-from contourfeed.nc.interpreter import RS274_DEFAULT_TOOLS_MM  # noqa: E402
+from contourfeed.nc.codes import RS274_DEFAULT_TOOL_TABLE_MM  # noqa: E402
 from contourfeed.nc.rs274_frontend import interpret_rs274  # noqa: E402
 from contourfeed.planning.placement import fit_program  # noqa: E402
 
@@ -38,9 +38,10 @@ def run(path: Path, machine, placed_in_volume: bool = True) -> dict[str, object]
     started = time.perf_counter()
     frontend = "built-in"
     try:
-        # rs274's default tool table, so that G43 means the same to both interpreters
-        program = interpret_file(path, filename=str(path), tools=RS274_DEFAULT_TOOLS_MM)
-    except NCError:  # cutter compensation, probing, splines: LinuxCNC's own interpreter
+        # rs274's default tool table (lengths and diameters), so that G43 and G41/G42 D mean
+        # the same to both interpreters
+        program = interpret_file(path, filename=str(path), tools=RS274_DEFAULT_TOOL_TABLE_MM)
+    except NCError:  # probing, threading, lathe cycles: LinuxCNC's own interpreter
         program = interpret_rs274(path, filename=str(path))
         frontend = "rs274"
     if placed_in_volume:

@@ -21,7 +21,7 @@ sys.path.insert(0, str(REPO / "scripts"))
 from output_ncfiles import run  # noqa: E402
 
 #: Small-to-medium programs: lines, arcs in all three planes, helices, G64 blending, cutter
-#: compensation (read with rs274), inch and mm, rapids, dwells.
+#: compensation (built-in, with rs274's tool table), inch and mm, rapids, dwells.
 PROGRAMS = ("hole-circle.ngc", "polar.ngc", "3dtest.ngc", "skeleton.ngc", "comp.ngc", "toplevel.ngc",
             "useful-subroutines.ngc", "lathe_g7x_quadrants.ngc", "lathe_pawn.ngc", "lathe_g7x_face_boring.ngc")
 
