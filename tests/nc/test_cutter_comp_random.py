@@ -1,6 +1,7 @@
-"""Acceptance: generated closed contours of lines and arcs with cutter compensation, both sides,
-several radii, XY and XZ planes, mm and inch, against rs274 (end points, arc centres, feeds to 1e-4; the same rejections on the
-same line with the same message). Deterministic: the "ci" hypothesis profile derandomizes."""
+"""Acceptance: generated closed contours of lines and arcs with cutter compensation (both sides,
+several radii, XY and XZ planes, mm and inch) against rs274: end points, arc centres, feeds to
+1e-4, and the same rejections on the same line with the same message. Deterministic: the "ci"
+hypothesis profile derandomizes; ``--hypothesis-show-statistics`` lists rs274's verdicts."""
 
 from __future__ import annotations
 

@@ -45,7 +45,7 @@ def test_example_program(linuxcnc_ncfiles: Path, hexaglide, name: str) -> None: 
     print(f"{outcome}: {name}: {detail}")
     assert outcome != "bug", detail
     if outcome == "error":
-        assert re.match(rf".*{re.escape(name)}:\d+:\d+: error: .*block \d+", detail), detail
+        assert re.match(rf".*{re.escape(name)}:\d+:\d+: error: .*blocks? \d+", detail), detail
     if outcome == "excluded":
         assert detail, "an exclusion needs a reason"
 

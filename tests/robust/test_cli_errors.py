@@ -32,7 +32,7 @@ def run_cli(args: list[str], cwd: Path) -> subprocess.CompletedProcess[str]:
 def files(tmp_path: Path) -> dict[str, Path]:
     made = {
         "syntax": "G21 F100\nG1 X[1+]\nM2\n",
-        "unsupported": "G21 F100\nG41 D1\nG1 X1\nM2\n",
+        "unsupported": "G21 F100\nG33 X1 K1\nG1 X1\nM2\n",
         "no_end": "G21 F100\nG1 X1\n",
         "empty": "",
         "deep": "G21 F100\nG1 X" + "[" * 70 + "1" + "]" * 70 + "\nM2\n",
@@ -67,7 +67,7 @@ def files(tmp_path: Path) -> dict[str, Path]:
 
 ANTICIPATED = [
     (["parse", "{syntax}"], rf"{{syntax}}:2:8: error: bad number format"),
-    (["parse", "{unsupported}"], rf"{{unsupported}}:2:1: error: G41 cutter radius compensation is not supported"),
+    (["parse", "{unsupported}"], rf"{{unsupported}}:2:1: error: G33 spindle-synchronised motion is not supported"),
     (["parse", "{no_end}"], rf"{{no_end}}:2:1: error: File ended with no percent sign or program end"),
     (["parse", "{empty}"], rf"{{empty}}:1:1: error: empty program"),
     (["parse", "{binary}"], rf"{{binary}}:2:5: error: invalid UTF-8 byte 0xff"),
