@@ -1,7 +1,7 @@
 """Conformance with LinuxCNC: every example program under /usr/share/linuxcnc/ncfiles.
 
-Both interpreters get the same tool table (:data:`CONFORMANCE_TOOL_TABLE`: tools 1-20 with
-non-zero lengths and diameters). For each program ``rs274 -g`` interprets without error, our motions must equal its
+Both interpreters get one tool table (tools 1-20 with non-zero lengths and diameters: ``-t`` for
+rs274, the same values in mm for us). For each program ``rs274 -g`` interprets without error, our motions must equal its
 STRAIGHT_TRAVERSE / STRAIGHT_FEED / ARC_FEED sequence (count, order, end points, arc centres,
 direction, turns, feed within 1e-4 program units). A program rs274 rejects must be rejected by
 us too, on the line rs274 names (when it names one). The exceptions are listed with a reason;
@@ -18,34 +18,21 @@ import pytest
 from contourfeed.errors import ContourfeedError
 from contourfeed.nc import interpret_file
 from contourfeed.nc.rs274_frontend import parse_canon, rs274_error, run_rs274
-from contourfeed.nc.tool_table import parse_tool_table
 
-from .conformance import CONFORMANCE_TOOL_TABLE, NC_SUFFIXES, first_difference
+from .conformance import NC_SUFFIXES, first_difference, spline_lines
+from .tool_tables import TOOLS_1_20_INCH, mm_table, write_tbl
 
-TOOLS = parse_tool_table(CONFORMANCE_TOOL_TABLE, "conformance.tbl")
+TOOLS_MM = mm_table(TOOLS_1_20_INCH)
 
-#: Every program that differs, with the reason: cutter radius compensation (another branch),
-#: and the features excluded from the acceptance (lathe cycles G7x, G33/G76, probing G38.x),
-#: G5.1 splines (another branch). docs/nc_conformance.md lists them.
 EXCEPTIONS: dict[str, str] = {
-    "comp.ngc": "cutter radius compensation G42 (rejected, use --frontend rs274)",
-    "comp-g1.ngc": "cutter radius compensation G41 (rejected)",
-    "comp311.ngc": "cutter radius compensation G41 (rejected)",
-    "comp311_2.ngc": "cutter radius compensation G41 (rejected)",
-    "mmount.ngc": "cutter radius compensation G41 (rejected)",
-    "gmoccapy_2_tools_with_cutter_radius_compensation.ngc": "cutter radius compensation G41 (rejected)",
-    "useful-subroutines.ngc": "cutter radius compensation G41 (rejected)",
-    "lathecomp.ngc": "cutter compensation G42: we reject line 20, rs274 an entry move on line 30",
     "gridprobe.ngc": "G38.2 probing: the end point depends on the probe (rejected)",
     "smartprobe.ngc": "G38.x probing (rejected)",
     "x-trim.ngc": "calls touchoff.ngc, which probes with G38.2 (rejected)",
     "lathe_g7x_face_boring.ngc": "lathe roughing/finishing cycles G70/G72 (rejected)",
     "lathe_g7x_quadrants.ngc": "lathe roughing/finishing cycles G70/G71 (rejected)",
     "lathe_g70_71_demo.ngc": "lathe roughing cycle G71.1 (rejected)",
-    "systems.ngc": "G5.1 quadratic B-spline (rejected)",
+    "mmount.ngc": "G33.1 rigid tapping (rejected) after its cutter-compensated contours",
     "threading.ngc": "G33 spindle-synchronised motion (rejected)",
-    "g76.ngc": "G76 threading and cutter compensation: we reject line 25, rs274 an entry move on 26",
-    "lathe-g76.ngc": "G76 threading and cutter compensation: we reject line 25, rs274 an entry move on 26",
 }
 
 
@@ -53,11 +40,11 @@ def _programs(root: Path) -> list[Path]:
     return sorted(p for p in root.rglob("*") if p.is_file() and p.suffix.lower() in NC_SUFFIXES)
 
 
-def _compare(path: Path) -> str | None:
-    """None when we agree with rs274 on ``path``, else the disagreement."""
-    status, canon, messages = run_rs274(path, tools=TOOLS)
+def _compare(path: Path, tool_table: Path) -> str | None:
+    """None when we agree with rs274 on ``path``, else the disagreement (one tool table for both)."""
+    status, canon, messages = run_rs274(path, tool_table=tool_table)
     try:
-        ours = interpret_file(path, tools=TOOLS)
+        ours = interpret_file(path, tools=TOOLS_MM)
         our_error: ContourfeedError | None = None
     except ContourfeedError as error:
         ours = None
@@ -74,20 +61,23 @@ def _compare(path: Path) -> str | None:
     if our_error is not None:
         return f"we reject: {our_error.format()}"
     try:
-        reference_program = parse_canon(canon, str(path))
+        reference_program = parse_canon(canon, str(path), skip_splines=True)
     except ContourfeedError as error:
         return f"rs274 output not importable: {error.message}"
     assert ours is not None
-    return first_difference(ours, reference_program)
+    return first_difference(ours, reference_program, splines=spline_lines(canon))
 
 
 @pytest.mark.rs274
-def test_linuxcnc_example_programs(linuxcnc_ncfiles: Path, rs274: str, capsys: pytest.CaptureFixture[str]) -> None:
+def test_linuxcnc_example_programs(
+    linuxcnc_ncfiles: Path, rs274: str, capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    tool_table = write_tbl(tmp_path / "tools.tbl", TOOLS_1_20_INCH)
     programs = _programs(linuxcnc_ncfiles)
     assert len(programs) > 100
     differing: dict[str, str] = {}
     for path in programs:
-        problem = _compare(path)
+        problem = _compare(path, tool_table)
         if problem is not None:
             differing[str(path.relative_to(linuxcnc_ncfiles))] = problem
     identical = len(programs) - len(differing)

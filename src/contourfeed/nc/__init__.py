@@ -63,10 +63,12 @@ def interpret(
         Name used in error messages and in :attr:`Program.source`.
     max_loop_iterations : int
         Bound on the passes of any one o-word loop.
-    tools : ToolTable or mapping of int to float, optional
+    tools : ToolTable or mapping of int to float or (z, diameter[, orientation]), optional
         Tool table (:func:`contourfeed.nc.tool_table.read_tool_table`), or tool number -> Z
-        length offset in mm. Default: any tool, all offsets 0.
-        ``contourfeed.nc.interpreter.RS274_DEFAULT_TOOLS_MM`` is the table of ``rs274``.
+        length offset in mm (G43) or (Z length, diameter[, lathe orientation]) in mm (cutter
+        compensation). Default: any tool, all offsets and diameters 0.
+        ``contourfeed.nc.interpreter.RS274_DEFAULT_TOOLS_MM`` is the table of ``rs274``
+        (``contourfeed.nc.codes.RS274_DEFAULT_TOOL_TABLE_MM`` with its diameters).
     parameters : ParameterFile or mapping of int to float, optional
         Numbered parameters at the start (:func:`contourfeed.nc.var_file.read_parameter_file`;
         a mapping holds lengths in mm). Default: all zero, G54.

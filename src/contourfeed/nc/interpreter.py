@@ -14,12 +14,14 @@ The :class:`Interpreter` is assembled from mixins with one job each:
 :class:`~contourfeed.nc.modal.ModalMixin` (units, offsets, path control, non-modal codes),
 :class:`~contourfeed.nc.motion.MotionMixin` (targets, straight moves, arcs),
 :class:`~contourfeed.nc.control_flow.ControlFlowMixin` (o-words),
-:class:`~contourfeed.nc.fast_path.FastPathMixin` (plain motion lines) and
-:class:`~contourfeed.nc.cycles.CannedCycleMixin` (G73, G81-G83, G85, G89).
+:class:`~contourfeed.nc.fast_path.FastPathMixin` (plain motion lines),
+:class:`~contourfeed.nc.cycles.CannedCycleMixin` (G73, G81-G83, G85, G89),
+:class:`~contourfeed.nc.cutter_comp.CutterCompMixin` (G40-G42.1, LinuxCNC's compensation queue)
+and :class:`~contourfeed.nc.splines.SplineMixin` (G5, G5.1, G5.2/G5.3).
 
 Features that need a machine configuration or feedback (probing, threading, spindle-synced
-and lathe cycles, cutter radius compensation, feed per revolution) are rejected with an error
-naming the line and pointing to ``--frontend rs274``.
+and lathe cycles, feed per revolution) are rejected with an error naming the line and pointing
+to ``--frontend rs274``.
 """
 
 from __future__ import annotations
@@ -33,6 +35,7 @@ from pathlib import Path
 from contourfeed.errors import NCError, ResourceLimitError, SourceLocation
 from contourfeed.nc.blocks import Block, BlockError, read_block
 from contourfeed.nc.control_flow import DEFAULT_MAX_ITERATIONS, ControlFlowMixin, ControlState
+from contourfeed.nc.cutter_comp import CutterCompMixin
 from contourfeed.nc.cycles import CannedCycleMixin
 from contourfeed.nc.expressions import ExpressionError, ValueReader
 from contourfeed.nc.fast_reader import FastReader
@@ -55,6 +58,7 @@ from contourfeed.nc.source import LineSource
 from contourfeed.nc.tool_length import ToolLengthMixin
 from contourfeed.nc.tool_table import ToolTable, as_tool_table
 from contourfeed.nc.var_file import ParameterFile
+from contourfeed.nc.splines import SplineMixin
 
 _AXIS_LETTERS_POLAR = frozenset("xyzabc@^")
 _CHECKED_WORDS = frozenset("dehijklpqr")
@@ -75,7 +79,8 @@ _UNUSED_WORD = {
 }
 
 
-class Interpreter(ToolLengthMixin, ModalMixin, MotionMixin, ControlFlowMixin, FastPathMixin, CannedCycleMixin):
+class Interpreter(ToolLengthMixin, ModalMixin, MotionMixin, ControlFlowMixin, FastPathMixin, CannedCycleMixin,
+                  CutterCompMixin, SplineMixin):
     """Interprets one program into a :class:`Program`.
 
     Parameters
@@ -84,11 +89,13 @@ class Interpreter(ToolLengthMixin, ModalMixin, MotionMixin, ControlFlowMixin, Fa
         The program's lines.
     max_loop_iterations : int
         Bound on the passes of any one o-word loop (ResourceLimitError when exceeded).
-    tools : ToolTable or mapping of int to float, optional
+    tools : ToolTable or mapping of int to float or (z, diameter[, orientation]), optional
         Tool table (:class:`~contourfeed.nc.tool_table.ToolTable`, or tool number -> Z length
-        offset in mm). ``None`` (default): every tool number is accepted and all offsets are
-        zero. With a table, selecting a tool that is not in it is an error, as in LinuxCNC
-        (:data:`RS274_DEFAULT_TOOLS_MM` is the table ``rs274`` uses without a tool file).
+        offset in mm, or (Z length, diameter[, lathe orientation]) in mm: cutter compensation by
+        D word or by the loaded tool). ``None`` (default): every tool number is accepted and all
+        offsets and diameters are zero. With a table, selecting a tool that is not in it is an
+        error, as in LinuxCNC (:data:`RS274_DEFAULT_TOOLS_MM` is the table ``rs274`` uses
+        without a tool file).
     parameters : ParameterFile or mapping of int to float, optional
         Numbered parameters at the start (a LinuxCNC ``.var`` file: G54-G59.3, G92, G28/G30;
         a mapping holds lengths in mm). ``None``: all zero, G54, as ``rs274`` without ``-v``.
@@ -206,7 +213,7 @@ class Interpreter(ToolLengthMixin, ModalMixin, MotionMixin, ControlFlowMixin, Fa
             "_selected_tool": float(self.selected_tool),
             "_current_pocket": float(self.tool),
             "_selected_pocket": float(self.selected_tool),
-            "_ccomp": 40.0,
+            "_ccomp": {1: 410.0, 2: 420.0}.get(self.comp_side, 400.0),
             "_spindle_on": 1.0 if self.spindle_on else 0.0,
             "_spindle_cw": 1.0 if self.spindle_on > 0 else 0.0,
             "_value": self.value,
@@ -383,7 +390,7 @@ class Interpreter(ToolLengthMixin, ModalMixin, MotionMixin, ControlFlowMixin, Fa
             if block is not None:
                 self._assign(block)
                 g = block.g
-                if (not block.m and not self.diameter_mode and not self.inverse_time
+                if (not block.m and not self.diameter_mode and not self.inverse_time and not self.comp_side and not self.arc_not_allowed
                         and block.words.keys() <= _FAST_LETTERS and (not g or (len(g) == 1 and g.get(1) in _FAST_CODES))):
                     if self._fast_words(dict(block.words), g.get(1)):
                         return
@@ -424,6 +431,7 @@ class Interpreter(ToolLengthMixin, ModalMixin, MotionMixin, ControlFlowMixin, Fa
                 raise self.unsupported(REJECTED_G[code], block.g_where[group])
         self._check_word_use(block)
         self._check_codes(block)
+        self.comp_check_early(block)
         # feed mode
         if 5 in g:
             inverse = g[5] == 930
@@ -454,6 +462,7 @@ class Interpreter(ToolLengthMixin, ModalMixin, MotionMixin, ControlFlowMixin, Fa
             if mcodes[6] == 6:
                 self.tool = self.selected_tool
                 self.items.append(Event(line, "tool_change", text=f"M6 T{self.tool}"))
+                self.comp_sync()
                 self._change_tool(self.tool)
                 tool_changed = True
             else:  # M61
@@ -483,7 +492,9 @@ class Interpreter(ToolLengthMixin, ModalMixin, MotionMixin, ControlFlowMixin, Fa
             self.plane = g[2]
         if 6 in g:
             self._set_units(g[6] == 200)
-        # cutter compensation: only G40 is accepted (G41/G42 are rejected above)
+        if 7 in g:
+            self._cutter_comp(g[7], block)
+        self.comp_check_late(block)
         if 8 in g:
             self._tool_length(g[8], block)
         if 12 in g:
@@ -530,6 +541,7 @@ class Interpreter(ToolLengthMixin, ModalMixin, MotionMixin, ControlFlowMixin, Fa
         # stops
         if 4 in mcodes:
             code = mcodes[4]
+            self.comp_flush()
             if code in (2, 30):
                 self.items.append(Event(line, "end", text=f"M{code}"))
                 self.ended = True
@@ -565,14 +577,15 @@ class Interpreter(ToolLengthMixin, ModalMixin, MotionMixin, ControlFlowMixin, Fa
         group0 = g.get(0)
         uses = {
             "e": bool(m & {66, 67, 68}),
-            "d": g.get(14) == 960,
+            "d": g.get(14) == 960 or g.get(7) in (410, 411, 420, 421),
             "h": g.get(8) in (430, 432),
-            "q": group0 == 100 or g.get(13) == 640 or motion in (730, 830) or bool(m & {61, 66, 67, 68}),
-            "p": arc or group0 in (40, 100) or g.get(13) == 640 or motion in (820, 890)
+            "q": group0 == 100 or g.get(13) == 640 or motion in (730, 830, 50) or bool(m & {61, 66, 67, 68}),
+            "p": arc or group0 in (40, 100) or g.get(13) == 640 or motion in (820, 890, 50, 52)
             or bool(m & {50, 51, 52, 53, 62, 63, 64, 65, 66}),
-            "i": arc or group0 == 100, "j": arc or group0 == 100, "k": arc or group0 == 100,
-            "r": arc or cycle or group0 == 100,
-            "l": group0 == 100 or cycle or 66 in m,
+            "i": arc or group0 == 100 or motion in (50, 51), "j": arc or group0 == 100 or motion in (50, 51),
+            "k": arc or group0 == 100,
+            "r": arc or cycle or group0 == 100 or g.get(7) in (411, 421),
+            "l": group0 == 100 or cycle or 66 in m or g.get(7) in (410, 411, 420, 421) or motion == 52,
         }
         for letter in _CHECKED_ORDER:
             if letter in words and not uses[letter]:

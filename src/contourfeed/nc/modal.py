@@ -30,6 +30,8 @@ class ModalMixin:
         if any(self.tool_offset):
             self.tool_offset_tuple = tuple(self.tool_offset)
         self.cycle_cc *= factor
+        if self.comp_side:
+            self.comp_scale(factor)
         self.inch = inch
 
     def _g5x(self, system: int) -> list[float]:

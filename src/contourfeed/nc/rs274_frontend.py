@@ -66,7 +66,7 @@ def numbered_copy(text: str) -> str:
 
 def run_rs274(
     path: str | Path, *, timeout: float = 120.0, tools: ToolTable | None = None,
-    parameters: ParameterFile | None = None,
+    parameters: ParameterFile | None = None, tool_table: str | Path | None = None,
 ) -> tuple[int, str, str]:
     """Run ``rs274 -g`` on a line-numbered copy of ``path``.
 
@@ -74,7 +74,8 @@ def run_rs274(
     (``o<name> call`` of a subroutine not in the program opens ``name.ngc`` there). A tool
     table and a parameter file are passed as temporary copies in inches (``-t``, ``-v``):
     rs274 2.9 reads both in inches and writes the parameters back into its ``-v`` file. Without
-    a tool table rs274 uses its built-in one (tools 1-3).
+    a tool table rs274 uses its built-in one (tools 1-3). ``tool_table``: a LinuxCNC ``.tbl``
+    file passed to ``-t`` as it is (values in inch for rs274), instead of ``tools``.
 
     rs274 2.9 keeps its tool table in ``$HOME/.tool.mmap``, a file shared (``MAP_SHARED``) by
     every rs274 running as the same user: two concurrent runs would read each other's tools.
@@ -96,6 +97,10 @@ def run_rs274(
         output = Path(tmp) / "canon.txt"
         program.write_text(numbered_copy(text), encoding="utf-8")
         command = [rs274]
+        if tools is not None and tool_table is not None:
+            raise ValueError("run_rs274: give either tools or tool_table")
+        if tool_table is not None:
+            command += ["-t", str(Path(tool_table).resolve())]
         if tools is not None:
             table = Path(tmp) / "tools.tbl"
             table.write_text(tools.rs274_text(), encoding="utf-8")
@@ -120,7 +125,7 @@ def _floats(args: str) -> list[float]:
     return [float(item) for item in args.replace(" ", "").split(",") if item]
 
 
-def parse_canon(canon: str, filename: str) -> Program:
+def parse_canon(canon: str, filename: str, *, skip_splines: bool = False) -> Program:
     """Turn rs274's canonical output into a :class:`Program`.
 
     Parameters
@@ -129,6 +134,10 @@ def parse_canon(canon: str, filename: str) -> Program:
         Text written by ``rs274 -g``.
     filename : str
         Program name for the result.
+    skip_splines : bool
+        rs274 prints a spline (G5, G5.1, G5.2/G5.3) as ``NURBS_FEED(n, ...)`` without its control
+        points, so its motion cannot be imported: an NCError at that line unless this is True
+        (then the spline is left out; the conformance tests compare the rest).
     """
     items: list[Motion | Event] = []
     pos = [0.0] * 6  # program coordinates
@@ -230,6 +239,10 @@ def parse_canon(canon: str, filename: str) -> Program:
             items.append(Event(line, "coolant", text=name))
         elif name == "COMMENT":
             items.append(Event(line, "comment", text=args.strip('"')))
+        elif name == "NURBS_FEED" and not skip_splines:
+            raise NCError("rs274 prints a spline (G5, G5.1, G5.2) as NURBS_FEED without its control points; "
+                          "use the built-in interpreter (--frontend builtin)",
+                          location=SourceLocation(filename, line or None, 1))
         elif name == "STRAIGHT_PROBE":
             raise NCError("rs274 commanded a probing move (G38.x): its end point depends on the probe",
                           location=SourceLocation(filename, line or None, 1))

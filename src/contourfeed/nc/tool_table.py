@@ -20,7 +20,7 @@ so that ``--frontend rs274`` reads the same values as the built-in interpreter.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -79,10 +79,16 @@ class ToolTable:
         return entry.offset if entry is not None else (0.0,) * 9
 
     @classmethod
-    def from_lengths(cls, lengths: Mapping[int, float], source: str | None = None) -> ToolTable:
-        """A table of Z lengths in mm (tool -> length), the older ``tools=`` form."""
-        tools = {int(n): ToolEntry(int(n), int(n), (0.0, 0.0, float(z), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0))
-                 for n, z in lengths.items()}
+    def from_lengths(cls, lengths: Mapping[int, float | Sequence[float]], source: str | None = None) -> ToolTable:
+        """A table from the short ``tools=`` forms: tool -> Z length in mm, or tool -> (Z length,
+        diameter[, lathe orientation]) in mm."""
+        tools = {}
+        for n, value in lengths.items():
+            values = [float(value)] if isinstance(value, (int, float)) else [float(v) for v in value]
+            z, diameter = values[0], (values[1] if len(values) > 1 else 0.0)
+            orientation = int(values[2]) if len(values) > 2 else 0
+            tools[int(n)] = ToolEntry(int(n), int(n), (0.0, 0.0, z, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+                                      diameter=diameter, orientation=orientation)
         return cls(tools, source, "mm")
 
     def rs274_text(self) -> str:
@@ -172,7 +178,7 @@ def read_tool_table(path: str | Path, units: str = "inch") -> ToolTable:
     return parse_tool_table(text, str(path), units)
 
 
-def as_tool_table(tools: ToolTable | Mapping[int, float] | None) -> ToolTable | None:
+def as_tool_table(tools: ToolTable | Mapping[int, float | Sequence[float]] | None) -> ToolTable | None:
     """A :class:`ToolTable` from either form the interpreter accepts (None stays None)."""
     if tools is None or isinstance(tools, ToolTable):
         return tools
