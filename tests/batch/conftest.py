@@ -24,7 +24,8 @@ EXAMPLES = ("skeleton.ngc", "hole-circle.ngc", "polar.ngc")
 
 
 def env() -> dict[str, str]:
-    return dict(os.environ, PYTHONPATH=str(REPO / "src") + os.pathsep + str(REPO))
+    return dict(os.environ, PYTHONPATH=str(REPO / "src") + os.pathsep + str(REPO),
+                DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED="False")
 
 
 def run_cli(*args: str, cwd: Path | None = None, timeout: float = 600) -> subprocess.CompletedProcess:

@@ -57,8 +57,13 @@ def connect(scheduler: str | None = None, workers: int | None = None) -> Iterato
     n = default_workers() if workers is None else workers
     if n < 1:
         raise ConfigurationError(f"--workers {n}: must be at least 1")
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                           dashboard_address=None, silence_logs=logging.ERROR)
+    import dask
+
+    # The workers' statistical profiler samples the running task's stack every 10 ms: it costs
+    # a pure-Python pipeline up to half its speed, so it is off (see docs/batch.md).
+    with dask.config.set({"distributed.worker.profile.enabled": False}):
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
+                               dashboard_address=None, silence_logs=logging.ERROR)
     try:
         client = Client(cluster)
         try:
