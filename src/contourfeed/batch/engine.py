@@ -61,7 +61,12 @@ def connect(scheduler: str | None = None, workers: int | None = None) -> Iterato
 
     # The workers' statistical profiler samples the running task's stack every 10 ms: it costs
     # a pure-Python pipeline up to half its speed, so it is off (see docs/batch.md).
-    with dask.config.set({"distributed.worker.profile.enabled": False}):
+    # Dask's nanny sets MALLOC_TRIM_THRESHOLD_ for its workers, which also switches off glibc's
+    # dynamic mmap threshold: every large numpy array is then a fresh mmap with page faults.
+    environ = {k: v for k, v in dask.config.get("distributed.nanny.pre-spawn-environ", {}).items()
+               if k != "MALLOC_TRIM_THRESHOLD_"}
+    with dask.config.set({"distributed.worker.profile.enabled": False,
+                          "distributed.nanny.pre-spawn-environ": environ}):
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
                                dashboard_address=None, silence_logs=logging.ERROR)
     try:
