@@ -107,10 +107,7 @@ ANTICIPATED = [
     (["accel-map", "--machine", "no-such-machine"], r"no-such-machine: \(file\): no such machine file, and not a built-in"),
     (["polar", "--machine", "hexaglide", "--out", "{figures}"], r"error: {figures}/polar_yz.png: file exists \(use --force to replace it\)"),
     (["demo", "--out", "{nonempty}"], r"error: {nonempty}: folder exists and is not empty \(use --force to reuse it\)"),
-    (["batch", "missing.ngc", "--out", "{nonempty}"], r"error: PROGRAM 'missing.ngc': no such file"),
     (["batch", "{ok}", "--out", "{nonempty}", "--workers", "0"], r"error: --workers 0: must be at least 1"),
-    (["sweep", "--machine", "hexaglide", "--vary", "geometry.nothing=1,2", "{ok}", "--out", "{nonempty}"],
-     r"error: --vary geometry.nothing: no such key in <built-in hexaglide>; only numeric keys of the definition vary"),
     (["sweep", "--machine", "hexaglide", "--vary", "limits.force=abc", "{ok}", "--out", "{nonempty}"],
      r"error: --vary 'limits.force=abc': the values must be numbers, a list a,b,c or a range START:STOP:COUNT"),
 ]

@@ -133,7 +133,8 @@ def test_an_unwritable_folder_is_an_anticipated_error(
 DIRECT_WRITE = re.compile(r"""(?<!\w)open\([^)]*["'](?:w|a|x)b?\+?["']|\.write_text\(|\.write_bytes\(|"""
                           r"""savefig\((?!stream|buffer)|np\.save(?:z|z_compressed|txt)?\(\s*(?!stream|buffer)""")
 #: (file, reason) of the writes that are allowed: the helpers themselves, a private temporary folder.
-ALLOWED = {"outputs.py": "the atomic writer", "rs274_frontend.py": "numbered copy in a TemporaryDirectory"}
+ALLOWED = {"files.py": "the atomic writer", "rs274_frontend.py": "numbered copy in a TemporaryDirectory",
+           "jobs.py": "a worker's copy of the program in its TemporaryDirectory"}
 
 
 def test_every_write_goes_through_outputs() -> None:

@@ -21,6 +21,7 @@ from contourfeed.machines.definition import load_machine
 from contourfeed.batch import pipeline
 from contourfeed.batch.jobs import Design
 from contourfeed.errors import ConfigurationError, ContourfeedError
+from contourfeed.files import write_text
 
 
 def parse_vary(text: str) -> tuple[str, tuple[float, ...]]:
@@ -93,7 +94,7 @@ def make_designs(machine: str, varied: list[tuple[str, tuple[float, ...]]], fold
         header = [f"# {name} of a sweep over {file}: " + ", ".join(f"{k} = {v:g}" for k, v in values.items())]
         body = "\n".join(header) + "\n" + dump_toml(document)
         path = folder / f"{name}.toml"
-        pipeline.write_text(path, body)
+        write_text(path, body, force=True)
         try:
             loaded = load_machine(str(path))
             error = ""

@@ -76,20 +76,6 @@ def machine_text(name_or_path: str) -> tuple[str, str]:
     return name_or_path, Path(name_or_path).read_text()
 
 
-def write_text(path: str | os.PathLike[str], text: str) -> Path:
-    """Atomic write (:func:`contourfeed.files.write_text`, moving to ``contourfeed.files``)."""
-    from contourfeed.files import write_text as write
-
-    return write(path, text, force=True)
-
-
-def write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
-    """Atomic write (:func:`contourfeed.files.write_bytes`)."""
-    from contourfeed.files import write_bytes as write
-
-    return write(path, data, force=True)
-
-
 def check_writable(path: str | os.PathLike[str], inputs: tuple[str, ...]) -> Path:
     """:func:`contourfeed.files.check_writable` with ``force`` (never an input file)."""
     from contourfeed.files import check_writable as check

@@ -21,6 +21,7 @@ from typing import Any
 
 from contourfeed.batch import pipeline
 from contourfeed.batch.jobs import BASE_COLUMNS, Job, Outcome
+from contourfeed.files import write_bytes, write_text
 
 
 def report_path(out: Path, job: Job) -> Path:
@@ -64,14 +65,14 @@ def save(out: Path, job: Job, outcome: Outcome) -> None:
     folder.mkdir(parents=True, exist_ok=True)
     for name, data in outcome.files.items():
         pipeline.check_writable(folder / name, inputs=(job.program,))
-        pipeline.write_bytes(folder / name, data)
+        write_bytes(folder / name, data, force=True)
     document = {"batch": {"key": job.key if outcome.cacheable else None, "program": job.program,
                           "design": job.design.name, "values": job.design.values,
                           "options": job.options.to_json_dict(), "files": sorted(outcome.files),
                           "row": _clean(outcome.row)}, **outcome.report}
     target = report_path(out, job)
     pipeline.check_writable(target, inputs=(job.program,))
-    pipeline.write_text(target, json.dumps(document, indent=1, default=_json_default) + "\n")
+    write_text(target, json.dumps(document, indent=1, default=_json_default) + "\n", force=True)
 
 
 def _json_default(value: Any) -> Any:
@@ -102,7 +103,7 @@ def write_results(out: Path, rows: list[dict[str, Any]], keys: tuple[str, ...] =
     writer.writeheader()
     for row in rows:
         writer.writerow({k: _csv_cell(row.get(k)) for k in names})
-    written = [pipeline.write_text(out / "results.csv", buffer.getvalue())]
+    written = [write_text(out / "results.csv", buffer.getvalue(), force=True)]
     try:
         import pyarrow as pa
         import pyarrow.parquet as pq
@@ -111,7 +112,7 @@ def write_results(out: Path, rows: list[dict[str, Any]], keys: tuple[str, ...] =
     table = pa.Table.from_pylist([{k: _clean(row).get(k) for k in names} for row in rows])
     sink = pa.BufferOutputStream()
     pq.write_table(table, sink)
-    written.append(pipeline.write_bytes(out / "results.parquet", sink.getvalue().to_pybytes()))
+    written.append(write_bytes(out / "results.parquet", sink.getvalue().to_pybytes(), force=True))
     return written
 
 

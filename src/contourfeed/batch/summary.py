@@ -13,6 +13,7 @@ from typing import Any
 from contourfeed.batch import pipeline, store
 from contourfeed.report import batch_figures as figures
 from contourfeed.batch.jobs import Options
+from contourfeed.files import write_text
 
 
 def _cell(value: Any) -> object:
@@ -46,7 +47,7 @@ def write_batch_summary(out: Path, rows: list[dict[str, Any]], machine: str, opt
         ("Results", paragraphs, [_table(rows, ())], []),
         ("Figures", [], [], [(made[0], "Cycle time of every program, model-based and conventional")]),
     ])
-    return made + [pipeline.write_text(out / "summary.html", page)]
+    return made + [write_text(out / "summary.html", page, force=True)]
 
 
 def write_sweep_summary(out: Path, rows: list[dict[str, Any]], machine: str, keys: tuple[str, ...],
@@ -66,4 +67,4 @@ def write_sweep_summary(out: Path, rows: list[dict[str, Any]], machine: str, key
          [_table(rows, keys)], []),
         ("Figures", [], [], list(zip(made, captions))),
     ])
-    return made + [pipeline.write_text(out / "summary.html", page)]
+    return made + [write_text(out / "summary.html", page, force=True)]
