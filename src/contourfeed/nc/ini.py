@@ -24,6 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from contourfeed.errors import NCError, SourceLocation
+from contourfeed.nc.source import read_setup_text
 
 AXIS_LETTERS = "XYZABC"
 _UNITS = {"mm": "mm", "metric": "mm", "inch": "inch", "imperial": "inch", "in": "inch"}
@@ -138,8 +139,5 @@ def parse_ini(text: str, source: str = "<ini>", base: Path | None = None) -> Ini
 
 def read_ini(path: str | Path) -> IniConfig:
     """Read a LinuxCNC INI file; relative file names are taken from its folder."""
-    try:
-        text = Path(path).read_text(encoding="utf-8", errors="replace")
-    except OSError as error:
-        raise NCError(f"cannot read the INI file: {error.strerror}", location=SourceLocation(str(path))) from None
+    text = read_setup_text(path, "INI file")
     return parse_ini(text, str(path), Path(path).resolve().parent)

@@ -162,3 +162,23 @@ def _plain(text: str) -> str | None:
     if cleaned[:1] == "n":
         return None
     return cleaned
+
+
+def read_setup_text(path: str | Path, what: str) -> str:
+    """The text of a machine set-up file (tool table, parameter file, INI) for its reader.
+
+    Parameters
+    ----------
+    path : path-like
+    what : str
+        The file's kind for the message, e.g. ``"tool table"``.
+
+    Raises
+    ------
+    NCError
+        The file cannot be read (the message names the file and the reason).
+    """
+    try:
+        return Path(path).read_text(encoding="utf-8", errors="replace")
+    except OSError as error:
+        raise NCError(f"cannot read the {what}: {error.strerror}", location=SourceLocation(str(path))) from None

@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from contourfeed.errors import NCError, SourceLocation
+from contourfeed.nc.source import read_setup_text
 
 MM_PER_INCH = 25.4
 UNITS = ("inch", "mm")
@@ -171,10 +172,7 @@ def parse_tool_table(text: str, source: str = "<tool table>", units: str = "inch
 
 def read_tool_table(path: str | Path, units: str = "inch") -> ToolTable:
     """Read a LinuxCNC ``.tbl`` file (lengths in ``units``, default inch as ``rs274``)."""
-    try:
-        text = Path(path).read_text(encoding="utf-8", errors="replace")
-    except OSError as error:
-        raise NCError(f"cannot read the tool table: {error.strerror}", location=SourceLocation(str(path))) from None
+    text = read_setup_text(path, "tool table")
     return parse_tool_table(text, str(path), units)
 
 

@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from contourfeed.errors import NCError, SourceLocation
+from contourfeed.nc.source import read_setup_text
 
 MM_PER_INCH = 25.4
 MAX_PARAMETER = 5601
@@ -99,8 +100,5 @@ def parse_parameter_file(text: str, source: str = "<parameter file>", units: str
 
 def read_parameter_file(path: str | Path, units: str = "inch") -> ParameterFile:
     """Read a LinuxCNC ``.var`` file (lengths in ``units``, default inch as ``rs274``)."""
-    try:
-        text = Path(path).read_text(encoding="utf-8", errors="replace")
-    except OSError as error:
-        raise NCError(f"cannot read the parameter file: {error.strerror}", location=SourceLocation(str(path))) from None
+    text = read_setup_text(path, "parameter file")
     return parse_parameter_file(text, str(path), units)
