@@ -1,9 +1,10 @@
 """The Dask engine: a local cluster of worker processes, or any running Dask cluster by address.
 
-:func:`connect` yields a :class:`distributed.Client`; :func:`run_jobs` submits every job (the
-largest programs first, so that the longest ones do not start last), with one task per
-design deriving its conventional limits that the design's jobs depend on, and hands each
-outcome to a callback as it completes. Dask reschedules the tasks of a worker that dies on
+:func:`connect` yields a :class:`distributed.Client`; :func:`run_jobs` estimates each job's
+cost on the workers (the motions of its program), then submits every job, the costliest first
+(so that the longest ones do not start last), with one task per design deriving its
+conventional limits that the design's jobs depend on, and hands each outcome to a callback as
+it completes. Dask reschedules the tasks of a worker that dies on
 another worker; a task that still fails (its worker killed repeatedly) becomes an error row,
 never a lost one.
 """
@@ -16,7 +17,7 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import Any
 
-from contourfeed.batch.jobs import Design, Job, Outcome, derive_limits, run_job
+from contourfeed.batch.jobs import Design, Job, Outcome, derive_limits, estimate_cost, run_job
 from contourfeed.errors import ConfigurationError
 
 
@@ -65,7 +66,11 @@ def connect(scheduler: str | None = None, workers: int | None = None) -> Iterato
     # dynamic mmap threshold: every large numpy array is then a fresh mmap with page faults.
     environ = {k: v for k, v in dask.config.get("distributed.nanny.pre-spawn-environ", {}).items()
                if k != "MALLOC_TRIM_THRESHOLD_"}
+    # Worker saturation 1.0: a worker holds only the task it runs, the rest wait in the
+    # scheduler's queue in priority order, so a free worker always takes the costliest one
+    # left (list scheduling, longest first) instead of a task assigned to it up front.
     with dask.config.set({"distributed.worker.profile.enabled": False,
+                          "distributed.scheduler.worker-saturation": 1.0,
                           "distributed.nanny.pre-spawn-environ": environ}):
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
                                dashboard_address=None, silence_logs=logging.ERROR)
@@ -104,9 +109,10 @@ def run_jobs(client: Any, jobs: list[Job], done: Callable[[Job, Outcome], None],
     """
     from distributed import as_completed
 
+    costs = estimated_costs(client, jobs)
     limits: dict[tuple[str, tuple[str, ...]], Any] = {}
     futures = {}
-    for job in sorted(jobs, key=lambda j: -len(j.text)):
+    for job, cost in sorted(zip(jobs, costs), key=lambda pair: -pair[1]):
         dependency = None
         if job.options.methods:
             slot = (job.design.name, job.options.methods)
@@ -115,8 +121,11 @@ def run_jobs(client: Any, jobs: list[Job], done: Callable[[Job, Outcome], None],
                                              key=f"limits-{job.design.name or 'machine'}-{job.key[:12]}",
                                              priority=10**9)
             dependency = limits[slot]
-        future = client.submit(run_job, job, dependency, pure=False, key=f"job-{job.name}-{job.key[:12]}",
-                               priority=len(job.text), retries=1)
+        # One key prefix for all jobs: Dask then treats them as one group of root tasks and
+        # queues them on the scheduler by priority (the estimated cost) instead of assigning
+        # each to a worker when it is submitted.
+        future = client.submit(run_job, job, dependency, pure=False, key=f"job-{job.key}",
+                               priority=cost, retries=1)
         futures[future] = job
     for future in as_completed(list(futures)):
         job = futures[future]
@@ -132,6 +141,22 @@ def run_jobs(client: Any, jobs: list[Job], done: Callable[[Job, Outcome], None],
         future.release()
         if tick is not None:
             tick(running_count(client))
+
+
+def estimated_costs(client: Any, jobs: list[Job]) -> list[int]:
+    """Each job's estimated cost (:func:`~contourfeed.batch.jobs.estimate_cost`), computed on the
+    workers before the jobs are submitted, so that the costliest start first; 0 where an
+    estimate failed (the job then runs last, and reports its own error)."""
+    futures = client.map(estimate_cost, jobs, key=[f"estimate-{job.key}" for job in jobs], pure=False,
+                         priority=10**9)
+    costs = []
+    for future in futures:
+        try:
+            costs.append(int(future.result()))
+        except Exception:  # noqa: BLE001 - an estimate only orders the jobs
+            costs.append(0)
+        future.release()
+    return costs
 
 
 def run_serial(jobs: list[Job], done: Callable[[Job, Outcome], None]) -> None:

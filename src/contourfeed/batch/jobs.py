@@ -200,6 +200,19 @@ def run_job(job: Job, limits: Any = None) -> Outcome:
     return Outcome(row=row, report=report, files=files, cacheable=cacheable)
 
 
+def estimate_cost(job: Job) -> int:
+    """A cheap estimate of the job's cost for ordering a batch: the number of motions of its
+    program (interpreted as the job will interpret it; the optimisation grows with them).
+    0 for a program that cannot be read (its job ends at once with that error)."""
+    try:
+        with tempfile.TemporaryDirectory(prefix="contourfeed-batch-") as temporary:
+            program = pipeline.read_program(_program_path(job, Path(temporary)), filename=job.program,
+                                            frontend=job.options.frontend)
+            return len(program.motions)
+    except Exception:  # noqa: BLE001 - the job itself reports the error
+        return 0
+
+
 def _untemporary(text: str) -> str:
     """A message that names the worker's temporary output by its name in the batch's folder."""
     import re
