@@ -109,18 +109,18 @@ def run_jobs(client: Any, jobs: list[Job], done: Callable[[Job, Outcome], None],
     """
     from distributed import as_completed
 
-    costs = estimated_costs(client, jobs)
+    # The limits first: one worker derives them while the others estimate the costs.
     limits: dict[tuple[str, tuple[str, ...]], Any] = {}
+    for job in jobs:
+        slot = (job.design.name, job.options.methods)
+        if job.options.methods and slot not in limits:
+            limits[slot] = client.submit(derive_limits, job.design, job.options.methods, pure=False,
+                                         key=f"limits-{job.design.name or 'machine'}-{job.key[:12]}",
+                                         priority=10**9 + 1)
+    costs = estimated_costs(client, jobs)
     futures = {}
     for job, cost in sorted(zip(jobs, costs), key=lambda pair: -pair[1]):
-        dependency = None
-        if job.options.methods:
-            slot = (job.design.name, job.options.methods)
-            if slot not in limits:
-                limits[slot] = client.submit(derive_limits, job.design, job.options.methods, pure=False,
-                                             key=f"limits-{job.design.name or 'machine'}-{job.key[:12]}",
-                                             priority=10**9)
-            dependency = limits[slot]
+        dependency = limits.get((job.design.name, job.options.methods)) if job.options.methods else None
         # One key prefix for all jobs: Dask then treats them as one group of root tasks and
         # queues them on the scheduler by priority (the estimated cost) instead of assigning
         # each to a worker when it is submitted.
