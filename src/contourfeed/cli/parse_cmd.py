@@ -16,10 +16,6 @@ def _load(program: str, setup):  # noqa: ANN001, ANN202 - NCSetup -> Program
     return read_program(path, setup, filename=program)
 
 
-def _fmt(values: object) -> str:
-    return " ".join(f"{v:10.4f}" for v in values)  # type: ignore[union-attr]
-
-
 @click.command(
     "parse",
     epilog="Example: contourfeed parse examples/paper_path.ngc --json",
@@ -41,14 +37,38 @@ def command(program: str, as_json: bool, frontend: str, tool_table: str | None, 
     result = _load(program, setup)
     motions = result.motions
     if as_json:
-        for motion in motions:
-            click.echo(json.dumps(motion.to_json_dict(), separators=(", ", ": ")))
+        _write(json.dumps(motion.to_json_dict(), separators=(", ", ": ")) for motion in motions)
         return
-    click.echo(f"{'line':>6} {'kind':<5} {'units':<4} {'feed':>10}   end (x y z a b c)")
-    for motion in motions:
-        feed = "-" if motion.feed is None else f"{motion.feed:.4f}"
-        text = f"{motion.line:>6} {motion.kind:<5} {motion.units:<4} {feed:>10}   {_fmt(motion.end)}"
-        if motion.kind == "arc":
-            text += f"   center {_fmt(motion.center)} normal {_fmt(motion.normal)} turns {motion.turns}"
-        click.echo(text)
+    _write(_table(motions))
     click.echo(f"{len(motions)} motions")
+
+
+#: One motion's row: line, kind, units, feed, end (x y z a b c); an arc adds centre and normal.
+_ROW = "%6d %-5s %-4s %10s   " + " ".join(["%10.4f"] * 6)
+_ARC = "   center " + " ".join(["%10.4f"] * 3) + " normal " + " ".join(["%10.4f"] * 3) + " turns %d"
+
+
+def _table(motions):  # noqa: ANN001, ANN202 - Sequence[Motion] -> Iterator[str]
+    yield f"{'line':>6} {'kind':<5} {'units':<4} {'feed':>10}   end (x y z a b c)"
+    row, arc = _ROW, _ARC
+    for motion in motions:
+        feed = "-" if motion.feed is None else "%.4f" % motion.feed
+        text = row % (motion.line, motion.kind, motion.units, feed, *motion.end)
+        if motion.kind == "arc":
+            text += arc % (*motion.center, *motion.normal, motion.turns)
+        yield text
+
+
+def _write(lines, chunk: int = 4096) -> None:  # noqa: ANN001 - Iterable[str]
+    """Write lines to stdout in chunks: one write per line (click.echo) costs more than the
+    formatting on programs of 10^5 motions."""
+    out = click.get_text_stream("stdout")
+    batch: list[str] = []
+    for line in lines:
+        batch.append(line)
+        if len(batch) == chunk:
+            out.write("\n".join(batch) + "\n")
+            batch.clear()
+    if batch:
+        out.write("\n".join(batch) + "\n")
+    out.flush()

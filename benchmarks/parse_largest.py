@@ -1,0 +1,95 @@
+"""`contourfeed parse` against LinuxCNC's `rs274` on the largest LinuxCNC example programs,
+each as a user runs it: a fresh process, start-up included, the listing written to a file.
+
+Ours: ``python -m contourfeed parse FILE > out`` (the interpreter running the console script
+runs, without a launcher such as a pyenv shim in between). Theirs: ``rs274 -g FILE out``
+(its canonical commands to a file, as ``--frontend rs274`` runs it). The programs: the N largest ``.ngc`` files of the Debian
+package's examples and any files given with ``--program`` (e.g. the large trajectory-planner
+test programs of a LinuxCNC source checkout, ``tests/trajectory-planner/circular-arcs/nc_files/
+performance/``). A program either interpreter rejects is listed and left out of the ratio;
+where both list motions, their counts must agree (splines excepted: rs274 prints one
+NURBS_FEED, we list the arcs LinuxCNC's task runs). Best of ``--repeat`` runs, wall clock and
+CPU time (the children's user + system).
+
+Run: ``python benchmarks/parse_largest.py [--count 5] [--program FILE ...] [--repeat 3]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from nc_throughput import machine  # noqa: E402
+
+REPO = Path(__file__).resolve().parents[1]
+NCFILES = Path("/usr/share/linuxcnc/ncfiles")
+_RS274_MOTION = re.compile(r"^ *\d+ N\S* +(STRAIGHT_TRAVERSE|STRAIGHT_FEED|ARC_FEED)\(", re.MULTILINE)
+
+
+def _children_cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def run_best(command: list[str], out: Path | None, repeat: int, env: dict[str, str]) -> tuple[float, float, int]:
+    """Best wall and CPU time (s) of ``repeat`` runs writing stdout to ``out`` (None: the command
+    writes its own file); the exit status."""
+    best_wall = best_cpu = float("inf")
+    status = 0
+    for _ in range(repeat):
+        wall, cpu = time.perf_counter(), _children_cpu()
+        with open(out if out is not None else os.devnull, "w") as stream:
+            status = subprocess.run(command, stdout=stream, stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL,
+                                    env=env, check=False).returncode
+        best_wall = min(best_wall, time.perf_counter() - wall)
+        best_cpu = min(best_cpu, _children_cpu() - cpu)
+    return best_wall, best_cpu, status
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--count", type=int, default=5, help="the N largest Debian-shipped examples")
+    parser.add_argument("--program", action="append", default=[], help="another program (repeatable)")
+    parser.add_argument("--repeat", type=int, default=3)
+    args = parser.parse_args()
+    programs = sorted(NCFILES.glob("*.ngc"), key=lambda p: -p.stat().st_size)[: args.count]
+    programs += [Path(p) for p in args.program]
+    print(machine())
+    print(f"| program | lines | motions | rs274 wall s | ours wall s | ratio (wall) | rs274 CPU s | ours CPU s | ratio (CPU) |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    with tempfile.TemporaryDirectory() as folder:
+        home = Path(folder) / "home"  # rs274 keeps its tool table in $HOME/.tool.mmap
+        home.mkdir()
+        env = dict(os.environ, PYTHONPATH=str(REPO / "src"), HOME=str(home))
+        ours_out, theirs_out = Path(folder) / "ours.txt", Path(folder) / "rs274.txt"
+        for program in programs:
+            lines = program.read_text(errors="replace").count("\n")
+            theirs = run_best(["rs274", "-g", str(program), str(theirs_out)], None, args.repeat, env)
+            ours = run_best([sys.executable, "-m", "contourfeed", "parse", str(program)], ours_out, args.repeat, env)
+            listed = ours_out.read_text().splitlines()
+            motions = int(listed[-1].split()[0]) if ours[2] == 0 and listed else None
+            canonical = len(_RS274_MOTION.findall(theirs_out.read_text()))
+            if ours[2] != 0 or "PROGRAM_END" not in theirs_out.read_text() and canonical == 0:
+                print(f"| {program.name} | {lines} | rejected (ours exit {ours[2]}) | | | | | | |")
+                continue
+            splines = "NURBS_FEED" in theirs_out.read_text()
+            if not splines and motions != canonical:
+                print(f"{program.name}: {motions} motions, rs274 {canonical}", file=sys.stderr)
+                return 1
+            print(f"| {program.name} | {lines} | {motions}{' (splines)' if splines else ''} | {theirs[0]:.3f} | "
+                  f"{ours[0]:.3f} | {theirs[0] / ours[0]:.2f} | {theirs[1]:.3f} | {ours[1]:.3f} | "
+                  f"{theirs[1] / ours[1]:.2f} |")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
