@@ -35,7 +35,8 @@ from contourfeed.output.writer import AnnotatedProgram, write_annotated, write_s
 from contourfeed.path.grid import DEFAULT_SPACING
 from contourfeed.machines.base import Machine
 from contourfeed.nc.program import Program
-from contourfeed.planning.optimize import OptimizationResult, optimize_program
+from contourfeed.output.grid_refinement import between_grid_excess
+from contourfeed.planning.optimize import OptimizationResult, optimize_prepared, prepare_path
 from contourfeed.files import atomic_open, check_writable, write_text
 from contourfeed.output.program_fit import ProgramFeed, fit_program_feed
 from contourfeed.execution.verify import TOLERANCE, Verification, verify_program
@@ -46,6 +47,13 @@ _PENDING = "(verification: pending)"
 
 #: Grid halvings :func:`optimize_and_emit` tries when an output fails verification.
 MAX_REFINEMENTS = 2
+
+#: Rounds of local refinement (midpoints added where the optimum exceeds a limit between its
+#: grid points, :mod:`contourfeed.output.grid_refinement`) before the output is fitted.
+MAX_LOCAL_REFINEMENTS = 8
+
+#: Options of :func:`optimize_program` that belong to the grid and solve stages.
+_GRID_OPTIONS = ("max_grid_points", "finest_spacing", "jacobian_condition_limit", "chunk_intervals")
 
 
 @dataclass(frozen=True)
@@ -259,25 +267,41 @@ def optimize_and_emit(
     output_progress: OutputProgress | None = None,
     **optimize_options: object,
 ) -> EmittedProgram:
-    """:func:`contourfeed.planning.optimize.optimize_program`, then :func:`emit_program`; when the
-    output fails verification, optimise again on a grid of half the spacing (at most
-    ``refinements`` times) before giving up.
+    """:func:`contourfeed.planning.optimize.optimize_program`, then :func:`emit_program`.
 
     The solver keeps the limits at its grid points; where the dynamics change fast inside an
     interval the optimum (and so the fit, which never exceeds it) can break a limit between
-    grid points by more than the verification's 0.1 % margin. A finer grid removes that.
+    grid points by more than the verification's 0.1 % margin. Before the fit, the optimum is
+    checked inside every interval (:func:`~contourfeed.output.grid_refinement.between_grid_excess`)
+    and solved again with the midpoints of the intervals that exceed a limit added to the grid,
+    until none does (at most :data:`MAX_LOCAL_REFINEMENTS` rounds; the path is built once).
+    When the output still fails verification, the whole grid is solved again at half the
+    spacing (at most ``refinements`` times) before giving up.
     ``EmittedProgram.refinements`` says how many halvings were needed. ``output_progress`` is
     the ``progress`` of :func:`emit_program`.
     """
+    grid_options = {k: optimize_options.pop(k) for k in _GRID_OPTIONS if k in optimize_options}
+    if "progress" in optimize_options:
+        grid_options["progress"] = optimize_options["progress"]
+    started = time.perf_counter()
+    path = prepare_path(program, machine, **optimize_options)  # type: ignore[arg-type]
     spacing = grid_spacing
     for attempt in range(refinements + 1):
-        result = optimize_program(program, machine, grid_spacing=spacing, **optimize_options).raise_for_status()  # type: ignore[arg-type]
+        extra = np.zeros(0)
+        for _ in range(MAX_LOCAL_REFINEMENTS + 1):
+            result = optimize_prepared(path, grid_spacing=spacing, extra_grid_points=extra, started=started,
+                                       **grid_options).raise_for_status()  # type: ignore[arg-type]
+            more = between_grid_excess(result)
+            if more.size == 0:
+                break
+            extra = np.concatenate([extra, more])
         targets = _check_targets(result, out, fmt, force)
         name = str(targets[0]) if fmt == "annotated" else f"{targets[0]} (annotated)"
         prepared = _verified(result, name, period, fit_options, output_progress)
         if prepared[2].ok or attempt == refinements:
             break
         spacing *= 0.5
+        started = time.perf_counter()
     emitted = emit_program(result, out, fmt=fmt, force=force, period=period, _prepared=prepared)
     return EmittedProgram(emitted.feed, emitted.annotated, emitted.verification, emitted.files, result, attempt,
                           emitted.timing)

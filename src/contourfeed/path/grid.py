@@ -293,3 +293,26 @@ def refine_near(grid: Grid, points: IntArray, *, finest: float = DEFAULT_FINEST_
     segment = np.insert(grid.segment, where + 1, seg_add)
     start = grid.segment_start + np.searchsorted(where, grid.segment_start, side="left")
     return Grid(s=s, segment=segment, segment_start=start, reversals=grid.reversals)
+
+
+def insert_points(grid: Grid, points: FloatArray) -> Grid:
+    """The grid with points added inside its intervals (a local refinement).
+
+    Parameters
+    ----------
+    grid : Grid
+    points : ndarray (P,)
+        Global s (m); any order. A point on a grid point or outside the grid is ignored; a point
+        inside interval k belongs to that interval's segment (it splits the interval in two).
+    """
+    points = np.unique(np.asarray(points, dtype=float))
+    where = np.searchsorted(grid.s, points, side="right") - 1
+    inside = (where >= 0) & (where < grid.n_intervals)
+    inside[inside] &= points[inside] > grid.s[where[inside]]
+    points, where = points[inside], where[inside]
+    if points.size == 0:
+        return grid
+    s = np.insert(grid.s, where + 1, points)
+    segment = np.insert(grid.segment, where + 1, grid.segment[where])
+    start = grid.segment_start + np.searchsorted(where, grid.segment_start, side="left")
+    return Grid(s=s, segment=segment, segment_start=start, reversals=grid.reversals)

@@ -37,7 +37,15 @@ from contourfeed.errors import (
     ResourceLimitError,
     SourceLocation,
 )
-from contourfeed.path.grid import DEFAULT_FINEST_SPACING, DEFAULT_SPACING, Grid, build_grid, insert_reversals, refine_near
+from contourfeed.path.grid import (
+    DEFAULT_FINEST_SPACING,
+    DEFAULT_SPACING,
+    Grid,
+    build_grid,
+    insert_points,
+    insert_reversals,
+    refine_near,
+)
 from contourfeed.dynamics.intervals import evaluate_points, interval_terms
 from contourfeed.machines import load_machine
 from contourfeed.machines.base import Machine
@@ -301,6 +309,75 @@ def _bounded_grid(path: Path, corners: tuple[CornerBound, ...], spacing: float, 
         "allow more points or refine less (finest_spacing)")
 
 
+@dataclass(frozen=True)
+class PreparedPath:
+    """A program's path with its corner strategy applied, ready for grids (:func:`prepare_path`).
+
+    Attributes
+    ----------
+    program : Program
+    machine : Machine
+    path : Path
+        Smoothing blocks in place, in machine coordinates.
+    corners : tuple of CornerBound
+    policy : CornerPolicy
+    timing : dict
+        ``parse_s`` and ``path_s`` (s).
+    """
+
+    program: Program
+    machine: Machine
+    path: Path
+    corners: tuple[CornerBound, ...]
+    policy: CornerPolicy
+    timing: dict[str, float]
+
+
+def prepare_path(
+    program: Program | str | os.PathLike[str],
+    machine: Machine | str = "hexaglide",
+    *,
+    origin: FloatArray | tuple[float, float, float] | None = None,
+    corner_feed: float | None = None,
+    blend_tolerance: float | None = None,
+    exact_stop: bool = False,
+    blend_rapids: bool = False,
+    workers: int | None = None,
+    frontend: str = "builtin",
+    nc_setup: NCSetup | None = None,
+    progress: Progress | None = None,
+) -> PreparedPath:
+    """The stages of :func:`optimize_program` before the grid: parse, path, corners (the
+    parameters are its own). :func:`optimize_prepared` then solves on any grid of this path, so
+    a refinement does not build the path again."""
+    tick = progress or (lambda stage: None)
+    clock = time.perf_counter()
+    timing: dict[str, float] = {}
+    tick("parse")
+    program = _read_program(program, frontend, nc_setup)
+    now = time.perf_counter()
+    timing["parse_s"], clock = now - clock, now
+    tick("path")
+    machine = load_machine(machine)
+    policy = CornerPolicy(corner_feed=corner_feed, blend_tolerance=blend_tolerance,
+                          exact_stop=exact_stop, blend_rapids=blend_rapids)
+    if origin is None:
+        box = machine.working_volume
+        origin = 0.5 * (np.asarray(box.lower) + np.asarray(box.upper))
+    origin = np.asarray(origin, dtype=float).reshape(3)
+    if not np.all(np.isfinite(origin)):
+        raise ConfigurationError(f"origin must be finite (got {origin.tolist()})")
+    try:
+        path = build_program_path(program, origin, policy, workers=workers)
+    except GeometryError as error:
+        raise _with_column(error) from None
+    if len(path) == 0:
+        raise ConfigurationError(f"{program.source}: the program has no motion of non-zero length")
+    corners = corner_bounds(path, program, policy)
+    timing["path_s"] = time.perf_counter() - clock
+    return PreparedPath(program, machine, path, corners, policy, timing)
+
+
 def optimize_program(
     program: Program | str | os.PathLike[str],
     machine: Machine | str = "hexaglide",
@@ -374,10 +451,48 @@ def optimize_program(
     NCError, GeometryError, ConfigurationError
         Bad program or options.
     """
-    tick = progress or (lambda stage: None)
-    timing: dict[str, float] = {}
     started = time.perf_counter()
-    clock = started
+    prepared = prepare_path(program, machine, origin=origin, corner_feed=corner_feed, blend_tolerance=blend_tolerance,
+                            exact_stop=exact_stop, blend_rapids=blend_rapids, workers=workers, frontend=frontend,
+                            nc_setup=nc_setup, progress=progress)
+    return optimize_prepared(prepared, grid_spacing=grid_spacing, max_grid_points=max_grid_points,
+                             finest_spacing=finest_spacing, jacobian_condition_limit=jacobian_condition_limit,
+                             chunk_intervals=chunk_intervals, progress=progress, started=started)
+
+
+def optimize_prepared(
+    prepared: PreparedPath,
+    *,
+    grid_spacing: float = DEFAULT_SPACING,
+    max_grid_points: int | None = None,
+    finest_spacing: float = DEFAULT_FINEST_SPACING,
+    extra_grid_points: FloatArray | None = None,
+    jacobian_condition_limit: float | None = None,
+    chunk_intervals: int = DEFAULT_CHUNK_INTERVALS,
+    progress: Progress | None = None,
+    started: float | None = None,
+) -> OptimizationResult:
+    """The stages of :func:`optimize_program` from the grid on (grid, dynamics, solve) for a
+    :func:`prepare_path` result.
+
+    Parameters
+    ----------
+    prepared : PreparedPath
+    grid_spacing, max_grid_points, finest_spacing, jacobian_condition_limit, chunk_intervals
+        As for :func:`optimize_program`.
+    extra_grid_points : ndarray (P,), optional
+        Global s (m) of points added to the grid (inside its intervals; points on the grid are
+        ignored): a local refinement, see :func:`contourfeed.path.grid.insert_points`.
+    progress : callable, optional
+    started : float, optional
+        ``time.perf_counter()`` when the whole optimisation started (for ``timing["total_s"]``).
+    """
+    tick = progress or (lambda stage: None)
+    started = time.perf_counter() if started is None else started
+    program, machine, path, corners, policy = (prepared.program, prepared.machine, prepared.path,
+                                               prepared.corners, prepared.policy)
+    timing: dict[str, float] = dict(prepared.timing)
+    clock = time.perf_counter()
 
     def lap(name: str) -> None:
         nonlocal clock
@@ -385,30 +500,11 @@ def optimize_program(
         timing[f"{name}_s"] = now - clock
         clock = now
 
-    tick("parse")
-    program = _read_program(program, frontend, nc_setup)
-    lap("parse")
-    tick("path")
-    machine = load_machine(machine)
-    policy = CornerPolicy(corner_feed=corner_feed, blend_tolerance=blend_tolerance,
-                          exact_stop=exact_stop, blend_rapids=blend_rapids)
-    if origin is None:
-        box = machine.working_volume
-        origin = 0.5 * (np.asarray(box.lower) + np.asarray(box.upper))
-    origin = np.asarray(origin, dtype=float).reshape(3)
-    if not np.all(np.isfinite(origin)):
-        raise ConfigurationError(f"origin must be finite (got {origin.tolist()})")
-    try:
-        path = build_program_path(program, origin, policy, workers=workers)
-    except GeometryError as error:
-        raise _with_column(error) from None
-    if len(path) == 0:
-        raise ConfigurationError(f"{program.source}: the program has no motion of non-zero length")
-    corners = corner_bounds(path, program, policy)
-    lap("path")
     tick("grid")
     grid = _bounded_grid(path, corners, grid_spacing, finest_spacing,
                          MAX_GRID_POINTS if max_grid_points is None else max_grid_points)
+    if extra_grid_points is not None and len(extra_grid_points):
+        grid = insert_points(grid, np.asarray(extra_grid_points, dtype=float))
     lap("grid")
     tick("dynamics")
     preparer = _ChunkPreparer(machine, path, grid, corners, program.source, jacobian_condition_limit,

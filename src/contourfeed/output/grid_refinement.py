@@ -1,0 +1,65 @@
+"""Where the optimum breaks a limit between its grid points, and the points that refine it there.
+
+The solver keeps every limit at the grid points. Inside an interval the squared feed is linear
+and the path acceleration constant, but the path dynamics are not: where they change fast
+(tight smoothing blocks, near singular poses) the optimum can exceed a limit between two
+points, and the fit, which never runs faster than the optimum, then fails verification there.
+:func:`between_grid_excess` evaluates the optimum with the exact model at a few samples inside
+every interval (:class:`~contourfeed.output.limits_check.LimitChecker`) and returns the
+midpoints of the intervals above the threshold: adding them to the grid
+(:func:`contourfeed.planning.optimize.optimize_prepared`, ``extra_grid_points``) refines only
+there, instead of halving the spacing of the whole grid.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from contourfeed.output.limits_check import LimitChecker
+from contourfeed.planning.optimize import OptimizationResult
+
+FloatArray = NDArray[np.float64]
+
+#: Samples per interval of the check (at the fractions (i + 1/2) / SAMPLES of its width).
+SAMPLES = 3
+
+#: Largest between-grid utilisation the optimum keeps without refinement: half of the
+#: verification's margin of 1e-3, the other half left to the fit.
+THRESHOLD = 1.0005
+
+
+def between_grid_excess(result: OptimizationResult, *, threshold: float = THRESHOLD,
+                        samples: int = SAMPLES) -> FloatArray:
+    """Midpoints (global s, m) of the grid intervals where the optimum exceeds ``threshold``.
+
+    Parameters
+    ----------
+    result : OptimizationResult
+        A successful optimisation.
+    threshold : float
+        Largest allowed utilisation inside an interval.
+    samples : int
+        Samples per interval.
+
+    Returns
+    -------
+    ndarray (P,)
+        Sorted; empty when the optimum keeps every limit between its points.
+    """
+    grid = result.grid
+    checker = LimitChecker(result.machine, result.path, grid, samples_per_interval=samples,
+                           source=result.program.source)
+    s = grid.s
+    v = np.asarray(result.profile.sd, dtype=float) ** 2
+    h = np.diff(s)
+    u = np.diff(v) / (2.0 * h)
+    n = grid.n_intervals
+    frac = (np.arange(samples) + 0.5) / samples
+    interval = np.repeat(np.arange(n), samples)
+    at = np.tile(frac, n)
+    # the same positions as the checker's precomputed samples, so no dynamics are evaluated again
+    utilisation = checker(s[interval] + h[interval] * at, v[interval] + np.diff(v)[interval] * at, u[interval])
+    worst = utilisation.reshape(n, samples).max(axis=1)
+    bad = np.flatnonzero(worst > threshold)
+    return s[bad] + 0.5 * h[bad]

@@ -1,0 +1,74 @@
+"""Local grid refinement: points added where the optimum breaks a limit between its grid points.
+
+The reference is an independent dense check of the optimum (40 samples per interval of the
+exact model) against the verification's tolerance; the grid insertion is checked exactly.
+"""
+
+from __future__ import annotations
+
+from importlib import resources
+
+import numpy as np
+import pytest
+
+from contourfeed.execution.verify import TOLERANCE
+from contourfeed.output.emit import MAX_LOCAL_REFINEMENTS, optimize_and_emit
+from contourfeed.output.grid_refinement import THRESHOLD, between_grid_excess
+from contourfeed.output.limits_check import LimitChecker
+from contourfeed.path.grid import Grid, insert_points
+from contourfeed.planning.optimize import optimize_prepared, prepare_path
+
+PAPER = str(resources.files("contourfeed") / "data" / "paper_path.ngc")
+
+#: A coarse grid on which the paper example's optimum exceeds a force limit between points.
+COARSE = 0.01
+
+
+def dense_utilisation(result, samples: int = 40) -> float:  # noqa: ANN001
+    """Largest utilisation of the optimum at ``samples`` points inside every interval."""
+    checker = LimitChecker(result.machine, result.path, result.grid, samples_per_interval=samples)
+    s, v = result.grid.s, result.profile.sd ** 2
+    h, dv = np.diff(s), np.diff(v)
+    n = h.size
+    k, f = np.repeat(np.arange(n), samples), np.tile((np.arange(samples) + 0.5) / samples, n)
+    return float(checker(s[k] + h[k] * f, v[k] + dv[k] * f, (dv / (2 * h))[k]).max())
+
+
+def test_insert_points() -> None:
+    grid = Grid(s=np.array([0.0, 1.0, 2.0, 3.0]), segment=np.array([0, 0, 1]), segment_start=np.array([0, 2, 3]))
+    refined = insert_points(grid, np.array([2.5, 0.5, 1.0, 5.0, 0.25, -1.0, 0.5]))
+    np.testing.assert_array_equal(refined.s, [0.0, 0.25, 0.5, 1.0, 2.0, 2.5, 3.0])
+    np.testing.assert_array_equal(refined.segment, [0, 0, 0, 0, 1, 1])
+    np.testing.assert_array_equal(refined.segment_start, [0, 4, 6])
+    assert insert_points(grid, np.array([1.0, 7.0])) is grid
+
+
+@pytest.fixture(scope="module")
+def paper_path():  # noqa: ANN201
+    return prepare_path(PAPER, "hexaglide")
+
+
+def test_refinement_removes_the_excess_between_points(paper_path) -> None:  # noqa: ANN001
+    coarse = optimize_prepared(paper_path, grid_spacing=COARSE)
+    assert dense_utilisation(coarse) > TOLERANCE  # the case this is about
+    extra = np.zeros(0)
+    for _ in range(MAX_LOCAL_REFINEMENTS):
+        result = optimize_prepared(paper_path, grid_spacing=COARSE, extra_grid_points=extra)
+        more = between_grid_excess(result)
+        if more.size == 0:
+            break
+        extra = np.concatenate([extra, more])
+    assert more.size == 0
+    assert 0 < extra.size < 20  # a handful of points, not a finer grid
+    assert result.grid.s.size == coarse.grid.s.size + extra.size
+    assert dense_utilisation(result) <= 0.5 * (THRESHOLD + TOLERANCE)
+    # the points change the optimum only next to them
+    assert abs(result.duration - coarse.duration) <= 1e-4 * coarse.duration
+
+
+def test_emit_on_a_coarse_grid_needs_no_halving(tmp_path) -> None:  # noqa: ANN001
+    emitted = optimize_and_emit(PAPER, tmp_path / "out.ngc", "hexaglide", grid_spacing=COARSE)
+    assert emitted.verification.ok
+    assert emitted.refinements == 0
+    assert emitted.result.grid.s.size > optimize_prepared(prepare_path(PAPER, "hexaglide"),
+                                                          grid_spacing=COARSE).grid.s.size
