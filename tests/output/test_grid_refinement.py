@@ -70,5 +70,6 @@ def test_emit_on_a_coarse_grid_needs_no_halving(tmp_path) -> None:  # noqa: ANN0
     emitted = optimize_and_emit(PAPER, tmp_path / "out.ngc", "hexaglide", grid_spacing=COARSE)
     assert emitted.verification.ok
     assert emitted.refinements == 0
+    assert emitted.report()["grid_points_added_between"] == emitted.local_points > 0
     assert emitted.result.grid.s.size > optimize_prepared(prepare_path(PAPER, "hexaglide"),
                                                           grid_spacing=COARSE).grid.s.size

@@ -76,6 +76,9 @@ class EmittedProgram:
     timing : dict
         Wall time (s) of the fit (``fit_s``), the writer (``write_s``) and the verification
         (``verify_s``) of the output written.
+    local_points : int
+        Grid points :func:`optimize_and_emit` added where the optimum broke a limit between
+        grid points (:mod:`contourfeed.output.grid_refinement`).
     """
 
     feed: ProgramFeed
@@ -85,6 +88,7 @@ class EmittedProgram:
     result: OptimizationResult | None = None
     refinements: int = 0
     timing: dict[str, float] = field(default_factory=dict)
+    local_points: int = 0
 
     def report(self) -> dict[str, object]:
         """Entries for the report JSON: ``verification``, ``fit``, ``output`` and ``timing``
@@ -98,6 +102,7 @@ class EmittedProgram:
                     "time_loss": fit.time_loss, "max_utilization": fit.max_utilization},
             "output": [str(f) for f in self.files],
             "grid_refinements": self.refinements,
+            "grid_points_added_between": self.local_points,
         }
 
 
@@ -304,4 +309,4 @@ def optimize_and_emit(
         started = time.perf_counter()
     emitted = emit_program(result, out, fmt=fmt, force=force, period=period, _prepared=prepared)
     return EmittedProgram(emitted.feed, emitted.annotated, emitted.verification, emitted.files, result, attempt,
-                          emitted.timing)
+                          emitted.timing, int(extra.size))
