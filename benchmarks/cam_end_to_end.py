@@ -224,7 +224,8 @@ for _m in ("contourfeed.cli", "contourfeed.cli.optimize_cmd", "contourfeed.outpu
         importlib.import_module(_m)
     except Exception:
         pass
-_HOOKS = [("contourfeed.planning.optimize", "optimize_program", None, "ticks"),
+_HOOKS = [("contourfeed.planning.optimize", "prepare_path", None, "ticks"),
+          ("contourfeed.planning.optimize", "optimize_prepared", None, "ticks"),
           ("contourfeed.topp.solver", "_certify_viscous", None, "certificate"),
           ("contourfeed.output.program_fit", "fit_program_feed", None, "fit"),
           ("contourfeed.output.limits_check", "LimitChecker", "__call__", "fit_check"),

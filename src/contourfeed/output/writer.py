@@ -47,6 +47,7 @@ from contourfeed.path.blend import Blend
 from contourfeed.path.build import unit_scale
 from contourfeed.path.corners import DEFAULT_BLEND_TOLERANCE
 from contourfeed.path.segments import HelicalArc, Line, Segment
+from contourfeed.output.chords import blend_chords
 from contourfeed.output.program_fit import ProgramFeed
 
 FloatArray = NDArray[np.float64]
@@ -195,6 +196,8 @@ class _Writer:
         self.plane = "G17"
         self.programmed: float | None = None
         self.rotary = any(np.any(np.abs(np.asarray(m.start[3:] + m.end[3:])) > 0) for m in self.motions)
+        self._blend_pieces: dict[int, list] = {}  # type: ignore[type-arg]
+        self._blend_chords: dict[int, list[tuple[FloatArray, FloatArray]]] = {}
         for text in header:
             self.lines.append(f"({text})")
 
@@ -268,10 +271,10 @@ class _Writer:
         self._set_units(units)
         if self.mode == "annotated":
             self._feed_comment(seg, units)
-        pieces = self.pieces(j)
         if isinstance(seg, Blend):
-            self._blend(j, seg, offset, units, pieces)
+            self._blend(j, seg, offset, units, self._blend_pieces[j])
             return
+        pieces = self.pieces(j)
         for s_start, s_end, coefficients, bound in pieces:
             a, b = _local(s_start, s_end, offset, seg.length)
             end = seg.evaluate(np.array([b]))[0][0]
@@ -306,12 +309,33 @@ class _Writer:
         return (f"{'G3' if ccw else 'G2'} {self._coordinates(end, units)} "
                 f"{letters[i]}{_number(offset[i])} {letters[k]}{_number(offset[k])}{pword}")
 
-    def _blend(self, j: int, seg: Blend, offset: float, units: str, pieces) -> None:  # noqa: ANN001
+    def _chord_limit(self, seg: Blend) -> float:
         tolerance = seg.info.control.tolerance or self.result.policy.blend_tolerance or DEFAULT_BLEND_TOLERANCE
-        limit = CHORD_SHARE * tolerance
-        for s_start, s_end, part_c, bound in pieces:
+        return CHORD_SHARE * tolerance
+
+    def _prepare_blends(self) -> None:
+        """The pieces of every smoothing block and their chords, all blocks in one search
+        (:func:`contourfeed.output.chords.blend_chords`)."""
+        segments, a, b, limit = [], [], [], []
+        for j, seg in enumerate(self.path.segments):
+            if not isinstance(seg, Blend):
+                continue
+            offset = float(self.path.offsets[j])
+            pieces = self.pieces(j)
+            self._blend_pieces[j] = pieces
+            for s_start, s_end, _, _ in pieces:
+                lo, hi = _local(s_start, s_end, offset, seg.length)
+                segments.append(j)
+                a.append(lo)
+                b.append(hi)
+                limit.append(self._chord_limit(seg))
+        chords = blend_chords(self.path, np.array(segments, dtype=np.int64), np.array(a), np.array(b), np.array(limit))
+        for j, chord in zip(segments, chords):
+            self._blend_chords.setdefault(j, []).append(chord)
+
+    def _blend(self, j: int, seg: Blend, offset: float, units: str, pieces) -> None:  # noqa: ANN001
+        for (s_start, s_end, part_c, bound), (cuts, ends) in zip(pieces, self._blend_chords.get(j, [])):
             a, b = _local(s_start, s_end, offset, seg.length)
-            cuts, ends = self._chord_points(seg, a, b, limit)
             for i, (s0, s1) in enumerate(zip(cuts[:-1].tolist(), cuts[1:].tolist())):
                 end = ends[i + 1]
                 coefficients = None
@@ -328,28 +352,6 @@ class _Writer:
                 line = self._emit(f"G1 {self._coordinates(end, units)}{tail}")
                 self.blocks.append(WrittenBlock(line, "chord", j, offset + s0, offset + s1, seg.line))
 
-    @staticmethod
-    def _chord_points(seg: Blend, a: float, b: float, limit: float) -> tuple[FloatArray, FloatArray]:
-        """Local s (n+1,) of chord ends on [a, b] so that every chord stays within ``limit`` (m),
-        and the poses (n+1, 6) there (the chord ends and the probes of each try in one call)."""
-        n = 1
-        while True:
-            cuts = np.linspace(a, b, n + 1)
-            cuts[0], cuts[-1] = a, b
-            probe = (cuts[:-1, None] + np.diff(cuts)[:, None] * np.linspace(0.0, 1.0, 9)[None, 1:-1]).ravel()
-            pose = seg.evaluate(np.concatenate([cuts, probe]))[0]
-            x = pose[n + 1:, :3].reshape(n, 7, 3)
-            p0 = pose[:n, :3]
-            p1 = pose[1:n + 1, :3]
-            d = p1 - p0
-            length = np.maximum(np.linalg.norm(d, axis=1), 1e-300)
-            rel = x - p0[:, None, :]
-            along = np.einsum("nkj,nj->nk", rel, d) / length[:, None]
-            dist = np.linalg.norm(rel - along[:, :, None] * (d / length[:, None])[:, None, :], axis=2)
-            if dist.max() <= 0.5 * limit or n >= 4096:
-                return cuts, pose[: n + 1]
-            n *= 2
-
     def event(self, item: Event) -> None:
         if item.kind == "dwell":
             self._emit(f"G4 P{_number(item.seconds, 6)}")
@@ -359,6 +361,7 @@ class _Writer:
 
     def run(self) -> AnnotatedProgram:
         units0 = self.motions[0].units if self.motions else "mm"
+        self._prepare_blends()
         self._emit("G90 G91.1 G94 G40 G49 G17 G61")
         self._set_units(units0)
         items = self.result.program.items

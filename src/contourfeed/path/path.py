@@ -185,10 +185,16 @@ class Path:
             raise ValueError("s and segment must have the same shape")
         if index.size and (index.min() < 0 or index.max() >= len(self.segments)):
             raise IndexError("segment index out of range")
-        x = np.empty((len(s), 6))
-        dx = np.empty((len(s), 6))
-        ddx = np.empty((len(s), 6))
-        local = s - self.offsets[index]
+        return self.evaluate_local(s - self.offsets[index], index)
+
+    def evaluate_local(self, local: FloatArray, segment: np.ndarray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """:meth:`evaluate` at local s (N,) of ``segment`` (N,) (0..length of each segment, m):
+        the samples of many segments in one vectorised call."""
+        local = np.asarray(local, dtype=float).reshape(-1)
+        index = np.asarray(segment, dtype=np.int64).reshape(-1)
+        x = np.empty((len(local), 6))
+        dx = np.empty((len(local), 6))
+        ddx = np.empty((len(local), 6))
         kinds = self._batch_kind[index]
         for kind, batch in self._batches.items():
             chosen = np.flatnonzero(kinds == kind)

@@ -1,0 +1,87 @@
+"""Chords of smoothing blocks: as few G1 chords as keep the tolerance, for all blocks at once.
+
+A controller follows a smoothing block (a quintic blend) as the written G1 chords. Each piece
+[a, b] of a blend (local s, m) gets n chords of equal length, n the smallest power of two for
+which every chord stays within ``limit`` of the curve: the distance of the curve from its chord,
+probed at 7 interior points per chord, at most ``limit / 2`` (n at most 4096). The search
+doubles n from 1 for every piece together, one vectorised evaluation of all pending pieces'
+chord ends and probes per round (:meth:`contourfeed.path.Path.evaluate_local`), instead of a
+Python call per piece and try: the writer's cost on CAM programs with thousands of blends.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from contourfeed.path import Path
+
+FloatArray = NDArray[np.float64]
+
+#: Probes per chord (interior points at 1/8 .. 7/8 of its length).
+_PROBES = np.linspace(0.0, 1.0, 9)[1:-1]
+
+#: Most chords per piece.
+MAX_CHORDS = 4096
+
+
+def _cuts(a: float, b: float, n: int) -> FloatArray:
+    cuts = np.linspace(a, b, n + 1)
+    cuts[0], cuts[-1] = a, b
+    return cuts
+
+
+def blend_chords(path: Path, segment: NDArray[np.int64], a: FloatArray, b: FloatArray,
+                 limit: FloatArray) -> list[tuple[FloatArray, FloatArray]]:
+    """Chord ends of every piece.
+
+    Parameters
+    ----------
+    path : Path
+    segment : ndarray of int (P,)
+        The blend segment of each piece.
+    a, b : ndarray (P,)
+        Local s (m) of the piece's ends on its segment.
+    limit : ndarray (P,)
+        Largest distance (m) of the curve from a chord, times 2 (see the module notes).
+
+    Returns
+    -------
+    list of (cuts, poses)
+        Per piece: local s of the chord ends (n+1,) and the poses there (n+1, 6).
+    """
+    count = len(segment)
+    n = np.ones(count, dtype=np.int64)
+    out: list[tuple[FloatArray, FloatArray] | None] = [None] * count
+    pending = np.arange(count)
+    while pending.size:
+        cuts = [_cuts(float(a[i]), float(b[i]), int(n[i])) for i in pending]
+        chords = n[pending]
+        total = int(chords.sum())
+        starts = np.concatenate([c[:-1] for c in cuts])
+        widths = np.concatenate([np.diff(c) for c in cuts])
+        probe = (starts[:, None] + widths[:, None] * _PROBES[None, :]).ravel()
+        ends = np.concatenate(cuts)
+        owner = np.concatenate([np.repeat(segment[pending], chords + 1),
+                                np.repeat(segment[pending], chords * _PROBES.size)])
+        pose = path.evaluate_local(np.concatenate([ends, probe]), owner)[0]
+        at_ends = pose[: ends.size, :3]
+        x = pose[ends.size:, :3].reshape(total, _PROBES.size, 3)
+        # chord c of piece i runs from end (first_i + k) to (first_i + k + 1)
+        first = np.concatenate(([0], np.cumsum(chords + 1)[:-1]))
+        chord_start = np.repeat(first, chords) + (np.arange(total) - np.repeat(np.cumsum(chords) - chords, chords))
+        p0, p1 = at_ends[chord_start], at_ends[chord_start + 1]
+        d = p1 - p0
+        length = np.maximum(np.linalg.norm(d, axis=1), 1e-300)
+        rel = x - p0[:, None, :]
+        along = np.einsum("nkj,nj->nk", rel, d) / length[:, None]
+        dist = np.linalg.norm(rel - along[:, :, None] * (d / length[:, None])[:, None, :], axis=2).max(axis=1)
+        worst = np.maximum.reduceat(dist, np.cumsum(chords) - chords)
+        done = (worst <= 0.5 * limit[pending]) | (chords >= MAX_CHORDS)
+        for local, i in enumerate(pending):
+            if done[local]:
+                lo = int(first[local])
+                out[i] = (cuts[local], pose[lo: lo + int(chords[local]) + 1])
+        pending = pending[~done]
+        n[pending] *= 2
+    return out  # type: ignore[return-value]
