@@ -59,7 +59,7 @@ def test_refinement_removes_the_excess_between_points(paper_path) -> None:  # no
             break
         extra = np.concatenate([extra, more])
     assert more.size == 0
-    assert 0 < extra.size < 20  # a handful of points, not a finer grid
+    assert 0 < extra.size < 30  # a handful of points, not a finer grid
     assert result.grid.s.size == coarse.grid.s.size + extra.size
     assert dense_utilisation(result) <= 0.5 * (THRESHOLD + TOLERANCE)
     # the points change the optimum only next to them

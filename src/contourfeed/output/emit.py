@@ -48,7 +48,7 @@ _PENDING = "(verification: pending)"
 #: Grid halvings :func:`optimize_and_emit` tries when an output fails verification.
 MAX_REFINEMENTS = 2
 
-#: Rounds of local refinement (midpoints added where the optimum exceeds a limit between its
+#: Rounds of local refinement (points added where the optimum exceeds a limit between its
 #: grid points, :mod:`contourfeed.output.grid_refinement`) before the output is fitted.
 MAX_LOCAL_REFINEMENTS = 8
 

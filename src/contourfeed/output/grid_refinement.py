@@ -6,7 +6,8 @@ and the path acceleration constant, but the path dynamics are not: where they ch
 points, and the fit, which never runs faster than the optimum, then fails verification there.
 :func:`between_grid_excess` evaluates the optimum with the exact model at a few samples inside
 every interval (:class:`~contourfeed.output.limits_check.LimitChecker`) and returns the
-midpoints of the intervals above the threshold: adding them to the grid
+points that split each interval above the threshold into four equal ones (so that a deep
+refinement needs half the rounds of halving): adding them to the grid
 (:func:`contourfeed.planning.optimize.optimize_prepared`, ``extra_grid_points``) refines only
 there, instead of halving the spacing of the whole grid.
 """
@@ -24,6 +25,9 @@ FloatArray = NDArray[np.float64]
 #: Samples per interval of the check (at the fractions (i + 1/2) / SAMPLES of its width).
 SAMPLES = 3
 
+#: Where an interval above the threshold is split (fractions of its width).
+_SPLIT = np.array([0.25, 0.5, 0.75])
+
 #: Largest between-grid utilisation the optimum keeps without refinement: half of the
 #: verification's margin of 1e-3, the other half left to the fit.
 THRESHOLD = 1.0005
@@ -31,7 +35,8 @@ THRESHOLD = 1.0005
 
 def between_grid_excess(result: OptimizationResult, *, threshold: float = THRESHOLD,
                         samples: int = SAMPLES) -> FloatArray:
-    """Midpoints (global s, m) of the grid intervals where the optimum exceeds ``threshold``.
+    """Points (global s, m) at 1/4, 1/2 and 3/4 of the grid intervals where the optimum exceeds
+    ``threshold``.
 
     Parameters
     ----------
@@ -62,4 +67,4 @@ def between_grid_excess(result: OptimizationResult, *, threshold: float = THRESH
     utilisation = checker(s[interval] + h[interval] * at, v[interval] + np.diff(v)[interval] * at, u[interval])
     worst = utilisation.reshape(n, samples).max(axis=1)
     bad = np.flatnonzero(worst > threshold)
-    return s[bad] + 0.5 * h[bad]
+    return np.sort((s[bad, None] + h[bad, None] * _SPLIT[None, :]).ravel())
