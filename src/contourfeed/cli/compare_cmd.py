@@ -9,6 +9,7 @@ import click
 
 from contourfeed.cli.options import (
     frontend_option,
+    nurbs_option,
     grid_spacing_option,
     ini_tool_limits,
     machine_option,
@@ -52,9 +53,10 @@ def parse_origin_mm(text: str | None) -> tuple[float, float, float] | None:
 @click.option("--force", is_flag=True, help="Replace an existing report file.")
 @click.option("-q", "--quiet", is_flag=True, help="No progress, no table.")
 @frontend_option
+@nurbs_option
 @nc_setup_options
 def command(program: str, machine_name: str, origin: str | None, grid_spacing: float | None, period: float,
-            report_path: str | None, force: bool, quiet: bool, frontend: str, tool_table: str | None,
+            report_path: str | None, force: bool, quiet: bool, frontend: str, nurbs: str, tool_table: str | None,
             parameter_file: str | None, ini_file: str | None) -> None:
     """Compare the model-based feed with the conventional methods on an RS274/NGC PROGRAM.
 
@@ -76,7 +78,7 @@ def command(program: str, machine_name: str, origin: str | None, grid_spacing: f
     from contourfeed.nc.setup import read_program
 
     program_file(program)
-    setup, ini = nc_setup(frontend, tool_table, parameter_file, ini_file, machine_nc_files(machine_name))
+    setup, ini = nc_setup(frontend, tool_table, parameter_file, ini_file, machine_nc_files(machine_name), nurbs=nurbs)
     if report_path is not None:
         check_writable(report_path, force=force, inputs=(program,))
     if not (0 < period < float("inf")):

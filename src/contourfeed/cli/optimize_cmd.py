@@ -10,6 +10,7 @@ import click
 
 from contourfeed.cli.options import (
     frontend_option,
+    nurbs_option,
     grid_spacing_option,
     machine_option,
     machine_nc_files,
@@ -107,6 +108,7 @@ class _OutputBar:
 @grid_spacing_option
 @click.option("--max-grid-points", type=int, default=None, metavar="N", help="Cap on the number of grid points.")
 @frontend_option
+@nurbs_option
 @nc_setup_options
 @click.option("--report", "report_path", type=click.Path(dir_okay=False), default=None,
               help="Write the report here (atomically): JSON, or a self-contained HTML page with the feed plot "
@@ -124,7 +126,7 @@ class _OutputBar:
 @click.option("-q", "--quiet", is_flag=True, help="No progress bar, no summary.")
 def command(program: str, machine_name: str, origin: str | None, corner_feed: float | None,
             blend_tolerance: float | None, exact_stop: bool, blend_rapids: bool, grid_spacing: float | None,
-            max_grid_points: int | None, frontend: str, tool_table: str | None, parameter_file: str | None,
+            max_grid_points: int | None, frontend: str, nurbs: str, tool_table: str | None, parameter_file: str | None,
             ini_file: str | None, output_path: str | None, output_format: str,
             period: float, report_path: str | None, force: bool, quiet: bool) -> None:
     """Compute the time-optimal feed along an RS274/NGC PROGRAM on a machine.
@@ -155,7 +157,7 @@ def command(program: str, machine_name: str, origin: str | None, corner_feed: fl
                         ("--grid-spacing", grid_spacing)):
         if value is not None and not (value >= 0 if name == "--corner-feed" else value > 0):
             raise ConfigurationError(f"{name} {value!r}: must be {'>= 0' if name == '--corner-feed' else 'positive'}")
-    setup, _ = nc_setup(frontend, tool_table, parameter_file, ini_file, machine_nc_files(machine_name))
+    setup, _ = nc_setup(frontend, tool_table, parameter_file, ini_file, machine_nc_files(machine_name), nurbs=nurbs)
     bar = _StageBar(enabled=not quiet and sys.stderr.isatty())
     output_bar = _OutputBar(enabled=not quiet and sys.stderr.isatty())
     options = dict(

@@ -45,6 +45,13 @@ frontend_option = click.option(
 )
 
 
+#: ``--nurbs``: G5.2/G5.3 as the exact curve or as LinuxCNC's biarcs (parse, optimize, compare).
+nurbs_option = click.option(
+    "--nurbs", type=click.Choice(["exact", "biarcs"]), default="exact", show_default=True,
+    help="G5.2/G5.3: the exact NURBS, or the biarcs LinuxCNC's task runs for it (4 steps per control point).",
+)
+
+
 def nc_setup_options(function):  # noqa: ANN001, ANN201 - a click decorator
     """``--tool-table``, ``--parameters``, ``--ini``: what the program is interpreted with."""
     function = click.option(
@@ -66,7 +73,8 @@ def nc_setup_options(function):  # noqa: ANN001, ANN201 - a click decorator
 
 
 def nc_setup(frontend: str = "builtin", tool_table: str | None = None, parameter_file: str | None = None,
-             ini_file: str | None = None, defaults: dict[str, str] | None = None):  # noqa: ANN201
+             ini_file: str | None = None, defaults: dict[str, str] | None = None,
+             nurbs: str = "exact"):  # noqa: ANN201
     """The :class:`~contourfeed.nc.setup.NCSetup` and the INI (or None) the options name.
 
     A file named on the command line wins over the INI's, the INI's over ``defaults`` (a
@@ -91,7 +99,7 @@ def nc_setup(frontend: str = "builtin", tool_table: str | None = None, parameter
             parameters = None  # LinuxCNC: a parameter file that does not exist yet is created later
         else:
             parameters = read_parameter_file(_existing(var_name, "--parameters"), units)
-    return NCSetup(frontend, tools, parameters), ini
+    return NCSetup(frontend, tools, parameters, nurbs), ini
 
 
 def machine_nc_files(machine_name: str) -> dict[str, str]:

@@ -6,7 +6,7 @@ import json
 
 import click
 
-from contourfeed.cli.options import frontend_option, nc_setup, nc_setup_options, program_file
+from contourfeed.cli.options import frontend_option, nc_setup, nurbs_option, nc_setup_options, program_file
 
 
 def _load(program: str, setup):  # noqa: ANN001, ANN202 - NCSetup -> Program
@@ -27,8 +27,9 @@ def _fmt(values: object) -> str:
 @click.argument("program", type=click.Path(dir_okay=False))
 @click.option("--json", "as_json", is_flag=True, help="One JSON object per motion per line (the stable contract).")
 @frontend_option
+@nurbs_option
 @nc_setup_options
-def command(program: str, as_json: bool, frontend: str, tool_table: str | None, parameter_file: str | None,
+def command(program: str, as_json: bool, frontend: str, nurbs: str, tool_table: str | None, parameter_file: str | None,
             ini_file: str | None) -> None:
     """Interpret an RS274/NGC PROGRAM as LinuxCNC 2.9 does and list its motions.
 
@@ -37,7 +38,7 @@ def command(program: str, as_json: bool, frontend: str, tool_table: str | None, 
     length offset (G43) lists it as tool_offset (the controlled point is end + tool_offset).
     """
     program_file(program)
-    setup, _ = nc_setup(frontend, tool_table, parameter_file, ini_file)
+    setup, _ = nc_setup(frontend, tool_table, parameter_file, ini_file, nurbs=nurbs)
     result = _load(program, setup)
     motions = result.motions
     if as_json:

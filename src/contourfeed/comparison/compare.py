@@ -247,7 +247,7 @@ def _evaluate(name: str, opt: OptimizationResult, feed: PiecewiseFeed, part_segm
     check = check_execution(opt.machine, opt.path, feed, part_segment, period=period)
     cumulative = np.concatenate([[0.0], np.cumsum(feed.part_durations())])
     per_block = feed_block_durations(opt, feed, cumulative)
-    kinds = np.array([m.kind in ("line", "arc") for m in opt.program.motions])
+    kinds = np.array([m.kind in ("line", "arc", "nurbs") for m in opt.program.motions])
     dwell = _dwell_time(opt.program)
     return MethodResult(name=name, label=LABELS[name], status="ok", feed=feed, part_segment=part_segment,
                         check=check, duration=float(cumulative[-1]) + dwell, executed_duration=check.duration + dwell,

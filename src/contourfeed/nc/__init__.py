@@ -51,6 +51,7 @@ def interpret(
     max_loop_iterations: int = DEFAULT_MAX_ITERATIONS,
     tools: ToolTable | Mapping[int, float] | None = None,
     parameters: ParameterFile | Mapping[int, float] | None = None,
+    nurbs: str = "exact",
 ) -> Program:
     """Interpret program text.
 
@@ -72,6 +73,8 @@ def interpret(
     parameters : ParameterFile or mapping of int to float, optional
         Numbered parameters at the start (:func:`contourfeed.nc.var_file.read_parameter_file`;
         a mapping holds lengths in mm). Default: all zero, G54.
+    nurbs : {"exact", "biarcs"}
+        G5.2/G5.3 as one exact NURBS motion (default) or as LinuxCNC's biarcs.
 
     Returns
     -------
@@ -90,9 +93,10 @@ def interpret(
 
     if isinstance(source, Path):
         return interpret_file(source, filename=filename, max_loop_iterations=max_loop_iterations, tools=tools,
-                              parameters=parameters)
+                              parameters=parameters, nurbs=nurbs)
     lines = LineSource.from_text(source, filename)
-    return Interpreter(lines, max_loop_iterations=max_loop_iterations, tools=tools, parameters=parameters).run()
+    return Interpreter(lines, max_loop_iterations=max_loop_iterations, tools=tools, parameters=parameters,
+                       nurbs=nurbs).run()
 
 
 def interpret_file(
@@ -102,6 +106,7 @@ def interpret_file(
     max_loop_iterations: int = DEFAULT_MAX_ITERATIONS,
     tools: ToolTable | Mapping[int, float] | None = None,
     parameters: ParameterFile | Mapping[int, float] | None = None,
+    nurbs: str = "exact",
 ) -> Program:
     """Interpret a program file, read line by line (see :func:`interpret`).
 
@@ -115,5 +120,5 @@ def interpret_file(
     with handle:
         return Interpreter(
             lines, max_loop_iterations=max_loop_iterations, tools=tools, search_dirs=[Path(path).resolve().parent],
-            parameters=parameters,
+            parameters=parameters, nurbs=nurbs,
         ).run()

@@ -43,7 +43,7 @@ _FAST_G = {"0": 0, "00": 0, "1": 10, "01": 10, "2": 20, "02": 20, "3": 30, "03":
 
 _MOTION_SLOTS = [getattr(Motion, name).__set__ for name in (
     "line", "kind", "start", "end", "feed", "units", "center", "normal", "turns", "path_control", "inverse_time",
-    "tool_offset")]
+    "tool_offset", "control_points", "order")]
 
 def new_motion(
     line: int, kind: str, start: tuple[float, ...], end: tuple[float, ...], feed: float | None, units: str,
@@ -71,6 +71,8 @@ def new_motion(
     s[9](motion, path_control)
     s[10](motion, inverse_time)
     s[11](motion, tool_offset)
+    s[12](motion, None)
+    s[13](motion, 0)
     return motion
 
 _EVENT_SLOTS = [getattr(Event, name).__set__ for name in ("line", "kind", "seconds", "text")]

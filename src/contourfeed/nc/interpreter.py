@@ -32,7 +32,7 @@ from collections.abc import Mapping, Sequence
 from itertools import chain
 from pathlib import Path
 
-from contourfeed.errors import NCError, ResourceLimitError, SourceLocation
+from contourfeed.errors import ConfigurationError, NCError, ResourceLimitError, SourceLocation
 from contourfeed.nc.blocks import Block, BlockError, read_block
 from contourfeed.nc.control_flow import DEFAULT_MAX_ITERATIONS, ControlFlowMixin, ControlState
 from contourfeed.nc.cutter_comp import CutterCompMixin
@@ -58,7 +58,7 @@ from contourfeed.nc.source import LineSource
 from contourfeed.nc.tool_length import ToolLengthMixin
 from contourfeed.nc.tool_table import ToolTable, as_tool_table
 from contourfeed.nc.var_file import ParameterFile
-from contourfeed.nc.splines import SplineMixin
+from contourfeed.nc.splines import NURBS_MODES, SplineMixin
 
 _AXIS_LETTERS_POLAR = frozenset("xyzabc@^")
 _CHECKED_WORDS = frozenset("dehijklpqr")
@@ -103,6 +103,9 @@ class Interpreter(ToolLengthMixin, ModalMixin, MotionMixin, ControlFlowMixin, Fa
         Where ``o<name> call`` of a subroutine not defined in the program looks for the file
         ``name.ngc`` (as LinuxCNC's subroutine path). Motions of such a subroutine carry the
         line of the call in the main program.
+    nurbs : {"exact", "biarcs"}
+        G5.2/G5.3 as one exact NURBS motion (default) or as the biarcs LinuxCNC's task runs
+        (:mod:`contourfeed.nc.splines`).
     """
 
     def __init__(
@@ -113,7 +116,11 @@ class Interpreter(ToolLengthMixin, ModalMixin, MotionMixin, ControlFlowMixin, Fa
         tools: ToolTable | Mapping[int, float] | None = None,
         search_dirs: Sequence[Path] | None = None,
         parameters: ParameterFile | Mapping[int, float] | None = None,
+        nurbs: str = "exact",
     ) -> None:
+        if nurbs not in NURBS_MODES:
+            raise ConfigurationError(f"nurbs {nurbs!r}: expected one of {', '.join(NURBS_MODES)}")
+        self.nurbs_mode = nurbs
         self.source = source
         self.main_source = source
         self.max_loop_iterations = max_loop_iterations

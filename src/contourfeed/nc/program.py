@@ -15,7 +15,7 @@ from typing import Literal, TypeAlias
 Pose6: TypeAlias = tuple[float, float, float, float, float, float]
 """(x, y, z, a, b, c): lengths in program units, angles in degrees."""
 
-MotionKind: TypeAlias = Literal["rapid", "line", "arc"]
+MotionKind: TypeAlias = Literal["rapid", "line", "arc", "nurbs"]
 Units: TypeAlias = Literal["mm", "inch"]
 
 
@@ -46,8 +46,9 @@ class Motion:
     ----------
     line : int
         1-based source line of the block.
-    kind : {"rapid", "line", "arc"}
-        STRAIGHT_TRAVERSE, STRAIGHT_FEED or ARC_FEED.
+    kind : {"rapid", "line", "arc", "nurbs"}
+        STRAIGHT_TRAVERSE, STRAIGHT_FEED, ARC_FEED or NURBS_FEED (G5.2 ... G5.3 as the exact
+        curve, see ``control_points``).
     start, end : Pose6
         Start and end pose (x, y, z in program units, a, b, c in degrees).
     feed : float or None
@@ -69,6 +70,13 @@ class Motion:
         Tool length offset in force (G43/G43.1/G43.2; program units, degrees). The canonical
         coordinates exclude it, as LinuxCNC's; the controlled point's path adds it (so that a
         change of the offset, which does not move the machine, leaves the path continuous).
+    control_points : tuple of (x, y, weight), optional
+        NURBS only: LinuxCNC's control points in the XY plane (program units, as ``start`` and
+        ``end``; the first is the start point, the last the end point) with their weights; the
+        curve keeps Z, A, B, C of ``start`` (``normal`` is (0, 0, 1), the XY plane). The knot
+        vector is LinuxCNC's clamped integer one (``nc.splines.knot_vector``).
+    order : int
+        NURBS only: LinuxCNC's order L (degree L - 1, at least 3); 0 for other kinds.
     """
 
     line: int
@@ -83,6 +91,8 @@ class Motion:
     path_control: PathControl = field(default_factory=PathControl)
     inverse_time: bool = False
     tool_offset: Pose6 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    control_points: tuple[tuple[float, float, float], ...] | None = None
+    order: int = 0
 
     def to_json_dict(self) -> dict[str, object]:
         """The stable ``contourfeed parse --json`` record of this motion."""
@@ -100,6 +110,9 @@ class Motion:
             record["center"] = list(self.center) if self.center is not None else None
             record["normal"] = list(self.normal) if self.normal is not None else None
             record["turns"] = self.turns
+        if self.kind == "nurbs":
+            record["control_points"] = [list(p) for p in self.control_points or ()]
+            record["order"] = self.order
         return record
 
 

@@ -24,15 +24,19 @@ FRONTENDS = ("builtin", "rs274")
 
 @dataclass(frozen=True)
 class NCSetup:
-    """Front end, tool table and starting parameters for interpreting a program."""
+    """Front end, tool table and starting parameters for interpreting a program; ``nurbs``:
+    G5.2/G5.3 as the exact curve (``"exact"``) or as LinuxCNC's biarcs (``"biarcs"``)."""
 
     frontend: str = "builtin"
     tools: ToolTable | None = None
     parameters: ParameterFile | None = None
+    nurbs: str = "exact"
 
     def __post_init__(self) -> None:
         if self.frontend not in FRONTENDS:
             raise ConfigurationError(f"frontend {self.frontend!r}: expected 'builtin' or 'rs274'")
+        if self.nurbs not in ("exact", "biarcs"):
+            raise ConfigurationError(f"nurbs {self.nurbs!r}: expected 'exact' or 'biarcs'")
 
 
 def read_program(path: str | os.PathLike[str], setup: NCSetup | None = None, *, filename: str | None = None) -> Program:
@@ -46,5 +50,6 @@ def read_program(path: str | os.PathLike[str], setup: NCSetup | None = None, *, 
         raise ConfigurationError(f"program {str(path)!r}: no such file")
     name = filename or str(path)
     if setup.frontend == "rs274":
-        return interpret_rs274(file, filename=name, tools=setup.tools, parameters=setup.parameters)
-    return interpret_file(file, filename=name, tools=setup.tools, parameters=setup.parameters)
+        return interpret_rs274(file, filename=name, tools=setup.tools, parameters=setup.parameters,
+                               nurbs=setup.nurbs)
+    return interpret_file(file, filename=name, tools=setup.tools, parameters=setup.parameters, nurbs=setup.nurbs)

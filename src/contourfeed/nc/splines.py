@@ -15,6 +15,11 @@ same formulas (basis functions of closed spans at order 1, tangents by central d
 1e-5 in the parameter, the biarc of equal ratio r = 1).
 
 The motions keep Z, A, B, C of the current point (splines move in XY only).
+
+G5.2/G5.3 is by default one exact ``Motion`` of kind ``"nurbs"`` (its control points, weights
+and order; the path is then :class:`contourfeed.path.nurbs.Nurbs`, the curve itself);
+``nurbs="biarcs"`` gives the biarcs of LinuxCNC's task instead (docs/nc_conformance.md says
+how far they are from the curve). G5 and G5.1 are always the biarcs, as LinuxCNC runs them.
 """
 
 from __future__ import annotations
@@ -25,6 +30,9 @@ from collections.abc import Sequence
 from contourfeed.nc.blocks import Block
 from contourfeed.nc.codes import NORMALS
 from contourfeed.nc.program import Motion
+
+#: How G5.2/G5.3 becomes motions: the exact curve, or the biarcs of LinuxCNC's task.
+NURBS_MODES = ("exact", "biarcs")
 
 #: LinuxCNC's NURBS tangent step in the parameter (``DU``) and its arc/line threshold.
 TANGENT_STEP = 1e-5
@@ -153,6 +161,7 @@ class SplineMixin:
     _spline_ij = (0.0, 0.0)  # LinuxCNC's cycle_i, cycle_j: G5 without I J continues smoothly
     _nurbs_points: list[ControlPoint] | None = None
     _nurbs_order = 3
+    nurbs_mode = "exact"
 
     def _spline_checks(self, block: Block) -> None:
         if self.comp_side:
@@ -225,10 +234,28 @@ class SplineMixin:
         if points is None or len(points) < self._nurbs_order:
             raise self.error(
                 f"You must specify a number of control points at least equal to the order L = {self._nurbs_order}", 0)
-        self._nurbs_feed(points, self._nurbs_order)
+        if self.nurbs_mode == "exact":
+            self._nurbs_exact(points, self._nurbs_order)
+        else:
+            self._nurbs_feed(points, self._nurbs_order)
         self.pos[0], self.pos[1] = points[-1][0], points[-1][1]
         self._nurbs_points = None
         self.motion_mode = 800
+
+    def _nurbs_exact(self, points: Sequence[ControlPoint], order: int) -> None:
+        """Append NURBS_FEED(points, order) as one exact motion (LinuxCNC's line: the G5.3 block)."""
+        if self.inverse_time:
+            # LinuxCNC's task gives each of its biarcs the inverse time: no feed of the curve itself
+            raise self.error("G5.2/G5.3 in inverse time mode (G93) has no feed for the exact curve "
+                             "(LinuxCNC gives every biarc the inverse time): use --nurbs biarcs", 0)
+        start = self.comp_motion_start()
+        end = (points[-1][0], points[-1][1], *start[2:])
+        self.items.append(Motion(self._line(), "nurbs", start, end, self.feed,  # type: ignore[arg-type]
+                                 "inch" if self.inch else "mm", normal=(0.0, 0.0, 1.0),
+                                 path_control=self.path_control, inverse_time=self.inverse_time,
+                                 tool_offset=self.tool_offset_tuple,  # type: ignore[arg-type]
+                                 control_points=tuple((float(x), float(y), float(w)) for x, y, w in points),
+                                 order=int(order)))
 
     def _nurbs_feed(self, points: Sequence[ControlPoint], order: int) -> None:
         """Append the biarc motions of NURBS_FEED(points, order), as LinuxCNC's task makes them."""
@@ -241,9 +268,10 @@ class SplineMixin:
                 assert center is not None
                 motion = Motion(line, "arc", start, end, self.feed, units,  # type: ignore[arg-type]
                                 (center[0], center[1], start[2]), NORMALS[170, turn < 0], 0,
-                                self.path_control, self.inverse_time)
+                                self.path_control, self.inverse_time, self.tool_offset_tuple)  # type: ignore[arg-type]
             else:
                 motion = Motion(line, "line", start, end, self.feed, units,  # type: ignore[arg-type]
-                                path_control=self.path_control, inverse_time=self.inverse_time)
+                                path_control=self.path_control, inverse_time=self.inverse_time,
+                                tool_offset=self.tool_offset_tuple)  # type: ignore[arg-type]
             self.items.append(motion)
             start = end

@@ -153,7 +153,7 @@ class ToolLengthMixin:
         items = self.items
         for mark, undone in self._resync_marks:
             after = next((k for k in range(mark, len(items)) if items[k].__class__ is Motion), None)
-            if after is None or items[after].kind == "arc":
+            if after is None or items[after].kind in ("arc", "nurbs"):
                 continue
             motion = items[after]
             items[after] = replace(motion, start=tuple(a + b for a, b in zip(motion.start, undone, strict=True)))

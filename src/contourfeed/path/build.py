@@ -17,6 +17,7 @@ import numpy as np
 
 from contourfeed.errors import GeometryError, SourceLocation
 from contourfeed.nc.program import Motion, PathControl, Program
+from contourfeed.path.nurbs import Nurbs, linuxcnc_knots
 from contourfeed.path.path import Path, SkippedBlock
 from contourfeed.path.segments import ZERO_LENGTH, Control, FloatArray, HelicalArc, Line, Segment, SegmentInfo
 
@@ -98,6 +99,8 @@ def segment_from_motion(motion: Motion, block: int, origin: FloatArray, source: 
     info = SegmentInfo(
         block=block, line=motion.line, kind=kind, feed=feed, control=_control(motion.path_control, scale), source=source
     )
+    if motion.kind == "nurbs":
+        return _nurbs(motion, start, scale, origin, info, source)
     if motion.kind == "arc":
         if motion.center is None or motion.normal is None:
             raise GeometryError("arc without centre or axis", location=SourceLocation(source, motion.line))
@@ -113,6 +116,22 @@ def segment_from_motion(motion: Motion, block: int, origin: FloatArray, source: 
     if float(np.linalg.norm(delta[:3])) <= ZERO_LENGTH and float(np.linalg.norm(delta[3:])) <= ZERO_LENGTH:
         return None
     return Line(start, end, info)
+
+
+def _nurbs(motion: Motion, start: FloatArray, scale: float, origin: FloatArray, info: SegmentInfo,
+           source: str | None) -> Segment | None:
+    """The exact NURBS of a G5.2/G5.3 motion: control points in the XY plane at the start's
+    Z, A, B, C (the tool offset of ``start`` included), LinuxCNC's knots, degree = order - 1."""
+    points = np.asarray(motion.control_points or (), dtype=float).reshape(-1, 3)
+    if motion.order < 2 or len(points) < motion.order:
+        raise GeometryError(f"NURBS of order {motion.order} with {len(points)} control points",
+                            location=SourceLocation(source, motion.line))
+    control = np.repeat(start[None, :], len(points), axis=0)
+    offset = np.asarray(motion.tool_offset[:2], dtype=float)
+    control[:, :2] = (points[:, :2] + offset) * scale + origin[:2]
+    if float(np.max(np.linalg.norm(control[:, :2] - control[0, :2], axis=1))) <= ZERO_LENGTH:
+        return None
+    return Nurbs(control, points[:, 2], linuxcnc_knots(len(points), motion.order), motion.order - 1, info)
 
 
 def build_path(program: Program, origin: FloatArray | tuple[float, float, float] = (0.0, 0.0, 0.0)) -> Path:

@@ -65,7 +65,7 @@ class BlockDuration:
     line : int
         Source line.
     kind : str
-        ``"rapid"``, ``"line"``, ``"arc"`` or ``"dwell"``.
+        ``"rapid"``, ``"line"``, ``"arc"``, ``"nurbs"`` or ``"dwell"``.
     duration_s : float
         Time in s (a motion's share of the smoothing blocks at its ends included).
     """
@@ -133,8 +133,8 @@ class OptimizationResult:
 
     @property
     def feed_duration(self) -> float:
-        """Time in G1/G2/G3 blocks (s), with their shares of smoothing blocks."""
-        return float(sum(b.duration_s for b in self.block_durations if b.kind in ("line", "arc")))
+        """Time in G1/G2/G3 (and G5.2 NURBS) blocks (s), with their shares of smoothing blocks."""
+        return float(sum(b.duration_s for b in self.block_durations if b.kind in ("line", "arc", "nurbs")))
 
     def raise_for_status(self) -> OptimizationResult:
         """Return self if a feed was found (optimal or feasible), else raise

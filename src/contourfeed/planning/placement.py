@@ -36,6 +36,10 @@ def program_bounds(program: Program) -> tuple[FloatArray, FloatArray]:
             radius = float(np.linalg.norm(np.asarray(motion.start[:3], float) * scale - center))
             points.append(center - radius)
             points.append(center + radius)
+        if motion.kind == "nurbs" and motion.control_points:
+            # the curve lies in the convex hull of its control points (positive weights)
+            for x, y, _ in motion.control_points:
+                points.append(np.array([x, y, motion.start[2]], float) * scale + offset)
     if not points:
         zero = np.zeros(3)
         return zero, zero
@@ -48,8 +52,10 @@ def _scaled(motion: Motion, factor: float) -> Motion:
         return (values[0] * factor, values[1] * factor, values[2] * factor, *values[3:])
 
     center = None if motion.center is None else tuple(c * factor for c in motion.center)
+    control = None if motion.control_points is None else tuple(
+        (x * factor, y * factor, w) for x, y, w in motion.control_points)
     return replace(motion, start=pose(motion.start), end=pose(motion.end), center=center,  # type: ignore[arg-type]
-                   tool_offset=pose(motion.tool_offset))  # type: ignore[arg-type]
+                   tool_offset=pose(motion.tool_offset), control_points=control)  # type: ignore[arg-type]
 
 
 def fit_program(program: Program, box: Box, *, fill: float = 1.0) -> tuple[Program, FloatArray, float]:
