@@ -46,6 +46,7 @@ from contourfeed.nc.program import Event, Motion
 from contourfeed.path.blend import Blend
 from contourfeed.path.build import unit_scale
 from contourfeed.path.corners import DEFAULT_BLEND_TOLERANCE
+from contourfeed.path.nurbs import Nurbs, bezier_pieces
 from contourfeed.path.segments import HelicalArc, Line, Segment
 from contourfeed.output.program_fit import ProgramFeed
 
@@ -67,7 +68,8 @@ class WrittenBlock:
     line : int
         1-based line in the output.
     kind : str
-        ``"rapid"``, ``"line"``, ``"arc"`` or ``"chord"`` (of a smoothing block).
+        ``"rapid"``, ``"line"``, ``"arc"``, ``"nurbs"`` (a G5.2 ... G5.3, the G5.3 line) or
+        ``"chord"`` (of a smoothing block).
     segment : int
         Path segment it belongs to.
     s_start, s_end : float
@@ -272,6 +274,10 @@ class _Writer:
         if isinstance(seg, Blend):
             self._blend(j, seg, offset, units, pieces)
             return
+        if isinstance(seg, Nurbs):
+            for piece in pieces:
+                self._nurbs(j, seg, offset, units, piece)
+            return
         for s_start, s_end, coefficients, bound in pieces:
             a, b = _local(s_start, s_end, offset, seg.length)
             end = seg.evaluate(np.array([b]))[0][0]
@@ -305,6 +311,41 @@ class _Writer:
         pword = f" P{turns}" if turns > 1 else ""
         return (f"{'G3' if ccw else 'G2'} {self._coordinates(end, units)} "
                 f"{letters[i]}{_number(offset[i])} {letters[k]}{_number(offset[k])}{pword}")
+
+    def _nurbs(self, j: int, seg: Nurbs, offset: float, units: str,
+               piece: tuple[float, float, FloatArray | None, float | None]) -> None:
+        """One part of a NURBS as G5.2 ... G5.3: the program's own NURBS when the part is all of
+        it, else the rational Bezier curves of the part (exact, one per knot span, each with
+        its share of the part's polynomial)."""
+        s_start, s_end, part_c, bound = piece
+        a, b = _local(s_start, s_end, offset, seg.length)
+        if self.plane != "G17":
+            self._emit("G17")  # LinuxCNC's task runs a NURBS as arcs in the active plane
+            self.plane = "G17"
+        if a == 0.0 and b == seg.length and seg.whole:
+            curves = [(seg.control, seg.weights, seg.degree + 1)]
+            shares = np.array([0.0, 1.0])
+        else:
+            curves = [(c, w, len(w)) for c, w in bezier_pieces(seg, a, b)]
+            lengths = [Nurbs.bezier(c, w, seg.info).length for c, w, _ in curves]
+            shares = np.concatenate([[0.0], np.cumsum(lengths) / sum(lengths)])
+            shares[-1] = 1.0
+        scale = unit_scale(units)
+        origin = self.path.origin[:2]
+        for k, (control, weights, order) in enumerate(curves):
+            coefficients = part_c
+            if part_c is not None and len(curves) > 1:
+                coefficients = restrict(part_c, float(shares[k]), float(shares[k + 1]))
+            xy = (control[:, :2] - origin) / scale
+            w = weights / weights[0]  # the curve is the same for any common factor; P0 = 1
+            for i in range(1, len(w)):
+                head = f"G5.2 " if i == 1 else ""
+                tail = f" L{order}" + self._f_word(seg, bound, units) if i == 1 else ""
+                self._emit(f"{head}X{_number(xy[i, 0])} Y{_number(xy[i, 1])} P{float(w[i])!r}{tail}")
+            line = self._emit("G5.3" + self._cfpoly(coefficients, seg, units).rstrip())
+            s0 = s_start + float(shares[k]) * (s_end - s_start)
+            s1 = s_end if k == len(curves) - 1 else s_start + float(shares[k + 1]) * (s_end - s_start)
+            self.blocks.append(WrittenBlock(line, "nurbs", j, s0, s1, seg.line))
 
     def _blend(self, j: int, seg: Blend, offset: float, units: str, pieces) -> None:  # noqa: ANN001
         tolerance = seg.info.control.tolerance or self.result.policy.blend_tolerance or DEFAULT_BLEND_TOLERANCE

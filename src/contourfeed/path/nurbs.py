@@ -121,6 +121,18 @@ class Nurbs(Segment):
         along = np.einsum("ij,ij->i", dx[:, :3], ddx[:, :3])[:, None] / speed2
         return x, dx / np.sqrt(speed2), (ddx - dx * along) / speed2
 
+    @property
+    def whole(self) -> bool:
+        """Whether this is the whole curve of its control points (not a trimmed part)."""
+        return self._offset == 0.0 and self.length == self._table.length
+
+    @classmethod
+    def bezier(cls, control: FloatArray, weights: FloatArray, info: SegmentInfo) -> Nurbs:
+        """The rational Bezier curve of ``control`` (M, 6) and ``weights`` (M,): LinuxCNC's
+        NURBS of order M (knots 0 .. 0, 1 .. 1)."""
+        count = len(weights)
+        return cls(control, weights, linuxcnc_knots(count, count), count - 1, info)
+
     def trimmed(self, s0: float, s1: float) -> Nurbs:
         part = object.__new__(Nurbs)
         for name in Nurbs.__slots__:
@@ -128,6 +140,48 @@ class Nurbs(Segment):
         part._offset = self._offset + s0
         part.length = s1 - s0
         return part
+
+
+def insert_knot(knots: FloatArray, control: FloatArray, degree: int, u: float) -> tuple[FloatArray, FloatArray]:
+    """Boehm's knot insertion: the same B-spline with the knot ``u`` added once.
+
+    ``control`` (M, D) (homogeneous for a NURBS) on ``knots`` (M + degree + 1,); returns the
+    knots (M + degree + 2,) and control points (M + 1, D).
+    """
+    k = int(np.clip(np.searchsorted(knots, u, side="right") - 1, degree, len(control) - 1))
+    i = np.arange(k - degree + 1, k + 1)
+    width = knots[i + degree] - knots[i]
+    alpha = np.where(width > 0.0, (u - knots[i]) / np.where(width > 0.0, width, 1.0), 0.0)[:, None]
+    middle = (1.0 - alpha) * control[i - 1] + alpha * control[i]
+    new = np.concatenate([control[: k - degree + 1], middle, control[k:]])
+    return np.insert(knots, k + 1, u), new
+
+
+def bezier_pieces(nurbs: Nurbs, s0: float, s1: float) -> list[tuple[FloatArray, FloatArray]]:
+    """The part [s0, s1] (local arc length, m) of a NURBS as rational Bezier curves, exactly.
+
+    One piece per knot span the part covers: each is the same curve over its parameter range
+    (knots inserted to full multiplicity at the ends and at the inner knots), returned as
+    (control poses (degree + 1, 6), weights (degree + 1,)), so that it is a LinuxCNC G5.2
+    NURBS of order degree + 1 (whose knots 0 .. 0, 1 .. 1 make it a Bezier curve).
+    """
+    t0, t1 = (float(t) for t in nurbs.parameter(np.array([s0, s1])))
+    p = nurbs.degree
+    inner = [float(k) for k in np.unique(nurbs.knots) if t0 < k < t1]
+    cuts = [t0, *inner, t1]
+    knots = nurbs.knots
+    w = nurbs.weights[:, None]
+    control = np.concatenate([nurbs.control * w, w], axis=1)
+    for u in cuts:
+        for _ in range(p - int(np.count_nonzero(knots == u))):
+            knots, control = insert_knot(knots, control, p, u)
+    pieces = []
+    for a in cuts[:-1]:
+        first = int(np.searchsorted(knots, a, side="left"))  # the first of its p (or p + 1) copies
+        start = first - 1 if first > 0 and np.count_nonzero(knots == a) <= p else first
+        block = control[start : start + p + 1]
+        pieces.append((block[:, :6] / block[:, 6:], block[:, 6].copy()))
+    return pieces
 
 
 def linuxcnc_knots(count: int, order: int) -> FloatArray:
