@@ -61,7 +61,7 @@ def test_spline_probe_matches_rs274(name: str, tmp_path: Path, tool_table: Path,
     if status == 0:
         # rs274 prints the number of control points: we run 2 arcs per step, 4 steps per point
         counts = {int(line): int(n) for line, n in re.findall(r"N(\d+)\S*\s+NURBS_FEED\((\d+)", canon)}
-        ours = Counter(m.line for m in interpret_file(path, tools=tools).motions)
+        ours = Counter(m.line for m in interpret_file(path, tools=tools, nurbs="biarcs").motions)
         assert counts and all(ours[line] == 8 * n for line, n in counts.items()), (counts, ours)
 
 

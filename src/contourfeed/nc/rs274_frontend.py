@@ -21,10 +21,12 @@ import re
 import shutil
 import subprocess
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 
 from contourfeed.errors import ConfigurationError, NCError, SourceLocation
 from contourfeed.nc.program import Event, Motion, PathControl, Program
+from contourfeed.nc.rs274_nurbs import ControlPointSource, probe_copy, probe_points
 from contourfeed.nc.tool_table import ToolTable, as_tool_table
 from contourfeed.nc.var_file import ParameterFile
 
@@ -67,6 +69,7 @@ def numbered_copy(text: str) -> str:
 def run_rs274(
     path: str | Path, *, timeout: float = 120.0, tools: ToolTable | None = None,
     parameters: ParameterFile | None = None, tool_table: str | Path | None = None,
+    transform: Callable[[str], str] | None = None,
 ) -> tuple[int, str, str]:
     """Run ``rs274 -g`` on a line-numbered copy of ``path``.
 
@@ -79,7 +82,8 @@ def run_rs274(
 
     rs274 2.9 keeps its tool table in ``$HOME/.tool.mmap``, a file shared (``MAP_SHARED``) by
     every rs274 running as the same user: two concurrent runs would read each other's tools.
-    Each run therefore gets its own ``HOME`` (the temporary directory).
+    Each run therefore gets its own ``HOME`` (the temporary directory). ``transform``: applied
+    to the line-numbered copy before rs274 reads it (the G5.2 probe, :mod:`contourfeed.nc.rs274_nurbs`).
 
     Returns
     -------
@@ -95,7 +99,8 @@ def run_rs274(
     with tempfile.TemporaryDirectory(prefix="contourfeed-rs274-") as tmp:
         program = Path(tmp) / (Path(path).stem + ".ngc")
         output = Path(tmp) / "canon.txt"
-        program.write_text(numbered_copy(text), encoding="utf-8")
+        numbered = numbered_copy(text)
+        program.write_text(transform(numbered) if transform else numbered, encoding="utf-8")
         command = [rs274]
         if tools is not None and tool_table is not None:
             raise ValueError("run_rs274: give either tools or tool_table")
@@ -125,7 +130,8 @@ def _floats(args: str) -> list[float]:
     return [float(item) for item in args.replace(" ", "").split(",") if item]
 
 
-def parse_canon(canon: str, filename: str, *, skip_splines: bool = False) -> Program:
+def parse_canon(canon: str, filename: str, *, skip_splines: bool = False,
+                nurbs: ControlPointSource | None = None) -> Program:
     """Turn rs274's canonical output into a :class:`Program`.
 
     Parameters
@@ -138,6 +144,9 @@ def parse_canon(canon: str, filename: str, *, skip_splines: bool = False) -> Pro
         rs274 prints a spline (G5, G5.1, G5.2/G5.3) as ``NURBS_FEED(n, ...)`` without its control
         points, so its motion cannot be imported: an NCError at that line unless this is True
         (then the spline is left out; the conformance tests compare the rest).
+    nurbs : ControlPointSource, optional
+        The control points of every ``NURBS_FEED`` (from the probe run): each becomes one
+        exact motion of kind ``"nurbs"`` at the line of its G5.3 block.
     """
     items: list[Motion | Event] = []
     pos = [0.0] * 6  # program coordinates
@@ -239,6 +248,16 @@ def parse_canon(canon: str, filename: str, *, skip_splines: bool = False) -> Pro
             items.append(Event(line, "coolant", text=name))
         elif name == "COMMENT":
             items.append(Event(line, "comment", text=args.strip('"')))
+        elif name == "NURBS_FEED" and nurbs is not None:
+            count = int(args.split(",")[0])
+            points, order = nurbs.take(line, count, (pos[0], pos[1]))
+            start = tuple(p + a - b for p, a, b in zip(pos, last_tool, tool_tuple, strict=True))
+            end = (points[-1][0], points[-1][1], *pos[2:])
+            items.append(Motion(line, "nurbs", start, end, feed, "inch" if inch else "mm",  # type: ignore[arg-type]
+                                normal=(0.0, 0.0, 1.0), path_control=control, tool_offset=tool_tuple,  # type: ignore[arg-type]
+                                control_points=points, order=order))
+            pos = list(end)
+            last_tool = tool_tuple
         elif name == "NURBS_FEED" and not skip_splines:
             raise NCError("rs274 prints a spline (G5, G5.1, G5.2) as NURBS_FEED without its control points; "
                           "use the built-in interpreter (--frontend builtin)",
@@ -264,10 +283,13 @@ def rs274_error(messages: str, filename: str) -> NCError:
 
 def interpret_rs274(
     path: str | Path, *, filename: str | None = None, tools: ToolTable | None = None,
-    parameters: ParameterFile | None = None,
+    parameters: ParameterFile | None = None, nurbs: str = "exact",
 ) -> Program:
     """Interpret a program file with LinuxCNC's ``rs274`` (see module docstring), with a tool
-    table and a parameter file when given (see :func:`run_rs274`).
+    table and a parameter file when given (see :func:`run_rs274`). G5.2/G5.3: the control
+    points of a probe run (:mod:`contourfeed.nc.rs274_nurbs`), as the exact curve or, with
+    ``nurbs="biarcs"``, as the biarcs of LinuxCNC's task. G5 and G5.1 (also ``NURBS_FEED``)
+    are rejected: their control points come from I J P Q, which the probe cannot print.
 
     Raises
     ------
@@ -280,4 +302,24 @@ def interpret_rs274(
     status, canon, messages = run_rs274(path, tools=as_tool_table(tools), parameters=parameters)
     if status != 0:
         raise rs274_error(messages, name)
-    return parse_canon(canon, name)
+    source = None
+    if re.search(r"\sNURBS_FEED\(", canon):
+        # rs274 prints no control points: a probe run prints them (contourfeed.nc.rs274_nurbs)
+        runs: dict = {}
+
+        def probe(numbered: str) -> str:
+            text, found = probe_copy(numbered, name)
+            runs.update(found)
+            return text
+
+        status, probe_canon, messages = run_rs274(path, tools=as_tool_table(tools), parameters=parameters,
+                                                  transform=probe)
+        if status != 0:
+            raise rs274_error(messages, name)
+        source = ControlPointSource(runs, probe_points(probe_canon), name)
+    program = parse_canon(canon, name, nurbs=source)
+    if nurbs == "biarcs":
+        from contourfeed.nc.splines import as_biarcs
+
+        program = as_biarcs(program)
+    return program

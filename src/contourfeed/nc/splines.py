@@ -26,10 +26,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import replace
 
 from contourfeed.nc.blocks import Block
 from contourfeed.nc.codes import NORMALS
-from contourfeed.nc.program import Motion
+from contourfeed.nc.program import Event, Motion, Program
 
 #: How G5.2/G5.3 becomes motions: the exact curve, or the biarcs of LinuxCNC's task.
 NURBS_MODES = ("exact", "biarcs")
@@ -259,19 +260,37 @@ class SplineMixin:
 
     def _nurbs_feed(self, points: Sequence[ControlPoint], order: int) -> None:
         """Append the biarc motions of NURBS_FEED(points, order), as LinuxCNC's task makes them."""
-        line = self._line()
-        units = "inch" if self.inch else "mm"
-        start = self.comp_motion_start()
-        for kind, (x, y), center, turn in nurbs_pieces(points, order):
-            end = (x, y, *start[2:])
-            if kind == "arc":
-                assert center is not None
-                motion = Motion(line, "arc", start, end, self.feed, units,  # type: ignore[arg-type]
-                                (center[0], center[1], start[2]), NORMALS[170, turn < 0], 0,
-                                self.path_control, self.inverse_time, self.tool_offset_tuple)  # type: ignore[arg-type]
-            else:
-                motion = Motion(line, "line", start, end, self.feed, units,  # type: ignore[arg-type]
-                                path_control=self.path_control, inverse_time=self.inverse_time,
-                                tool_offset=self.tool_offset_tuple)  # type: ignore[arg-type]
-            self.items.append(motion)
-            start = end
+        template = Motion(self._line(), "nurbs", self.comp_motion_start(), tuple(self.pos), self.feed,  # type: ignore[arg-type]
+                          "inch" if self.inch else "mm", path_control=self.path_control,
+                          inverse_time=self.inverse_time, tool_offset=self.tool_offset_tuple,  # type: ignore[arg-type]
+                          control_points=tuple(points), order=order)
+        self.items.extend(biarc_motions(template))
+
+
+def biarc_motions(nurbs: Motion) -> list[Motion]:
+    """The arcs and lines LinuxCNC's task runs for a motion of kind ``"nurbs"`` (same line,
+    feed, units, path control, tool offset; Z, A, B, C of its start)."""
+    start = nurbs.start
+    out = []
+    for kind, (x, y), center, turn in nurbs_pieces(nurbs.control_points or (), nurbs.order):
+        end = (x, y, *start[2:])
+        if kind == "arc":
+            assert center is not None
+            motion = replace(nurbs, kind="arc", start=start, end=end, center=(center[0], center[1], start[2]),
+                             normal=NORMALS[170, turn < 0], control_points=None, order=0)
+        else:
+            motion = replace(nurbs, kind="line", start=start, end=end, normal=None, control_points=None, order=0)
+        out.append(motion)
+        start = end
+    return out
+
+
+def as_biarcs(program: Program) -> Program:
+    """The program with every exact NURBS motion replaced by LinuxCNC's biarcs."""
+    items: list[Motion | Event] = []
+    for item in program.items:
+        if isinstance(item, Motion) and item.kind == "nurbs":
+            items.extend(biarc_motions(item))
+        else:
+            items.append(item)
+    return Program(program.source, tuple(items))
