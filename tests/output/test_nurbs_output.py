@@ -1,0 +1,123 @@
+"""A program with a G5.2 NURBS through the whole pipeline: build_path, optimize, the written
+G5.2/G5.3 blocks (the same curve, exactly), verify, rs274 reading the output, and the CLI.
+
+References: the recorded optimum of examples/nurbs_path.ngc (0.75281 s on the Hexaglide with
+the default grid, relative tolerance 1e-3: grid and solver changes move it by less), the biarc
+version of the same program (LinuxCNC's task motions, within 0.5 %), the exact curve the
+written Bezier pieces must reproduce (1e-9 m), and LinuxCNC's rs274."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from contourfeed.nc import interpret, interpret_file
+from contourfeed.nc.rs274_frontend import run_rs274
+from contourfeed.path import build_path, classify_joins
+from tests.conftest import REPO
+
+PROGRAM = REPO / "examples" / "nurbs_path.ngc"
+RECORDED_DURATION = 0.75281  # s, optimum on the hexaglide, default options
+
+
+def _cli(*args: str) -> subprocess.CompletedProcess[str]:
+    env = dict(os.environ, PYTHONPATH=str(REPO / "src"))
+    return subprocess.run([sys.executable, "-m", "contourfeed", *args], capture_output=True, text=True, env=env,
+                          timeout=600)
+
+
+@pytest.fixture(scope="module")
+def emitted(tmp_path_factory: pytest.TempPathFactory):  # noqa: ANN201
+    from contourfeed.output.emit import emit_program
+    from contourfeed.planning.optimize import optimize_program
+
+    folder = tmp_path_factory.mktemp("nurbs")
+    result = optimize_program(PROGRAM).raise_for_status()
+    out = folder / "nurbs_cf.ngc"
+    return result, emit_program(result, out), out
+
+
+def test_path_has_one_exact_nurbs_with_smooth_joins() -> None:
+    path = build_path(interpret_file(PROGRAM))
+    assert [s.kind for s in path.segments] == ["rapid", "line", "nurbs", "line"]
+    joins = classify_joins(path)
+    # the curve leaves tangent to -X (first control leg) and ends along (-1, -2): a corner
+    # into the last line (-X), which the solver bounds
+    assert joins[1].kind in ("smooth", "c2") and joins[1].angle < 1e-9
+    assert joins[2].kind == "corner"
+    np.testing.assert_allclose(path.end_tangent[2, :2], np.array([-0.5, -1.0]) / np.sqrt(1.25), atol=1e-12)
+
+
+def test_optimum_is_the_recorded_one_and_close_to_the_biarcs(emitted) -> None:  # noqa: ANN001
+    from contourfeed.planning.optimize import optimize_program
+
+    result, _, _ = emitted
+    assert result.duration == pytest.approx(RECORDED_DURATION, rel=1e-3)
+    biarcs = optimize_program(interpret_file(PROGRAM, nurbs="biarcs")).raise_for_status()
+    # LinuxCNC's biarcs lie within a few micrometres of the curve: nearly the same optimum
+    assert abs(biarcs.duration / result.duration - 1.0) <= 5e-3
+    assert result.feed_duration > 0.5 * result.duration  # the NURBS counts as a feed block
+
+
+def test_output_is_verified_and_has_one_cfpoly_per_g5_3(emitted) -> None:  # noqa: ANN001
+    result, program, out = emitted
+    v = program.verification
+    assert v.ok and max(v.max_utilization.values()) >= 0.999
+    assert result.duration <= v.duration_s <= 1.01 * result.duration
+    lines = out.read_text().splitlines()
+    nurbs = [b for b in program.annotated.blocks if b.kind == "nurbs"]
+    assert len(nurbs) > 1  # the feed's parts split the curve
+    for block in nurbs:
+        assert lines[block.line - 1].startswith("G5.3") and lines[block.line - 1].count("(CFPOLY") == 1
+    assert sum(text.startswith("G5.2 ") for text in lines) == len(nurbs)
+
+
+def test_written_pieces_are_the_same_curve(emitted) -> None:  # noqa: ANN001
+    result, program, out = emitted
+    written = build_path(interpret(out.read_text()), result.path.origin)
+    blocks = program.annotated.blocks
+    assert len(written.segments) == len(blocks)
+    sigma = np.linspace(0.0, 1.0, 9)
+    for seg, block in zip(written.segments, blocks):
+        if block.kind != "nurbs":
+            continue
+        assert seg.length == pytest.approx(block.s_end - block.s_start, rel=1e-9, abs=1e-12)
+        mine = seg.evaluate(sigma * seg.length)
+        s = block.s_start + sigma * (block.s_end - block.s_start)
+        theirs = result.path.evaluate(s, np.full(s.size, block.segment))
+        np.testing.assert_allclose(mine[0], theirs[0], atol=1e-9)
+        np.testing.assert_allclose(mine[1], theirs[1], atol=1e-7)
+
+
+@pytest.mark.rs274
+@pytest.mark.parametrize("fmt", ["annotated", "segments"])
+def test_rs274_reads_the_output(emitted, fmt: str, tmp_path: Path, rs274: str) -> None:  # noqa: ANN001
+    from contourfeed.output.emit import emit_program
+
+    result, program, out = emitted
+    if fmt == "segments":
+        out = tmp_path / "segments.ngc"
+        emit_program(result, out, fmt="segments")
+    status, canon, messages = run_rs274(out)
+    assert status == 0, messages
+    counts = [int(n) for n in re.findall(r"NURBS_FEED\((\d+)", canon)]
+    written = [b for b in interpret_file(out).motions if b.kind == "nurbs"]
+    assert counts == [len(m.control_points) for m in written]
+
+
+def test_optimize_then_verify_through_the_cli(tmp_path: Path) -> None:
+    out, report = tmp_path / "out.ngc", tmp_path / "report.json"
+    run = _cli("optimize", str(PROGRAM), "-o", str(out), "--report", str(report), "-q")
+    assert run.returncode == 0, run.stderr
+    data = json.loads(report.read_text())
+    assert data["verification"]["ok"] is True
+    checked = _cli("verify", str(out), "--json")
+    assert checked.returncode == 0, checked.stderr + checked.stdout
+    assert json.loads(checked.stdout)["duration_s"] == pytest.approx(data["verification"]["duration_s"], rel=1e-12)
