@@ -203,6 +203,12 @@ def command(program: str, machine_name: str, origin: str | None, corner_feed: fl
         write_text(report_path, json.dumps(report, indent=1) + "\n", force=force)
     if not result.certified_optimal:  # a feed that meets every limit, optimality bounded
         click.echo(f"{program}: warning: {result.message}", err=True)
+    biarcs = None if emitted is None else emitted.biarc_verification
+    if biarcs is not None and not biarcs.ok:
+        worst = max(biarcs.peaks.items(), key=lambda item: item[1].value)
+        click.echo(f"{output_path}: warning: LinuxCNC 2.9 runs G5.2 as biarcs, along which this feed reaches "
+                   f"{worst[0]} {worst[1].value:.4f} (line {worst[1].line}); optimise with --nurbs biarcs "
+                   f"for LinuxCNC", err=True)
     if not quiet:
         click.echo(f"{program}: {result.duration:.4f} s on {result.machine.name} "
                    f"({len(result.program.motions)} blocks, {result.grid.s.size} grid points, "

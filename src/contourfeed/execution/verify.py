@@ -18,7 +18,9 @@ x'' = d2x/ds2 sd^2 + dx/ds sdd:
 - actuator acceleration: |q_ddot_j| / acceleration_j, where the machine has such limits,
 
 and reports the largest utilisation of each with its place (line, s, actuator) and the
-executed duration (motion plus dwells). A motion block without a CFPOLY comment is an
+executed duration (motion plus dwells). A block that becomes several motions (G5.2/G5.3 read as
+LinuxCNC's biarcs, ``nurbs="biarcs"``; G5, G5.1) spreads its polynomial over them by their
+share of its arc length. A motion block without a CFPOLY comment is an
 :class:`~contourfeed.errors.NCError` naming its line.
 """
 
@@ -35,7 +37,7 @@ from numpy.typing import NDArray
 
 from contourfeed.errors import ConfigurationError, NCError, SourceLocation
 from contourfeed.execution.interpolator import DEFAULT_PERIOD, Execution, execute
-from contourfeed.execution.feedpoly import PiecewiseFeed
+from contourfeed.execution.feedpoly import PiecewiseFeed, restrict
 from contourfeed.machines import load_machine
 from contourfeed.machines.base import Machine
 from contourfeed.execution.cfpoly import feed_scale, find_cfpoly, from_program_units
@@ -237,13 +239,25 @@ def build_verified_path(program: Program, text: str, origin: FloatArray) -> tupl
                 pieces.append(_Piece(index, chord.line, start + sig0 * blend.length, start + sig1 * blend.length, c))
             j = group[-1] + 1
             continue
-        start = total
+        # a block that is several motions (a G5.2 NURBS read as LinuxCNC's biarcs, G5, G5.1)
+        # spreads its polynomial over them by their share of its arc length
+        group = j + 1
+        while group < len(raw_segments) and raw_segments[group].line == line and line not in blend_lines:
+            group += 1
         c = from_program_units(polys[line], units)  # type: ignore[arg-type]
-        pieces.append(_Piece(len(segments), line, start, start + seg.length, c))
-        segments.append(seg)
-        total += seg.length
-        limits.append(limit)
-        j += 1
+        lengths = np.array([raw_segments[k].length for k in range(j, group)])
+        shares = np.concatenate([[0.0], np.cumsum(lengths) / lengths.sum()])
+        shares[-1] = 1.0
+        for k in range(j, group):
+            piece = raw_segments[k]
+            start = total
+            a, b = float(shares[k - j]), float(shares[k - j + 1])
+            pieces.append(_Piece(len(segments), line, start, start + piece.length,
+                                 c if group == j + 1 else restrict(c, a, b)))
+            segments.append(piece)
+            total += piece.length
+            limits.append(limit)
+        j = group
     path = Path(segments, origin, raw.skipped, source, join_tolerance=1e-7)
     # the pieces' ends on the path's own offsets (sums above are the same floats, but be exact)
     fixed = []
@@ -350,7 +364,9 @@ def verify_program(
         The program text (default: read from ``program``).
     nc_setup : NCSetup, optional
         Tool table and parameter file the program is interpreted with (the built-in
-        interpreter always: it reads the CFPOLY comments).
+        interpreter always: it reads the CFPOLY comments); its ``nurbs`` says whether G5.2/G5.3
+        runs along the exact curve (default) or along LinuxCNC's biarcs (each G5.3 block's
+        polynomial spread over its biarcs by arc-length share, as LinuxCNC's task runs it).
     progress : callable, optional
         ``progress(stage)`` as each stage starts: ``"read"``, ``"execute"``, ``"measure"``.
 
@@ -379,7 +395,8 @@ def verify_program(
     tick("read")
     tools = nc_setup.tools if nc_setup is not None else None
     parameters = nc_setup.parameters if nc_setup is not None else None
-    parsed = interpret(text, filename=source, tools=tools, parameters=parameters)
+    nurbs = nc_setup.nurbs if nc_setup is not None else "exact"
+    parsed = interpret(text, filename=source, tools=tools, parameters=parameters, nurbs=nurbs)
     path, pieces, limits = build_verified_path(parsed, text, origin)
     if not pieces:
         raise NCError("the program has no motion of non-zero length", location=SourceLocation(source, 1, 1))

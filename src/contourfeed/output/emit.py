@@ -43,6 +43,7 @@ from contourfeed.execution.verify import TOLERANCE, Verification, verify_program
 FORMATS = ("annotated", "segments", "setpoints")
 
 _PENDING = "(verification: pending)"
+_BIARCS_PENDING = "(verification on LinuxCNC's biarcs: pending)"
 
 #: Grid halvings :func:`optimize_and_emit` tries when an output fails verification.
 MAX_REFINEMENTS = 2
@@ -68,6 +69,10 @@ class EmittedProgram:
     timing : dict
         Wall time (s) of the fit (``fit_s``), the writer (``write_s``) and the verification
         (``verify_s``) of the output written.
+    biarc_verification : Verification or None
+        For a program with G5.2/G5.3 NURBS (written back as G5.2, optimised and verified on the
+        exact curve): the same output executed along the biarcs LinuxCNC 2.9's task runs for
+        them (``verify --nurbs biarcs``); information only, it does not stop the output.
     """
 
     feed: ProgramFeed
@@ -77,15 +82,19 @@ class EmittedProgram:
     result: OptimizationResult | None = None
     refinements: int = 0
     timing: dict[str, float] = field(default_factory=dict)
+    biarc_verification: Verification | None = None
 
     def report(self) -> dict[str, object]:
         """Entries for the report JSON: ``verification``, ``fit``, ``output`` and ``timing``
         (``fit_s``, ``write_s``, ``verify_s`` of the output written; the CLI merges them into the
         optimisation's ``timing``)."""
         fit = self.feed.fit
+        biarcs = {} if self.biarc_verification is None else {
+            "verification_on_linuxcnc_biarcs": self.biarc_verification.to_json_dict()}
         return {
             "timing": dict(self.timing),
             "verification": self.verification.to_json_dict(),
+            **biarcs,
             "fit": {"parts": len(fit.parts), "duration_s": fit.duration, "duration_optimal_s": fit.duration_optimal,
                     "time_loss": fit.time_loss, "max_utilization": fit.max_utilization},
             "output": [str(f) for f in self.files],
@@ -142,8 +151,9 @@ OutputProgress = Callable[[str, float], None]
 
 def _verified(result: OptimizationResult, name: str, period: float, fit_options: FitOptions | None,
               progress: OutputProgress | None = None
-              ) -> tuple[ProgramFeed, AnnotatedProgram, Verification, dict[str, float]]:
-    """Fit, write the annotated text (with its verdict line) and verify it; the wall times."""
+              ) -> tuple[ProgramFeed, AnnotatedProgram, Verification, dict[str, float], Verification | None]:
+    """Fit, write the annotated text (with its verdict line) and verify it; the wall times; for
+    a program with NURBS also the verification along LinuxCNC's biarcs (its own verdict line)."""
     tick = progress or (lambda stage, fraction: None)
     timing: dict[str, float] = {}
     clock = time.perf_counter()
@@ -158,19 +168,30 @@ def _verified(result: OptimizationResult, name: str, period: float, fit_options:
     header = _header(result)
     draft = write_annotated(feed, header=header)
     lines = draft.text.split("\n")
-    lines.insert(len(header), _PENDING)
+    nurbs = any(m.kind == "nurbs" for m in result.program.motions)
+    pending = (_PENDING, _BIARCS_PENDING) if nurbs else (_PENDING,)
+    lines[len(header):len(header)] = pending
     text = "\n".join(lines)
-    blocks = tuple(type(b)(b.line + 1, b.kind, b.segment, b.s_start, b.s_end, b.source_line) for b in draft.blocks)
+    blocks = tuple(type(b)(b.line + len(pending), b.kind, b.segment, b.s_start, b.s_end, b.source_line)
+                   for b in draft.blocks)
     now = time.perf_counter()
     timing["write_s"], clock = now - clock, now
     stages = ("read", "execute", "measure")
     tick("verify", 0.0)
     verification = verify_program(name, result.machine, origin=result.path.origin, period=period, text=text,
                                   progress=lambda stage: tick("verify", stages.index(stage) / len(stages)))
+    biarcs = None
+    if nurbs:
+        from contourfeed.nc.setup import NCSetup
+
+        biarcs = verify_program(name, result.machine, origin=result.path.origin, period=period, text=text,
+                                nc_setup=NCSetup(nurbs="biarcs"))
+        verdict = _verdict(biarcs)[len("(verification: "):]
+        text = text.replace(_BIARCS_PENDING, f"(on LinuxCNC 2.9, which runs G5.2 as biarcs: {verdict}", 1)
     timing["verify_s"] = time.perf_counter() - clock
     tick("verify", 1.0)
     text = text.replace(_PENDING, _verdict(verification), 1)
-    return feed, AnnotatedProgram(text, blocks), verification, timing
+    return feed, AnnotatedProgram(text, blocks), verification, timing, biarcs
 
 
 def emit_program(
@@ -182,7 +203,7 @@ def emit_program(
     period: float = DEFAULT_PERIOD,
     fit_options: FitOptions | None = None,
     progress: OutputProgress | None = None,
-    _prepared: tuple[ProgramFeed, AnnotatedProgram, Verification, dict[str, float]] | None = None,
+    _prepared: tuple[ProgramFeed, AnnotatedProgram, Verification, dict[str, float], Verification | None] | None = None,
 ) -> EmittedProgram:
     """Fit, write, verify and save the output of an optimisation.
 
@@ -214,7 +235,7 @@ def emit_program(
     """
     targets = _check_targets(result, out, fmt, force)
     name = str(targets[0]) if fmt == "annotated" else f"{targets[0]} (annotated)"
-    feed, annotated, verification, timing = _prepared or _verified(result, name, period, fit_options, progress)
+    feed, annotated, verification, timing, biarcs = _prepared or _verified(result, name, period, fit_options, progress)
     if not verification.ok and not force:
         worst = max(verification.peaks.values(), key=lambda p: p.value)
         raise OutputError(f"{targets[0]}: not written, the output fails verification: utilisation "
@@ -242,7 +263,7 @@ def emit_program(
                      actuators=np.array(names), ok=np.array(verification.ok))
         files = (csv_path, targets[1])
     return EmittedProgram(feed=feed, annotated=annotated, verification=verification, files=files, result=result,
-                          timing=timing)
+                          timing=timing, biarc_verification=biarcs)
 
 
 def optimize_and_emit(
@@ -280,4 +301,4 @@ def optimize_and_emit(
         spacing *= 0.5
     emitted = emit_program(result, out, fmt=fmt, force=force, period=period, _prepared=prepared)
     return EmittedProgram(emitted.feed, emitted.annotated, emitted.verification, emitted.files, result, attempt,
-                          emitted.timing)
+                          emitted.timing, emitted.biarc_verification)
