@@ -121,3 +121,32 @@ def test_optimize_then_verify_through_the_cli(tmp_path: Path) -> None:
     checked = _cli("verify", str(out), "--json")
     assert checked.returncode == 0, checked.stderr + checked.stdout
     assert json.loads(checked.stdout)["duration_s"] == pytest.approx(data["verification"]["duration_s"], rel=1e-12)
+
+
+def test_linuxcnc_biarcs_run_is_reported(emitted) -> None:  # noqa: ANN001
+    """The exact-curve feed along LinuxCNC's biarcs: reported (header, report), not hidden.
+    Recorded: the force limit is exceeded by 2.9 % (tolerance 0.5 %) where the biarcs'
+    curvature jumps; ``verify --nurbs biarcs`` is the same run."""
+    from contourfeed.execution.verify import verify_program
+    from contourfeed.nc.setup import NCSetup
+
+    result, program, out = emitted
+    biarcs = program.biarc_verification
+    assert biarcs is not None and not biarcs.ok
+    assert biarcs.max_utilization["actuator_force"] == pytest.approx(1.0288, abs=5e-3)
+    assert program.report()["verification_on_linuxcnc_biarcs"]["ok"] is False
+    lines = out.read_text().splitlines()
+    assert any(text.startswith("(on LinuxCNC's biarcs of G5.2: FAILED") for text in lines[:8])
+    assert all(len(text) <= 252 for text in lines)
+    again = verify_program(out, result.machine, nc_setup=NCSetup(nurbs="biarcs"))
+    assert again.max_utilization == pytest.approx(biarcs.max_utilization, rel=1e-12)
+
+
+def test_biarcs_option_gives_an_output_linuxcnc_runs_as_verified(tmp_path: Path) -> None:
+    out = tmp_path / "biarcs.ngc"
+    run = _cli("optimize", str(PROGRAM), "--nurbs", "biarcs", "-o", str(out), "-q")
+    assert run.returncode == 0 and "warning: LinuxCNC" not in run.stderr, run.stderr
+    text = out.read_text()
+    assert "G5.2" not in text and "biarcs of G5.2" not in text  # plain G1/G2/G3, run as written
+    checked = _cli("verify", str(out), "--json")
+    assert checked.returncode == 0 and json.loads(checked.stdout)["ok"] is True

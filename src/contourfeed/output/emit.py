@@ -31,7 +31,7 @@ import numpy as np
 from contourfeed.errors import OutputError
 from contourfeed.execution.interpolator import DEFAULT_PERIOD, execute
 from contourfeed.output.fit import FitOptions
-from contourfeed.output.writer import AnnotatedProgram, write_annotated, write_segments
+from contourfeed.output.writer import MAX_LINE_LENGTH, AnnotatedProgram, write_annotated, write_segments
 from contourfeed.path.grid import DEFAULT_SPACING
 from contourfeed.machines.base import Machine
 from contourfeed.nc.program import Program
@@ -186,8 +186,10 @@ def _verified(result: OptimizationResult, name: str, period: float, fit_options:
 
         biarcs = verify_program(name, result.machine, origin=result.path.origin, period=period, text=text,
                                 nc_setup=NCSetup(nurbs="biarcs"))
-        verdict = _verdict(biarcs)[len("(verification: "):]
-        text = text.replace(_BIARCS_PENDING, f"(on LinuxCNC 2.9, which runs G5.2 as biarcs: {verdict}", 1)
+        peaks = ", ".join(f"{name} {peak.value:.4f} [line {peak.line}]" for name, peak in biarcs.peaks.items())
+        line = f"(on LinuxCNC's biarcs of G5.2: {'ok' if biarcs.ok else 'FAILED'}; max utilisation {peaks})"
+        # a comment line rs274 reads (at most MAX_LINE_LENGTH characters)
+        text = text.replace(_BIARCS_PENDING, line if len(line) <= MAX_LINE_LENGTH else line[:MAX_LINE_LENGTH - 1] + ")", 1)
     timing["verify_s"] = time.perf_counter() - clock
     tick("verify", 1.0)
     text = text.replace(_PENDING, _verdict(verification), 1)
