@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import os
 import shutil
+import subprocess
+import sys
 import warnings
 from pathlib import Path
 
@@ -12,6 +14,13 @@ from hypothesis import HealthCheck, settings
 
 REPO = Path(__file__).resolve().parents[1]
 LINUXCNC_NCFILES = Path("/usr/share/linuxcnc/ncfiles")
+
+
+def run_cli(*args: str, timeout: float = 600.0) -> subprocess.CompletedProcess[str]:
+    """``python -m contourfeed ARGS`` with this checkout's sources: exit status, stdout, stderr."""
+    env = dict(os.environ, PYTHONPATH=str(REPO / "src"))
+    return subprocess.run([sys.executable, "-m", "contourfeed", *args], capture_output=True, text=True, env=env,
+                          timeout=timeout)
 
 # Property tests are reproducible: the same examples on every run (derandomize), no example
 # database, no per-example deadline on a loaded machine, and a failure prints its blob to replay

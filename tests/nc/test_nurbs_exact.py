@@ -5,9 +5,6 @@ LinuxCNC's messages for bad G5.2 input."""
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -18,7 +15,8 @@ from contourfeed.nc import interpret, interpret_file
 from contourfeed.nc.rs274_frontend import interpret_rs274, run_rs274
 from contourfeed.nc.splines import knot_vector, nurbs_point
 from contourfeed.path import build_path
-from tests.conftest import REPO
+from tests.conftest import run_cli
+from tests.path.test_nurbs import assert_finite_differences
 
 PROGRAMS = {
     "order_4_weights": "G21 F600\nG0 X0 Y0\nG5.2 X0 Y10 P1 L4\nX10 Y10 P2\nX10 Y0 P1\nX20 Y0 P0.5\nG5.3\nG1 X30\nM2",
@@ -61,16 +59,10 @@ def test_exact_points_are_linuxcncs_nurbs_point(name: str) -> None:
 
 
 def test_derivatives_match_finite_differences() -> None:
+    """The interpreted G5.2 (order 5, a first weight) as build_path makes it: analytic x', x''."""
     path = build_path(interpret(PROGRAMS["first_weight_order_5"]))
     seg = next(s for s in path.segments if s.kind == "nurbs")
-    s = np.linspace(0.05, 0.95, 19) * seg.length
-    h = 1e-6 * seg.length
-    x, dx, ddx = seg.evaluate(s)
-    xp, dxp, _ = seg.evaluate(s + h)
-    xm, dxm, _ = seg.evaluate(s - h)
-    np.testing.assert_allclose(dx, (xp - xm) / (2 * h), atol=1e-7)
-    np.testing.assert_allclose(ddx, (dxp - dxm) / (2 * h), atol=1e-4 * np.abs(ddx).max())
-    np.testing.assert_allclose(np.linalg.norm(dx[:, :3], axis=1), 1.0, atol=1e-12)
+    assert_finite_differences(seg, np.linspace(0.05, 0.95, 19) * seg.length, 1e-6 * seg.length)
 
 
 def test_join_tangents_and_curvature_are_the_curves() -> None:
@@ -136,9 +128,7 @@ def test_bad_g5_2_is_linuxcncs_error(name: str, tmp_path: Path, rs274: str) -> N
     with pytest.raises(NCError, match=message.replace("(", r"\(")) as error:
         interpret_file(path)
     assert error.value.location.line == line
-    env = dict(os.environ, PYTHONPATH=str(REPO / "src"))
-    done = subprocess.run([sys.executable, "-m", "contourfeed", "parse", str(path)], capture_output=True,
-                          text=True, env=env, timeout=120)
+    done = run_cli("parse", str(path), timeout=120)
     assert done.returncode == 2
     assert done.stderr.startswith(f"{path}:{line}:") and f"error: {message}" in done.stderr
     assert "Traceback" not in done.stderr

@@ -7,28 +7,20 @@ the fit (constant-feed check of the F words), and the optimiser's own duration.
 from __future__ import annotations
 
 import json
-import os
 import re
-import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from tests.conftest import REPO
+from tests.conftest import REPO, run_cli as _cli
 
 sys.path.insert(0, str(REPO / "scripts"))
 from output_geometry import output_deviation  # noqa: E402
 
 PAPER = REPO / "examples" / "paper_path.ngc"
 MOTION = re.compile(r"^\s*G[0-3]\b")
-
-
-def _cli(*args: str) -> subprocess.CompletedProcess[str]:
-    env = dict(os.environ, PYTHONPATH=str(REPO / "src"))
-    return subprocess.run([sys.executable, "-m", "contourfeed", *args], capture_output=True, text=True, env=env,
-                          timeout=600)
 
 
 @pytest.fixture(scope="module")

@@ -9,10 +9,7 @@ written Bezier pieces must reproduce (1e-9 m), and LinuxCNC's rs274."""
 from __future__ import annotations
 
 import json
-import os
 import re
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -21,16 +18,10 @@ import pytest
 from contourfeed.nc import interpret, interpret_file
 from contourfeed.nc.rs274_frontend import run_rs274
 from contourfeed.path import build_path, classify_joins
-from tests.conftest import REPO
+from tests.conftest import REPO, run_cli as _cli
 
 PROGRAM = REPO / "examples" / "nurbs_path.ngc"
 RECORDED_DURATION = 0.75281  # s, optimum on the hexaglide, default options
-
-
-def _cli(*args: str) -> subprocess.CompletedProcess[str]:
-    env = dict(os.environ, PYTHONPATH=str(REPO / "src"))
-    return subprocess.run([sys.executable, "-m", "contourfeed", *args], capture_output=True, text=True, env=env,
-                          timeout=600)
 
 
 @pytest.fixture(scope="module")

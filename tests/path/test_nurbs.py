@@ -22,6 +22,16 @@ def _poses(xy: list[tuple[float, float]]) -> np.ndarray:
     return poses
 
 
+def assert_finite_differences(curve: Nurbs, s: np.ndarray, h: float) -> None:
+    """x' and x'' of ``curve`` at local s (N,) against central differences of step h (m), |x'| = 1."""
+    _, dx, ddx = curve.evaluate(s)
+    xp, dxp, _ = curve.evaluate(s + h)
+    xm, dxm, _ = curve.evaluate(s - h)
+    np.testing.assert_allclose(dx, (xp - xm) / (2 * h), atol=1e-7)
+    np.testing.assert_allclose(ddx, (dxp - dxm) / (2 * h), atol=1e-4 * np.abs(ddx).max())
+    np.testing.assert_allclose(np.linalg.norm(dx[:, :3], axis=1), 1.0, rtol=1e-12)
+
+
 def test_de_boor_matches_scipy() -> None:
     rng = np.random.default_rng(5)
     control = rng.normal(size=(7, 3))
@@ -62,14 +72,7 @@ def test_arc_length_derivatives_match_finite_differences() -> None:
     control[:, 2] = np.linspace(0, 0.01, 6)
     control[:, 5] = np.linspace(0, 0.3, 6)
     curve = Nurbs(control, np.array([1, 2, 0.5, 1, 3, 1]), linuxcnc_knots(6, 3), 2, INFO)
-    s = np.linspace(0.001, curve.length - 0.001, 25)
-    h = 1e-6
-    _, dx, ddx = curve.evaluate(s)
-    xp, dxp, _ = curve.evaluate(s + h)
-    xm, dxm, _ = curve.evaluate(s - h)
-    np.testing.assert_allclose(dx, (xp - xm) / (2 * h), atol=1e-7)
-    np.testing.assert_allclose(ddx, (dxp - dxm) / (2 * h), atol=1e-4 * np.abs(ddx).max())
-    np.testing.assert_allclose(np.linalg.norm(dx[:, :3], axis=1), 1.0, rtol=1e-12)
+    assert_finite_differences(curve, np.linspace(0.001, curve.length - 0.001, 25), 1e-6)
     start, _, _ = curve.evaluate(np.array([0.0, curve.length]))
     np.testing.assert_allclose(start[[0, -1]], control[[0, -1]], atol=1e-15)
 

@@ -339,7 +339,7 @@ class _Writer:
             xy = (control[:, :2] - origin) / scale
             w = weights / weights[0]  # the curve is the same for any common factor; P0 = 1
             for i in range(1, len(w)):
-                head = f"G5.2 " if i == 1 else ""
+                head = "G5.2 " if i == 1 else ""
                 tail = f" L{order}" + self._f_word(seg, bound, units) if i == 1 else ""
                 self._emit(f"{head}X{_number(xy[i, 0])} Y{_number(xy[i, 1])} P{float(w[i])!r}{tail}")
             line = self._emit("G5.3" + self._cfpoly(coefficients, seg, units).rstrip())
