@@ -85,9 +85,10 @@ def test_rs274_reads_the_same_geometry(paper, rs274: str) -> None:  # noqa: ANN0
     assert check["max_input_deviation"] <= 1e-4, check
 
 
-def test_round_trip_through_the_cli(tmp_path: Path) -> None:
+@pytest.mark.parametrize("name", ["paper_path.ngc", "nurbs_path.ngc"])  # lines and arcs; a G5.2 NURBS
+def test_round_trip_through_the_cli(name: str, tmp_path: Path) -> None:
     out, report = tmp_path / "out.ngc", tmp_path / "report.json"
-    run = _cli("optimize", str(PAPER), "-o", str(out), "--report", str(report), "-q")
+    run = _cli("optimize", str(REPO / "examples" / name), "-o", str(out), "--report", str(report), "-q")
     assert run.returncode == 0, run.stderr
     data = json.loads(report.read_text())
     assert data["verification"]["ok"] is True

@@ -103,17 +103,6 @@ def test_rs274_reads_the_output(emitted, fmt: str, tmp_path: Path, rs274: str) -
     assert counts == [len(m.control_points) for m in written]
 
 
-def test_optimize_then_verify_through_the_cli(tmp_path: Path) -> None:
-    out, report = tmp_path / "out.ngc", tmp_path / "report.json"
-    run = _cli("optimize", str(PROGRAM), "-o", str(out), "--report", str(report), "-q")
-    assert run.returncode == 0, run.stderr
-    data = json.loads(report.read_text())
-    assert data["verification"]["ok"] is True
-    checked = _cli("verify", str(out), "--json")
-    assert checked.returncode == 0, checked.stderr + checked.stdout
-    assert json.loads(checked.stdout)["duration_s"] == pytest.approx(data["verification"]["duration_s"], rel=1e-12)
-
-
 def test_linuxcnc_biarcs_run_is_reported(emitted) -> None:  # noqa: ANN001
     """The exact-curve feed along LinuxCNC's biarcs: reported (header, report), not hidden.
     Recorded: the force limit is exceeded by 2.9 % (tolerance 0.5 %) where the biarcs'
