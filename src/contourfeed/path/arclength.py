@@ -30,6 +30,13 @@ convergence (the speed varies by O(1) over the parameter range) that step leaves
 order 1e-16 of the length."""
 
 
+def _subdivide(base: FloatArray, count: int) -> FloatArray:
+    """The breakpoints ``base`` (K+1,) with every interval split into ``count`` equal panels."""
+    steps = np.linspace(0.0, 1.0, count + 1)[:-1]
+    inner = (base[:-1, None] + (base[1:] - base[:-1])[:, None] * steps[None, :]).ravel()
+    return np.concatenate((inner, base[-1:]))
+
+
 class ArcLengthTable:
     """Cumulative arc length of a curve with speed ``|dx/dt| > 0`` on ``[t0, t1]``.
 
@@ -40,15 +47,23 @@ class ArcLengthTable:
         per unit of ``t``; must be positive on ``[t0, t1]``.
     t0, t1 : float
         Parameter range, ``t0 < t1``.
+    knots : array_like, optional
+        Parameters where the speed is not smooth (a NURBS's knots): panel ends.
     """
 
-    def __init__(self, speed: Callable[[FloatArray], FloatArray], t0: float, t1: float) -> None:
+    def __init__(self, speed: Callable[[FloatArray], FloatArray], t0: float, t1: float,
+                 knots: FloatArray | None = None) -> None:
         self._speed = speed
+        # ``knots``: parameters inside (t0, t1) where the speed is not smooth (a spline's knots);
+        # panels never straddle them, so the quadrature converges as on a smooth curve
+        inner = np.unique(np.asarray([] if knots is None else knots, dtype=float))
+        base = np.concatenate(([t0], inner[(inner > t0) & (inner < t1)], [t1]))
         panels = 4
         while True:
             # this table (panels) and the next finer one (2 panels) in one quadrature call
-            coarse = np.linspace(t0, t1, panels + 1)
-            fine = np.linspace(t0, t1, 2 * panels + 1)
+            coarse = _subdivide(base, panels // (len(base) - 1) or 1) if len(base) > 2 else np.linspace(t0, t1, panels + 1)
+            panels = len(coarse) - 1
+            fine = _subdivide(base, 2 * panels // (len(base) - 1)) if len(base) > 2 else np.linspace(t0, t1, 2 * panels + 1)
             both = self._integral(np.concatenate((coarse[:-1], fine[:-1])), np.concatenate((coarse[1:], fine[1:])))
             total, finer = both[:panels].sum(), both[panels:]
             breaks, lengths, panels = fine, finer, 2 * panels

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from contourfeed.errors import GeometryError
+from contourfeed.errors import GeometryError, SourceLocation
 from contourfeed.path.arclength import ArcLengthTable
 from contourfeed.path.segments import FloatArray, Segment, SegmentInfo
 
@@ -92,8 +92,19 @@ class Nurbs(Segment):
         t0, t1 = float(knots[degree]), float(knots[len(control)])
         if not t1 > t0:
             raise GeometryError(f"NURBS with an empty parameter range (block {info.block})")
-        self._table = ArcLengthTable(self._speed, t0, t1)
+        where = SourceLocation(info.source, info.line)
+        stationary = GeometryError(
+            f"G5.2 NURBS with a stationary point (dx/dt = 0, e.g. repeated control points; block "
+            f"{info.block}): its arc length cannot parameterise it; use --nurbs biarcs", location=where)
+        try:
+            self._table = ArcLengthTable(self._speed, t0, t1, knots)
+        except GeometryError:
+            raise stationary from None
         self.length = self._table.length
+        # a zero speed at a table break or an end (the quadrature nodes lie inside the panels)
+        speed = self._speed(np.concatenate([[t0, t1], self._table.breaks]))
+        if not float(speed.min()) > 1e-9 * self.length / (t1 - t0):
+            raise stationary
         self._offset = 0.0
 
     def derivatives(self, t: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -107,9 +118,13 @@ class Nurbs(Segment):
         return x, dx, ddx
 
     def _speed(self, t: FloatArray) -> FloatArray:
+        """|C'_xyz| at t (any shape): C' from A and A' alone (C'' is not needed here)."""
         t = np.asarray(t, dtype=float)
-        _, dx, _ = self.derivatives(t.reshape(-1))
-        return np.sqrt(np.einsum("ij,ij->i", dx[:, :3], dx[:, :3])).reshape(t.shape)
+        (k0, c0, p0), (k1, c1, p1), _ = self._derivs
+        a, da = de_boor(k0, c0[:, [0, 1, 2, 6]], p0, t.reshape(-1)), de_boor(k1, c1[:, [0, 1, 2, 6]], p1, t.reshape(-1))
+        w, dw = a[:, 3:], da[:, 3:]
+        dx = (da[:, :3] - dw * a[:, :3] / w) / w
+        return np.sqrt(np.einsum("ij,ij->i", dx, dx)).reshape(t.shape)
 
     def parameter(self, s: FloatArray) -> FloatArray:
         """The NURBS parameter t (N,) at local arc length s (N,)."""
