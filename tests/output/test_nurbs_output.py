@@ -1,7 +1,7 @@
 """A program with a G5.2 NURBS through the whole pipeline: build_path, optimize, the written
 G5.2/G5.3 blocks (the same curve, exactly), verify, rs274 reading the output, and the CLI.
 
-References: the recorded optimum of examples/nurbs_path.ngc (0.75281 s on the Hexaglide with
+References: the recorded optimum of examples/nurbs_path.ngc (0.75094 s on the Hexaglide with
 the default grid, relative tolerance 1e-3: grid and solver changes move it by less), the biarc
 version of the same program (LinuxCNC's task motions, within 0.5 %), the exact curve the
 written Bezier pieces must reproduce (1e-9 m), and LinuxCNC's rs274."""
@@ -17,11 +17,12 @@ import pytest
 
 from contourfeed.nc import interpret, interpret_file
 from contourfeed.nc.rs274_frontend import run_rs274
-from contourfeed.path import build_path, classify_joins
+from contourfeed.path import build_path, classify_joins, smooth_corners
+from contourfeed.path.corners import DEFAULT_BLEND_TOLERANCE
 from tests.conftest import REPO, run_cli as _cli
 
 PROGRAM = REPO / "examples" / "nurbs_path.ngc"
-RECORDED_DURATION = 0.75281  # s, optimum on the hexaglide, default options
+RECORDED_DURATION = 0.75094  # s, optimum on the hexaglide, default options
 
 
 @pytest.fixture(scope="module")
@@ -40,10 +41,17 @@ def test_path_has_one_exact_nurbs_with_smooth_joins() -> None:
     assert [s.kind for s in path.segments] == ["rapid", "line", "nurbs", "line"]
     joins = classify_joins(path)
     # the curve leaves tangent to -X (first control leg) and ends along (-1, -2): a corner
-    # into the last line (-X), which the solver bounds
+    # into the last line (-X), which G64 smooths with a blend (within 0.02 mm)
     assert joins[1].kind in ("smooth", "c2") and joins[1].angle < 1e-9
     assert joins[2].kind == "corner"
     np.testing.assert_allclose(path.end_tangent[2, :2], np.array([-0.5, -1.0]) / np.sqrt(1.25), atol=1e-12)
+    smoothed = smooth_corners(path, DEFAULT_BLEND_TOLERANCE)
+    assert [s.kind for s in smoothed.segments] == ["rapid", "line", "nurbs", "blend", "line"]
+    assert all(j.kind != "corner" for j in classify_joins(smoothed)[1:])
+    # the trimmed NURBS is the same curve up to the trim point
+    nurbs, trimmed = path.segments[2], smoothed.segments[2]
+    s = np.linspace(0.0, trimmed.length, 7)
+    np.testing.assert_allclose(trimmed.evaluate(s)[0], nurbs.evaluate(s)[0], atol=1e-12)
 
 
 def test_optimum_is_the_recorded_one_and_close_to_the_biarcs(emitted) -> None:  # noqa: ANN001
@@ -105,7 +113,7 @@ def test_rs274_reads_the_output(emitted, fmt: str, tmp_path: Path, rs274: str) -
 
 def test_linuxcnc_biarcs_run_is_reported(emitted) -> None:  # noqa: ANN001
     """The exact-curve feed along LinuxCNC's biarcs: reported (header, report), not hidden.
-    Recorded: the force limit is exceeded by 2.9 % (tolerance 0.5 %) where the biarcs'
+    Recorded: the force limit is exceeded by 2.75 % (tolerance 0.5 %) where the biarcs'
     curvature jumps; ``verify --nurbs biarcs`` is the same run."""
     from contourfeed.execution.verify import verify_program
     from contourfeed.nc.setup import NCSetup
@@ -113,7 +121,7 @@ def test_linuxcnc_biarcs_run_is_reported(emitted) -> None:  # noqa: ANN001
     result, program, out = emitted
     biarcs = program.biarc_verification
     assert biarcs is not None and not biarcs.ok
-    assert biarcs.max_utilization["actuator_force"] == pytest.approx(1.0288, abs=5e-3)
+    assert biarcs.max_utilization["actuator_force"] == pytest.approx(1.0275, abs=5e-3)
     assert program.report()["verification_on_linuxcnc_biarcs"]["ok"] is False
     lines = out.read_text().splitlines()
     assert any(text.startswith("(on LinuxCNC's biarcs of G5.2: FAILED") for text in lines[:8])

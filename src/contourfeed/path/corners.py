@@ -21,9 +21,9 @@ deviation is d times a closed-form function of the turn angle (:func:`line_blend
 so those blends are sized and built for all corners at once; next to an arc, d shrinks
 from that estimate until the sampled deviation fits. The deviation bound is on the tool
 centre point (x, y, z); the orientation follows the same blend. Safe shares of short
-blocks: a blend takes at most half of an adjoining line and a quarter of an adjoining arc
-(so with blends at both ends a line may be used up, an arc keeps at least half of itself
-and stays an arc). Joins turning by more than ``max_blend_angle`` (default pi - 2e-3 rad,
+blocks: a blend takes at most half of an adjoining line and a quarter of an adjoining arc or
+NURBS (so with blends at both ends a line may be used up, an arc keeps at least half of itself
+and stays an arc). Next to a NURBS (G5.2) the blend is sized as next to an arc. Joins turning by more than ``max_blend_angle`` (default pi - 2e-3 rad,
 179.89 degrees) stay corners: a blend within tol there would need a curvature above about
 3000 / tol, which forces the same stop. Joins with a rapid stay corners unless
 ``blend_rapids``; joins with a rotary-only segment always stay corners.
@@ -51,6 +51,7 @@ from scipy.spatial import cKDTree
 from contourfeed.errors import GeometryError
 from contourfeed.path.blend import Blend, polynomial_derivatives
 from contourfeed.path.collinear_runs import collinear_runs
+from contourfeed.path.nurbs import Nurbs
 from contourfeed.path.path import Path
 from contourfeed.path.segments import FloatArray, HelicalArc, Line, Segment, SegmentInfo
 
@@ -312,7 +313,7 @@ def line_blend_deviation(angle: float | FloatArray) -> float | FloatArray:
 
 
 def _share(seg: Segment) -> float:
-    return seg.length * (ARC_SHARE if isinstance(seg, HelicalArc) else LINE_SHARE)
+    return seg.length * (ARC_SHARE if isinstance(seg, (HelicalArc, Nurbs)) else LINE_SHARE)
 
 
 def _blend_info(before: Segment, after: Segment) -> SegmentInfo:
@@ -474,7 +475,7 @@ def smooth_corners(
         before, after = segments[join.index], segments[join.index + 1]
         if before.rotary_only or after.rotary_only:
             continue
-        if not isinstance(before, (Line, HelicalArc)) or not isinstance(after, (Line, HelicalArc)):
+        if not isinstance(before, (Line, HelicalArc, Nurbs)) or not isinstance(after, (Line, HelicalArc, Nurbs)):
             continue
         tol = tolerance_for_join(join, before, after)
         if tol is None or not tol > 0.0:
