@@ -1,4 +1,4 @@
-"""The exact NURBS segment (path/nurbs.py): de Boor against scipy's BSpline, an exact circle,
+"""The exact NURBS segment (path/nurbs.py): its piecewise polynomials against scipy's BSpline, an exact circle,
 the arc-length parameterisation and its analytic derivatives against finite differences."""
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ import pytest
 from scipy.interpolate import BSpline
 
 from contourfeed.nc.splines import knot_vector
-from contourfeed.path.nurbs import Nurbs, de_boor, linuxcnc_knots
+from contourfeed.path.nurbs import Nurbs, linuxcnc_knots, piecewise_polynomial
 from contourfeed.path.segments import SegmentInfo
 
 INFO = SegmentInfo(block=0, line=1, kind="nurbs", feed=0.1)
@@ -32,13 +32,13 @@ def assert_finite_differences(curve: Nurbs, s: np.ndarray, h: float) -> None:
     np.testing.assert_allclose(np.linalg.norm(dx[:, :3], axis=1), 1.0, rtol=1e-12)
 
 
-def test_de_boor_matches_scipy() -> None:
+def test_piecewise_polynomial_matches_scipy() -> None:
     rng = np.random.default_rng(5)
     control = rng.normal(size=(7, 3))
     knots = np.array([0, 0, 0, 0, 0.2, 0.5, 0.55, 1, 1, 1, 1], dtype=float)
     t = np.linspace(0.0, 1.0, 101)
     reference = BSpline(knots, control, 3)
-    np.testing.assert_allclose(de_boor(knots, control, 3, t), reference(t), atol=1e-13)
+    np.testing.assert_allclose(piecewise_polynomial(knots, control, 3)(t), reference(t), atol=1e-13)
 
 
 def test_non_rational_derivatives_match_scipy() -> None:

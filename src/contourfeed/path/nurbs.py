@@ -2,58 +2,39 @@
 
 A NURBS of degree p with control poses P_i (M, 6), weights w_i (M,) and a clamped knot vector
 U (M + p + 1,) is evaluated exactly in homogeneous coordinates: A(t) = sum N_i,p(t) w_i P_i and
-W(t) = sum N_i,p(t) w_i are B-splines, so their derivatives are B-splines of degree p - 1 and
-p - 2 with the differenced control points (the standard derivative rule), all evaluated with
-de Boor's algorithm vectorised over the samples (numpy, one loop over the degree). The curve
+W(t) = sum N_i,p(t) w_i form one B-spline of 7 components, converted once to its piecewise
+polynomials per knot span (scipy's ``PPoly.from_spline``; exact to rounding), whose values and
+parameter derivatives scipy evaluates in compiled code, vectorised over the samples. The curve
 C = A / W and its parameter derivatives follow by the quotient rule,
 
     C' = (A' - W' C) / W,        C'' = (A'' - 2 W' C' - W'' C) / W,
 
 and the arc-length parameterisation is the blend's (:mod:`contourfeed.path.arclength`): a table
-of the cumulative length by Gauss-Legendre quadrature of |C'_xyz| and Newton's method for
-t(s); then x' = C' / |C'_xyz| and x'' = (C'' - C' (C'.C''_xyz) / |C'_xyz|^2) / |C'_xyz|^2.
+of the cumulative length by Gauss-Legendre quadrature of |C'_xyz| on panels that end on the
+knots, and Newton's method for t(s); then x' = C' / |C'_xyz| and
+x'' = (C'' - C' (C'.C''_xyz) / |C'_xyz|^2) / |C'_xyz|^2.
 
-Why not a library: geomdl evaluates point by point in pure Python (slow for grids of thousands
-of samples) and scipy's BSpline has no rational form; the derivative rule plus de Boor is a few
-dozen lines, exact to rounding, and vectorised. The tests compare it with scipy's BSpline (the
-homogeneous parts) and with an exact circle.
+Why scipy and not geomdl: geomdl evaluates point by point in pure Python (slow for grids of
+thousands of samples); scipy's BSpline has no rational form, but the homogeneous parts are
+plain B-splines and the quotient rule is three lines. The tests compare the curve with
+scipy's BSpline, LinuxCNC's ``nurbs_point`` formula and an exact circle.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from scipy.interpolate import BSpline, PPoly
 
 from contourfeed.errors import GeometryError, SourceLocation
 from contourfeed.path.arclength import ArcLengthTable
 from contourfeed.path.segments import FloatArray, Segment, SegmentInfo
 
 
-def de_boor(knots: FloatArray, control: FloatArray, degree: int, t: FloatArray) -> FloatArray:
-    """The B-spline of ``control`` (M, D) on ``knots`` (M + degree + 1,) at ``t`` (N,): (N, D)."""
-    t = np.asarray(t, dtype=float).reshape(-1)
-    count = len(control)
-    if degree < 0:
-        return np.zeros((len(t), control.shape[1]))
-    span = np.clip(np.searchsorted(knots, t, side="right") - 1, degree, count - 1)
-    d = control[span[:, None] + np.arange(-degree, 1)[None, :]].copy()  # (N, p + 1, D)
-    for r in range(1, degree + 1):
-        for j in range(degree, r - 1, -1):
-            lo = knots[span + j - degree]
-            hi = knots[span + j + 1 - r]
-            width = hi - lo
-            alpha = np.where(width > 0.0, (t - lo) / np.where(width > 0.0, width, 1.0), 0.0)[:, None]
-            d[:, j] = (1.0 - alpha) * d[:, j - 1] + alpha * d[:, j]
-    return d[:, degree]
-
-
-def derivative_control(knots: FloatArray, control: FloatArray, degree: int) -> tuple[FloatArray, FloatArray]:
-    """Knots and control points of the derivative B-spline (degree - 1)."""
-    if degree == 0:
-        return knots[1:-1], np.zeros((max(len(control) - 1, 1), control.shape[1]))
-    width = knots[degree + 1 : degree + len(control)] - knots[1 : len(control)]
-    safe = np.where(width > 0.0, width, 1.0)[:, None]
-    diff = np.where(width[:, None] > 0.0, degree * (control[1:] - control[:-1]) / safe, 0.0)
-    return knots[1:-1], diff
+def piecewise_polynomial(knots: FloatArray, control: FloatArray, degree: int) -> PPoly:
+    """The B-spline of ``control`` (M, D) on ``knots`` (M + degree + 1,) as one PPoly of D
+    components (scipy converts one component at a time)."""
+    parts = [PPoly.from_spline(BSpline(knots, control[:, j], degree)) for j in range(control.shape[1])]
+    return PPoly(np.stack([part.c for part in parts], axis=-1), parts[0].x)
 
 
 class Nurbs(Segment):
@@ -72,7 +53,8 @@ class Nurbs(Segment):
     info : SegmentInfo
     """
 
-    __slots__ = ("control", "weights", "knots", "degree", "info", "length", "_table", "_offset", "_derivs")
+    __slots__ = ("control", "weights", "knots", "degree", "info", "length", "_table", "_offset", "_derivs",
+                 "_speed_terms")
 
     def __init__(self, control: FloatArray, weights: FloatArray, knots: FloatArray, degree: int,
                  info: SegmentInfo) -> None:
@@ -85,13 +67,14 @@ class Nurbs(Segment):
         if np.any(weights <= 0.0) or np.any(np.diff(knots) < 0.0):
             raise GeometryError(f"NURBS with a weight <= 0 or decreasing knots (block {info.block})")
         self.control, self.weights, self.knots, self.degree, self.info = control, weights, knots, degree, info
-        homogeneous = np.concatenate([control * weights[:, None], weights[:, None]], axis=1)  # (M, 7)
-        k1, c1 = derivative_control(knots, homogeneous, degree)
-        k2, c2 = derivative_control(k1, c1, degree - 1)
-        self._derivs = ((knots, homogeneous, degree), (k1, c1, degree - 1), (k2, c2, degree - 2))
         t0, t1 = float(knots[degree]), float(knots[len(control)])
         if not t1 > t0:
             raise GeometryError(f"NURBS with an empty parameter range (block {info.block})")
+        homogeneous = np.concatenate([control * weights[:, None], weights[:, None]], axis=1)  # (M, 7)
+        curve = piecewise_polynomial(knots, homogeneous, degree)
+        self._derivs = (curve, curve.derivative(1), curve.derivative(2))
+        xyzw = PPoly(curve.c[..., [0, 1, 2, 6]], curve.x)  # what the speed needs
+        self._speed_terms = (xyzw, xyzw.derivative(1))
         where = SourceLocation(info.source, info.line)
         stationary = GeometryError(
             f"G5.2 NURBS with a stationary point (dx/dt = 0, e.g. repeated control points; block "
@@ -110,7 +93,7 @@ class Nurbs(Segment):
     def derivatives(self, t: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
         """C(t), C'(t), C''(t) in the NURBS parameter: 3 x (N, 6)."""
         t = np.asarray(t, dtype=float).reshape(-1)
-        (a, da, dda) = (de_boor(k, c, p, t) for k, c, p in self._derivs)
+        a, da, dda = (polynomial(t) for polynomial in self._derivs)
         w, dw, ddw = a[:, 6:], da[:, 6:], dda[:, 6:]
         x = a[:, :6] / w
         dx = (da[:, :6] - dw * x) / w
@@ -120,8 +103,7 @@ class Nurbs(Segment):
     def _speed(self, t: FloatArray) -> FloatArray:
         """|C'_xyz| at t (any shape): C' from A and A' alone (C'' is not needed here)."""
         t = np.asarray(t, dtype=float)
-        (k0, c0, p0), (k1, c1, p1), _ = self._derivs
-        a, da = de_boor(k0, c0[:, [0, 1, 2, 6]], p0, t.reshape(-1)), de_boor(k1, c1[:, [0, 1, 2, 6]], p1, t.reshape(-1))
+        a, da = (polynomial(t.reshape(-1)) for polynomial in self._speed_terms)
         w, dw = a[:, 3:], da[:, 3:]
         dx = (da[:, :3] - dw * a[:, :3] / w) / w
         return np.sqrt(np.einsum("ij,ij->i", dx, dx)).reshape(t.shape)
