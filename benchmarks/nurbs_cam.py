@@ -75,7 +75,7 @@ def main() -> None:
             durations[mode] = result.duration
             print(f"| {mode} | {len(path.segments)} | {t_parse:.2f} | {t_build:.2f} | {t_grid:.2f} ({grid.s.size}) "
                   f"| {t_opt:.1f} (wall {wall:.1f}) | {result.duration:.4f} |")
-        print(f"optimum biarcs / exact - 1 = {durations['biarcs'] / durations['exact'] - 1:+.3%} (CPU seconds)")
+        print(f"optimum biarcs / exact - 1 = {durations['biarcs'] / durations['exact'] - 1:+.3%}; times in CPU seconds")
 
 
 if __name__ == "__main__":
