@@ -128,10 +128,22 @@ def test_bad_g5_2_is_linuxcncs_error(name: str, tmp_path: Path, rs274: str) -> N
     with pytest.raises(NCError, match=message.replace("(", r"\(")) as error:
         interpret_file(path)
     assert error.value.location.line == line
-    done = run_cli("parse", str(path), timeout=120)
-    assert done.returncode == 2
-    assert done.stderr.startswith(f"{path}:{line}:") and f"error: {message}" in done.stderr
-    assert "Traceback" not in done.stderr
+    for args in (("parse", str(path)), ("optimize", str(path), "-o", str(tmp_path / "out.ngc"))):
+        done = run_cli(*args, timeout=120)
+        assert done.returncode == 2
+        assert done.stderr.startswith(f"{path}:{line}:") and f"error: {message}" in done.stderr
+        assert "Traceback" not in done.stderr
+    assert not (tmp_path / "out.ngc").exists()  # no partial output
+
+
+def test_stationary_nurbs_is_a_located_error(tmp_path: Path) -> None:
+    """Repeated control points stop the curve (dx/dt = 0): no arc-length parameterisation."""
+    path = _write(tmp_path, "stationary", "G21 F100\nG0 X0 Y0\nG5.2 X0 Y0 P1 L4\nX0 Y0 P1\nX10 Y5 P1\n"
+                                          "X20 Y0 P1\nG5.3\nM2")
+    done = run_cli("optimize", str(path), "-o", str(tmp_path / "out.ngc"), timeout=120)
+    assert done.returncode == 2 and "Traceback" not in done.stderr
+    assert done.stderr.startswith(f"{path}:7:") and "stationary point" in done.stderr and "--nurbs biarcs" in done.stderr
+    assert not (tmp_path / "out.ngc").exists()
 
 
 def test_inverse_time_nurbs_names_the_option() -> None:
