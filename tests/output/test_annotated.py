@@ -7,28 +7,20 @@ the fit (constant-feed check of the F words), and the optimiser's own duration.
 from __future__ import annotations
 
 import json
-import os
 import re
-import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from tests.conftest import REPO
+from tests.conftest import REPO, run_cli as _cli
 
 sys.path.insert(0, str(REPO / "scripts"))
 from output_geometry import output_deviation  # noqa: E402
 
 PAPER = REPO / "examples" / "paper_path.ngc"
 MOTION = re.compile(r"^\s*G[0-3]\b")
-
-
-def _cli(*args: str) -> subprocess.CompletedProcess[str]:
-    env = dict(os.environ, PYTHONPATH=str(REPO / "src"))
-    return subprocess.run([sys.executable, "-m", "contourfeed", *args], capture_output=True, text=True, env=env,
-                          timeout=600)
 
 
 @pytest.fixture(scope="module")
@@ -93,9 +85,10 @@ def test_rs274_reads_the_same_geometry(paper, rs274: str) -> None:  # noqa: ANN0
     assert check["max_input_deviation"] <= 1e-4, check
 
 
-def test_round_trip_through_the_cli(tmp_path: Path) -> None:
+@pytest.mark.parametrize("name", ["paper_path.ngc", "nurbs_path.ngc"])  # lines and arcs; a G5.2 NURBS
+def test_round_trip_through_the_cli(name: str, tmp_path: Path) -> None:
     out, report = tmp_path / "out.ngc", tmp_path / "report.json"
-    run = _cli("optimize", str(PAPER), "-o", str(out), "--report", str(report), "-q")
+    run = _cli("optimize", str(REPO / "examples" / name), "-o", str(out), "--report", str(report), "-q")
     assert run.returncode == 0, run.stderr
     data = json.loads(report.read_text())
     assert data["verification"]["ok"] is True

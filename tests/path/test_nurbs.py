@@ -1,4 +1,4 @@
-"""The exact NURBS segment (path/nurbs.py): de Boor against scipy's BSpline, an exact circle,
+"""The exact NURBS segment (path/nurbs.py): its piecewise polynomials against scipy's BSpline, an exact circle,
 the arc-length parameterisation and its analytic derivatives against finite differences."""
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ import pytest
 from scipy.interpolate import BSpline
 
 from contourfeed.nc.splines import knot_vector
-from contourfeed.path.nurbs import Nurbs, de_boor, linuxcnc_knots
+from contourfeed.path.nurbs import Nurbs, linuxcnc_knots, piecewise_polynomial
 from contourfeed.path.segments import SegmentInfo
 
 INFO = SegmentInfo(block=0, line=1, kind="nurbs", feed=0.1)
@@ -22,13 +22,23 @@ def _poses(xy: list[tuple[float, float]]) -> np.ndarray:
     return poses
 
 
-def test_de_boor_matches_scipy() -> None:
+def assert_finite_differences(curve: Nurbs, s: np.ndarray, h: float) -> None:
+    """x' and x'' of ``curve`` at local s (N,) against central differences of step h (m), |x'| = 1."""
+    _, dx, ddx = curve.evaluate(s)
+    xp, dxp, _ = curve.evaluate(s + h)
+    xm, dxm, _ = curve.evaluate(s - h)
+    np.testing.assert_allclose(dx, (xp - xm) / (2 * h), atol=1e-7)
+    np.testing.assert_allclose(ddx, (dxp - dxm) / (2 * h), atol=1e-4 * np.abs(ddx).max())
+    np.testing.assert_allclose(np.linalg.norm(dx[:, :3], axis=1), 1.0, rtol=1e-12)
+
+
+def test_piecewise_polynomial_matches_scipy() -> None:
     rng = np.random.default_rng(5)
     control = rng.normal(size=(7, 3))
     knots = np.array([0, 0, 0, 0, 0.2, 0.5, 0.55, 1, 1, 1, 1], dtype=float)
     t = np.linspace(0.0, 1.0, 101)
     reference = BSpline(knots, control, 3)
-    np.testing.assert_allclose(de_boor(knots, control, 3, t), reference(t), atol=1e-13)
+    np.testing.assert_allclose(piecewise_polynomial(knots, control, 3)(t), reference(t), atol=1e-13)
 
 
 def test_non_rational_derivatives_match_scipy() -> None:
@@ -62,14 +72,7 @@ def test_arc_length_derivatives_match_finite_differences() -> None:
     control[:, 2] = np.linspace(0, 0.01, 6)
     control[:, 5] = np.linspace(0, 0.3, 6)
     curve = Nurbs(control, np.array([1, 2, 0.5, 1, 3, 1]), linuxcnc_knots(6, 3), 2, INFO)
-    s = np.linspace(0.001, curve.length - 0.001, 25)
-    h = 1e-6
-    _, dx, ddx = curve.evaluate(s)
-    xp, dxp, _ = curve.evaluate(s + h)
-    xm, dxm, _ = curve.evaluate(s - h)
-    np.testing.assert_allclose(dx, (xp - xm) / (2 * h), atol=1e-7)
-    np.testing.assert_allclose(ddx, (dxp - dxm) / (2 * h), atol=1e-4 * np.abs(ddx).max())
-    np.testing.assert_allclose(np.linalg.norm(dx[:, :3], axis=1), 1.0, rtol=1e-12)
+    assert_finite_differences(curve, np.linspace(0.001, curve.length - 0.001, 25), 1e-6)
     start, _, _ = curve.evaluate(np.array([0.0, curve.length]))
     np.testing.assert_allclose(start[[0, -1]], control[[0, -1]], atol=1e-15)
 

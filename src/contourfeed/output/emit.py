@@ -31,7 +31,7 @@ import numpy as np
 from contourfeed.errors import OutputError
 from contourfeed.execution.interpolator import DEFAULT_PERIOD, execute
 from contourfeed.output.fit import FitOptions
-from contourfeed.output.writer import AnnotatedProgram, write_annotated, write_segments
+from contourfeed.output.writer import MAX_LINE_LENGTH, AnnotatedProgram, write_annotated, write_segments
 from contourfeed.path.grid import DEFAULT_SPACING
 from contourfeed.machines.base import Machine
 from contourfeed.nc.program import Program
@@ -44,6 +44,7 @@ from contourfeed.execution.verify import TOLERANCE, Verification, verify_program
 FORMATS = ("annotated", "segments", "setpoints")
 
 _PENDING = "(verification: pending)"
+_BIARCS_PENDING = "(verification on LinuxCNC's biarcs: pending)"
 
 #: Grid halvings :func:`optimize_and_emit` tries when an output fails verification.
 MAX_REFINEMENTS = 2
@@ -79,6 +80,10 @@ class EmittedProgram:
     local_points : int
         Grid points :func:`optimize_and_emit` added where the optimum broke a limit between
         grid points (:mod:`contourfeed.output.grid_refinement`).
+    biarc_verification : Verification or None
+        For a program with G5.2/G5.3 NURBS (written back as G5.2, optimised and verified on the
+        exact curve): the same output executed along the biarcs LinuxCNC 2.9's task runs for
+        them (``verify --nurbs biarcs``); information only, it does not stop the output.
     """
 
     feed: ProgramFeed
@@ -89,15 +94,19 @@ class EmittedProgram:
     refinements: int = 0
     timing: dict[str, float] = field(default_factory=dict)
     local_points: int = 0
+    biarc_verification: Verification | None = None
 
     def report(self) -> dict[str, object]:
         """Entries for the report JSON: ``verification``, ``fit``, ``output`` and ``timing``
         (``fit_s``, ``write_s``, ``verify_s`` of the output written; the CLI merges them into the
         optimisation's ``timing``)."""
         fit = self.feed.fit
+        biarcs = {} if self.biarc_verification is None else {
+            "verification_on_linuxcnc_biarcs": self.biarc_verification.to_json_dict()}
         return {
             "timing": dict(self.timing),
             "verification": self.verification.to_json_dict(),
+            **biarcs,
             "fit": {"parts": len(fit.parts), "duration_s": fit.duration, "duration_optimal_s": fit.duration_optimal,
                     "time_loss": fit.time_loss, "max_utilization": fit.max_utilization},
             "output": [str(f) for f in self.files],
@@ -155,8 +164,9 @@ OutputProgress = Callable[[str, float], None]
 
 def _verified(result: OptimizationResult, name: str, period: float, fit_options: FitOptions | None,
               progress: OutputProgress | None = None
-              ) -> tuple[ProgramFeed, AnnotatedProgram, Verification, dict[str, float]]:
-    """Fit, write the annotated text (with its verdict line) and verify it; the wall times."""
+              ) -> tuple[ProgramFeed, AnnotatedProgram, Verification, dict[str, float], Verification | None]:
+    """Fit, write the annotated text (with its verdict line) and verify it; the wall times; for
+    a program with NURBS also the verification along LinuxCNC's biarcs (its own verdict line)."""
     tick = progress or (lambda stage, fraction: None)
     timing: dict[str, float] = {}
     clock = time.perf_counter()
@@ -171,19 +181,32 @@ def _verified(result: OptimizationResult, name: str, period: float, fit_options:
     header = _header(result)
     draft = write_annotated(feed, header=header)
     lines = draft.text.split("\n")
-    lines.insert(len(header), _PENDING)
+    nurbs = any(m.kind == "nurbs" for m in result.program.motions)
+    pending = (_PENDING, _BIARCS_PENDING) if nurbs else (_PENDING,)
+    lines[len(header):len(header)] = pending
     text = "\n".join(lines)
-    blocks = tuple(type(b)(b.line + 1, b.kind, b.segment, b.s_start, b.s_end, b.source_line) for b in draft.blocks)
+    blocks = tuple(type(b)(b.line + len(pending), b.kind, b.segment, b.s_start, b.s_end, b.source_line)
+                   for b in draft.blocks)
     now = time.perf_counter()
     timing["write_s"], clock = now - clock, now
     stages = ("read", "execute", "measure")
     tick("verify", 0.0)
     verification = verify_program(name, result.machine, origin=result.path.origin, period=period, text=text,
                                   progress=lambda stage: tick("verify", stages.index(stage) / len(stages)))
+    biarcs = None
+    if nurbs:
+        from contourfeed.nc.setup import NCSetup
+
+        biarcs = verify_program(name, result.machine, origin=result.path.origin, period=period, text=text,
+                                nc_setup=NCSetup(nurbs="biarcs"))
+        peaks = ", ".join(f"{name} {peak.value:.4f} [line {peak.line}]" for name, peak in biarcs.peaks.items())
+        line = f"(on LinuxCNC's biarcs of G5.2: {'ok' if biarcs.ok else 'FAILED'}; max utilisation {peaks})"
+        # a comment line rs274 reads (at most MAX_LINE_LENGTH characters)
+        text = text.replace(_BIARCS_PENDING, line if len(line) <= MAX_LINE_LENGTH else line[:MAX_LINE_LENGTH - 1] + ")", 1)
     timing["verify_s"] = time.perf_counter() - clock
     tick("verify", 1.0)
     text = text.replace(_PENDING, _verdict(verification), 1)
-    return feed, AnnotatedProgram(text, blocks), verification, timing
+    return feed, AnnotatedProgram(text, blocks), verification, timing, biarcs
 
 
 def emit_program(
@@ -195,7 +218,7 @@ def emit_program(
     period: float = DEFAULT_PERIOD,
     fit_options: FitOptions | None = None,
     progress: OutputProgress | None = None,
-    _prepared: tuple[ProgramFeed, AnnotatedProgram, Verification, dict[str, float]] | None = None,
+    _prepared: tuple[ProgramFeed, AnnotatedProgram, Verification, dict[str, float], Verification | None] | None = None,
 ) -> EmittedProgram:
     """Fit, write, verify and save the output of an optimisation.
 
@@ -227,7 +250,7 @@ def emit_program(
     """
     targets = _check_targets(result, out, fmt, force)
     name = str(targets[0]) if fmt == "annotated" else f"{targets[0]} (annotated)"
-    feed, annotated, verification, timing = _prepared or _verified(result, name, period, fit_options, progress)
+    feed, annotated, verification, timing, biarcs = _prepared or _verified(result, name, period, fit_options, progress)
     if not verification.ok and not force:
         worst = max(verification.peaks.values(), key=lambda p: p.value)
         raise OutputError(f"{targets[0]}: not written, the output fails verification: utilisation "
@@ -255,7 +278,7 @@ def emit_program(
                      actuators=np.array(names), ok=np.array(verification.ok))
         files = (csv_path, targets[1])
     return EmittedProgram(feed=feed, annotated=annotated, verification=verification, files=files, result=result,
-                          timing=timing)
+                          timing=timing, biarc_verification=biarcs)
 
 
 def optimize_and_emit(
@@ -309,4 +332,4 @@ def optimize_and_emit(
         started = time.perf_counter()
     emitted = emit_program(result, out, fmt=fmt, force=force, period=period, _prepared=prepared)
     return EmittedProgram(emitted.feed, emitted.annotated, emitted.verification, emitted.files, result, attempt,
-                          emitted.timing, int(extra.size))
+                          emitted.timing, int(extra.size), emitted.biarc_verification)
