@@ -1,0 +1,420 @@
+"""The time-optimal feed under third-order limits (jerk, force rate): a sequential LP.
+
+Problem
+-------
+Variables ``v_k = sd(s_k)^2`` (k = 0..N), ``a_k = (v_k+1 - v_k) / (2 h_k)`` the constant
+sdd of interval k.  Minimise the exact time of the piecewise-constant-sdd profile
+
+    T(v) = sum_k 2 h_k / (sqrt(v_k) + sqrt(v_k+1))
+
+subject to the second-order rows (:class:`~contourfeed.topp.constraints.ConstraintRows`,
+``lower <= a a_k + b v + c sqrt(v) + d <= upper`` at both ends of every interval), the
+boundary conditions (:class:`~contourfeed.topp.solver.BoundaryConditions`) and the product
+rows of :mod:`contourfeed.topp.third_order_rows`, ``|sqrt(v_p) L(v) + M(v)| <= J`` with L, M
+affine.  T is convex in v (``1 / (sqrt + sqrt)`` of a concave positive function); the
+product rows are not.
+
+Method (conservative sequential LP)
+-----------------------------------
+Each iteration solves one sparse LP (HiGHS) around the current feasible iterate v0, on the
+trust box ``|v - v0| <= rho v0`` (and ``0 <= v <= cap``), with every nonlinear term replaced
+by a linear bound that is *conservative on the box*, so that every LP solution is feasible
+for the nonlinear discretised problem:
+
+- ``sqrt(v)`` is concave: below its tangent at v0 (``sqrt(v0) + (v - v0) / (2 sqrt(v0))``)
+  and above its secant over the box.  A second-order row with ``c != 0`` takes, for each of
+  its two sides, whichever of both keeps it on the safe side (upper bound with c > 0: the
+  tangent; with c < 0: the secant; the lower bound the other way round).
+- A product row without M (the tool jerk; the force rate on a machine without viscous
+  friction): ``|sqrt(v_p) L| <= J`` is ``|L(v)| <= J / sqrt(v_p)``, and ``J / sqrt(v)`` is
+  convex, so its tangent at v0 is a lower bound of it: the row
+  ``|L(v)| <= J (1.5 - 0.5 v_p / v0_p) / sqrt(v0_p)`` implies the nonlinear one for every
+  v_p > 0 (at v_p = 0 the product is 0) and is tight at v0.
+- A product row with M (force rate with viscous friction, ``U = c``, ``W = c'``): with
+  ``D = sqrt(v_p) - sqrt(v0_p)`` and ``L = L(v0) + dL``,
+  ``sqrt(v_p) L + M = sqrt(v0_p) L(v) + L(v0) D + D dL + M(v)``;
+  ``L(v0) D`` is bounded by ``L(v0)`` times the tangent or the secant (by the sign of L(v0)),
+  and ``|D dL| <= max|D| * sum_j |L_j| r_j =: eps`` over the box (r the box's half widths),
+  so ``sqrt(v0_p) L(v) + L(v0) (tangent or secant - sqrt(v0_p)) + M(v) +- eps`` within
+  ``[-J, J]`` is conservative.  eps is quadratic in the box size: the LP is feasible again
+  once the box is small enough, and the row tends to the exact one.
+
+The objective is linearised at v0 (gradient of T).  A step is accepted only if the exact T
+decreases and the independent check (:func:`check_feasible`: the rows evaluated with
+``sqrt``, not linearised) passes, so the iterates are feasible and T decreases
+monotonically.  The box grows after good steps and shrinks after poor or rejected ones
+(also when the LP is infeasible, which the eps terms can make it for a large box).
+
+Start and shortcuts
+-------------------
+The start is the second-order optimum.  If it meets the product rows, it is returned
+unchanged (it is then the optimum: the second-order problem is a relaxation).  Otherwise it
+is scaled down, ``lambda^2 v``, with the largest lambda (bisection) that meets every row: a
+time scaling multiplies the jerk by ``lambda^3``, the inertial forces by ``lambda^2``.  When
+no lambda down to ``MIN_SCALE`` is feasible, the problem is reported infeasible at the worst
+row of the smallest scaled profile (grid point, row).  The second-order optimum's duration is
+a lower bound: ``optimality_gap = (T - T_2) / T`` is a proven bound on the time lost.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.optimize
+import scipy.sparse as sparse
+from numpy.typing import NDArray
+
+from contourfeed.topp.constraints import ConstraintRows
+from contourfeed.topp.result import FeedProfile, Location
+from contourfeed.topp.solver import FEASIBILITY_RTOL, BoundaryConditions
+from contourfeed.topp.third_order_rows import ProductRows
+
+FloatArray = NDArray[np.float64]
+
+__all__ = ["ThirdOrderOptions", "ThirdOrderInfo", "solve_third_order", "check_feasible", "profile_time"]
+
+#: Smallest time scaling tried for the start profile.
+MIN_SCALE = 1e-4
+#: Margin of every LP row relative to its magnitude (HiGHS runs with a 1e-10 feasibility tolerance).
+LP_MARGIN = 1e-9
+#: A product row holds when |y| <= limit (1 + PRODUCT_RTOL) (rounding of the evaluation only).
+PRODUCT_RTOL = 1e-12
+
+
+@dataclass(frozen=True)
+class ThirdOrderOptions:
+    """Iteration control of :func:`solve_third_order`.
+
+    Attributes
+    ----------
+    max_iterations : int
+        LPs solved at most.
+    tolerance : float
+        Stop when accepted steps improve T by less than this (relative) three times running.
+    rho_start, rho_min, rho_max : float
+        Trust box half width relative to v0: first, smallest (stop below), largest.
+    """
+
+    max_iterations: int = 300
+    tolerance: float = 1e-7
+    rho_start: float = 0.5
+    rho_min: float = 1e-7
+    rho_max: float = 4.0
+
+
+@dataclass(frozen=True)
+class ThirdOrderInfo:
+    """What the sequential LP did: iterations, LPs, accepted steps, scale of the start, times."""
+
+    iterations: int
+    accepted: int
+    start_scale: float
+    second_order_duration: float
+    lp_seconds: float
+    total_seconds: float
+    unchanged: bool
+
+
+def profile_time(s: FloatArray, v: FloatArray) -> FloatArray:
+    """Time at every grid point (N+1,) of the profile v = sd^2 with constant sdd per interval."""
+    root = np.sqrt(np.maximum(v, 0.0))
+    with np.errstate(divide="ignore"):
+        dt = 2.0 * np.diff(s) / (root[:-1] + root[1:])
+    return np.concatenate(([0.0], np.cumsum(dt)))
+
+
+def check_feasible(s: FloatArray, v: FloatArray, rows: ConstraintRows, product: ProductRows,
+                   cap: FloatArray) -> tuple[bool, float, float]:
+    """Independent check of v (N+1,) against the nonlinear discretised problem.
+
+    Returns
+    -------
+    ok : bool
+        Every second-order row within FEASIBILITY_RTOL (the second-order solver's own
+        standard), every product row within PRODUCT_RTOL, ``0 <= v <= cap``.
+    worst_second, worst_product : float
+        Largest relative violation of the second-order rows (<= 0: holds) and largest
+        product-row utilisation |y| / limit.
+    """
+    if np.any(v < 0.0) or np.any(v > cap):
+        return False, np.inf, np.inf
+    u = np.diff(v) / (2.0 * np.diff(s))
+    second = float(np.max(rows.violation(u, v))) if rows.n_rows else -np.inf
+    util = float(np.max(product.utilisation(v))) if product.size else 0.0
+    return bool(second <= FEASIBILITY_RTOL and util <= 1.0 + PRODUCT_RTOL), second, util
+
+
+def _sqrt_bounds(v0: FloatArray, lo: FloatArray, hi: FloatArray) -> tuple[FloatArray, ...]:
+    """Tangent (slope, intercept) and secant (slope, intercept) of sqrt on [lo, hi] per point."""
+    vt = np.where(v0 > 0.0, v0, 0.5 * (lo + hi))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rt = np.sqrt(vt)
+        t_slope = np.where(vt > 0.0, 0.5 / rt, 0.0)
+        t_icpt = 0.5 * rt
+        width = hi - lo
+        s_slope = np.where(width > 0.0, (np.sqrt(hi) - np.sqrt(lo)) / width, 0.0)
+    s_icpt = np.sqrt(lo) - s_slope * lo
+    return t_slope, t_icpt, s_slope, s_icpt
+
+
+class _LP:
+    """Rows ``A v <= b`` collected as COO triplets, solved scaled: v = sc * x, rows by magnitude."""
+
+    def __init__(self, n: int, v0: FloatArray) -> None:
+        self.n, self.v0 = n, v0
+        self.rows, self.cols, self.vals, self.rhs, self.count = [], [], [], [], 0
+
+    def add(self, cols: NDArray[np.int64], vals: FloatArray, rhs: FloatArray) -> None:
+        """Rows (K,) with coefficients (K, m) on columns (K, m), each divided by its magnitude
+        at v0 and tightened by LP_MARGIN of it (HiGHS holds rows to its tolerance only)."""
+        k = rhs.size
+        if k == 0:
+            return
+        scale = np.abs(rhs) + np.einsum("kj,kj->k", np.abs(vals), self.v0[cols])
+        scale = np.where(scale > 0.0, scale, 1.0)
+        idx = np.arange(self.count, self.count + k)
+        self.rows.append(np.repeat(idx, cols.shape[1]))
+        self.cols.append(cols.reshape(-1))
+        self.vals.append((vals / scale[:, None]).reshape(-1))
+        self.rhs.append(rhs / scale - LP_MARGIN)
+        self.count += k
+
+    def solve(self, grad: FloatArray, lo: FloatArray, hi: FloatArray) -> FloatArray | None:
+        """Minimise grad . v on the rows and the box [lo, hi]; None if HiGHS finds no solution."""
+        sc = np.where(self.v0 > 0.0, self.v0, np.maximum(hi, 1.0))
+        a = None
+        b = None
+        if self.count:
+            cols = np.concatenate(self.cols)
+            a = sparse.coo_matrix((np.concatenate(self.vals) * sc[cols], (np.concatenate(self.rows), cols)),
+                                  shape=(self.count, self.n)).tocsr()
+            b = np.concatenate(self.rhs)
+        res = scipy.optimize.linprog(grad * sc, A_ub=a, b_ub=b, bounds=np.stack([lo / sc, hi / sc], axis=1),
+                                     method="highs", options={"primal_feasibility_tolerance": 1e-10})
+        if res.status != 0 or res.x is None:
+            return None
+        return np.clip(res.x * sc, lo, hi)
+
+
+def _second_order(lp: _LP, s: FloatArray, rows: ConstraintRows, v0: FloatArray, lo: FloatArray,
+                  hi: FloatArray, sq: tuple[FloatArray, ...]) -> None:
+    """The second-order rows, linearised conservatively on the box, the redundant ones left out."""
+    n = rows.n_intervals
+    h = np.diff(s)
+    t_slope, t_icpt, s_slope, s_icpt = sq
+    k = np.arange(n)
+    for end in (0, 1):
+        j = k + end
+        a = rows.a[:, end, :] / (2.0 * h[:, None])
+        for sign, bound in ((1.0, rows.upper[:, end, :]), (-1.0, -rows.lower[:, end, :])):
+            c = sign * rows.c[:, end, :]
+            use_t = c > 0.0  # an upper bound of c sqrt(v): tangent where c > 0, secant where c < 0
+            slope = np.where(use_t, t_slope[j, None], s_slope[j, None])
+            icpt = np.where(use_t, t_icpt[j, None], s_icpt[j, None])
+            c0 = -sign * a + (end == 0) * (sign * rows.b[:, end, :] + c * slope)
+            c1 = sign * a + (end == 1) * (sign * rows.b[:, end, :] + c * slope)
+            const = sign * rows.d[:, end, :] + c * icpt
+            top = (np.maximum(c0 * lo[k, None], c0 * hi[k, None]) + np.maximum(c1 * lo[k + 1, None], c1 * hi[k + 1, None])
+                   + const)
+            live = np.isfinite(bound) & (top > bound)
+            ii, rr = np.nonzero(live)
+            lp.add(np.stack([ii, ii + 1], axis=1), np.stack([c0[ii, rr], c1[ii, rr]], axis=1),
+                   bound[ii, rr] - const[ii, rr])
+
+
+def _product(lp: _LP, product: ProductRows, v0: FloatArray, lo: FloatArray, hi: FloatArray,
+             sq: tuple[FloatArray, ...]) -> None:
+    """The product rows, linearised conservatively on the box, the redundant ones left out."""
+    if not product.size:
+        return
+    p, cols, L, M, lim = product.p, product.cols, product.L, product.M, product.limit
+    vc0 = v0[cols]
+    half = np.maximum(v0 - lo, hi - v0)
+    l_at = np.einsum("kj,kj->k", L, vc0) + product.l0
+    m_at = np.einsum("kj,kj->k", M, vc0)
+    lam = np.einsum("kj,kj->k", np.abs(L), half[cols])
+    mu = np.einsum("kj,kj->k", np.abs(M), half[cols])
+    reach = np.sqrt(hi[p]) * (np.abs(l_at) + lam) + np.abs(m_at) + mu
+    live = reach > lim
+    no_m = ~np.any(M != 0.0, axis=1)
+    r0 = np.sqrt(v0[p])
+    t_slope, t_icpt, s_slope, s_icpt = sq
+    # rows without M and v0_p > 0: the tangent of J / sqrt(v) (exact lower bound of it)
+    tangent = live & no_m & (v0[p] > 0.0)
+    i = np.flatnonzero(tangent)
+    if i.size:
+        coef = 0.5 * lim[i] / (r0[i] * v0[p[i]])
+        rhs = 1.5 * lim[i] / r0[i]
+        all_cols = np.concatenate([cols[i], p[i, None]], axis=1)
+        for sign in (1.0, -1.0):
+            vals = np.concatenate([sign * L[i], coef[:, None]], axis=1)
+            lp.add(all_cols, vals, rhs - sign * product.l0[i])
+    i = np.flatnonzero(live & ~tangent)
+    if i.size:
+        pi = p[i]
+        d_max = np.maximum(np.sqrt(hi[pi]) - r0[i], r0[i] - np.sqrt(lo[pi]))
+        eps = d_max * lam[i]
+        all_cols = np.concatenate([cols[i], pi[:, None]], axis=1)
+        for sign in (1.0, -1.0):
+            # an upper bound of sign * L(v0) * D: the tangent where sign * L(v0) >= 0, else the secant
+            g = sign * l_at[i]
+            up = g >= 0.0
+            slope = np.where(up, t_slope[pi], s_slope[pi])
+            icpt = np.where(up, t_icpt[pi], s_icpt[pi])
+            vals = np.concatenate([sign * (r0[i, None] * L[i] + M[i]), (g * slope)[:, None]], axis=1)
+            const = sign * r0[i] * product.l0[i] + g * (icpt - r0[i]) + eps
+            lp.add(all_cols, vals, lim[i] - const)
+
+
+def _gradient(s: FloatArray, v: FloatArray, free: NDArray[np.bool_]) -> FloatArray:
+    """dT/dv (N+1,) at v (0 at fixed points)."""
+    root = np.sqrt(np.maximum(v, 0.0))
+    h = np.diff(s)
+    w = -2.0 * h / (root[:-1] + root[1:]) ** 2
+    g = np.zeros(v.size)
+    with np.errstate(divide="ignore"):
+        inv = np.where(root > 0.0, 0.5 / root, 0.0)
+    g[:-1] += w * inv[:-1]
+    g[1:] += w * inv[1:]
+    return np.where(free, g, 0.0)
+
+
+def _start(s: FloatArray, v2: FloatArray, rows: ConstraintRows, product: ProductRows,
+           cap: FloatArray) -> tuple[float, FloatArray | None]:
+    """Largest lambda in [MIN_SCALE, 1] with lambda^2 v2 feasible (bisection), or (lambda, None)."""
+    ok = lambda lam: check_feasible(s, lam * lam * v2, rows, product, cap)[0]  # noqa: E731
+    if ok(1.0):
+        return 1.0, v2
+    lo, hi = MIN_SCALE, 1.0
+    if not ok(lo):
+        return lo, None
+    for _ in range(50):
+        mid = np.sqrt(lo * hi)
+        lo, hi = (mid, hi) if ok(mid) else (lo, mid)
+        if hi / lo < 1.0 + 1e-3:
+            break
+    return lo, lo * lo * v2
+
+
+def _profile(base: FeedProfile, v: FloatArray, status: str, message: str, gap: float,
+             location: Location | None = None) -> FeedProfile:
+    s = base.s
+    v = np.maximum(v, 0.0)
+    t = profile_time(s, v)
+    return FeedProfile(s=s, sd=np.sqrt(v), sdd=np.diff(v) / (2.0 * np.diff(s)), t=t, duration=float(t[-1]),
+                       boundary_feed=base.boundary_feed, max_velocity=base.max_velocity,
+                       controllable=base.controllable, active_index=np.full(s.size, -1, np.int64),
+                       names=base.names, status=status, message=message, location=location, optimality_gap=gap)
+
+
+def _infeasible(base: FeedProfile, s: FloatArray, v: FloatArray, rows: ConstraintRows,
+                product: ProductRows, scale: float) -> FeedProfile:
+    util = product.utilisation(v) if product.size else np.zeros(0)
+    u = np.diff(v) / (2.0 * np.diff(s))
+    second = rows.violation(u, v)
+    if second.size and float(second.max()) > FEASIBILITY_RTOL:
+        k, _, r = np.unravel_index(int(np.argmax(second)), second.shape)
+        where, row = int(k), rows.names[int(r)]
+        why = "a second-order row fails even at a very low feed (the machine cannot hold the path at rest)"
+    else:
+        i = int(np.argmax(util))
+        where, row = int(product.node[i]), product.names[int(product.kind[i])]
+        why = (f"even the second-order optimum slowed down to {scale:g} of its speed breaks it "
+               f"({util[i]:.3g} x the limit): the limit is not met at any speed reachable there")
+    location = Location(where, float(s[where]), row)
+    z = np.zeros_like(v)
+    prof = _profile(base, z, "infeasible", f"third-order limits infeasible at {location}: {why}", np.inf, location)
+    return FeedProfile(**{**prof.__dict__, "duration": np.inf})
+
+
+def solve_third_order(
+    s: FloatArray,
+    rows: ConstraintRows,
+    product: ProductRows,
+    boundary: BoundaryConditions,
+    second_order: FeedProfile,
+    options: ThirdOrderOptions = ThirdOrderOptions(),
+) -> tuple[FeedProfile, ThirdOrderInfo]:
+    """Time-optimal feed under the second-order rows and the product rows.
+
+    Parameters
+    ----------
+    s : ndarray (N+1,)
+        Grid (m).
+    rows : ConstraintRows
+        Second-order rows (N, 2, R) on the same grid.
+    product : ProductRows
+        Third-order rows (:func:`contourfeed.topp.third_order_rows.third_order_rows`).
+    boundary : BoundaryConditions
+        As for :func:`contourfeed.topp.solve`.
+    second_order : FeedProfile
+        The optimum of the second-order problem on this grid (its start and lower bound).
+    options : ThirdOrderOptions
+
+    Returns
+    -------
+    profile : FeedProfile
+        Status ``"optimal"`` when the second-order optimum already meets the product rows
+        (returned unchanged), ``"feasible"`` for the sequential LP's result (a local optimum;
+        ``optimality_gap`` the proven bound against the second-order optimum), or
+        ``"infeasible"`` (the location names grid point and row).
+    info : ThirdOrderInfo
+    """
+    started = time.perf_counter()
+    s = np.asarray(s, dtype=float)
+    n1 = s.size
+    cap = boundary.caps(n1)
+    cap[0] = min(cap[0], boundary.sd_start**2)
+    cap[-1] = min(cap[-1], boundary.sd_end**2)
+    fixed_value = np.full(n1, np.nan)
+    fixed_value[0], fixed_value[-1] = boundary.sd_start**2, boundary.sd_end**2
+    free = np.isnan(fixed_value) & (cap > 0.0)
+    t2 = second_order.duration
+    info = lambda it, acc, lam, lp_s, same: ThirdOrderInfo(it, acc, lam, t2, lp_s, time.perf_counter() - started, same)  # noqa: E731
+    if not second_order.success:
+        return second_order, info(0, 0, 0.0, 0.0, True)
+    v2 = second_order.sd**2
+    v2[~free] = np.minimum(v2[~free], cap[~free])
+    scale, v = _start(s, v2, rows, product, cap)
+    if v is None:
+        return _infeasible(second_order, s, MIN_SCALE**2 * v2, rows, product, MIN_SCALE), info(0, 0, scale, 0.0, False)
+    if scale == 1.0:
+        return second_order, info(0, 0, 1.0, 0.0, True)
+    t0 = float(profile_time(s, v)[-1])
+    rho, accepted, small, lp_seconds, iterations = options.rho_start, 0, 0, 0.0, 0
+    while iterations < options.max_iterations and rho >= options.rho_min and small < 3:
+        iterations += 1
+        r = rho * v
+        lo = np.where(free, np.maximum(v - r, 0.0), v)
+        hi = np.where(free, np.minimum(v + r, cap), v)
+        sq = _sqrt_bounds(v, lo, hi)
+        lp = _LP(n1, v)
+        _second_order(lp, s, rows, v, lo, hi, sq)
+        _product(lp, product, v, lo, hi, sq)
+        grad = _gradient(s, v, free)
+        clock = time.perf_counter()
+        cand = lp.solve(grad, lo, hi)
+        lp_seconds += time.perf_counter() - clock
+        if cand is None:
+            rho *= 0.25
+            continue
+        predicted = float(grad @ (v - cand))
+        t1 = float(profile_time(s, cand)[-1])
+        ok = check_feasible(s, cand, rows, product, cap)[0]
+        if not ok or not t1 < t0:
+            rho *= 0.25
+            continue
+        ratio = (t0 - t1) / predicted if predicted > 0.0 else 0.0
+        small = small + 1 if (t0 - t1) < options.tolerance * t1 else 0
+        v, t0, accepted = cand, t1, accepted + 1
+        if ratio > 0.75:
+            rho = min(2.0 * rho, options.rho_max)
+        elif ratio < 0.25:
+            rho *= 0.5
+    gap = max(0.0, (t0 - t2) / t0)
+    message = (f"third-order limits: sequential LP, {accepted} steps in {iterations} LPs from the second-order "
+               f"optimum scaled by {scale:.3g}; at most {100 * gap:.3g} % slower than the optimum "
+               f"(bound: the second-order optimum)")
+    return _profile(second_order, v, "feasible", message, gap), info(iterations, accepted, scale, lp_seconds, False)
