@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -33,6 +34,29 @@ def _origin(text: str | None) -> tuple[float, float, float] | None:
     if len(values) != 3 or not all(abs(v) < float("inf") for v in values):
         raise ConfigurationError(f"--origin {text!r}: expected X,Y,Z in mm, e.g. 0,0,-1000")
     return values  # type: ignore[return-value]
+
+
+def _values(option: str, text: str | None, counts: tuple[int, ...] | None, unit: str) -> list[float] | None:
+    """A positive number or a comma list of positive numbers (``counts`` of them, None: any)."""
+    if text is None:
+        return None
+    try:
+        values = [float(p) for p in text.split(",")]
+    except ValueError:
+        values = []
+    if not values or (counts is not None and len(values) not in counts) \
+            or not all(0 < v < float("inf") for v in values):
+        shapes = "" if counts is None else " or ".join(str(c) for c in counts) + " "
+        raise ConfigurationError(f"{option} {text!r}: expected {shapes}positive comma-separated values ({unit})")
+    return values
+
+
+def _jerk(text: str | None) -> list[float] | None:
+    """``--jerk``: X Y Z in m/s^3 (one value for all three), A B C in deg/s^3 -> rad/s^3."""
+    values = _values("--jerk", text, (1, 3, 6), "m/s^3 for X Y Z, deg/s^3 for A B C")
+    if values is not None and len(values) == 6:
+        values[3:] = [math.radians(v) for v in values[3:]]
+    return values
 
 
 class _StageBar:
@@ -121,12 +145,20 @@ class _OutputBar:
               help="Servo period (ms) of the verification and the set points.")
 @click.option("--force", is_flag=True,
               help="Replace existing output/report files; write an output that fails verification (marked in its header).")
+@click.option("--jerk", "jerk", default=None, metavar="J",
+              help="Tool jerk limit: one value (m/s^3) for X, Y and Z, or X,Y,Z, or X,Y,Z,A,B,C (A B C in "
+                   "deg/s^3) [default: the machine file's limits.jerk, else none].")
+@click.option("--force-rate", "force_rate", default=None, metavar="R",
+              help="Actuator force-rate limit |d tau/dt| (N/s): one value or one per actuator, comma-separated "
+                   "[default: the machine file's limits.force_rate, else none]; the step of Coulomb friction "
+                   "at a reversal is excluded and listed in the report.")
 @click.option("-q", "--quiet", is_flag=True, help="No progress bar, no summary.")
 def command(program: str, machine_name: str, origin: str | None, corner_feed: float | None,
             blend_tolerance: float | None, exact_stop: bool, blend_rapids: bool, grid_spacing: float | None,
             max_grid_points: int | None, frontend: str, tool_table: str | None, parameter_file: str | None,
             ini_file: str | None, output_path: str | None, output_format: str,
-            period: float, report_path: str | None, force: bool, quiet: bool) -> None:
+            period: float, report_path: str | None, force: bool, jerk: str | None, force_rate: str | None,
+            quiet: bool) -> None:
     """Compute the time-optimal feed along an RS274/NGC PROGRAM on a machine.
 
     One optimisation over the whole program: corners are smoothed where the program asks for
@@ -164,6 +196,7 @@ def command(program: str, machine_name: str, origin: str | None, corner_feed: fl
         blend_tolerance=None if blend_tolerance is None else blend_tolerance * 1e-3,
         exact_stop=exact_stop, blend_rapids=blend_rapids,
         max_grid_points=max_grid_points, frontend=frontend, nc_setup=setup, progress=bar,
+        jerk=_jerk(jerk), force_rate=_values("--force-rate", force_rate, None, "N/s"),
     )
     spacing = DEFAULT_SPACING if grid_spacing is None else grid_spacing * 1e-3
     emitted = None

@@ -51,6 +51,11 @@ class ActuatorLimits:
         Optional tool-space axis acceleration limits (m/s^2, rad/s^2).
     travel_min, travel_max : (n,) array or None
         Optional actuator travel range, m (rad); a pose outside it is unreachable.
+    jerk : (6,) array or None
+        Optional tool jerk limit per axis X Y Z A B C, m/s^3 and rad/s^3 (``inf``: none).
+    force_rate : (n,) array or None
+        Optional limit of |d tau / dt| per actuator, N/s (N m/s), without the step Coulomb
+        friction makes where an actuator reverses or starts.
     """
 
     speed: FloatArray
@@ -60,10 +65,12 @@ class ActuatorLimits:
     axis_acceleration: FloatArray | None = None
     travel_min: FloatArray | None = None
     travel_max: FloatArray | None = None
+    jerk: FloatArray | None = None
+    force_rate: FloatArray | None = None
 
     def __post_init__(self) -> None:
         for name in ("speed", "force", "acceleration", "axis_velocity", "axis_acceleration",
-                     "travel_min", "travel_max"):
+                     "travel_min", "travel_max", "jerk", "force_rate"):
             value = getattr(self, name)
             if value is not None:
                 object.__setattr__(self, name, _frozen_array(value))

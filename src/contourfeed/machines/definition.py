@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import importlib
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from importlib import resources
 from pathlib import Path
 from typing import Any, Callable
@@ -322,6 +322,9 @@ def read_common(reader: Reader, n: int, rotary: bool = False) -> dict[str, Any]:
                                        "tool-space axis acceleration limits of the conventional methods, optional",
                                        sign="positive", required=False),
     )
+    limits = replace(limits, jerk=read_jerk(reader), force_rate=reader.array(
+        "limits.force_rate", (n,), "N/s (N m/s for rotary axes)" if rotary else "N/s",
+        "actuator force-rate limit |d tau/dt| (+-), optional", sign="positive", required=False, scalar_ok=True))
     if limits.travel_min is not None and limits.travel_max is not None \
             and np.any(limits.travel_min >= limits.travel_max):
         raise reader.error("actuators.travel_max", "must exceed actuators.travel_min")
@@ -340,6 +343,23 @@ def read_common(reader: Reader, n: int, rotary: bool = False) -> dict[str, Any]:
     home = reader.array("home.pose", (6,), "m (x, y, z), rad (a, b, c)", "home pose of the TCP")
     return {"actuator_names": names, "limits": limits, "friction": friction,
             "working_volume": Box(lower, upper), "home_pose": home}
+
+
+def read_jerk(reader: Reader) -> FloatArray | None:
+    """``limits.jerk``: tool jerk per axis, X Y Z (m/s^3) and optionally A B C (deg/s^3, as
+    LinuxCNC's MAX_JERK in the axis units), 3 or 6 values or one for X Y Z; returned as (6,) in
+    m/s^3 and rad/s^3, ``inf`` where not given."""
+    raw = reader.raw("limits.jerk", False)
+    if raw is None:
+        return None
+    shape = (6,) if isinstance(raw, list) and len(raw) == 6 else (3,)
+    value = reader.array("limits.jerk", shape, "m/s^3 (X Y Z), deg/s^3 (A B C)",
+                         "tool jerk limit per axis (+-), optional", sign="positive", scalar_ok=True)
+    out = np.full(6, np.inf)
+    out[:3] = value[:3]
+    if shape == (6,):
+        out[3:] = np.radians(value[3:])
+    return out
 
 
 def read_platform(reader: Reader, section: str = "platform") -> Any:

@@ -46,6 +46,7 @@ from contourfeed.nc.setup import NCSetup
 from contourfeed.path import Path
 from contourfeed.planning.program_path import build_program_path
 from contourfeed.planning.rows import program_rows
+from contourfeed.planning.third_order import resolve_limits, solve_program_third_order
 from contourfeed.topp import ConstraintRows, FeedProfile
 
 FloatArray = NDArray[np.float64]
@@ -115,6 +116,7 @@ class OptimizationResult:
     message: str
     location: SourceLocation | None = None
     policy: CornerPolicy = field(default_factory=CornerPolicy)
+    third_order: dict[str, object] | None = None
 
     @property
     def success(self) -> bool:
@@ -166,6 +168,7 @@ class OptimizationResult:
             "block_durations": [{"line": b.line, "kind": b.kind, "duration_s": b.duration_s}
                                 for b in self.block_durations],
             "timing": dict(self.timing),
+            **({} if self.third_order is None else {"third_order": self.third_order}),
         }
 
 
@@ -319,6 +322,8 @@ def optimize_program(
     frontend: str = "builtin",
     nc_setup: NCSetup | None = None,
     progress: Progress | None = None,
+    jerk: float | list[float] | FloatArray | None = None,
+    force_rate: float | list[float] | FloatArray | None = None,
 ) -> OptimizationResult:
     """Time-optimal feed along a whole NC program on a machine.
 
@@ -362,6 +367,14 @@ def optimize_program(
         (:class:`contourfeed.nc.setup.NCSetup`; its front end is replaced by ``frontend``).
     progress : callable, optional
         Called with each stage's name (:data:`STAGES`) as it starts.
+    jerk : float or sequence, optional
+        Tool jerk limit (m/s^3; one value for X Y Z, or 3, or 6 with A B C in rad/s^3);
+        default the machine's ``limits.jerk`` (none if it has none).
+    force_rate : float or sequence, optional
+        Actuator force-rate limit (N/s, one value or one per actuator); default the
+        machine's ``limits.force_rate``.  With either limit the second-order optimum is the
+        start of :func:`contourfeed.planning.third_order.solve_program_third_order`; without
+        both nothing changes.
 
     Returns
     -------
@@ -423,6 +436,22 @@ def optimize_program(
     timing["solve_s"] -= preparer.seconds
     source = program.source
     grid = preparer.grid(failed)
+    limits = resolve_limits(machine, jerk, force_rate)
+    third = None
+    if limits.active and profile.success:
+        third_started = time.perf_counter()
+        index = np.searchsorted(grid.s, preparer.cap_s)
+        inside = index < grid.s.size
+        inside[inside] &= grid.s[index[inside]] == preparer.cap_s[inside]
+        caps: dict[int, float] = {}
+        for k, v in zip(index[inside], preparer.cap_v[inside]):
+            caps[int(k)] = min(float(v), caps.get(int(k), np.inf))
+        try:
+            profile, third = solve_program_third_order(machine, path, grid, profile, caps, limits, source,
+                                                       jacobian_condition_limit)
+        except KinematicsError as error:
+            raise _with_column(error) from None
+        timing["third_order_s"] = time.perf_counter() - third_started
     location = None
     message = profile.message
     if profile.success:
@@ -437,4 +466,5 @@ def optimize_program(
     timing["total_s"] = time.perf_counter() - started
     return OptimizationResult(program=program, machine=machine, path=path, grid=grid, profile=profile,
                               block_durations=tuple(durations), corners=corners, timing=timing,
-                              status=profile.status, message=message, location=location, policy=policy)
+                              status=profile.status, message=message, location=location, policy=policy,
+                              third_order=third)

@@ -1,0 +1,193 @@
+"""Third-order limits of a whole program: tool jerk and actuator force rate on the final grid.
+
+The second-order optimum (:mod:`contourfeed.planning.optimize`) is the start and the lower
+bound; here the quantities of :mod:`contourfeed.topp.third_order_rows` are evaluated at
+every grid point, on both sides of a join (each side with its own segment):
+
+- tool jerk ``x' sddd + 3 x'' sd sdd + x''' sd^3`` per axis: x', x'' from the segments,
+  x''' analytic (:mod:`contourfeed.path.third_derivative`);
+- actuator force rate ``d tau / dt`` of ``tau = m sdd + b sd^2 + c sd + g`` (c = viscous q'):
+  ``m sddd + (m' + 2 b) sd sdd + b' sd^3 + g' sd + c sdd + c' sd^2`` with ``c' = viscous q''``
+  exact and m', b', g' by a three-point difference of the exact path dynamics along the
+  segment (step ``DERIVATIVE_STEP``, central inside the segment, one-sided of second order
+  within it at its ends; error O(step^2)).  The Coulomb term ``coulomb sign(q')`` is
+  constant between reversals: its step where an actuator reverses (2 coulomb) or starts or
+  stops (coulomb) cannot be avoided by any feed and is excluded from the rows; it is listed
+  in the report (``coulomb_steps``).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from contourfeed.dynamics.intervals import evaluate_points, interval_terms
+from contourfeed.errors import ConfigurationError
+from contourfeed.machines.base import Machine
+from contourfeed.path import Path
+from contourfeed.path.grid import Grid
+from contourfeed.path.third_derivative import path_third_derivative
+from contourfeed.planning.rows import program_rows
+from contourfeed.topp import BoundaryConditions, FeedProfile, coulomb_terms
+from contourfeed.topp.third_order import ThirdOrderInfo, solve_third_order
+from contourfeed.topp.third_order_rows import ProductRows, third_order_rows
+
+FloatArray = NDArray[np.float64]
+
+#: Step of the differences of m, b, g along s (m; rad on rotary-only segments).
+DERIVATIVE_STEP = 1e-5
+
+AXES = ("X", "Y", "Z", "A", "B", "C")
+
+
+@dataclass(frozen=True)
+class ThirdOrderLimits:
+    """Tool jerk (6,) in m/s^3, rad/s^3 (``inf``: none) and force rate (n,) in N/s, each optional."""
+
+    jerk: FloatArray | None = None
+    force_rate: FloatArray | None = None
+
+    @property
+    def active(self) -> bool:
+        return self.jerk is not None or self.force_rate is not None
+
+
+def resolve_limits(machine: Machine, jerk: float | list[float] | FloatArray | None,
+                   force_rate: float | list[float] | FloatArray | None) -> ThirdOrderLimits:
+    """The limits in force: the arguments (SI; jerk one value for X Y Z, 3 or 6 values; force
+    rate one value or one per actuator) where given, else the machine's."""
+    n = len(machine.actuator_names)
+    out_jerk = machine.limits.jerk
+    if jerk is not None:
+        value = np.atleast_1d(np.asarray(jerk, dtype=float))
+        if value.size not in (1, 3, 6) or not np.all(value > 0) or np.any(np.isnan(value)):
+            raise ConfigurationError(f"jerk: expected 1, 3 or 6 positive values (X Y Z [A B C]), got {value.tolist()}")
+        out_jerk = np.full(6, np.inf)
+        out_jerk[:3] = value[:3] if value.size > 1 else value[0]
+        if value.size == 6:
+            out_jerk[3:] = value[3:]
+    out_rate = machine.limits.force_rate
+    if force_rate is not None:
+        value = np.atleast_1d(np.asarray(force_rate, dtype=float))
+        if value.size not in (1, n) or not np.all(value > 0) or np.any(np.isnan(value)):
+            raise ConfigurationError(f"force rate: expected 1 or {n} positive values (N/s), got {value.tolist()}")
+        out_rate = np.broadcast_to(value, (n,)).astype(float)
+    return ThirdOrderLimits(out_jerk, out_rate)
+
+
+def _sides(grid: Grid) -> tuple[NDArray[np.int64], NDArray[np.bool_]]:
+    """Segment of both sides of every grid point (N+1, 2) and where they differ (N+1,)."""
+    seg = grid.segment
+    side = np.empty((seg.size + 1, 2), np.int64)
+    side[1:, 0] = seg
+    side[0, 0] = seg[0]
+    side[:-1, 1] = seg
+    side[-1, 1] = seg[-1]
+    return side, side[:, 0] != side[:, 1]
+
+
+def _derivatives(machine: Machine, path: Path, s: FloatArray, seg: NDArray[np.int64],
+                 source: str | None, condition: float | None) -> dict[str, FloatArray]:
+    """m, b, g, dq, ddq at (s, seg) and m', b', g' by three-point differences inside the segment."""
+    local = s - path.offsets[seg]
+    length = path.offsets[seg + 1] - path.offsets[seg]
+    step = np.minimum(DERIVATIVE_STEP, 0.25 * length)
+    back, ahead = local >= step, local + step <= length
+    o1 = np.where(back & ahead, -1.0, np.where(ahead, 1.0, -1.0))
+    o2 = np.where(back & ahead, 1.0, np.where(ahead, 2.0, -2.0))
+    keys = dict(source=source, jacobian_condition_limit=condition)
+    f0 = evaluate_points(machine, path, s, seg, **keys)
+    f1 = evaluate_points(machine, path, s + o1 * step, seg, **keys)
+    f2 = evaluate_points(machine, path, s + o2 * step, seg, **keys)
+    w0 = (-(o1 + o2) / (o1 * o2) / step)[:, None]
+    w1 = (o2 / (o1 * (o2 - o1)) / step)[:, None]
+    w2 = (-o1 / (o2 * (o2 - o1)) / step)[:, None]
+    out = dict(f0)
+    for name in ("m", "b", "g"):
+        out["d" + name] = w0 * f0[name] + w1 * f1[name] + w2 * f2[name]
+    return out
+
+
+def product_rows(machine: Machine, path: Path, grid: Grid, limits: ThirdOrderLimits, rest: NDArray[np.bool_],
+                 source: str | None = None, condition: float | None = None) -> ProductRows:
+    """The jerk and force-rate rows of the whole grid (see the module docstring)."""
+    s = grid.s
+    side, two = _sides(grid)
+    flat_s = np.repeat(s, 2)
+    flat_seg = side.reshape(-1)
+    parts = []
+    if limits.jerk is not None:
+        _, dx, ddx = path.evaluate(flat_s, flat_seg)
+        dddx = path_third_derivative(path, flat_s, flat_seg)
+        shape = (s.size, 2, 6)
+        terms = {"P": dx.reshape(shape), "Q": 3.0 * ddx.reshape(shape), "R": dddx.reshape(shape)}
+        parts.append(third_order_rows(s, terms, limits.jerk, rest, two, tuple(f"jerk[{a}]" for a in AXES)))
+    if limits.force_rate is not None:
+        d = _derivatives(machine, path, flat_s, flat_seg, source, condition)
+        n = len(machine.actuator_names)
+        shape = (s.size, 2, n)
+        viscous = np.asarray(machine.friction.viscous, dtype=float)
+        r = lambda a: a.reshape(shape)  # noqa: E731
+        terms = {"P": r(d["m"]), "Q": r(d["dm"] + 2.0 * d["b"]), "R": r(d["db"]), "S": r(d["dg"]),
+                 "U": r(viscous * d["dq"]), "W": r(viscous * d["ddq"])}
+        names = tuple(f"force_rate[{a}]" for a in machine.actuator_names)
+        parts.append(third_order_rows(s, terms, limits.force_rate, rest, two, names))
+    return ProductRows.stack(parts)
+
+
+def coulomb_steps(machine: Machine, dq: FloatArray, s: FloatArray) -> list[dict[str, object]]:
+    """Steps of the Coulomb force at grid points (start, stops at the path's ends, reversals).
+
+    Parameters
+    ----------
+    dq : ndarray (N, 2, n)
+        q' at both ends of every interval.
+    s : ndarray (N+1,)
+    """
+    w = coulomb_terms(dq, machine.friction.coulomb)
+    before = np.concatenate([np.zeros((1, w.shape[2])), w[:, 1, :]])
+    after = np.concatenate([w[:, 0, :], np.zeros((1, w.shape[2]))])
+    jump = after - before
+    k, j = np.nonzero(np.abs(jump) > 0.0)
+    return [{"s_m": float(s[a]), "grid_point": int(a), "actuator": machine.actuator_names[b],
+             "step_N": float(jump[a, b])} for a, b in zip(k, j)]
+
+
+def solve_program_third_order(machine: Machine, path: Path, grid: Grid, profile: FeedProfile,
+                              caps: dict[int, float], limits: ThirdOrderLimits, source: str | None = None,
+                              condition: float | None = None) -> tuple[FeedProfile, dict[str, object]]:
+    """The third-order feed on the final grid from the second-order optimum ``profile``.
+
+    Returns the profile and the report's ``third_order`` entry (limits, iterations, start
+    scale, second-order duration, the product rows' largest utilisation checked afresh, the
+    Coulomb steps, times).
+    """
+    started = time.perf_counter()
+    terms = interval_terms(machine, path, grid, source=source, jacobian_condition_limit=condition)
+    rows = program_rows(machine, terms, path.segment_feeds[grid.segment])
+    boundary = BoundaryConditions(sd_max=caps)
+    cap = boundary.caps(grid.s.size)
+    rest = np.zeros(grid.s.size, bool)
+    rest[[0, -1]] = True
+    rest |= cap == 0.0
+    product = product_rows(machine, path, grid, limits, rest, source, condition)
+    built = time.perf_counter() - started
+    result, info = solve_third_order(grid.s, rows, product, boundary, profile)
+    peak = float(np.max(product.utilisation(result.sd**2))) if product.size and result.success else 0.0
+    listed = lambda a: None if a is None else [float(x) if np.isfinite(x) else None for x in a]  # noqa: E731
+    report: dict[str, object] = {
+        "jerk_limit": listed(limits.jerk), "force_rate_limit": listed(limits.force_rate),
+        "rows": product.size, "unchanged": info.unchanged, "iterations": info.iterations,
+        "accepted_steps": info.accepted, "start_scale": float(info.start_scale),
+        "second_order_duration_s": info.second_order_duration, "max_utilization": peak,
+        "coulomb_steps": coulomb_steps(machine, terms.dq, grid.s),
+        "build_s": built, "lp_s": info.lp_seconds, "solve_s": info.total_seconds,
+    }
+    return result, report
+
+
+__all__ = ["ThirdOrderLimits", "ThirdOrderInfo", "resolve_limits", "product_rows", "coulomb_steps",
+           "solve_program_third_order"]
