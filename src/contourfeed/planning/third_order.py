@@ -31,7 +31,7 @@ from contourfeed.path import Path
 from contourfeed.path.grid import Grid
 from contourfeed.path.third_derivative import path_third_derivative
 from contourfeed.planning.rows import program_rows
-from contourfeed.topp import BoundaryConditions, FeedProfile, coulomb_terms
+from contourfeed.topp import BoundaryConditions, ConstraintRows, FeedProfile, coulomb_terms
 from contourfeed.topp.third_order import ThirdOrderInfo, solve_third_order
 from contourfeed.topp.third_order_rows import ProductRows, third_order_rows
 
@@ -156,6 +156,44 @@ def coulomb_steps(machine: Machine, dq: FloatArray, s: FloatArray) -> list[dict[
              "step_N": float(jump[a, b])} for a, b in zip(k, j)]
 
 
+@dataclass(frozen=True)
+class ThirdOrderProblem:
+    """The discretised third-order problem of a program on a grid.
+
+    Attributes
+    ----------
+    s : ndarray (N+1,)
+    rows : ConstraintRows
+        The second-order rows (:func:`contourfeed.planning.rows.program_rows`).
+    product : ProductRows
+        Jerk and force-rate rows.
+    boundary : BoundaryConditions
+        Rest at both ends, the corner bounds.
+    dq : ndarray (N, 2, n)
+        q' at both ends of every interval (for the Coulomb steps).
+    """
+
+    s: FloatArray
+    rows: ConstraintRows
+    product: ProductRows
+    boundary: BoundaryConditions
+    dq: FloatArray
+
+
+def third_order_problem(machine: Machine, path: Path, grid: Grid, caps: dict[int, float], limits: ThirdOrderLimits,
+                        source: str | None = None, condition: float | None = None) -> ThirdOrderProblem:
+    """Rows, product rows and boundary conditions on ``grid`` (caps: grid index -> largest sd)."""
+    terms = interval_terms(machine, path, grid, source=source, jacobian_condition_limit=condition)
+    rows = program_rows(machine, terms, path.segment_feeds[grid.segment])
+    boundary = BoundaryConditions(sd_max=caps)
+    cap = boundary.caps(grid.s.size)
+    rest = np.zeros(grid.s.size, bool)
+    rest[[0, -1]] = True
+    rest |= cap == 0.0
+    product = product_rows(machine, path, grid, limits, rest, source, condition)
+    return ThirdOrderProblem(grid.s, rows, product, boundary, terms.dq)
+
+
 def solve_program_third_order(machine: Machine, path: Path, grid: Grid, profile: FeedProfile,
                               caps: dict[int, float], limits: ThirdOrderLimits, source: str | None = None,
                               condition: float | None = None) -> tuple[FeedProfile, dict[str, object]]:
@@ -166,16 +204,10 @@ def solve_program_third_order(machine: Machine, path: Path, grid: Grid, profile:
     Coulomb steps, times).
     """
     started = time.perf_counter()
-    terms = interval_terms(machine, path, grid, source=source, jacobian_condition_limit=condition)
-    rows = program_rows(machine, terms, path.segment_feeds[grid.segment])
-    boundary = BoundaryConditions(sd_max=caps)
-    cap = boundary.caps(grid.s.size)
-    rest = np.zeros(grid.s.size, bool)
-    rest[[0, -1]] = True
-    rest |= cap == 0.0
-    product = product_rows(machine, path, grid, limits, rest, source, condition)
+    problem = third_order_problem(machine, path, grid, caps, limits, source, condition)
+    product = problem.product
     built = time.perf_counter() - started
-    result, info = solve_third_order(grid.s, rows, product, boundary, profile)
+    result, info = solve_third_order(grid.s, problem.rows, product, problem.boundary, profile)
     peak = float(np.max(product.utilisation(result.sd**2))) if product.size and result.success else 0.0
     listed = lambda a: None if a is None else [float(x) if np.isfinite(x) else None for x in a]  # noqa: E731
     report: dict[str, object] = {
@@ -183,11 +215,11 @@ def solve_program_third_order(machine: Machine, path: Path, grid: Grid, profile:
         "rows": product.size, "unchanged": info.unchanged, "iterations": info.iterations,
         "accepted_steps": info.accepted, "start_scale": float(info.start_scale),
         "second_order_duration_s": info.second_order_duration, "max_utilization": peak,
-        "coulomb_steps": coulomb_steps(machine, terms.dq, grid.s),
+        "coulomb_steps": coulomb_steps(machine, problem.dq, grid.s),
         "build_s": built, "lp_s": info.lp_seconds, "solve_s": info.total_seconds,
     }
     return result, report
 
 
-__all__ = ["ThirdOrderLimits", "ThirdOrderInfo", "resolve_limits", "product_rows", "coulomb_steps",
-           "solve_program_third_order"]
+__all__ = ["ThirdOrderLimits", "ThirdOrderInfo", "ThirdOrderProblem", "resolve_limits", "product_rows",
+           "coulomb_steps", "third_order_problem", "solve_program_third_order"]
