@@ -126,7 +126,7 @@ def test_html_report_is_self_contained(demo) -> None:  # noqa: ANN001
     out, _, _ = demo
     text = (out / "report.html").read_text()
     images = re.findall(r'src="data:image/png;base64,([A-Za-z0-9+/=]+)"', text)
-    assert len(images) == 4
+    assert len(images) == 5
     for data in images:
         assert base64.b64decode(data)[:8] == b"\x89PNG\r\n\x1a\n"
     assert not re.search(r'(src|href)="(?!data:)', text)
@@ -146,3 +146,21 @@ def test_packaged_program_is_the_example() -> None:
     from contourfeed.report.demo import paper_program_text
 
     assert paper_program_text() == (REPO / "examples" / "paper_path.ngc").read_text()
+
+
+def test_smoothness_table_and_forces(demo) -> None:  # noqa: ANN001
+    out, _, _ = demo
+    report = json.loads((out / "report.json").read_text())
+    table = _rows(out / "smoothness.csv")
+    rows = report["smoothness"]["rows"]
+    assert len(table) == len(rows) == 10
+    for row, line in zip(rows, table):
+        assert float(line["duration_s"]) == row["duration_s"]
+    assert rows[0]["jerk"] is None and rows[0]["force_rate"] is None
+    assert rows[0]["duration_s"] == report["methods"]["model_based"]["duration_s"]
+    forces = _rows(out / "forces_smoothness.csv")
+    for method in ("unlimited", "limited"):
+        tau = np.array([[float(v) for k, v in r.items() if k.startswith("tau_")] for r in forces if r["method"] == method])
+        # the force rows hold at the grid points (1500 N per slider), and the optimum uses them
+        assert np.abs(tau).max() <= 1500.0 * (1 + 1e-9)
+        assert np.abs(tau).max() >= 1500.0 * (1 - 1e-6)

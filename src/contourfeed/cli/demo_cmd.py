@@ -19,7 +19,8 @@ def command(out: Path, force: bool) -> None:
     (0, 0, -1000) mm: a rapid to the start that ends at rest, then three feed blocks (-X line,
     quarter circle, -Y line). Writes the optimised program (CFPOLY feed polynomials, verified),
     report.json, report.html (self-contained), the polar feed, the acceleration map, the feed
-    plot and the comparison plot (PNG with their CSV data), and prints the comparison table.
+    plot, the comparison plot and the actuator forces with and without jerk and force-rate
+    limits (PNG with their CSV data), and prints the comparison table and the cost of smoothness.
     """
     from contourfeed.report.demo import run_demo
 
@@ -35,6 +36,13 @@ def command(out: Path, force: bool) -> None:
     click.echo(comparison.table())
     if not opt.certified_optimal:
         click.echo(f"demo: warning: {opt.message}", err=True)
+    if result.smoothness is not None:
+        click.echo("cost of smoothness (cycle time under tool jerk / actuator force-rate limits):")
+        for row in result.smoothness.rows:
+            limits = [f"jerk {row.jerk:g} m/s^3"] if row.jerk is not None else []
+            limits += [f"force rate {row.force_rate:g} N/s"] if row.force_rate is not None else []
+            time_text = "infeasible" if row.duration_s is None else f"{row.duration_s:.4f} s (x{row.ratio:.3f})"
+            click.echo(f"  {', '.join(limits) or 'none':<40} {time_text}")
     v = result.verification
     click.echo(f"optimised program {result.files['optimized_program']}: verified {'ok' if v.ok else 'FAILED'}, "
                f"executed {v.duration_s:.4f} s")

@@ -6,7 +6,9 @@ paper's path, three feed blocks (-X line, quarter circle, -Y line). The demo com
 method (:func:`contourfeed.comparison.compare_program`), writes the optimised program (fitted
 and verified, :func:`contourfeed.output.emit.emit_program`), the four figures with their CSV data (the
 polar feed at the centre in the YZ plane, the +Y acceleration map over YZ at X = 0, the feed
-plot, the comparison plot), the report JSON and the self-contained HTML report.
+plot, the comparison plot), the cost of smoothness (cycle time against tool-jerk and actuator
+force-rate limits, :mod:`contourfeed.comparison.smoothness`, and the actuator forces with and
+without them), the report JSON and the self-contained HTML report.
 """
 
 from __future__ import annotations
@@ -38,6 +40,7 @@ class DemoResult:
     files: dict[str, Path]
     verification: object | None
     seconds: float
+    smoothness: object | None = None
 
 
 def paper_program_text() -> str:
@@ -70,7 +73,9 @@ def run_demo(out: str | Path, *, force: bool = False, progress=None) -> DemoResu
     from contourfeed.output.emit import emit_program
     from contourfeed.files import write_text
     from contourfeed.report.plots import plot_acceleration_map, plot_polar
+    from contourfeed.comparison.smoothness import smoothness_cost
     from contourfeed.report.html import Section
+    from contourfeed.report.smoothness_plot import smoothness_section, write_force_figure
 
     tick = progress or (lambda step: None)
     started = time.perf_counter()
@@ -96,6 +101,10 @@ def run_demo(out: str | Path, *, force: bool = False, progress=None) -> DemoResu
     files["accel_map_png"] = plot_acceleration_map(accel, folder / "accel_map_py_yz.png", force=True)
     files["feed_plot_png"], files["feed_plot_csv"] = write_feed_figure(opt, folder, comparison.curves, force=True)
     files["comparison_png"], files["comparison_csv"] = write_comparison_figure(comparison, folder, force=True)
+    tick("cost of smoothness")
+    smooth = smoothness_cost(opt.program, machine, origin=ORIGIN, unlimited=opt)
+    files["smoothness_csv"] = Path(smooth.write_csv(folder / "smoothness.csv", force=True))
+    files["forces_png"], files["forces_csv"] = write_force_figure(smooth, folder, force=True)
     tick("reports")
     report = comparison.report()
     report["optimized_program"] = emitted.report()
@@ -104,6 +113,7 @@ def run_demo(out: str | Path, *, force: bool = False, progress=None) -> DemoResu
                      "conventional_area_m2_per_min2": polar.conventional_area, "area_ratio": polar.area_ratio},
         "accel_map_py_yz": {"at_x_m": 0.0, "min_m_per_s2": accel.minimum, "max_m_per_s2": accel.maximum},
     }
+    report["smoothness"] = smooth.to_json_dict()
     report["files"] = {k: str(v) for k, v in files.items()}
     files["report_json"] = write_text(folder / "report.json", json.dumps(report, indent=1) + "\n", force=True)
     v = emitted.verification
@@ -116,9 +126,10 @@ def run_demo(out: str | Path, *, force: bool = False, progress=None) -> DemoResu
             f"Polar feed at the working-volume centre in the YZ plane: model area {polar.model_area:.5g} (m/min)^2, "
             f"conventional area {polar.conventional_area:.5g} (m/min)^2, ratio {polar.area_ratio:.3g}.",
             f"Acceleration from standstill along +Y over the YZ plane at X = 0: {accel.minimum:.3g} to "
-            f"{accel.maximum:.3g} m/s^2."])]
+            f"{accel.maximum:.3g} m/s^2."]),
+        smoothness_section(smooth, files["forces_png"])]
     figures = [(files["polar_png"], "Fig. 2: maximum feed against direction in the YZ plane at the centre (0, 0, -1000) mm."),
                (files["accel_map_png"], "Fig. 3: maximum acceleration from standstill along +Y over the YZ plane at X = 0."),
                (files["feed_plot_png"], FEED_CAPTION), (files["comparison_png"], COMPARISON_CAPTION)]
     files["report_html"] = write_text(folder / "report.html", comparison_page(comparison, figures, extra), force=True)
-    return DemoResult(comparison, files, v, time.perf_counter() - started)
+    return DemoResult(comparison, files, v, time.perf_counter() - started, smooth)
