@@ -54,7 +54,8 @@ MAX_REFINEMENTS = 2
 MAX_LOCAL_REFINEMENTS = 8
 
 #: Options of :func:`optimize_program` that belong to the grid and solve stages.
-_GRID_OPTIONS = ("max_grid_points", "finest_spacing", "jacobian_condition_limit", "chunk_intervals")
+_GRID_OPTIONS = ("max_grid_points", "finest_spacing", "jacobian_condition_limit", "chunk_intervals", "jerk",
+                 "force_rate")
 
 
 @dataclass(frozen=True)
