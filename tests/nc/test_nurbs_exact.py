@@ -153,6 +153,17 @@ def test_inverse_time_nurbs_names_the_option() -> None:
 
 
 @pytest.mark.rs274
+def test_nurbs_outside_g17_is_rejected_by_both_front_ends(tmp_path: Path, rs274: str) -> None:
+    """rs274 accepts it, but LinuxCNC's task would run X Y as the plane's axes (Z X in G18)."""
+    path = _write(tmp_path, "g18", "G18 G21 F100\nG5.2 X10 Y10 P1\nX20 Y0 P1\nX30 Y10 P1\nG5.3\nM2")
+    assert run_rs274(path)[0] == 0
+    for front_end in (interpret_file, interpret_rs274):
+        with pytest.raises(NCError, match="outside the XY plane") as error:
+            front_end(path)
+        assert error.value.location.line == 5
+
+
+@pytest.mark.rs274
 def test_rs274_front_end_rejects_what_it_cannot_read(tmp_path: Path, rs274: str) -> None:
     g91 = _write(tmp_path, "g91", "G21 G91 F100\nG5.2 X10 Y10 P1\nX10 Y-10 P1\nG5.3\nG90\nM2")
     with pytest.raises(NCError, match="G91"):

@@ -27,6 +27,7 @@ from pathlib import Path
 from contourfeed.errors import ConfigurationError, NCError, SourceLocation
 from contourfeed.nc.program import Event, Motion, PathControl, Program
 from contourfeed.nc.rs274_nurbs import ControlPointSource, probe_copy, probe_points
+from contourfeed.nc.splines import NURBS_PLANE_MESSAGE
 from contourfeed.nc.tool_table import ToolTable, as_tool_table
 from contourfeed.nc.var_file import ParameterFile
 
@@ -249,6 +250,8 @@ def parse_canon(canon: str, filename: str, *, skip_splines: bool = False,
         elif name == "COMMENT":
             items.append(Event(line, "comment", text=args.strip('"')))
         elif name == "NURBS_FEED" and nurbs is not None:
+            if plane != "XY":
+                raise NCError(NURBS_PLANE_MESSAGE, location=SourceLocation(filename, line or None, 1))
             count = int(args.split(",")[0])
             points, order = nurbs.take(line, count, (pos[0], pos[1]))
             start = tuple(p + a - b for p, a, b in zip(pos, last_tool, tool_tuple, strict=True))

@@ -35,6 +35,11 @@ from contourfeed.nc.program import Event, Motion, Program
 #: How G5.2/G5.3 becomes motions: the exact curve, or the biarcs of LinuxCNC's task.
 NURBS_MODES = ("exact", "biarcs")
 
+#: G5.2/G5.3 outside G17: LinuxCNC 2.9 accepts it, but its task gives the control points' X Y
+#: to ARC_FEED as the active plane's first and second axes (Z X in G18), not as X Y.
+NURBS_PLANE_MESSAGE = ("G5.2/G5.3 NURBS outside the XY plane is not supported (LinuxCNC 2.9's task runs "
+                       "its X Y as the active plane's axes): select G17")
+
 #: LinuxCNC's NURBS tangent step in the parameter (``DU``) and its arc/line threshold.
 TANGENT_STEP = 1e-5
 ARC_THRESHOLD = 0.000001
@@ -235,6 +240,8 @@ class SplineMixin:
         if points is None or len(points) < self._nurbs_order:
             raise self.error(
                 f"You must specify a number of control points at least equal to the order L = {self._nurbs_order}", 0)
+        if self.plane != 170:
+            raise self.error(NURBS_PLANE_MESSAGE, block.g_where.get(1, 0))
         if self.nurbs_mode == "exact":
             self._nurbs_exact(points, self._nurbs_order)
         else:
