@@ -24,7 +24,8 @@ one NC block per fitted part:
 
 The output keeps the program's length units (G20/G21, switched where the program switches) and
 writes every arc in its plane (G17/G18/G19). Coordinates are those of the interpreted program
-(after its own offsets, G92, units): the output runs in the coordinate system the program
+(LinuxCNC's canonical ones: relative to the work offsets and G92 in force, which are not
+written, in the program's units): the output runs in the coordinate system the program
 started in, absolute (G90), feed per minute (G94), without cutter compensation (the path is
 the compensated one). Path control is G61 (exact path): the corner smoothing is in the
 geometry already. Dwells are kept (G4 P); tool changes, spindle, coolant and stops are kept as
