@@ -27,12 +27,13 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "src"))
 
 FOLDER = Path("/usr/share/linuxcnc/ncfiles")
-#: 20 LinuxCNC examples: 13 that optimise once placed in the working volume, 7 that end in an
-#: error row (unreachable, segments that do not meet, unsupported words, a failed verification);
-#: the slowest ones (3D_Chips, arcspiral, flowsnake, plasmatest, tort: minutes each) left out.
+#: 20 LinuxCNC examples: most optimise once placed in the working volume, the others end in an
+#: error row (unreachable, unsupported words, a missing tool); the slowest ones (3D_Chips,
+#: arcspiral, flowsnake, plasmatest, tort, and systems.ngc, which optimises since work offsets
+#: are modelled: minutes each) left out.
 PROGRAMS = ("3dtest.ngc", "b-index.ngc", "comp.ngc", "daisy.ngc", "gmoccapy_2_tools_with_cutter_radius_compensation.ngc",
             "hole-circle.ngc", "lathe_g7x_face_boring.ngc", "lathe_g7x_quadrants.ngc", "lathe_pawn.ngc", "polar.ngc",
-            "skeleton.ngc", "spiral.ngc", "systems.ngc", "threading.ngc", "toplevel.ngc", "useful-subroutines.ngc",
+            "skeleton.ngc", "spiral.ngc", "mmount.ngc", "threading.ngc", "toplevel.ngc", "useful-subroutines.ngc",
             "cone.ngc", "comp311.ngc", "nestedcall.ngc", "cds.ngc")
 
 

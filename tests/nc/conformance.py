@@ -67,4 +67,6 @@ def _motion_difference(a: Motion, b: Motion, tol: float) -> str | None:
             return f"turns {a.turns} != {b.turns}"
     if a.units != b.units:
         return f"units {a.units} != {b.units}"
+    if not _close(a.work_offset, b.work_offset, slack):
+        return f"work offset {a.work_offset} != {b.work_offset}"
     return None

@@ -103,8 +103,10 @@ def test_fast_motion_constructor_equals_dataclass() -> None:
     pc = PathControl("G64", 0.1, None)
     args = (3, "arc", (0.0,) * 6, (1.0,) * 6, 12.0, "inch", (0.5, 0.0, 0.0), (0.0, 0.0, -1.0), 2, pc, True,
             (0.0, 0.0, 1.5, 0.0, 0.0, 0.0))
-    assert new_motion(*args) == Motion(*args)
-    assert hash(new_motion(*args)) == hash(Motion(*args))
+    work = (0.5, 0.25, 0.0, 0.0, 0.0, 0.0)
+    assert new_motion(*args, work) == Motion(*args, work_offset=work)
+    assert hash(new_motion(*args, work)) == hash(Motion(*args, work_offset=work))
+    assert new_motion(*args, work) != Motion(*args)
 
 
 def test_polar_coordinates() -> None:

@@ -37,7 +37,8 @@ def _write(tmp_path: Path, name: str, text: str) -> Path:
 
 @pytest.mark.parametrize("name", sorted(PROGRAMS))
 def test_exact_points_are_linuxcncs_nurbs_point(name: str) -> None:
-    """The path's NURBS segment runs through LinuxCNC's nurbs_point(u) (mm -> m, origin)."""
+    """The path's NURBS segment runs through LinuxCNC's nurbs_point(u) (mm -> m, origin, and the
+    change of the work offset since the program's start, Motion.work_offset)."""
     program = interpret(PROGRAMS[name])
     origin = np.array([0.1, -0.2, 0.3])
     path = build_path(program, origin)
@@ -54,8 +55,9 @@ def test_exact_points_are_linuxcncs_nurbs_point(name: str) -> None:
         expected = np.array([nurbs_point(float(v), order, points, knots) for v in u])
         x, _, _ = seg.derivatives(u)
         scale = 25.4e-3 if motion.units == "inch" else 1e-3
-        np.testing.assert_allclose((x[:, :2] - origin[:2]) / scale, expected, atol=1e-9)
-        assert np.allclose(x[:, 2], origin[2] + motion.start[2] * scale)
+        shift = np.asarray(motion.path_offset[:2])
+        np.testing.assert_allclose((x[:, :2] - origin[:2]) / scale - shift, expected, atol=1e-9)
+        assert np.allclose(x[:, 2], origin[2] + (motion.start[2] + motion.path_offset[2]) * scale)
 
 
 def test_derivatives_match_finite_differences() -> None:

@@ -20,7 +20,7 @@ sys.path.insert(0, str(REPO / "scripts"))
 from optimize_ncfiles import classify  # noqa: E402
 
 #: Run by the script only (each takes several seconds to a minute).
-SLOW = {"3D_Chips.ngc", "arcspiral.ngc", "flowsnake.ngc", "plasmatest.ngc", "tort.ngc", "cds.ngc"}
+SLOW = {"3D_Chips.ngc", "arcspiral.ngc", "flowsnake.ngc", "plasmatest.ngc", "tort.ngc", "cds.ngc", "systems.ngc"}
 
 _counts: Counter[str] = Counter()
 

@@ -208,7 +208,8 @@ class CutterCompMixin:
         self.items.append(Motion(
             self._line(), kind, tuple(start), tuple(end), None if kind == "rapid" else feed,  # type: ignore[arg-type]
             "inch" if self.inch else "mm", center, normal, turns, self.path_control,  # type: ignore[arg-type]
-            self.inverse_time and kind != "rapid",
+            self.inverse_time and kind != "rapid", tool_offset=self.tool_offset_tuple,
+            work_offset=self.work_offset_tuple,
         ))
         assert self._cq is not None
         self._cq.append(record)

@@ -43,12 +43,13 @@ _FAST_G = {"0": 0, "00": 0, "1": 10, "01": 10, "2": 20, "02": 20, "3": 30, "03":
 
 _MOTION_SLOTS = [getattr(Motion, name).__set__ for name in (
     "line", "kind", "start", "end", "feed", "units", "center", "normal", "turns", "path_control", "inverse_time",
-    "tool_offset", "control_points", "order")]
+    "tool_offset", "control_points", "order", "work_offset")]
 
 def new_motion(
     line: int, kind: str, start: tuple[float, ...], end: tuple[float, ...], feed: float | None, units: str,
     center: tuple[float, float, float] | None, normal: tuple[float, float, float] | None, turns: int,
     path_control: PathControl, inverse_time: bool, tool_offset: tuple[float, ...],
+    work_offset: tuple[float, ...],
     _new: object = Motion.__new__, _set: list = _MOTION_SLOTS,  # type: ignore[type-arg]
 ) -> Motion:
     """``Motion(...)`` with every field given, built without the frozen ``__init__``.
@@ -73,6 +74,7 @@ def new_motion(
     s[11](motion, tool_offset)
     s[12](motion, None)
     s[13](motion, 0)
+    s[14](motion, work_offset)
     return motion
 
 _EVENT_SLOTS = [getattr(Event, name).__set__ for name in ("line", "kind", "seconds", "text")]
@@ -189,7 +191,7 @@ class FastPathMixin:
         self.items.append(
             new_motion(line, "rapid" if rapid else "line", tuple(pos), tuple(target),
                        None if rapid else self.feed, "inch" if self.inch else "mm", None, None, 0,
-                       self.path_control, False, self.tool_offset_tuple)
+                       self.path_control, False, self.tool_offset_tuple, self.work_offset_tuple)
         )
         self.pos = target
         return True
@@ -238,7 +240,7 @@ class FastPathMixin:
         self.items.append(
             new_motion(line, "arc", self._pos_tuple if self._pos_tuple_of is pos else tuple(pos), end, feed,
                        "inch" if self.inch else "mm", (center[0], center[1], pos[2]), NORMALS[170, clockwise], 0,
-                       self.path_control, False, self.tool_offset_tuple)
+                       self.path_control, False, self.tool_offset_tuple, self.work_offset_tuple)
         )
         self.pos = target
         self._pos_tuple = end
@@ -301,7 +303,7 @@ class FastPathMixin:
             new_motion(line, "rapid" if rapid else "line",
                        self._pos_tuple if self._pos_tuple_of is pos else tuple(pos), end,
                        None if rapid else self.feed, "inch" if self.inch else "mm", None, None, 0,
-                       self.path_control, False, self.tool_offset_tuple)
+                       self.path_control, False, self.tool_offset_tuple, self.work_offset_tuple)
         )
         self.pos = target
         self._pos_tuple = end

@@ -53,6 +53,7 @@ from contourfeed.nc.lexer import raw_column
 from contourfeed.nc.modal import ModalMixin
 from contourfeed.nc.motion import MotionMixin
 from contourfeed.nc.parameters import ParameterError, Parameters
+from contourfeed.nc.tool_length import ZERO6
 from contourfeed.nc.program import Event, Motion, PathControl, Program
 from contourfeed.nc.source import LineSource
 from contourfeed.nc.tool_length import ToolLengthMixin
@@ -169,6 +170,9 @@ class Interpreter(ToolLengthMixin, ModalMixin, MotionMixin, ControlFlowMixin, Fa
         self.params.numbered[5220] = 1.0
         if parameters is not None:
             self._restore_parameters(parameters)
+        # the program's start system: motions record how far the system in force is from it
+        self._start_offset_mm = self._offset_mm()
+        self.work_offset_tuple = ZERO6
 
     def _restore_parameters(self, parameters: ParameterFile | Mapping[int, float]) -> None:
         """The parameter file's values; G5x from 5220, G92 from 5211-5216 when 5210 is set, the

@@ -5,6 +5,7 @@ from __future__ import annotations
 from contourfeed.nc.blocks import Block
 from contourfeed.nc.codes import AXES, MM_PER_INCH
 from contourfeed.nc.program import PathControl
+from contourfeed.nc.tool_length import ZERO6
 
 
 class ModalMixin:
@@ -33,6 +34,23 @@ class ModalMixin:
         if self.comp_side:
             self.comp_scale(factor)
         self.inch = inch
+        self._update_work_offset()
+
+    def _offset_mm(self) -> list[float]:
+        """The work offset in force, G5x of the active system plus G92 (mm, degrees)."""
+        g5x = self._g5x(self.coord_system)
+        unit = MM_PER_INCH if self.inch else 1.0
+        return [(g5x[i] + self.g92[i]) * (unit if i < 3 else 1.0) for i in range(6)]
+
+    def _update_work_offset(self) -> None:
+        """``work_offset_tuple``: the work offset in force less the one at the program's start,
+        in program units (see ``Motion.work_offset``); exactly zero while unchanged (rounding
+        of unit changes below 1e-12 relative)."""
+        now, start = self._offset_mm(), self._start_offset_mm
+        unit = MM_PER_INCH if self.inch else 1.0
+        delta = [0.0 if abs(now[i] - start[i]) <= 1e-12 * (1.0 + abs(start[i]))
+                 else (now[i] - start[i]) / (unit if i < 3 else 1.0) for i in range(6)]
+        self.work_offset_tuple = tuple(delta) if any(delta) else ZERO6
 
     def _g5x(self, system: int) -> list[float]:
         base = 5221 + 20 * (system - 1)
@@ -48,6 +66,7 @@ class ModalMixin:
             self.pos[i] += old[i] - new[i]
         self.coord_system = system
         self.params.numbered[5220] = float(system)
+        self._update_work_offset()
 
     def _set_path_control(self, code: int, block: Block) -> None:
         words = block.words
@@ -84,6 +103,10 @@ class ModalMixin:
                 raise self.error(f"Unsupported G10 L{level}", where["l"])
             if "p" not in words:
                 raise self.error(f"P word missing with G10 L{level}", block.g_where[0])
+            if words.get("r", 0.0) != 0.0:
+                # LinuxCNC rotates the system about its Z axis; the canonical coordinates are then
+                # in the rotated frame, which the path does not model (it would be silently wrong)
+                raise self.error(f"an XY rotation of a coordinate system (G10 L{level} R) is not supported", where["r"])
             system = round(words["p"])
             if system == 0:
                 system = self.coord_system
@@ -108,6 +131,7 @@ class ModalMixin:
                 after = self._g5x(system)
                 for i in range(6):
                     pos[i] += before[i] - after[i]
+                self._update_work_offset()
             return
         if code in (280, 300):
             home_base = 5161 if code == 280 else 5181
@@ -144,6 +168,7 @@ class ModalMixin:
                     numbered[5211 + i] = self.g92[i]
                     pos[i] = value
             numbered[5210] = 1.0
+            self._update_work_offset()
             return
         if code in (921, 922, 923):
             # G92.1: offsets and parameters to zero; G92.2: offsets to zero, parameters kept;
@@ -156,4 +181,5 @@ class ModalMixin:
             if code == 921:
                 numbered[5211:5217] = [0.0] * 6
                 numbered[5210] = 0.0
+            self._update_work_offset()
             return

@@ -58,6 +58,7 @@ class MotionMixin:
                 path_control=self.path_control,
                 inverse_time=self.inverse_time and not rapid,
                 tool_offset=self.tool_offset_tuple,
+                work_offset=self.work_offset_tuple,
             )
         )
         self.pos = list(target)
@@ -174,7 +175,7 @@ class MotionMixin:
             new_motion(
                 self._line(), "arc", tuple(pos), tuple(target), feed, "inch" if self.inch else "mm",
                 tuple(center3), NORMALS[plane, clockwise], turns - 1,  # type: ignore[arg-type]
-                self.path_control, self.inverse_time, self.tool_offset_tuple,
+                self.path_control, self.inverse_time, self.tool_offset_tuple, self.work_offset_tuple,
             )
         )
         self.pos = target

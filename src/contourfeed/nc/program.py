@@ -77,6 +77,12 @@ class Motion:
         vector is LinuxCNC's clamped integer one (``nc.splines.knot_vector``).
     order : int
         NURBS only: LinuxCNC's order L (degree L - 1, at least 3); 0 for other kinds.
+    work_offset : Pose6
+        How far the work coordinate system in force (G54-G59.3 with its G10 L2/L20 offset, plus
+        G92) is from the one the program started in (program units, degrees). The canonical
+        coordinates are relative to the system in force, as LinuxCNC's; the path adds this (a
+        change of system does not move the machine, so the path stays continuous, and it is
+        the program's start system in which the output is written).
     """
 
     line: int
@@ -93,6 +99,14 @@ class Motion:
     tool_offset: Pose6 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     control_points: tuple[tuple[float, float, float], ...] | None = None
     order: int = 0
+    work_offset: Pose6 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+
+    @property
+    def path_offset(self) -> Pose6:
+        """``tool_offset + work_offset``: what the path adds to the canonical coordinates."""
+        if not any(self.work_offset):
+            return self.tool_offset
+        return tuple(a + b for a, b in zip(self.tool_offset, self.work_offset, strict=True))  # type: ignore[return-value]
 
     def to_json_dict(self) -> dict[str, object]:
         """The stable ``contourfeed parse --json`` record of this motion."""
@@ -106,6 +120,8 @@ class Motion:
         }
         if any(self.tool_offset):
             record["tool_offset"] = list(self.tool_offset)
+        if any(self.work_offset):
+            record["work_offset"] = list(self.work_offset)
         if self.kind == "arc":
             record["center"] = list(self.center) if self.center is not None else None
             record["normal"] = list(self.normal) if self.normal is not None else None

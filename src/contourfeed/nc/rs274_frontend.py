@@ -127,6 +127,18 @@ def run_rs274(
     return done.returncode, canon, done.stdout + done.stderr
 
 
+def _work_offset(g5x: list[float], g92: list[float], start: dict[str, list[float]],
+                 unit: float) -> tuple[float, ...]:
+    """The work offset in force less the one at the start (program units; see the interpreter's
+    ``_update_work_offset``: exactly zero while unchanged)."""
+    delta = []
+    for i in range(6):
+        now = (g5x[i] + g92[i]) * (unit if i < 3 else 1.0)
+        was = start["SET_G5X_OFFSET"][i] + start["SET_G92_OFFSET"][i]
+        delta.append(0.0 if abs(now - was) <= 1e-12 * (1.0 + abs(was)) else (now - was) / (unit if i < 3 else 1.0))
+    return tuple(delta) if any(delta) else (0.0,) * 6
+
+
 def _floats(args: str) -> list[float]:
     return [float(item) for item in args.replace(" ", "").split(",") if item]
 
@@ -154,8 +166,12 @@ def parse_canon(canon: str, filename: str, *, skip_splines: bool = False,
     g5x = [0.0] * 6
     g92 = [0.0] * 6
     tool = [0.0] * 6  # tool length offset (x, y, z, a, b, c)
-    tool_tuple = tuple(tool)
+    tool_tuple = tool_tuple_zero = tuple(tool)
     last_tool = tool_tuple  # the offset of the last motion: the machine is at pos + last_tool
+    # the work offset (G5x + G92) at the start, in mm (rs274 prints it at its initialisation),
+    # and how far the one in force is from it (Motion.work_offset)
+    start_offset: dict[str, list[float]] = {}
+    work = tool_tuple_zero
     inch = False
     feed = 0.0
     plane = "XY"
@@ -175,7 +191,7 @@ def parse_canon(canon: str, filename: str, *, skip_splines: bool = False,
             start = tuple(p + a - b for p, a, b in zip(pos, last_tool, tool_tuple, strict=True))
             items.append(Motion(line, "rapid" if rapid else "line", start, tuple(values),  # type: ignore[arg-type]
                                 None if rapid else feed, "inch" if inch else "mm", path_control=control,
-                                tool_offset=tool_tuple))  # type: ignore[arg-type]
+                                tool_offset=tool_tuple, work_offset=work))  # type: ignore[arg-type]
             pos = values
             last_tool = tool_tuple
         elif name == "ARC_FEED":
@@ -194,7 +210,7 @@ def parse_canon(canon: str, filename: str, *, skip_splines: bool = False,
             start = tuple(p + a - b for p, a, b in zip(pos, last_tool, tool_tuple, strict=True))
             items.append(Motion(line, "arc", start, tuple(end), feed, "inch" if inch else "mm",  # type: ignore[arg-type]
                                 center=tuple(center), normal=tuple(normal), turns=turns, path_control=control,  # type: ignore[arg-type]
-                                tool_offset=tool_tuple))  # type: ignore[arg-type]
+                                tool_offset=tool_tuple, work_offset=work))  # type: ignore[arg-type]
             pos = end
             last_tool = tool_tuple
         elif name == "SET_FEED_RATE":
@@ -209,6 +225,8 @@ def parse_canon(canon: str, filename: str, *, skip_splines: bool = False,
                         vec[i] *= factor
                 # rs274's canonical interface keeps the offset as given (not converted)
                 inch = new_inch
+                if len(start_offset) == 2:
+                    work = _work_offset(g5x, g92, start_offset, _MM_PER_INCH if inch else 1.0)
         elif name == "SELECT_PLANE":
             plane = args.replace("CANON_PLANE_", "").strip()
         elif name in ("SET_G5X_OFFSET", "SET_G92_OFFSET"):
@@ -218,6 +236,14 @@ def parse_canon(canon: str, filename: str, *, skip_splines: bool = False,
             for i in range(6):
                 pos[i] += old[i] - new[i]
                 old[i] = new[i]
+            unit = _MM_PER_INCH if inch else 1.0
+            start_offset.setdefault(name, [v * (unit if i < 3 else 1.0) for i, v in enumerate(new)])
+            if len(start_offset) == 2:
+                work = _work_offset(g5x, g92, start_offset, unit)
+        elif name == "SET_XY_ROTATION":
+            if _floats(args)[0] != 0.0:
+                raise NCError("an XY rotation of a coordinate system (G10 L2 R) is not supported",
+                              location=SourceLocation(filename, line or None))
         elif name == "USE_TOOL_LENGTH_OFFSET":
             # canonical positions exclude the offset; rs274 prints the next end point as its
             # interpreter has it, the start is where the machine is (pos with the last offset)
@@ -258,7 +284,7 @@ def parse_canon(canon: str, filename: str, *, skip_splines: bool = False,
             end = (points[-1][0], points[-1][1], *pos[2:])
             items.append(Motion(line, "nurbs", start, end, feed, "inch" if inch else "mm",  # type: ignore[arg-type]
                                 normal=(0.0, 0.0, 1.0), path_control=control, tool_offset=tool_tuple,  # type: ignore[arg-type]
-                                control_points=points, order=order))
+                                work_offset=work, control_points=points, order=order))
             pos = list(end)
             last_tool = tool_tuple
         elif name == "NURBS_FEED" and not skip_splines:

@@ -262,6 +262,7 @@ class SplineMixin:
                                  "inch" if self.inch else "mm", normal=(0.0, 0.0, 1.0),
                                  path_control=self.path_control, inverse_time=self.inverse_time,
                                  tool_offset=self.tool_offset_tuple,  # type: ignore[arg-type]
+                                 work_offset=self.work_offset_tuple,  # type: ignore[arg-type]
                                  control_points=tuple((float(x), float(y), float(w)) for x, y, w in points),
                                  order=int(order)))
 
@@ -270,6 +271,7 @@ class SplineMixin:
         template = Motion(self._line(), "nurbs", self.comp_motion_start(), tuple(self.pos), self.feed,  # type: ignore[arg-type]
                           "inch" if self.inch else "mm", path_control=self.path_control,
                           inverse_time=self.inverse_time, tool_offset=self.tool_offset_tuple,  # type: ignore[arg-type]
+                          work_offset=self.work_offset_tuple,  # type: ignore[arg-type]
                           control_points=tuple(points), order=order)
         self.items.extend(biarc_motions(template))
 

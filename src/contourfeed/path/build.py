@@ -5,7 +5,8 @@ angles A/B/C from degrees to rad, feeds from units (or degrees, for rotary-only 
 minute to m/s (rad/s). Program zero is placed at ``origin`` (machine coordinates, m; the
 caller passes e.g. the machine's working-volume centre -- this module knows no machines).
 Zero-length blocks are skipped and recorded in ``Path.skipped``. A motion's tool length offset
-(``Motion.tool_offset``) is added to its coordinates: the path is the controlled point's.
+(``Motion.tool_offset``) and the change of the work offset (``Motion.work_offset``) are added to
+its coordinates: the path is the controlled point's, in the program's start system.
 """
 
 from __future__ import annotations
@@ -75,9 +76,10 @@ def segment_from_motion(motion: Motion, block: int, origin: FloatArray, source: 
         Program file name for messages.
     """
     scale = unit_scale(motion.units)
-    offset = motion.tool_offset
+    offset = motion.path_offset
     if any(offset):
-        # the controlled point's path: canonical coordinates plus the tool length offset
+        # the controlled point's path in the program's start system: canonical coordinates
+        # plus the tool length offset and the change of the work offset
         motion = replace(
             motion, start=tuple(a + b for a, b in zip(motion.start, offset, strict=True)),
             end=tuple(a + b for a, b in zip(motion.end, offset, strict=True)),
@@ -127,7 +129,7 @@ def _nurbs(motion: Motion, start: FloatArray, scale: float, origin: FloatArray, 
         raise GeometryError(f"NURBS of order {motion.order} with {len(points)} control points",
                             location=SourceLocation(source, motion.line))
     control = np.repeat(start[None, :], len(points), axis=0)
-    offset = np.asarray(motion.tool_offset[:2], dtype=float)
+    offset = np.asarray(motion.path_offset[:2], dtype=float)
     control[:, :2] = (points[:, :2] + offset) * scale + origin[:2]
     if float(np.max(np.linalg.norm(control[:, :2] - control[0, :2], axis=1))) <= ZERO_LENGTH:
         return None

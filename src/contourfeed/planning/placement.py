@@ -28,7 +28,7 @@ def program_bounds(program: Program) -> tuple[FloatArray, FloatArray]:
     points = []
     for motion in program.motions:
         scale = unit_scale(motion.units)
-        offset = np.asarray(motion.tool_offset[:3], float) * scale  # the controlled point's path
+        offset = np.asarray(motion.path_offset[:3], float) * scale  # the controlled point's path
         for pose in (motion.start, motion.end):
             points.append(np.asarray(pose[:3], float) * scale + offset)
         if motion.kind == "arc" and motion.center is not None:
@@ -55,7 +55,8 @@ def _scaled(motion: Motion, factor: float) -> Motion:
     control = None if motion.control_points is None else tuple(
         (x * factor, y * factor, w) for x, y, w in motion.control_points)
     return replace(motion, start=pose(motion.start), end=pose(motion.end), center=center,  # type: ignore[arg-type]
-                   tool_offset=pose(motion.tool_offset), control_points=control)  # type: ignore[arg-type]
+                   tool_offset=pose(motion.tool_offset), work_offset=pose(motion.work_offset),
+                   control_points=control)  # type: ignore[arg-type]
 
 
 def fit_program(program: Program, box: Box, *, fill: float = 1.0) -> tuple[Program, FloatArray, float]:
