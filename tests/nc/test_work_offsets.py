@@ -78,3 +78,16 @@ def test_rotated_system_is_a_clear_error(tmp_path: Path, rs274: str) -> None:  #
         interpret_rs274(path)
     assert front_end.value.location.line == 2
     interpret(text.replace(" R30", " R0"))  # no rotation: fine
+
+
+def test_rotation_from_the_parameter_file_is_a_clear_error(tmp_path: Path) -> None:
+    from contourfeed.errors import NCError
+    from contourfeed.nc.var_file import read_parameter_file
+
+    var = tmp_path / "rotated.var"
+    var.write_text("5220\t1\n5250\t15\n")  # G55 rotated by 15 degrees
+    parameters = read_parameter_file(var)
+    interpret("G21\nG0 X10 Y0\nM2\n", parameters=parameters)  # G54 is not rotated
+    with pytest.raises(NCError, match=r"G55: #5250 = 15 degrees") as error:
+        interpret("G21\nG0 X10 Y0\nG55\nG0 X1\nM2\n", parameters=parameters)
+    assert error.value.location.line == 3

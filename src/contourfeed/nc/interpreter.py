@@ -173,6 +173,7 @@ class Interpreter(ToolLengthMixin, ModalMixin, MotionMixin, ControlFlowMixin, Fa
         # the program's start system: motions record how far the system in force is from it
         self._start_offset_mm = self._offset_mm()
         self.work_offset_tuple = ZERO6
+        self._check_rotation()
 
     def _restore_parameters(self, parameters: ParameterFile | Mapping[int, float]) -> None:
         """The parameter file's values; G5x from 5220, G92 from 5211-5216 when 5210 is set, the

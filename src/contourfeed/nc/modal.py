@@ -46,11 +46,21 @@ class ModalMixin:
         """``work_offset_tuple``: the work offset in force less the one at the program's start,
         in program units (see ``Motion.work_offset``); exactly zero while unchanged (rounding
         of unit changes below 1e-12 relative)."""
+        self._check_rotation()
         now, start = self._offset_mm(), self._start_offset_mm
         unit = MM_PER_INCH if self.inch else 1.0
         delta = [0.0 if abs(now[i] - start[i]) <= 1e-12 * (1.0 + abs(start[i]))
                  else (now[i] - start[i]) / (unit if i < 3 else 1.0) for i in range(6)]
         self.work_offset_tuple = tuple(delta) if any(delta) else ZERO6
+
+    def _check_rotation(self) -> None:
+        """An XY rotation of the system in force (its R, parameter #5230 + 20 (n - 1), e.g. from
+        a parameter file) is not modelled: refused rather than ignored."""
+        index = 5230 + 20 * (self.coord_system - 1)
+        if self.params.numbered[index] != 0.0:
+            names = ("G54", "G55", "G56", "G57", "G58", "G59", "G59.1", "G59.2", "G59.3")
+            raise self.error(f"an XY rotation of a coordinate system ({names[self.coord_system - 1]}: "
+                             f"#{index} = {self.params.numbered[index]:g} degrees) is not supported")
 
     def _g5x(self, system: int) -> list[float]:
         base = 5221 + 20 * (system - 1)
