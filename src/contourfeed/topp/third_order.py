@@ -43,7 +43,16 @@ The objective is linearised at v0 (gradient of T).  A step is accepted only if t
 decreases and the independent check (:func:`check_feasible`: the rows evaluated with
 ``sqrt``, not linearised) passes, so the iterates are feasible and T decreases
 monotonically.  The box grows after good steps and shrinks after poor or rejected ones
-(also when the LP is infeasible, which the eps terms can make it for a large box).
+(also when the LP is infeasible, which the eps terms can make it for a large box); the
+iteration stops when the LP finds no descent on the box (a stationary point), when steps
+gain less than ``tolerance`` three times running, or when the box has shrunk to ``rho_min``.
+
+The LPs (HiGHS' dual simplex through ``highspy``) are scaled (variables v / v0, every row by
+its magnitude at v0) and share their work: each starts from the last LP's basis with only the
+rows near their bound at v0 and those binding in that basis; rows its solution breaks are
+added and the LP solved again from its basis until none is broken, so the result is the
+optimum of the LP with every row.  Rows that cannot become active on the box (interval
+bounds) are never passed.
 
 Start and shortcuts
 -------------------
@@ -62,7 +71,7 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.optimize
+import highspy
 import scipy.sparse as sparse
 from numpy.typing import NDArray
 
@@ -159,48 +168,121 @@ def _sqrt_bounds(v0: FloatArray, lo: FloatArray, hi: FloatArray) -> tuple[FloatA
     return t_slope, t_icpt, s_slope, s_icpt
 
 
+#: Key space of one family of LP rows (a family: a kind of row and a side).
+_FAMILY = np.int64(1) << np.int64(40)
+
+
 class _LP:
-    """Rows ``A v <= b`` collected as COO triplets, solved scaled: v = sc * x, rows by magnitude."""
+    """Rows ``A v <= b`` of one iteration, each with a key that names it across iterations.
+
+    Rows are scaled (each divided by its magnitude at v0 and tightened by LP_MARGIN of it:
+    HiGHS holds rows to its tolerance only) and so are the variables (v = sc x, sc = v0), so
+    that the LP is well conditioned whatever the range of v.  A row enters the LP where it
+    can become active on the box (``live``) or where it entered an earlier LP (see
+    :class:`_WarmStart`), so that consecutive LPs share their rows and HiGHS restarts from
+    the last basis.
+    """
 
     def __init__(self, n: int, v0: FloatArray) -> None:
         self.n, self.v0 = n, v0
-        self.rows, self.cols, self.vals, self.rhs, self.count = [], [], [], [], 0
+        self.parts: list[tuple[NDArray[np.int64], NDArray[np.int64], FloatArray, FloatArray, NDArray[np.bool_]]] = []
 
-    def add(self, cols: NDArray[np.int64], vals: FloatArray, rhs: FloatArray) -> None:
-        """Rows (K,) with coefficients (K, m) on columns (K, m), each divided by its magnitude
-        at v0 and tightened by LP_MARGIN of it (HiGHS holds rows to its tolerance only)."""
-        k = rhs.size
-        if k == 0:
+    def add(self, family: int, index: NDArray[np.int64], cols: NDArray[np.int64], vals: FloatArray,
+            rhs: FloatArray, live: NDArray[np.bool_]) -> None:
+        """Rows (K,): keys from ``family`` and ``index`` (K,), coefficients (K, m <= 4) on
+        columns (K, m), right-hand sides (K,), ``live`` (K,)."""
+        if rhs.size == 0:
             return
         scale = np.abs(rhs) + np.einsum("kj,kj->k", np.abs(vals), self.v0[cols])
         scale = np.where(scale > 0.0, scale, 1.0)
-        idx = np.arange(self.count, self.count + k)
-        self.rows.append(np.repeat(idx, cols.shape[1]))
-        self.cols.append(cols.reshape(-1))
-        self.vals.append((vals / scale[:, None]).reshape(-1))
-        self.rhs.append(rhs / scale - LP_MARGIN)
-        self.count += k
+        pad = 4 - cols.shape[1]
+        cols = np.pad(cols, ((0, 0), (0, pad)), mode="edge")
+        vals = np.pad(vals / scale[:, None], ((0, 0), (0, pad)))
+        self.parts.append((family * _FAMILY + index, cols, vals, rhs / scale - LP_MARGIN, live))
 
-    def solve(self, grad: FloatArray, lo: FloatArray, hi: FloatArray) -> FloatArray | None:
-        """Minimise grad . v on the rows and the box [lo, hi]; None if HiGHS finds no solution."""
-        sc = np.where(self.v0 > 0.0, self.v0, np.maximum(hi, 1.0))
-        a = None
-        b = None
-        if self.count:
-            cols = np.concatenate(self.cols)
-            a = sparse.coo_matrix((np.concatenate(self.vals) * sc[cols], (np.concatenate(self.rows), cols)),
-                                  shape=(self.count, self.n)).tocsr()
-            b = np.concatenate(self.rhs)
-        res = scipy.optimize.linprog(grad * sc, A_ub=a, b_ub=b, bounds=np.stack([lo / sc, hi / sc], axis=1),
-                                     method="highs", options={"primal_feasibility_tolerance": 1e-10})
-        if res.status != 0 or res.x is None:
+
+_BASIC = highspy.HighsBasisStatus.kBasic
+
+
+#: A row enters the first LP of an iteration when its linearisation at v0 is within this
+#: share of its magnitude from its bound; the others enter only when the LP's solution breaks them.
+NEAR = 1e-3
+
+
+class _WarmStart:
+    """HiGHS (dual simplex) across the iterations, with rows generated as they are needed.
+
+    An LP starts with the rows near their bound at v0 and the rows binding in the last LP's
+    basis; every row (of the box-reachable ones) that its solution breaks is added and the LP
+    solved again from the current basis, until none is broken: the result is the optimum of
+    the LP with all rows.  Only rows whose slack is basic leave, so the last basis, extended
+    by basic slacks for new rows, stays a basis.
+    """
+
+    def __init__(self) -> None:
+        self.status: dict[int, highspy.HighsBasisStatus] = {}  # rows nonbasic in the last basis
+        self.binding = np.zeros(0, np.int64)  # their keys, sorted
+        self.col_status: list[highspy.HighsBasisStatus] | None = None
+        self.rounds = 0
+
+    def solve(self, lp: _LP, grad: FloatArray, lo: FloatArray, hi: FloatArray) -> FloatArray | None:
+        """Minimise grad . v on the rows and the box [lo, hi]; None if HiGHS finds no optimum."""
+        n = lp.n
+        sc = np.where(lp.v0 > 0.0, lp.v0, np.maximum(hi, 1.0))
+        if lp.parts:
+            key, cols, vals, rhs, live = (np.concatenate([q[i] for q in lp.parts]) for i in range(5))
+        else:
+            key, cols, vals, rhs, live = (np.zeros(0, np.int64), np.zeros((0, 4), np.int64), np.zeros((0, 4)),
+                                          np.zeros(0), np.zeros(0, bool))
+        sel = np.flatnonzero(live)
+        key, cols, vals, rhs = key[sel], cols[sel], vals[sel] * sc[cols[sel]], rhs[sel]
+        x0 = lp.v0 / sc
+        near = np.einsum("kj,kj->k", vals, x0[cols]) - rhs > -NEAR
+        binding = np.isin(key, self.binding, assume_unique=True)
+        chosen = near | binding
+        status = self.status
+        x = None
+        for _ in range(30):
+            idx = np.flatnonzero(chosen)
+            m = idx.size
+            a = sparse.coo_matrix((vals[idx].reshape(-1), (np.repeat(np.arange(m), 4), cols[idx].reshape(-1))),
+                                  shape=(m, n)).tocsc()
+            h = highspy.Highs()
+            h.setOptionValue("output_flag", False)
+            h.setOptionValue("primal_feasibility_tolerance", 1e-10)
+            h.passModel(n, m, a.nnz, 1, 1, 0.0, grad * sc, lo / sc, hi / sc, np.full(m, -highspy.kHighsInf),
+                        rhs[idx], a.indptr[:-1].astype(np.int32), a.indices.astype(np.int32), a.data,
+                        np.zeros(n, np.int32))
+            if self.col_status is not None:
+                basis = highspy.HighsBasis()
+                basis.col_status = self.col_status
+                basis.row_status = [status.get(k, _BASIC) for k in key[idx].tolist()]
+                h.setBasis(basis)
+            h.run()
+            self.rounds += 1
+            if h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
+                self.col_status, self.status, self.binding = None, {}, np.zeros(0, np.int64)
+                return None
+            got = h.getBasis()
+            self.col_status = got.col_status
+            rows = got.row_status
+            status = {k: s for k, s in zip(key[idx].tolist(), rows) if s != _BASIC}
+            x = np.asarray(h.getSolution().col_value)
+            broken = (np.einsum("kj,kj->k", vals, x[cols]) - rhs > 1e-12) & ~chosen
+            if not broken.any():
+                break
+            chosen |= broken
+        else:
+            self.col_status, self.status, self.binding = None, {}, np.zeros(0, np.int64)
             return None
-        return np.clip(res.x * sc, lo, hi)
+        self.status = status
+        self.binding = np.sort(np.fromiter(status.keys(), np.int64, len(status)))
+        return np.clip(x * sc, lo, hi)
 
 
 def _second_order(lp: _LP, s: FloatArray, rows: ConstraintRows, v0: FloatArray, lo: FloatArray,
                   hi: FloatArray, sq: tuple[FloatArray, ...]) -> None:
-    """The second-order rows, linearised conservatively on the box, the redundant ones left out."""
+    """The second-order rows, linearised conservatively on the box (live: can become active)."""
     n = rows.n_intervals
     h = np.diff(s)
     t_slope, t_icpt, s_slope, s_icpt = sq
@@ -208,7 +290,7 @@ def _second_order(lp: _LP, s: FloatArray, rows: ConstraintRows, v0: FloatArray, 
     for end in (0, 1):
         j = k + end
         a = rows.a[:, end, :] / (2.0 * h[:, None])
-        for sign, bound in ((1.0, rows.upper[:, end, :]), (-1.0, -rows.lower[:, end, :])):
+        for side, (sign, bound) in enumerate(((1.0, rows.upper[:, end, :]), (-1.0, -rows.lower[:, end, :]))):
             c = sign * rows.c[:, end, :]
             use_t = c > 0.0  # an upper bound of c sqrt(v): tangent where c > 0, secant where c < 0
             slope = np.where(use_t, t_slope[j, None], s_slope[j, None])
@@ -218,15 +300,15 @@ def _second_order(lp: _LP, s: FloatArray, rows: ConstraintRows, v0: FloatArray, 
             const = sign * rows.d[:, end, :] + c * icpt
             top = (np.maximum(c0 * lo[k, None], c0 * hi[k, None]) + np.maximum(c1 * lo[k + 1, None], c1 * hi[k + 1, None])
                    + const)
-            live = np.isfinite(bound) & (top > bound)
-            ii, rr = np.nonzero(live)
-            lp.add(np.stack([ii, ii + 1], axis=1), np.stack([c0[ii, rr], c1[ii, rr]], axis=1),
-                   bound[ii, rr] - const[ii, rr])
+            ii, rr = np.nonzero(np.isfinite(bound))
+            live = top[ii, rr] > bound[ii, rr]
+            lp.add(2 * end + side, ii * rows.n_rows + rr, np.stack([ii, ii + 1], axis=1),
+                   np.stack([c0[ii, rr], c1[ii, rr]], axis=1), bound[ii, rr] - const[ii, rr], live)
 
 
 def _product(lp: _LP, product: ProductRows, v0: FloatArray, lo: FloatArray, hi: FloatArray,
              sq: tuple[FloatArray, ...]) -> None:
-    """The product rows, linearised conservatively on the box, the redundant ones left out."""
+    """The product rows, linearised conservatively on the box (live: can become active)."""
     if not product.size:
         return
     p, cols, L, M, lim = product.p, product.cols, product.L, product.M, product.limit
@@ -242,22 +324,22 @@ def _product(lp: _LP, product: ProductRows, v0: FloatArray, lo: FloatArray, hi: 
     r0 = np.sqrt(v0[p])
     t_slope, t_icpt, s_slope, s_icpt = sq
     # rows without M and v0_p > 0: the tangent of J / sqrt(v) (exact lower bound of it)
-    tangent = live & no_m & (v0[p] > 0.0)
+    tangent = no_m & (v0[p] > 0.0)
     i = np.flatnonzero(tangent)
     if i.size:
         coef = 0.5 * lim[i] / (r0[i] * v0[p[i]])
         rhs = 1.5 * lim[i] / r0[i]
         all_cols = np.concatenate([cols[i], p[i, None]], axis=1)
-        for sign in (1.0, -1.0):
+        for family, sign in ((4, 1.0), (5, -1.0)):
             vals = np.concatenate([sign * L[i], coef[:, None]], axis=1)
-            lp.add(all_cols, vals, rhs - sign * product.l0[i])
-    i = np.flatnonzero(live & ~tangent)
+            lp.add(family, i, all_cols, vals, rhs - sign * product.l0[i], live[i])
+    i = np.flatnonzero(~tangent)
     if i.size:
         pi = p[i]
         d_max = np.maximum(np.sqrt(hi[pi]) - r0[i], r0[i] - np.sqrt(lo[pi]))
         eps = d_max * lam[i]
         all_cols = np.concatenate([cols[i], pi[:, None]], axis=1)
-        for sign in (1.0, -1.0):
+        for family, sign in ((6, 1.0), (7, -1.0)):
             # an upper bound of sign * L(v0) * D: the tangent where sign * L(v0) >= 0, else the secant
             g = sign * l_at[i]
             up = g >= 0.0
@@ -265,7 +347,7 @@ def _product(lp: _LP, product: ProductRows, v0: FloatArray, lo: FloatArray, hi: 
             icpt = np.where(up, t_icpt[pi], s_icpt[pi])
             vals = np.concatenate([sign * (r0[i, None] * L[i] + M[i]), (g * slope)[:, None]], axis=1)
             const = sign * r0[i] * product.l0[i] + g * (icpt - r0[i]) + eps
-            lp.add(all_cols, vals, lim[i] - const)
+            lp.add(family, i, all_cols, vals, lim[i] - const, live[i])
 
 
 def _gradient(s: FloatArray, v: FloatArray, free: NDArray[np.bool_]) -> FloatArray:
@@ -384,6 +466,7 @@ def solve_third_order(
         return second_order, info(0, 0, 1.0, 0.0, True)
     t0 = float(profile_time(s, v)[-1])
     rho, accepted, small, lp_seconds, iterations = options.rho_start, 0, 0, 0.0, 0
+    warm = _WarmStart()
     while iterations < options.max_iterations and rho >= options.rho_min and small < 3:
         iterations += 1
         r = rho * v
@@ -395,12 +478,14 @@ def solve_third_order(
         _product(lp, product, v, lo, hi, sq)
         grad = _gradient(s, v, free)
         clock = time.perf_counter()
-        cand = lp.solve(grad, lo, hi)
+        cand = warm.solve(lp, grad, lo, hi)
         lp_seconds += time.perf_counter() - clock
         if cand is None:
             rho *= 0.25
             continue
         predicted = float(grad @ (v - cand))
+        if predicted <= 0.1 * options.tolerance * t0:
+            break  # no descent left in the linearised problem on the box: a stationary point
         t1 = float(profile_time(s, cand)[-1])
         ok = check_feasible(s, cand, rows, product, cap)[0]
         if not ok or not t1 < t0:
