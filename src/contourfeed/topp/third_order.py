@@ -44,8 +44,9 @@ decreases and the independent check (:func:`check_feasible`: the rows evaluated 
 ``sqrt``, not linearised) passes, so the iterates are feasible and T decreases
 monotonically.  The box grows after good steps and shrinks after poor or rejected ones
 (also when the LP is infeasible, which the eps terms can make it for a large box); the
-iteration stops when the LP finds no descent on the box (a stationary point), when steps
-gain less than ``tolerance`` three times running, or when the box has shrunk to ``rho_min``.
+iteration stops when steps gain less than ``tolerance`` three times running or when the box
+has shrunk to ``rho_min`` (a box without descent shrinks: the conservative secants and eps
+terms loosen with it).
 
 The LPs (HiGHS' dual simplex through ``highspy``) are scaled (variables v / v0, every row by
 its magnitude at v0) and share their work: each starts from the last LP's basis with only the
@@ -485,7 +486,10 @@ def solve_third_order(
             continue
         predicted = float(grad @ (v - cand))
         if predicted <= 0.1 * options.tolerance * t0:
-            break  # no descent left in the linearised problem on the box: a stationary point
+            # no descent in the linearised problem on this box: a stationary point unless the
+            # conservative bounds (secants, eps) hold it back, which a smaller box loosens
+            rho *= 0.25
+            continue
         t1 = float(profile_time(s, cand)[-1])
         ok = check_feasible(s, cand, rows, product, cap)[0]
         if not ok or not t1 < t0:
