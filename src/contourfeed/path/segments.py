@@ -276,15 +276,19 @@ class HelicalArc(Segment):
             return s * (self.theta / self.full_length)
         return self._table.t_of_s(s)
 
-    def evaluate(self, s: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-        s_full = np.asarray(s, dtype=float).reshape(-1) + self.offset
+    def frame(self, s_full: FloatArray) -> tuple[FloatArray, FloatArray, float, float, FloatArray, FloatArray]:
+        """At untrimmed arc length s_full (N,): angle phi (N,), radius (N, 1), radius change
+        k and pitch p per rad, radial and tangential unit vectors e_r, e_t (N, 3)."""
         phi = self._phi(s_full)
         cos, sin = np.cos(phi)[:, None], np.sin(phi)[:, None]
         radius = self._radius(phi)[:, None]
         k = (self.r1 - self.r0) / self.theta
         p = self.h / self.theta
-        e_r = cos * self.u + sin * self.v
-        e_t = -sin * self.u + cos * self.v
+        return phi, radius, k, p, cos * self.u + sin * self.v, -sin * self.u + cos * self.v
+
+    def evaluate(self, s: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        s_full = np.asarray(s, dtype=float).reshape(-1) + self.offset
+        phi, radius, k, p, e_r, e_t = self.frame(s_full)
         pos = self.center + radius * e_r + (p * phi)[:, None] * self.normal
         d_phi = k * e_r + radius * e_t + p * self.normal
         dd_phi = 2.0 * k * e_t - radius * e_r

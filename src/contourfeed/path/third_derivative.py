@@ -55,13 +55,7 @@ def curve_third_derivative(dq: FloatArray, ddq: FloatArray, dddq: FloatArray) ->
 
 
 def _arc(segment: HelicalArc, s: FloatArray) -> FloatArray:
-    phi = segment._phi(s + segment.offset)
-    cos, sin = np.cos(phi)[:, None], np.sin(phi)[:, None]
-    radius = segment._radius(phi)[:, None]
-    k = (segment.r1 - segment.r0) / segment.theta
-    p = segment.h / segment.theta
-    e_r = cos * segment.u + sin * segment.v
-    e_t = -sin * segment.u + cos * segment.v
+    _, radius, k, p, e_r, e_t = segment.frame(s + segment.offset)
     n = s.size
     dq, ddq, dddq = (np.zeros((n, 6)) for _ in range(3))
     dq[:, :3] = k * e_r + radius * e_t + p * segment.normal
