@@ -45,7 +45,9 @@ def test_limits_slow_the_feed_and_hold(today) -> None:
     assert result.success and not third["unchanged"]
     assert today.duration < result.duration < 1.5 * today.duration
     assert third["max_utilization"] <= 1.0 + 1e-12
-    assert 0.0 <= result.profile.optimality_gap <= 1 - today.profile.duration / result.profile.duration + 1e-12
+    # the gap is bounded by the second-order optimum (a relaxation), weakened by its own gap
+    lower = today.profile.duration * (1 - today.profile.optimality_gap)
+    assert result.profile.optimality_gap == pytest.approx(1 - lower / result.profile.duration, rel=1e-12)
     # the Coulomb steps: every slider starts and stops (100 N each), reversals step by 200 N
     steps = third["coulomb_steps"]
     assert {abs(x["step_N"]) for x in steps} <= {100.0, 200.0}

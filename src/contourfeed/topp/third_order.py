@@ -63,7 +63,8 @@ is scaled down, ``lambda^2 v``, with the largest lambda (bisection) that meets e
 time scaling multiplies the jerk by ``lambda^3``, the inertial forces by ``lambda^2``.  When
 no lambda down to ``MIN_SCALE`` is feasible, the problem is reported infeasible at the worst
 row of the smallest scaled profile (grid point, row).  The second-order optimum's duration is
-a lower bound: ``optimality_gap = (T - T_2) / T`` is a proven bound on the time lost.
+a lower bound: ``optimality_gap = (T - T_2 (1 - g_2)) / T`` is a proven bound on the time lost
+(g_2 the second-order profile's own gap, 0 when it is certified optimal).
 """
 
 from __future__ import annotations
@@ -502,7 +503,10 @@ def solve_third_order(
             rho = min(2.0 * rho, options.rho_max)
         elif ratio < 0.25:
             rho *= 0.5
-    gap = max(0.0, (t0 - t2) / t0)
+    # the second-order optimum bounds the third-order one from below; when that optimum is
+    # itself only "feasible", its own gap weakens the bound
+    lower = t2 * (1.0 - second_order.optimality_gap)
+    gap = max(0.0, (t0 - lower) / t0) if np.isfinite(lower) else np.inf
     message = (f"third-order limits: sequential LP, {accepted} steps in {iterations} LPs from the second-order "
                f"optimum scaled by {scale:.3g}; at most {100 * gap:.3g} % slower than the optimum "
                f"(bound: the second-order optimum)")
