@@ -1,6 +1,10 @@
 """Batch scaling on Dask: LinuxCNC example programs serially in one process against
 `contourfeed batch --workers N` (a local Dask cluster, start-up included).
 
+Two serial peers: the same jobs in a fresh process (as a user runs them one after the other:
+Python, contourfeed and the compiled kernels loaded once, start-up included as the batch's is),
+and in this process after a warm-up run (kernels already in memory: the stricter peer).
+
 Each program is placed in the Hexaglide's working volume (``--fit``), read with the built-in
 interpreter or LinuxCNC's rs274 where it lacks a feature (``--frontend auto``), optimised,
 emitted, verified and compared with ``conventional_tool`` (``--methods``). The serial reference
@@ -9,7 +13,7 @@ with ``serial=True``); both runs start with numba's cache warm (a first run comp
 script checks that both give the same rows (durations to 1e-9) and prints the times and their
 ratio.
 
-Usage: python benchmarks/batch_scaling.py [--workers 2] [--count 20] [--methods conventional_tool]
+Usage: python benchmarks/batch_scaling.py [--workers 2] [--count 20] [--repeat 3] [--methods conventional_tool]
 """
 
 from __future__ import annotations
@@ -47,6 +51,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--count", type=int, default=20)
     parser.add_argument("--methods", default="conventional_tool")
+    parser.add_argument("--repeat", type=int, default=3, help="alternating rounds of the serial run and the batch")
     args = parser.parse_args(argv)
     from contourfeed.batch import Options, run_batch
 
@@ -61,16 +66,30 @@ def main(argv: list[str] | None = None) -> int:
                            summary=False)
         serial_s = time.perf_counter() - started
         env = dict(os.environ, PYTHONPATH=str(REPO / "src"))
-        started = time.perf_counter()
-        done = subprocess.run([sys.executable, "-m", "contourfeed", "batch", *programs, "--machine", "hexaglide",
-                               "--fit", "--frontend", "auto", "--methods", args.methods or "none", "--workers",
-                               str(args.workers), "--out", str(Path(folder) / "dask"), "-q"],
-                              env=env, capture_output=True, text=True, check=False)
-        dask_s = time.perf_counter() - started
-        if done.returncode not in (0, 1):
-            print(done.stderr)
-            return 2
-        ours = _rows(Path(folder) / "dask" / "results.csv")
+        # the serial run a user has: one fresh process (imports and compiled kernels loaded once),
+        # start-up included as the batch's is
+        script = ("import sys; from pathlib import Path; from contourfeed.batch import Options, run_batch; "
+                  f"run_batch({programs!r}, 'hexaglide', Path(sys.argv[1]), Options(fit=True, frontend='auto', "
+                  f"methods={methods!r}), serial=True, progress=False, summary=False)")
+        rounds = []
+        for r in range(args.repeat):  # alternating, so that a drift of the machine's speed hits both
+            started = time.perf_counter()
+            subprocess.run([sys.executable, "-c", script, str(Path(folder) / f"fresh{r}")], env=env, check=True,
+                           capture_output=True)
+            fresh_s = time.perf_counter() - started
+            started = time.perf_counter()
+            done = subprocess.run([sys.executable, "-m", "contourfeed", "batch", *programs, "--machine", "hexaglide",
+                                   "--fit", "--frontend", "auto", "--methods", args.methods or "none", "--workers",
+                                   str(args.workers), "--out", str(Path(folder) / f"dask{r}"), "-q"],
+                                  env=env, capture_output=True, text=True, check=False)
+            dask_s = time.perf_counter() - started
+            if done.returncode not in (0, 1):
+                print(done.stderr)
+                return 2
+            rounds.append((fresh_s, dask_s, Path(folder) / f"dask{r}" / "results.csv"))
+            print(f"round {r + 1}: serial (a fresh process, start-up included) {fresh_s:.1f} s, batch --workers "
+                  f"{args.workers} (local Dask cluster, start-up included) {dask_s:.1f} s, ratio {dask_s / fresh_s:.3f}")
+        ours = _rows(rounds[-1][2])
         reference = {Path(r["program"]).name: r for r in serial.rows}
         worst = 0.0
         for name, row in reference.items():
@@ -81,13 +100,16 @@ def main(argv: list[str] | None = None) -> int:
         statuses = [r["status"] for r in reference.values()]
         print(f"programs: {len(programs)} ({statuses.count('ok')} ok, {len(statuses) - statuses.count('ok')} "
               f"error rows), methods: {args.methods}")
-        print(f"serial (one process): {serial_s:.1f} s; sum of per-program wall times "
+        print(f"serial in this process after a warm-up: {serial_s:.1f} s; sum of per-program wall times "
               f"{sum(r['wall_s'] for r in serial.rows):.1f} s")
-        print(f"batch --workers {args.workers} (local Dask cluster, start-up included): {dask_s:.1f} s")
-        print(f"ratio: {dask_s / serial_s:.3f}; largest duration difference: {worst:.2e} s")
+        ratios = sorted(d / f for f, d, _ in rounds)
+        best_fresh, best_dask = min(f for f, _, _ in rounds), min(d for _, d, _ in rounds)
+        print(f"ratio: median {ratios[len(ratios) // 2]:.3f} of {len(ratios)} rounds (range {ratios[0]:.3f}-"
+              f"{ratios[-1]:.3f}); best batch / best serial {best_dask / best_fresh:.3f}; largest duration "
+              f"difference: {worst:.2e} s")
         busy = sum(float(r["wall_s"]) for r in ours.values())
-        print(f"sum of the per-program wall times on the workers: {busy:.1f} s, i.e. {busy / dask_s:.2f} programs "
-              "running at a time on average (contention from other jobs stretches each program, not this)")
+        print(f"sum of the per-program wall times on the workers (last round): {busy:.1f} s, i.e. "
+              f"{busy / rounds[-1][1]:.2f} programs running at a time on average")
         slowest = sorted(serial.rows, key=lambda r: -r["wall_s"])[:3]
         print("slowest programs (serial wall s): " + ", ".join(f"{Path(r['program']).name} {r['wall_s']:.1f}"
                                                              for r in slowest))
