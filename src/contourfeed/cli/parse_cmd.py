@@ -29,9 +29,11 @@ def command(program: str, as_json: bool, frontend: str, nurbs: str, tool_table: 
             ini_file: str | None) -> None:
     """Interpret an RS274/NGC PROGRAM as LinuxCNC 2.9 does and list its motions.
 
-    Coordinates are those of LinuxCNC's canonical motion commands: program units after all
-    offsets, A/B/C in degrees, feed in units per minute (null for rapids); a motion under a tool
-    length offset (G43) lists it as tool_offset (the controlled point is end + tool_offset).
+    Coordinates are those of LinuxCNC's canonical motion commands: program units in the work
+    coordinate system in force, A/B/C in degrees, feed in units per minute (null for rapids); a
+    motion under a tool length offset (G43) lists it as tool_offset (the controlled point is
+    end + tool_offset), one in another work system than the program started in (G55, G10 L2,
+    G92, ...) lists how far that system is as work_offset (the path adds it).
     """
     program_file(program)
     setup, _ = nc_setup(frontend, tool_table, parameter_file, ini_file, nurbs=nurbs)
