@@ -166,12 +166,12 @@ def parse_canon(canon: str, filename: str, *, skip_splines: bool = False,
     g5x = [0.0] * 6
     g92 = [0.0] * 6
     tool = [0.0] * 6  # tool length offset (x, y, z, a, b, c)
-    tool_tuple = tool_tuple_zero = tuple(tool)
+    tool_tuple = tuple(tool)
     last_tool = tool_tuple  # the offset of the last motion: the machine is at pos + last_tool
     # the work offset (G5x + G92) at the start, in mm (rs274 prints it at its initialisation),
     # and how far the one in force is from it (Motion.work_offset)
     start_offset: dict[str, list[float]] = {}
-    work = tool_tuple_zero
+    work: tuple[float, ...] = (0.0,) * 6
     inch = False
     feed = 0.0
     plane = "XY"
