@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from contourfeed.machines import load_machine
-from contourfeed.planning.optimize import OptimizationResult, optimize_program
+from contourfeed.planning.optimize import OptimizationResult, optimize_prepared, prepare_path
 from contourfeed.planning.third_order import ThirdOrderProblem, resolve_limits, third_order_problem
 
 CARTESIAN = "tests/data/cartesian_frictionless.toml"
@@ -67,8 +67,10 @@ def make_case(seed: int, spacing: float = 4e-3) -> Case:
 
     prog = interpret(random_program(seed), filename=program)
     common = dict(grid_spacing=spacing, finest_spacing=1e-5)
-    second = optimize_program(prog, machine, **common)
-    ours = optimize_program(prog, machine, jerk=jerk, force_rate=rate, **common)
+    # one path for both: with the limits, curvature jumps become transitions (G64)
+    prepared = prepare_path(prog, machine, jerk=jerk, force_rate=rate)
+    second = optimize_prepared(prepared, **common)
+    ours = optimize_prepared(prepared, jerk=jerk, force_rate=rate, **common)
     grid = second.grid
     assert np.array_equal(grid.s, ours.grid.s)
     caps = {}

@@ -34,7 +34,10 @@ def test_without_limits_nothing_changes(today) -> None:
 def test_very_high_limits_return_todays_optimum(today) -> None:
     high = optimize_program(PAPER, "hexaglide", jerk=1e12, force_rate=1e15)
     assert high.third_order["unchanged"] is True
-    assert np.array_equal(high.profile.sd, today.profile.sd)
+    # the two curvature jumps became transitions sized for the limit: 8 F^3 dk / J = 3e-9 m
+    transitions = high.report()["third_order"]["curvature_joins"]["transitions"]
+    assert len(transitions) == 2
+    assert all(t["s_end_m"] - t["s_start_m"] < 1e-8 for t in transitions)
     assert abs(high.duration - today.duration) <= 1e-6 * today.duration
     assert high.status == today.status
 
@@ -45,9 +48,12 @@ def test_limits_slow_the_feed_and_hold(today) -> None:
     assert result.success and not third["unchanged"]
     assert today.duration < result.duration < 1.5 * today.duration
     assert third["max_utilization"] <= 1.0 + 1e-12
-    # the gap is bounded by the second-order optimum (a relaxation), weakened by its own gap
-    lower = today.profile.duration * (1 - today.profile.optimality_gap)
-    assert result.profile.optimality_gap == pytest.approx(1 - lower / result.profile.duration, rel=1e-12)
+    # the gap is bounded by the second-order optimum on the same path (a relaxation; here the
+    # path with the two curvature transitions), weakened by its own gap
+    second = third["second_order_duration_s"]
+    assert today.duration < second < today.duration * (1 + 1e-3)
+    gap, total = result.profile.optimality_gap, result.profile.duration
+    assert 1 - second / total <= gap <= 1 - second * (1 - 1e-5) / total  # its own gap: about 1e-6
     # the Coulomb steps: every slider starts and stops (100 N each), reversals step by 200 N
     steps = third["coulomb_steps"]
     assert {abs(x["step_N"]) for x in steps} <= {100.0, 200.0}

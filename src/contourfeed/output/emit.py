@@ -313,7 +313,8 @@ def optimize_and_emit(
     if "progress" in optimize_options:
         grid_options["progress"] = optimize_options["progress"]
     started = time.perf_counter()
-    path = prepare_path(program, machine, **optimize_options)  # type: ignore[arg-type]
+    third = {k: grid_options[k] for k in ("jerk", "force_rate") if k in grid_options}
+    path = prepare_path(program, machine, **optimize_options, **third)  # type: ignore[arg-type]
     spacing = grid_spacing
     for attempt in range(refinements + 1):
         extra = np.zeros(0)

@@ -33,6 +33,12 @@ as in LinuxCNC): runs of consecutive feed lines with the same feed and fixed ori
 whose intermediate vertices lie within Q of the chord from the run's first start to its last
 end (and project onto it in order) become one line, at most MAX_MERGED_BLOCKS (100) at a time.
 
+Curvature jumps (``smooth_curvature_jumps``, under jerk or force-rate limits): a join of kind
+``"c2"`` at non-zero feed is a step of the tool acceleration (Delta x'' sd^2), an infinite
+jerk. With that flag such joins whose tolerance is given (G64) get the same G2 blend within
+the tolerance (marked ``info.transition``); the others are left to the caller, which stops
+the feed there (G61, G61.1).
+
 G64 without P blends with :data:`DEFAULT_BLEND_TOLERANCE`. G61 and G61.1 never blend; their
 corners, and every corner left unblended, are the joins of kind ``"corner"`` that
 :func:`classify_joins` reports on the smoothed path (with their s and angle), where the
@@ -67,6 +73,8 @@ MAX_BLEND_ANGLE = np.pi - 2e-3
 TOLERANCE_MARGIN = 0.98
 _SAMPLES = 257
 _MIN_TRIM = 1e-12
+TRANSITION_MARGIN = 8.0
+"""A transition sized for a jerk limit J takes 8 F^3 dk / J from each neighbour (average jerk J / 16 at F)."""
 
 JoinKind = Literal["smooth", "c2", "corner"]
 
@@ -316,7 +324,7 @@ def _share(seg: Segment) -> float:
     return seg.length * (ARC_SHARE if isinstance(seg, (HelicalArc, Nurbs)) else LINE_SHARE)
 
 
-def _blend_info(before: Segment, after: Segment) -> SegmentInfo:
+def _blend_info(before: Segment, after: Segment, transition: bool = False) -> SegmentInfo:
     feeds = [f for f in (before.feed, after.feed) if f is not None]
     return replace(
         before.info,
@@ -324,16 +332,20 @@ def _blend_info(before: Segment, after: Segment) -> SegmentInfo:
         feed=min(feeds) if feeds else None,
         last_block=after.block,
         rotary_only=False,
+        transition=transition,
     )
 
 
-def design_blend(before: Segment, after: Segment, tolerance: float) -> tuple[Blend, float] | None:
-    """The largest blend within ``tolerance`` at the join of ``before`` and ``after``.
+def design_blend(before: Segment, after: Segment, tolerance: float,
+                 transition: bool = False, max_trim: float = np.inf) -> tuple[Blend, float] | None:
+    """The largest blend within ``tolerance`` at the join of ``before`` and ``after``
+    (``transition``: the join is tangent, only its curvature jumps), trimming at most
+    ``max_trim`` (m) from each.
 
     Returns the blend and its trim length d (m, taken from both neighbours), or ``None``
     when no valid blend exists (then the join stays a corner).
     """
-    d_max = min(_share(before), _share(after))
+    d_max = min(_share(before), _share(after), max_trim)
     d = d_max
     if isinstance(before, Line) and isinstance(after, Line):
         # Scale-invariant: the blend between two lines is d times a shape that depends only on
@@ -364,7 +376,7 @@ def design_blend(before: Segment, after: Segment, tolerance: float) -> tuple[Ble
         end = after.evaluate(np.array([d]))
         try:
             blend = Blend(
-                tuple(v[0] for v in start), tuple(v[0] for v in end), _blend_info(before, after), (d, d)
+                tuple(v[0] for v in start), tuple(v[0] for v in end), _blend_info(before, after, transition), (d, d)
             )
         except GeometryError:  # a stationary point: shrink and retry
             d *= 0.5
@@ -424,6 +436,8 @@ def smooth_corners(
     blend_rapids: bool = False,
     max_blend_angle: float = MAX_BLEND_ANGLE,
     merge: bool = True,
+    smooth_curvature_jumps: bool = False,
+    transition_jerk: float | None = None,
 ) -> Path:
     """Replace corners by G2 smoothing blocks within their tolerance (G64 P).
 
@@ -441,6 +455,16 @@ def smooth_corners(
         Corners turning by more (rad) stay corners.
     merge : bool
         First merge collinear lines per G64 Q (:func:`merge_collinear`).
+    smooth_curvature_jumps : bool
+        Also replace tangent joins whose curvature jumps (kind ``"c2"``) by G2 blends within
+        their tolerance (under jerk or force-rate limits).
+    transition_jerk : float, optional
+        Tool jerk (m/s^3) to size those transitions for: each trims at most
+        ``TRANSITION_MARGIN F^3 dk / transition_jerk`` from each neighbour (F the lower
+        programmed feed in m/s, dk the curvature jump in 1/m; a curvature ramped over a
+        length 2 d at feed F makes a jerk of about F^3 dk / (2 d) on average, a few times that
+        at the quintic's steepest), so that a high limit barely changes the path; default (or
+        for rapids): as long as the tolerance allows.
 
     Returns
     -------
@@ -470,7 +494,8 @@ def smooth_corners(
     blends: dict[int, Blend] = {}
     line_corners: list[tuple[int, float, float]] = []
     for join in classify_joins(path):
-        if join.kind != "corner" or join.angle > max_blend_angle:
+        transition = join.kind == "c2" and smooth_curvature_jumps
+        if not (join.kind == "corner" or transition) or join.angle > max_blend_angle:
             continue
         before, after = segments[join.index], segments[join.index + 1]
         if before.rotary_only or after.rotary_only:
@@ -483,7 +508,11 @@ def smooth_corners(
         if type(before) is Line and type(after) is Line:
             line_corners.append((join.index, join.angle, tol))
             continue
-        designed = design_blend(before, after, tol)
+        cap = np.inf
+        feeds = [f for f in (before.feed, after.feed) if f is not None]
+        if transition and transition_jerk is not None and feeds:
+            cap = max(TRANSITION_MARGIN * min(feeds) ** 3 * join.curvature_jump / transition_jerk, 10.0 * _MIN_TRIM)
+        designed = design_blend(before, after, tol, transition, cap)
         if designed is None:
             continue
         blend, d = designed

@@ -75,6 +75,9 @@ class SegmentInfo:
         Path control in force.
     source : str or None
         Program file, for error messages.
+    transition : bool
+        A blend at a tangent join whose curvature jumps (a curvature-continuous transition
+        made under jerk or force-rate limits), not at a corner.
     """
 
     block: int
@@ -85,6 +88,7 @@ class SegmentInfo:
     last_block: int = -1
     control: Control = field(default_factory=Control)
     source: str | None = None
+    transition: bool = False
 
     def __post_init__(self) -> None:
         if self.last_block < 0:

@@ -13,6 +13,11 @@ join); the API and the CLI can override:
   no smoothing and a stop (sd = 0) at the end of every block, tangent joins included, whatever
   the corner feed;
 - ``exact_stop``: every block is treated as G61.1 (no smoothing, a stop at every block end);
+- under jerk or force-rate limits (``curvature_continuous``) a tangent join whose curvature
+  jumps is an infinite jerk at any non-zero feed: under G64 it is replaced by a
+  curvature-continuous transition within the tolerance (a G2 smoothing block, as at corners),
+  under G61 (and where no transition fits, e.g. G64 P0) the feed stops there
+  (reason ``"curvature jump"``); G61.1 stops at every block end anyway;
 - rapids (G0) run as fast as the machine allows and stop at both ends, unless
   ``blend_rapids`` (then their corners are smoothed like any G64 corner);
 - an event that stops the motion (dwell, M0/M1, program end, tool change, spindle command:
@@ -52,12 +57,20 @@ class CornerPolicy:
         joins included).
     blend_rapids : bool
         Smooth corners with a rapid instead of stopping at the ends of rapids.
+    curvature_continuous : bool
+        Third-order limits are in force: replace curvature jumps by transitions (G64) or stop
+        at them (see the module docstring).
+    transition_jerk : float, optional
+        The tool jerk limit (m/s^3, the lowest of X Y Z) the transitions are sized for
+        (:func:`contourfeed.path.smooth_corners`); None: as long as the tolerance allows.
     """
 
     corner_feed: float | None = None
     blend_tolerance: float | None = None
     exact_stop: bool = False
     blend_rapids: bool = False
+    curvature_continuous: bool = False
+    transition_jerk: float | None = None
 
     def __post_init__(self) -> None:
         if self.corner_feed is not None and not (np.isfinite(self.corner_feed) and self.corner_feed >= 0):
@@ -162,12 +175,14 @@ def smooth_program_path(path: Path, program: Program, policy: CornerPolicy) -> P
         return tol if tol > 0.0 else None  # G64 P0: keep the corner
 
     bounds = [0, *_stop_points(path, stop_after).tolist(), len(path)]
+    options = dict(blend_rapids=policy.blend_rapids, smooth_curvature_jumps=policy.curvature_continuous,
+                   transition_jerk=policy.transition_jerk)
     if len(bounds) == 2:
-        return smooth_corners(path, tolerance, blend_rapids=policy.blend_rapids)
+        return smooth_corners(path, tolerance, **options)
     segments: list[Segment] = []
     for a, b in zip(bounds[:-1], bounds[1:]):
         piece = Path(path.segments[a:b], path.origin, (), path.source)
-        segments.extend(smooth_corners(piece, tolerance, blend_rapids=policy.blend_rapids).segments)
+        segments.extend(smooth_corners(piece, tolerance, **options).segments)
     return Path(segments, path.origin, path.skipped, path.source)
 
 
@@ -201,6 +216,8 @@ def corner_bounds(path: Path, program: Program, policy: CornerPolicy) -> tuple[C
             add(point, 0.0, "exact stop" if policy.exact_stop else "G61.1", join.angle)
         elif join.kind == "corner":
             add(point, policy.corner_speed, mode if mode != "G64" else "corner", join.angle)
+        elif join.kind == "c2" and policy.curvature_continuous:
+            add(point, 0.0, "curvature jump", 0.0)
     last_block = path.segment_last_blocks
     for stop in stops(program):
         point = int(np.searchsorted(last_block, stop.before_motion, side="left"))

@@ -54,7 +54,7 @@ from contourfeed.nc.setup import NCSetup
 from contourfeed.path import Path
 from contourfeed.planning.program_path import build_program_path
 from contourfeed.planning.rows import program_rows
-from contourfeed.planning.third_order import resolve_limits, solve_program_third_order
+from contourfeed.planning.third_order import ThirdOrderLimits, resolve_limits, solve_program_third_order
 from contourfeed.topp import ConstraintRows, FeedProfile
 
 FloatArray = NDArray[np.float64]
@@ -110,6 +110,11 @@ class OptimizationResult:
         happened.
     location : SourceLocation or None
         Where the problem is infeasible (program file and source line).
+    policy : CornerPolicy
+    third_order : dict or None
+        The report's ``third_order`` entry when jerk or force-rate limits were in force.
+    third_order_limits : ThirdOrderLimits or None
+        Those limits (None without any).
     """
 
     program: Program
@@ -125,6 +130,7 @@ class OptimizationResult:
     location: SourceLocation | None = None
     policy: CornerPolicy = field(default_factory=CornerPolicy)
     third_order: dict[str, object] | None = None
+    third_order_limits: ThirdOrderLimits | None = None
 
     @property
     def success(self) -> bool:
@@ -153,6 +159,17 @@ class OptimizationResult:
             raise InfeasibleError(self.message, location=self.location)
         return self
 
+    def curvature_joins(self) -> dict[str, object]:
+        """The tangent joins whose curvature jumps and what was done there (third-order limits):
+        ``transitions`` (curvature-continuous smoothing blocks, G64) and ``stops``."""
+        offsets = self.path.offsets
+        transitions = [{"s_start_m": float(offsets[i]), "s_end_m": float(offsets[i + 1]),
+                        "line_before": seg.line, "line_after": self.path.segments[i + 1].line
+                        if i + 1 < len(self.path) else seg.line}
+                       for i, seg in enumerate(self.path.segments) if seg.info.transition]
+        stops = [c.to_json_dict() for c in self.corners if c.reason == "curvature jump"]
+        return {"transitions": transitions, "stops": stops}
+
     def report(self) -> dict[str, object]:
         """The report JSON's content (see ``contourfeed optimize --report``)."""
         return {
@@ -176,7 +193,8 @@ class OptimizationResult:
             "block_durations": [{"line": b.line, "kind": b.kind, "duration_s": b.duration_s}
                                 for b in self.block_durations],
             "timing": dict(self.timing),
-            **({} if self.third_order is None else {"third_order": self.third_order}),
+            **({} if self.third_order is None else {"third_order": {**self.third_order,
+                                                                   "curvature_joins": self.curvature_joins()}}),
         }
 
 
@@ -349,10 +367,14 @@ def prepare_path(
     frontend: str = "builtin",
     nc_setup: NCSetup | None = None,
     progress: Progress | None = None,
+    jerk: float | list[float] | FloatArray | None = None,
+    force_rate: float | list[float] | FloatArray | None = None,
 ) -> PreparedPath:
     """The stages of :func:`optimize_program` before the grid: parse, path, corners (the
-    parameters are its own). :func:`optimize_prepared` then solves on any grid of this path, so
-    a refinement does not build the path again."""
+    parameters are its own; ``jerk`` and ``force_rate`` only decide whether third-order limits
+    are in force, which makes curvature jumps transitions or stops, see
+    :mod:`contourfeed.planning.corner_policy`). :func:`optimize_prepared` then solves on any
+    grid of this path, so a refinement does not build the path again."""
     tick = progress or (lambda stage: None)
     clock = time.perf_counter()
     timing: dict[str, float] = {}
@@ -362,8 +384,11 @@ def prepare_path(
     timing["parse_s"], clock = now - clock, now
     tick("path")
     machine = load_machine(machine)
+    limits = resolve_limits(machine, jerk, force_rate)
+    tool_jerk = None if limits.jerk is None else float(np.min(limits.jerk[:3]))
     policy = CornerPolicy(corner_feed=corner_feed, blend_tolerance=blend_tolerance,
-                          exact_stop=exact_stop, blend_rapids=blend_rapids)
+                          exact_stop=exact_stop, blend_rapids=blend_rapids, curvature_continuous=limits.active,
+                          transition_jerk=tool_jerk if tool_jerk is not None and np.isfinite(tool_jerk) else None)
     if origin is None:
         box = machine.working_volume
         origin = 0.5 * (np.asarray(box.lower) + np.asarray(box.upper))
@@ -467,7 +492,7 @@ def optimize_program(
     started = time.perf_counter()
     prepared = prepare_path(program, machine, origin=origin, corner_feed=corner_feed, blend_tolerance=blend_tolerance,
                             exact_stop=exact_stop, blend_rapids=blend_rapids, workers=workers, frontend=frontend,
-                            nc_setup=nc_setup, progress=progress)
+                            nc_setup=nc_setup, progress=progress, jerk=jerk, force_rate=force_rate)
     return optimize_prepared(prepared, grid_spacing=grid_spacing, max_grid_points=max_grid_points,
                              finest_spacing=finest_spacing, jacobian_condition_limit=jacobian_condition_limit,
                              chunk_intervals=chunk_intervals, progress=progress, started=started, jerk=jerk,
@@ -566,4 +591,4 @@ def optimize_prepared(
     return OptimizationResult(program=program, machine=machine, path=path, grid=grid, profile=profile,
                               block_durations=tuple(durations), corners=corners, timing=timing,
                               status=profile.status, message=message, location=location, policy=policy,
-                              third_order=third)
+                              third_order=third, third_order_limits=limits if limits.active else None)

@@ -89,7 +89,7 @@ def _sides(grid: Grid) -> tuple[NDArray[np.int64], NDArray[np.bool_]]:
     return side, side[:, 0] != side[:, 1]
 
 
-def _derivatives(machine: Machine, path: Path, s: FloatArray, seg: NDArray[np.int64],
+def dynamics_derivatives(machine: Machine, path: Path, s: FloatArray, seg: NDArray[np.int64],
                  source: str | None, condition: float | None) -> dict[str, FloatArray]:
     """m, b, g, dq, ddq at (s, seg) and m', b', g' by three-point differences inside the segment."""
     local = s - path.offsets[seg]
@@ -126,7 +126,7 @@ def product_rows(machine: Machine, path: Path, grid: Grid, limits: ThirdOrderLim
         terms = {"P": dx.reshape(shape), "Q": 3.0 * ddx.reshape(shape), "R": dddx.reshape(shape)}
         parts.append(third_order_rows(s, terms, limits.jerk, rest, two, tuple(f"jerk[{a}]" for a in AXES)))
     if limits.force_rate is not None:
-        d = _derivatives(machine, path, flat_s, flat_seg, source, condition)
+        d = dynamics_derivatives(machine, path, flat_s, flat_seg, source, condition)
         n = len(machine.actuator_names)
         shape = (s.size, 2, n)
         viscous = np.asarray(machine.friction.viscous, dtype=float)
@@ -221,5 +221,5 @@ def solve_program_third_order(machine: Machine, path: Path, grid: Grid, profile:
     return result, report
 
 
-__all__ = ["ThirdOrderLimits", "ThirdOrderInfo", "ThirdOrderProblem", "resolve_limits", "product_rows",
+__all__ = ["ThirdOrderLimits", "ThirdOrderInfo", "ThirdOrderProblem", "resolve_limits", "product_rows", "dynamics_derivatives",
            "coulomb_steps", "third_order_problem", "solve_program_third_order"]
