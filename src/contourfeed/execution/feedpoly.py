@@ -103,8 +103,11 @@ def _stalls_one(c: NDArray[np.float64], cl: tuple[float, ...]) -> bool:
         f1 = _horner_scalar(d1, x)
         f2 = _horner_scalar(d2, x)
         x = min(max(x - (f1 / f2 if f2 > 0 else 0.0), 1e-9), 1 - 1e-9)
-    low = min(float(value.min()), _horner_scalar(cl, x))
     start, end = cl[0], float(c.sum())
+    rest = (x <= 1e-9 and start <= scale and _horner_scalar(d1, 0.0) > 0) or (
+        x >= 1 - 1e-9 and end <= scale and _horner_scalar(d1, 1.0) < 0)
+    # Newton at a stop's simple zero (an end at rest, left with P' != 0): not a stall
+    low = float(value.min()) if rest else min(float(value.min()), _horner_scalar(cl, x))
     return bool(low <= scale or (start <= scale and _horner_scalar(d1, 0.0) <= 0)
                 or (end <= scale and _horner_scalar(d1, 1.0) >= 0))
 
@@ -276,8 +279,11 @@ class PiecewiseFeed:
             f1 = polyval_sigma(d1, x)
             f2 = polyval_sigma(d2, x)
             x = np.clip(x - np.where(f2 > 0, f1 / np.where(f2 > 0, f2, 1.0), 0.0), 1e-9, 1 - 1e-9)
-        low = np.minimum(value.min(axis=1), polyval_sigma(c, x))
         start, end = c[:, 0], c.sum(axis=1)
+        # Newton at a stop's simple zero (an end at rest, left with P' != 0): not a stall
+        rest = (((x <= 1e-9) & (start <= scale) & (polyval_sigma(d1, np.zeros(c.shape[0])) > 0))
+                | ((x >= 1 - 1e-9) & (end <= scale) & (polyval_sigma(d1, np.ones(c.shape[0])) < 0)))
+        low = np.where(rest, value.min(axis=1), np.minimum(value.min(axis=1), polyval_sigma(c, x)))
         bad = low <= scale
         bad |= (start <= scale) & (polyval_sigma(d1, np.zeros(c.shape[0])) <= 0)
         bad |= (end <= scale) & (polyval_sigma(d1, np.ones(c.shape[0])) >= 0)

@@ -321,7 +321,9 @@ def optimize_and_emit(
         for _ in range(MAX_LOCAL_REFINEMENTS + 1):
             result = optimize_prepared(path, grid_spacing=spacing, extra_grid_points=extra, started=started,
                                        **grid_options).raise_for_status()  # type: ignore[arg-type]
-            more = between_grid_excess(result)
+            # under third-order limits the fit (output.c1_fit) keeps every limit between the
+            # grid points itself, below the optimum where it must: no refinement
+            more = np.zeros(0) if result.third_order_limits is not None else between_grid_excess(result)
             if more.size == 0:
                 break
             extra = np.concatenate([extra, more])

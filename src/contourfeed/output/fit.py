@@ -193,7 +193,7 @@ class _Grid:
 
 
 def _prepare(s: ArrayLike, v: ArrayLike, boundary: ArrayLike | None, blocks: ArrayLike | None,
-             options: FitOptions) -> tuple[_Grid, NDArray[np.float64] | None]:
+             options: FitOptions, tiny: float = 1e-12) -> tuple[_Grid, NDArray[np.float64] | None]:
     s = np.asarray(s, dtype=float)
     v = np.asarray(v, dtype=float)
     if s.ndim != 1 or s.shape != v.shape or s.size < 2:
@@ -211,7 +211,7 @@ def _prepare(s: ArrayLike, v: ArrayLike, boundary: ArrayLike | None, blocks: Arr
     if np.any(v < -1e-9 * vmax):
         k = int(np.argmin(v))
         raise FeedProfileError(f"negative squared feed v = {float(v[k])!r} (m/s)^2 at s = {float(s[k])!r} m")
-    v = np.where(v <= 1e-12 * vmax, 0.0, v)
+    v = np.where(v <= tiny * vmax, 0.0, v)  # rounding noise (tiny 0: only exact zeros are stops)
     bnd = None if boundary is None else np.asarray(boundary, dtype=float)
     if bnd is not None and bnd.shape != s.shape:
         raise FeedProfileError(f"boundary must have the shape of s {s.shape}, got {bnd.shape}")

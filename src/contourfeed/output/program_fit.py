@@ -17,9 +17,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from contourfeed.errors import FeedProfileError
-from contourfeed.output.fit import FeedFit, FitOptions, fit_feed
+from contourfeed.execution.feedpoly import PiecewiseFeed, part_duration
+from contourfeed.output.c1_fit import C1Problem, fit_c1
+from contourfeed.output.fit import FeedFit, FeedPart, FitOptions, _pin_end, _prepare, fit_feed
 from contourfeed.dynamics.intervals import interval_terms
 from contourfeed.output.limits_check import LimitChecker
+from contourfeed.output.third_order_check import ThirdOrderChecker
 from contourfeed.planning.optimize import OptimizationResult
 from contourfeed.planning.rows import program_rows
 from contourfeed.topp.constraints import coulomb_terms
@@ -104,10 +107,58 @@ def fit_program_feed(result: OptimizationResult, options: FitOptions | None = No
     bnd[:-1] = boundary_feed[:, 0]
     bnd[-1] = boundary_feed[-1, 1]
     bnd[1:-1] = np.minimum(bnd[1:-1], boundary_feed[:-1, 1])
-    fit = fit_feed(grid.s, v, checker, boundary=np.minimum(bnd, 1e150) ** 2,
-                   blocks=np.asarray(grid.segment_start, dtype=np.int64), options=opts, progress=progress)
+    if result.third_order_limits is not None:
+        fit = _fit_continuous_acceleration(result, checker, v, opts)
+    else:
+        fit = fit_feed(grid.s, v, checker, boundary=np.minimum(bnd, 1e150) ** 2,
+                       blocks=np.asarray(grid.segment_start, dtype=np.int64), options=opts, progress=progress)
     part_segment = np.array([-1 if p.block is None else p.block for p in fit.parts], dtype=np.int64)
     if np.any(part_segment < 0) or np.any(part_segment >= len(path)):
         raise FeedProfileError("a fitted part does not lie inside one path segment")
     return ProgramFeed(result=result, fit=fit, part_segment=part_segment, boundary_feed=boundary_feed,
                        checker=checker)
+
+
+def _fit_continuous_acceleration(result: OptimizationResult, checker: LimitChecker, v: FloatArray,
+                                 options: FitOptions) -> FeedFit:
+    """Under jerk or force-rate limits: parts joined with continuous acceleration, by the LP of
+    :mod:`contourfeed.output.c1_fit` (parts join at every segment join and stop)."""
+    machine, path, grid = result.machine, result.path, result.grid
+    prepared, block_s = _prepare(grid.s, v, None, np.asarray(grid.segment_start, dtype=np.int64), options, 0.0)
+    s, vv = prepared.s, prepared.v
+    rows = ThirdOrderChecker(machine, path, result.third_order_limits, result.program.source)
+    h = np.diff(s)
+    forced = np.zeros(s.size, bool)
+    if block_s is not None:
+        forced[np.searchsorted(s, block_s[(block_s >= s[0]) & (block_s <= s[-1])])] = True
+
+    def original(interval: NDArray[np.int64]) -> NDArray[np.int64]:
+        # the solver grid's interval of each fit grid interval (the fit merged repeated points)
+        mid = s[interval] + 0.5 * h[interval]
+        return np.clip(np.searchsorted(grid.s, mid, side="right") - 1, 0, grid.n_intervals - 1)
+
+    def limit_terms(x: FloatArray, interval: NDArray[np.int64]):  # noqa: ANN202
+        return checker.terms(x, original(interval))
+
+    def third_terms(x: FloatArray, interval: NDArray[np.int64]):  # noqa: ANN202
+        return rows.terms(x, grid.segment[original(interval)])
+
+    nodes, coef, worst = fit_c1(s, vv, forced, C1Problem(machine, limit_terms, third_terms), options.util_tol)
+    S, V = s[nodes], vv[nodes]
+    for i in range(coef.shape[0] - 1):
+        coef[i] = _pin_end(coef[i], float(coef[i + 1, 0]))
+    coef[-1] = _pin_end(coef[-1], float(V[-1]))
+    interior = None if block_s is None else block_s[(block_s > s[0]) & (block_s < s[-1])]
+    root = np.sqrt(vv)
+    optimal = np.concatenate([[0.0], np.cumsum(2.0 * h / (root[:-1] + root[1:]))])
+    parts = []
+    for i in range(coef.shape[0]):
+        c = coef[i].copy()
+        c.flags.writeable = False
+        length = float(S[i + 1] - S[i])
+        block = None if interior is None else int(np.searchsorted(interior, S[i] + 0.5 * length, side="right"))
+        parts.append(FeedPart(float(S[i]), float(S[i + 1]), c, block, part_duration(c, length),
+                              float(optimal[nodes[i + 1]] - optimal[nodes[i]]), worst))
+    feed = PiecewiseFeed(S.copy(), np.array([p.coefficients for p in parts]))
+    return FeedFit(parts=tuple(parts), feed=feed, duration=float(sum(p.time for p in parts)),
+                   duration_optimal=float(optimal[-1]), max_utilization=worst)

@@ -54,7 +54,7 @@ from contourfeed.nc.setup import NCSetup
 from contourfeed.path import Path
 from contourfeed.planning.program_path import build_program_path
 from contourfeed.planning.rows import program_rows
-from contourfeed.planning.third_order import ThirdOrderLimits, resolve_limits, solve_program_third_order
+from contourfeed.planning.third_order import ThirdOrderLimits, resolve_limits, rest_spacing, solve_program_third_order
 from contourfeed.topp import ConstraintRows, FeedProfile
 
 FloatArray = NDArray[np.float64]
@@ -541,6 +541,10 @@ def optimize_prepared(
         timing[f"{name}_s"] = now - clock
         clock = now
 
+    limits = resolve_limits(machine, jerk, force_rate)
+    if limits.active:  # the acceleration steps from rest must be invisible (see rest_spacing)
+        rest_s = np.array([0.0, path.length, *(c.s for c in corners if c.sd_max == 0.0)])
+        finest_spacing = min(finest_spacing, rest_spacing(machine, path, limits, rest_s))
     tick("grid")
     grid = _bounded_grid(path, corners, grid_spacing, finest_spacing,
                          MAX_GRID_POINTS if max_grid_points is None else max_grid_points)
@@ -560,7 +564,6 @@ def optimize_prepared(
     timing["solve_s"] -= preparer.seconds
     source = program.source
     grid = preparer.grid(failed)
-    limits = resolve_limits(machine, jerk, force_rate)
     third = None
     if limits.active and profile.success:
         third_started = time.perf_counter()

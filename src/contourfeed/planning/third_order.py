@@ -78,6 +78,50 @@ def resolve_limits(machine: Machine, jerk: float | list[float] | FloatArray | No
     return ThirdOrderLimits(out_jerk, out_rate)
 
 
+#: Longest time (s) of the first grid interval after a stop (and the last before one) under
+#: third-order limits, against the verification's step window of 10 us (see rest_spacing).
+REST_RAMP_TIME = 8e-6
+
+#: Smallest grid spacing next to a stop, relative to max(1, path length) in m: the grid is in
+#: global s, and the sequential LP loses its way below about 5e-14 m on the paper's example.
+REST_SPACING_FLOOR = 1e-13
+
+
+def rest_spacing(machine: Machine, path: Path, limits: ThirdOrderLimits, rest_s: FloatArray) -> float:
+    """The grid spacing next to stops under third-order limits (m).
+
+    The rest rows (:mod:`contourfeed.topp.third_order_rows`) let the acceleration rise from 0
+    to ``a_1`` over the first interval: ``|A| a_1 <= limit T_1`` (A = x' for the tool jerk, m
+    for the force rate; T_1 the interval's traversal time). The fitted squared feed, a
+    polynomial in s, starts with that ``a_1`` (a polynomial P with P = P' = 0 never leaves a
+    stop), a step that a jerk measured over 10 us sees as at most ``T_1 / 10 us`` of the
+    limit. With the rows tight, ``T_1 <= (2 h_1 / J)^(1/3)`` for ``J = min limit / |A|`` at the
+    stop, so ``h_1 = J REST_RAMP_TIME^3 / 2`` keeps it at 0.8 (never below
+    ``REST_SPACING_FLOOR``, where the step may show).
+
+    Parameters
+    ----------
+    rest_s : ndarray (P,)
+        Global s (m) of the stops, the path's ends included.
+    """
+    seg = np.clip(np.searchsorted(path.offsets, rest_s, side="right") - 1, 0, len(path) - 1)
+    seg = np.concatenate([seg, np.clip(np.searchsorted(path.offsets, rest_s, side="left") - 1, 0, len(path) - 1)])
+    s = np.concatenate([rest_s, rest_s])
+    jerk = np.inf
+    if limits.jerk is not None:
+        _, dx, _ = path.evaluate(s, seg)
+        with np.errstate(divide="ignore"):
+            jerk = float(np.min(limits.jerk[None, :] / np.abs(dx)))
+    if limits.force_rate is not None:
+        m = evaluate_points(machine, path, s, seg)["m"]
+        with np.errstate(divide="ignore"):
+            jerk = min(jerk, float(np.min(limits.force_rate[None, :] / np.abs(m))))
+    floor = REST_SPACING_FLOOR * max(path.length, 1.0)
+    if not np.isfinite(jerk):
+        return floor
+    return max(jerk * REST_RAMP_TIME**3 / 2.0, floor)
+
+
 def _sides(grid: Grid) -> tuple[NDArray[np.int64], NDArray[np.bool_]]:
     """Segment of both sides of every grid point (N+1, 2) and where they differ (N+1,)."""
     seg = grid.segment
@@ -221,5 +265,5 @@ def solve_program_third_order(machine: Machine, path: Path, grid: Grid, profile:
     return result, report
 
 
-__all__ = ["ThirdOrderLimits", "ThirdOrderInfo", "ThirdOrderProblem", "resolve_limits", "product_rows", "dynamics_derivatives",
+__all__ = ["REST_RAMP_TIME", "rest_spacing", "ThirdOrderLimits", "ThirdOrderInfo", "ThirdOrderProblem", "resolve_limits", "product_rows", "dynamics_derivatives",
            "coulomb_steps", "third_order_problem", "solve_program_third_order"]
