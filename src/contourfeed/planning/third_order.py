@@ -24,8 +24,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from contourfeed.dynamics.intervals import evaluate_points, interval_terms
-from contourfeed.errors import ConfigurationError
+from contourfeed.dynamics.intervals import interval_terms
+from contourfeed.dynamics.third_order import AXES, DERIVATIVE_STEP, ThirdOrderLimits, resolve_limits
+from contourfeed.dynamics.third_order import term_derivatives as _derivatives
 from contourfeed.machines.base import Machine
 from contourfeed.path import Path
 from contourfeed.path.grid import Grid
@@ -37,45 +38,8 @@ from contourfeed.topp.third_order_rows import ProductRows, third_order_rows
 
 FloatArray = NDArray[np.float64]
 
-#: Step of the differences of m, b, g along s (m; rad on rotary-only segments).
-DERIVATIVE_STEP = 1e-5
-
-AXES = ("X", "Y", "Z", "A", "B", "C")
-
-
-@dataclass(frozen=True)
-class ThirdOrderLimits:
-    """Tool jerk (6,) in m/s^3, rad/s^3 (``inf``: none) and force rate (n,) in N/s, each optional."""
-
-    jerk: FloatArray | None = None
-    force_rate: FloatArray | None = None
-
-    @property
-    def active(self) -> bool:
-        return self.jerk is not None or self.force_rate is not None
-
-
-def resolve_limits(machine: Machine, jerk: float | list[float] | FloatArray | None,
-                   force_rate: float | list[float] | FloatArray | None) -> ThirdOrderLimits:
-    """The limits in force: the arguments (SI; jerk one value for X Y Z, 3 or 6 values; force
-    rate one value or one per actuator) where given, else the machine's."""
-    n = len(machine.actuator_names)
-    out_jerk = machine.limits.jerk
-    if jerk is not None:
-        value = np.atleast_1d(np.asarray(jerk, dtype=float))
-        if value.size not in (1, 3, 6) or not np.all(value > 0) or np.any(np.isnan(value)):
-            raise ConfigurationError(f"jerk: expected 1, 3 or 6 positive values (X Y Z [A B C]), got {value.tolist()}")
-        out_jerk = np.full(6, np.inf)
-        out_jerk[:3] = value[:3] if value.size > 1 else value[0]
-        if value.size == 6:
-            out_jerk[3:] = value[3:]
-    out_rate = machine.limits.force_rate
-    if force_rate is not None:
-        value = np.atleast_1d(np.asarray(force_rate, dtype=float))
-        if value.size not in (1, n) or not np.all(value > 0) or np.any(np.isnan(value)):
-            raise ConfigurationError(f"force rate: expected 1 or {n} positive values (N/s), got {value.tolist()}")
-        out_rate = np.broadcast_to(value, (n,)).astype(float)
-    return ThirdOrderLimits(out_jerk, out_rate)
+# ThirdOrderLimits, resolve_limits, DERIVATIVE_STEP and the differences of m, b, g live in
+# contourfeed.dynamics.third_order (the verification measures the same quantities).
 
 
 def _sides(grid: Grid) -> tuple[NDArray[np.int64], NDArray[np.bool_]]:
@@ -87,28 +51,6 @@ def _sides(grid: Grid) -> tuple[NDArray[np.int64], NDArray[np.bool_]]:
     side[:-1, 1] = seg
     side[-1, 1] = seg[-1]
     return side, side[:, 0] != side[:, 1]
-
-
-def _derivatives(machine: Machine, path: Path, s: FloatArray, seg: NDArray[np.int64],
-                 source: str | None, condition: float | None) -> dict[str, FloatArray]:
-    """m, b, g, dq, ddq at (s, seg) and m', b', g' by three-point differences inside the segment."""
-    local = s - path.offsets[seg]
-    length = path.offsets[seg + 1] - path.offsets[seg]
-    step = np.minimum(DERIVATIVE_STEP, 0.25 * length)
-    back, ahead = local >= step, local + step <= length
-    o1 = np.where(back & ahead, -1.0, np.where(ahead, 1.0, -1.0))
-    o2 = np.where(back & ahead, 1.0, np.where(ahead, 2.0, -2.0))
-    keys = dict(source=source, jacobian_condition_limit=condition)
-    f0 = evaluate_points(machine, path, s, seg, **keys)
-    f1 = evaluate_points(machine, path, s + o1 * step, seg, **keys)
-    f2 = evaluate_points(machine, path, s + o2 * step, seg, **keys)
-    w0 = (-(o1 + o2) / (o1 * o2) / step)[:, None]
-    w1 = (o2 / (o1 * (o2 - o1)) / step)[:, None]
-    w2 = (-o1 / (o2 * (o2 - o1)) / step)[:, None]
-    out = dict(f0)
-    for name in ("m", "b", "g"):
-        out["d" + name] = w0 * f0[name] + w1 * f1[name] + w2 * f2[name]
-    return out
 
 
 def product_rows(machine: Machine, path: Path, grid: Grid, limits: ThirdOrderLimits, rest: NDArray[np.bool_],
@@ -221,5 +163,5 @@ def solve_program_third_order(machine: Machine, path: Path, grid: Grid, profile:
     return result, report
 
 
-__all__ = ["ThirdOrderLimits", "ThirdOrderInfo", "ThirdOrderProblem", "resolve_limits", "product_rows",
+__all__ = ["AXES", "DERIVATIVE_STEP", "ThirdOrderLimits", "ThirdOrderInfo", "ThirdOrderProblem", "resolve_limits", "product_rows",
            "coulomb_steps", "third_order_problem", "solve_program_third_order"]
