@@ -86,3 +86,21 @@ def test_an_unsupported_segment_is_a_clear_error() -> None:
     other.length = 1.0
     with pytest.raises(GeometryError, match="x'''"):
         segment_third_derivative(other, np.zeros(1))
+
+
+def test_batched_evaluation_equals_the_segments_own() -> None:
+    """path_third_derivative evaluates lines, circular helices and blends in batches: the same
+    values as segment_third_derivative one segment at a time (the paper's path has a batched
+    circular arc, the smoothed program batched blends)."""
+    from tests.conftest import REPO
+
+    paper = build_path(interpret((REPO / "examples" / "paper_path.ngc").read_text()), np.zeros(3))
+    for path in (paper, _path()):
+        rng = np.random.default_rng(1)
+        seg = rng.integers(0, len(path), 400)
+        s = path.offsets[seg] + rng.random(seg.size) * np.diff(path.offsets)[seg]
+        batched = path_third_derivative(path, s, seg)
+        single = np.array([segment_third_derivative(path.segments[j], [x - path.offsets[j]])[0]
+                           for j, x in zip(seg, s)])
+        assert np.abs(batched - single).max() <= 1e-13 * max(1.0, float(np.abs(single).max()))
+    assert (paper._batch_kind == 2).any() and (_path()._batch_kind == 3).any()
