@@ -35,9 +35,13 @@ from pathlib import Path as FilePath
 import numpy as np
 from numpy.typing import NDArray
 
+from contourfeed.dynamics.third_order import ThirdOrderLimits, resolve_limits
 from contourfeed.errors import ConfigurationError, NCError, SourceLocation
 from contourfeed.execution.interpolator import DEFAULT_PERIOD, Execution, execute
 from contourfeed.execution.feedpoly import PiecewiseFeed, restrict
+from contourfeed.execution.limits_header import read_third_order_header
+from contourfeed.execution.peaks import LimitPeak, largest
+from contourfeed.execution.rates import ThirdOrderMeasurement, measure_third_order
 from contourfeed.machines import load_machine
 from contourfeed.machines.base import Machine
 from contourfeed.execution.cfpoly import feed_scale, find_cfpoly, from_program_units
@@ -62,34 +66,6 @@ _ORIGIN = re.compile(r"\(\s*cforigin\s+(\S+)\s+(\S+)\s+(\S+)\s*\)", re.IGNORECAS
 
 
 @dataclass(frozen=True)
-class LimitPeak:
-    """The largest utilisation of one limit and where it occurs.
-
-    Attributes
-    ----------
-    value : float
-        |value| / limit.
-    line : int
-        Line of the block.
-    s : float
-        Path parameter (m) along the verified path.
-    t : float
-        Time (s) of the step.
-    actuator : str or None
-        Actuator name (None for the tool feed).
-    """
-
-    value: float
-    line: int
-    s: float
-    t: float
-    actuator: str | None
-
-    def to_json_dict(self) -> dict[str, object]:
-        return {"value": self.value, "line": self.line, "s_m": self.s, "t_s": self.t, "actuator": self.actuator}
-
-
-@dataclass(frozen=True)
 class Verification:
     """Result of :func:`verify_program`.
 
@@ -101,11 +77,16 @@ class Verification:
         Executed duration of the motion alone, s.
     peaks : dict of str to LimitPeak
         ``tool_feed``, ``actuator_speed``, ``actuator_force`` (and ``actuator_acceleration``
-        where the machine limits it).
+        where the machine limits it); with third-order limits also ``tool_jerk`` (actuator =
+        the axis) and ``actuator_force_rate``, whose ``place`` says whether the peak is inside
+        a piece or a step (:mod:`contourfeed.execution.rates`).
     steps : int
         Servo steps evaluated.
     period : float
         Servo period, s.
+    third_order : ThirdOrderMeasurement or None
+        With a jerk or force-rate limit: the limits, their sources, the peaks per place and
+        the Coulomb steps (excluded from the force rate).
     """
 
     duration_s: float
@@ -113,6 +94,7 @@ class Verification:
     peaks: dict[str, LimitPeak]
     steps: int
     period: float
+    third_order: ThirdOrderMeasurement | None = None
 
     @property
     def max_utilization(self) -> dict[str, float]:
@@ -127,7 +109,8 @@ class Verification:
         """The ``"verification"`` entry of the report JSON."""
         return {"duration_s": self.duration_s, "max_utilization": self.max_utilization, "ok": self.ok,
                 "peaks": {name: peak.to_json_dict() for name, peak in self.peaks.items()},
-                "steps": self.steps, "period_s": self.period}
+                "steps": self.steps, "period_s": self.period,
+                **({} if self.third_order is None else {"third_order": self.third_order.to_json_dict()})}
 
 
 @dataclass(frozen=True)
@@ -269,19 +252,12 @@ def build_verified_path(program: Program, text: str, origin: FloatArray) -> tupl
     return path, fixed, limits
 
 
-def _peak(values: FloatArray, names: tuple[str | None, ...], lines: NDArray[np.int64], s: FloatArray,
-          t: FloatArray) -> LimitPeak:
-    flat = int(np.argmax(values))
-    if values.ndim == 1:
-        k, a = flat, None
-    else:
-        k, j = np.unravel_index(flat, values.shape)
-        a = names[int(j)]
-    return LimitPeak(float(values.flat[flat]), int(lines[k]), float(s[k]), float(t[k]), a)
+_peak = largest
 
 
 def measure_execution(machine: Machine, path: Path, run: Execution, piece_segment: NDArray[np.int64],
-                      piece_line: NDArray[np.int64], feed_limit: FloatArray) -> dict[str, LimitPeak]:
+                      piece_line: NDArray[np.int64], feed_limit: FloatArray, *, feed: PiecewiseFeed | None = None,
+                      third_order: ThirdOrderLimits | None = None) -> dict[str, LimitPeak]:
     """The largest utilisation of every limit over the servo steps of an execution.
 
     Parameters
@@ -295,11 +271,18 @@ def measure_execution(machine: Machine, path: Path, run: Execution, piece_segmen
         Path segment and source line of every part of the feed.
     feed_limit : ndarray (M,)
         Programmed feed per path segment (m/s; inf for rapids).
+    feed : PiecewiseFeed, optional
+        The squared feed ``run`` executes (needed with ``third_order``).
+    third_order : ThirdOrderLimits, optional
+        Tool jerk and force-rate limits: adds ``tool_jerk`` and ``actuator_force_rate``
+        (:func:`contourfeed.execution.rates.measure_third_order`, inside the pieces and the
+        steps at their boundaries).
 
     Returns
     -------
     dict of str to LimitPeak
-        ``tool_feed``, ``actuator_speed``, ``actuator_force`` (and ``actuator_acceleration``).
+        ``tool_feed``, ``actuator_speed``, ``actuator_force`` (and ``actuator_acceleration``;
+        ``tool_jerk``, ``actuator_force_rate``).
     """
     lim, friction = machine.limits, machine.friction
     names = tuple(machine.actuator_names)
@@ -335,7 +318,28 @@ def measure_execution(machine: Machine, path: Path, run: Execution, piece_segmen
         keep("actuator_force", _peak(np.abs(tau) / np.asarray(lim.force), names, lines, s, t))
         if lim.acceleration is not None:
             keep("actuator_acceleration", _peak(np.abs(qdd) / np.asarray(lim.acceleration), names, lines, s, t))
+    if third_order is not None and third_order.active:
+        if feed is None:
+            raise ConfigurationError("measure_execution: third-order limits need the executed feed (feed=)")
+        worst.update(measure_third_order(machine, path, run, feed, piece_segment, piece_line, third_order).peaks)
     return worst
+
+
+def _third_order_limits(machine: Machine, text: str, source: str,
+                        jerk: float | list[float] | FloatArray | None,
+                        force_rate: float | list[float] | FloatArray | None) -> tuple[ThirdOrderLimits, dict[str, str]]:
+    """The jerk and force-rate limits of a verification and where each came from: the
+    arguments, else the program's header comments, else the machine's limits."""
+    header_jerk, header_rate = read_third_order_header(text, len(machine.actuator_names), source)
+    sources: dict[str, str] = {}
+    chosen = []
+    for name, given, header, own in (("jerk", jerk, header_jerk, machine.limits.jerk),
+                                     ("force_rate", force_rate, header_rate, machine.limits.force_rate)):
+        value = given if given is not None else header
+        if value is not None or own is not None:
+            sources[name] = "option" if given is not None else "header" if header is not None else "machine"
+        chosen.append(value)
+    return resolve_limits(machine, chosen[0], chosen[1]), sources
 
 
 def verify_program(
@@ -347,6 +351,8 @@ def verify_program(
     text: str | None = None,
     nc_setup: NCSetup | None = None,
     progress: Callable[[str], None] | None = None,
+    jerk: float | list[float] | FloatArray | None = None,
+    force_rate: float | list[float] | FloatArray | None = None,
 ) -> Verification:
     """Execute an annotated program at the servo period and measure every limit.
 
@@ -369,6 +375,13 @@ def verify_program(
         polynomial spread over its biarcs by arc-length share, as LinuxCNC's task runs it).
     progress : callable, optional
         ``progress(stage)`` as each stage starts: ``"read"``, ``"execute"``, ``"measure"``.
+    jerk : float or sequence, optional
+        Tool jerk limit (SI: one value for X Y Z in m/s^3, or 3, or 6 with A B C in rad/s^3);
+        default the program's ``(CFJERK ..)`` comment, else the machine's ``limits.jerk``.
+    force_rate : float or sequence, optional
+        Actuator force-rate limit (N/s; one value or one per actuator); default the
+        program's ``(CFFORCERATE ..)`` comment, else the machine's ``limits.force_rate``.
+        With neither limit from any source, no third-order peak is measured.
 
     Returns
     -------
@@ -391,13 +404,14 @@ def verify_program(
         box = machine.working_volume
         origin = 0.5 * (np.asarray(box.lower) + np.asarray(box.upper))
     origin = np.asarray(origin, dtype=float).reshape(3)
+    limits, sources = _third_order_limits(machine, text, source, jerk, force_rate)
     tick = progress or (lambda stage: None)
     tick("read")
     tools = nc_setup.tools if nc_setup is not None else None
     parameters = nc_setup.parameters if nc_setup is not None else None
     nurbs = nc_setup.nurbs if nc_setup is not None else "exact"
     parsed = interpret(text, filename=source, tools=tools, parameters=parameters, nurbs=nurbs)
-    path, pieces, limits = build_verified_path(parsed, text, origin)
+    path, pieces, feed_limits = build_verified_path(parsed, text, origin)
     if not pieces:
         raise NCError("the program has no motion of non-zero length", location=SourceLocation(source, 1, 1))
     breaks = np.array([p.s0 for p in pieces] + [pieces[-1].s1])
@@ -407,7 +421,12 @@ def verify_program(
     tick("measure")
     piece_segment = np.array([p.segment for p in pieces], dtype=np.int64)
     piece_line = np.array([p.line for p in pieces], dtype=np.int64)
-    worst = measure_execution(machine, path, run, piece_segment, piece_line, np.asarray(limits, dtype=float))
+    worst = measure_execution(machine, path, run, piece_segment, piece_line, np.asarray(feed_limits, dtype=float))
+    third = None
+    if limits.active:
+        third = measure_third_order(machine, path, run, feed, piece_segment, piece_line, limits, source=source,
+                                    sources=sources)
+        worst.update(third.peaks)
     dwell = float(sum(item.seconds for item in parsed.items if isinstance(item, Event) and item.kind == "dwell"))
     return Verification(duration_s=run.duration + dwell, motion_duration_s=run.duration, peaks=worst,
-                        steps=int(run.s.size), period=period)
+                        steps=int(run.s.size), period=period, third_order=third)
