@@ -3,14 +3,17 @@
 from __future__ import annotations
 
 import json
-import math
 import sys
 from pathlib import Path
 
 import click
 
 from contourfeed.cli.options import (
+    force_rate_option,
+    force_rate_values,
     frontend_option,
+    jerk_option,
+    jerk_values,
     nurbs_option,
     grid_spacing_option,
     machine_option,
@@ -35,29 +38,6 @@ def _origin(text: str | None) -> tuple[float, float, float] | None:
     if len(values) != 3 or not all(abs(v) < float("inf") for v in values):
         raise ConfigurationError(f"--origin {text!r}: expected X,Y,Z in mm, e.g. 0,0,-1000")
     return values  # type: ignore[return-value]
-
-
-def _values(option: str, text: str | None, counts: tuple[int, ...] | None, unit: str) -> list[float] | None:
-    """A positive number or a comma list of positive numbers (``counts`` of them, None: any)."""
-    if text is None:
-        return None
-    try:
-        values = [float(p) for p in text.split(",")]
-    except ValueError:
-        values = []
-    if not values or (counts is not None and len(values) not in counts) \
-            or not all(0 < v < float("inf") for v in values):
-        shapes = "" if counts is None else " or ".join(str(c) for c in counts) + " "
-        raise ConfigurationError(f"{option} {text!r}: expected {shapes}positive comma-separated values ({unit})")
-    return values
-
-
-def _jerk(text: str | None) -> list[float] | None:
-    """``--jerk``: X Y Z in m/s^3 (one value for all three), A B C in deg/s^3 -> rad/s^3."""
-    values = _values("--jerk", text, (1, 3, 6), "m/s^3 for X Y Z, deg/s^3 for A B C")
-    if values is not None and len(values) == 6:
-        values[3:] = [math.radians(v) for v in values[3:]]
-    return values
 
 
 class _StageBar:
@@ -147,13 +127,8 @@ class _OutputBar:
               help="Servo period (ms) of the verification and the set points.")
 @click.option("--force", is_flag=True,
               help="Replace existing output/report files; write an output that fails verification (marked in its header).")
-@click.option("--jerk", "jerk", default=None, metavar="J",
-              help="Tool jerk limit: one value (m/s^3) for X, Y and Z, or X,Y,Z, or X,Y,Z,A,B,C (A B C in "
-                   "deg/s^3) [default: the machine file's limits.jerk, else none].")
-@click.option("--force-rate", "force_rate", default=None, metavar="R",
-              help="Actuator force-rate limit |d tau/dt| (N/s): one value or one per actuator, comma-separated "
-                   "[default: the machine file's limits.force_rate, else none]; the step of Coulomb friction "
-                   "at a reversal is excluded and listed in the report.")
+@jerk_option("the machine file's limits.jerk, else none")
+@force_rate_option("the machine file's limits.force_rate, else none", "listed in the report")
 @click.option("-q", "--quiet", is_flag=True, help="No progress bar, no summary.")
 def command(program: str, machine_name: str, origin: str | None, corner_feed: float | None,
             blend_tolerance: float | None, exact_stop: bool, blend_rapids: bool, grid_spacing: float | None,
@@ -198,7 +173,7 @@ def command(program: str, machine_name: str, origin: str | None, corner_feed: fl
         blend_tolerance=None if blend_tolerance is None else blend_tolerance * 1e-3,
         exact_stop=exact_stop, blend_rapids=blend_rapids,
         max_grid_points=max_grid_points, frontend=frontend, nc_setup=setup, progress=bar,
-        jerk=_jerk(jerk), force_rate=_values("--force-rate", force_rate, None, "N/s"),
+        jerk=jerk_values(jerk), force_rate=force_rate_values(force_rate),
     )
     spacing = DEFAULT_SPACING if grid_spacing is None else grid_spacing * 1e-3
     emitted = None

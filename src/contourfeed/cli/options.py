@@ -136,3 +136,50 @@ def ini_tool_limits(ini):  # noqa: ANN001, ANN201 - IniConfig -> ToolLimits | No
     acceleration = np.nan_to_num(np.array(ini.axes.acceleration, float), nan=0.0)
     nan = np.full(6, np.nan)
     return ToolLimits(velocity, acceleration, f"INI file {ini.source}", axes, nan, nan, nan)
+
+
+def jerk_option(default_text: str):  # noqa: ANN201 - a click decorator
+    """``--jerk J``: the tool jerk limit (optimize, verify); ``default_text`` says the default."""
+    return click.option(
+        "--jerk", "jerk", default=None, metavar="J",
+        help="Tool jerk limit: one value (m/s^3) for X, Y and Z, or X,Y,Z, or X,Y,Z,A,B,C (A B C in "
+             f"deg/s^3) [default: {default_text}].")
+
+
+def force_rate_option(default_text: str, coulomb_text: str):  # noqa: ANN201 - a click decorator
+    """``--force-rate R``: the actuator force-rate limit (optimize, verify)."""
+    return click.option(
+        "--force-rate", "force_rate", default=None, metavar="R",
+        help="Actuator force-rate limit |d tau/dt| (N/s): one value or one per actuator, comma-separated "
+             f"[default: {default_text}]; the step of Coulomb friction at a reversal is excluded and "
+             f"{coulomb_text}.")
+
+
+def limit_values(option: str, text: str | None, counts: tuple[int, ...] | None, unit: str) -> list[float] | None:
+    """A positive number or a comma list of positive numbers (``counts`` of them, None: any)."""
+    if text is None:
+        return None
+    try:
+        values = [float(p) for p in text.split(",")]
+    except ValueError:
+        values = []
+    if not values or (counts is not None and len(values) not in counts) \
+            or not all(0 < v < float("inf") for v in values):
+        shapes = "" if counts is None else " or ".join(str(c) for c in counts) + " "
+        raise ConfigurationError(f"{option} {text!r}: expected {shapes}positive comma-separated values ({unit})")
+    return values
+
+
+def jerk_values(text: str | None) -> list[float] | None:
+    """``--jerk``: X Y Z in m/s^3 (one value for all three), A B C in deg/s^3 -> rad/s^3 (SI)."""
+    import math
+
+    values = limit_values("--jerk", text, (1, 3, 6), "m/s^3 for X Y Z, deg/s^3 for A B C")
+    if values is not None and len(values) == 6:
+        values[3:] = [math.radians(v) for v in values[3:]]
+    return values
+
+
+def force_rate_values(text: str | None) -> list[float] | None:
+    """``--force-rate``: N/s, one value or one per actuator (the count is checked with the machine)."""
+    return limit_values("--force-rate", text, None, "N/s")

@@ -30,6 +30,7 @@ import numpy as np
 
 from contourfeed.errors import OutputError
 from contourfeed.execution.interpolator import DEFAULT_PERIOD, execute
+from contourfeed.execution.limits_header import format_third_order_header
 from contourfeed.output.fit import FitOptions
 from contourfeed.output.writer import MAX_LINE_LENGTH, AnnotatedProgram, write_annotated, write_segments
 from contourfeed.path.grid import DEFAULT_SPACING
@@ -44,6 +45,7 @@ from contourfeed.execution.verify import TOLERANCE, Verification, verify_program
 FORMATS = ("annotated", "segments", "setpoints")
 
 _PENDING = "(verification: pending)"
+_THIRD_PENDING = "(third-order verification: pending)"
 _BIARCS_PENDING = "(verification on LinuxCNC's biarcs: pending)"
 
 #: Grid halvings :func:`optimize_and_emit` tries when an output fails verification.
@@ -124,9 +126,37 @@ def setpoints_paths(out: str | os.PathLike[str]) -> tuple[FilePath, FilePath]:
 
 def _verdict(v: Verification) -> str:
     peaks = ", ".join(f"{name} {peak.value:.6f} [line {peak.line}{'' if peak.actuator is None else ', ' + peak.actuator}]"
-                      for name, peak in v.peaks.items())
+                      for name, peak in v.peaks.items() if peak.place is None)
     state = "ok" if v.ok else f"FAILED, a utilisation exceeds {TOLERANCE}: do not run"
     return f"(verification: {state}; executed {v.duration_s:.6f} s at {v.period * 1e3:g} ms; max utilisation {peaks})"
+
+
+def _third_verdict(v: Verification) -> str:
+    """The header line of the jerk and force-rate utilisations (the verdict line has the rest)."""
+    third = v.third_order
+    if third is None:
+        return "(third-order verification: no jerk or force-rate limit)"
+    peaks = ", ".join(f"{name} {peak.value:.4g} [line {peak.line}, {peak.actuator}, {peak.place}]"
+                      for name, peak in third.peaks.items())
+    state = "ok" if all(p.value <= TOLERANCE for p in third.peaks.values()) else "FAILED"
+    coulomb = "" if third.coulomb is None else (f"; Coulomb steps (excluded) {third.coulomb.count}, largest "
+                                                f"{third.coulomb.largest:.4g} N")
+    line = f"(third-order verification: {state}; max utilisation {peaks}{coulomb})"
+    return line if len(line) <= MAX_LINE_LENGTH else line[:MAX_LINE_LENGTH - 1] + ")"
+
+
+def _verdicts(v: Verification) -> tuple[str, ...]:
+    """The verdict lines without parentheses (segments and set-point headers)."""
+    return (_verdict(v)[1:-1],) + (() if v.third_order is None else (_third_verdict(v)[1:-1],))
+
+
+def _third_order_header(result: OptimizationResult) -> tuple[str, ...]:
+    """``CFJERK`` / ``CFFORCERATE`` of the limits the result was optimised under (none without)."""
+    third = result.third_order
+    if third is None:
+        return ()
+    si = lambda values: None if values is None else [np.inf if v is None else float(v) for v in values]  # noqa: E731
+    return format_third_order_header(si(third.get("jerk_limit")), si(third.get("force_rate_limit")))
 
 
 def _header(result: OptimizationResult) -> tuple[str, ...]:
@@ -136,7 +166,7 @@ def _header(result: OptimizationResult) -> tuple[str, ...]:
         f"optimum {result.duration:.6f} s",
         f"CFMACHINE {result.machine.name}",
         "CFORIGIN " + " ".join(repr(float(v)) for v in origin_mm),
-    )
+    ) + _third_order_header(result)
 
 
 def _setpoints(feed: ProgramFeed, period: float) -> dict[str, np.ndarray]:
@@ -183,7 +213,8 @@ def _verified(result: OptimizationResult, name: str, period: float, fit_options:
     draft = write_annotated(feed, header=header)
     lines = draft.text.split("\n")
     nurbs = any(m.kind == "nurbs" for m in result.program.motions)
-    pending = (_PENDING, _BIARCS_PENDING) if nurbs else (_PENDING,)
+    pending = (_PENDING,) + ((_THIRD_PENDING,) if result.third_order is not None else ()) + \
+        ((_BIARCS_PENDING,) if nurbs else ())
     lines[len(header):len(header)] = pending
     text = "\n".join(lines)
     blocks = tuple(type(b)(b.line + len(pending), b.kind, b.segment, b.s_start, b.s_end, b.source_line)
@@ -206,7 +237,7 @@ def _verified(result: OptimizationResult, name: str, period: float, fit_options:
         text = text.replace(_BIARCS_PENDING, line if len(line) <= MAX_LINE_LENGTH else line[:MAX_LINE_LENGTH - 1] + ")", 1)
     timing["verify_s"] = time.perf_counter() - clock
     tick("verify", 1.0)
-    text = text.replace(_PENDING, _verdict(verification), 1)
+    text = text.replace(_PENDING, _verdict(verification), 1).replace(_THIRD_PENDING, _third_verdict(verification), 1)
     return feed, AnnotatedProgram(text, blocks), verification, timing, biarcs
 
 
@@ -261,7 +292,7 @@ def emit_program(
     if fmt == "annotated":  # the verdict line of the header says FAILED when it failed
         files = (write_text(targets[0], annotated.text, force=force),)
     elif fmt == "segments":
-        plain = write_segments(feed, header=warn + header[:1] + (_verdict(verification)[1:-1],))
+        plain = write_segments(feed, header=warn + header[:1] + _verdicts(verification))
         files = (write_text(targets[0], plain.text, force=force),)
     else:
         data = _setpoints(feed, period)
@@ -269,7 +300,7 @@ def emit_program(
         columns = ["t_s", "s_m", "x_m", "y_m", "z_m", "a_rad", "b_rad", "c_rad"] + [f"q_{i + 1}" for i in range(len(names))]
         table = np.column_stack([data["t"], data["s"], data["pose"], data["q"]])
         buffer = io.StringIO()
-        for line in warn + header[:1] + (_verdict(verification)[1:-1], "actuators: " + ", ".join(names)):
+        for line in warn + header[:1] + _verdicts(verification) + ("actuators: " + ", ".join(names),):
             buffer.write(f"# {line}\n")
         buffer.write(",".join(columns) + "\n")
         np.savetxt(buffer, table, delimiter=",", fmt="%.17g")
