@@ -56,7 +56,7 @@ def command(ctx: click.Context, program: str, machine_name: str, origin: str | N
     (per axis) and actuator_force_rate: the analytic values inside every piece and the steps
     (jumps of the tool acceleration or of the force without Coulomb friction) at piece
     boundaries and at the path's ends, a step measured as the jerk over 10 us; the place
-    says which (inside, join, stop, start, end).
+    says which (inside; piece, join, stop, start, end for the steps).
     """
     from contourfeed.cli.optimize_cmd import _origin
     from contourfeed.execution.verify import TOLERANCE, verify_program

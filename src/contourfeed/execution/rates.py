@@ -29,8 +29,9 @@ actuator force without Coulomb friction may jump; so may they at the start and t
 the path, from and to rest (acceleration 0, force g). A jump Delta is an infinite jerk; it is
 measured as the jerk a difference over :data:`STEP_TIME` would see, utilisation
 ``|Delta| / (limit * STEP_TIME)``, independent of the servo period. The place of each such
-peak says which kind of boundary it is (``join``, ``stop``: a join where the feed is at rest
-on both sides, ``start``, ``end``; :data:`contourfeed.execution.peaks.PLACES`).
+peak says which kind of boundary it is (:data:`contourfeed.execution.peaks.PLACES`):
+``piece`` (two pieces of one path segment), ``join`` (two path segments), ``stop`` (either,
+with the feed at rest on both sides), ``start``, ``end``.
 
 The Coulomb term ``coulomb sign(q')`` is constant between reversals; its step where an
 actuator reverses, starts or stops cannot be avoided by any feed and is excluded from the
@@ -49,7 +50,7 @@ from contourfeed.dynamics.intervals import evaluate_points
 from contourfeed.dynamics.third_order import AXES, ThirdOrderLimits, term_derivatives
 from contourfeed.execution.feedpoly import PiecewiseFeed, polyder_sigma, polyval_sigma
 from contourfeed.execution.interpolator import Execution
-from contourfeed.execution.peaks import LimitPeak, largest
+from contourfeed.execution.peaks import PLACES, LimitPeak, largest
 from contourfeed.machines.base import Machine
 from contourfeed.path import Path
 from contourfeed.path.third_derivative import path_third_derivative
@@ -118,8 +119,8 @@ class ThirdOrderMeasurement:
         ``tool_jerk`` and/or ``actuator_force_rate``: the largest utilisation, inside a piece
         or a step, whichever is larger (its ``place`` says which).
     by_place : dict of str to dict of str to LimitPeak
-        The largest utilisation of each limit per place (``inside``, ``join``, ``stop``,
-        ``start``, ``end``).
+        The largest utilisation of each limit per place (``inside``, ``piece``, ``join``,
+        ``stop``, ``start``, ``end``).
     coulomb : CoulombSteps or None
         With a force-rate limit: the Coulomb steps, excluded from it.
     sources : dict of str to str
@@ -273,9 +274,10 @@ class _Measure:
         t = self.time_at(s)
         lines = np.concatenate([self.line, self.line[-1:]])
         place = np.full(n_pieces + 1, "join", dtype=object)
+        place[1:-1][self.segment[1:] == self.segment[:-1]] = "piece"
         place[1:-1][(p1[:-1] <= 0.0) & (p0[1:] <= 0.0)] = "stop"
         place[0], place[-1] = "start", "end"
-        for kind in ("join", "stop", "start", "end"):
+        for kind in PLACES[1:]:
             chosen = np.flatnonzero(place == kind)
             if not chosen.size:
                 continue
