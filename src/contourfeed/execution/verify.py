@@ -17,6 +17,11 @@ x'' = d2x/ds2 sd^2 + dx/ds sdd:
   that starts or ends there, the one-sided limit the optimisation keeps),
 - actuator acceleration: |q_ddot_j| / acceleration_j, where the machine has such limits,
 
+- with a tool jerk or actuator force-rate limit (the arguments, else the program's
+  ``(CFJERK ..)`` / ``(CFFORCERATE ..)`` header comments, else the machine's): tool jerk and
+  force rate of the executed profile, inside the pieces and as steps at their boundaries
+  (:mod:`contourfeed.execution.rates`),
+
 and reports the largest utilisation of each with its place (line, s, actuator) and the
 executed duration (motion plus dwells). A block that becomes several motions (G5.2/G5.3 read as
 LinuxCNC's biarcs, ``nurbs="biarcs"``; G5, G5.1) spreads its polynomial over them by their

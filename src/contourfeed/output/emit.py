@@ -145,6 +145,17 @@ def _third_verdict(v: Verification) -> str:
     return line if len(line) <= MAX_LINE_LENGTH else line[:MAX_LINE_LENGTH - 1] + ")"
 
 
+def _ok_but_steps(v: Verification) -> bool:
+    """Every utilisation at most TOLERANCE but, possibly, a jerk or force-rate step (a peak at
+    a piece boundary or the path's ends: a finer grid does not remove it)."""
+    if v.ok:
+        return True
+    third = v.third_order
+    inside = {} if third is None else third.by_place.get("inside", {})
+    second = [peak for peak in v.peaks.values() if peak.place is None]
+    return all(peak.value <= TOLERANCE for peak in second + list(inside.values()))
+
+
 def _verdicts(v: Verification) -> tuple[str, ...]:
     """The verdict lines without parentheses (segments and set-point headers)."""
     return (_verdict(v)[1:-1],) + (() if v.third_order is None else (_third_verdict(v)[1:-1],))
@@ -336,7 +347,8 @@ def optimize_and_emit(
     and solved again with the midpoints of the intervals that exceed a limit added to the grid,
     until none does (at most :data:`MAX_LOCAL_REFINEMENTS` rounds; the path is built once).
     When the output still fails verification, the whole grid is solved again at half the
-    spacing (at most ``refinements`` times) before giving up.
+    spacing (at most ``refinements`` times) before giving up; not when only jerk or force-rate
+    steps (at part boundaries, :mod:`contourfeed.execution.rates`) fail, which no grid removes.
     ``EmittedProgram.refinements`` says how many halvings were needed. ``output_progress`` is
     the ``progress`` of :func:`emit_program`.
     """
@@ -358,7 +370,10 @@ def optimize_and_emit(
         targets = _check_targets(result, out, fmt, force)
         name = str(targets[0]) if fmt == "annotated" else f"{targets[0]} (annotated)"
         prepared = _verified(result, name, period, fit_options, output_progress)
-        if prepared[2].ok or attempt == refinements:
+        # a finer grid helps where the optimum breaks a limit between grid points, not against
+        # the steps of the jerk and force rate at part joins (the fit's and the path's): those
+        # alone fail without another solve
+        if _ok_but_steps(prepared[2]) or attempt == refinements:
             break
         spacing *= 0.5
         started = time.perf_counter()
