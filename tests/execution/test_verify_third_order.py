@@ -214,3 +214,25 @@ def test_the_writer_records_the_limits_it_was_optimised_under() -> None:
     assert read_third_order_header("".join(f"({h})\n" for h in header), 6)[0].tolist()[:3] == [J, J, J]
     result.third_order = None
     assert not any(h.startswith(("CFJERK", "CFFORCERATE")) for h in _header(result))
+
+
+def test_an_output_optimised_under_a_jerk_limit_reads_back(tmp_path: Path) -> None:
+    """optimize -o under --jerk writes CFJERK (no CFFORCERATE: none was active) and a
+    third-order verdict line that is a valid comment; verify takes the limit from the header."""
+    from contourfeed.output.emit import optimize_and_emit
+
+    source, out = tmp_path / "in.ngc", tmp_path / "out.ngc"
+    source.write_text("G21 G90 G17 G61\nG1 X50 Y0 F60000\nG3 X70 Y20 I0 J20\nM2\n")
+    emitted = optimize_and_emit(source, out, "cartesian", force=True, jerk=500.0)
+    text = out.read_text()
+    assert "(CFJERK 500.0 500.0 500.0 inf inf inf)" in text.splitlines()[:8] and "CFFORCERATE" not in text
+    assert re.search(r"^\(third-order verification: (ok|FAILED); max utilisation tool_jerk [^()]*\)$", text, re.M)
+    assert emitted.refinements == 0  # only steps fail: no grid halving
+    again = verify_program(out, "cartesian")
+    assert again.third_order.sources == {"jerk": "header"}
+    assert again.peaks["tool_jerk"].value == pytest.approx(emitted.verification.peaks["tool_jerk"].value, rel=1e-12)
+    run = run_cli("verify", str(out), "--machine", "cartesian", "--jerk", "1000", "--json")
+    assert run.returncode in (0, 1), run.stderr
+    data = json.loads(run.stdout)
+    assert data["third_order"]["sources"] == {"jerk": "option"}
+    assert data["peaks"]["tool_jerk"]["value"] == pytest.approx(again.peaks["tool_jerk"].value / 2, rel=1e-9)

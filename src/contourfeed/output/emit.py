@@ -139,8 +139,9 @@ def _third_verdict(v: Verification) -> str:
     peaks = ", ".join(f"{name} {peak.value:.4g} [line {peak.line}, {peak.actuator}, {peak.place}]"
                       for name, peak in third.peaks.items())
     state = "ok" if all(p.value <= TOLERANCE for p in third.peaks.values()) else "FAILED"
-    coulomb = "" if third.coulomb is None else (f"; Coulomb steps (excluded) {third.coulomb.count}, largest "
+    coulomb = "" if third.coulomb is None else (f"; Coulomb steps, excluded: {third.coulomb.count}, largest "
                                                 f"{third.coulomb.largest:.4g} N")
+    # a comment: no parentheses inside (rs274 and the built-in reader refuse nested comments)
     line = f"(third-order verification: {state}; max utilisation {peaks}{coulomb})"
     return line if len(line) <= MAX_LINE_LENGTH else line[:MAX_LINE_LENGTH - 1] + ")"
 
