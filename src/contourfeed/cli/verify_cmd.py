@@ -98,11 +98,9 @@ def _third_order_lines(third) -> None:  # noqa: ANN001 - a ThirdOrderMeasurement
         click.echo(f"  force-rate limit ({third.sources.get('force_rate')}): "
                    f"{', '.join(f'{v:g}' for v in limits.force_rate)} N/s")
     for place, peaks in third.by_place.items():
-        if place == "inside":
-            continue
         text = ", ".join(f"{name} {peak.value:.6g} (line {peak.line}, s = {peak.s:.6f} m, {peak.actuator})"
                          for name, peak in peaks.items())
-        click.echo(f"  largest step ({place}): {text}")
+        click.echo(f"  largest {'inside a piece' if place == 'inside' else f'step ({place})'}: {text}")
     if third.coulomb is not None:
         c = third.coulomb
         where = "" if c.actuator is None else f" (line {c.line}, s = {c.s:.6f} m, {c.actuator})"

@@ -9,8 +9,9 @@ from numpy.typing import NDArray
 
 #: Places of a third-order peak (``LimitPeak.place``): the analytic value inside a piece, or
 #: a step (an acceleration or force jump, measured over ``contourfeed.execution.rates.STEP_TIME``)
-#: at the boundary of two pieces of one path segment (``piece``), at a join of two path segments
-#: (``join``), at a stop between two pieces (``stop``), at the start or at the end of the path.
+#: at a boundary of two pieces where the path's x' and x'' are continuous (``piece``), where
+#: they jump (``join``: a line meeting an arc, a corner), at a stop between two pieces
+#: (``stop``), at the start or at the end of the path.
 PLACES = ("inside", "piece", "join", "stop", "start", "end")
 
 

@@ -30,8 +30,9 @@ the path, from and to rest (acceleration 0, force g). A jump Delta is an infinit
 measured as the jerk a difference over :data:`STEP_TIME` would see, utilisation
 ``|Delta| / (limit * STEP_TIME)``, independent of the servo period. The place of each such
 peak says which kind of boundary it is (:data:`contourfeed.execution.peaks.PLACES`):
-``piece`` (two pieces of one path segment), ``join`` (two path segments), ``stop`` (either,
-with the feed at rest on both sides), ``start``, ``end``.
+``piece`` (the path's x' and x'' are continuous there: a boundary of the feed's pieces alone,
+e.g. a block split into parts), ``join`` (x' or x'' jumps: a line meeting an arc, a corner),
+``stop`` (either, with the feed at rest on both sides), ``start``, ``end``.
 
 The Coulomb term ``coulomb sign(q')`` is constant between reversals; its step where an
 actuator reverses, starts or stops cannot be avoided by any feed and is excluded from the
@@ -71,6 +72,10 @@ CHUNK = 32768
 
 #: |q'| at or below this (m/m, rad/m) counts as no motion for the Coulomb steps.
 MOTION_THRESHOLD = 1e-12
+
+#: A boundary where x' and x'' agree on both sides within this (relative, plus as much
+#: absolute in 1/m) is a ``piece`` boundary (the feed's alone), else a ``join`` (the path's).
+GEOMETRY_TOLERANCE = 1e-7
 
 TOOL_JERK, FORCE_RATE = "tool_jerk", "actuator_force_rate"
 
@@ -245,25 +250,27 @@ class _Measure:
                 self.coulomb.feed(d["dq"], lines, s, t)
 
     def _end_states(self, s: FloatArray, k: IntArray, sigma: float) -> tuple[FloatArray, ...]:
-        """P, tool acceleration (N, 6), force without Coulomb (N, n) and gravity (N, n) at
-        one end (sigma 0 or 1) of pieces k, with their own polynomial and segment."""
+        """P, tool acceleration (N, 6), force without Coulomb (N, n), gravity (N, n) and the
+        geometry x', x'' (N, 12) at one end (sigma 0 or 1) of pieces k, with their own
+        polynomial and segment."""
         p, dp, _ = self.squared_feed(k, np.full(k.size, sigma))
         seg = self.segment[k]
         _, dx, ddx = self.path.evaluate(s, seg)
         acc = dx * (0.5 * dp)[:, None] + ddx * p[:, None]
+        geometry = np.hstack([dx, ddx])
         if self.rate is None:
-            return p, acc, np.zeros((k.size, 0)), np.zeros((k.size, 0))
+            return p, acc, np.zeros((k.size, 0)), np.zeros((k.size, 0)), geometry
         f = evaluate_points(self.machine, self.path, s, seg, source=self.source, jacobian_condition_limit=np.inf)
         force = (f["m"] * (0.5 * dp)[:, None] + f["b"] * p[:, None] + self.viscous * f["dq"] * np.sqrt(p)[:, None]
                  + f["g"])
-        return p, acc, force, f["g"]
+        return p, acc, force, f["g"], geometry
 
     def steps(self) -> None:
         """The jumps at every piece boundary and at the path's ends (from and to rest)."""
         n_pieces = self.c0.shape[0]
         pieces = np.arange(n_pieces)
-        p0, acc0, force0, g0 = self._end_states(self.breaks[:-1], pieces, 0.0)
-        p1, acc1, force1, g1 = self._end_states(self.breaks[1:], pieces, 1.0)
+        p0, acc0, force0, g0, geometry0 = self._end_states(self.breaks[:-1], pieces, 0.0)
+        p1, acc1, force1, g1, geometry1 = self._end_states(self.breaks[1:], pieces, 1.0)
         # boundary b = 0..K: before = end of piece b-1 (rest at b = 0), after = start of piece b
         # (rest at b = K); rest: no acceleration, the force of gravity alone
         acc_before = np.vstack([np.zeros((1, 6)), acc1])
@@ -274,7 +281,9 @@ class _Measure:
         t = self.time_at(s)
         lines = np.concatenate([self.line, self.line[-1:]])
         place = np.full(n_pieces + 1, "join", dtype=object)
-        place[1:-1][self.segment[1:] == self.segment[:-1]] = "piece"
+        jump = np.abs(geometry0[1:] - geometry1[:-1])
+        scale = 1.0 + np.abs(geometry1[:-1])
+        place[1:-1][np.all(jump <= GEOMETRY_TOLERANCE * scale, axis=1)] = "piece"
         place[1:-1][(p1[:-1] <= 0.0) & (p0[1:] <= 0.0)] = "stop"
         place[0], place[-1] = "start", "end"
         for kind in PLACES[1:]:
