@@ -236,3 +236,22 @@ def test_an_output_optimised_under_a_jerk_limit_reads_back(tmp_path: Path) -> No
     data = json.loads(run.stdout)
     assert data["third_order"]["sources"] == {"jerk": "option"}
     assert data["peaks"]["tool_jerk"]["value"] == pytest.approx(again.peaks["tool_jerk"].value / 2, rel=1e-9)
+
+
+def test_a_boundary_of_parts_is_a_piece_step() -> None:
+    """Two collinear lines (P' jumps: an acceleration step (P'_2 - P'_1)/2, place ``piece``)
+    and an arc written as two sub-arcs at constant feed (x'' continuous: no step, ``piece``)."""
+    first, second = np.array([0.01, 0.004, 0, 0, 0, 0]), np.array([0.014, -0.002, 0, 0, 0, 0])
+    text = (f"(CFORIGIN 0 0 0)\nG21 G90 G17 G61\nG1 X50 Y0 F100000 {_poly(first)}\n"
+            f"G1 X100 Y0 F100000 {_poly(second)}\nM2\n")
+    v = verify_program("lines.ngc", "cartesian", text=text, jerk=J)
+    piece = v.third_order.by_place["piece"]["tool_jerk"]
+    assert piece.value == pytest.approx(abs(-0.002 / 0.05 - 0.004 / 0.05) / 2 / (J * STEP_TIME), rel=1e-9)
+    assert (piece.line, piece.actuator, "join" in v.third_order.by_place) == (4, "X", False)
+    p = _poly(np.array([0.01, 0, 0, 0, 0, 0]))
+    arcs = (f"(CFORIGIN 0 0 0)\nG21 G90 G17 G61\nG1 X100 Y0 F100000 {p}\n"
+            f"G3 X114.1421356237 Y5.8578643763 I0 J20 F100000 {p}\n"
+            f"G3 X120 Y20 I-14.1421356237 J14.1421356237 F100000 {p}\nM2\n")
+    w = verify_program("arcs.ngc", "cartesian", text=arcs, jerk=J)
+    assert w.third_order.by_place["piece"]["tool_jerk"].value <= 1e-4
+    assert w.third_order.by_place["join"]["tool_jerk"].value == pytest.approx(0.01 / 0.02 / (J * STEP_TIME), rel=1e-9)
