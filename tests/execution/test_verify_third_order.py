@@ -18,7 +18,10 @@ import pytest
 
 from contourfeed.errors import NCError
 from contourfeed.execution.cfpoly import format_cfpoly, to_program_units
-from contourfeed.execution.limits_header import format_third_order_header, read_third_order_header
+from contourfeed.execution.limits_header import (
+    format_third_order_header,
+    read_third_order_header,
+)
 from contourfeed.execution.rates import STEP_TIME
 from contourfeed.execution.verify import TOLERANCE, verify_program
 from tests.conftest import REPO, run_cli
@@ -226,7 +229,7 @@ def test_an_output_optimised_under_a_jerk_limit_reads_back(tmp_path: Path) -> No
     emitted = optimize_and_emit(source, out, "cartesian", force=True, jerk=500.0)
     text = out.read_text()
     assert "(CFJERK 500.0 500.0 500.0 inf inf inf)" in text.splitlines()[:8] and "CFFORCERATE" not in text
-    assert re.search(r"^\(third-order verification: (ok|FAILED); max utilisation tool_jerk [^()]*\)$", text, re.M)
+    assert re.search(r"^\(third-order verification: (ok|FAILED); max utilisation tool_jerk [^()]*\)$", text, re.MULTILINE)
     assert emitted.refinements == 0  # only steps fail: no grid halving
     again = verify_program(out, "cartesian")
     assert again.third_order.sources == {"jerk": "header"}

@@ -79,7 +79,7 @@ GEOMETRY_TOLERANCE = 1e-7
 
 TOOL_JERK, FORCE_RATE = "tool_jerk", "actuator_force_rate"
 
-__all__ = ["STEP_TIME", "SAMPLES_PER_PIECE", "CoulombSteps", "ThirdOrderMeasurement", "measure_third_order"]
+__all__ = ["SAMPLES_PER_PIECE", "STEP_TIME", "CoulombSteps", "ThirdOrderMeasurement", "measure_third_order"]
 
 
 @dataclass(frozen=True)
