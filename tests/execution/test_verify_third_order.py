@@ -258,3 +258,27 @@ def test_a_boundary_of_parts_is_a_piece_step() -> None:
     w = verify_program("arcs.ngc", "cartesian", text=arcs, jerk=J)
     assert w.third_order.by_place["piece"]["tool_jerk"].value <= 1e-4
     assert w.third_order.by_place["join"]["tool_jerk"].value == pytest.approx(0.01 / 0.02 / (J * STEP_TIME), rel=1e-9)
+
+
+def test_measure_execution_adds_the_third_order_peaks() -> None:
+    """measure_execution (the comparison's measurement) gives verify's third-order peaks."""
+    from contourfeed.dynamics.third_order import resolve_limits
+    from contourfeed.execution.feedpoly import PiecewiseFeed
+    from contourfeed.execution.interpolator import execute
+    from contourfeed.execution.verify import build_verified_path, measure_execution
+    from contourfeed.machines import load_machine
+    from contourfeed.nc import interpret
+
+    text = _line_arc_program(0.1)
+    machine = load_machine("cartesian")
+    path, pieces, feeds = build_verified_path(interpret(text), text, np.zeros(3))
+    feed = PiecewiseFeed(np.array([p.s0 for p in pieces] + [pieces[-1].s1]), np.array([p.coefficients for p in pieces]))
+    segment, line = np.array([p.segment for p in pieces]), np.array([p.line for p in pieces])
+    run = execute(feed)
+    limits = resolve_limits(machine, J, R)
+    peaks = measure_execution(machine, path, run, segment, line, np.asarray(feeds), feed=feed, third_order=limits)
+    verified = verify_program("line_arc.ngc", machine, text=text, jerk=J, force_rate=R)
+    for name in ("tool_jerk", "actuator_force_rate"):
+        assert peaks[name] == verified.peaks[name]
+    assert set(measure_execution(machine, path, run, segment, line, np.asarray(feeds))) == {
+        "tool_feed", "actuator_speed", "actuator_force"}

@@ -97,7 +97,8 @@ def read_third_order_header(text: str, actuators: int, source: str | None = None
     force_rate : ndarray (n,) or None
         SI; None where the program has no such comment (or only ``inf`` values).
     """
-    jerk = _read(text, _JERK, "CFJERK", 6, source)
-    rate = _read(text, _RATE, "CFFORCERATE", actuators, source)
+    lower = text.lower()  # one scan of the text when it has neither comment (the usual case)
+    jerk = _read(text, _JERK, "CFJERK", 6, source) if "cfjerk" in lower else None
+    rate = _read(text, _RATE, "CFFORCERATE", actuators, source) if "cfforcerate" in lower else None
     keep = lambda a: a if a is not None and np.isfinite(a).any() else None  # noqa: E731
     return keep(jerk), keep(rate)
