@@ -77,6 +77,9 @@ MOTION_THRESHOLD = 1e-12
 #: absolute in 1/m) is a ``piece`` boundary (the feed's alone), else a ``join`` (the path's).
 GEOMETRY_TOLERANCE = 1e-7
 
+#: P at or below this share of the largest P bound (sum |c_k|) counts as rest (a ``stop``).
+REST_TOLERANCE = 1e-12
+
 TOOL_JERK, FORCE_RATE = "tool_jerk", "actuator_force_rate"
 
 __all__ = ["SAMPLES_PER_PIECE", "STEP_TIME", "CoulombSteps", "ThirdOrderMeasurement", "measure_third_order"]
@@ -284,7 +287,8 @@ class _Measure:
         jump = np.abs(geometry0[1:] - geometry1[:-1])
         scale = 1.0 + np.abs(geometry1[:-1])
         place[1:-1][np.all(jump <= GEOMETRY_TOLERANCE * scale, axis=1)] = "piece"
-        place[1:-1][(p1[:-1] <= 0.0) & (p0[1:] <= 0.0)] = "stop"
+        rest = REST_TOLERANCE * float(np.abs(self.c0).sum(axis=1).max())  # P within rounding of 0
+        place[1:-1][(p1[:-1] <= rest) & (p0[1:] <= rest)] = "stop"
         place[0], place[-1] = "start", "end"
         for kind in PLACES[1:]:
             chosen = np.flatnonzero(place == kind)
