@@ -22,7 +22,7 @@ from contourfeed.execution.limits_header import (
     format_third_order_header,
     read_third_order_header,
 )
-from contourfeed.execution.rates import STEP_TIME
+from contourfeed.execution.rates import STEP_TIME, feed_derivatives, force_rate, tool_jerk
 from contourfeed.execution.verify import TOLERANCE, verify_program
 from tests.conftest import REPO, run_cli
 
@@ -124,6 +124,9 @@ def test_force_rate_matches_a_difference_of_the_verified_force() -> None:
     utilisation = np.abs(rate) / rate_limit
     k, j = np.unravel_index(int(np.argmax(utilisation)), utilisation.shape)
     assert peak.value == pytest.approx(float(utilisation[k, j]), rel=2e-3)
+    parts = np.minimum(run.part[inner], len(pieces) - 1)
+    analytic, _ = force_rate(machine, path, run.s[inner], segment[inner], *feed_derivatives(feed, parts, run.s[inner]))
+    assert np.abs(analytic - rate).max() <= 1e-5 * np.abs(rate).max()
     assert peak.actuator == machine.actuator_names[j]
     assert 0.1 < peak.value
     # the Coulomb steps are counted apart: every actuator starts and stops, reversals between
@@ -282,3 +285,39 @@ def test_measure_execution_adds_the_third_order_peaks() -> None:
         assert peaks[name] == verified.peaks[name]
     assert set(measure_execution(machine, path, run, segment, line, np.asarray(feeds))) == {
         "tool_feed", "actuator_speed", "actuator_force"}
+
+
+def test_tool_jerk_matches_a_difference_of_the_executed_acceleration() -> None:
+    """All three terms of x' sddd + 3 x'' sd sdd + x''' sd^3 (an arc with a varying feed):
+    the analytic jerk inside the pieces equals the central difference in time of the tool
+    acceleration x' sdd + x'' sd^2 along the executed steps."""
+    from contourfeed.execution.feedpoly import PiecewiseFeed
+    from contourfeed.execution.interpolator import execute
+    from contourfeed.execution.verify import build_verified_path
+    from contourfeed.nc import interpret
+
+    c = np.array([0.01, 0.03, -0.02, 0.01, 0.0, 0.0])
+    d = np.array([c.sum(), -0.02, 0.005, 0.0, 0.0, 0.0])
+    text = (f"(CFORIGIN 0 0 0)\nG21 G90 G17 G61\nG1 X100 Y0 F100000 {_poly(c)}\n"
+            f"G3 X120 Y20 I0 J20 F100000 {_poly(d)}\nM2\n")
+    period = 2e-5
+    v = verify_program("arc.ngc", "cartesian", text=text, jerk=1.0, period=period)
+    peak = v.third_order.by_place["inside"]["tool_jerk"]
+    path, pieces, _ = build_verified_path(interpret(text), text, np.zeros(3))
+    feed = PiecewiseFeed(np.array([p.s0 for p in pieces] + [pieces[-1].s1]), np.array([p.coefficients for p in pieces]))
+    run = execute(feed, period=period)
+    segment = np.array([p.segment for p in pieces])[np.minimum(run.part, len(pieces) - 1)]
+    _, dx, ddx = path.evaluate(run.s, segment)
+    acceleration = ddx * run.sd[:, None] ** 2 + dx * run.sdd[:, None]
+    inner = np.arange(1, run.t.size - 1)
+    inner = inner[(run.part[inner - 1] == run.part[inner + 1])
+                  & np.isclose(run.t[inner + 1] - run.t[inner - 1], 2 * period, rtol=1e-9, atol=0.0)]
+    jerk = (acceleration[inner + 1] - acceleration[inner - 1]) / (2 * period)
+    # at every step: the analytic jerk of the executed polynomials
+    k = np.minimum(run.part[inner], len(pieces) - 1)
+    analytic = tool_jerk(path, run.s[inner], segment[inner], *feed_derivatives(feed, k, run.s[inner]))
+    assert np.abs(analytic - jerk).max() <= 1e-4 * np.abs(jerk).max()
+    on_arc = segment[inner] == 1
+    assert np.abs(jerk[on_arc, 1]).max() > 0.1 * np.abs(jerk).max()  # the arc's terms matter
+    # and verify's peak is the largest of them (its dense samples include the piece ends)
+    assert peak.value == pytest.approx(float(np.abs(jerk[:, :2]).max()), rel=2e-3)

@@ -82,7 +82,8 @@ REST_TOLERANCE = 1e-12
 
 TOOL_JERK, FORCE_RATE = "tool_jerk", "actuator_force_rate"
 
-__all__ = ["SAMPLES_PER_PIECE", "STEP_TIME", "CoulombSteps", "ThirdOrderMeasurement", "measure_third_order"]
+__all__ = ["SAMPLES_PER_PIECE", "STEP_TIME", "CoulombSteps", "ThirdOrderMeasurement", "feed_derivatives",
+           "force_rate", "measure_third_order", "tool_jerk"]
 
 
 @dataclass(frozen=True)
@@ -149,6 +150,72 @@ class ThirdOrderMeasurement:
                 "peaks_by_place": {place: {name: peak.to_json_dict() for name, peak in peaks.items()}
                                    for place, peaks in self.by_place.items()},
                 **({} if self.coulomb is None else {"coulomb_steps": self.coulomb.to_json_dict()})}
+
+
+def _column(a: FloatArray) -> FloatArray:
+    """A per-sample scalar (N,) as a column (N, 1), to scale rows of axes or actuators."""
+    return a[:, None]
+
+
+def tool_jerk(path: Path, s: FloatArray, segment: IntArray, p: FloatArray, dp: FloatArray,
+              ddp: FloatArray) -> FloatArray:
+    """Tool jerk d3x/dt3 (N, 6) (m/s^3, rad/s^3) of the squared feed P along the path.
+
+    Parameters
+    ----------
+    path : Path
+    s : ndarray (N,)
+        Global path parameter (m).
+    segment : ndarray of int (N,)
+        Segment of every sample.
+    p, dp, ddp : ndarray (N,)
+        P (m/s)^2 (>= 0), P' = dP/ds (m/s^2) and P'' (1/s^2) at the samples.
+
+    Returns
+    -------
+    ndarray (N, 6)
+        ``x' sddd + 3 x'' sd sdd + x''' sd^3 = sqrt(P) (x' P''/2 + 3/2 x'' P' + x''' P)``.
+    """
+    _, dx, ddx = path.evaluate(s, segment)
+    dddx = path_third_derivative(path, s, segment)
+    col = _column
+    return col(np.sqrt(p)) * (dx * col(0.5 * ddp) + ddx * col(1.5 * dp) + dddx * col(p))
+
+
+def force_rate(machine: Machine, path: Path, s: FloatArray, segment: IntArray, p: FloatArray, dp: FloatArray,
+               ddp: FloatArray, source: str | None = None) -> tuple[FloatArray, FloatArray]:
+    """Actuator force rate d tau/dt without Coulomb friction (N, n) (N/s) and q' (N, n).
+
+    Parameters are those of :func:`tool_jerk` (plus the machine and a file name for errors).
+
+    Returns
+    -------
+    rate : ndarray (N, n)
+        ``m sddd + (m' + 2 b) sd sdd + b' sd^3 + g' sd + c sdd + c' sd^2`` (c = viscous q',
+        c' = viscous q''; m', b', g' by differences,
+        :func:`contourfeed.dynamics.third_order.term_derivatives`).
+    dq : ndarray (N, n)
+        q' at the samples (the direction of every actuator's motion).
+    """
+    d = term_derivatives(machine, path, s, segment, source, np.inf)
+    viscous = np.asarray(machine.friction.viscous, dtype=float)
+    sd = np.sqrt(p)
+    sdd, sddd = 0.5 * dp, 0.5 * sd * ddp
+    col = _column
+    rate = (d["m"] * col(sddd) + (d["dm"] + 2.0 * d["b"]) * col(sd * sdd) + d["db"] * col(sd**3)
+            + d["dg"] * col(sd) + viscous * d["dq"] * col(sdd) + viscous * d["ddq"] * col(p))
+    return rate, d["dq"]
+
+
+def feed_derivatives(feed: PiecewiseFeed, k: IntArray, s: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """P (clipped at 0), P' and P'' (d/ds) of pieces k (N,) of ``feed`` at s (N,) (m)."""
+    breaks = np.asarray(feed.breaks, dtype=float)
+    c0 = np.asarray(feed.coefficients, dtype=float)[k]
+    c1 = polyder_sigma(c0)
+    length = breaks[k + 1] - breaks[k]
+    sigma = np.clip((s - breaks[k]) / length, 0.0, 1.0)
+    return (np.maximum(polyval_sigma(c0, sigma), 0.0), polyval_sigma(c1, sigma) / length,
+            polyval_sigma(polyder_sigma(c1), sigma) / length**2)
 
 
 class _Worst:
@@ -235,22 +302,15 @@ class _Measure:
         """The analytic jerk and force rate at samples s (N,) of pieces k (N,)."""
         sigma = np.clip((s - self.breaks[k]) / (self.breaks[k + 1] - self.breaks[k]), 0.0, 1.0)
         p, dp, ddp = self.squared_feed(k, sigma)
-        sd = np.sqrt(p)
         seg, lines = self.segment[k], self.line[k]
-        col = lambda a: a[:, None]  # noqa: E731 - a per-sample scalar over axes or actuators
         if self.jerk is not None:
-            _, dx, ddx = self.path.evaluate(s, seg)
-            dddx = path_third_derivative(self.path, s, seg)
-            jerk = col(sd) * (dx * col(0.5 * ddp) + ddx * col(1.5 * dp) + dddx * col(p))
+            jerk = tool_jerk(self.path, s, seg, p, dp, ddp)
             self.worst.keep(TOOL_JERK, largest(np.abs(jerk) / self.jerk, AXES, lines, s, t, "inside"))
         if self.rate is not None:
-            d = term_derivatives(self.machine, self.path, s, seg, self.source, np.inf)
-            sdd, sddd = 0.5 * dp, 0.5 * sd * ddp
-            rate = (d["m"] * col(sddd) + (d["dm"] + 2.0 * d["b"]) * col(sd * sdd) + d["db"] * col(sd**3)
-                    + d["dg"] * col(sd) + self.viscous * d["dq"] * col(sdd) + self.viscous * d["ddq"] * col(p))
+            rate, dq = force_rate(self.machine, self.path, s, seg, p, dp, ddp, self.source)
             self.worst.keep(FORCE_RATE, largest(np.abs(rate) / self.rate, self.names, lines, s, t, "inside"))
             if coulomb and self.coulomb is not None:
-                self.coulomb.feed(d["dq"], lines, s, t)
+                self.coulomb.feed(dq, lines, s, t)
 
     def _end_states(self, s: FloatArray, k: IntArray, sigma: float) -> tuple[FloatArray, ...]:
         """P, tool acceleration (N, 6), force without Coulomb (N, n), gravity (N, n) and the
