@@ -22,7 +22,12 @@ from contourfeed.execution.limits_header import (
     format_third_order_header,
     read_third_order_header,
 )
-from contourfeed.execution.rates import STEP_TIME, feed_derivatives, force_rate, tool_jerk
+from contourfeed.execution.rates import (
+    STEP_TIME,
+    feed_derivatives,
+    force_rate,
+    tool_jerk,
+)
 from contourfeed.execution.verify import TOLERANCE, verify_program
 from tests.conftest import REPO, run_cli
 
