@@ -326,3 +326,24 @@ def test_tool_jerk_matches_a_difference_of_the_executed_acceleration() -> None:
     assert np.abs(jerk[on_arc, 1]).max() > 0.1 * np.abs(jerk).max()  # the arc's terms matter
     # and verify's peak is the largest of them (its dense samples include the piece ends)
     assert peak.value == pytest.approx(float(np.abs(jerk[:, :2]).max()), rel=2e-3)
+
+
+def test_check_execution_measures_third_order_when_asked() -> None:
+    """The comparison's check_execution passes the limits on (none by default)."""
+    from contourfeed.dynamics.third_order import resolve_limits
+    from contourfeed.execution.check import check_execution
+    from contourfeed.execution.feedpoly import PiecewiseFeed
+    from contourfeed.execution.verify import build_verified_path
+    from contourfeed.machines import load_machine
+    from contourfeed.nc import interpret
+
+    text = _line_arc_program(0.1)
+    machine = load_machine("cartesian")
+    path, pieces, feeds = build_verified_path(interpret(text), text, np.zeros(3))
+    feed = PiecewiseFeed(np.array([p.s0 for p in pieces] + [pieces[-1].s1]), np.array([p.coefficients for p in pieces]))
+    segment = np.array([p.segment for p in pieces])
+    plain = check_execution(machine, path, feed, segment, tool_feed=np.asarray(feeds))
+    assert "tool_jerk" not in plain.peaks
+    limited = check_execution(machine, path, feed, segment, tool_feed=np.asarray(feeds),
+                              third_order=resolve_limits(machine, J, None))
+    assert limited.peaks["tool_jerk"].value == pytest.approx(0.01 / 0.02 / (J * STEP_TIME), rel=1e-9)

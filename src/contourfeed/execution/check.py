@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from contourfeed.dynamics.third_order import ThirdOrderLimits
 from contourfeed.execution.interpolator import DEFAULT_PERIOD, Execution, execute
 from contourfeed.execution.feedpoly import PiecewiseFeed
 from contourfeed.machines.base import Machine
@@ -73,7 +74,8 @@ def feed_from_profile(s: FloatArray, sd: FloatArray) -> PiecewiseFeed:
 
 
 def check_execution(machine: Machine, path: Path, feed: PiecewiseFeed, part_segment: IntArray, *,
-                    period: float = DEFAULT_PERIOD, tool_feed: FloatArray | None = None) -> ExecutionCheck:
+                    period: float = DEFAULT_PERIOD, tool_feed: FloatArray | None = None,
+                    third_order: ThirdOrderLimits | None = None) -> ExecutionCheck:
     """Execute ``feed`` at the servo period and measure every limit on the exact model.
 
     Parameters
@@ -89,11 +91,15 @@ def check_execution(machine: Machine, path: Path, feed: PiecewiseFeed, part_segm
         Servo period (s).
     tool_feed : ndarray (M,), optional
         Programmed feed per path segment (m/s; ``inf`` for rapids); default the segments' ``feed``.
+    third_order : ThirdOrderLimits, optional
+        Tool jerk and force-rate limits: adds ``tool_jerk`` and ``actuator_force_rate``
+        (:mod:`contourfeed.execution.rates`); default none.
     """
     part_segment = np.asarray(part_segment, np.int64)
     if tool_feed is None:
         tool_feed = path.segment_feeds
     lines = path.segment_lines
     run = execute(feed, period)
-    peaks = measure_execution(machine, path, run, part_segment, lines[part_segment], np.asarray(tool_feed, float))
+    peaks = measure_execution(machine, path, run, part_segment, lines[part_segment], np.asarray(tool_feed, float),
+                              feed=feed, third_order=third_order)
     return ExecutionCheck(execution=run, peaks=peaks)
