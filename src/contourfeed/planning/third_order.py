@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 
 from contourfeed.dynamics.intervals import interval_terms
 from contourfeed.dynamics.third_order import AXES, DERIVATIVE_STEP, ThirdOrderLimits, resolve_limits
-from contourfeed.dynamics.third_order import term_derivatives as _derivatives
+from contourfeed.dynamics.third_order import term_derivatives as dynamics_derivatives
 from contourfeed.machines.base import Machine
 from contourfeed.path import Path
 from contourfeed.path.grid import Grid
@@ -68,7 +68,7 @@ def product_rows(machine: Machine, path: Path, grid: Grid, limits: ThirdOrderLim
         terms = {"P": dx.reshape(shape), "Q": 3.0 * ddx.reshape(shape), "R": dddx.reshape(shape)}
         parts.append(third_order_rows(s, terms, limits.jerk, rest, two, tuple(f"jerk[{a}]" for a in AXES)))
     if limits.force_rate is not None:
-        d = _derivatives(machine, path, flat_s, flat_seg, source, condition)
+        d = dynamics_derivatives(machine, path, flat_s, flat_seg, source, condition)
         n = len(machine.actuator_names)
         shape = (s.size, 2, n)
         viscous = np.asarray(machine.friction.viscous, dtype=float)
@@ -163,5 +163,6 @@ def solve_program_third_order(machine: Machine, path: Path, grid: Grid, profile:
     return result, report
 
 
-__all__ = ["AXES", "DERIVATIVE_STEP", "ThirdOrderLimits", "ThirdOrderInfo", "ThirdOrderProblem", "resolve_limits", "product_rows",
+__all__ = ["AXES", "DERIVATIVE_STEP", "ThirdOrderLimits", "ThirdOrderInfo", "ThirdOrderProblem", "resolve_limits",
+           "product_rows", "dynamics_derivatives",
            "coulomb_steps", "third_order_problem", "solve_program_third_order"]
