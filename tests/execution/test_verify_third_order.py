@@ -233,12 +233,12 @@ def test_an_output_optimised_under_a_jerk_limit_reads_back(tmp_path: Path) -> No
     from contourfeed.output.emit import optimize_and_emit
 
     source, out = tmp_path / "in.ngc", tmp_path / "out.ngc"
-    source.write_text("G21 G90 G17 G61\nG1 X50 Y0 F60000\nG3 X70 Y20 I0 J20\nM2\n")
+    source.write_text("G21 G90 G17 G61\nG1 X50 Y0 F60000\nG1 X80 Y0\nM2\n")
     emitted = optimize_and_emit(source, out, "cartesian", force=True, jerk=500.0)
     text = out.read_text()
     assert "(CFJERK 500.0 500.0 500.0 inf inf inf)" in text.splitlines()[:8] and "CFFORCERATE" not in text
     assert re.search(r"^\(third-order verification: (ok|FAILED); max utilisation tool_jerk [^()]*\)$", text, re.MULTILINE)
-    assert emitted.refinements == 0  # only steps fail: no grid halving
+    assert emitted.refinements == 0  # only the jerk fails: no grid halving
     again = verify_program(out, "cartesian")
     assert again.third_order.sources == {"jerk": "header"}
     assert again.peaks["tool_jerk"].value == pytest.approx(emitted.verification.peaks["tool_jerk"].value, rel=1e-12)

@@ -146,15 +146,9 @@ def _third_verdict(v: Verification) -> str:
     return line if len(line) <= MAX_LINE_LENGTH else line[:MAX_LINE_LENGTH - 1] + ")"
 
 
-def _ok_but_steps(v: Verification) -> bool:
-    """Every utilisation at most TOLERANCE but, possibly, a jerk or force-rate step (a peak at
-    a piece boundary or the path's ends: a finer grid does not remove it)."""
-    if v.ok:
-        return True
-    third = v.third_order
-    inside = {} if third is None else third.by_place.get("inside", {})
-    second = [peak for peak in v.peaks.values() if peak.place is None]
-    return all(peak.value <= TOLERANCE for peak in second + list(inside.values()))
+def _second_order_ok(v: Verification) -> bool:
+    """Every utilisation but the third-order ones (tool jerk, force rate) at most TOLERANCE."""
+    return all(peak.value <= TOLERANCE for peak in v.peaks.values() if peak.place is None)
 
 
 def _verdicts(v: Verification) -> tuple[str, ...]:
@@ -348,8 +342,8 @@ def optimize_and_emit(
     and solved again with the midpoints of the intervals that exceed a limit added to the grid,
     until none does (at most :data:`MAX_LOCAL_REFINEMENTS` rounds; the path is built once).
     When the output still fails verification, the whole grid is solved again at half the
-    spacing (at most ``refinements`` times) before giving up; not when only jerk or force-rate
-    steps (at part boundaries, :mod:`contourfeed.execution.rates`) fail, which no grid removes.
+    spacing (at most ``refinements`` times) before giving up; not when only the tool jerk or
+    the force rate fail (:mod:`contourfeed.execution.rates`: the fit's, not the grid's).
     ``EmittedProgram.refinements`` says how many halvings were needed. ``output_progress`` is
     the ``progress`` of :func:`emit_program`.
     """
@@ -372,10 +366,10 @@ def optimize_and_emit(
         targets = _check_targets(result, out, fmt, force)
         name = str(targets[0]) if fmt == "annotated" else f"{targets[0]} (annotated)"
         prepared = _verified(result, name, period, fit_options, output_progress)
-        # a finer grid helps where the optimum breaks a limit between grid points, not against
-        # the steps of the jerk and force rate at part joins (the fit's and the path's): those
-        # alone fail without another solve
-        if _ok_but_steps(prepared[2]) or attempt == refinements:
+        # a finer grid helps where the optimum breaks a limit between grid points; the jerk and
+        # force rate of the output are the fit's (its steps at part boundaries, its values near
+        # stops), which a finer grid does not change: those alone fail without another solve
+        if _second_order_ok(prepared[2]) or attempt == refinements:
             break
         spacing *= 0.5
         started = time.perf_counter()
