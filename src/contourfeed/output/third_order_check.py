@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 from contourfeed.machines.base import Machine
 from contourfeed.path import Path
 from contourfeed.path.third_derivative import path_third_derivative
-from contourfeed.planning.third_order import ThirdOrderLimits, dynamics_derivatives
+from contourfeed.dynamics.third_order import ThirdOrderLimits, term_derivatives
 
 FloatArray = NDArray[np.float64]
 
@@ -81,7 +81,7 @@ class ThirdOrderChecker:
             parts.append((dx[:, axes], 3.0 * ddx[:, axes], dddx[:, axes], zero, zero, zero,
                           np.asarray(self.limits.jerk, dtype=float)[axes]))
         if self._rate:
-            d = dynamics_derivatives(self.machine, self.path, s, segment, self.source, None)
+            d = term_derivatives(self.machine, self.path, s, segment, self.source, None)
             viscous = np.asarray(self.machine.friction.viscous, dtype=float)
             parts.append((d["m"], d["dm"] + 2.0 * d["b"], d["db"], d["dg"], viscous * d["dq"],
                           viscous * d["ddq"], np.asarray(self.limits.force_rate, dtype=float)))
