@@ -212,8 +212,12 @@ class PiecewiseFeed:
             f1 = polyval_sigma(d1, x)
             f2 = polyval_sigma(d2, x)
             x = np.clip(x - np.where(f2 > 0, f1 / np.where(f2 > 0, f2, 1.0), 0.0), 1e-9, 1 - 1e-9)
-        low = np.minimum(value.min(axis=1), polyval_sigma(c, x))
         start, end = c[:, 0], c.sum(axis=1)
+        # Newton at a stop's simple zero (an end at rest, left with P' != 0): not a stall
+        # (2026-12-20, the fit under jerk limits starts from rest with a tiny P'(0))
+        rest = (((x <= 1e-9) & (start <= scale) & (polyval_sigma(d1, np.zeros(c.shape[0])) > 0))
+                | ((x >= 1 - 1e-9) & (end <= scale) & (polyval_sigma(d1, np.ones(c.shape[0])) < 0)))
+        low = np.where(rest, value.min(axis=1), np.minimum(value.min(axis=1), polyval_sigma(c, x)))
         bad = low <= scale
         bad |= (start <= scale) & (polyval_sigma(d1, np.zeros(c.shape[0])) <= 0)
         bad |= (end <= scale) & (polyval_sigma(d1, np.ones(c.shape[0])) >= 0)

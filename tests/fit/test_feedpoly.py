@@ -83,3 +83,19 @@ def test_evaluate_one_sided_at_breaks() -> None:
 def test_bad_feeds(breaks, coefficients, message) -> None:
     with pytest.raises(FeedProfileError, match=message):
         PiecewiseFeed(breaks, coefficients)
+
+
+def test_a_start_from_rest_with_a_small_slope_is_not_a_stall() -> None:
+    """P = a sigma + b sigma^2 with a << b (the fit under jerk limits leaves a stop with a tiny
+    acceleration): finite, the closed-form time, in the scalar and the vectorised code."""
+    from contourfeed.execution.feedpoly import PiecewiseFeed, part_duration
+
+    a, b, length = 1.5e-8, 5.4e-6, 2e-6
+    c = np.array([0.0, a, b, 0.0, 0.0, 0.0])
+    exact = length * 2.0 / np.sqrt(b) * np.arcsinh(np.sqrt(b / a))  # int_0^1 dsigma / sqrt(a sigma + b sigma^2)
+    assert part_duration(c, length) == pytest.approx(exact, rel=1e-3)
+    feed = PiecewiseFeed(np.array([0.0, length]), c[None])
+    assert not feed.stalls()[0]
+    # a genuine stall stays one: a double root inside, and a start that does not accelerate
+    assert PiecewiseFeed(np.array([0.0, 1.0]), np.array([[0.25, -1.0, 1.0, 0, 0, 0]])).stalls()[0]
+    assert PiecewiseFeed(np.array([0.0, 1.0]), np.array([[0.0, 0.0, 1.0, 0, 0, 0]])).stalls()[0]

@@ -62,7 +62,7 @@ MIN_PART_LENGTH = 1e-8
 #: Rows per interval at the start (the finer check adds more where needed).
 ROW_SAMPLES = 12
 #: Samples per interval of the exact check between LP rounds.
-CHECK_SAMPLES = 24
+CHECK_SAMPLES = 48
 #: Rounds of (LP, check, new samples).
 MAX_ROUNDS = 30
 #: P >= MIN_FRACTION * v inside every interval (no stall).
@@ -77,6 +77,9 @@ FASTER_RTOL = 1e-9
 #: Rows within this of their bound (relative to the limit) join the LP with the broken ones.
 NEAR = 0.02
 _BASIC = highspy.HighsBasisStatus.kBasic
+#: Margin of the jerk and force-rate rows: they vary fastest between samples (P'' changes
+#: within a part), so their samples keep 0.05 % in hand for the points between.
+THIRD_MARGIN = 5e-4
 #: Margin of every row relative to its limit (HiGHS holds the scaled rows to 1e-9).
 ROW_MARGIN = 1e-8
 
@@ -301,9 +304,9 @@ def _sample_rows(problem: C1Problem, layout: _Layout, samples: _Samples) -> tupl
         M = third.E[:, r, None] * u + third.F[:, r, None] * p
         limit = np.full(s.size, third.limit[r])
         for sign in (1.0, -1.0):
-            add(sign * (root[:, None] * L + M), (1.0 - ROW_MARGIN) * limit - sign * root * third.D[:, r], limit)
+            add(sign * (root[:, None] * L + M), (1.0 - THIRD_MARGIN) * limit - sign * root * third.D[:, r], limit)
             if np.any(third.E[:, r] != 0.0) or np.any(third.F[:, r] != 0.0):
-                add(sign * M, (1.0 - ROW_MARGIN) * limit, limit)
+                add(sign * M, (1.0 - THIRD_MARGIN) * limit, limit)
     return out_c, out_j, out_r
 
 

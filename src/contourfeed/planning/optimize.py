@@ -499,6 +499,17 @@ def optimize_program(
                              force_rate=force_rate)
 
 
+def finest_spacing_under(prepared: PreparedPath, finest_spacing: float, limits: ThirdOrderLimits) -> float:
+    """The grid's finest spacing next to stops (m): ``finest_spacing``, under third-order
+    limits at most :func:`contourfeed.planning.third_order.rest_spacing` (the acceleration step
+    the fitted feed makes at a stop must stay invisible to a jerk measured over 10 us)."""
+    if not limits.active:
+        return finest_spacing
+    path = prepared.path
+    rest_s = np.array([0.0, path.length, *(c.s for c in prepared.corners if c.sd_max == 0.0)])
+    return min(finest_spacing, rest_spacing(prepared.machine, path, limits, rest_s))
+
+
 def optimize_prepared(
     prepared: PreparedPath,
     *,
@@ -542,9 +553,7 @@ def optimize_prepared(
         clock = now
 
     limits = resolve_limits(machine, jerk, force_rate)
-    if limits.active:  # the acceleration steps from rest must be invisible (see rest_spacing)
-        rest_s = np.array([0.0, path.length, *(c.s for c in corners if c.sd_max == 0.0)])
-        finest_spacing = min(finest_spacing, rest_spacing(machine, path, limits, rest_s))
+    finest_spacing = finest_spacing_under(prepared, finest_spacing, limits)
     tick("grid")
     grid = _bounded_grid(path, corners, grid_spacing, finest_spacing,
                          MAX_GRID_POINTS if max_grid_points is None else max_grid_points)
