@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-import json
-
 import click
 
+from contourfeed.cli.listing import table_text
 from contourfeed.cli.options import frontend_option, nc_setup, nurbs_option, nc_setup_options, program_file
 
 
@@ -40,26 +39,14 @@ def command(program: str, as_json: bool, frontend: str, nurbs: str, tool_table: 
     result = _load(program, setup)
     motions = result.motions
     if as_json:
+        import json
+
         _write(json.dumps(motion.to_json_dict(), separators=(", ", ": ")) for motion in motions)
         return
-    _write(_table(motions))
+    out = click.get_text_stream("stdout")
+    out.write(table_text(motions))
+    out.flush()
     click.echo(f"{len(motions)} motions")
-
-
-#: One motion's row: line, kind, units, feed, end (x y z a b c); an arc adds centre and normal.
-_ROW = "%6d %-5s %-4s %10s   " + " ".join(["%10.4f"] * 6)
-_ARC = "   center " + " ".join(["%10.4f"] * 3) + " normal " + " ".join(["%10.4f"] * 3) + " turns %d"
-
-
-def _table(motions):  # noqa: ANN001, ANN202 - Sequence[Motion] -> Iterator[str]
-    yield f"{'line':>6} {'kind':<5} {'units':<4} {'feed':>10}   end (x y z a b c)"
-    row, arc = _ROW, _ARC
-    for motion in motions:
-        feed = "-" if motion.feed is None else "%.4f" % motion.feed
-        text = row % (motion.line, motion.kind, motion.units, feed, *motion.end)
-        if motion.kind == "arc":
-            text += arc % (*motion.center, *motion.normal, motion.turns)
-        yield text
 
 
 def _write(lines, chunk: int = 4096) -> None:  # noqa: ANN001 - Iterable[str]

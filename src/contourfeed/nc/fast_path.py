@@ -26,6 +26,9 @@ _CANONICAL_LINE = re.compile(
     r"(?:g0?([0-3])(?:\.0)?)?" + "".join(f"(?:{letter}{_NUM})?" for letter in "xyzabcijkrf")
 )
 
+#: A straight move in canonical order: G0/G1 (optional), X Y Z A B C, F (each optional).
+_STRAIGHT_LINE = re.compile(r"(?:g0?([01])(?:\.0)?)?" + "".join(f"(?:{letter}{_NUM})?" for letter in "xyzabcf"))
+
 _FAST_LETTERS = frozenset("xyzabcijkrf")
 
 _FAST_CODES = frozenset((0, 10, 20, 30))
@@ -41,16 +44,46 @@ _ARC_LETTERS = frozenset("ijkr")
 _FAST_G = {"0": 0, "00": 0, "1": 10, "01": 10, "2": 20, "02": 20, "3": 30, "03": 30,
            "0.0": 0, "1.0": 10, "2.0": 20, "3.0": 30}
 
-_MOTION_SLOTS = [getattr(Motion, name).__set__ for name in (
-    "line", "kind", "start", "end", "feed", "units", "center", "normal", "turns", "path_control", "inverse_time",
-    "tool_offset", "control_points", "order", "work_offset")]
+class _MotionFields:
+    """A :class:`Motion` under construction: the same slots, a plain (not frozen) ``__init__``.
+
+    :func:`new_motion` fills one and then gives it the class ``Motion`` (the layouts are the
+    same, so CPython allows the assignment): plain slot stores cost half of what calling the
+    slot descriptors does, and the frozen ``__init__`` (``object.__setattr__`` per field)
+    twice as much again.
+    """
+
+    __slots__ = Motion.__slots__
+
+    def __init__(
+        self, line: int, kind: str, start: tuple[float, ...], end: tuple[float, ...], feed: float | None,
+        units: str, center: tuple[float, float, float] | None, normal: tuple[float, float, float] | None,
+        turns: int, path_control: PathControl, inverse_time: bool, tool_offset: tuple[float, ...],
+        work_offset: tuple[float, ...],
+    ) -> None:
+        self.line = line
+        self.kind = kind
+        self.start = start
+        self.end = end
+        self.feed = feed
+        self.units = units
+        self.center = center
+        self.normal = normal
+        self.turns = turns
+        self.path_control = path_control
+        self.inverse_time = inverse_time
+        self.tool_offset = tool_offset
+        self.control_points = None
+        self.order = 0
+        self.work_offset = work_offset
+
 
 def new_motion(
     line: int, kind: str, start: tuple[float, ...], end: tuple[float, ...], feed: float | None, units: str,
     center: tuple[float, float, float] | None, normal: tuple[float, float, float] | None, turns: int,
     path_control: PathControl, inverse_time: bool, tool_offset: tuple[float, ...],
     work_offset: tuple[float, ...],
-    _new: object = Motion.__new__, _set: list = _MOTION_SLOTS,  # type: ignore[type-arg]
+    _fields: type = _MotionFields, _motion: type = Motion,
 ) -> Motion:
     """``Motion(...)`` with every field given, built without the frozen ``__init__``.
 
@@ -58,24 +91,10 @@ def new_motion(
     assigns each slot through ``object.__setattr__`` and costs about 1 us more per motion,
     which is a sixth of the interpreter's time per line on long programs.
     """
-    motion = _new(Motion)  # type: ignore[operator]
-    s = _set
-    s[0](motion, line)
-    s[1](motion, kind)
-    s[2](motion, start)
-    s[3](motion, end)
-    s[4](motion, feed)
-    s[5](motion, units)
-    s[6](motion, center)
-    s[7](motion, normal)
-    s[8](motion, turns)
-    s[9](motion, path_control)
-    s[10](motion, inverse_time)
-    s[11](motion, tool_offset)
-    s[12](motion, None)
-    s[13](motion, 0)
-    s[14](motion, work_offset)
-    return motion
+    motion = _fields(line, kind, start, end, feed, units, center, normal, turns, path_control, inverse_time,
+                     tool_offset, work_offset)
+    motion.__class__ = _motion
+    return motion  # type: ignore[return-value]
 
 _EVENT_SLOTS = [getattr(Event, name).__set__ for name in ("line", "kind", "seconds", "text")]
 
@@ -138,6 +157,122 @@ class FastPathMixin:
         for letter in words:
             words[letter] = float(words[letter])  # type: ignore[assignment]
         return self._fast_words(words, code)  # type: ignore[arg-type]
+
+    def _fast_run(self, entries: list[object], index: int) -> int:
+        """Run the plain G0/G1 lines from ``entries[index]`` on; the index of the first line not run.
+
+        The same effect, line by line, as :meth:`_fast` on these lines (motions, feed events,
+        modes; a line with a G word and the straight moves of canonical order share the start
+        tuple with the previous end as :meth:`_fast_line` does, a line without G but with F
+        makes its own as :meth:`_fast_words` does), with the state in local variables: a run
+        of CAM lines costs half the per-line work. Any other line (an arc, another word, an
+        error to report) ends the run with nothing of it done.
+        """
+        if self.diameter_mode or self.inverse_time or self.comp_side or self.arc_not_allowed:
+            return index
+        count = len(entries)
+        if index >= count:
+            return index
+        match = _STRAIGHT_LINE.fullmatch
+        append = self.items.append
+        pos = self.pos
+        shared = self._pos_tuple if self._pos_tuple_of is pos else None
+        x, y, z, a, b, c = pos
+        absolute = self.absolute
+        mode = self.motion_mode
+        previous = self.previous_motion
+        feed = self.feed
+        units = "inch" if self.inch else "mm"
+        path_control = self.path_control
+        tool_offset = self.tool_offset_tuple
+        work_offset = self.work_offset_tuple
+        call_line = None if self.source is self.main_source else self.call_line
+        new_mode = False
+        first = index
+        fields = _MotionFields
+        motion_class = Motion
+        while index < count:
+            entry = entries[index]
+            if entry.__class__ is not str or not entry or entry[0] == "o":  # type: ignore[index]
+                break
+            found = match(entry)  # type: ignore[arg-type]
+            if found is None:
+                break
+            g, tx, ty, tz, ta, tb, tc, tf = found.groups()
+            if tx is None and ty is None and tz is None and ta is None and tb is None and tc is None:
+                break
+            if g is None:
+                if mode != 10 and mode != 0:
+                    break
+                motion = mode
+            else:
+                motion = 0 if g == "0" else 10
+            try:
+                if absolute:
+                    nx = x if tx is None else float(tx)
+                    ny = y if ty is None else float(ty)
+                    nz = z if tz is None else float(tz)
+                    na = a if ta is None else float(ta)
+                    nb = b if tb is None else float(tb)
+                    nc = c if tc is None else float(tc)
+                else:
+                    nx = x if tx is None else x + float(tx)
+                    ny = y if ty is None else y + float(ty)
+                    nz = z if tz is None else z + float(tz)
+                    na = a if ta is None else a + float(ta)
+                    nb = b if tb is None else b + float(tb)
+                    nc = c if tc is None else c + float(tc)
+                given = None if tf is None else float(tf)
+            except ValueError:
+                break  # a malformed number: the general path reports it
+            if given is not None:
+                if given < 0.0:
+                    break
+                if motion == 10 and given <= 0.0:
+                    break
+            elif motion == 10 and feed <= 0.0:
+                break
+            line = index + 1 if call_line is None else call_line
+            if given is not None:
+                feed = given
+                append(new_event(line, "feed_change", 0.0, f"F{given:g}"))
+            if g is not None:
+                previous = mode
+                if motion != mode:
+                    new_mode = True
+                mode = motion
+            else:
+                previous = motion
+            end = (nx, ny, nz, na, nb, nc)
+            if shared is None or (g is None and given is not None):
+                start = (x, y, z, a, b, c)
+            else:
+                start = shared
+            if motion == 0:
+                record = fields(line, "rapid", start, end, None, units, None, None, 0, path_control, False,
+                                tool_offset, work_offset)
+            else:
+                record = fields(line, "line", start, end, feed, units, None, None, 0, path_control, False,
+                                tool_offset, work_offset)
+            record.__class__ = motion_class
+            append(record)
+            shared = None if g is None and given is not None else end
+            x, y, z, a, b, c = end
+            index += 1
+        if index == first:
+            return index
+        self.line_index = index - 1
+        self.feed = feed
+        self.motion_mode = mode
+        self.previous_motion = previous
+        if new_mode:
+            self.cycle_initial = None
+        target = [x, y, z, a, b, c]
+        self.pos = target
+        if shared is not None:
+            self._pos_tuple = shared
+            self._pos_tuple_of = target
+        return index
 
     def _fast_words(self, words: dict[str, float], code: int | None) -> bool:
         """The fast path for read words (letters among G X Y Z A B C I J K R F only)."""

@@ -309,11 +309,15 @@ class Interpreter(ToolLengthMixin, ModalMixin, MotionMixin, ControlFlowMixin, Fa
                 if entry[0] == "o":  # type: ignore[index]
                     index = self._oword(entry, index)  # type: ignore[arg-type]
                 elif self._fast(entry):  # type: ignore[arg-type]
-                    # run the following plain lines without the outer loop's bookkeeping
+                    # run the following plain lines without the outer loop's bookkeeping: straight
+                    # moves in one run (state in local variables), others (arcs) one by one
                     index += 1
                     fast = self._fast
                     count = len(entries)
                     while index < count:
+                        index = self._fast_run(entries, index)  # type: ignore[arg-type]
+                        if index >= count:
+                            break
                         entry = entries[index]
                         if entry.__class__ is not str or not entry or entry[0] == "o":  # type: ignore[index]
                             break

@@ -41,15 +41,16 @@ class NCSetup:
 
 def read_program(path: str | os.PathLike[str], setup: NCSetup | None = None, *, filename: str | None = None) -> Program:
     """Interpret a program file with the setup's front end, tool table and parameters."""
-    from contourfeed.nc import interpret_file
-    from contourfeed.nc.rs274_frontend import interpret_rs274
-
     setup = setup or NCSetup()
     file = Path(path)
     if not file.is_file():
         raise ConfigurationError(f"program {str(path)!r}: no such file")
     name = filename or str(path)
     if setup.frontend == "rs274":
+        from contourfeed.nc.rs274_frontend import interpret_rs274  # subprocess, tempfile: only when used
+
         return interpret_rs274(file, filename=name, tools=setup.tools, parameters=setup.parameters,
                                nurbs=setup.nurbs)
+    from contourfeed.nc import interpret_file
+
     return interpret_file(file, filename=name, tools=setup.tools, parameters=setup.parameters, nurbs=setup.nurbs)

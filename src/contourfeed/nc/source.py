@@ -26,6 +26,8 @@ CHUNK = 2048
 _LINE_NUMBER = re.compile(r"n\d[\d.]*")
 #: Any character but printable ASCII without ( ) ; % / (tabs and control characters included).
 _NOT_PLAIN_ASCII = re.compile(r"[^\x20-\x24\x26\x27\x2a-\x2e\x30-\x3a\x3c-\x7e]")
+#: The same within a chunk of lines (line ends excepted).
+_NOT_PLAIN_LINE = re.compile(r"[^\n\x20-\x24\x26\x27\x2a-\x2e\x30-\x3a\x3c-\x7e]")
 _NOT_PLAIN = re.compile(r"[();%/\t]")
 
 
@@ -93,7 +95,23 @@ class LineSource:
             if lines and lines[-1] == "":
                 lines.pop()
             # the cleaned text of plain lines, from one lower-casing of the whole chunk
-            lowered = text.lower().replace(" ", "").split("\n") if text.isascii() else None
+            low = text.lower().replace(" ", "") if text.isascii() else None
+            lowered = low.split("\n") if low is not None else None
+            if low is not None and "\r" not in text and "\nn" not in low and low[:1] != "n" \
+                    and (not lines or max(map(len, lines)) <= MAX_LINE_LENGTH):
+                # the usual chunk, no line by line: only the lines with a character that is not
+                # plain (comments, tabs, block delete, %) are marked for the full lexer
+                del lowered[len(lines):]
+                line = 0
+                last = 0
+                for found in _NOT_PLAIN_LINE.finditer(text):
+                    at = found.start()
+                    line += text.count("\n", last, at)
+                    last = at
+                    lowered[line] = None  # type: ignore[call-overload]
+                raw.extend(lines)
+                entries.extend(lowered)
+                continue
             for k, line in enumerate(lines):
                 if line.endswith("\r"):
                     line = line.rstrip("\r")
