@@ -27,7 +27,9 @@ _CANONICAL_LINE = re.compile(
 )
 
 #: A straight move in canonical order: G0/G1 (optional), X Y Z A B C, F (each optional).
-_STRAIGHT_LINE = re.compile(r"(?:g0?([01])(?:\.0)?)?" + "".join(f"(?:{letter}{_NUM})?" for letter in "xyzabcf"))
+#: At least one axis word (the look-ahead: an axis letter after the G word).
+_STRAIGHT_LINE = re.compile(r"(?=(?:g0?[01](?:\.0)?)?[xyzabc])(?:g0?([01])(?:\.0)?)?"
+                            + "".join(f"(?:{letter}{_NUM})?" for letter in "xyzabcf"))
 
 _FAST_LETTERS = frozenset("xyzabcijkrf")
 
@@ -193,14 +195,12 @@ class FastPathMixin:
         motion_class = Motion
         while index < count:
             entry = entries[index]
-            if entry.__class__ is not str or not entry or entry[0] == "o":  # type: ignore[index]
+            if entry.__class__ is not str:
                 break
             found = match(entry)  # type: ignore[arg-type]
             if found is None:
-                break
+                break  # also an empty line, an o-word, a line without axis words
             g, tx, ty, tz, ta, tb, tc, tf = found.groups()
-            if tx is None and ty is None and tz is None and ta is None and tb is None and tc is None:
-                break
             if g is None:
                 if mode != 10 and mode != 0:
                     break

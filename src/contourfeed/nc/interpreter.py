@@ -29,7 +29,8 @@ from __future__ import annotations
 import gc
 import math
 from collections.abc import Mapping, Sequence
-from itertools import chain
+from itertools import chain, compress, repeat
+from operator import attrgetter, is_
 from pathlib import Path
 
 from contourfeed.errors import ConfigurationError, NCError, ResourceLimitError, SourceLocation
@@ -61,6 +62,7 @@ from contourfeed.nc.tool_table import ToolTable, as_tool_table
 from contourfeed.nc.var_file import ParameterFile
 from contourfeed.nc.splines import NURBS_MODES, SplineMixin
 
+_CLASS, _END, _FEED, _CENTER = map(attrgetter, ("__class__", "end", "feed", "center"))
 _AXIS_LETTERS_POLAR = frozenset("xyzabc@^")
 _CHECKED_WORDS = frozenset("dehijklpqr")
 _CHECKED_ORDER = "dehijklpqr"
@@ -383,9 +385,10 @@ class Interpreter(ToolLengthMixin, ModalMixin, MotionMixin, ControlFlowMixin, Fa
         planner. One summing pass finds whether any value is not finite (a few % of the run
         time); only then the motions are searched for the first one.
         """
-        motions = [item for item in self.items if item.__class__ is Motion]
-        total = sum(chain.from_iterable(m.end for m in motions)) + sum(m.feed or 0.0 for m in motions)
-        total += sum(chain.from_iterable(m.center for m in motions if m.center is not None))
+        items = self.items
+        motions = list(compress(items, map(is_, map(_CLASS, items), repeat(Motion))))
+        total = sum(chain.from_iterable(map(_END, motions))) + sum(filter(None, map(_FEED, motions)))
+        total += sum(chain.from_iterable(filter(None, map(_CENTER, motions))))
         if total - total == 0.0:
             return
         for motion in motions:

@@ -10,6 +10,7 @@ in :mod:`contourfeed.path`.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from itertools import compress, repeat
 from typing import Literal, TypeAlias
 
 Pose6: TypeAlias = tuple[float, float, float, float, float, float]
@@ -181,4 +182,5 @@ class Program:
     @property
     def motions(self) -> tuple[Motion, ...]:
         """The motion blocks in order."""
-        return tuple(item for item in self.items if isinstance(item, Motion))
+        items = self.items
+        return tuple(compress(items, map(isinstance, items, repeat(Motion))))
