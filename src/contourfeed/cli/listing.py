@@ -12,8 +12,6 @@ Short tables are formatted row by row: importing numpy costs more than it saves 
 from __future__ import annotations
 
 from collections.abc import Sequence
-import struct
-from array import array
 from itertools import chain, repeat
 from operator import attrgetter, eq, is_
 
@@ -52,63 +50,6 @@ def table_text(motions: Sequence) -> str:  # noqa: ANN001 - Sequence[Motion]
     return HEADER + "\n" + _vector_rows(motions).decode("ascii")
 
 
-class _Fixed(dict):  # type: ignore[type-arg]
-    """``"%10.4f"`` of each value met, kept: programs repeat their coordinates (and zeros)."""
-
-    __slots__ = ()
-
-    def __missing__(self, value: float) -> str:
-        text = self[value] = "%10.4f" % value
-        return text
-
-
-class _Feed(dict):  # type: ignore[type-arg]
-    """``"%10s"`` of ``"-"`` (None) or ``"%.4f"`` of each feed met."""
-
-    __slots__ = ()
-
-    def __missing__(self, value: float | None) -> str:
-        text = self[value] = "%10s" % ("-" if value is None else "%.4f" % value)
-        return text
-
-
-_NEGATIVE_ZERO = struct.pack("d", -0.0)
-_BULK_ROW = "%6d %-5s %-4s %s   %s %s %s %s %s %s%s\n"
-
-
-def _bulk_rows(motions: Sequence) -> str | None:  # noqa: ANN001
-    """All rows with one ``%``: each number formatted once per distinct value (a dict), the
-    fields of all rows in one tuple. None where that would not give the same text: a -0.0
-    (equal to 0.0 as a key, but formatted with its sign) or something not a float."""
-    try:
-        values = array("d", chain.from_iterable(map(_END, motions)))
-    except TypeError:
-        return None
-    if len(values) != 6 * len(motions):
-        return None
-    data = values.tobytes()
-    at = data.find(_NEGATIVE_ZERO)
-    while at >= 0:
-        if at % 8 == 0:
-            return None
-        at = data.find(_NEGATIVE_ZERO, at + 1)
-    feeds = list(map(_FEED, motions))
-    if any(feed is not None and (feed.__class__ is not float or feed == 0.0) for feed in set(feeds)):
-        return None  # a zero feed (its sign) or another type: row by row
-    kinds = list(map(_KIND, motions))
-    fields = list(map(_Fixed().__getitem__, values))
-    tails = [""] * len(motions)
-    if "arc" in kinds:
-        arc = ARC
-        for k, kind in enumerate(kinds):
-            if kind == "arc":
-                motion = motions[k]
-                tails[k] = arc % (*motion.center, *motion.normal, motion.turns)
-    columns = (list(map(_LINE, motions)), kinds, list(map(_UNIT, motions)), list(map(_Feed().__getitem__, feeds)),
-               fields[0::6], fields[1::6], fields[2::6], fields[3::6], fields[4::6], fields[5::6], tails)
-    return (_BULK_ROW * len(motions)) % tuple(chain.from_iterable(zip(*columns)))
-
-
 def _tables(np):  # noqa: ANN001, ANN202
     """Characters of the integer part (sign, 4 digits, right-aligned) of 0..9999 and -0..-9999,
     and of the 4 decimals 0000..9999, one row each."""
@@ -129,7 +70,9 @@ def _fixed(values, np):  # noqa: ANN001, ANN202 - float array (..., k) -> uint8 
 
     Exact: the value times 10^4 rounds (``rint``) to the integer that ``%.4f`` gives (its
     correctly rounded decimal), unless the product lies within two ulps of a half-integer
-    (where the rounding of the product itself may decide); below 10^4 in magnitude (then the
+    (where the rounding of the product itself may decide; two ulps of the products below 10^8
+    are less than 3e-8, so a distance to the nearest integer of 0.5 - 3e-8 or more counts as
+    near); below 10^4 in magnitude (then the
     text fits 10 characters; larger values are rare and formatted with ``%``).
     """
     global _WHOLE, _FRACTION  # noqa: PLW0603 - made on first use
@@ -138,9 +81,12 @@ def _fixed(values, np):  # noqa: ANN001, ANN202 - float array (..., k) -> uint8 
     negative = np.signbit(values)
     scaled = np.abs(values) * 1e4
     fits = scaled < 99_999_999.0  # also false for NaN
-    scaled = np.where(fits, scaled, 0.0)
-    exact = fits & (np.abs(scaled - np.floor(scaled) - 0.5) > 2.0 * np.spacing(scaled))
-    number = np.rint(scaled).astype(np.int32)
+    if not fits.all():
+        scaled[~fits] = 0.0
+    rounded = np.rint(scaled)
+    # two ulps of numbers below 10^8 are less than 3e-8
+    exact = fits & (np.abs(scaled - rounded) < 0.49999997)
+    number = rounded.astype(np.int32)
     whole = number // 10_000
     fraction = number - whole * 10_000
     out = np.empty(values.shape + (11,), np.uint8)

@@ -1,0 +1,71 @@
+"""``contourfeed parse``'s table formatted for all motions at once: the same text as row by row."""
+
+from __future__ import annotations
+
+import math
+import random
+
+import pytest
+
+from contourfeed.cli import listing
+from contourfeed.nc import interpret
+from contourfeed.nc.program import Motion, PathControl
+
+#: Values where ``%10.4f`` is easy to get wrong: ties at the 5th decimal (exact in binary or
+#: not), the widths' limits, signed zeros, rounding up into the next digit, huge and tiny.
+AWKWARD = [0.0, -0.0, 0.03125, -0.03125, 0.00005, 1.00005, 2.5e-5, -2.5e-5, 0.00015, 0.99995, 9.99995,
+           9999.99995, -9999.99995, 99999.99995, 99999.9999, -9999.9999, 9999.9999, 1e4, -1e4, 1e5, -1e5,
+           123456.7, 1e300, -1e-300, 5e-324, 1234.56785, -1234.56785, 0.123449999999, 0.12345]
+
+
+def _value(rng: random.Random) -> float:
+    draw = rng.random()
+    if draw < 0.1:
+        return rng.choice([0.0, -0.0])
+    if draw < 0.25:
+        return rng.choice(AWKWARD)
+    if draw < 0.4:  # near a tie at the 5th decimal, either side
+        tie = (rng.randint(-10**8, 10**8) + 0.5) / 1e4
+        return rng.choice([tie, math.nextafter(tie, math.inf), math.nextafter(tie, -math.inf)])
+    if draw < 0.6:
+        return round(rng.uniform(-500, 500), rng.randint(0, 6))
+    if draw < 0.8:
+        return rng.uniform(-2e5, 2e5)
+    return rng.uniform(-10, 10)
+
+
+def _motions(count: int, seed: int) -> list[Motion]:
+    rng = random.Random(seed)
+    motions = []
+    for index in range(count):
+        kind = rng.choice(["rapid", "line", "arc", "arc", "nurbs"])
+        end = tuple(_value(rng) for _ in range(6))
+        feed = None if kind == "rapid" else rng.choice([_value(rng), 999.0, 1e7, 0.0])
+        arc = kind == "arc"
+        center = tuple(_value(rng) for _ in range(3)) if arc else None
+        normal = rng.choice([(0.0, 0.0, 1.0), (0.0, -1.0, 0.0), (-0.0, 0.0, -1.0)]) if arc else None
+        turns = rng.choice([0, 0, 1, 9, 10, 123]) if arc else 0
+        line = rng.choice([index + 1, 999_999, 1_000_000, 1_234_567])
+        motions.append(Motion(line, kind, end, end, feed, rng.choice(["mm", "inch"]), center, normal, turns,  # type: ignore[arg-type]
+                              PathControl()))
+    return motions
+
+
+def _rows(motions: list[Motion]) -> str:
+    return "".join(listing.row_text(motion) + "\n" for motion in motions)
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_vectorised_rows_are_the_rows(seed: int) -> None:
+    motions = _motions(4000, seed)
+    assert listing._vector_rows(motions).decode("ascii") == _rows(motions)
+
+
+def test_plain_program_table() -> None:
+    lines = ["G20 G17 G90", "G0 X0 Y0 Z0.1", "G1 Z-0.05 F12.5"]
+    lines += [f"X{k * 0.0137:.4f} Y{math.sin(k / 50.0):.4f}" for k in range(3000)]
+    lines += ["G1 X1 Y0", "G2 X-1 Y0 I-1 J0", "G18 G3 X1 Z-0.05 I1 K0", "M2"]
+    motions = interpret("\n".join(lines) + "\n").motions
+    text = listing.table_text(motions)
+    assert text == listing.HEADER + "\n" + _rows(list(motions))
+    assert listing._vector_rows(motions).decode("ascii") == _rows(list(motions))
