@@ -8,21 +8,25 @@ package's examples and any files given with ``--program`` (e.g. the large trajec
 test programs of a LinuxCNC source checkout, ``tests/trajectory-planner/circular-arcs/nc_files/
 performance/``). A program either interpreter rejects is listed and left out of the ratio;
 where both list motions, their counts must agree (splines excepted: rs274 prints one
-NURBS_FEED, we list the arcs LinuxCNC's task runs). Best of ``--repeat`` runs, wall clock and
-CPU time (the children's user + system).
+NURBS_FEED, we list the arcs LinuxCNC's task runs). Median of ``--repeat`` rounds, rs274, ours
+and a bare ``python -c pass`` (the interpreter's own start-up, the floor of ours) taking turns
+in each round; wall clock and CPU time (the children's user + system). The modules are compiled
+to bytecode first, as ``pip install`` does.
 
-Run: ``python benchmarks/parse_largest.py [--count 5] [--program FILE ...] [--repeat 3]``.
+Run: ``python benchmarks/parse_largest.py [--count 5] [--program FILE ...] [--repeat 5]``.
 """
 
 from __future__ import annotations
 
 import argparse
+import compileall
 import os
 import re
 import resource
 import subprocess
 import sys
 import tempfile
+import statistics
 import time
 from pathlib import Path
 
@@ -40,32 +44,45 @@ def _children_cpu() -> float:
     return usage.ru_utime + usage.ru_stime
 
 
-def run_best(command: list[str], out: Path | None, repeat: int, env: dict[str, str]) -> tuple[float, float, int]:
-    """Best wall and CPU time (s) of ``repeat`` runs writing stdout to ``out`` (None: the command
-    writes its own file); the exit status."""
-    best_wall = best_cpu = float("inf")
-    status = 0
+def run_once(command: list[str], out: Path | None, env: dict[str, str]) -> tuple[float, float, int]:
+    """Wall and CPU time (s) of one run writing stdout to ``out`` (None: the command writes its
+    own file); the exit status."""
+    wall, cpu = time.perf_counter(), _children_cpu()
+    with open(out if out is not None else os.devnull, "w") as stream:
+        status = subprocess.run(command, stdout=stream, stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL,
+                                env=env, check=False).returncode
+    return time.perf_counter() - wall, _children_cpu() - cpu, status
+
+
+def run_alternating(commands: list[tuple[list[str], Path | None]], repeat: int,
+                    env: dict[str, str]) -> list[tuple[float, float, int]]:
+    """Median wall and CPU time of each command over ``repeat`` rounds, the commands taking turns
+    within each round (the machine's speed drifts; alternating keeps the ratios fair)."""
+    times: list[list[tuple[float, float]]] = [[] for _ in commands]
+    status = [0] * len(commands)
     for _ in range(repeat):
-        wall, cpu = time.perf_counter(), _children_cpu()
-        with open(out if out is not None else os.devnull, "w") as stream:
-            status = subprocess.run(command, stdout=stream, stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL,
-                                    env=env, check=False).returncode
-        best_wall = min(best_wall, time.perf_counter() - wall)
-        best_cpu = min(best_cpu, _children_cpu() - cpu)
-    return best_wall, best_cpu, status
+        for k, (command, out) in enumerate(commands):
+            wall, cpu, status[k] = run_once(command, out, env)
+            times[k].append((wall, cpu))
+    return [(statistics.median(w for w, _ in t), statistics.median(c for _, c in t), s)
+            for t, s in zip(times, status, strict=True)]
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--count", type=int, default=5, help="the N largest Debian-shipped examples")
     parser.add_argument("--program", action="append", default=[], help="another program (repeatable)")
-    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--repeat", type=int, default=5, help="rounds (median)")
     args = parser.parse_args()
     programs = sorted(NCFILES.glob("*.ngc"), key=lambda p: -p.stat().st_size)[: args.count]
     programs += [Path(p) for p in args.program]
+    # as installed: pip compiles the modules to bytecode; a PYTHONDONTWRITEBYTECODE environment
+    # would otherwise compile them anew in every run
+    compileall.compile_dir(str(REPO / "src"), quiet=1)
     print(machine())
-    print(f"| program | lines | motions | rs274 wall s | ours wall s | ratio (wall) | rs274 CPU s | ours CPU s | ratio (CPU) |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print(f"| program | lines | motions | rs274 wall s | ours wall s | ratio (wall) | rs274 CPU s | ours CPU s | "
+          f"ratio (CPU) | python -c pass wall s |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as folder:
         home = Path(folder) / "home"  # rs274 keeps its tool table in $HOME/.tool.mmap
         home.mkdir()
@@ -73,13 +90,16 @@ def main() -> int:
         ours_out, theirs_out = Path(folder) / "ours.txt", Path(folder) / "rs274.txt"
         for program in programs:
             lines = program.read_text(errors="replace").count("\n")
-            theirs = run_best(["rs274", "-g", str(program), str(theirs_out)], None, args.repeat, env)
-            ours = run_best([sys.executable, "-m", "contourfeed", "parse", str(program)], ours_out, args.repeat, env)
+            theirs, ours, bare = run_alternating([
+                (["rs274", "-g", str(program), str(theirs_out)], None),
+                ([sys.executable, "-m", "contourfeed", "parse", str(program)], ours_out),
+                ([sys.executable, "-c", "pass"], None),
+            ], args.repeat, env)
             listed = ours_out.read_text().splitlines()
             motions = int(listed[-1].split()[0]) if ours[2] == 0 and listed else None
             canonical = len(_RS274_MOTION.findall(theirs_out.read_text()))
             if ours[2] != 0 or "PROGRAM_END" not in theirs_out.read_text() and canonical == 0:
-                print(f"| {program.name} | {lines} | rejected (ours exit {ours[2]}) | | | | | | |")
+                print(f"| {program.name} | {lines} | rejected (ours exit {ours[2]}) | | | | | | | |")
                 continue
             splines = "NURBS_FEED" in theirs_out.read_text()
             if not splines and motions != canonical:
@@ -87,7 +107,7 @@ def main() -> int:
                 return 1
             print(f"| {program.name} | {lines} | {motions}{' (splines)' if splines else ''} | {theirs[0]:.3f} | "
                   f"{ours[0]:.3f} | {theirs[0] / ours[0]:.2f} | {theirs[1]:.3f} | {ours[1]:.3f} | "
-                  f"{theirs[1] / ours[1]:.2f} |")
+                  f"{theirs[1] / ours[1]:.2f} | {bare[0]:.3f} |", flush=True)
     return 0
 
 

@@ -80,14 +80,17 @@ def nc_setup(frontend: str = "builtin", tool_table: str | None = None, parameter
     A file named on the command line wins over the INI's, the INI's over ``defaults`` (a
     machine definition's ``[nc]`` table: ``tool_table``, ``parameters``, ``ini``).
     """
-    from contourfeed.nc.ini import read_ini
     from contourfeed.nc.setup import NCSetup
     from contourfeed.nc.tool_table import read_tool_table
     from contourfeed.nc.var_file import read_parameter_file
 
     defaults = defaults or {}
     ini_name = ini_file or defaults.get("ini")
-    ini = read_ini(_existing(ini_name, "--ini")) if ini_name else None
+    ini = None
+    if ini_name:
+        from contourfeed.nc.ini import read_ini  # only with an INI file
+
+        ini = read_ini(_existing(ini_name, "--ini"))
     units = ini.linear_units if ini is not None else "inch"
     table_name = tool_table or (ini.tool_table if ini is not None and ini.tool_table else defaults.get("tool_table"))
     var_name = parameter_file or (ini.parameter_file if ini is not None and ini.parameter_file

@@ -12,7 +12,7 @@ from __future__ import annotations
 import re
 
 from contourfeed.nc.arcs import ArcError, center_from_offsets, center_from_radius
-from contourfeed.nc.codes import AXIS_INDEX, NORMALS
+from contourfeed.nc.codes import AXIS_INDEX, NORMALS, PLANE_AXES, PLANE_LETTERS
 from contourfeed.nc.program import Event, Motion, PathControl
 
 _FAST_LINE = re.compile(r"(?:[gxyzabcfijkr][-+]?(?:\d+\.?\d*|\.\d+))+")
@@ -32,6 +32,10 @@ _STRAIGHT_LINE = re.compile(r"(?=(?:g0?[01](?:\.0)?)?[xyzabc])(?:g0?([01])(?:\.0
                             + "".join(f"(?:{letter}{_NUM})?" for letter in "xyzabcf"))
 
 _FAST_LETTERS = frozenset("xyzabcijkrf")
+
+#: G18, G19: the canonical-order groups of the centre offsets (first, second axis) and of the
+#: offset the plane forbids (groups: G, X Y Z A B C, I J K, R, F).
+_PLANE_GROUPS = {180: (9, 7, 8), 190: (8, 9, 7)}
 
 _FAST_CODES = frozenset((0, 10, 20, 30))
 
@@ -141,8 +145,13 @@ class FastPathMixin:
                         return self._fast_line(groups, self.motion_mode)  # type: ignore[arg-type]
                 elif (g == "1" or g == "0") and groups[7:11] == _NO_ARC_WORDS:
                     return self._fast_line(groups, 0 if g == "0" else 10)
-                elif (g == "2" or g == "3") and self.plane == 170 and groups[9] is None:
-                    return self._fast_arc(groups, g == "2")
+                elif g == "2" or g == "3":
+                    plane = self.plane
+                    if plane == 170:
+                        if groups[9] is None:
+                            return self._fast_arc(groups, g == "2")
+                    elif self._fast_arc_plane(groups, g == "2", plane):
+                        return True
             except ValueError:
                 return False  # a malformed number: the general path reports it
         if _FAST_LINE.fullmatch(text) is None:
@@ -170,12 +179,18 @@ class FastPathMixin:
         of CAM lines costs half the per-line work. Any other line (an arc, another word, an
         error to report) ends the run with nothing of it done.
         """
-        if self.diameter_mode or self.inverse_time or self.comp_side or self.arc_not_allowed:
-            return index
         count = len(entries)
         if index >= count:
             return index
+        entry = entries[index]
+        if entry.__class__ is not str:
+            return index
         match = _STRAIGHT_LINE.fullmatch
+        found = match(entry)  # type: ignore[arg-type]
+        if found is None:  # before any set-up: after an arc, the next line is often one too
+            return index
+        if self.diameter_mode or self.inverse_time or self.comp_side or self.arc_not_allowed:
+            return index
         append = self.items.append
         pos = self.pos
         shared = self._pos_tuple if self._pos_tuple_of is pos else None
@@ -193,13 +208,7 @@ class FastPathMixin:
         first = index
         fields = _MotionFields
         motion_class = Motion
-        while index < count:
-            entry = entries[index]
-            if entry.__class__ is not str:
-                break
-            found = match(entry)  # type: ignore[arg-type]
-            if found is None:
-                break  # also an empty line, an o-word, a line without axis words
+        while True:
             g, tx, ty, tz, ta, tb, tc, tf = found.groups()
             if g is None:
                 if mode != 10 and mode != 0:
@@ -259,6 +268,14 @@ class FastPathMixin:
             shared = None if g is None and given is not None else end
             x, y, z, a, b, c = end
             index += 1
+            if index >= count:
+                break
+            entry = entries[index]
+            if entry.__class__ is not str:
+                break
+            found = match(entry)  # type: ignore[arg-type]
+            if found is None:
+                break  # also an empty line, an o-word, a line without axis words
         if index == first:
             return index
         self.line_index = index - 1
@@ -380,6 +397,64 @@ class FastPathMixin:
         self.pos = target
         self._pos_tuple = end
         self._pos_tuple_of = target
+        return True
+
+    def _fast_arc_plane(self, groups: tuple[str | None, ...], clockwise: bool, plane: int) -> bool:
+        """G2/G3 in G18 or G19 from the words of a line in canonical order, as the word path
+        (:meth:`_fast_words`, then :meth:`_arc`) runs it; False, with nothing changed, leaves the
+        line to that path (which reports the errors)."""
+        off1, off2, forbidden = _PLANE_GROUPS[plane]
+        if groups[forbidden] is not None:
+            return False
+        first, second, axis = PLANE_AXES[plane]
+        if groups[1 + first] is None and groups[1 + second] is None:
+            return False
+        r, f, i1, i2 = groups[10], groups[11], groups[off1], groups[off2]
+        feed = self.feed if f is None else float(f)  # type: ignore[arg-type]
+        if feed <= 0.0:
+            return False
+        pos = self.pos
+        target = pos[:]
+        absolute = self.absolute
+        for k in range(6):
+            value = groups[k + 1]
+            if value is not None:
+                target[k] = float(value) if absolute else pos[k] + float(value)
+        current = (pos[first], pos[second])
+        end = (target[first], target[second])
+        try:
+            if r is not None:
+                if i1 is not None or i2 is not None:
+                    return False
+                center = center_from_radius(clockwise, current, end, float(r), self.inch)
+            elif i1 is None and i2 is None:
+                return False
+            else:
+                c1 = 0.0 if i1 is None else float(i1)
+                c2 = 0.0 if i2 is None else float(i2)
+                center = (c1, c2) if self.arc_absolute else (current[0] + c1, current[1] + c2)
+                center_from_offsets(clockwise, current, end, center, PLANE_LETTERS[plane], self.inch)
+        except ArcError:
+            return False
+        line = self.line_index + 1 if self.source is self.main_source else self.call_line
+        if f is not None:
+            self.feed = feed
+            self.items.append(new_event(line, "feed_change", 0.0, f"F{feed:g}"))
+        code = 20 if clockwise else 30
+        self.previous_motion = self.motion_mode
+        if code != self.motion_mode:
+            self.cycle_initial = None
+        self.motion_mode = code
+        center3 = [0.0, 0.0, 0.0]
+        center3[first] = center[0]
+        center3[second] = center[1]
+        center3[axis] = pos[axis]
+        self.items.append(
+            new_motion(line, "arc", tuple(pos), tuple(target), feed, "inch" if self.inch else "mm",
+                       tuple(center3), NORMALS[plane, clockwise], 0, self.path_control, False,  # type: ignore[arg-type]
+                       self.tool_offset_tuple, self.work_offset_tuple)
+        )
+        self.pos = target
         return True
 
     def _fast_line(self, groups: tuple[str | None, ...], motion: int) -> bool:
