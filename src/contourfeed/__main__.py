@@ -1,7 +1,5 @@
 """``python -m contourfeed`` runs the command line."""
 
-import sys
+from contourfeed.cli import run
 
-from contourfeed.cli import main
-
-sys.exit(main())
+run()

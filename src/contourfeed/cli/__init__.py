@@ -10,6 +10,7 @@ stderr and exit with status 2; anything else is a bug: a short notice, the trace
 from __future__ import annotations
 
 import importlib
+import os
 import sys
 import traceback
 
@@ -93,6 +94,30 @@ def cli(debug: bool) -> None:
     """
 
 
+#: Set by a command after its output is written when the process may end without Python's
+#: teardown: ``parse`` of a long program leaves 10^5-10^6 objects whose freeing one by one at
+#: exit took a sixth of its run time (see :func:`run`).
+quick_exit = False
+
+
+def run() -> None:
+    """The console script (and ``python -m contourfeed``): :func:`main`, then the exit.
+
+    After a command that set :data:`quick_exit` the standard streams are flushed and the
+    process ends with ``os._exit`` (no teardown; the command has closed its files); if the
+    flush fails, or after any other command, it ends as usual (``sys.exit``).
+    """
+    status = main()
+    if quick_exit:
+        try:
+            sys.stdout.flush()
+            sys.stderr.flush()
+        except Exception:  # noqa: BLE001 - e.g. a closed pipe: the usual exit reports it
+            sys.exit(status)
+        os._exit(status)
+    sys.exit(status)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the console script; returns the exit status."""
     try:
@@ -110,4 +135,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run()

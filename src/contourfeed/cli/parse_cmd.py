@@ -42,11 +42,20 @@ def command(program: str, as_json: bool, frontend: str, nurbs: str, tool_table: 
         import json
 
         _write(json.dumps(motion.to_json_dict(), separators=(", ", ": ")) for motion in motions)
+        _may_exit_quickly()
         return
     out = click.get_text_stream("stdout")
     out.write(table_text(motions))
     out.flush()
     click.echo(f"{len(motions)} motions")
+    _may_exit_quickly()
+
+
+def _may_exit_quickly() -> None:
+    """The listing is written: the process may end without freeing the program's objects."""
+    import contourfeed.cli
+
+    contourfeed.cli.quick_exit = True
 
 
 def _write(lines, chunk: int = 4096) -> None:  # noqa: ANN001 - Iterable[str]
