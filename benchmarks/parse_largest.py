@@ -73,16 +73,22 @@ def main() -> int:
     parser.add_argument("--count", type=int, default=5, help="the N largest Debian-shipped examples")
     parser.add_argument("--program", action="append", default=[], help="another program (repeatable)")
     parser.add_argument("--repeat", type=int, default=5, help="rounds (median)")
+    parser.add_argument("--baseline", default=None, metavar="SRC",
+                        help="another version's src folder (e.g. a checkout of an older commit), run in the same "
+                             "rounds: its times in two more columns")
     args = parser.parse_args()
     programs = sorted(NCFILES.glob("*.ngc"), key=lambda p: -p.stat().st_size)[: args.count]
     programs += [Path(p) for p in args.program]
     # as installed: pip compiles the modules to bytecode; a PYTHONDONTWRITEBYTECODE environment
     # would otherwise compile them anew in every run
     compileall.compile_dir(str(REPO / "src"), quiet=1)
+    if args.baseline:
+        compileall.compile_dir(args.baseline, quiet=1)
+    before = " before wall s | before CPU s |" if args.baseline else ""
     print(machine())
     print(f"| program | lines | motions | rs274 wall s | ours wall s | ratio (wall) | rs274 CPU s | ours CPU s | "
-          f"ratio (CPU) | python -c pass wall s |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+          f"ratio (CPU) | python -c pass wall s |{before}")
+    print("|---|---|---|---|---|---|---|---|---|---|" + ("---|---|" if args.baseline else ""))
     with tempfile.TemporaryDirectory() as folder:
         home = Path(folder) / "home"  # rs274 keeps its tool table in $HOME/.tool.mmap
         home.mkdir()
@@ -90,11 +96,16 @@ def main() -> int:
         ours_out, theirs_out = Path(folder) / "ours.txt", Path(folder) / "rs274.txt"
         for program in programs:
             lines = program.read_text(errors="replace").count("\n")
-            theirs, ours, bare = run_alternating([
+            commands = [
                 (["rs274", "-g", str(program), str(theirs_out)], None),
                 ([sys.executable, "-m", "contourfeed", "parse", str(program)], ours_out),
                 ([sys.executable, "-c", "pass"], None),
-            ], args.repeat, env)
+            ]
+            if args.baseline:
+                commands.append((["env", f"PYTHONPATH={args.baseline}", sys.executable, "-m", "contourfeed", "parse",
+                                  str(program)], None))
+            theirs, ours, bare, *old = run_alternating(commands, args.repeat, env)
+            old_text = f" {old[0][0]:.3f} | {old[0][1]:.3f} |" if old else ""
             listed = ours_out.read_text().splitlines()
             motions = int(listed[-1].split()[0]) if ours[2] == 0 and listed else None
             canonical = len(_RS274_MOTION.findall(theirs_out.read_text()))
@@ -107,7 +118,7 @@ def main() -> int:
                 return 1
             print(f"| {program.name} | {lines} | {motions}{' (splines)' if splines else ''} | {theirs[0]:.3f} | "
                   f"{ours[0]:.3f} | {theirs[0] / ours[0]:.2f} | {theirs[1]:.3f} | {ours[1]:.3f} | "
-                  f"{theirs[1] / ours[1]:.2f} | {bare[0]:.3f} |", flush=True)
+                  f"{theirs[1] / ours[1]:.2f} | {bare[0]:.3f} |{old_text}", flush=True)
     return 0
 
 
