@@ -105,10 +105,12 @@ def run() -> None:
 
     After a command that set :data:`quick_exit` the standard streams are flushed and the
     process ends with ``os._exit`` (no teardown; the command has closed its files); if the
-    flush fails, or after any other command, it ends as usual (``sys.exit``).
+    flush fails, under a profiler or tracer, or after any other command, it ends as usual
+    (``sys.exit``).
     """
     status = main()
-    if quick_exit:
+    # not under a profiler or tracer (cProfile, coverage): they write their results at exit
+    if quick_exit and sys.getprofile() is None and sys.gettrace() is None:
         try:
             sys.stdout.flush()
             sys.stderr.flush()

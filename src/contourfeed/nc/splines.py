@@ -26,10 +26,10 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import replace
 
 from contourfeed.nc.blocks import Block
 from contourfeed.nc.codes import NORMALS
+from contourfeed.nc.fast_path import new_motion
 from contourfeed.nc.program import Event, Motion, Program
 
 #: How G5.2/G5.3 becomes motions: the exact curve, or the biarcs of LinuxCNC's task.
@@ -68,9 +68,31 @@ def _basis(i: int, k: int, u: float, knots: Sequence[int]) -> float:
             + (knots[i + k] - u) * _basis(i + 1, k - 1, u, knots) / right)
 
 
+def _bases(count: int, k: int, u: float, knots: Sequence[int]) -> list[float]:
+    """``[_basis(i, k, u, knots) for i in range(count)]`` bottom-up: each N_i,j(u) once, by the
+    same expression as the recursion (so the same values to the bit), not once per path of the
+    recursion that reaches it."""
+    basis = [1.0 if knots[i] <= u <= knots[i + 1] else 0.0 for i in range(count + k - 1)]
+    for j in range(2, k + 1):
+        lower = basis
+        basis = []
+        for i in range(count + k - j):
+            left = knots[i + j - 1] - knots[i]
+            right = knots[i + j] - knots[i + 1]
+            if left == 0 and right != 0:
+                basis.append((knots[i + j] - u) * lower[i + 1] / right)
+            elif right == 0 and left != 0:
+                basis.append((u - knots[i]) * lower[i] / left)
+            elif left == 0 and right == 0:
+                basis.append(0.0)
+            else:
+                basis.append((u - knots[i]) * lower[i] / left + (knots[i + j] - u) * lower[i + 1] / right)
+    return basis
+
+
 def nurbs_point(u: float, k: int, points: Sequence[ControlPoint], knots: Sequence[int]) -> tuple[float, float]:
     """The rational curve at parameter u (LinuxCNC's ``nurbs_point``)."""
-    basis = [_basis(i, k, u, knots) for i in range(len(points))]
+    basis = _bases(len(points), k, u, knots) if k > 1 else [_basis(i, k, u, knots) for i in range(len(points))]
     den = sum(b * p[2] for b, p in zip(basis, points))
     x = y = 0.0
     for b, (px, py, w) in zip(basis, points):
@@ -283,12 +305,17 @@ def biarc_motions(nurbs: Motion) -> list[Motion]:
     out = []
     for kind, (x, y), center, turn in nurbs_pieces(nurbs.control_points or (), nurbs.order):
         end = (x, y, *start[2:])
+        # as dataclasses.replace(nurbs, kind=..., start=, end=, [center=, normal=,] control_points=None,
+        # order=0), without the frozen __init__
         if kind == "arc":
             assert center is not None
-            motion = replace(nurbs, kind="arc", start=start, end=end, center=(center[0], center[1], start[2]),
-                             normal=NORMALS[170, turn < 0], control_points=None, order=0)
+            motion = new_motion(nurbs.line, "arc", start, end, nurbs.feed, nurbs.units,  # type: ignore[arg-type]
+                                (center[0], center[1], start[2]), NORMALS[170, turn < 0], nurbs.turns,
+                                nurbs.path_control, nurbs.inverse_time, nurbs.tool_offset, nurbs.work_offset)
         else:
-            motion = replace(nurbs, kind="line", start=start, end=end, normal=None, control_points=None, order=0)
+            motion = new_motion(nurbs.line, "line", start, end, nurbs.feed, nurbs.units, nurbs.center,  # type: ignore[arg-type]
+                                None, nurbs.turns, nurbs.path_control, nurbs.inverse_time, nurbs.tool_offset,
+                                nurbs.work_offset)
         out.append(motion)
         start = end
     return out
