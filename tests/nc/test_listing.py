@@ -69,3 +69,27 @@ def test_plain_program_table() -> None:
     text = listing.table_text(motions)
     assert text == listing.HEADER + "\n" + _rows(list(motions))
     assert listing._vector_rows(motions).decode("ascii") == _rows(list(motions))
+
+
+def test_console_script_ends_parse_without_teardown(tmp_path, monkeypatch, capsys) -> None:  # noqa: ANN001
+    """``run()``: after ``parse`` the streams are flushed and the process ends by ``os._exit``
+    with the status; another command (and any command under a tracer) ends by ``sys.exit``."""
+    import contourfeed.cli as cli
+
+    program = tmp_path / "p.ngc"
+    program.write_text("G21 G0 X1\nG1 Y2 F100\nM2\n")
+    exits: list[int] = []
+    monkeypatch.setattr(cli.os, "_exit", exits.append)
+    monkeypatch.setattr(cli.sys, "gettrace", lambda: None)
+    monkeypatch.setattr(cli.sys, "getprofile", lambda: None)
+    monkeypatch.setattr(cli, "quick_exit", False)
+    monkeypatch.setattr(cli.sys, "argv", ["contourfeed", "parse", str(program)])
+    with pytest.raises(SystemExit):  # the stand-in for os._exit returns, then sys.exit follows
+        cli.run()
+    assert exits == [0]
+    assert capsys.readouterr().out.splitlines()[-1] == "2 motions"
+    monkeypatch.setattr(cli, "quick_exit", False)
+    monkeypatch.setattr(cli.sys, "argv", ["contourfeed", "parse", str(tmp_path / "missing.ngc")])
+    with pytest.raises(SystemExit) as done:
+        cli.run()
+    assert done.value.code == 2 and exits == [0]
