@@ -12,7 +12,7 @@ from __future__ import annotations
 import re
 
 from contourfeed.nc.arcs import ArcError, center_from_offsets, center_from_radius
-from contourfeed.nc.codes import AXIS_INDEX, NORMALS
+from contourfeed.nc.codes import AXIS_INDEX, NORMALS, PLANE_AXES, PLANE_LETTERS
 from contourfeed.nc.program import Event, Motion, PathControl
 
 _FAST_LINE = re.compile(r"(?:[gxyzabcfijkr][-+]?(?:\d+\.?\d*|\.\d+))+")
@@ -26,7 +26,16 @@ _CANONICAL_LINE = re.compile(
     r"(?:g0?([0-3])(?:\.0)?)?" + "".join(f"(?:{letter}{_NUM})?" for letter in "xyzabcijkrf")
 )
 
+#: A straight move in canonical order: G0/G1 (optional), X Y Z A B C, F (each optional).
+#: At least one axis word (the look-ahead: an axis letter after the G word).
+_STRAIGHT_LINE = re.compile(r"(?=(?:g0?[01](?:\.0)?)?[xyzabc])(?:g0?([01])(?:\.0)?)?"
+                            + "".join(f"(?:{letter}{_NUM})?" for letter in "xyzabcf"))
+
 _FAST_LETTERS = frozenset("xyzabcijkrf")
+
+#: G18, G19: the canonical-order groups of the centre offsets (first, second axis) and of the
+#: offset the plane forbids (groups: G, X Y Z A B C, I J K, R, F).
+_PLANE_GROUPS = {180: (9, 7, 8), 190: (8, 9, 7)}
 
 _FAST_CODES = frozenset((0, 10, 20, 30))
 
@@ -41,16 +50,46 @@ _ARC_LETTERS = frozenset("ijkr")
 _FAST_G = {"0": 0, "00": 0, "1": 10, "01": 10, "2": 20, "02": 20, "3": 30, "03": 30,
            "0.0": 0, "1.0": 10, "2.0": 20, "3.0": 30}
 
-_MOTION_SLOTS = [getattr(Motion, name).__set__ for name in (
-    "line", "kind", "start", "end", "feed", "units", "center", "normal", "turns", "path_control", "inverse_time",
-    "tool_offset", "control_points", "order", "work_offset")]
+class _MotionFields:
+    """A :class:`Motion` under construction: the same slots, a plain (not frozen) ``__init__``.
+
+    :func:`new_motion` fills one and then gives it the class ``Motion`` (the layouts are the
+    same, so CPython allows the assignment): plain slot stores cost half of what calling the
+    slot descriptors does, and the frozen ``__init__`` (``object.__setattr__`` per field)
+    twice as much again.
+    """
+
+    __slots__ = Motion.__slots__
+
+    def __init__(
+        self, line: int, kind: str, start: tuple[float, ...], end: tuple[float, ...], feed: float | None,
+        units: str, center: tuple[float, float, float] | None, normal: tuple[float, float, float] | None,
+        turns: int, path_control: PathControl, inverse_time: bool, tool_offset: tuple[float, ...],
+        work_offset: tuple[float, ...],
+    ) -> None:
+        self.line = line
+        self.kind = kind
+        self.start = start
+        self.end = end
+        self.feed = feed
+        self.units = units
+        self.center = center
+        self.normal = normal
+        self.turns = turns
+        self.path_control = path_control
+        self.inverse_time = inverse_time
+        self.tool_offset = tool_offset
+        self.control_points = None
+        self.order = 0
+        self.work_offset = work_offset
+
 
 def new_motion(
     line: int, kind: str, start: tuple[float, ...], end: tuple[float, ...], feed: float | None, units: str,
     center: tuple[float, float, float] | None, normal: tuple[float, float, float] | None, turns: int,
     path_control: PathControl, inverse_time: bool, tool_offset: tuple[float, ...],
     work_offset: tuple[float, ...],
-    _new: object = Motion.__new__, _set: list = _MOTION_SLOTS,  # type: ignore[type-arg]
+    _fields: type = _MotionFields, _motion: type = Motion,
 ) -> Motion:
     """``Motion(...)`` with every field given, built without the frozen ``__init__``.
 
@@ -58,24 +97,10 @@ def new_motion(
     assigns each slot through ``object.__setattr__`` and costs about 1 us more per motion,
     which is a sixth of the interpreter's time per line on long programs.
     """
-    motion = _new(Motion)  # type: ignore[operator]
-    s = _set
-    s[0](motion, line)
-    s[1](motion, kind)
-    s[2](motion, start)
-    s[3](motion, end)
-    s[4](motion, feed)
-    s[5](motion, units)
-    s[6](motion, center)
-    s[7](motion, normal)
-    s[8](motion, turns)
-    s[9](motion, path_control)
-    s[10](motion, inverse_time)
-    s[11](motion, tool_offset)
-    s[12](motion, None)
-    s[13](motion, 0)
-    s[14](motion, work_offset)
-    return motion
+    motion = _fields(line, kind, start, end, feed, units, center, normal, turns, path_control, inverse_time,
+                     tool_offset, work_offset)
+    motion.__class__ = _motion
+    return motion  # type: ignore[return-value]
 
 _EVENT_SLOTS = [getattr(Event, name).__set__ for name in ("line", "kind", "seconds", "text")]
 
@@ -120,8 +145,13 @@ class FastPathMixin:
                         return self._fast_line(groups, self.motion_mode)  # type: ignore[arg-type]
                 elif (g == "1" or g == "0") and groups[7:11] == _NO_ARC_WORDS:
                     return self._fast_line(groups, 0 if g == "0" else 10)
-                elif (g == "2" or g == "3") and self.plane == 170 and groups[9] is None:
-                    return self._fast_arc(groups, g == "2")
+                elif g == "2" or g == "3":
+                    plane = self.plane
+                    if plane == 170:
+                        if groups[9] is None:
+                            return self._fast_arc(groups, g == "2")
+                    elif self._fast_arc_plane(groups, g == "2", plane):
+                        return True
             except ValueError:
                 return False  # a malformed number: the general path reports it
         if _FAST_LINE.fullmatch(text) is None:
@@ -138,6 +168,128 @@ class FastPathMixin:
         for letter in words:
             words[letter] = float(words[letter])  # type: ignore[assignment]
         return self._fast_words(words, code)  # type: ignore[arg-type]
+
+    def _fast_run(self, entries: list[object], index: int) -> int:
+        """Run the plain G0/G1 lines from ``entries[index]`` on; the index of the first line not run.
+
+        The same effect, line by line, as :meth:`_fast` on these lines (motions, feed events,
+        modes; a line with a G word and the straight moves of canonical order share the start
+        tuple with the previous end as :meth:`_fast_line` does, a line without G but with F
+        makes its own as :meth:`_fast_words` does), with the state in local variables: a run
+        of CAM lines costs half the per-line work. Any other line (an arc, another word, an
+        error to report) ends the run with nothing of it done.
+        """
+        count = len(entries)
+        if index >= count:
+            return index
+        entry = entries[index]
+        if entry.__class__ is not str:
+            return index
+        match = _STRAIGHT_LINE.fullmatch
+        found = match(entry)  # type: ignore[arg-type]
+        if found is None:  # before any set-up: after an arc, the next line is often one too
+            return index
+        if self.diameter_mode or self.inverse_time or self.comp_side or self.arc_not_allowed:
+            return index
+        append = self.items.append
+        pos = self.pos
+        shared = self._pos_tuple if self._pos_tuple_of is pos else None
+        x, y, z, a, b, c = pos
+        absolute = self.absolute
+        mode = self.motion_mode
+        previous = self.previous_motion
+        feed = self.feed
+        units = "inch" if self.inch else "mm"
+        path_control = self.path_control
+        tool_offset = self.tool_offset_tuple
+        work_offset = self.work_offset_tuple
+        call_line = None if self.source is self.main_source else self.call_line
+        new_mode = False
+        first = index
+        fields = _MotionFields
+        motion_class = Motion
+        while True:
+            g, tx, ty, tz, ta, tb, tc, tf = found.groups()
+            if g is None:
+                if mode != 10 and mode != 0:
+                    break
+                motion = mode
+            else:
+                motion = 0 if g == "0" else 10
+            try:
+                if absolute:
+                    nx = x if tx is None else float(tx)
+                    ny = y if ty is None else float(ty)
+                    nz = z if tz is None else float(tz)
+                    na = a if ta is None else float(ta)
+                    nb = b if tb is None else float(tb)
+                    nc = c if tc is None else float(tc)
+                else:
+                    nx = x if tx is None else x + float(tx)
+                    ny = y if ty is None else y + float(ty)
+                    nz = z if tz is None else z + float(tz)
+                    na = a if ta is None else a + float(ta)
+                    nb = b if tb is None else b + float(tb)
+                    nc = c if tc is None else c + float(tc)
+                given = None if tf is None else float(tf)
+            except ValueError:
+                break  # a malformed number: the general path reports it
+            if given is not None:
+                if given < 0.0:
+                    break
+                if motion == 10 and given <= 0.0:
+                    break
+            elif motion == 10 and feed <= 0.0:
+                break
+            line = index + 1 if call_line is None else call_line
+            if given is not None:
+                feed = given
+                append(new_event(line, "feed_change", 0.0, f"F{given:g}"))
+            if g is not None:
+                previous = mode
+                if motion != mode:
+                    new_mode = True
+                mode = motion
+            else:
+                previous = motion
+            end = (nx, ny, nz, na, nb, nc)
+            if shared is None or (g is None and given is not None):
+                start = (x, y, z, a, b, c)
+            else:
+                start = shared
+            if motion == 0:
+                record = fields(line, "rapid", start, end, None, units, None, None, 0, path_control, False,
+                                tool_offset, work_offset)
+            else:
+                record = fields(line, "line", start, end, feed, units, None, None, 0, path_control, False,
+                                tool_offset, work_offset)
+            record.__class__ = motion_class
+            append(record)
+            shared = None if g is None and given is not None else end
+            x, y, z, a, b, c = end
+            index += 1
+            if index >= count:
+                break
+            entry = entries[index]
+            if entry.__class__ is not str:
+                break
+            found = match(entry)  # type: ignore[arg-type]
+            if found is None:
+                break  # also an empty line, an o-word, a line without axis words
+        if index == first:
+            return index
+        self.line_index = index - 1
+        self.feed = feed
+        self.motion_mode = mode
+        self.previous_motion = previous
+        if new_mode:
+            self.cycle_initial = None
+        target = [x, y, z, a, b, c]
+        self.pos = target
+        if shared is not None:
+            self._pos_tuple = shared
+            self._pos_tuple_of = target
+        return index
 
     def _fast_words(self, words: dict[str, float], code: int | None) -> bool:
         """The fast path for read words (letters among G X Y Z A B C I J K R F only)."""
@@ -245,6 +397,64 @@ class FastPathMixin:
         self.pos = target
         self._pos_tuple = end
         self._pos_tuple_of = target
+        return True
+
+    def _fast_arc_plane(self, groups: tuple[str | None, ...], clockwise: bool, plane: int) -> bool:
+        """G2/G3 in G18 or G19 from the words of a line in canonical order, as the word path
+        (:meth:`_fast_words`, then :meth:`_arc`) runs it; False, with nothing changed, leaves the
+        line to that path (which reports the errors)."""
+        off1, off2, forbidden = _PLANE_GROUPS[plane]
+        if groups[forbidden] is not None:
+            return False
+        first, second, axis = PLANE_AXES[plane]
+        if groups[1 + first] is None and groups[1 + second] is None:
+            return False
+        r, f, i1, i2 = groups[10], groups[11], groups[off1], groups[off2]
+        feed = self.feed if f is None else float(f)  # type: ignore[arg-type]
+        if feed <= 0.0:
+            return False
+        pos = self.pos
+        target = pos[:]
+        absolute = self.absolute
+        for k in range(6):
+            value = groups[k + 1]
+            if value is not None:
+                target[k] = float(value) if absolute else pos[k] + float(value)
+        current = (pos[first], pos[second])
+        end = (target[first], target[second])
+        try:
+            if r is not None:
+                if i1 is not None or i2 is not None:
+                    return False
+                center = center_from_radius(clockwise, current, end, float(r), self.inch)
+            elif i1 is None and i2 is None:
+                return False
+            else:
+                c1 = 0.0 if i1 is None else float(i1)
+                c2 = 0.0 if i2 is None else float(i2)
+                center = (c1, c2) if self.arc_absolute else (current[0] + c1, current[1] + c2)
+                center_from_offsets(clockwise, current, end, center, PLANE_LETTERS[plane], self.inch)
+        except ArcError:
+            return False
+        line = self.line_index + 1 if self.source is self.main_source else self.call_line
+        if f is not None:
+            self.feed = feed
+            self.items.append(new_event(line, "feed_change", 0.0, f"F{feed:g}"))
+        code = 20 if clockwise else 30
+        self.previous_motion = self.motion_mode
+        if code != self.motion_mode:
+            self.cycle_initial = None
+        self.motion_mode = code
+        center3 = [0.0, 0.0, 0.0]
+        center3[first] = center[0]
+        center3[second] = center[1]
+        center3[axis] = pos[axis]
+        self.items.append(
+            new_motion(line, "arc", tuple(pos), tuple(target), feed, "inch" if self.inch else "mm",
+                       tuple(center3), NORMALS[plane, clockwise], 0, self.path_control, False,  # type: ignore[arg-type]
+                       self.tool_offset_tuple, self.work_offset_tuple)
+        )
+        self.pos = target
         return True
 
     def _fast_line(self, groups: tuple[str | None, ...], motion: int) -> bool:
