@@ -55,9 +55,8 @@ FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
 #: Shortest part (m) between segment joins and stops: the grid next to a stop is graded down
-#: to 1e-13 m (planning.third_order.rest_spacing), which no NC block can carry; the part at a
-#: stop then spans that grading (a polynomial cannot follow the optimum's s^(4/3) there, which
-#: costs about a millisecond per stop at 1e-8 m).
+#: to 1e-9 m (planning.third_order.REST_SPACING); parts much shorter than that carry nothing
+#: an NC block could (the written coordinates have 1e-10 mm).
 MIN_PART_LENGTH = 1e-8
 #: Rows per interval at the start (the finer check adds more where needed).
 ROW_SAMPLES = 12

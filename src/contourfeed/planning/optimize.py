@@ -54,7 +54,7 @@ from contourfeed.nc.setup import NCSetup
 from contourfeed.path import Path
 from contourfeed.planning.program_path import build_program_path
 from contourfeed.planning.rows import program_rows
-from contourfeed.planning.third_order import ThirdOrderLimits, resolve_limits, rest_spacing, solve_program_third_order
+from contourfeed.planning.third_order import REST_SPACING, ThirdOrderLimits, resolve_limits, solve_program_third_order
 from contourfeed.topp import ConstraintRows, FeedProfile
 
 FloatArray = NDArray[np.float64]
@@ -501,13 +501,9 @@ def optimize_program(
 
 def finest_spacing_under(prepared: PreparedPath, finest_spacing: float, limits: ThirdOrderLimits) -> float:
     """The grid's finest spacing next to stops (m): ``finest_spacing``, under third-order
-    limits at most :func:`contourfeed.planning.third_order.rest_spacing` (the acceleration step
-    the fitted feed makes at a stop must stay invisible to a jerk measured over 10 us)."""
-    if not limits.active:
-        return finest_spacing
-    path = prepared.path
-    rest_s = np.array([0.0, path.length, *(c.s for c in prepared.corners if c.sd_max == 0.0)])
-    return min(finest_spacing, rest_spacing(prepared.machine, path, limits, rest_s))
+    limits at most :data:`contourfeed.planning.third_order.REST_SPACING` (the fitted feed
+    follows the jerk-limited start there)."""
+    return min(finest_spacing, REST_SPACING) if limits.active else finest_spacing
 
 
 def optimize_prepared(

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from contourfeed.dynamics.intervals import evaluate_points, interval_terms
+from contourfeed.dynamics.intervals import interval_terms
 from contourfeed.dynamics.third_order import AXES, DERIVATIVE_STEP, ThirdOrderLimits, resolve_limits
 from contourfeed.dynamics.third_order import term_derivatives as dynamics_derivatives
 from contourfeed.machines.base import Machine
@@ -42,48 +42,11 @@ FloatArray = NDArray[np.float64]
 # contourfeed.dynamics.third_order (the verification measures the same quantities).
 
 
-#: Longest time (s) of the first grid interval after a stop (and the last before one) under
-#: third-order limits, against the verification's step window of 10 us (see rest_spacing).
-REST_RAMP_TIME = 8e-6
-
-#: Smallest grid spacing next to a stop, relative to max(1, path length) in m: the grid is in
-#: global s, and the sequential LP loses its way below about 5e-14 m on the paper's example.
-REST_SPACING_FLOOR = 1e-13
-
-
-def rest_spacing(machine: Machine, path: Path, limits: ThirdOrderLimits, rest_s: FloatArray) -> float:
-    """The grid spacing next to stops under third-order limits (m).
-
-    The rest rows (:mod:`contourfeed.topp.third_order_rows`) let the acceleration rise from 0
-    to ``a_1`` over the first interval: ``|A| a_1 <= limit T_1`` (A = x' for the tool jerk, m
-    for the force rate; T_1 the interval's traversal time). The fitted squared feed, a
-    polynomial in s, starts with that ``a_1`` (a polynomial P with P = P' = 0 never leaves a
-    stop), a step that a jerk measured over 10 us sees as at most ``T_1 / 10 us`` of the
-    limit. With the rows tight, ``T_1 <= (2 h_1 / J)^(1/3)`` for ``J = min limit / |A|`` at the
-    stop, so ``h_1 = J REST_RAMP_TIME^3 / 2`` keeps it at 0.8 (never below
-    ``REST_SPACING_FLOOR``, where the step may show).
-
-    Parameters
-    ----------
-    rest_s : ndarray (P,)
-        Global s (m) of the stops, the path's ends included.
-    """
-    seg = np.clip(np.searchsorted(path.offsets, rest_s, side="right") - 1, 0, len(path) - 1)
-    seg = np.concatenate([seg, np.clip(np.searchsorted(path.offsets, rest_s, side="left") - 1, 0, len(path) - 1)])
-    s = np.concatenate([rest_s, rest_s])
-    jerk = np.inf
-    if limits.jerk is not None:
-        _, dx, _ = path.evaluate(s, seg)
-        with np.errstate(divide="ignore"):
-            jerk = float(np.min(limits.jerk[None, :] / np.abs(dx)))
-    if limits.force_rate is not None:
-        m = evaluate_points(machine, path, s, seg)["m"]
-        with np.errstate(divide="ignore"):
-            jerk = min(jerk, float(np.min(limits.force_rate[None, :] / np.abs(m))))
-    floor = REST_SPACING_FLOOR * max(path.length, 1.0)
-    if not np.isfinite(jerk):
-        return floor
-    return max(jerk * REST_RAMP_TIME**3 / 2.0, floor)
+#: Finest grid spacing next to stops under third-order limits (m). The optimum grows like
+#: s^(4/3) from a stop (a jerk-limited start); the fitted squared feed, a polynomial per part
+#: (:mod:`contourfeed.output.c1_fit`), follows it on a grid graded down to here (1.2-1.3 % of
+#: the paper's path's time lost at 1e-9 to 1e-10 m, 3.6 % at the default 1e-6 m).
+REST_SPACING = 1e-9
 
 
 def _sides(grid: Grid) -> tuple[NDArray[np.int64], NDArray[np.bool_]]:
@@ -207,6 +170,6 @@ def solve_program_third_order(machine: Machine, path: Path, grid: Grid, profile:
     return result, report
 
 
-__all__ = ["AXES", "DERIVATIVE_STEP", "REST_RAMP_TIME", "rest_spacing", "ThirdOrderLimits", "ThirdOrderInfo",
+__all__ = ["AXES", "DERIVATIVE_STEP", "REST_SPACING", "ThirdOrderLimits", "ThirdOrderInfo",
            "ThirdOrderProblem", "resolve_limits", "product_rows", "dynamics_derivatives",
            "coulomb_steps", "third_order_problem", "solve_program_third_order"]
