@@ -194,6 +194,21 @@ def third_order_problem(machine: Machine, path: Path, grid: Grid, caps: dict[int
     return ThirdOrderProblem(grid.s, rows, product, boundary, terms.dq)
 
 
+def _ranges(index: NDArray[np.int64]) -> list[list[int]]:
+    """Sorted indices as inclusive runs ``[[first, last], ...]``."""
+    if not index.size:
+        return []
+    cut = np.flatnonzero(np.diff(index) > 1)
+    return [[int(a), int(b)] for a, b in zip(index[np.r_[0, cut + 1]], index[np.r_[cut, index.size - 1]])]
+
+
+def jerk_start_indices(report: dict[str, object]) -> NDArray[np.int64]:
+    """The intervals of the report's ``jerk_start_intervals`` (for
+    :func:`contourfeed.topp.third_order.profile_time`)."""
+    runs = report.get("jerk_start_intervals", [])
+    return np.concatenate([np.arange(a, b + 1) for a, b in runs]).astype(np.int64) if runs else np.zeros(0, np.int64)
+
+
 def solve_program_third_order(machine: Machine, path: Path, grid: Grid, profile: FeedProfile,
                               caps: dict[int, float], limits: ThirdOrderLimits, source: str | None = None,
                               condition: float | None = None) -> tuple[FeedProfile, dict[str, object]]:
@@ -201,7 +216,8 @@ def solve_program_third_order(machine: Machine, path: Path, grid: Grid, profile:
 
     Returns the profile and the report's ``third_order`` entry (limits, iterations, start
     scale, second-order duration, the product rows' largest utilisation checked afresh, the
-    Coulomb steps, times).
+    Coulomb steps, the intervals timed as the jerk-limited start as inclusive index runs
+    ``jerk_start_intervals``, times).
     """
     started = time.perf_counter()
     problem = third_order_problem(machine, path, grid, caps, limits, source, condition)
@@ -216,10 +232,11 @@ def solve_program_third_order(machine: Machine, path: Path, grid: Grid, profile:
         "accepted_steps": info.accepted, "start_scale": float(info.start_scale),
         "second_order_duration_s": info.second_order_duration, "max_utilization": peak,
         "coulomb_steps": coulomb_steps(machine, problem.dq, grid.s),
+        "jerk_start_intervals": _ranges(info.jerk_start),
         "build_s": built, "lp_s": info.lp_seconds, "solve_s": info.total_seconds,
     }
     return result, report
 
 
 __all__ = ["ThirdOrderLimits", "ThirdOrderInfo", "ThirdOrderProblem", "resolve_limits", "product_rows",
-           "coulomb_steps", "third_order_problem", "solve_program_third_order"]
+           "coulomb_steps", "third_order_problem", "solve_program_third_order", "jerk_start_indices"]

@@ -2,8 +2,8 @@
 
 Problem
 -------
-Variables ``v_k = sd(s_k)^2`` (k = 0..N), ``a_k = (v_k+1 - v_k) / (2 h_k)`` the constant
-sdd of interval k.  Minimise the exact time of the piecewise-constant-sdd profile
+Variables ``v_k = sd(s_k)^2`` (k = 0..N), ``a_k = (v_k+1 - v_k) / (2 h_k)`` the mean sdd
+of interval k.  Minimise the exact time of the profile
 
     T(v) = sum_k 2 h_k / (sqrt(v_k) + sqrt(v_k+1))
 
@@ -13,6 +13,20 @@ boundary conditions (:class:`~contourfeed.topp.solver.BoundaryConditions`) and t
 rows of :mod:`contourfeed.topp.third_order_rows`, ``|sqrt(v_p) L(v) + M(v)| <= J`` with L, M
 affine.  T is convex in v (``1 / (sqrt + sqrt)`` of a concave positive function); the
 product rows are not.
+
+The time model is constant sdd on every interval (the sum above) except on the intervals of
+the jerk-limited start from a rest point (``jerk_start``): there the motion is at constant
+jerk from rest, ``s = j t^3 / 6``, ``v ~ d^(4/3)`` (d the distance from the rest point),
+modelled as ``v^(3/4)`` linear in s, exact for it, with the time ``3 h_k / (a^2 + a b + b^2)``
+(``a, b = v^(1/4)`` at the ends, also convex; ``3 h / sqrt(v_e)`` on the interval next to the
+rest point, where constant sdd gives ``2 h / sqrt(v_e)``, the jerk-unlimited start: a third
+too fast there, an error of order ``(h_0 / J)^(1/3)`` in the duration).  Which intervals:
+first every interval next to a rest point under a rest row
+(:attr:`~contourfeed.topp.third_order_rows.ProductRows.rest_intervals`); once the iteration
+has converged, those from a rest point whose rest row is used to within ``ACTIVE_RTOL`` to
+the end of the run of such nodes after (or before) it, and the iteration goes on from the
+same v with that model (:func:`_jerk_runs`).  The reported duration is that of the returned
+profile under this model (:func:`profile_time`), never extrapolated.
 
 Method (conservative sequential LP)
 -----------------------------------
@@ -49,7 +63,10 @@ has shrunk to ``rho_min`` (a box without descent shrinks: the conservative secan
 terms loosen with it).
 
 The LPs (HiGHS' dual simplex through ``highspy``) are scaled (variables v / v0, every row by
-its magnitude at v0) and share their work: each starts from the last LP's basis with only the
+its magnitude at v0: for a product row its bound's, not the sum of its stencil's terms,
+which cancel to it and are ~ v / h^2, so that the margin of LP_MARGIN costs the row 1e-9 of
+its limit on any grid, not 1e-9 v / (h^2 J / sqrt(v)): 1e-3 of J on a 12 um grid, which
+stalled the iteration there) and share their work: each starts from the last LP's basis with only the
 rows near their bound at v0 and those binding in that basis; rows its solution breaks are
 added and the LP solved again from its basis until none is broken, so the result is the
 optimum of the LP with every row.  Rows that cannot become active on the box (interval
@@ -57,8 +74,9 @@ bounds) are never passed.
 
 Start and shortcuts
 -------------------
-The start is the second-order optimum.  If it meets the product rows, it is returned
-unchanged (it is then the optimum: the second-order problem is a relaxation).  Otherwise it
+The start is the second-order optimum.  If it meets the product rows and there is no rest
+row (no rest point), it is returned unchanged (it is then the optimum: the second-order
+problem is a relaxation).  Otherwise it
 is scaled down, ``lambda^2 v``, with the largest lambda (bisection) that meets every row: a
 time scaling multiplies the jerk by ``lambda^3``, the inertial forces by ``lambda^2``.  When
 no lambda down to ``MIN_SCALE`` is feasible, the problem is reported infeasible at the worst
@@ -70,7 +88,7 @@ a lower bound: ``optimality_gap = (T - T_2 (1 - g_2)) / T`` is a proven bound on
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import highspy
@@ -117,7 +135,9 @@ class ThirdOrderOptions:
 
 @dataclass(frozen=True)
 class ThirdOrderInfo:
-    """What the sequential LP did: iterations, LPs, accepted steps, scale of the start, times."""
+    """What the sequential LP did: iterations, LPs, accepted steps, scale of the start, times,
+    and ``jerk_start`` (int (Q,)): the intervals timed as the jerk-limited start
+    (:func:`profile_time`; ``profile_time(s, sd**2, jerk_start)`` is the profile's t)."""
 
     iterations: int
     accepted: int
@@ -126,14 +146,40 @@ class ThirdOrderInfo:
     lp_seconds: float
     total_seconds: float
     unchanged: bool
+    jerk_start: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, np.int64))
 
 
-def profile_time(s: FloatArray, v: FloatArray) -> FloatArray:
-    """Time at every grid point (N+1,) of the profile v = sd^2 with constant sdd per interval."""
-    root = np.sqrt(np.maximum(v, 0.0))
+def _model(n: int, jerk_start: NDArray[np.int64] | None) -> NDArray[np.bool_]:
+    """Mask (N,) of the intervals timed as the constant-jerk motion (``v^(3/4)`` linear in s)."""
+    power = np.zeros(n, bool)
+    if jerk_start is not None:
+        power[jerk_start] = True
+    return power
+
+
+def _interval_times(s: FloatArray, v: FloatArray, power: NDArray[np.bool_]) -> FloatArray:
+    """Time of every interval (N,): ``2 h / (a^2 + b^2)`` (constant sdd, v linear in s) or,
+    where ``power``, ``3 h / (a^2 + a b + b^2)`` (``v^(3/4)`` linear in s), a, b = v^(1/4) at its ends."""
+    a = np.sqrt(np.sqrt(np.maximum(v, 0.0)))
+    lo, hi = a[:-1], a[1:]
+    h = np.diff(s)
     with np.errstate(divide="ignore"):
-        dt = 2.0 * np.diff(s) / (root[:-1] + root[1:])
-    return np.concatenate(([0.0], np.cumsum(dt)))
+        return np.where(power, 3.0 * h / (lo * lo + lo * hi + hi * hi), 2.0 * h / (lo * lo + hi * hi))
+
+
+def profile_time(s: FloatArray, v: FloatArray, jerk_start: NDArray[np.int64] | None = None) -> FloatArray:
+    """Time at every grid point (N+1,) of the profile v = sd^2 (s (N+1,) in m, v in m^2/s^2).
+
+    Constant sdd per interval (v linear in s), except on the intervals ``jerk_start``
+    (indices): there ``v^(3/4)`` is linear in s, the shape of the motion at constant jerk from
+    rest (``s = j t^3 / 6``: ``v ~ s^(4/3)``), whose time is ``3 h / (a^2 + a b + b^2)``
+    (``a, b = v^(1/4)`` at the interval's ends; ``3 h / sqrt(v_e)`` next to a rest point, where
+    constant sdd takes ``2 h / sqrt(v_e)``).  The solver times the intervals next to a rest
+    point under a rest row and the runs of jerk-limited points that follow them so
+    (:attr:`ThirdOrderInfo.jerk_start`).
+    """
+    power = _model(s.size - 1, jerk_start)
+    return np.concatenate(([0.0], np.cumsum(_interval_times(s, v, power))))
 
 
 def check_feasible(s: FloatArray, v: FloatArray, rows: ConstraintRows, product: ProductRows,
@@ -190,12 +236,16 @@ class _LP:
         self.parts: list[tuple[NDArray[np.int64], NDArray[np.int64], FloatArray, FloatArray, NDArray[np.bool_]]] = []
 
     def add(self, family: int, index: NDArray[np.int64], cols: NDArray[np.int64], vals: FloatArray,
-            rhs: FloatArray, live: NDArray[np.bool_]) -> None:
+            rhs: FloatArray, live: NDArray[np.bool_], magnitude: FloatArray | None = None) -> None:
         """Rows (K,): keys from ``family`` and ``index`` (K,), coefficients (K, m <= 4) on
-        columns (K, m), right-hand sides (K,), ``live`` (K,)."""
+        columns (K, m), right-hand sides (K,), ``live`` (K,); ``magnitude`` (K,): the rows'
+        size at v0 where the sum of their terms' sizes overstates it (default that sum)."""
         if rhs.size == 0:
             return
-        scale = np.abs(rhs) + np.einsum("kj,kj->k", np.abs(vals), self.v0[cols])
+        if magnitude is None:
+            scale = np.abs(rhs) + np.einsum("kj,kj->k", np.abs(vals), self.v0[cols])
+        else:
+            scale = np.asarray(magnitude, dtype=float)
         scale = np.where(scale > 0.0, scale, 1.0)
         pad = 4 - cols.shape[1]
         cols = np.pad(cols, ((0, 0), (0, pad)), mode="edge")
@@ -334,7 +384,10 @@ def _product(lp: _LP, product: ProductRows, v0: FloatArray, lo: FloatArray, hi: 
         all_cols = np.concatenate([cols[i], p[i, None]], axis=1)
         for family, sign in ((4, 1.0), (5, -1.0)):
             vals = np.concatenate([sign * L[i], coef[:, None]], axis=1)
-            lp.add(family, i, all_cols, vals, rhs - sign * product.l0[i], live[i])
+            # the size of a row is its bound's: the stencil's terms (~ v / h^2) cancel to it, and
+            # a margin relative to their sum would cost the limit ~1e-9 v / (h^2 J / sqrt(v))
+            lp.add(family, i, all_cols, vals, rhs - sign * product.l0[i], live[i],
+                   magnitude=rhs + np.abs(product.l0[i]))
     i = np.flatnonzero(~tangent)
     if i.size:
         pi = p[i]
@@ -349,19 +402,24 @@ def _product(lp: _LP, product: ProductRows, v0: FloatArray, lo: FloatArray, hi: 
             icpt = np.where(up, t_icpt[pi], s_icpt[pi])
             vals = np.concatenate([sign * (r0[i, None] * L[i] + M[i]), (g * slope)[:, None]], axis=1)
             const = sign * r0[i] * product.l0[i] + g * (icpt - r0[i]) + eps
-            lp.add(family, i, all_cols, vals, lim[i] - const, live[i])
+            lp.add(family, i, all_cols, vals, lim[i] - const, live[i], magnitude=lim[i] + np.abs(const))
 
 
-def _gradient(s: FloatArray, v: FloatArray, free: NDArray[np.bool_]) -> FloatArray:
-    """dT/dv (N+1,) at v (0 at fixed points)."""
-    root = np.sqrt(np.maximum(v, 0.0))
+def _gradient(s: FloatArray, v: FloatArray, free: NDArray[np.bool_], power: NDArray[np.bool_]) -> FloatArray:
+    """dT/dv (N+1,) at v (0 at fixed points) of the times of :func:`_interval_times`."""
+    a = np.sqrt(np.sqrt(np.maximum(v, 0.0)))
+    lo, hi = a[:-1], a[1:]
     h = np.diff(s)
-    w = -2.0 * h / (root[:-1] + root[1:]) ** 2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        # constant sdd: T = 2 h / (a^2 + b^2), dT/dv = dT/d(a^2) / (2 a^2)
+        lin = -2.0 * h / (lo * lo + hi * hi) ** 2
+        g_lo = np.where(power, -3.0 * h * (2.0 * lo + hi) / (lo * lo + lo * hi + hi * hi) ** 2 / (4.0 * lo**3),
+                        lin * 0.5 / (lo * lo))
+        g_hi = np.where(power, -3.0 * h * (lo + 2.0 * hi) / (lo * lo + lo * hi + hi * hi) ** 2 / (4.0 * hi**3),
+                        lin * 0.5 / (hi * hi))
     g = np.zeros(v.size)
-    with np.errstate(divide="ignore"):
-        inv = np.where(root > 0.0, 0.5 / root, 0.0)
-    g[:-1] += w * inv[:-1]
-    g[1:] += w * inv[1:]
+    g[:-1] += np.where(lo > 0.0, g_lo, 0.0)
+    g[1:] += np.where(hi > 0.0, g_hi, 0.0)
     return np.where(free, g, 0.0)
 
 
@@ -383,10 +441,10 @@ def _start(s: FloatArray, v2: FloatArray, rows: ConstraintRows, product: Product
 
 
 def _profile(base: FeedProfile, v: FloatArray, status: str, message: str, gap: float,
-             location: Location | None = None) -> FeedProfile:
+             location: Location | None = None, jerk_start: NDArray[np.int64] | None = None) -> FeedProfile:
     s = base.s
     v = np.maximum(v, 0.0)
-    t = profile_time(s, v)
+    t = profile_time(s, v, jerk_start)
     return FeedProfile(s=s, sd=np.sqrt(v), sdd=np.diff(v) / (2.0 * np.diff(s)), t=t, duration=float(t[-1]),
                        boundary_feed=base.boundary_feed, max_velocity=base.max_velocity,
                        controllable=base.controllable, active_index=np.full(s.size, -1, np.int64),
@@ -411,6 +469,93 @@ def _infeasible(base: FeedProfile, s: FloatArray, v: FloatArray, rows: Constrain
     z = np.zeros_like(v)
     prof = _profile(base, z, "infeasible", f"third-order limits infeasible at {location}: {why}", np.inf, location)
     return FeedProfile(**{**prof.__dict__, "duration": np.inf})
+
+
+#: A node is jerk-limited when one of its product rows is used to within this share of its limit.
+ACTIVE_RTOL = 1e-3
+
+
+def _jerk_runs(product: ProductRows, v: FloatArray, rest: NDArray[np.bool_]) -> NDArray[np.bool_]:
+    """Intervals (N,) of the jerk-limited starts at v: from a rest point whose rest row is used
+    (to within ACTIVE_RTOL) to the end of the run of such nodes after it (or before it, into
+    the stop): there the motion is the constant-jerk start, ``v ~ d^(4/3)``."""
+    n1 = v.size
+    used = np.zeros((3, n1))  # inner rows at the node, rest rows forward, backward
+    if product.size:
+        side = np.where(product.p == product.node, 0, np.where(product.p > product.node, 1, 2))
+        np.maximum.at(used, (side, product.node), product.utilisation(v))
+    active = used >= 1.0 - ACTIVE_RTOL
+    stops = np.flatnonzero(rest)
+    breaks = np.flatnonzero(~active[0] | rest)
+    # forward: intervals r .. e - 2 (at least r), e the first break after r; backward:
+    # b + 1 .. r - 1 (at least r - 1), b the last break before r
+    e = breaks[np.minimum(np.searchsorted(breaks, stops, side="right"), breaks.size - 1)]
+    e = np.where(e > stops, e, n1)
+    b = breaks[np.maximum(np.searchsorted(breaks, stops, side="left") - 1, 0)]
+    b = np.where(b < stops, b, -1)
+    fwd = active[1, stops] & (stops < n1 - 1)
+    bwd = active[2, stops] & (stops > 0)
+    mark = np.zeros(n1, np.int64)  # +1 at a run's first interval, -1 past its last
+    np.add.at(mark, stops[fwd], 1)
+    np.add.at(mark, np.maximum(e[fwd] - 1, stops[fwd] + 1), -1)
+    np.add.at(mark, np.minimum(b[bwd] + 1, stops[bwd] - 1), 1)
+    np.add.at(mark, stops[bwd], -1)
+    return np.cumsum(mark)[:-1] > 0
+
+
+class _Loop:
+    """The sequential LP on one time model (see the module docstring): every accepted step
+    is feasible (:func:`check_feasible`) and shortens the time; counts kept across runs."""
+
+    def __init__(self, s: FloatArray, rows: ConstraintRows, product: ProductRows, cap: FloatArray,
+                 free: NDArray[np.bool_], options: ThirdOrderOptions) -> None:
+        self.s, self.rows, self.product, self.cap, self.free, self.options = s, rows, product, cap, free, options
+        self.iterations = self.accepted = 0
+        self.lp_seconds = 0.0
+
+    def run(self, v: FloatArray, power: NDArray[np.bool_]) -> tuple[FloatArray, float]:
+        """From the feasible v (N+1,) to the last accepted iterate and its time (s)."""
+        s, rows, product, cap, free, options = self.s, self.rows, self.product, self.cap, self.free, self.options
+        n1 = s.size
+        t0 = float(np.sum(_interval_times(s, v, power)))
+        rho, small, iterations = options.rho_start, 0, 0
+        warm = _WarmStart()
+        while self.iterations + iterations < options.max_iterations and rho >= options.rho_min and small < 3:
+            iterations += 1
+            r = rho * v
+            lo = np.where(free, np.maximum(v - r, 0.0), v)
+            hi = np.where(free, np.minimum(v + r, cap), v)
+            sq = _sqrt_bounds(v, lo, hi)
+            lp = _LP(n1, v)
+            _second_order(lp, s, rows, v, lo, hi, sq)
+            _product(lp, product, v, lo, hi, sq)
+            grad = _gradient(s, v, free, power)
+            clock = time.perf_counter()
+            cand = warm.solve(lp, grad, lo, hi)
+            self.lp_seconds += time.perf_counter() - clock
+            if cand is None:
+                rho *= 0.25
+                continue
+            predicted = float(grad @ (v - cand))
+            if predicted <= 0.1 * options.tolerance * t0:
+                # no descent in the linearised problem on this box: a stationary point unless the
+                # conservative bounds (secants, eps) hold it back, which a smaller box loosens
+                rho *= 0.25
+                continue
+            t1 = float(np.sum(_interval_times(s, cand, power)))
+            ok = check_feasible(s, cand, rows, product, cap)[0]
+            if not ok or not t1 < t0:
+                rho *= 0.25
+                continue
+            ratio = (t0 - t1) / predicted if predicted > 0.0 else 0.0
+            small = small + 1 if (t0 - t1) < options.tolerance * t1 else 0
+            v, t0, self.accepted = cand, t1, self.accepted + 1
+            if ratio > 0.75:
+                rho = min(2.0 * rho, options.rho_max)
+            elif ratio < 0.25:
+                rho *= 0.5
+        self.iterations += iterations
+        return v, t0
 
 
 def solve_third_order(
@@ -456,7 +601,10 @@ def solve_third_order(
     fixed_value[0], fixed_value[-1] = boundary.sd_start**2, boundary.sd_end**2
     free = np.isnan(fixed_value) & (cap > 0.0)
     t2 = second_order.duration
-    info = lambda it, acc, lam, lp_s, same: ThirdOrderInfo(it, acc, lam, t2, lp_s, time.perf_counter() - started, same)  # noqa: E731
+    def info(it: int, acc: int, lam: float, lp_s: float, same: bool,
+             jerk_start: NDArray[np.int64] | None = None) -> ThirdOrderInfo:
+        return ThirdOrderInfo(it, acc, lam, t2, lp_s, time.perf_counter() - started, same,
+                              np.zeros(0, np.int64) if jerk_start is None else jerk_start)
     if not second_order.success:
         return second_order, info(0, 0, 0.0, 0.0, True)
     v2 = second_order.sd**2
@@ -464,45 +612,22 @@ def solve_third_order(
     scale, v = _start(s, v2, rows, product, cap)
     if v is None:
         return _infeasible(second_order, s, MIN_SCALE**2 * v2, rows, product, MIN_SCALE), info(0, 0, scale, 0.0, False)
-    if scale == 1.0:
+    at_rest = cap == 0.0
+    if scale == 1.0 and not np.any(_jerk_runs(product, v, at_rest)):
         return second_order, info(0, 0, 1.0, 0.0, True)
-    t0 = float(profile_time(s, v)[-1])
-    rho, accepted, small, lp_seconds, iterations = options.rho_start, 0, 0, 0.0, 0
-    warm = _WarmStart()
-    while iterations < options.max_iterations and rho >= options.rho_min and small < 3:
-        iterations += 1
-        r = rho * v
-        lo = np.where(free, np.maximum(v - r, 0.0), v)
-        hi = np.where(free, np.minimum(v + r, cap), v)
-        sq = _sqrt_bounds(v, lo, hi)
-        lp = _LP(n1, v)
-        _second_order(lp, s, rows, v, lo, hi, sq)
-        _product(lp, product, v, lo, hi, sq)
-        grad = _gradient(s, v, free)
-        clock = time.perf_counter()
-        cand = warm.solve(lp, grad, lo, hi)
-        lp_seconds += time.perf_counter() - clock
-        if cand is None:
-            rho *= 0.25
-            continue
-        predicted = float(grad @ (v - cand))
-        if predicted <= 0.1 * options.tolerance * t0:
-            # no descent in the linearised problem on this box: a stationary point unless the
-            # conservative bounds (secants, eps) hold it back, which a smaller box loosens
-            rho *= 0.25
-            continue
-        t1 = float(profile_time(s, cand)[-1])
-        ok = check_feasible(s, cand, rows, product, cap)[0]
-        if not ok or not t1 < t0:
-            rho *= 0.25
-            continue
-        ratio = (t0 - t1) / predicted if predicted > 0.0 else 0.0
-        small = small + 1 if (t0 - t1) < options.tolerance * t1 else 0
-        v, t0, accepted = cand, t1, accepted + 1
-        if ratio > 0.75:
-            rho = min(2.0 * rho, options.rho_max)
-        elif ratio < 0.25:
-            rho *= 0.5
+    # first every interval next to a rest point as the jerk-limited start (the rest rows'
+    # model); once converged, the jerk-limited starts of the iterate: the runs of nodes at
+    # their jerk limit from the rest points, timed as constant jerk (exact there); where the
+    # limit is not reached next to a rest point, constant sdd.  The iteration goes on from the
+    # same (feasible) v
+    power = _model(n1 - 1, product.rest_intervals)
+    loop = _Loop(s, rows, product, cap, free, options)
+    v, t0 = loop.run(v, power)
+    runs = _jerk_runs(product, v, at_rest)
+    if np.any(runs != power):
+        power = runs
+        v, t0 = loop.run(v, power)
+    iterations, accepted, lp_seconds = loop.iterations, loop.accepted, loop.lp_seconds
     # the second-order optimum bounds the third-order one from below; when that optimum is
     # itself only "feasible", its own gap weakens the bound
     lower = t2 * (1.0 - second_order.optimality_gap)
@@ -510,4 +635,6 @@ def solve_third_order(
     message = (f"third-order limits: sequential LP, {accepted} steps in {iterations} LPs from the second-order "
                f"optimum scaled by {scale:.3g}; at most {100 * gap:.3g} % slower than the optimum "
                f"(bound: the second-order optimum)")
-    return _profile(second_order, v, "feasible", message, gap), info(iterations, accepted, scale, lp_seconds, False)
+    jerk_start = np.flatnonzero(power)
+    return (_profile(second_order, v, "feasible", message, gap, jerk_start=jerk_start),
+            info(iterations, accepted, scale, lp_seconds, False, jerk_start))

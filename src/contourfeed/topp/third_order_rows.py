@@ -19,17 +19,23 @@ a *product row*: with ``sddd = sd * d(sdd)/ds``,
   second-order interpolation to the point), so ``L = P D + Q sdd + R e_k``, ``l0 = S``,
   ``M = U sdd + W e_k``;
 - at a point where the feed is at rest (v_k fixed to 0: the start, the end, a stop) the
-  formula above is 0; the acceleration rises there from 0 to ``a_k`` during the first
-  interval, traversed in ``T_k = 2 h_k / sqrt(v_k+1)``, so ``sddd ~ a_k / T_k``: the forward
-  row ``sqrt(v_k+1) P v_k+1 / (4 h_k^2) + U v_k+1 / (2 h_k)`` (p = k+1), and the backward row
-  ``sqrt(v_k-1) P v_k-1 / (4 h_k-1^2) - U v_k-1 / (2 h_k-1)`` (p = k-1) into the stop.
+  formula above is 0; the interval next to it is the motion at constant jerk from rest,
+  ``s = j t^3 / 6`` (``v = v_k+1 (d / h_k)^(4/3)``, d the distance from the point, traversed
+  in ``3 h_k / sqrt(v_k+1)``, the time model of :func:`contourfeed.topp.third_order.profile_time`
+  there), whose jerk is ``j = 2 v_k+1^(3/2) / (9 h_k^2)`` and whose sdd at the interval's far
+  end is ``2 v_k+1 / (3 h_k)``: the forward row ``sqrt(v_k+1) 2 P v_k+1 / (9 h_k^2) +
+  2 U v_k+1 / (3 h_k)`` (p = k+1), and the backward row ``sqrt(v_k-1) 2 P v_k-1 / (9 h_k-1^2)
+  - 2 U v_k-1 / (3 h_k-1)`` (p = k-1) into the stop (exact for the jerk-limited start);
+- near a rest point the inner stencils are scaled to be exact for ``v ~ d^(4/3)``, the
+  constant-jerk start (:func:`_rest_scaled`): a_k is the mean of sdd over interval k whatever
+  the motion, so the rows at the first inner points then hold the jerk-limited start exactly.
 
 The rows bound ``|y_k| <= limit``.  The builder is blind to the physics: it receives P..W.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
@@ -64,6 +70,11 @@ class ProductRows:
         Index into ``names``.
     names : tuple of str
         E.g. ``"jerk[X]"``, ``"force_rate[s1]"``.
+    rest_intervals : ndarray of int (Q,)
+        Intervals next to a rest point under a rest row (sorted, unique): their motion is
+        the constant-jerk start from rest (or its mirror into rest), ``v = v_e (d / h)^(4/3)``
+        with d the distance from the rest point and v_e the other end's v, traversed in
+        ``3 h / sqrt(v_e)`` (see :func:`third_order_rows`).
     """
 
     p: IntArray
@@ -75,6 +86,7 @@ class ProductRows:
     node: IntArray
     kind: IntArray
     names: tuple[str, ...]
+    rest_intervals: IntArray = field(default_factory=lambda: np.zeros(0, np.int64))
 
     @property
     def size(self) -> int:
@@ -100,7 +112,7 @@ class ProductRows:
         cat = lambda name: np.concatenate([getattr(p, name) for p in parts])  # noqa: E731
         return ProductRows(cat("p"), cat("cols"), cat("L"), cat("l0"), cat("M"), cat("limit"),
                            cat("node"), np.concatenate([p.kind + o for p, o in zip(parts, offsets)]),
-                           tuple(n for p in parts for n in p.names))
+                           tuple(n for p in parts for n in p.names), np.unique(cat("rest_intervals")))
 
 
 def empty_rows() -> ProductRows:
@@ -120,6 +132,39 @@ def _node_weights(s: FloatArray) -> tuple[FloatArray, FloatArray]:
     hbar = 0.5 * (h_l + h_r)
     d = np.stack([1 / (2 * h_l * hbar), -(1 / (2 * h_l) + 1 / (2 * h_r)) / hbar, 1 / (2 * h_r * hbar)], axis=1)
     return sdd, d
+
+
+def _rest_scaled(s: FloatArray, rest: NDArray[np.bool_], sdd: FloatArray,
+                 dsdd: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """The inner stencils (N-1, 3) of :func:`_node_weights` made exact for ``v = d^(4/3)``.
+
+    Next to a rest point the feed starts at constant jerk, ``v ~ d^(4/3)`` (d the distance
+    from the nearest rest point r), where the three-point stencils, exact for quadratics, are
+    off by O(1) at the first points (the jerk row at the first inner point overstates the
+    jerk by 17 % on a grid growing by 1.02).  Each stencil is divided by its ratio on
+    ``|s - s_r|^(4/3)`` to that function's exact sdd (``(2/3) d^(1/3)``, signed) or d(sdd)/ds
+    (``(2/9) d^(-2/3)``); far from r the ratio is ``1 + O((h / d)^2)``.
+    """
+    stops = np.flatnonzero(rest)
+    if not stops.size:
+        return sdd, dsdd
+    k = np.arange(1, s.size - 1)
+    right = np.searchsorted(stops, k)
+    left = stops[np.clip(right - 1, 0, stops.size - 1)]
+    right = stops[np.clip(right, 0, stops.size - 1)]
+    dl = np.where(left < k, s[k] - s[left], np.inf)
+    dr = np.where(right > k, s[right] - s[k], np.inf)
+    before = dl <= dr
+    valid = np.isfinite(np.minimum(dl, dr))
+    r = np.where(before, left, right)
+    d = np.abs(s[np.stack([k - 1, k, k + 1], axis=1)] - s[r][:, None])
+    dk = np.where(valid, d[:, 1], 1.0)
+    f = d ** (4.0 / 3.0)
+    ratio_d = np.einsum("kj,kj->k", dsdd, f) / ((2.0 / 9.0) * dk ** (-2.0 / 3.0))
+    ratio_s = np.einsum("kj,kj->k", sdd, f) / (np.where(before, 2.0, -2.0) / 3.0 * dk ** (1.0 / 3.0))
+    ratio_d = np.where(valid, ratio_d, 1.0)
+    ratio_s = np.where(valid, ratio_s, 1.0)
+    return sdd / ratio_s[:, None], dsdd / ratio_d[:, None]
 
 
 def third_order_rows(
@@ -156,7 +201,7 @@ def third_order_rows(
     shape = (n1, 2, limit.size)
     t = {key: np.broadcast_to(np.asarray(terms.get(key, 0.0), dtype=float), shape) for key in "PQRSUW"}
     finite = np.isfinite(limit)
-    sdd, dsdd = _node_weights(s)
+    sdd, dsdd = _rest_scaled(s, rest, *_node_weights(s))
     parts: list[dict[str, np.ndarray]] = []
     inner = np.arange(1, n1 - 1)
     for side in (0, 1):
@@ -170,6 +215,7 @@ def third_order_rows(
                               L=g["P"] * w_d + g["Q"] * w_s + g["R"] * e_k, l0=g["S"][:, 0],
                               M=g["U"] * w_s + g["W"] * e_k, kind=np.full(keep.size, r), node=keep))
     stops = np.flatnonzero(rest)
+    jerk_limited = []
     for step, side in ((1, 1), (-1, 0)):
         at = stops[(stops + step >= 0) & (stops + step < n1)]
         at = at[~rest[at + step]]
@@ -177,13 +223,17 @@ def third_order_rows(
         for r in np.flatnonzero(finite):
             lin = np.zeros((at.size, 3))
             mlin = np.zeros((at.size, 3))
-            lin[:, 1] = t["P"][at, side, r] / (4 * h**2)
-            mlin[:, 1] = step * t["U"][at, side, r] / (2 * h)
+            lin[:, 1] = 2.0 * t["P"][at, side, r] / (9.0 * h**2)
+            mlin[:, 1] = step * 2.0 * t["U"][at, side, r] / (3.0 * h)
             parts.append(dict(p=at + step, cols=np.stack([at + step] * 3, axis=1), L=lin,
                               l0=np.zeros(at.size), M=mlin, kind=np.full(at.size, r), node=at))
+        # the interval's motion is the constant-jerk start where a row bounds that jerk
+        bounded = np.any(t["P"][at, side][:, finite] != 0.0, axis=1)
+        jerk_limited.append(np.minimum(at, at + step)[bounded])
     if not parts:
         return ProductRows.stack([])
     cat = {key: np.concatenate([q[key] for q in parts]) for key in parts[0]}
     kind = cat["kind"].astype(np.int64)
     return ProductRows(cat["p"].astype(np.int64), cat["cols"].astype(np.int64), cat["L"], cat["l0"], cat["M"],
-                       limit[kind], cat["node"].astype(np.int64), kind, tuple(names))
+                       limit[kind], cat["node"].astype(np.int64), kind, tuple(names),
+                       np.unique(np.concatenate(jerk_limited)).astype(np.int64))
