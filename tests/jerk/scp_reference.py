@@ -38,8 +38,16 @@ def _scaled_start(s, v2, rows, product, cap, factor):
 
 
 def scp_solve(s: np.ndarray, rows: ConstraintRows, product: ProductRows, boundary: BoundaryConditions,
-              v_start: np.ndarray, *, rho: float = 0.5, iterations: int = 200, tol: float = 1e-9) -> np.ndarray:
-    """One SCP run from a feasible v_start (N+1,); returns the final v."""
+              v_start: np.ndarray, *, rho: float = 0.5, iterations: int = 200, tol: float = 1e-9,
+              jerk_start: np.ndarray | None = None) -> np.ndarray:
+    """One SCP run from a feasible v_start (N+1,); returns the final v.
+
+    ``jerk_start``: intervals timed as the jerk-limited start (``3 h / (a^2 + a b + b^2)``,
+    a, b = v^(1/4), as :func:`contourfeed.topp.third_order.profile_time`), default none."""
+    power = np.zeros(s.size - 1, bool)
+    if jerk_start is not None:
+        power[jerk_start] = True
+    timed = lambda v: profile_time(s, v, np.flatnonzero(power))  # noqa: E731
     assert not np.any(product.M), "the reference supports rows without M only"
     n1 = s.size
     h = np.diff(s)
@@ -49,7 +57,7 @@ def scp_solve(s: np.ndarray, rows: ConstraintRows, product: ProductRows, boundar
     free[[0, -1]] = False
     free &= cap > 0
     v0 = v_start.copy()
-    t0 = profile_time(s, v0)[-1]
+    t0 = timed(v0)[-1]
     idx = np.flatnonzero(free)
     embed = sparse.csr_matrix((np.ones(idx.size), (idx, np.arange(idx.size))), shape=(n1, idx.size))
     x = cp.Variable(idx.size)
@@ -65,7 +73,14 @@ def scp_solve(s: np.ndarray, rows: ConstraintRows, product: ProductRows, boundar
         root = embed @ cp.multiply(np.sqrt(sc), cp.sqrt(x)) + np.sqrt(fixed)
         # each interval's time relative to its time at v0 (terms of size 1 for Clarabel)
         pair = np.sqrt(v0[:-1]) + np.sqrt(v0[1:])
-        objective = cp.sum(cp.multiply(2 * h / pair, cp.inv_pos(cp.multiply(1 / pair, root[:-1] + root[1:]))))
+        lin = np.flatnonzero(~power)
+        objective = cp.sum(cp.multiply(2 * h[lin] / pair[lin],
+                                       cp.inv_pos(cp.multiply(1 / pair[lin], root[lin] + root[lin + 1]))))
+        for k in np.flatnonzero(power):
+            # (v_k v_k+1)^(1/4), concave; 0 next to a rest point
+            cross = cp.sqrt(cp.geo_mean(cp.hstack([v[k], v[k + 1]]))) if v0[k] > 0 and v0[k + 1] > 0 else 0.0
+            size = pair[k] + (v0[k] * v0[k + 1]) ** 0.25
+            objective += 3 * h[k] / size * cp.inv_pos((root[k] + root[k + 1] + cross) / size)
         cons = [x >= lo[idx] / sc, x <= hi[idx] / sc]
         u = cp.multiply(v[1:] - v[:-1], 1 / (2 * h))
         for end in (0, 1):
@@ -111,7 +126,7 @@ def scp_solve(s: np.ndarray, rows: ConstraintRows, product: ProductRows, boundar
             rho *= 0.25
             continue
         cand = np.clip(embed @ (sc * x.value) + fixed, lo, hi)
-        t1 = profile_time(s, cand)[-1]
+        t1 = timed(cand)[-1]
         if check_feasible(s, cand, rows, product, cap)[0] and t1 < t0:
             done = t0 - t1 < tol * t1
             v0, t0 = cand, t1
@@ -121,8 +136,8 @@ def scp_solve(s: np.ndarray, rows: ConstraintRows, product: ProductRows, boundar
             # Clarabel's solution may break a row by its tolerance: pull it towards the feasible iterate
             for theta in (0.999, 0.99, 0.9):
                 trial = v0 + theta * (cand - v0)
-                if check_feasible(s, trial, rows, product, cap)[0] and profile_time(s, trial)[-1] < t0:
-                    t_new = profile_time(s, trial)[-1]
+                if check_feasible(s, trial, rows, product, cap)[0] and timed(trial)[-1] < t0:
+                    t_new = timed(trial)[-1]
                     done = t0 - t_new < tol * t_new
                     v0, t0 = trial, t_new
                     break
@@ -134,13 +149,14 @@ def scp_solve(s: np.ndarray, rows: ConstraintRows, product: ProductRows, boundar
 
 
 def scp_best(s, rows, product, boundary, second_order_v, factors=(1.0, 0.7, 0.4), **kw):
-    """The best of several SCP runs (starts: the scaled-down second-order optimum, times factors)."""
+    """The best of several SCP runs (starts: the scaled-down second-order optimum, times factors;
+    ``kw`` to :func:`scp_solve`)."""
     cap = boundary.caps(s.size)
     best = None
     for f in factors:
         start = _scaled_start(s, second_order_v, rows, product, cap, f)
         v = scp_solve(s, rows, product, boundary, start, **kw)
-        t = profile_time(s, v)[-1]
+        t = profile_time(s, v, kw.get("jerk_start"))[-1]
         if best is None or t < best[0]:
             best = (t, v)
     return best

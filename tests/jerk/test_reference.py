@@ -15,6 +15,7 @@ import warnings
 import numpy as np
 import pytest
 
+from contourfeed.planning.third_order import jerk_start_indices
 from contourfeed.topp.solver import FEASIBILITY_RTOL
 from contourfeed.topp.third_order import profile_time
 
@@ -30,14 +31,17 @@ def test_within_one_percent_of_the_scp_reference(seed: int) -> None:
     p = case.problem
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # cvxpy's "solution may be inaccurate" (checked below)
-        t_ref, v_ref = scp_best(p.s, p.rows, p.product, p.boundary, case.second.profile.sd**2, factors=(1.0, 0.6))
+        # the reference times the same intervals as the jerk-limited start as ours ended with
+        jerk_start = jerk_start_indices(case.ours.third_order) if case.ours.third_order else None
+        t_ref, v_ref = scp_best(p.s, p.rows, p.product, p.boundary, case.second.profile.sd**2, factors=(1.0, 0.6),
+                                jerk_start=jerk_start)
     cap = p.boundary.caps(p.s.size)
     assert np.all(v_ref <= cap) and np.max(p.product.utilisation(v_ref)) <= 1 + 1e-12
     assert np.isfinite(t_ref)
     ours = case.ours
     assert ours.success, ours.message
     v = ours.profile.sd**2
-    assert ours.profile.duration == pytest.approx(profile_time(p.s, v)[-1], rel=1e-12)
+    assert ours.profile.duration == pytest.approx(profile_time(p.s, v, jerk_start)[-1], rel=1e-12)
     # the nonlinear discretised rows, evaluated afresh
     u = np.diff(v) / (2 * np.diff(p.s))
     assert np.max(p.rows.violation(u, v)) <= FEASIBILITY_RTOL
