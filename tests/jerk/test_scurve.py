@@ -29,7 +29,12 @@ from contourfeed.path.grid import Grid
 from contourfeed.planning.optimize import optimize_program
 from contourfeed.planning.third_order import resolve_limits, third_order_problem
 from contourfeed.topp import solve
-from contourfeed.topp.third_order import ThirdOrderOptions, check_feasible, profile_time, solve_third_order
+from contourfeed.topp.third_order import (
+    ThirdOrderOptions,
+    check_feasible,
+    profile_time,
+    solve_third_order,
+)
 
 ruckig = pytest.importorskip("ruckig")
 

@@ -134,6 +134,19 @@ def _node_weights(s: FloatArray) -> tuple[FloatArray, FloatArray]:
     return sdd, d
 
 
+def _cubic_rest(e: FloatArray) -> FloatArray:
+    """``(1 + e)^(4/3) - (1 + 4 e / 3 + 2 e^2 / 9)`` (e >= -1) without cancellation: by its
+    series (terms e^3 .. e^7, error < 1e-10 of it) where |e| <= 0.01."""
+    small = np.abs(e) <= 1e-2
+    direct = np.maximum(1.0 + e, 0.0) ** (4.0 / 3.0) - (1.0 + 4.0 * e / 3.0 + 2.0 * e * e / 9.0)
+    series = np.zeros_like(e)
+    term = np.full_like(e, 2.0 / 9.0) * e * e  # binom(4/3, n) e^n from n = 2
+    for n in range(3, 8):
+        term = term * (4.0 / 3.0 - (n - 1)) / n * e
+        series += term
+    return np.where(small, series, direct)
+
+
 def _rest_scaled(s: FloatArray, rest: NDArray[np.bool_], sdd: FloatArray,
                  dsdd: FloatArray) -> tuple[FloatArray, FloatArray]:
     """The inner stencils (N-1, 3) of :func:`_node_weights` made exact for ``v = d^(4/3)``.
@@ -142,8 +155,11 @@ def _rest_scaled(s: FloatArray, rest: NDArray[np.bool_], sdd: FloatArray,
     from the nearest rest point r), where the three-point stencils, exact for quadratics, are
     off by O(1) at the first points (the jerk row at the first inner point overstates the
     jerk by 17 % on a grid growing by 1.02).  Each stencil is divided by its ratio on
-    ``|s - s_r|^(4/3)`` to that function's exact sdd (``(2/3) d^(1/3)``, signed) or d(sdd)/ds
-    (``(2/9) d^(-2/3)``); far from r the ratio is ``1 + O((h / d)^2)``.
+    ``d^(4/3)`` to that function's exact sdd (``(2/3) d^(1/3)``, signed) or d(sdd)/ds
+    (``(2/9) d^(-2/3)``); far from r the ratio is ``1 + O((h / d)^2)``.  The ratio is
+    ``1 + (stencil . remainder) / exact`` with the remainder of d^(4/3) beyond its quadratic
+    about s_k (the stencils are exact for quadratics), free of the cancellation of the
+    stencil on d^(4/3) itself where h << d.
     """
     stops = np.flatnonzero(rest)
     if not stops.size:
@@ -154,14 +170,15 @@ def _rest_scaled(s: FloatArray, rest: NDArray[np.bool_], sdd: FloatArray,
     right = stops[np.clip(right, 0, stops.size - 1)]
     dl = np.where(left < k, s[k] - s[left], np.inf)
     dr = np.where(right > k, s[right] - s[k], np.inf)
-    before = dl <= dr
-    valid = np.isfinite(np.minimum(dl, dr))
-    r = np.where(before, left, right)
-    d = np.abs(s[np.stack([k - 1, k, k + 1], axis=1)] - s[r][:, None])
-    dk = np.where(valid, d[:, 1], 1.0)
-    f = d ** (4.0 / 3.0)
-    ratio_d = np.einsum("kj,kj->k", dsdd, f) / ((2.0 / 9.0) * dk ** (-2.0 / 3.0))
-    ratio_s = np.einsum("kj,kj->k", sdd, f) / (np.where(before, 2.0, -2.0) / 3.0 * dk ** (1.0 / 3.0))
+    before = dl <= dr  # the nearest rest point is before s_k
+    valid = np.isfinite(np.minimum(dl, dr)) & ~rest[k]
+    dk = np.where(valid, np.minimum(dl, dr), 1.0)
+    sign = np.where(before, 1.0, -1.0)
+    # d_j / d_k - 1 at the stencil's points (differences of neighbouring points: exact)
+    e = sign[:, None] * (s[np.stack([k - 1, k, k + 1], axis=1)] - s[k][:, None]) / dk[:, None]
+    rem = dk[:, None] ** (4.0 / 3.0) * _cubic_rest(np.maximum(e, -1.0))
+    ratio_d = 1.0 + np.einsum("kj,kj->k", dsdd, rem) / ((2.0 / 9.0) * dk ** (-2.0 / 3.0))
+    ratio_s = 1.0 + np.einsum("kj,kj->k", sdd, rem) / (sign * (2.0 / 3.0) * dk ** (1.0 / 3.0))
     ratio_d = np.where(valid, ratio_d, 1.0)
     ratio_s = np.where(valid, ratio_s, 1.0)
     return sdd / ratio_s[:, None], dsdd / ratio_d[:, None]
