@@ -44,7 +44,9 @@ class FeedProfile:
     sd : ndarray, shape (N + 1,)
         Path speed at the grid points (m/s); zeros when infeasible.
     sdd : ndarray, shape (N,)
-        Path acceleration on every interval (m/s^2), constant per interval.
+        Path acceleration on every interval (m/s^2), constant per interval (its mean over the
+        interval where the third-order solver times it as the jerk-limited start from rest,
+        ``ThirdOrderInfo.jerk_start``).
     t : ndarray, shape (N + 1,)
         Time at the grid points (s), t[0] = 0.
     duration : float
