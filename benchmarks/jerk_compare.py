@@ -12,7 +12,9 @@ same start (the second-order optimum scaled down until it meets the jerk rows):
   tangent of J / sqrt(v), trust region), one start, the cvxpy model rebuilt every iteration
   as its trust region and tangents change.
 
-Both results are checked against the nonlinear rows.  Printed: N, wall times, speed ratio
+Both results are checked against the nonlinear rows and timed by the same model (constant sdd
+except the jerk-limited starts next to the stops, which ours determines: the reference is
+given them).  Printed: N, wall times, speed ratio
 (reference / ours), durations and their ratio (ours / reference).
 
 Run:  PYTHONPATH=src python benchmarks/jerk_compare.py [--points 1000 10000] [--jerk 500]
@@ -93,10 +95,11 @@ def main() -> None:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             start = _scaled_start(p.s, second.profile.sd**2, p.rows, p.product, cap, 1.0)
-            v_ref = scp_solve(p.s, p.rows, p.product, p.boundary, start)
+            # the same time model: ours' jerk-limited starts
+            v_ref = scp_solve(p.s, p.rows, p.product, p.boundary, start, jerk_start=info.jerk_start)
         t_ref = time.perf_counter() - started
         assert check_feasible(p.s, v_ref, p.rows, p.product, cap)[0]
-        d_ref = float(profile_time(p.s, v_ref)[-1])
+        d_ref = float(profile_time(p.s, v_ref, info.jerk_start)[-1])
         print(f"| {p.s.size} | {t_ours:.3f} | {t_ref:.2f} | {t_ref / t_ours:.1f} | {ours.duration:.6f} | "
               f"{d_ref:.6f} | {ours.duration / d_ref:.6f} |  (ours: {info.iterations} LPs)", flush=True)
 

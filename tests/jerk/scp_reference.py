@@ -76,11 +76,31 @@ def scp_solve(s: np.ndarray, rows: ConstraintRows, product: ProductRows, boundar
         lin = np.flatnonzero(~power)
         objective = cp.sum(cp.multiply(2 * h[lin] / pair[lin],
                                        cp.inv_pos(cp.multiply(1 / pair[lin], root[lin] + root[lin + 1]))))
+        # on the variable itself (slices of the embedded expression make cvxpy's compile slow)
+        pos = np.full(n1, -1)
+        pos[idx] = np.arange(idx.size)
+        sc_all = np.where(free, np.where(v0 > 0, v0, 1.0), 0.0)
+
+        def quarter(k: int):
+            """v_k^(1/4) / sc_k^(1/4) ... as (scale, expression or constant)."""
+            if pos[k] < 0:
+                return v0[k] ** 0.25, 1.0
+            return sc_all[k] ** 0.25, x[pos[k]]
+
         for k in np.flatnonzero(power):
+            (ca, xa), (cb, xb) = quarter(k), quarter(k + 1)
+            ra = ca**2 * (cp.sqrt(xa) if pos[k] >= 0 else 1.0)
+            rb = cb**2 * (cp.sqrt(xb) if pos[k + 1] >= 0 else 1.0)
             # (v_k v_k+1)^(1/4), concave; 0 next to a rest point
-            cross = cp.sqrt(cp.geo_mean(cp.hstack([v[k], v[k + 1]]))) if v0[k] > 0 and v0[k + 1] > 0 else 0.0
+            if v0[k] > 0 and v0[k + 1] > 0:
+                if pos[k] >= 0 and pos[k + 1] >= 0:
+                    cross = ca * cb * cp.sqrt(cp.geo_mean(cp.hstack([xa, xb])))
+                else:
+                    cross = ca * cb * cp.power(xa if pos[k] >= 0 else xb, 0.25)
+            else:
+                cross = 0.0
             size = pair[k] + (v0[k] * v0[k + 1]) ** 0.25
-            objective += 3 * h[k] / size * cp.inv_pos((root[k] + root[k + 1] + cross) / size)
+            objective += 3 * h[k] / size * cp.inv_pos((ra + rb + cross) / size)
         cons = [x >= lo[idx] / sc, x <= hi[idx] / sc]
         u = cp.multiply(v[1:] - v[:-1], 1 / (2 * h))
         for end in (0, 1):
