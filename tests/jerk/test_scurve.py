@@ -13,7 +13,7 @@ first spacing of 1e-12 m).  Now the first interval is the constant-jerk start, t
 of the first points are exact for ``v ~ s^(4/3)`` and the jerk-limited start is timed as such
 (see :mod:`contourfeed.topp.third_order`): on a grid growing by 1.1 from 1e-9 m at both ends
 to a uniform L / 1600 between (1746-1828 points), measured relative errors -3.4e-7 (speed and
-acceleration limits reached), -4.1e-7 (acceleration only), -3.8e-7 (neither), +2.6e-8 (jerk
+acceleration limits reached), -4.1e-7 (acceleration only), -3.8e-7 (neither), +2.3e-8 (jerk
 5000 m/s^3); with L / 3200, -4.2e-8, +2.2e-8, -8.3e-8.  The remaining error is the grid's
 (constant sdd between the jerk-limited phases), O(h^2).
 """
