@@ -512,6 +512,8 @@ class _Loop:
         self.s, self.rows, self.product, self.cap, self.free, self.options = s, rows, product, cap, free, options
         self.iterations = self.accepted = 0
         self.lp_seconds = 0.0
+        # shared by the runs: the rows are the same, only the objective changes
+        self.warm = _WarmStart()
 
     def run(self, v: FloatArray, power: NDArray[np.bool_]) -> tuple[FloatArray, float]:
         """From the feasible v (N+1,) to the last accepted iterate and its time (s)."""
@@ -519,7 +521,7 @@ class _Loop:
         n1 = s.size
         t0 = float(np.sum(_interval_times(s, v, power)))
         rho, small, iterations = options.rho_start, 0, 0
-        warm = _WarmStart()
+        warm = self.warm
         while self.iterations + iterations < options.max_iterations and rho >= options.rho_min and small < 3:
             iterations += 1
             r = rho * v
