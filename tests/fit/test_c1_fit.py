@@ -89,7 +89,7 @@ def test_the_acceleration_steps_at_stops_stay_within_the_allowance(fitted) -> No
 def test_the_time_lost_against_the_optimum_is_recorded(fitted) -> None:
     result, feed = fitted
     loss = feed.fit.duration / result.duration - 1.0
-    # 1.93 % on 2026-12-20: the conservative rows (sqrt(P) <= sqrt(v)) and the parts at the
-    # four stops (1e-8 m each, a polynomial cannot follow the s^(4/3) of a jerk-limited start)
-    assert 0.0 < loss < 0.025
+    # 1.2 % on 2026-12-20: the conservative rows (sqrt(P) <= sqrt(v)) and the parts next to
+    # the four stops (a polynomial cannot follow the s^(4/3) of a jerk-limited start)
+    assert 0.0 < loss < 0.02
     assert feed.fit.max_utilization <= 1.0 + 1e-6

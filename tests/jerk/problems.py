@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from contourfeed.machines import load_machine
-from contourfeed.planning.optimize import OptimizationResult, finest_spacing_under, optimize_prepared, prepare_path
+from contourfeed.planning.optimize import OptimizationResult, optimize_prepared, prepare_path
 from contourfeed.planning.third_order import ThirdOrderProblem, resolve_limits, third_order_problem
 
 CARTESIAN = "tests/data/cartesian_frictionless.toml"
@@ -69,8 +69,6 @@ def make_case(seed: int, spacing: float = 4e-3) -> Case:
     common = dict(grid_spacing=spacing, finest_spacing=1e-5)
     # one path for both: with the limits, curvature jumps become transitions (G64)
     prepared = prepare_path(prog, machine, jerk=jerk, force_rate=rate)
-    limits = resolve_limits(machine, jerk, rate)
-    common["finest_spacing"] = finest_spacing_under(prepared, common["finest_spacing"], limits)  # one grid
     second = optimize_prepared(prepared, **common)
     ours = optimize_prepared(prepared, jerk=jerk, force_rate=rate, **common)
     grid = second.grid

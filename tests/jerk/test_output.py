@@ -16,8 +16,8 @@ PAPER = REPO / "examples" / "paper_path.ngc"
 
 @pytest.mark.parametrize("mode, optimum, executed", [
     # recorded 2026-12-20 (optimum of the discretised problem, executed fitted output)
-    ("G64", 0.7914, 0.8072),
-    ("G61.1", 0.9416, 0.9661),
+    ("G64", 0.7958, 0.8054),
+    ("G61.1", 0.9505, 0.9627),
 ])
 def test_the_output_keeps_jerk_force_rate_force_speed_and_feed(tmp_path, mode, optimum, executed) -> None:
     program = tmp_path / f"paper_{mode}.ngc"

@@ -417,7 +417,7 @@ def optimize_program(
     blend_rapids: bool = False,
     grid_spacing: float = DEFAULT_SPACING,
     max_grid_points: int | None = None,
-    finest_spacing: float = DEFAULT_FINEST_SPACING,
+    finest_spacing: float | None = None,
     jacobian_condition_limit: float | None = None,
     workers: int | None = None,
     chunk_intervals: int = DEFAULT_CHUNK_INTERVALS,
@@ -451,9 +451,11 @@ def optimize_program(
     max_grid_points : int, optional
         Cap on the grid size, refinement next to stops included (the spacing widens to fit);
         default :data:`MAX_GRID_POINTS`. The solve adds a point where an actuator reverses.
-    finest_spacing : float
+    finest_spacing : float, optional
         Smallest grid spacing next to stops and corner-feed bounds (m), see
-        :func:`contourfeed.path.grid.refine_near`.
+        :func:`contourfeed.path.grid.refine_near`; default
+        :data:`~contourfeed.path.grid.DEFAULT_FINEST_SPACING`, under jerk or force-rate limits
+        :data:`contourfeed.planning.third_order.REST_SPACING`.
     jacobian_condition_limit : float, optional
         Near-singularity bound passed to :func:`contourfeed.dynamics.reduction.path_dynamics`.
     workers : int, optional
@@ -499,11 +501,14 @@ def optimize_program(
                              force_rate=force_rate)
 
 
-def finest_spacing_under(prepared: PreparedPath, finest_spacing: float, limits: ThirdOrderLimits) -> float:
-    """The grid's finest spacing next to stops (m): ``finest_spacing``, under third-order
-    limits at most :data:`contourfeed.planning.third_order.REST_SPACING` (the fitted feed
-    follows the jerk-limited start there)."""
-    return min(finest_spacing, REST_SPACING) if limits.active else finest_spacing
+def finest_spacing_under(finest_spacing: float | None, limits: ThirdOrderLimits) -> float:
+    """The grid's finest spacing next to stops (m): the caller's, else
+    :data:`~contourfeed.path.grid.DEFAULT_FINEST_SPACING`, under third-order limits
+    :data:`contourfeed.planning.third_order.REST_SPACING` (the fitted feed follows the
+    jerk-limited start on that grading)."""
+    if finest_spacing is not None:
+        return finest_spacing
+    return REST_SPACING if limits.active else DEFAULT_FINEST_SPACING
 
 
 def optimize_prepared(
@@ -511,7 +516,7 @@ def optimize_prepared(
     *,
     grid_spacing: float = DEFAULT_SPACING,
     max_grid_points: int | None = None,
-    finest_spacing: float = DEFAULT_FINEST_SPACING,
+    finest_spacing: float | None = None,
     extra_grid_points: FloatArray | None = None,
     jacobian_condition_limit: float | None = None,
     chunk_intervals: int = DEFAULT_CHUNK_INTERVALS,
@@ -549,7 +554,7 @@ def optimize_prepared(
         clock = now
 
     limits = resolve_limits(machine, jerk, force_rate)
-    finest_spacing = finest_spacing_under(prepared, finest_spacing, limits)
+    finest_spacing = finest_spacing_under(finest_spacing, limits)
     tick("grid")
     grid = _bounded_grid(path, corners, grid_spacing, finest_spacing,
                          MAX_GRID_POINTS if max_grid_points is None else max_grid_points)
