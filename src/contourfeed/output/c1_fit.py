@@ -92,13 +92,10 @@ _SHAPES = np.vstack([_HERMITE, _BUBBLES])
 
 @dataclass(frozen=True)
 class C1Problem:
-    """The samples and the model terms the LP needs (built once, grown by the check).
-
-    Terms are callables so that the fit stays blind to the machine: ``limits(s, interval)``
-    gives :class:`~contourfeed.output.limits_check.LimitTerms`, ``third(s, interval)``
-    :class:`~contourfeed.output.third_order_check.ThirdOrderTerms`, ``exact(s, interval, v, u, w)``
-    the largest utilisation of every limit (second and third order) per sample.
-    """
+    """The model terms the LP needs at any samples (s (K,) in m, each with its grid interval
+    (K,)): ``limits`` gives :class:`~contourfeed.output.limits_check.LimitTerms` (second
+    order), ``third`` :class:`~contourfeed.output.third_order_check.ThirdOrderTerms`; the
+    machine gives the second-order limits themselves."""
 
     machine: Machine
     limits: Callable[[FloatArray, IntArray], LimitTerms]
@@ -169,7 +166,6 @@ def _samples(s: FloatArray, v: FloatArray, nodes: IntArray, per_part: int, fract
 
 def _powers(sigma: FloatArray, order: int) -> FloatArray:
     """Rows (K, 6): the order-th sigma-derivative of sigma^j, j = 0..5."""
-    k = np.arange(6)
     out = np.zeros((sigma.size, 6))
     for j in range(order, 6):
         factor = np.prod(np.arange(j - order + 1, j + 1)) if order else 1.0
@@ -187,17 +183,10 @@ class _Layout:
         stop = v == 0.0
         self.stop = stop
         self.V = np.arange(n + 1)
-        slope_in = np.empty(n + 1, np.int64)
-        slope_out = np.empty(n + 1, np.int64)
-        col = n + 1
-        for k in range(n + 1):  # noqa: B007  (a few thousand nodes at most under these limits)
-            slope_in[k] = col
-            col += 1
-            if stop[k]:
-                slope_out[k] = col
-                col += 1
-            else:
-                slope_out[k] = slope_in[k]
+        count = 1 + stop.astype(np.int64)  # a stop has an in- and an out-slope
+        slope_in = n + 1 + np.cumsum(count) - count
+        slope_out = slope_in + stop
+        col = int(n + 1 + count.sum())
         self.G_in, self.G_out = slope_in, slope_out
         self.Y = col + 2 * np.arange(n)
         self.size = col + 2 * n
