@@ -130,7 +130,9 @@ def test_html_report_is_self_contained(demo) -> None:  # noqa: ANN001
     for data in images:
         assert base64.b64decode(data)[:8] == b"\x89PNG\r\n\x1a\n"
     assert not re.search(r'(src|href)="(?!data:)', text)
-    assert "<script" not in text and "<link" not in text and "http" not in text.replace("http-equiv", "")
+    # outside the embedded images (whose base64 may spell anything, "http" included)
+    markup = re.sub(r'base64,[A-Za-z0-9+/=]+', "base64,", text)
+    assert "<script" not in markup and "<link" not in markup and "http" not in markup.replace("http-equiv", "")
     for name in METHODS:
         assert name in text
 
@@ -159,8 +161,21 @@ def test_smoothness_table_and_forces(demo) -> None:  # noqa: ANN001
     assert rows[0]["jerk"] is None and rows[0]["force_rate"] is None
     assert rows[0]["duration_s"] == report["methods"]["model_based"]["duration_s"]
     forces = _rows(out / "forces_smoothness.csv")
+    curves = {}
     for method in ("unlimited", "limited"):
+        t = np.array([float(r["t_s"]) for r in forces if r["method"] == method])
         tau = np.array([[float(v) for k, v in r.items() if k.startswith("tau_")] for r in forces if r["method"] == method])
-        # the force rows hold at the grid points (1500 N per slider), and the optimum uses them
-        assert np.abs(tau).max() <= 1500.0 * (1 + 1e-9)
-        assert np.abs(tau).max() >= 1500.0 * (1 - 1e-6)
+        curves[method] = (t, tau)
+    # the optimum without limits: the force rows hold at the grid points (1500 N), and it uses them
+    tau = curves["unlimited"][1]
+    assert 1500.0 * (1 - 1e-6) <= np.abs(tau).max() <= 1500.0 * (1 + 1e-9)
+    # the output under 500 m/s^3 and 3e5 N/s, executed at 0.1 ms: within the force limit (as
+    # verify judges it), and between any two steps the force changes at most at the force-rate
+    # limit, but where Coulomb friction reverses (2 x 100 N)
+    t, tau = curves["limited"]
+    assert 1500.0 * (1 - 1e-3) <= np.abs(tau).max() <= 1500.0 * 1.001
+    change = np.abs(np.diff(tau, axis=0))
+    reversal = np.abs(change - 200.0) < 3e5 * np.diff(t)[:, None] * 1.001 + 1e-6
+    allowed = 3e5 * np.diff(t)[:, None] * 1.001 + 1e-6
+    assert np.all((change <= allowed) | reversal)
+    assert 1 <= reversal.sum() <= 40

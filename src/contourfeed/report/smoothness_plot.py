@@ -11,26 +11,51 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from contourfeed.comparison.smoothness import FIGURE_LIMITS, SmoothnessCost, actuator_forces
+from contourfeed.execution.interpolator import execute
 from contourfeed.files import write_text
+from contourfeed.output.program_fit import fit_program_feed
+from contourfeed.planning.optimize import OptimizationResult
 from contourfeed.report.html import Section, Table
 from contourfeed.report.plots import _save
 
 CAPTION = (f"Actuator forces against time: the optimum without third-order limits (top, bang-bang: the "
-           f"forces jump between their limits) and under a tool jerk of {FIGURE_LIMITS[0]:g} m/s^3 and a force "
-           f"rate of {FIGURE_LIMITS[1]:g} N/s (bottom); dashed: the force limits.")
+           f"forces jump between their limits) and the output written under a tool jerk of {FIGURE_LIMITS[0]:g} "
+           f"m/s^3 and a force rate of {FIGURE_LIMITS[1]:g} N/s (bottom, executed at 0.1 ms: continuous, the "
+           f"steps left are Coulomb friction's at reversals); dashed: the force limits.")
+
+#: Step (s) at which the output written under the limits is executed for the figure.
+FIGURE_PERIOD = 1e-4
+
+
+def executed_forces(result: OptimizationResult, period: float = FIGURE_PERIOD) -> tuple[np.ndarray, np.ndarray]:
+    """Actuator forces (M, n) at the steps t (M,) of the fitted output of ``result`` (the feed
+    ``-o`` writes, :func:`contourfeed.output.program_fit.fit_program_feed`), executed at
+    ``period`` against the exact model: tau = m sdd + b sd^2 + viscous q' sd + g + coulomb
+    sign(q')."""
+    fitted = fit_program_feed(result)
+    run = execute(fitted.fit.feed, period)
+    grid = result.grid
+    interval = np.clip(np.searchsorted(grid.s, run.s, side="right") - 1, 0, grid.n_intervals - 1)
+    terms = fitted.checker.terms(run.s, interval)  # the model with each interval's Coulomb sign
+    friction = result.machine.friction
+    sd = run.sd[:, None]
+    tau = (terms.m * run.sdd[:, None] + terms.b * sd**2 + np.asarray(friction.viscous) * terms.dq * sd
+           + terms.g + np.asarray(friction.coulomb) * terms.sign)
+    return run.t, tau
 
 
 def write_force_figure(cost: SmoothnessCost, folder: Path, stem: str = "forces_smoothness", *,
                        force: bool = False) -> tuple[Path, Path]:
     """PNG and CSV (method, t_s, tau_1 .. tau_n) of the forces with and without the limits."""
-    curves = {"unlimited": actuator_forces(cost.unlimited), "limited": actuator_forces(cost.limited)}
+    curves = {"unlimited": actuator_forces(cost.unlimited), "limited": executed_forces(cost.limited)}
     machine = cost.unlimited.machine
     names = list(machine.actuator_names)
     limit = np.asarray(machine.limits.force, dtype=float).reshape(-1)
     figure = Figure(figsize=(7.6, 6.6))
     titles = {"unlimited": f"no jerk or force-rate limit ({cost.unlimited.duration:.4f} s)",
-              "limited": f"jerk {FIGURE_LIMITS[0]:g} m/s^3, force rate {FIGURE_LIMITS[1]:g} N/s "
-                         f"({cost.limited.duration:.4f} s)"}
+              "limited": f"the output under jerk {FIGURE_LIMITS[0]:g} m/s^3, force rate {FIGURE_LIMITS[1]:g} N/s "
+                         f"(executed {curves['limited'][0][-1]:.4f} s, optimum {cost.limited.duration:.4f} s)"}
+    end = max(float(t[-1]) for t, _ in curves.values())
     for row, (key, (t, tau)) in enumerate(curves.items()):
         axes = figure.add_subplot(2, 1, row + 1)
         for j, name in enumerate(names):
@@ -40,7 +65,7 @@ def write_force_figure(cost: SmoothnessCost, folder: Path, stem: str = "forces_s
         axes.set_title(titles[key], fontsize=9)
         axes.set_xlabel("time t (s)")
         axes.set_ylabel("actuator force (N)")
-        axes.set_xlim(0.0, max(cost.unlimited.duration, cost.limited.duration))
+        axes.set_xlim(0.0, end)
         if row == 0:
             axes.legend(loc="lower right", fontsize=7, ncol=3)
     figure.tight_layout()
