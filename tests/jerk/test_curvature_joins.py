@@ -36,8 +36,7 @@ def test_transitions_make_the_path_curvature_continuous_within_the_tolerance() -
         assert blend_deviation(blend, original[k], original[k].length - d, original[k + 1], d) \
             <= DEFAULT_BLEND_TOLERANCE
         # G2 at both ends: the curvature vectors meet (1e-9 of the arc's 10 1/m)
-        assert np.allclose(before.end_curvature if hasattr(before, "end_curvature") else
-                           before.evaluate(np.array([before.length]))[2][0],
+        assert np.allclose(before.evaluate(np.array([before.length]))[2][0],
                            blend.evaluate(np.array([0.0]))[2][0], atol=1e-8)
         assert np.allclose(blend.evaluate(np.array([blend.length]))[2][0],
                            after.evaluate(np.array([0.0]))[2][0], atol=1e-8)

@@ -4,7 +4,6 @@ every utilisation within 1.001, steps included."""
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
 from contourfeed.execution.verify import TOLERANCE, verify_program

@@ -46,7 +46,7 @@ import scipy.sparse as sparse
 from numpy.typing import NDArray
 
 from contourfeed.errors import FeedProfileError
-from contourfeed.execution.feedpoly import PiecewiseFeed, part_duration, polyder_sigma, polyval_sigma
+from contourfeed.execution.feedpoly import polyder_sigma, polyval_sigma
 from contourfeed.machines.base import Machine
 from contourfeed.output.limits_check import LimitTerms
 from contourfeed.output.third_order_check import ThirdOrderTerms
