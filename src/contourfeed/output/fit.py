@@ -58,6 +58,8 @@ from numpy.typing import ArrayLike, NDArray
 from contourfeed.errors import FeedProfileError
 from contourfeed.execution.feedpoly import PiecewiseFeed, part_duration, polyder_sigma, polyval_sigma
 from contourfeed.output.fit_kernels import interval_excess
+from contourfeed.output.fit_chunks import default_jobs, fit_chunks
+from contourfeed.output.fit_grid import FitGrid, prepare_fit_grid
 from contourfeed.output.qp import DualActiveSetQP
 
 #: ``check(s, v, u) -> utilisation``, all (M,): <= 1 where every limit holds with sdot^2 = v
@@ -89,6 +91,9 @@ class FitOptions:
         P >= min_fraction * v_opt inside a part.
     max_rounds : int
         Cutting-plane rounds per part before it is split.
+    jobs : int
+        Worker processes for the chunks of a long path (0: every core this process may use;
+        1: none). The result is the same with any number (:mod:`contourfeed.output.fit_chunks`).
     """
 
     max_time_loss: float = 0.005
@@ -99,6 +104,7 @@ class FitOptions:
     touch_tol: float = 1e-6
     min_fraction: float = 0.01
     max_rounds: int = 30
+    jobs: int = 0
 
 
 @dataclass(frozen=True)
@@ -181,110 +187,6 @@ class FeedFit:
 
 
 # ---------------------------------------------------------------------------------------------
-# grid preparation
-
-
-@dataclass(frozen=True)
-class _Grid:
-    s: NDArray[np.float64]  # (N+1,)
-    v: NDArray[np.float64]  # (N+1,)
-    u: NDArray[np.float64]  # (N,)
-    forced: NDArray[np.bool_]  # (N+1,) nodes that must be part boundaries
-
-
-def _prepare(s: ArrayLike, v: ArrayLike, boundary: ArrayLike | None, blocks: ArrayLike | None,
-             options: FitOptions, tiny: float = 1e-12) -> tuple[_Grid, NDArray[np.float64] | None]:
-    s = np.asarray(s, dtype=float)
-    v = np.asarray(v, dtype=float)
-    if s.ndim != 1 or s.shape != v.shape or s.size < 2:
-        raise FeedProfileError(f"s and v must be 1-D arrays of equal length >= 2, got {s.shape} and {v.shape}")
-    if not (np.all(np.isfinite(s)) and np.all(np.isfinite(v))):
-        k = int(np.flatnonzero(~(np.isfinite(s) & np.isfinite(v)))[0])
-        raise FeedProfileError(f"non-finite grid value at index {k} (s = {float(s[k])!r}, v = {float(v[k])!r})")
-    ds = np.diff(s)
-    if np.any(ds < 0):
-        k = int(np.flatnonzero(ds < 0)[0])
-        raise FeedProfileError(f"s must not decrease: s[{k}] = {float(s[k])!r} m > s[{k + 1}] = {float(s[k + 1])!r} m")
-    vmax = float(v.max())
-    if vmax <= 0:
-        raise FeedProfileError("the optimal feed is zero everywhere: nothing to fit")
-    if np.any(v < -1e-9 * vmax):
-        k = int(np.argmin(v))
-        raise FeedProfileError(f"negative squared feed v = {float(v[k])!r} (m/s)^2 at s = {float(s[k])!r} m")
-    v = np.where(v <= tiny * vmax, 0.0, v)  # rounding noise (tiny 0: only exact zeros are stops)
-    bnd = None if boundary is None else np.asarray(boundary, dtype=float)
-    if bnd is not None and bnd.shape != s.shape:
-        raise FeedProfileError(f"boundary must have the shape of s {s.shape}, got {bnd.shape}")
-
-    block_s: NDArray[np.float64] | None = None
-    if blocks is not None:
-        b = np.asarray(blocks)
-        if np.issubdtype(b.dtype, np.integer):
-            if np.any((b < 0) | (b > s.size - 1)):
-                raise FeedProfileError(f"block boundary index out of range 0..{s.size - 1}")
-            block_s = s[b]
-        else:
-            block_s = b.astype(float)
-        block_s = np.unique(block_s)
-
-    # merge repeated points (a join written twice): keep the smaller v, mark a boundary
-    dup = np.flatnonzero(ds == 0)
-    forced_s = [s[0], s[-1]]
-    if dup.size:
-        forced_s.extend(s[dup].tolist())
-        keep = np.ones(s.size, dtype=bool)
-        keep[dup + 1] = False
-        group = np.cumsum(keep) - 1
-        v_new = np.full(int(keep.sum()), np.inf)
-        np.minimum.at(v_new, group, v)
-        if bnd is not None:
-            b_new = np.full(v_new.size, np.inf)
-            np.minimum.at(b_new, group, bnd)
-            bnd = b_new
-        s, v = s[keep], v_new
-    h = np.diff(s)
-    zero = np.flatnonzero((v[:-1] == 0) & (v[1:] == 0))
-    if zero.size:
-        k = int(zero[0])
-        raise FeedProfileError(f"zero feed over the whole interval [{float(s[k])!r}, {float(s[k + 1])!r}] m: the path never moves")
-    u = np.diff(v) / (2.0 * h)
-
-    if block_s is not None:
-        # a block boundary between grid nodes becomes a node (v is linear there, so the
-        # optimum is unchanged); one within rounding of a node is that node
-        inside = block_s[(block_s > s[0]) & (block_s < s[-1])]
-        idx = np.searchsorted(s, inside)
-        near = np.minimum(np.abs(s[idx] - inside), np.abs(s[idx - 1] - inside))
-        new = inside[near > 1e-12 * (s[-1] - s[0])]
-        if new.size:
-            v_new = np.interp(new, s, v)
-            at = np.searchsorted(s, new)
-            if bnd is not None:
-                bnd = np.insert(bnd, at, np.interp(new, s, bnd))
-            s, v = np.insert(s, at, new), np.insert(v, at, v_new)
-            h = np.diff(s)
-            u = np.diff(v) / (2.0 * h)
-    forced = np.zeros(s.size, dtype=bool)
-    forced[np.searchsorted(s, forced_s)] = True
-    if block_s is not None:
-        inside = block_s[(block_s > s[0]) & (block_s < s[-1])]
-        idx = np.searchsorted(s, inside)
-        forced[np.where(np.abs(s[idx - 1] - inside) < np.abs(s[idx] - inside), idx - 1, idx)] = True
-    forced |= v == 0.0
-    u_ref = float(np.max(np.abs(u)))
-    if u_ref > 0:
-        sign = np.where(np.abs(u) <= 1e-9 * u_ref, 0, np.sign(u))
-        forced[1:-1] |= sign[:-1] != sign[1:]
-        forced[1:-1] |= np.abs(np.diff(u)) > options.kink_tol * u_ref
-    if bnd is not None:
-        touch = (bnd > 0) & np.isfinite(bnd) & (v >= (1.0 - options.touch_tol) * bnd)
-        change = np.flatnonzero(touch[1:] != touch[:-1])
-        # the first touching node of a run and the last one
-        forced[np.where(touch[change + 1], change + 1, change)] = True
-    return _Grid(s=s, v=v, u=u, forced=forced), block_s
-
-
-# ---------------------------------------------------------------------------------------------
 # the per-part basis: P = vs * (v0 (1 - sigma) + v1 sigma + sigma (1 - sigma) sum_m y_m T_m(2 sigma - 1))
 
 
@@ -351,13 +253,17 @@ def _pin_end(c: NDArray[np.float64], value: float, free: tuple[int, ...] = (1, 2
     return c
 
 
+#: A fitted part: first and last node, coefficients (6,), time in s, largest utilisation.
+Done = tuple[int, int, NDArray[np.float64], float, float]
+
+
 # ---------------------------------------------------------------------------------------------
 
 
 class _Fitter:
     """Holds the prepared grid, the checker and the optimum's utilisation on the dense sample."""
 
-    def __init__(self, grid: _Grid, check: Checker | None, options: FitOptions,
+    def __init__(self, grid: FitGrid, check: Checker | None, options: FitOptions,
                  progress: Callable[[float], None] | None = None) -> None:
         self.g = grid
         self.progress = progress
@@ -647,22 +553,42 @@ class _Fitter:
 
     # -- the whole path ----------------------------------------------------------------------
 
-    def run(self, block_s: NDArray[np.float64] | None) -> FeedFit:
+    #: Grid intervals per chunk of :meth:`run` (a chunk's parts are fitted as a unit, so the
+    #: chunks are the pieces the workers share; a fixed size keeps the result independent of
+    #: how many workers there are).
+    CHUNK_INTERVALS = 512
+
+    def chunks(self) -> list[NDArray[np.int64]]:
+        """The initial parts (between forced nodes), rows (i0, i1), cut into chunks of about
+        :data:`CHUNK_INTERVALS` grid intervals (whole parts)."""
+        nodes = np.flatnonzero(self.g.forced)
+        initial = np.column_stack([nodes[:-1], nodes[1:]]).astype(np.int64)
+        chunk_of = initial[:, 0] // self.CHUNK_INTERVALS
+        cuts = np.flatnonzero(np.diff(chunk_of)) + 1
+        return np.split(initial, cuts)
+
+    def fit_chunk(self, initial: NDArray[np.int64], start_value: float,
+                  report: Callable[[int], None] | None = None) -> list[Done]:
+        """Fit the parts ``initial`` (rows (i0, i1), consecutive) from ``start_value``, the
+        squared feed the part before ends with; parts that must be split are split here.
+
+        The result depends on the chunk and the start value alone: the checker's samples kept
+        from earlier calls are dropped first (a batch of samples may round differently from
+        another one), so a chunk fitted in a worker equals the chunk fitted here.
+        """
         g = self.g
-        nodes = np.flatnonzero(g.forced)
-        stack = [(int(a), int(b)) for a, b in zip(nodes[:-1], nodes[1:])][::-1]
-        done: list[tuple[int, int, NDArray[np.float64], float, float]] = []
+        forget = getattr(self.check, "forget", None)
+        if forget is not None:
+            forget()
+        self._prefetch_to = -1
+        stack = [(int(a), int(b)) for a, b in initial[::-1]]
+        done: list[Done] = []
         # parts complete in path order (the leftmost pending part is always on top), so each
         # starts from the exact end value of the one before
-        start_value = float(g.v[0])
-        initial = np.column_stack([nodes[:-1], nodes[1:]]).astype(np.int64)
-        total = float(g.s[-1] - g.s[0])
-        reported = 0.0
         while stack:
             i0, i1 = stack.pop()
-            if self.progress is not None and total > 0 and (g.s[i0] - g.s[0]) / total >= reported + 0.01:
-                reported = float(g.s[i0] - g.s[0]) / total
-                self.progress(reported)
+            if report is not None:
+                report(i0)
             if i1 > self._prefetch_to and i1 - i0 > 1 and hasattr(self, "_lattice"):
                 self._prefetch(initial, int(np.searchsorted(initial[:, 1], i1)))
             if i1 - i0 == 1:
@@ -682,6 +608,13 @@ class _Fitter:
             mid = self._split_node(i0, i1)
             stack.append((mid, i1))
             stack.append((i0, mid))
+        return done
+
+    def run(self, block_s: NDArray[np.float64] | None, jobs: int = 1) -> FeedFit:
+        """Fit every chunk (on ``jobs`` worker processes where there are several chunks; the
+        result is the same with any number), then assemble the parts."""
+        g = self.g
+        done = fit_chunks(self, jobs)
         if self.progress is not None:
             self.progress(1.0)
         done.sort(key=lambda r: r[0])
@@ -766,5 +699,5 @@ def fit_feed(
     FeedFit
     """
     opts = options or FitOptions()
-    grid, block_s = _prepare(s, v, boundary, blocks, opts)
-    return _Fitter(grid, check, opts, progress).run(block_s)
+    grid, block_s = prepare_fit_grid(s, v, boundary, blocks, opts.kink_tol, opts.touch_tol)
+    return _Fitter(grid, check, opts, progress).run(block_s, jobs=opts.jobs or default_jobs())

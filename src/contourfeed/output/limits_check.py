@@ -194,6 +194,12 @@ class LimitChecker:
         if rest.size:
             self._extra.add(self, rest)
 
+    def forget(self) -> None:
+        """Drop the samples evaluated on demand (the precomputed ones stay): the fit does so at
+        the start of every chunk, so that a chunk's result does not depend on the batches
+        evaluated before it."""
+        self._extra = _Extra()
+
     #: :func:`contourfeed.output.fit.fit_feed` passes the side of grid points (see there).
     accepts_side = True
 

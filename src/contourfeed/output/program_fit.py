@@ -19,7 +19,8 @@ from numpy.typing import NDArray
 from contourfeed.errors import FeedProfileError
 from contourfeed.execution.feedpoly import PiecewiseFeed, part_duration
 from contourfeed.output.c1_fit import C1Problem, fit_c1
-from contourfeed.output.fit import FeedFit, FeedPart, FitOptions, _pin_end, _prepare, fit_feed
+from contourfeed.output.fit import FeedFit, FeedPart, FitOptions, _pin_end, fit_feed
+from contourfeed.output.fit_grid import prepare_fit_grid
 from contourfeed.dynamics.intervals import interval_terms
 from contourfeed.output.limits_check import LimitChecker
 from contourfeed.output.third_order_check import ThirdOrderChecker
@@ -124,7 +125,8 @@ def _fit_continuous_acceleration(result: OptimizationResult, checker: LimitCheck
     """Under jerk or force-rate limits: parts joined with continuous acceleration, by the LP of
     :mod:`contourfeed.output.c1_fit` (parts join at every segment join and stop)."""
     machine, path, grid = result.machine, result.path, result.grid
-    prepared, block_s = _prepare(grid.s, v, None, np.asarray(grid.segment_start, dtype=np.int64), options, 0.0)
+    prepared, block_s = prepare_fit_grid(grid.s, v, None, np.asarray(grid.segment_start, dtype=np.int64),
+                                         options.kink_tol, options.touch_tol, 0.0)
     s, vv = prepared.s, prepared.v
     rows = ThirdOrderChecker(machine, path, result.third_order_limits, result.program.source)
     h = np.diff(s)

@@ -1,0 +1,1 @@
+"""Independent pieces of one computation on every core (:mod:`contourfeed.parallel.forking`)."""

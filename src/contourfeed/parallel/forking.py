@@ -1,0 +1,104 @@
+"""Run independent pieces of one computation on every core: forked worker processes.
+
+A stage whose work splits into independent pieces (the feed fit's chunks of parts) gives
+:func:`fork_map` a function of the piece's index. The workers are forked from the calling
+process, so they start at once with everything it has built (the path, its dynamics, compiled
+kernels) and only the indices and the results cross between processes. The result of each
+piece is the same as in the calling process: the same code runs on the same data, and the
+caller makes each piece a function of its index alone (no state carried from piece to piece).
+
+Forking needs a platform that forks (Linux, macOS) and a process allowed to have children
+(not a daemon, such as a Dask worker under its nanny); without either, or with one job, the
+pieces run here one after the other. A worker that fails, or dies, hands its pieces back:
+they run here, where a genuine error is raised as the caller's own.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+from collections.abc import Callable, Iterator
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from typing import TypeVar
+
+T = TypeVar("T")
+
+#: The function of the current :func:`fork_map` (the forked workers inherit it).
+_TASK: Callable[[int], object] | None = None
+
+
+class _Failed:
+    """A piece that raised in a worker (it runs again in the caller, which raises there)."""
+
+
+def available_cores() -> int:
+    """The CPUs this process may run on (its affinity where the platform tells it)."""
+    if hasattr(os, "sched_getaffinity"):
+        return max(1, len(os.sched_getaffinity(0)))
+    return max(1, os.cpu_count() or 1)
+
+
+def can_fork() -> bool:
+    """True where :func:`fork_map` can use worker processes here."""
+    return "fork" in multiprocessing.get_all_start_methods() and not multiprocessing.current_process().daemon
+
+
+def _call(index: int) -> tuple[int, object]:
+    assert _TASK is not None
+    try:
+        return index, _TASK(index)
+    except BaseException:  # noqa: BLE001 - the caller runs the piece again and raises its own error
+        return index, _Failed()
+
+
+def fork_map(function: Callable[[int], T], count: int, jobs: int) -> Iterator[tuple[int, T]]:
+    """Yield ``(index, function(index))`` for every index in ``range(count)``.
+
+    Parameters
+    ----------
+    function : callable
+        ``function(index)``, a function of the index alone (see the module notes).
+    count : int
+        Number of pieces.
+    jobs : int
+        Worker processes (at most ``count``); 1 (or a process that cannot fork) runs the
+        pieces here in order.
+
+    Yields
+    ------
+    (int, result)
+        In order of completion with workers, in index order without.
+    """
+    global _TASK
+    jobs = min(int(jobs), int(count))
+    if jobs <= 1 or not can_fork():
+        for index in range(count):
+            yield index, function(index)
+        return
+    previous, _TASK = _TASK, function
+    pending: set[int] = set(range(count))
+    try:
+        pool = ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("fork"))
+    except (OSError, ValueError):
+        pool = None
+    try:
+        if pool is not None:
+            futures: set[Future[tuple[int, object]]] = {pool.submit(_call, index) for index in range(count)}
+            try:
+                while futures:
+                    done, futures = wait(futures, return_when=FIRST_COMPLETED)
+                    for future in done:
+                        index, result = future.result()
+                        if isinstance(result, _Failed):
+                            continue
+                        pending.discard(index)
+                        yield index, result  # type: ignore[misc]
+            except BrokenProcessPool:
+                pass  # a worker died: what it had not returned runs here
+        for index in sorted(pending):
+            yield index, function(index)
+    finally:
+        _TASK = previous
+        if pool is not None:
+            pool.shutdown(wait=True, cancel_futures=True)

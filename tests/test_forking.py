@@ -1,0 +1,68 @@
+"""`contourfeed.parallel.forking.fork_map`: pieces on forked workers, the same results as here;
+a failing piece raises the caller's own error, a dead worker loses nothing, a daemon (a Dask
+worker under its nanny) runs the pieces itself."""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+
+import numpy as np
+import pytest
+
+from contourfeed.parallel.forking import can_fork, fork_map
+
+pytestmark = pytest.mark.skipif(not can_fork(), reason="the platform does not fork")
+
+DATA = np.random.default_rng(0).normal(size=(40, 1000))  # inherited by the workers, not sent
+
+
+def _piece(index: int) -> tuple[int, float]:
+    return os.getpid(), float(np.sum(np.sin(DATA[index]) * DATA[index]))
+
+
+def test_results_equal_the_serial_ones_and_come_from_workers() -> None:
+    serial = dict(fork_map(_piece, 40, 1))
+    parallel = dict(fork_map(_piece, 40, 2))
+    assert sorted(parallel) == list(range(40))
+    assert [parallel[i][1] for i in range(40)] == [serial[i][1] for i in range(40)]
+    assert {serial[i][0] for i in range(40)} == {os.getpid()}
+    workers = {parallel[i][0] for i in range(40)}
+    assert os.getpid() not in workers and 1 <= len(workers) <= 2
+
+
+def test_a_failing_piece_raises_the_callers_own_error() -> None:
+    def piece(index: int) -> int:
+        if index == 3:
+            raise ValueError(f"piece {index}: bad input")
+        return index
+
+    with pytest.raises(ValueError, match="piece 3: bad input"):
+        list(fork_map(piece, 6, 2))
+
+
+def test_a_worker_that_dies_loses_nothing() -> None:
+    parent = os.getpid()
+
+    def piece(index: int) -> tuple[int, int]:
+        if index == 2 and os.getpid() != parent:
+            os._exit(9)  # killed in the middle of its piece
+        return index, index * index
+
+    got = dict(fork_map(piece, 8, 2))
+    assert got == {i: (i, i * i) for i in range(8)}
+
+
+def _in_daemon(queue) -> None:  # noqa: ANN001
+    queue.put({pid for _, (pid, _) in fork_map(_piece, 4, 2)} == {os.getpid()})
+
+
+def test_a_daemon_process_runs_the_pieces_itself() -> None:
+    context = multiprocessing.get_context("fork")
+    queue = context.Queue()
+    process = context.Process(target=_in_daemon, args=(queue,), daemon=True)
+    process.start()
+    try:
+        assert queue.get(timeout=60) is True
+    finally:
+        process.join(timeout=60)
