@@ -7,6 +7,10 @@ probed at 7 interior points per chord, at most ``limit / 2`` (n at most 4096). T
 doubles n from 1 for every piece together, one vectorised evaluation of all pending pieces'
 chord ends and probes per round (:meth:`contourfeed.path.Path.evaluate_local`), instead of a
 Python call per piece and try: the writer's cost on CAM programs with thousands of blends.
+The pieces are searched in chunks of :data:`CHUNK_PIECES`: every round of a chunk costs as
+much as its pending pieces, and a chunk ends with its last piece, so small chunks stop
+carrying the few pieces that need many chords (measured on a 15 000-block CAM raster, 3 447
+pieces: 1.6-1.8 s in one chunk, 0.8-0.9 s in chunks of 512, the same chords).
 """
 
 from __future__ import annotations
@@ -23,6 +27,9 @@ _PROBES = np.linspace(0.0, 1.0, 9)[1:-1]
 
 #: Most chords per piece.
 MAX_CHORDS = 4096
+
+#: Pieces searched together.
+CHUNK_PIECES = 512
 
 
 def _cuts(a: float, b: float, n: int) -> FloatArray:
@@ -50,6 +57,16 @@ def blend_chords(path: Path, segment: NDArray[np.int64], a: FloatArray, b: Float
     list of (cuts, poses)
         Per piece: local s of the chord ends (n+1,) and the poses there (n+1, 6).
     """
+    out: list[tuple[FloatArray, FloatArray]] = []
+    for k in range(0, len(segment), CHUNK_PIECES):
+        part = slice(k, k + CHUNK_PIECES)
+        out.extend(_search(path, segment[part], a[part], b[part], limit[part]))
+    return out
+
+
+def _search(path: Path, segment: NDArray[np.int64], a: FloatArray, b: FloatArray,
+            limit: FloatArray) -> list[tuple[FloatArray, FloatArray]]:
+    """The doubling search of :func:`blend_chords` for one chunk of pieces."""
     count = len(segment)
     n = np.ones(count, dtype=np.int64)
     out: list[tuple[FloatArray, FloatArray] | None] = [None] * count
