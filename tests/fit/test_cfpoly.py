@@ -130,3 +130,32 @@ def test_any_line_parses_or_raises_ncerror(text: str) -> None:
         assert 1 <= (err.location.col or 0) <= len(text) + 1
     else:
         assert comment is None or len(comment.coefficients) == 6
+
+
+def _line_by_line(text: str):  # noqa: ANN202
+    """The reference of find_cfpoly: parse_cfpoly_line on every line (its result or its error)."""
+    found = []
+    for number, content in enumerate(text.splitlines(), start=1):
+        try:
+            comment = parse_cfpoly_line(content, line=number, file="p.ngc")
+        except NCError as err:
+            return err.format()
+        if comment is not None:
+            found.append(comment)
+    return found
+
+
+@given(st.lists(st.text(alphabet=st.sampled_from(list("(CFPOLYcfpoly )0123456789.eE+-x;\t")), max_size=50)
+                | st.sampled_from(["G1 X1 (CFPOLY 1 2 3 4 5 6)", "(cfpoly  -1.5e3 2 .3 4. +5 6e-7 )",
+                                   "(CFPOLY 1 2 3 4 5 6) G1 (CFPOLY 1 2 3 4 5 6)", "(CFPOLY 1 2 3 4 5 6",
+                                   "(CFPOLY+1 2 3 4 5 6)", "(CFPOLY 1 2 3 4 5 6x)", "(CFPOLY 1 2 3 4 5 1e5.3)"]),
+                max_size=6))
+def test_find_in_program_is_the_line_by_line_parse(lines: list[str]) -> None:
+    """The fast path for well-formed comments finds what the per-line parse finds, and raises
+    the same error at the same place where a line is malformed."""
+    text = "\n".join(lines)
+    try:
+        found = find_cfpoly(text, file="p.ngc")
+    except NCError as err:
+        found = err.format()  # type: ignore[assignment]
+    assert found == _line_by_line(text)

@@ -33,6 +33,9 @@ _UNIT_SI = {"mm": 1e-3, "inch": 25.4e-3, "deg": math.pi / 180.0}
 
 _COMMENT = re.compile(r"\(\s*cfpoly\b([^)]*)\)?", re.IGNORECASE)
 _NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
+#: A well-formed comment: six numbers (the writer's own form), read without the token loop.
+_WELL_FORMED = re.compile(r"\(\s*cfpoly\s+" + r"\s+".join([f"({_NUMBER.pattern})"] * N_COEFFICIENTS) + r"\s*\)",
+                          re.IGNORECASE)
 
 
 @dataclass(frozen=True, slots=True)
@@ -110,6 +113,16 @@ def find_cfpoly(text: str, *, file: str | None = None) -> list[CfpolyComment]:
     """Every CFPOLY comment of an NC program, in line order (see :func:`parse_cfpoly_line`)."""
     found = []
     for number, content in enumerate(text.splitlines(), start=1):
+        if "(" not in content:
+            continue
+        well = _WELL_FORMED.search(content)
+        if well is not None:
+            # the same comment as parse_cfpoly_line finds, if it is the line's only one
+            first = _COMMENT.search(content)
+            if first is not None and first.start() == well.start() and _COMMENT.search(content, first.end()) is None:
+                found.append(CfpolyComment(line=number, col=well.start() + 1,
+                                           coefficients=tuple(float(x) for x in well.groups())))
+                continue
         comment = parse_cfpoly_line(content, line=number, file=file)
         if comment is not None:
             found.append(comment)
