@@ -19,3 +19,37 @@ def test_report_timing_has_the_output_stages(tmp_path: Path) -> None:
     assert {"total_s", "solve_s", "fit_s", "write_s", "verify_s"} <= set(timing)
     assert all(timing[k] >= 0 for k in ("fit_s", "write_s", "verify_s"))
 
+
+
+def _raster(passes: int = 4, points: int = 40) -> str:
+    lines = ["G21 G90 G64 P0.01", "G0 X-20 Y-5 Z2", "G1 Z-1 F3000"]
+    for k in range(passes):
+        xs = [-20 + 0.4 * i for i in range(points)]
+        for x in xs[::-1] if k % 2 else xs:
+            lines.append(f"G1 X{x:.3f} Y{-5 + 0.3 * k:.3f} Z{-1 - 0.05 * ((x * 7) % 3):.4f} F6000")
+    return "\n".join(lines + ["G0 Z2", "M2"]) + "\n"
+
+
+def test_jobs_change_nothing_in_the_output(tmp_path: Path, monkeypatch) -> None:  # noqa: ANN001
+    """``--jobs``: the fit's chunks on 1 or 2 processes, the output file the same byte for byte
+    (chunks made small so that this program has several)."""
+    from contourfeed.output.fit import _Fitter
+
+    monkeypatch.setattr(_Fitter, "CHUNK_INTERVALS", 60)
+    program = tmp_path / "raster.ngc"
+    program.write_text(_raster())
+    outputs = []
+    for jobs in ("1", "2"):
+        out = tmp_path / f"out{jobs}.ngc"
+        assert main(["optimize", "-q", str(program), "-o", str(out), "--jobs", jobs]) == 0
+        outputs.append(out.read_bytes())
+    assert outputs[0] == outputs[1]
+    assert b"verification: ok" in outputs[0]
+
+
+def test_jobs_must_be_positive(tmp_path: Path, capsys) -> None:  # noqa: ANN001
+    program = tmp_path / "part.ngc"
+    program.write_text(PROGRAM)
+    assert main(["optimize", "-q", str(program), "-o", str(tmp_path / "out.ngc"), "--jobs", "0"]) == 2
+    assert "--jobs 0: must be at least 1" in capsys.readouterr().err
+    assert not (tmp_path / "out.ngc").exists()

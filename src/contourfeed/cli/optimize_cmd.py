@@ -129,13 +129,16 @@ class _OutputBar:
               help="Replace existing output/report files; write an output that fails verification (marked in its header).")
 @jerk_option("the machine file's limits.jerk, else none")
 @force_rate_option("the machine file's limits.force_rate, else none", "listed in the report")
+@click.option("--jobs", type=int, default=None, metavar="N",
+              help="Worker processes of the feed fit for -o [default: every core]; the output is the same "
+                   "with any number.")
 @click.option("-q", "--quiet", is_flag=True, help="No progress bar, no summary.")
 def command(program: str, machine_name: str, origin: str | None, corner_feed: float | None,
             blend_tolerance: float | None, exact_stop: bool, blend_rapids: bool, grid_spacing: float | None,
             max_grid_points: int | None, frontend: str, nurbs: str, tool_table: str | None, parameter_file: str | None,
             ini_file: str | None, output_path: str | None, output_format: str,
             period: float, report_path: str | None, force: bool, jerk: str | None, force_rate: str | None,
-            quiet: bool) -> None:
+            jobs: int | None, quiet: bool) -> None:
     """Compute the time-optimal feed along an RS274/NGC PROGRAM on a machine.
 
     One optimisation over the whole program: corners are smoothed where the program asks for
@@ -164,6 +167,8 @@ def command(program: str, machine_name: str, origin: str | None, corner_feed: fl
                         ("--grid-spacing", grid_spacing)):
         if value is not None and not (value >= 0 if name == "--corner-feed" else value > 0):
             raise ConfigurationError(f"{name} {value!r}: must be {'>= 0' if name == '--corner-feed' else 'positive'}")
+    if jobs is not None and jobs < 1:
+        raise ConfigurationError(f"--jobs {jobs!r}: must be at least 1")
     setup, _ = nc_setup(frontend, tool_table, parameter_file, ini_file, machine_nc_files(machine_name), nurbs=nurbs)
     bar = _StageBar(enabled=not quiet and sys.stderr.isatty())
     output_bar = _OutputBar(enabled=not quiet and sys.stderr.isatty())
@@ -182,6 +187,7 @@ def command(program: str, machine_name: str, origin: str | None, corner_feed: fl
             result = optimize_program(program, machine_name, grid_spacing=spacing, **options)
         else:
             from contourfeed.output.emit import optimize_and_emit
+            from contourfeed.output.fit import FitOptions
 
             # verifies its output; refines the grid when the output fails verification
             def stages(stage: str, fraction: float) -> None:
@@ -190,7 +196,7 @@ def command(program: str, machine_name: str, origin: str | None, corner_feed: fl
 
             emitted = optimize_and_emit(program, output_path, machine_name, fmt=output_format, force=force,
                                         period=period * 1e-3, grid_spacing=spacing, output_progress=stages if output_bar.enabled else None,
-                                        **options)
+                                        fit_options=FitOptions(jobs=jobs or 0), **options)
             result = emitted.result
     finally:
         bar.close()
