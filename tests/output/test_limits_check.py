@@ -83,3 +83,29 @@ def test_compiled_utilisation_is_the_numpy_one_to_the_last_bit(feed) -> None:  #
         v = rng.uniform(0.0, 0.05, s.size)
         u = rng.normal(0.0, 5.0, s.size)
         assert np.array_equal(bound(v, u), checker(s, v, u, side=side))
+
+
+def test_loaded_window_gives_the_preloaded_values(feed) -> None:  # noqa: ANN001
+    """A checker without preload keeps only the dense samples of the intervals it loads: inside,
+    outside and across the window, and after loading another one, every utilisation is the
+    preloaded checker's to the last bit (samples off the window are evaluated on demand)."""
+    from contourfeed.output.limits_check import LimitChecker
+
+    result = feed.result
+    grid = result.grid
+    args = (result.machine, result.path, grid)
+    full = LimitChecker(*args, signs=feed.checker.signs)
+    lazy = LimitChecker(*args, signs=feed.checker.signs, preload=False)
+    ns = 20
+    h = np.diff(grid.s)
+    dense = (grid.s[:-1, None] + h[:, None] * ((np.arange(ns) + 0.5) / ns)[None, :]).ravel()
+    rng = np.random.default_rng(4)
+    samples = np.concatenate([dense, grid.s, rng.uniform(grid.s[0], grid.s[-1], 200)])
+    v = rng.uniform(0.0, 0.05, samples.size)
+    u = rng.uniform(-5.0, 5.0, samples.size)
+    expected = full(samples, v, u)
+    n = grid.n_intervals
+    for k0, k1 in ((0, n // 3), (n // 3, n), (n // 2, n // 2 + 1)):
+        lazy.load(float(grid.s[k0]), float(grid.s[k1]))
+        assert lazy._window[1] - lazy._window[0] <= k1 - k0 + 1
+        assert np.array_equal(lazy(samples, v, u), expected)

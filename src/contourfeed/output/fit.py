@@ -287,13 +287,27 @@ class _Fitter:
             lattice[np.arange(n)[:, None] * (ns + 1) + 1 + np.arange(ns)[None, :]] = self.sub_s
             self._lattice = lattice
         if check is not None:
-            sub_u = np.broadcast_to(grid.u[:, None], self.sub_s.shape)
-            util = self._check(self.sub_s.ravel(), self.sub_v.ravel(), sub_u.ravel(), side=0).reshape(self.sub_s.shape)
-            self.sub_allowed = np.maximum(util, 1.0)
-            right = self._check(grid.s[:-1], grid.v[:-1], grid.u, side=1)  # node k with interval k
-            left = self._check(grid.s[1:], grid.v[1:], grid.u, side=-1)  # node k+1 with interval k
-            self.node_right = np.maximum(right, 1.0)
-            self.node_left = np.maximum(left, 1.0)
+            # the optimum's own utilisation, the allowed one of the fit: filled chunk by chunk
+            # (:meth:`_allow`), where the checker has the chunk's samples loaded
+            self.sub_allowed = np.full(self.sub_s.shape, np.nan)
+            self.node_right = np.full(grid.u.shape, np.nan)
+            self.node_left = np.full(grid.u.shape, np.nan)
+
+    def _allow(self, k0: int, k1: int) -> None:
+        """The optimum's utilisation on intervals k0..k1-1 (at least 1): what the fit may use."""
+        g = self.g
+        load = getattr(self.check, "load", None)
+        if load is not None:
+            load(float(g.s[k0]), float(g.s[k1]))
+        part = slice(k0, k1)
+        sub_s = self.sub_s[part]
+        sub_u = np.broadcast_to(g.u[part, None], sub_s.shape)
+        util = self._check(sub_s.ravel(), self.sub_v[part].ravel(), sub_u.ravel(), side=0).reshape(sub_s.shape)
+        self.sub_allowed[part] = np.maximum(util, 1.0)
+        right = self._check(g.s[k0:k1], g.v[k0:k1], g.u[part], side=1)  # node k with interval k
+        left = self._check(g.s[k0 + 1:k1 + 1], g.v[k0 + 1:k1 + 1], g.u[part], side=-1)  # node k+1 with interval k
+        self.node_right[part] = np.maximum(right, 1.0)
+        self.node_left[part] = np.maximum(left, 1.0)
 
     def _check(self, s: NDArray[np.float64], v: NDArray[np.float64], u: NDArray[np.float64],
                side: int | None = None) -> NDArray[np.float64]:
@@ -574,12 +588,16 @@ class _Fitter:
 
         The result depends on the chunk and the start value alone: the checker's samples kept
         from earlier calls are dropped first (a batch of samples may round differently from
-        another one), so a chunk fitted in a worker equals the chunk fitted here.
+        another one), so a chunk fitted in a worker equals the chunk fitted here. The
+        checker's dense samples of the chunk are loaded, and the optimum's utilisation there
+        computed, at the start (in the worker that fits it).
         """
         g = self.g
         forget = getattr(self.check, "forget", None)
         if forget is not None:
             forget()
+        if self.check is not None:
+            self._allow(int(initial[0, 0]), int(initial[-1, 1]))
         self._prefetch_to = -1
         stack = [(int(a), int(b)) for a, b in initial[::-1]]
         done: list[Done] = []

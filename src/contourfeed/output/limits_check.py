@@ -123,10 +123,14 @@ class LimitChecker:
         Program file, for error messages.
     signs : ndarray (N, n), optional
         Coulomb sign per interval (default :func:`interval_signs`).
+    preload : bool
+        Evaluate the dense samples of every interval now (default). Without, only those of the
+        intervals :meth:`load` names are kept at a time (the fit loads its chunk's), so memory
+        stays bounded on long paths and workers evaluate their own chunks.
     """
 
     def __init__(self, machine: Machine, path: Path, grid: Grid, *, samples_per_interval: int = 20,
-                 source: str | None = None, signs: FloatArray | None = None) -> None:
+                 source: str | None = None, signs: FloatArray | None = None, preload: bool = True) -> None:
         self.machine, self.path, self.grid, self.source = machine, path, grid, source
         self.signs = interval_signs(machine, path, grid, source=source) if signs is None else np.asarray(signs)
         self.feeds = path.segment_feeds
@@ -136,19 +140,22 @@ class LimitChecker:
         frac = (np.arange(ns) + 0.5) / ns
         h = np.diff(s)
         sub = (s[:-1, None] + h[:, None] * frac[None, :]).ravel()
-        sub_interval = np.repeat(np.arange(n_int), ns)
         # grid points with the interval to their right (0..N-1) and to their left (1..N)
         node_s = np.concatenate([s[:-1], s[1:]])
         node_interval = np.concatenate([np.arange(n_int), np.arange(n_int)])
-        node_terms = self.terms(node_s, node_interval)
+        self._node_terms = self.terms(node_s, node_interval)
         self._sub_s = sub
+        self._ns = ns
         order = np.argsort(sub, kind="stable")
         self._sub_sorted = sub[order]
         self._sub_order = order
-        sub_terms = self.terms(sub, sub_interval)
-        # one store of the precomputed terms: the 2N grid-point rows, then the sub-samples
-        self._store = _Store.of(node_terms, sub_terms)
         self._sub_base = node_s.size
+        # one store of the precomputed terms: the 2N grid-point rows, then the sub-samples of
+        # the loaded intervals [_window[0], _window[1])
+        self._window = (0, 0)
+        self._store = _Store.of(self._node_terms)
+        if preload:
+            self._load_intervals(0, n_int)
         # samples evaluated on demand (gap points, probes), kept while they are asked again
         self._extra = _Extra()
         limits, friction = machine.limits, machine.friction
@@ -160,6 +167,22 @@ class LimitChecker:
                             np.ascontiguousarray(np.broadcast_to(friction.viscous, (n,)), dtype=float),
                             np.ascontiguousarray(np.broadcast_to(friction.coulomb, (n,)), dtype=float))
         self.evaluations = 0
+
+    def load(self, s0: float, s1: float) -> None:
+        """Keep the dense samples of the grid intervals that meet [s0, s1] (m) evaluated, in
+        place of those kept before (samples elsewhere are evaluated on demand)."""
+        s = self.grid.s
+        n_int = self.grid.n_intervals
+        k0 = int(np.clip(np.searchsorted(s, s0, side="right") - 1, 0, n_int))
+        k1 = int(np.clip(np.searchsorted(s, s1, side="left"), k0, n_int))
+        if (k0, k1) != self._window:
+            self._load_intervals(k0, k1)
+
+    def _load_intervals(self, k0: int, k1: int) -> None:
+        ns = self._ns
+        sub = self._sub_s[k0 * ns : k1 * ns]
+        self._store = _Store.of(self._node_terms, self.terms(sub, np.repeat(np.arange(k0, k1), ns)))
+        self._window = (k0, k1)
 
     def terms(self, s: FloatArray, interval: IntArray) -> LimitTerms:
         """The path dynamics at s (K,), each with the geometry and sign of ``interval`` (K,)."""
@@ -190,7 +213,9 @@ class LimitChecker:
         k = np.searchsorted(grid_s, s)
         on_node = (k <= self.grid.n_intervals) & (grid_s[np.minimum(k, self.grid.n_intervals)] == s)
         j = np.clip(np.searchsorted(self._sub_sorted, s), 0, self._sub_sorted.size - 1)
-        rest = s[~on_node & (self._sub_sorted[j] != s)]
+        index = self._sub_order[j] - self._window[0] * self._ns
+        loaded = (self._sub_sorted[j] == s) & (index >= 0) & (index < (self._window[1] - self._window[0]) * self._ns)
+        rest = s[~on_node & ~loaded]
         if rest.size:
             self._extra.add(self, rest)
 
@@ -241,9 +266,10 @@ class LimitChecker:
         if rest.size:
             sr = s[rest]
             j = np.clip(np.searchsorted(self._sub_sorted, sr), 0, self._sub_sorted.size - 1)
-            cached = self._sub_sorted[j] == sr
+            index = self._sub_order[j] - self._window[0] * self._ns  # row among the loaded samples
+            cached = (self._sub_sorted[j] == sr) & (index >= 0) & (index < (self._window[1] - self._window[0]) * self._ns)
             hit, miss = rest[cached], rest[~cached]
-            first[hit] = self._sub_base + self._sub_order[j[cached]]
+            first[hit] = self._sub_base + index[cached]
             stored[hit] = True
         at = np.flatnonzero(stored)
         store, kernel = self._store, self._kernel

@@ -101,8 +101,10 @@ def fit_program_feed(result: OptimizationResult, options: FitOptions | None = No
     boundary_feed, _ = step_one(rows)
     signs = np.sign(coulomb_terms(terms.dq, np.ones(len(machine.actuator_names)))[:, 0, :])
     del rows, terms
+    # under third-order limits the C1 fit asks for samples anywhere: all of them at once; the
+    # chunked fit loads its chunk's samples itself
     checker = LimitChecker(machine, path, grid, samples_per_interval=opts.samples_per_interval,
-                           source=source, signs=signs)
+                           source=source, signs=signs, preload=result.third_order_limits is not None)
     v = result.profile.sd ** 2
     bnd = np.empty(grid.s.size)
     bnd[:-1] = boundary_feed[:, 0]
