@@ -151,3 +151,62 @@ def test_zero_radius_arc_is_a_plunge_along_its_axis() -> None:
     (seg,) = path.segments
     assert seg.kind == "line" and seg.length == pytest.approx(0.0312 * 0.0254)
     assert np.allclose(path.end_pose[0, :3], [0, 0, -0.0212 * 0.0254], atol=1e-16)
+
+
+def _same_segment(a, b) -> bool:  # noqa: ANN001
+    if type(a) is not type(b) or a.info != b.info or a.length != b.length:
+        return False
+    return all(np.array_equal(getattr(a, name), getattr(b, name)) for name in ("start", "end", "_rate"))
+
+
+def _line_motions(seed: int, count: int = 60) -> list[Motion]:
+    """Lines and rapids: mm and inch, rotary-only moves, repeated points (zero length)."""
+    rng = np.random.default_rng(seed)
+    pose = np.zeros(6)
+    motions = []
+    for line in range(1, count + 1):
+        new = pose.copy()
+        pick = rng.integers(5)
+        if pick == 0:
+            new[3:] += rng.normal(size=3) * 20  # rotary only
+        elif pick > 1:  # pick 1: the same point again
+            new[:3] += rng.normal(size=3) * 10.0 ** rng.uniform(-7, 1)
+            new[3] += rng.normal() * (pick == 4)
+        kind = "rapid" if rng.random() < 0.2 else "line"
+        units = "inch" if rng.random() < 0.3 else "mm"
+        feed = None if kind == "rapid" else float(rng.uniform(1, 5000))
+        k = 25.4 if units == "inch" else 1.0  # the same place in either unit (A B C in degrees)
+        motions.append(Motion(line, kind, tuple(np.r_[pose[:3] / k, pose[3:]]), tuple(np.r_[new[:3] / k, new[3:]]),
+                              feed, units))
+        pose = new
+    return motions
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_lines_built_in_one_batch_are_the_segments_one_by_one(seed: int) -> None:
+    """A run of plain lines is built with array operations: the same segments to the last bit
+    (poses, lengths, rates, infos) and the same skipped blocks as segment_from_motion."""
+    from contourfeed.path.build import MIN_BATCH, segment_from_motion
+
+    motions = _line_motions(seed)
+    assert len(motions) >= MIN_BATCH
+    path = build_path(_program(*motions), ORIGIN)
+    one_by_one = [segment_from_motion(m, b, np.asarray(ORIGIN), "test.ngc") for b, m in enumerate(motions)]
+    assert [s.block for s in path.skipped] == [b for b, s in enumerate(one_by_one) if s is None]
+    kept = [s for s in one_by_one if s is not None]
+    assert len(kept) == len(path.segments)
+    assert all(_same_segment(a, b) for a, b in zip(kept, path.segments))
+
+
+def test_a_batch_raises_at_its_first_bad_block() -> None:
+    motions = _line_motions(3, 40)
+    bad_feed = Motion(motions[30].line, "line", motions[30].start, motions[30].end, -5.0, "mm")
+    bad_point = Motion(motions[20].line, "line", motions[20].start, (math.inf,) + motions[20].end[1:], 100.0, "mm")
+    motions[30], motions[20] = bad_feed, bad_point
+    with pytest.raises(GeometryError, match="non-finite coordinate") as info:
+        build_path(_program(*motions), ORIGIN)
+    assert info.value.location.line == motions[20].line
+    motions[20] = _line_motions(3, 40)[20]
+    with pytest.raises(GeometryError, match="feed -5.0 is not positive") as info:
+        build_path(_program(*motions), ORIGIN)
+    assert info.value.location.line == motions[30].line

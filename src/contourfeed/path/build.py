@@ -24,6 +24,9 @@ from contourfeed.path.segments import ZERO_LENGTH, Control, FloatArray, HelicalA
 
 METRES_PER_UNIT = {"mm": 1e-3, "inch": 25.4e-3}
 
+#: Shortest run of plain lines that :func:`build_path` builds as one batch.
+MIN_BATCH = 16
+
 
 def unit_scale(units: str) -> float:
     """Metres per program length unit."""
@@ -155,10 +158,89 @@ def build_path(program: Program, origin: FloatArray | tuple[float, float, float]
     origin = np.asarray(origin, dtype=float).reshape(3)
     segments: list[Segment] = []
     skipped: list[SkippedBlock] = []
-    for block, motion in enumerate(program.motions):
+    motions = program.motions
+    run: list[int] = []  # a run of plain lines, built together
+
+    def flush() -> None:
+        if len(run) < MIN_BATCH:  # a short run costs more in array set-up than it saves
+            built = [segment_from_motion(motions[b], b, origin, program.source) for b in run]
+        else:
+            built = straight_segments([motions[b] for b in run], run, origin, program.source)
+        for block, segment in zip(run, built):
+            if segment is None:
+                skipped.append(SkippedBlock(block, motions[block].line, "zero length"))
+            else:
+                segments.append(segment)
+        run.clear()
+
+    for block, motion in enumerate(motions):
+        if motion.kind in ("line", "rapid") and not any(motion.path_offset):
+            run.append(block)
+            continue
+        flush()
         segment = segment_from_motion(motion, block, origin, program.source)
         if segment is None:
             skipped.append(SkippedBlock(block, motion.line, "zero length"))
         else:
             segments.append(segment)
+    flush()
     return Path(segments, origin, skipped, program.source)
+
+
+def straight_segments(motions: list[Motion], blocks: list[int], origin: FloatArray,
+                      source: str | None = None) -> list[Segment | None]:
+    """:func:`segment_from_motion` of many line/rapid motions without a path offset at once:
+    the same segments (the same floats: the poses, norms and rates are computed with the same
+    operations, row by row), the same errors for the first bad motion.
+
+    Parameters
+    ----------
+    motions : list of Motion
+        Kind "line" or "rapid", ``path_offset`` zero.
+    blocks : list of int
+        Their indices in ``Program.motions``.
+    origin : ndarray (3,)
+        Machine position of program zero (m).
+    """
+    n = len(motions)
+    if n == 0:
+        return []
+    scale = np.array([unit_scale(m.units) for m in motions])
+    raw = np.array([m.start for m in motions] + [m.end for m in motions], dtype=float).reshape(2, n, 6)
+    pose = np.empty((2, n, 6))
+    with np.errstate(all="ignore"):  # a non-finite coordinate is an error below, in block order
+        pose[:, :, :3] = raw[:, :, :3] * scale[None, :, None] + origin
+        pose[:, :, 3:] = np.radians(raw[:, :, 3:])
+        start, end = pose[0], pose[1]
+        finite = np.all(np.isfinite(start), axis=1) & np.all(np.isfinite(end), axis=1)
+        d = end - start
+        # as np.linalg.norm of a 3-vector (sqrt of its dot product, summed in order)
+        translation = np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2])
+        rotation = np.sqrt(d[:, 3] * d[:, 3] + d[:, 4] * d[:, 4] + d[:, 5] * d[:, 5])
+        rotary_only = translation <= ZERO_LENGTH
+        length = np.where(rotary_only, rotation, translation)
+        rate = d / length[:, None]
+    controls: dict[tuple[int, float], Control] = {}
+    out: list[Segment | None] = []
+    for i, motion in enumerate(motions):
+        if not finite[i]:
+            raise GeometryError("non-finite coordinate", location=SourceLocation(source, motion.line))
+        kind = "rapid" if motion.kind == "rapid" else "line"
+        only = bool(rotary_only[i])
+        feed = None
+        if motion.feed is not None and kind != "rapid":
+            per_minute = math.radians(1.0) if only else float(scale[i])
+            feed = motion.feed * per_minute / 60.0
+            if not feed > 0.0:
+                raise GeometryError(f"feed {motion.feed} is not positive", location=SourceLocation(source, motion.line))
+        if only and rotation[i] <= ZERO_LENGTH:
+            out.append(None)
+            continue
+        key = (id(motion.path_control), float(scale[i]))
+        control = controls.get(key)
+        if control is None:
+            control = controls[key] = _control(motion.path_control, float(scale[i]))
+        info = SegmentInfo(block=blocks[i], line=motion.line, kind=kind, feed=feed, rotary_only=only,
+                           control=control, source=source)
+        out.append(Line.trusted(start[i], end[i], float(length[i]), rate[i], info))
+    return out

@@ -175,6 +175,14 @@ class Line(Segment):
         self.info = info if info.rotary_only == rotary_only else replace(info, rotary_only=rotary_only)
         self._rate = delta / length
 
+    @classmethod
+    def trusted(cls, start: FloatArray, end: FloatArray, length: float, rate: FloatArray, info: SegmentInfo) -> Line:
+        """A line from values computed as ``__init__`` computes them (length > ZERO_LENGTH,
+        ``rate = (end - start) / length``, ``info.rotary_only`` set): the batched path build."""
+        line = cls.__new__(cls)
+        line.start, line.end, line.length, line.info, line._rate = start, end, length, info, rate
+        return line
+
     def evaluate(self, s: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
         s = np.asarray(s, dtype=float).reshape(-1)
         x = self.start[None, :] + s[:, None] * self._rate[None, :]
