@@ -244,11 +244,14 @@ class PiecewiseFeed:
         sigma = np.concatenate([0.5 * tau**2, 1.0 - 0.5 * tau**2])  # (128,)
         jac = np.concatenate([tau, tau])  # d sigma / d tau
         weights = np.concatenate([_GL_WEIGHTS, _GL_WEIGHTS]) * jac
-        value = polyval_sigma(self.coefficients[:, None, :], sigma[None, :])  # (K, 128)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            integrand = np.where(value > 0.0, weights / np.sqrt(np.where(value > 0.0, value, 1.0)), np.inf)
+        sums = np.empty(self.coefficients.shape[0])
+        for rows in _row_blocks(sums.size):  # bounded temporaries on long programs (row by row)
+            value = polyval_sigma(self.coefficients[rows, None, :], sigma[None, :])  # (rows, 128)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                integrand = np.where(value > 0.0, weights / np.sqrt(np.where(value > 0.0, value, 1.0)), np.inf)
+            sums[rows] = integrand.sum(axis=1)
         # A sample exactly at a stop (tau -> 0 has weight*jac -> 0) cannot occur: GL nodes are interior.
-        durations = self.lengths * integrand.sum(axis=1)
+        durations = self.lengths * sums
         durations[self.stalls()] = np.inf
         linear = np.all(self.coefficients[:, 2:] == 0.0, axis=1)
         if np.any(linear):
@@ -268,27 +271,43 @@ class PiecewiseFeed:
         """Parts (K,) on which an interpolator would never arrive: P not positive inside (below
         1e-12 of its largest value: a root or a touch), or a stop at the start that does not
         accelerate (P(0) = 0, P'(0) <= 0) or at the end that is approached with P'(1) >= 0."""
-        c = self.coefficients
-        d1, d2 = polyder_sigma(c), polyder_sigma(polyder_sigma(c))
-        sigma = np.broadcast_to(np.linspace(0.0, 1.0, 257)[1:-1], (c.shape[0], 255)).copy()
-        value = polyval_sigma(c[:, None, :], sigma)
-        scale = np.maximum(np.abs(value).max(axis=1), np.abs(c).sum(axis=1)) * 1e-12
-        # Newton on P' = 0 from the lowest sample of each part
-        x = sigma[np.arange(c.shape[0]), np.argmin(value, axis=1)]
-        for _ in range(8):
-            f1 = polyval_sigma(d1, x)
-            f2 = polyval_sigma(d2, x)
-            x = np.clip(x - np.where(f2 > 0, f1 / np.where(f2 > 0, f2, 1.0), 0.0), 1e-9, 1 - 1e-9)
-        start, end = c[:, 0], c.sum(axis=1)
-        # Newton at a stop's simple zero (an end at rest, left with P' != 0): not a stall
-        rest = (((x <= 1e-9) & (start <= scale) & (polyval_sigma(d1, np.zeros(c.shape[0])) > 0))
-                | ((x >= 1 - 1e-9) & (end <= scale) & (polyval_sigma(d1, np.ones(c.shape[0])) < 0)))
-        low = np.where(rest, value.min(axis=1), np.minimum(value.min(axis=1), polyval_sigma(c, x)))
-        bad = low <= scale
-        bad |= (start <= scale) & (polyval_sigma(d1, np.zeros(c.shape[0])) <= 0)
-        bad |= (end <= scale) & (polyval_sigma(d1, np.ones(c.shape[0])) >= 0)
-        return bad
+        out = np.empty(self.coefficients.shape[0], dtype=bool)
+        for rows in _row_blocks(out.size):  # bounded temporaries on long programs (row by row)
+            out[rows] = _stalls(self.coefficients[rows])
+        return out
 
     def duration(self) -> float:
         """Total traversal time in s (inf when the feed stalls inside a part)."""
         return float(self.part_durations().sum())
+
+
+#: Parts per block of the row-wise computations of :class:`PiecewiseFeed` (temporaries of
+#: about 255 x 8 bytes per part).
+ROW_BLOCK = 8192
+
+
+def _row_blocks(count: int) -> list[slice]:
+    return [slice(k, min(k + ROW_BLOCK, count)) for k in range(0, count, ROW_BLOCK)] or [slice(0, 0)]
+
+
+def _stalls(c: NDArray[np.float64]) -> NDArray[np.bool_]:
+    """:meth:`PiecewiseFeed.stalls` of the parts with coefficients c (K, 6)."""
+    d1, d2 = polyder_sigma(c), polyder_sigma(polyder_sigma(c))
+    sigma = np.broadcast_to(np.linspace(0.0, 1.0, 257)[1:-1], (c.shape[0], 255)).copy()
+    value = polyval_sigma(c[:, None, :], sigma)
+    scale = np.maximum(np.abs(value).max(axis=1), np.abs(c).sum(axis=1)) * 1e-12
+    # Newton on P' = 0 from the lowest sample of each part
+    x = sigma[np.arange(c.shape[0]), np.argmin(value, axis=1)]
+    for _ in range(8):
+        f1 = polyval_sigma(d1, x)
+        f2 = polyval_sigma(d2, x)
+        x = np.clip(x - np.where(f2 > 0, f1 / np.where(f2 > 0, f2, 1.0), 0.0), 1e-9, 1 - 1e-9)
+    start, end = c[:, 0], c.sum(axis=1)
+    # Newton at a stop's simple zero (an end at rest, left with P' != 0): not a stall
+    rest = (((x <= 1e-9) & (start <= scale) & (polyval_sigma(d1, np.zeros(c.shape[0])) > 0))
+            | ((x >= 1 - 1e-9) & (end <= scale) & (polyval_sigma(d1, np.ones(c.shape[0])) < 0)))
+    low = np.where(rest, value.min(axis=1), np.minimum(value.min(axis=1), polyval_sigma(c, x)))
+    bad = low <= scale
+    bad |= (start <= scale) & (polyval_sigma(d1, np.zeros(c.shape[0])) <= 0)
+    bad |= (end <= scale) & (polyval_sigma(d1, np.ones(c.shape[0])) >= 0)
+    return bad
