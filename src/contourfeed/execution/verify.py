@@ -31,6 +31,7 @@ share of its arc length. A motion block without a CFPOLY comment is an
 
 from __future__ import annotations
 
+import bisect
 import os
 import re
 from collections.abc import Callable
@@ -55,7 +56,7 @@ from contourfeed.nc.setup import NCSetup
 from contourfeed.path import Path
 from contourfeed.path.blend import Blend
 from contourfeed.path.build import build_path
-from contourfeed.path.segments import SegmentInfo
+from contourfeed.path.segments import Segment, SegmentInfo
 
 FloatArray = NDArray[np.float64]
 
@@ -165,13 +166,18 @@ def _annotations(text: str, source: str) -> tuple[dict[int, tuple[float, ...]], 
     return polys, blends, feeds
 
 
-def _programmed_feed(feeds: dict[int, float], line: int) -> float | None:
-    before = [k for k in feeds if k <= line]
-    return feeds[max(before)] if before else None
+def _programmed_feed(lines: list[int], feeds: dict[int, float], line: int) -> float | None:
+    """The CFFEED in force at ``line`` (``lines``: the sorted lines of ``feeds``)."""
+    k = bisect.bisect_right(lines, line)
+    return feeds[lines[k - 1]] if k else None
 
 
 def build_verified_path(program: Program, text: str, origin: FloatArray) -> tuple[Path, list[_Piece], list[float]]:
     """The path as written (smoothing blocks rebuilt from CFBLEND chords) and its feed pieces.
+
+    Two passes: the first takes the written blocks in order and notes each smoothing block's
+    end states (the neighbours' own), the second builds all smoothing blocks at once
+    (:meth:`Blend.many`, as the optimisation builds them) and places the pieces on the path.
 
     Returns the path, the pieces (segment, line, s range, SI coefficients) and, per segment,
     the programmed feed (m/s; inf for rapids).
@@ -179,9 +185,16 @@ def build_verified_path(program: Program, text: str, origin: FloatArray) -> tupl
     source = program.source
     raw = build_path(program, origin)
     polys, blend_lines, feeds = _annotations(text, source)
+    feed_lines = sorted(feeds)
     motions = program.motions
-    segments, pieces, limits = [], [], []
-    total = 0.0  # sum of the lengths of ``segments``, added in order (as the path's offsets)
+    segments: list[Segment | None] = []
+    # per piece: segment index, line, where on the segment (shares of a blend, or the whole
+    # segment: None), SI coefficients
+    placed: list[tuple[int, int, tuple[float, float] | None, FloatArray]] = []
+    limits: list[float] = []
+    blend_at: list[int] = []  # segment index of each smoothing block
+    ends: list[tuple[tuple[FloatArray, FloatArray, FloatArray], tuple[FloatArray, FloatArray, FloatArray]]] = []
+    infos: list[SegmentInfo] = []
     j = 0
     raw_segments = raw.segments
     while j < len(raw_segments):
@@ -192,7 +205,7 @@ def build_verified_path(program: Program, text: str, origin: FloatArray) -> tupl
                           location=SourceLocation(source, line, 1))
         motion = motions[seg.info.block]
         units = "deg" if seg.rotary_only else motion.units
-        programmed = _programmed_feed(feeds, line)
+        programmed = _programmed_feed(feed_lines, feeds, line)
         if seg.feed is None:
             limit = np.inf
         elif programmed is not None:
@@ -209,22 +222,23 @@ def build_verified_path(program: Program, text: str, origin: FloatArray) -> tupl
                 group.append(nxt)
             if j == 0 or group[-1] + 1 >= len(raw_segments):
                 raise NCError("CFBLEND chords need a block on both sides", location=SourceLocation(source, line, 1))
-            before, after = segments[-1], raw_segments[group[-1] + 1]
-            x0, dx0, ddx0 = before.ends()
+            after = raw_segments[group[-1] + 1]
+            if segments[-1] is None:  # right after another smoothing block: its end state
+                x0, dx0, ddx0 = (np.stack([e, e]) for e in ends[-1][1])
+            else:
+                x0, dx0, ddx0 = segments[-1].ends()
             x1, dx1, ddx1 = after.ends()
-            info = SegmentInfo(block=seg.info.block, line=line, kind="blend", feed=seg.feed,
-                               last_block=raw_segments[group[-1]].info.block, source=source)
-            blend = Blend((x0[1], dx0[1], ddx0[1]), (x1[0], dx1[0], ddx1[0]), info)
+            infos.append(SegmentInfo(block=seg.info.block, line=line, kind="blend", feed=seg.feed,
+                                     last_block=raw_segments[group[-1]].info.block, source=source))
+            ends.append(((x0[1], dx0[1], ddx0[1]), (x1[0], dx1[0], ddx1[0])))
             index = len(segments)
-            start = total
-            segments.append(blend)
-            total += blend.length
+            blend_at.append(index)
+            segments.append(None)
             limits.append(limit)
             for k in group:
                 chord = raw_segments[k]
-                sig0, sig1 = blend_lines[chord.line]
                 c = from_program_units(polys[chord.line], units)  # type: ignore[arg-type]
-                pieces.append(_Piece(index, chord.line, start + sig0 * blend.length, start + sig1 * blend.length, c))
+                placed.append((index, chord.line, blend_lines[chord.line], c))
             j = group[-1] + 1
             continue
         # a block that is several motions (a G5.2 NURBS read as LinuxCNC's biarcs, G5, G5.1)
@@ -237,24 +251,30 @@ def build_verified_path(program: Program, text: str, origin: FloatArray) -> tupl
         shares = np.concatenate([[0.0], np.cumsum(lengths) / lengths.sum()])
         shares[-1] = 1.0
         for k in range(j, group):
-            piece = raw_segments[k]
-            start = total
             a, b = float(shares[k - j]), float(shares[k - j + 1])
-            pieces.append(_Piece(len(segments), line, start, start + piece.length,
-                                 c if group == j + 1 else restrict(c, a, b)))
-            segments.append(piece)
-            total += piece.length
+            placed.append((len(segments), line, None, c if group == j + 1 else restrict(c, a, b)))
+            segments.append(raw_segments[k])
             limits.append(limit)
         j = group
-    path = Path(segments, origin, raw.skipped, source, join_tolerance=1e-7)
-    # the pieces' ends on the path's own offsets (sums above are the same floats, but be exact)
-    fixed = []
-    for p in pieces:
-        lo, hi = path.offsets[p.segment], path.offsets[p.segment + 1]
-        s0 = lo if abs(p.s0 - lo) <= 1e-12 * max(1.0, hi) else p.s0
-        s1 = hi if abs(p.s1 - hi) <= 1e-12 * max(1.0, hi) else p.s1
-        fixed.append(_Piece(p.segment, p.line, s0, s1, p.coefficients))
-    return path, fixed, limits
+    if ends:
+        states = tuple(tuple(np.array([e[side][m] for e in ends]) for m in range(3)) for side in range(2))
+        for index, blend in zip(blend_at, Blend.many(states[0], states[1], infos, np.zeros((len(ends), 2)))):
+            segments[index] = blend
+    path = Path(segments, origin, raw.skipped, source, join_tolerance=1e-7)  # type: ignore[arg-type]
+    # the pieces' ends on the path's own offsets
+    offsets = path.offsets
+    pieces = []
+    for index, line, share, c in placed:
+        lo, hi = float(offsets[index]), float(offsets[index + 1])
+        if share is None:
+            s0, s1 = lo, hi
+        else:
+            length = path.segments[index].length
+            s0, s1 = lo + share[0] * length, lo + share[1] * length
+            s0 = lo if abs(s0 - lo) <= 1e-12 * max(1.0, hi) else s0
+            s1 = hi if abs(s1 - hi) <= 1e-12 * max(1.0, hi) else s1
+        pieces.append(_Piece(index, line, s0, s1, c))
+    return path, pieces, limits
 
 
 _peak = largest
