@@ -58,7 +58,10 @@ class ProgramFeed:
 
     def segment_parts(self, segment: int) -> NDArray[np.int64]:
         """Indices of the parts inside path segment ``segment`` (in path order)."""
-        return np.flatnonzero(self.part_segment == segment)
+        # parts are in path order, so their segments do not decrease: a range, found by bisection
+        # (a scan per segment would make writing a long program quadratic)
+        lo, hi = np.searchsorted(self.part_segment, [segment, segment + 1])
+        return np.arange(lo, hi, dtype=np.int64)
 
     def min_boundary_feed(self, s0: float, s1: float) -> float:
         """Smallest step-1 boundary feed (m/s) over the grid intervals that meet [s0, s1]."""
@@ -116,7 +119,7 @@ def fit_program_feed(result: OptimizationResult, options: FitOptions | None = No
         fit = fit_feed(grid.s, v, checker, boundary=np.minimum(bnd, 1e150) ** 2,
                        blocks=np.asarray(grid.segment_start, dtype=np.int64), options=opts, progress=progress)
     part_segment = np.array([-1 if p.block is None else p.block for p in fit.parts], dtype=np.int64)
-    if np.any(part_segment < 0) or np.any(part_segment >= len(path)):
+    if np.any(part_segment < 0) or np.any(part_segment >= len(path)) or np.any(np.diff(part_segment) < 0):
         raise FeedProfileError("a fitted part does not lie inside one path segment")
     return ProgramFeed(result=result, fit=fit, part_segment=part_segment, boundary_feed=boundary_feed,
                        checker=checker)
