@@ -73,3 +73,22 @@ def test_emit_on_a_coarse_grid_needs_no_halving(tmp_path) -> None:  # noqa: ANN0
     assert emitted.report()["grid_points_added_between"] == emitted.local_points > 0
     assert emitted.result.grid.s.size > optimize_prepared(prepare_path(PAPER, "hexaglide"),
                                                           grid_spacing=COARSE).grid.s.size
+
+
+def test_inside_utilisation_in_blocks_is_the_checkers(paper_path, monkeypatch) -> None:  # noqa: ANN001
+    """The between-grid check evaluates the dynamics block by block, without grid-point terms:
+    the same utilisations as the limit checker at the same points, to the last bit."""
+    from contourfeed.output import limits_check
+
+    result = optimize_prepared(paper_path, grid_spacing=COARSE)
+    monkeypatch.setattr(limits_check, "INSIDE_BLOCK", 7)
+    s, v = result.grid.s, result.profile.sd ** 2
+    h, dv = np.diff(s), np.diff(v)
+    frac = np.array([0.1, 0.5, 0.8])
+    got = limits_check.inside_utilisation(result.machine, result.path, result.grid, frac, v, dv / (2 * h))
+    n = h.size
+    k, f = np.repeat(np.arange(n), frac.size), np.tile(frac, n)
+    checker = LimitChecker(result.machine, result.path, result.grid)
+    want = checker(s[k] + h[k] * f, v[k] + dv[k] * f, (dv / (2 * h))[k]).reshape(n, frac.size)
+    assert np.array_equal(got, want)
+    assert got.max() > TOLERANCE  # a case with an excess between points

@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from contourfeed.output.limits_check import LimitChecker
+from contourfeed.output.limits_check import inside_utilisation
 from contourfeed.planning.optimize import OptimizationResult
 
 FloatArray = NDArray[np.float64]
@@ -53,18 +53,12 @@ def between_grid_excess(result: OptimizationResult, *, threshold: float = THRESH
         Sorted; empty when the optimum keeps every limit between its points.
     """
     grid = result.grid
-    checker = LimitChecker(result.machine, result.path, grid, samples_per_interval=samples,
-                           source=result.program.source)
     s = grid.s
     v = np.asarray(result.profile.sd, dtype=float) ** 2
     h = np.diff(s)
     u = np.diff(v) / (2.0 * h)
-    n = grid.n_intervals
     frac = (np.arange(samples) + 0.5) / samples
-    interval = np.repeat(np.arange(n), samples)
-    at = np.tile(frac, n)
-    # the same positions as the checker's precomputed samples, so no dynamics are evaluated again
-    utilisation = checker(s[interval] + h[interval] * at, v[interval] + np.diff(v)[interval] * at, u[interval])
-    worst = utilisation.reshape(n, samples).max(axis=1)
+    worst = inside_utilisation(result.machine, result.path, grid, frac, v, u,
+                               source=result.program.source).max(axis=1)
     bad = np.flatnonzero(worst > threshold)
     return np.sort((s[bad, None] + h[bad, None] * _SPLIT[None, :]).ravel())

@@ -107,6 +107,60 @@ def interval_signs(machine: Machine, path: Path, grid: Grid, *, source: str | No
     return np.sign(dq)
 
 
+#: Intervals per block of :func:`inside_utilisation` (bounded memory on long paths).
+INSIDE_BLOCK = 16384
+
+
+def inside_utilisation(machine: Machine, path: Path, grid: Grid, fractions: FloatArray, v: FloatArray,
+                       u: FloatArray, *, source: str | None = None) -> FloatArray:
+    """Largest utilisation (N, F) of a piecewise-linear squared feed at the points ``fractions``
+    (F,) of every grid interval (strictly inside), as :class:`LimitChecker` gives it there.
+
+    Parameters
+    ----------
+    fractions : ndarray (F,)
+        Positions inside an interval, in (0, 1).
+    v : ndarray (N+1,)
+        sd^2 at the grid points, (m/s)^2 (linear in s between them).
+    u : ndarray (N,)
+        sdd on every interval, m/s^2.
+
+    Evaluated in blocks of :data:`INSIDE_BLOCK` intervals: the path dynamics of one block at a
+    time, no grid-point terms (a check of the optimum between its grid points on a long path).
+    """
+    s = grid.s
+    n = grid.n_intervals
+    frac = np.asarray(fractions, dtype=float).reshape(-1)
+    signs = interval_signs(machine, path, grid, source=source)
+    checker = LimitChecker.__new__(LimitChecker)  # only what terms() and the kernel need
+    checker.machine, checker.path, checker.grid, checker.source = machine, path, grid, source
+    checker.signs, checker.feeds = signs, path.segment_feeds
+    checker._limit_args = _limit_arguments(machine)
+    out = np.empty((n, frac.size))
+    for k0 in range(0, n, INSIDE_BLOCK):
+        k1 = min(n, k0 + INSIDE_BLOCK)
+        k = np.repeat(np.arange(k0, k1), frac.size)
+        at = np.tile(frac, k1 - k0)
+        h = s[k + 1] - s[k]
+        store = _Store.of(checker.terms(s[k] + h * at, k))
+        rows = np.arange(k.size, dtype=np.int64)
+        out[k0:k1] = checker._kernel(store, rows, np.full(k.size, -1, dtype=np.int64),
+                                     v[k] + (v[k + 1] - v[k]) * at, u[k]).reshape(k1 - k0, frac.size)
+    return out
+
+
+def _limit_arguments(machine: Machine) -> tuple[FloatArray, ...]:
+    """The machine's limits and friction in the kernel's argument order."""
+    limits, friction = machine.limits, machine.friction
+    n = len(machine.actuator_names)
+    return (np.ascontiguousarray(limits.speed, dtype=float).reshape(n),
+            np.ascontiguousarray(limits.force, dtype=float).reshape(n),
+            np.empty(0) if limits.acceleration is None
+            else np.ascontiguousarray(limits.acceleration, dtype=float).reshape(n),
+            np.ascontiguousarray(np.broadcast_to(friction.viscous, (n,)), dtype=float),
+            np.ascontiguousarray(np.broadcast_to(friction.coulomb, (n,)), dtype=float))
+
+
 class LimitChecker:
     """``check(s, v, u) -> utilisation`` (M,) on a path's grid (see the module notes).
 
@@ -158,14 +212,7 @@ class LimitChecker:
             self._load_intervals(0, n_int)
         # samples evaluated on demand (gap points, probes), kept while they are asked again
         self._extra = _Extra()
-        limits, friction = machine.limits, machine.friction
-        n = len(machine.actuator_names)
-        self._limit_args = (np.ascontiguousarray(limits.speed, dtype=float).reshape(n),
-                            np.ascontiguousarray(limits.force, dtype=float).reshape(n),
-                            np.empty(0) if limits.acceleration is None
-                            else np.ascontiguousarray(limits.acceleration, dtype=float).reshape(n),
-                            np.ascontiguousarray(np.broadcast_to(friction.viscous, (n,)), dtype=float),
-                            np.ascontiguousarray(np.broadcast_to(friction.coulomb, (n,)), dtype=float))
+        self._limit_args = _limit_arguments(machine)
         self.evaluations = 0
 
     def load(self, s0: float, s1: float) -> None:
