@@ -208,6 +208,7 @@ class LimitChecker:
         # the loaded intervals [_window[0], _window[1])
         self._window = (0, 0)
         self._store = _Store.of(self._node_terms)
+        self._rows = self._store  # the grid-point rows with room for a window's samples after them
         if preload:
             self._load_intervals(0, n_int)
         # samples evaluated on demand (gap points, probes), kept while they are asked again
@@ -228,7 +229,16 @@ class LimitChecker:
     def _load_intervals(self, k0: int, k1: int) -> None:
         ns = self._ns
         sub = self._sub_s[k0 * ns : k1 * ns]
-        self._store = _Store.of(self._node_terms, self.terms(sub, np.repeat(np.arange(k0, k1), ns)))
+        window = _Store.of(self.terms(sub, np.repeat(np.arange(k0, k1), ns)))
+        base, size = self._sub_base, sub.size
+        if self._rows.arrays[0].shape[0] < base + size:
+            # room for twice this window: the grid-point rows are copied once, not per window
+            nodes = self._node_terms
+            room = size if k1 - k0 == self.grid.n_intervals else 2 * size  # all of them: exactly
+            self._rows = _Store.of(nodes, _Store.empty_like(window, room))
+        for rows, values in zip(self._rows.arrays, window.arrays):
+            rows[base : base + size] = values
+        self._store = _Store(tuple(rows[: base + size] for rows in self._rows.arrays))
         self._window = (k0, k1)
 
     def terms(self, s: FloatArray, interval: IntArray) -> LimitTerms:
@@ -352,10 +362,16 @@ class _Store:
     arrays: tuple[FloatArray, ...]  # dq, ddq, m, b, g, sign, feed
 
     @classmethod
-    def of(cls, *terms: LimitTerms) -> _Store:
+    def of(cls, *terms: LimitTerms | _Store) -> _Store:
         names = ("dq", "ddq", "m", "b", "g", "sign", "feed")
-        return cls(tuple(np.ascontiguousarray(np.concatenate([getattr(t, name) for t in terms]), dtype=float)
-                         for name in names))
+        return cls(tuple(np.ascontiguousarray(np.concatenate([t.arrays[i] if isinstance(t, _Store) else getattr(t, name)
+                                                              for t in terms]), dtype=float)
+                         for i, name in enumerate(names)))
+
+    @classmethod
+    def empty_like(cls, store: _Store, rows: int) -> _Store:
+        """A store of ``rows`` uninitialised rows shaped as ``store``'s."""
+        return cls(tuple(np.empty((rows,) + a.shape[1:]) for a in store.arrays))
 
 
 class _Extra:
