@@ -159,3 +159,15 @@ def test_find_in_program_is_the_line_by_line_parse(lines: list[str]) -> None:
     except NCError as err:
         found = err.format()  # type: ignore[assignment]
     assert found == _line_by_line(text)
+
+
+def test_format_rows_is_format_row_by_row() -> None:
+    from contourfeed.execution.cfpoly import format_cfpoly_rows
+
+    rng = np.random.default_rng(2)
+    c = rng.normal(size=(500, 6)) * 10.0 ** rng.uniform(-20, 20, (500, 6))
+    c[::7, 3], c[::11, 2] = 0.0, -0.0
+    assert format_cfpoly_rows(c) == [format_cfpoly(row) for row in c]
+    c[17, 4] = np.nan
+    with pytest.raises(NCError, match="must be finite"):
+        format_cfpoly_rows(c)

@@ -99,3 +99,18 @@ def test_a_start_from_rest_with_a_small_slope_is_not_a_stall() -> None:
     # a genuine stall stays one: a double root inside, and a start that does not accelerate
     assert PiecewiseFeed(np.array([0.0, 1.0]), np.array([[0.25, -1.0, 1.0, 0, 0, 0]])).stalls()[0]
     assert PiecewiseFeed(np.array([0.0, 1.0]), np.array([[0.0, 0.0, 1.0, 0, 0, 0]])).stalls()[0]
+
+
+def test_restrict_many_is_restrict_row_by_row() -> None:
+    """The writer's chords restrict one part's polynomial to many sub-intervals at once: every
+    row equals restrict() to the last bit (including d**k as Python's pow rounds it)."""
+    from contourfeed.execution.feedpoly import restrict, restrict_many
+
+    rng = np.random.default_rng(8)
+    for i in range(400):
+        c = rng.normal(size=6) * 10.0 ** rng.uniform(-3, 8, 6)
+        ab = np.sort(rng.uniform(0, 1, (30, 2)), axis=1)
+        if i % 3 == 0:
+            ab[:, 0] = 0.0
+        many = restrict_many(c, ab[:, 0], ab[:, 1])
+        assert np.array_equal(many, np.array([restrict(c, float(a), float(b)) for a, b in ab]))

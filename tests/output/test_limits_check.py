@@ -109,3 +109,13 @@ def test_loaded_window_gives_the_preloaded_values(feed) -> None:  # noqa: ANN001
         lazy.load(float(grid.s[k0]), float(grid.s[k1]))
         assert lazy._window[1] - lazy._window[0] <= k1 - k0 + 1
         assert np.array_equal(lazy(samples, v, u), expected)
+
+
+def test_min_boundary_feeds_is_the_scalar_one(feed) -> None:  # noqa: ANN001
+    rng = np.random.default_rng(6)
+    s = feed.result.grid.s
+    a = rng.uniform(s[0], s[-1], 300)
+    b = np.minimum(a + rng.uniform(0, 0.3 * (s[-1] - s[0]), 300), s[-1])
+    a[:5], b[:5] = s[3], s[3]  # on a grid point, of zero width
+    got = feed.min_boundary_feeds(a, b)
+    assert got.tolist() == [feed.min_boundary_feed(float(x), float(y)) for x, y in zip(a, b)]

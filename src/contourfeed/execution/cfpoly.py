@@ -73,6 +73,15 @@ def format_cfpoly(coefficients: ArrayLike) -> str:
     return "(CFPOLY " + " ".join(repr(float(x)) for x in c) + ")"
 
 
+def format_cfpoly_rows(coefficients: ArrayLike) -> list[str]:
+    """:func:`format_cfpoly` of every row of coefficients (M, 6) in NC units."""
+    c = np.asarray(coefficients, dtype=float).reshape(-1, N_COEFFICIENTS)
+    if not np.all(np.isfinite(c)):
+        bad = c[np.flatnonzero(~np.all(np.isfinite(c), axis=1))[0]]
+        raise NCError(f"CFPOLY coefficients must be finite, got {bad.tolist()}")
+    return ["(CFPOLY " + " ".join(repr(x) for x in row) + ")" for row in c.tolist()]
+
+
 def parse_cfpoly_line(text: str, *, line: int = 1, file: str | None = None) -> CfpolyComment | None:
     """The CFPOLY comment of one NC line, or None when it has none.
 

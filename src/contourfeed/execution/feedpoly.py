@@ -147,6 +147,27 @@ def restrict(coefficients: ArrayLike, sigma_a: float, sigma_b: float) -> NDArray
     return np.array(out, dtype=float)
 
 
+def restrict_many(coefficients: ArrayLike, sigma_a: ArrayLike, sigma_b: ArrayLike) -> NDArray[np.float64]:
+    """:func:`restrict` of one polynomial to many sub-intervals at once, (M, D+1): row i is
+    ``restrict(coefficients, sigma_a[i], sigma_b[i])`` to the last bit (the same IEEE
+    operations, elementwise)."""
+    work = [float(c) for c in np.asarray(coefficients, dtype=float)]
+    a = np.asarray(sigma_a, dtype=float).reshape(-1)
+    d = np.asarray(sigma_b, dtype=float).reshape(-1) - a
+    d_list = d.tolist()
+    out = np.empty((a.size, len(work)))
+    factorial = 1.0
+    for k in range(len(work)):
+        value = np.full(a.size, work[-1])
+        for j in range(len(work) - 2, -1, -1):
+            value = value * a + work[j]
+        # d**k with C's pow as Python computes it (numpy squares for k = 2: another rounding)
+        out[:, k] = value / factorial * np.array([x**k for x in d_list])
+        work = [work[j + 1] * float(j + 1) for j in range(len(work) - 1)] if len(work) > 1 else [0.0]
+        factorial *= k + 1
+    return out
+
+
 @dataclass(frozen=True)
 class PiecewiseFeed:
     """A squared feed made of polynomial parts in the normalised parameter of each part.

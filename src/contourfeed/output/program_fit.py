@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
@@ -69,6 +70,22 @@ class ProgramFeed:
         k0 = min(max(int(s.searchsorted(s0, side="right")) - 1, 0), s.size - 2)
         k1 = min(max(int(s.searchsorted(s1, side="left")) - 1, k0), s.size - 2)
         return float(self.boundary_feed[k0 : k1 + 1].min())
+
+    @cached_property
+    def _interval_min_feed(self) -> FloatArray:
+        """The smaller boundary feed of both ends of every interval (N,)."""
+        return self.boundary_feed.min(axis=1)
+
+    def min_boundary_feeds(self, s0: FloatArray, s1: FloatArray) -> FloatArray:
+        """:meth:`min_boundary_feed` of many ranges [s0_i, s1_i] (M,) at once."""
+        s = self.result.grid.s
+        s0, s1 = np.asarray(s0, dtype=float), np.asarray(s1, dtype=float)
+        k0 = np.clip(s.searchsorted(s0, side="right") - 1, 0, s.size - 2)
+        k1 = np.minimum(np.maximum(s.searchsorted(s1, side="left") - 1, k0), s.size - 2)
+        row = self._interval_min_feed
+        width = int((k1 - k0).max(initial=0)) + 1
+        index = np.minimum(k0[:, None] + np.arange(width)[None, :], k1[:, None])
+        return row[index].min(axis=1)
 
 
 def fit_program_feed(result: OptimizationResult, options: FitOptions | None = None, *,

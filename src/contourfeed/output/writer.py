@@ -41,8 +41,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from contourfeed.errors import GeometryError, OutputError
-from contourfeed.execution.feedpoly import restrict
-from contourfeed.execution.cfpoly import feed_scale, format_cfpoly, to_program_units
+from contourfeed.execution.feedpoly import restrict, restrict_many
+from contourfeed.execution.cfpoly import feed_scale, format_cfpoly, format_cfpoly_rows, to_program_units
 from contourfeed.nc.program import Event, Motion
 from contourfeed.path.blend import Blend
 from contourfeed.path.build import unit_scale
@@ -376,23 +376,46 @@ class _Writer:
             self._blend_chords.setdefault(j, []).append(chord)
 
     def _blend(self, j: int, seg: Blend, offset: float, units: str, pieces) -> None:  # noqa: ANN001
+        """The chords of a smoothing block, each piece's chords formatted together (the text
+        and the numbers of one chord at a time)."""
+        feed_units = "deg" if seg.rotary_only else units
         for (s_start, s_end, part_c, bound), (cuts, ends) in zip(pieces, self._blend_chords.get(j, [])):
             a, b = _local(s_start, s_end, offset, seg.length)
-            for i, (s0, s1) in enumerate(zip(cuts[:-1].tolist(), cuts[1:].tolist())):
-                end = ends[i + 1]
-                coefficients = None
+            s0, s1 = cuts[:-1], cuts[1:]
+            count = s0.size
+            tails = [""] * count
+            shares = [""] * count
+            if part_c is not None:
+                with np.errstate(invalid="ignore", divide="ignore"):
+                    ta = np.where(s0 == a, 0.0, (s0 - a) / (b - a))
+                    tb = np.where(s1 == b, 1.0, (s1 - a) / (b - a))
+                coefficients = restrict_many(part_c, ta, tb)
+                whole = (ta == 0.0) & (tb == 1.0)
+                coefficients[whole] = part_c
+                tails = [" " + text for text in format_cfpoly_rows(to_program_units(coefficients, feed_units))]
+                sig0 = np.where(s0 == 0.0, 0.0, s0 / seg.length)
+                sig1 = np.where(s1 == seg.length, 1.0, s1 / seg.length)
+                shares = [f"(CFBLEND {x!r} {y!r})" for x, y in zip(sig0.tolist(), sig1.tolist())]
+            if self.mode == "annotated" and seg.feed is not None:
+                bounds = np.minimum(self.feed.min_boundary_feeds(offset + s0, offset + s1), seg.feed).tolist()
+            else:
+                bounds = [bound] * count
+            coordinates = self._coordinates_many(ends[1:], units)
+            for i in range(count):
                 if part_c is not None:
-                    ta = 0.0 if s0 == a else (s0 - a) / (b - a)
-                    tb = 1.0 if s1 == b else (s1 - a) / (b - a)
-                    coefficients = part_c if (ta, tb) == (0.0, 1.0) else restrict(part_c, ta, tb)
-                    sig0 = 0.0 if s0 == 0.0 else s0 / seg.length
-                    sig1 = 1.0 if s1 == seg.length else s1 / seg.length
-                    self._emit(f"(CFBLEND {float(sig0)!r} {float(sig1)!r})")
-                if self.mode == "annotated" and seg.feed is not None:
-                    bound = min(self.feed.min_boundary_feed(offset + s0, offset + s1), seg.feed)
-                tail = self._f_word(seg, bound, units) + self._cfpoly(coefficients, seg, units)
-                line = self._emit(f"G1 {self._coordinates(end, units)}{tail}")
-                self.blocks.append(WrittenBlock(line, "chord", j, offset + s0, offset + s1, seg.line))
+                    self._emit(shares[i])
+                line = self._emit(f"G1 {coordinates[i]}{self._f_word(seg, bounds[i], units)}{tails[i]}")
+                self.blocks.append(WrittenBlock(line, "chord", j, offset + float(s0[i]), offset + float(s1[i]), seg.line))
+
+    def _coordinates_many(self, poses: FloatArray, units: str) -> list[str]:
+        """:meth:`_coordinates` of poses (M, 6)."""
+        scale = unit_scale(units)
+        xyz = ((poses[:, :3] - self.path.origin) / scale).tolist()
+        if not self.rotary:
+            return [f"X{_number(x)} Y{_number(y)} Z{_number(z)}" for x, y, z in xyz]
+        abc = np.degrees(poses[:, 3:]).tolist()
+        return [f"X{_number(p[0])} Y{_number(p[1])} Z{_number(p[2])} "
+                f"A{_number(r[0], 8)} B{_number(r[1], 8)} C{_number(r[2], 8)}" for p, r in zip(xyz, abc)]
 
     def event(self, item: Event) -> None:
         if item.kind == "dwell":
