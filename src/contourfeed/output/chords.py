@@ -32,12 +32,6 @@ MAX_CHORDS = 4096
 CHUNK_PIECES = 512
 
 
-def _cuts(a: float, b: float, n: int) -> FloatArray:
-    cuts = np.linspace(a, b, n + 1)
-    cuts[0], cuts[-1] = a, b
-    return cuts
-
-
 def blend_chords(path: Path, segment: NDArray[np.int64], a: FloatArray, b: FloatArray,
                  limit: FloatArray) -> list[tuple[FloatArray, FloatArray]]:
     """Chord ends of every piece.
@@ -72,21 +66,27 @@ def _search(path: Path, segment: NDArray[np.int64], a: FloatArray, b: FloatArray
     out: list[tuple[FloatArray, FloatArray] | None] = [None] * count
     pending = np.arange(count)
     while pending.size:
-        cuts = [_cuts(float(a[i]), float(b[i]), int(n[i])) for i in pending]
         chords = n[pending]
         total = int(chords.sum())
-        starts = np.concatenate([c[:-1] for c in cuts])
-        widths = np.concatenate([np.diff(c) for c in cuts])
+        # the chord ends of every pending piece, as np.linspace(a, b, n + 1) gives them
+        # (j * step + a, the last one b), all pieces in one array
+        first = np.concatenate(([0], np.cumsum(chords + 1)[:-1]))
+        piece = np.repeat(np.arange(pending.size), chords + 1)
+        j = np.arange(total + pending.size) - first[piece]
+        lo_end, hi_end = a[pending], b[pending]
+        ends = j * ((hi_end - lo_end) / chords)[piece] + lo_end[piece]
+        ends[first] = lo_end
+        ends[first + chords] = hi_end
+        # chord c of piece i runs from end (first_i + k) to (first_i + k + 1)
+        chord_start = np.repeat(first, chords) + (np.arange(total) - np.repeat(np.cumsum(chords) - chords, chords))
+        starts = ends[chord_start]
+        widths = ends[chord_start + 1] - starts
         probe = (starts[:, None] + widths[:, None] * _PROBES[None, :]).ravel()
-        ends = np.concatenate(cuts)
         owner = np.concatenate([np.repeat(segment[pending], chords + 1),
                                 np.repeat(segment[pending], chords * _PROBES.size)])
         pose = path.evaluate_local(np.concatenate([ends, probe]), owner)[0]
         at_ends = pose[: ends.size, :3]
         x = pose[ends.size:, :3].reshape(total, _PROBES.size, 3)
-        # chord c of piece i runs from end (first_i + k) to (first_i + k + 1)
-        first = np.concatenate(([0], np.cumsum(chords + 1)[:-1]))
-        chord_start = np.repeat(first, chords) + (np.arange(total) - np.repeat(np.cumsum(chords) - chords, chords))
         p0, p1 = at_ends[chord_start], at_ends[chord_start + 1]
         d = p1 - p0
         length = np.maximum(np.linalg.norm(d, axis=1), 1e-300)
@@ -98,7 +98,7 @@ def _search(path: Path, segment: NDArray[np.int64], a: FloatArray, b: FloatArray
         for local, i in enumerate(pending):
             if done[local]:
                 lo = int(first[local])
-                out[i] = (cuts[local], pose[lo: lo + int(chords[local]) + 1])
+                out[i] = (ends[lo: lo + int(chords[local]) + 1], pose[lo: lo + int(chords[local]) + 1])
         pending = pending[~done]
         n[pending] *= 2
     return out  # type: ignore[return-value]
