@@ -13,7 +13,10 @@ import re
 
 from contourfeed.nc.arcs import ArcError, center_from_offsets, center_from_radius
 from contourfeed.nc.codes import AXIS_INDEX, NORMALS, PLANE_AXES, PLANE_LETTERS
-from contourfeed.nc.program import Event, Motion, PathControl
+from contourfeed.nc.program import Motion
+# new_motion and new_event are imported from here by the other mixins
+from contourfeed.nc.records import MotionFields, new_event, new_motion  # noqa: F401
+from contourfeed.nc.straight_runs import run_in_bulk
 
 _FAST_LINE = re.compile(r"(?:[gxyzabcfijkr][-+]?(?:\d+\.?\d*|\.\d+))+")
 
@@ -49,70 +52,6 @@ _ARC_LETTERS = frozenset("ijkr")
 
 _FAST_G = {"0": 0, "00": 0, "1": 10, "01": 10, "2": 20, "02": 20, "3": 30, "03": 30,
            "0.0": 0, "1.0": 10, "2.0": 20, "3.0": 30}
-
-class _MotionFields:
-    """A :class:`Motion` under construction: the same slots, a plain (not frozen) ``__init__``.
-
-    :func:`new_motion` fills one and then gives it the class ``Motion`` (the layouts are the
-    same, so CPython allows the assignment): plain slot stores cost half of what calling the
-    slot descriptors does, and the frozen ``__init__`` (``object.__setattr__`` per field)
-    twice as much again.
-    """
-
-    __slots__ = Motion.__slots__
-
-    def __init__(
-        self, line: int, kind: str, start: tuple[float, ...], end: tuple[float, ...], feed: float | None,
-        units: str, center: tuple[float, float, float] | None, normal: tuple[float, float, float] | None,
-        turns: int, path_control: PathControl, inverse_time: bool, tool_offset: tuple[float, ...],
-        work_offset: tuple[float, ...],
-    ) -> None:
-        self.line = line
-        self.kind = kind
-        self.start = start
-        self.end = end
-        self.feed = feed
-        self.units = units
-        self.center = center
-        self.normal = normal
-        self.turns = turns
-        self.path_control = path_control
-        self.inverse_time = inverse_time
-        self.tool_offset = tool_offset
-        self.control_points = None
-        self.order = 0
-        self.work_offset = work_offset
-
-
-def new_motion(
-    line: int, kind: str, start: tuple[float, ...], end: tuple[float, ...], feed: float | None, units: str,
-    center: tuple[float, float, float] | None, normal: tuple[float, float, float] | None, turns: int,
-    path_control: PathControl, inverse_time: bool, tool_offset: tuple[float, ...],
-    work_offset: tuple[float, ...],
-    _fields: type = _MotionFields, _motion: type = Motion,
-) -> Motion:
-    """``Motion(...)`` with every field given, built without the frozen ``__init__``.
-
-    Equal to the normal constructor's result (tested); the frozen dataclass's ``__init__``
-    assigns each slot through ``object.__setattr__`` and costs about 1 us more per motion,
-    which is a sixth of the interpreter's time per line on long programs.
-    """
-    motion = _fields(line, kind, start, end, feed, units, center, normal, turns, path_control, inverse_time,
-                     tool_offset, work_offset)
-    motion.__class__ = _motion
-    return motion  # type: ignore[return-value]
-
-_EVENT_SLOTS = [getattr(Event, name).__set__ for name in ("line", "kind", "seconds", "text")]
-
-def new_event(line: int, kind: str, seconds: float, text: str,
-              _new: object = Event.__new__, _set: list = _EVENT_SLOTS) -> Event:  # type: ignore[type-arg]
-    """``Event(line, kind, seconds, text)`` built without the frozen ``__init__`` (see new_motion)."""
-    event = _new(Event)  # type: ignore[operator]
-    _set[0](event, line)
-    _set[1](event, kind)
-    _set[2](event, seconds)
-    _set[3](event, text)
-    return event
 
 class _ZeroIndex(dict):  # type: ignore[type-arg]
     """Word positions of a fast-path block: unknown, reported as column of the line start."""
@@ -172,6 +111,24 @@ class FastPathMixin:
     def _fast_run(self, entries: list[object], index: int) -> int:
         """Run the plain G0/G1 lines from ``entries[index]`` on; the index of the first line not run.
 
+        In windows of lines read at once (:func:`~contourfeed.nc.straight_runs.run_in_bulk`);
+        a line that does not take that way (an unusual G word, a feed to refuse), or a whole
+        window (a malformed number), goes through :meth:`_straight_lines`.
+        """
+        if self.diameter_mode or self.inverse_time or self.comp_side or self.arc_not_allowed:
+            return index
+        shapes = self.source.shapes
+        while True:
+            done = run_in_bulk(self, entries, shapes, index)
+            if done is None:
+                return self._straight_lines(entries, index, len(entries))
+            index = self._straight_lines(entries, done, done + 1)
+            if index == done:
+                return index
+
+    def _straight_lines(self, entries: list[object], index: int, stop: int) -> int:
+        """Run the plain G0/G1 lines from ``entries[index]`` on, one by one, up to ``stop`` at most.
+
         The same effect, line by line, as :meth:`_fast` on these lines (motions, feed events,
         modes; a line with a G word and the straight moves of canonical order share the start
         tuple with the previous end as :meth:`_fast_line` does, a line without G but with F
@@ -179,7 +136,7 @@ class FastPathMixin:
         of CAM lines costs half the per-line work. Any other line (an arc, another word, an
         error to report) ends the run with nothing of it done.
         """
-        count = len(entries)
+        count = min(stop, len(entries))
         if index >= count:
             return index
         entry = entries[index]
@@ -206,7 +163,7 @@ class FastPathMixin:
         call_line = None if self.source is self.main_source else self.call_line
         new_mode = False
         first = index
-        fields = _MotionFields
+        fields = MotionFields
         motion_class = Motion
         while True:
             g, tx, ty, tz, ta, tb, tc, tf = found.groups()

@@ -57,6 +57,7 @@ from contourfeed.nc.parameters import ParameterError, Parameters
 from contourfeed.nc.tool_length import ZERO6
 from contourfeed.nc.program import Event, Motion, PathControl, Program
 from contourfeed.nc.source import LineSource
+from contourfeed.nc.straight_runs import FIRST_WINDOW, Numbers
 from contourfeed.nc.tool_length import ToolLengthMixin
 from contourfeed.nc.tool_table import ToolTable, as_tool_table
 from contourfeed.nc.var_file import ParameterFile
@@ -143,6 +144,9 @@ class Interpreter(ToolLengthMixin, ModalMixin, MotionMixin, ControlFlowMixin, Fa
         # motion's start shares it (fewer objects); any general block invalidates it
         self._pos_tuple: tuple[float, ...] = (0.0,) * 6
         self._pos_tuple_of: list[float] | None = self.pos
+        #: Lines per window of :func:`~contourfeed.nc.straight_runs.run_in_bulk` (adapts).
+        self.bulk_window = FIRST_WINDOW
+        self.bulk_numbers = Numbers()
         self.inch = False
         self.absolute = True
         self.arc_absolute = False

@@ -7,7 +7,10 @@ ahead, a loop or a subroutine call jumps back into the cache). Bound: at most
 Each line is kept as an *entry*: the cleaned text (``str``) for a plain line (printable
 ASCII without comments, block delete, ``%`` or line number), or a
 :class:`~contourfeed.nc.lexer.CleanLine` for any other line, cleaned when first used (so a
-malformed line after the program end is never an error, as in LinuxCNC).
+malformed line after the program end is never an error, as in LinuxCNC). Beside each plain
+entry its *shape* is kept: the entry without the characters of numbers (digits, ``.``, ``+``,
+``-``), e.g. ``"xz"`` for ``x1.5z-2``; found for a whole chunk at once, it lets the
+interpreter take runs of plain moves together (:mod:`contourfeed.nc.straight_runs`).
 """
 
 from __future__ import annotations
@@ -29,6 +32,8 @@ _NOT_PLAIN_ASCII = re.compile(r"[^\x20-\x24\x26\x27\x2a-\x2e\x30-\x3a\x3c-\x7e]"
 #: The same within a chunk of lines (line ends excepted).
 _NOT_PLAIN_LINE = re.compile(r"[^\n\x20-\x24\x26\x27\x2a-\x2e\x30-\x3a\x3c-\x7e]")
 _NOT_PLAIN = re.compile(r"[();%/\t]")
+#: The characters of numbers, deleted from an entry to give its shape.
+_NUMBER_CHARS = b"0123456789.+-"
 
 
 class LineSource:
@@ -42,12 +47,14 @@ class LineSource:
         Name for error messages.
     """
 
-    __slots__ = ("_iter", "raw", "entries", "filename", "_eof")
+    __slots__ = ("_iter", "raw", "entries", "shapes", "filename", "_eof")
 
     def __init__(self, stream: Iterator[bytes] | Iterator[str], filename: str) -> None:
         self._iter = stream
         self.raw: list[str] = []
         self.entries: list[str | CleanLine | None] = []
+        #: The shape of each plain entry (None for the others): the entry without its numbers.
+        self.shapes: list[str | None] = []
         self.filename = filename
         self._eof = False
 
@@ -102,6 +109,8 @@ class LineSource:
                 # the usual chunk, no line by line: only the lines with a character that is not
                 # plain (comments, tabs, block delete, %) are marked for the full lexer
                 del lowered[len(lines):]
+                shapes = low.encode("ascii").translate(None, _NUMBER_CHARS).decode("ascii").split("\n")
+                del shapes[len(lines):]
                 line = 0
                 last = 0
                 for found in _NOT_PLAIN_LINE.finditer(text):
@@ -109,9 +118,12 @@ class LineSource:
                     line += text.count("\n", last, at)
                     last = at
                     lowered[line] = None  # type: ignore[call-overload]
+                    shapes[line] = None  # type: ignore[call-overload]
                 raw.extend(lines)
                 entries.extend(lowered)
+                self.shapes.extend(shapes)
                 continue
+            first = len(entries)
             for k, line in enumerate(lines):
                 if line.endswith("\r"):
                     line = line.rstrip("\r")
@@ -129,6 +141,7 @@ class LineSource:
                         entries.append(cleaned[number.end():] if number is not None else None)
                     else:
                         entries.append(cleaned)
+            self.shapes.extend(_shape(entry) for entry in islice(entries, first, None))
         return True
 
     def _raise_decode(self, chunk: list[bytes]) -> None:
@@ -168,6 +181,13 @@ class LineSource:
     def line_count(self) -> int:
         """Lines read so far."""
         return len(self.raw)
+
+
+def _shape(entry: str | None) -> str | None:
+    """The shape of a plain entry (see the module's docstring); None for another entry."""
+    if entry is None or not entry.isascii():
+        return None
+    return entry.encode("ascii").translate(None, _NUMBER_CHARS).decode("ascii")
 
 
 def _plain(text: str) -> str | None:
