@@ -12,10 +12,11 @@ from contourfeed.nc import interpret
 from contourfeed.nc.program import Motion, PathControl
 
 #: Values where ``%10.4f`` is easy to get wrong: ties at the 5th decimal (exact in binary or
-#: not), the widths' limits, signed zeros, rounding up into the next digit, huge and tiny.
+#: not), the widths' limits, signed zeros, rounding up into the next digit, huge and tiny, infinities, NaN.
 AWKWARD = [0.0, -0.0, 0.03125, -0.03125, 0.00005, 1.00005, 2.5e-5, -2.5e-5, 0.00015, 0.99995, 9.99995,
            9999.99995, -9999.99995, 99999.99995, 99999.9999, -9999.9999, 9999.9999, 1e4, -1e4, 1e5, -1e5,
-           123456.7, 1e300, -1e-300, 5e-324, 1234.56785, -1234.56785, 0.123449999999, 0.12345]
+           123456.7, 1e300, -1e-300, 5e-324, 1234.56785, -1234.56785, 0.123449999999, 0.12345,
+           math.inf, -math.inf, math.nan]
 
 
 def _value(rng: random.Random) -> float:
@@ -34,13 +35,15 @@ def _value(rng: random.Random) -> float:
     return rng.uniform(-10, 10)
 
 
-def _motions(count: int, seed: int) -> list[Motion]:
+def _motions(count: int, seed: int, zero_feed: bool = True) -> list[Motion]:
     rng = random.Random(seed)
     motions = []
     for index in range(count):
         kind = rng.choice(["rapid", "line", "arc", "arc", "nurbs"])
         end = tuple(_value(rng) for _ in range(6))
         feed = None if kind == "rapid" else rng.choice([_value(rng), 999.0, 1e7, 0.0])
+        if not zero_feed and feed == 0.0:
+            feed = 0.5
         arc = kind == "arc"
         center = tuple(_value(rng) for _ in range(3)) if arc else None
         normal = rng.choice([(0.0, 0.0, 1.0), (0.0, -1.0, 0.0), (-0.0, 0.0, -1.0)]) if arc else None
@@ -55,10 +58,16 @@ def _rows(motions: list[Motion]) -> str:
     return "".join(listing.row_text(motion) + "\n" for motion in motions)
 
 
+@pytest.mark.parametrize("zero_feed", [False, True])
 @pytest.mark.parametrize("seed", [1, 2, 3])
-def test_vectorised_rows_are_the_rows(seed: int) -> None:
-    motions = _motions(4000, seed)
-    assert listing._vector_rows(motions).decode("ascii") == _rows(motions)
+def test_joined_rows_are_the_rows(seed: int, zero_feed: bool) -> None:
+    """Signed zeros and awkward values in the coordinates; zero feeds, which take the row by
+    row formatting, in half of the cases."""
+    motions = _motions(4000, seed, zero_feed)
+    assert listing.table_text(motions) == listing.HEADER + "\n" + _rows(motions)
+    # in pieces of a few rows, the caches shared: some pieces without a -0.0 (keyed by value)
+    pieces = list(listing.table_pieces(motions, rows=7))
+    assert len(pieces) == 1 + math.ceil(len(motions) / 7) and "".join(pieces) == listing.HEADER + "\n" + _rows(motions)
 
 
 def test_plain_program_table() -> None:
@@ -68,7 +77,6 @@ def test_plain_program_table() -> None:
     motions = interpret("\n".join(lines) + "\n").motions
     text = listing.table_text(motions)
     assert text == listing.HEADER + "\n" + _rows(list(motions))
-    assert listing._vector_rows(motions).decode("ascii") == _rows(list(motions))
 
 
 def test_console_script_ends_parse_without_teardown(tmp_path, monkeypatch, capsys) -> None:  # noqa: ANN001

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from contourfeed.cli.listing import table_text
+from contourfeed.cli.listing import table_pieces
 from contourfeed.cli.options import frontend_option, nc_setup, nurbs_option, nc_setup_options, program_file
 
 
@@ -45,7 +45,8 @@ def command(program: str, as_json: bool, frontend: str, nurbs: str, tool_table: 
         _may_exit_quickly()
         return
     out = click.get_text_stream("stdout")
-    out.write(table_text(motions))
+    for piece in table_pieces(motions):
+        out.write(piece)
     out.flush()
     click.echo(f"{len(motions)} motions")
     _may_exit_quickly()
