@@ -12,7 +12,6 @@ from __future__ import annotations
 import importlib
 import os
 import sys
-import traceback
 
 import click
 
@@ -68,6 +67,8 @@ class _ContourfeedGroup(click.Group):
             ctx.exit(130)
         except Exception as error:  # noqa: BLE001 - the last line of defence
             if debug:
+                import traceback  # only here: 5 ms of every start-up otherwise
+
                 traceback.print_exc()
             click.echo(
                 f"contourfeed: internal error ({type(error).__name__}: {error}). This is a bug; "

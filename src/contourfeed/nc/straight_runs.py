@@ -16,7 +16,7 @@ expression accepts it, incremental mode, or a feed the loop would refuse, leaves
 
 from __future__ import annotations
 
-from itertools import combinations, repeat
+from itertools import accumulate, combinations, compress, repeat
 from operator import itemgetter
 from typing import TYPE_CHECKING, Any
 
@@ -27,10 +27,10 @@ if TYPE_CHECKING:
     from collections.abc import Callable, Iterable
 
 #: The G word's number as the line-by-line regular expression accepts it (``g0?([01])(\.0)?``).
-_G_CODES = {"0": 0, "00": 0, "0.0": 0, "00.0": 0, "1": 10, "01": 10, "1.0": 10, "01.0": 10}
+_G_CODES = {b"0": 0, b"00": 0, b"0.0": 0, b"00.0": 0, b"1": 10, b"01": 10, b"1.0": 10, b"01.0": 10}
 
 #: Letters and line ends become spaces: the numbers of a window, split.
-_WORD_SPACES = str.maketrans("gxyzabcf\n", " " * 9)
+_WORD_SPACES = bytes.maketrans(b"gxyzabcf\n", b" " * 9)
 
 #: Lines per window at first and at most (see :func:`run_in_bulk`).
 FIRST_WINDOW = 16
@@ -41,13 +41,13 @@ _MAX_NUMBERS = 1 << 16
 
 
 class Numbers(dict):  # type: ignore[type-arg]
-    """Text of a number -> its float, converted on first use.
+    """Text of a number (bytes) -> its float, converted on first use.
 
     CAM programs repeat their coordinates (stellabee1.ngc: 6 624 distinct numbers in 375 718),
     and a look-up costs a third of ``float`` of the text.
     """
 
-    def __missing__(self, text: str) -> float:
+    def __missing__(self, text: bytes) -> float:
         value = self[text] = float(text)
         return value
 
@@ -74,8 +74,10 @@ def _plans() -> dict[str, tuple[bool, int, Callable[[tuple[float, ...]], tuple[f
 
 
 _PLANS = _plans()
-#: The shapes without G or F words -> (count of numbers, picker).
-_SIMPLE = {shape: (size, pick) for shape, (g, size, pick, f) in _PLANS.items() if not g and not f}
+#: The shapes without F words -> (count of numbers, picker; it skips a G word's number).
+_SIMPLE = {shape: (size, pick) for shape, (g, size, pick, f) in _PLANS.items() if not f}
+#: The shapes with a G word.
+_G_SHAPES = frozenset(shape for shape, plan in _PLANS.items() if plan[0])
 
 
 def run_in_bulk(interp: Any, entries: list[object], shapes: list[str | None], index: int) -> int | None:  # noqa: ANN401 - the Interpreter
@@ -117,11 +119,27 @@ def run_in_bulk(interp: Any, entries: list[object], shapes: list[str | None], in
     if not plan[0] and mode != 10 and mode != 0:
         return index  # a modal arc or cycle: the general path
     limit = min(count, index + interp.bulk_window)
-    stop = index + 1
-    while stop < limit and shapes[stop] in plans:
+    # the window: its lines up to the last with a G or F word are run one by one (usually only
+    # the first: G1 after an arc), the rest, plain coordinates, together
+    stop = index
+    general = index
+    later_g = False
+    get = plans.get
+    while stop < limit:
+        plan = get(shapes[stop])  # type: ignore[arg-type]
+        if plan is None:
+            break
         stop += 1
+        if plan[3]:
+            general = stop
+        elif plan[0]:
+            if stop == index + 1:
+                general = stop
+            else:
+                later_g = True
     window = shapes[index:stop]
-    tokens = "\n".join(entries[index:stop]).translate(_WORD_SPACES).split()  # type: ignore[arg-type]
+    # bytes: their translate is several times faster than str's
+    tokens = "\n".join(entries[index:stop]).encode("ascii").translate(_WORD_SPACES).split()  # type: ignore[arg-type]
     # one number per letter of a shape: fewer tokens when a word has no number
     if len(tokens) != sum(map(len, window)):  # type: ignore[arg-type]
         return None
@@ -132,15 +150,12 @@ def run_in_bulk(interp: Any, entries: list[object], shapes: list[str | None], in
         values = tuple(map(numbers.__getitem__, tokens))
     except ValueError:
         return None  # a malformed number: reported by the general path
-    # the lines up to the last with a G or F word one by one (usually only the first: G1 after
-    # an arc), the rest, plain coordinates, together
-    simple = _SIMPLE
-    general = len(window)
-    while general and window[general - 1] in simple:
-        general -= 1
+    general -= index
+    if later_g:
+        general = _general_part(window, tokens, mode, general)
     done = _lines(interp, window[:general], tokens, values, index) if general else index
     if done == index + general < stop:
-        done = _simple_lines(interp, window[general:], values, sum(map(len, window[:general])), done)
+        done = _simple_lines(interp, window[general:], values, sum(map(len, window[:general])), done)  # type: ignore[arg-type]
     if done < stop:
         interp.bulk_window = FIRST_WINDOW
     elif stop - index == interp.bulk_window and stop - index < _MAX_WINDOW:
@@ -148,9 +163,23 @@ def run_in_bulk(interp: Any, entries: list[object], shapes: list[str | None], in
     return done
 
 
+def _general_part(window: list[str], tokens: list[bytes], mode: int, general: int) -> int:
+    """How many of the window's first lines to run one by one: at least ``general``, and up to
+    the last with a G word that changes the motion mode (or one the loop stops at); the G1 of
+    ``G1 X.. Y..`` on every line of a G1 run changes nothing and joins the simple part."""
+    offsets = list(accumulate(map(len, window), initial=0))
+    codes = _G_CODES
+    for k in compress(range(len(window)), map(_G_SHAPES.__contains__, window)):
+        code = codes.get(tokens[offsets[k]])
+        if code != mode:
+            general = max(general, k + 1)
+            mode = code  # type: ignore[assignment]
+    return general
+
+
 def _simple_lines(interp: Any, window: list[str], values: tuple[float, ...], at: int, index: int) -> int:  # noqa: ANN401
-    """Run lines without G or F words (their numbers from ``values[at]`` on): one motion mode
-    (G0 or G1), one feed."""
+    """Run lines without F words whose G words, if any, are the motion mode in force (their
+    numbers from ``values[at]`` on): one motion mode (G0 or G1), one feed."""
     mode = interp.motion_mode
     if mode != 0 and mode != 10 or mode == 10 and interp.feed <= 0.0:
         return index  # the general path runs or reports them
@@ -192,7 +221,7 @@ def _moved(interp: Any, index: int, end: tuple[float, ...]) -> int:  # noqa: ANN
     return index
 
 
-def _lines(interp: Any, window: list[str], tokens: list[str], values: tuple[float, ...], index: int) -> int:  # noqa: ANN401
+def _lines(interp: Any, window: list[str], tokens: list[bytes], values: tuple[float, ...], index: int) -> int:  # noqa: ANN401
     """Run a window of lines line by line (G words, F words); the index of the first not run."""
     plans = _PLANS
     mode = interp.motion_mode
