@@ -31,6 +31,8 @@ _LINE_NUMBER = re.compile(r"n\d[\d.]*")
 _NOT_PLAIN_ASCII = re.compile(r"[^\x20-\x24\x26\x27\x2a-\x2e\x30-\x3a\x3c-\x7e]")
 #: The same within a chunk of lines (line ends excepted).
 _NOT_PLAIN_LINE = re.compile(r"[^\n\x20-\x24\x26\x27\x2a-\x2e\x30-\x3a\x3c-\x7e]")
+#: The characters that class allows, as bytes.
+_PLAIN = bytes([0x0A, *range(0x20, 0x25), 0x26, 0x27, *range(0x2A, 0x2F), *range(0x30, 0x3B), *range(0x3C, 0x7F)])
 _NOT_PLAIN = re.compile(r"[();%/\t]")
 #: The characters of numbers, deleted from an entry to give its shape.
 _NUMBER_CHARS = b"0123456789.+-"
@@ -113,7 +115,10 @@ class LineSource:
                 del shapes[len(lines):]
                 line = 0
                 last = 0
-                for found in _NOT_PLAIN_LINE.finditer(text):
+                # most chunks have no such line: a search for none of the plain characters
+                # (bytes.translate deleting them) costs a tenth of the regular expression's
+                marked = _NOT_PLAIN_LINE.finditer(text) if text.encode("ascii").translate(None, _PLAIN) else ()
+                for found in marked:
                     at = found.start()
                     line += text.count("\n", last, at)
                     last = at
