@@ -91,6 +91,8 @@ def _rows(motions: Sequence, coordinates: _Coordinates, coordinate_bits: _Coordi
           heads: _Heads) -> str:
     """Each motion's :func:`row_text` and a newline, joined (the pieces looked up in the caches)."""
     count = len(motions)
+    if not count:
+        return ""
     ends = list(map(_END, motions))
     feeds = list(map(_FEED, motions))
     lines = list(map(_LINE, motions))
@@ -104,9 +106,11 @@ def _rows(motions: Sequence, coordinates: _Coordinates, coordinate_bits: _Coordi
     except (TypeError, ValueError, OverflowError):  # not numbers: formatted (and reported) row by row
         return "".join(row_text(motion) + "\n" for motion in motions)
     if _has_negative_zero(bits):  # keyed by the bits instead: slower, exact
-        texts = list(map(coordinate_bits.__getitem__, array("q", bits)))
+        keys: list[float] | list[int] = list(array("q", bits))
+        texts = coordinate_bits
     else:
-        texts = list(map(coordinates.__getitem__, values))
+        keys = values
+        texts = coordinates  # type: ignore[assignment]
     kinds = list(map(_KIND, motions))
     tails = ["\n"] * count
     for k in compress(range(count), map(eq, kinds, repeat("arc"))):
@@ -116,7 +120,11 @@ def _rows(motions: Sequence, coordinates: _Coordinates, coordinate_bits: _Coordi
     pieces[0::_PIECES] = map(str.rjust, map(str, lines), repeat(6))  # "%6d" of an int
     pieces[1::_PIECES] = map(heads.__getitem__, zip(kinds, map(_UNIT, motions), feeds))
     for axis in range(6):
-        pieces[2 + axis::_PIECES] = texts[axis::6]
+        column = keys[axis::6]
+        if column == [column[0]] * count:  # an axis that does not move (A B C, Y in a G18 program)
+            pieces[2 + axis::_PIECES] = [texts[column[0]]] * count
+        else:
+            pieces[2 + axis::_PIECES] = map(texts.__getitem__, column)
     pieces[_PIECES - 1::_PIECES] = tails
     return "".join(pieces)  # type: ignore[arg-type]
 
