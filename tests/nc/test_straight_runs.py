@@ -95,3 +95,30 @@ def test_numbers_start_afresh_when_full(monkeypatch: pytest.MonkeyPatch) -> None
     text = "G21 G1 F100\n" + "".join(f"X{k} Y{k / 3:.5f}\n" for k in range(500)) + "M2\n"
     bulk, single = _both(text, monkeypatch)
     assert bulk == single
+
+
+def _end_state(text: str) -> tuple[object, ...]:
+    """The interpreter's state where the text ends (without M2: the run stops with an error)."""
+    from contourfeed.nc.interpreter import Interpreter
+    from contourfeed.nc.source import LineSource
+
+    interp = Interpreter(LineSource.from_text(text))
+    with pytest.raises(NCError):
+        interp.run()
+    return (interp.items, interp.pos, interp.feed, interp.motion_mode, interp.previous_motion, interp.cycle_initial,
+            interp.line_index)
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_the_state_after_a_window_is_the_line_by_lines(seed: int, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Programs cut after a run of straight lines: motion mode, the mode before the last line
+    (a single G1 between arcs), a canned cycle's initial level, the position and the feed."""
+    rng = random.Random(seed)
+    lines = ["G21 G90 G17 F100 G0 X0 Y0 Z5", rng.choice(["G81 R1 Z-1 X1 Y1", "G2 X1 Y1 R5", "G0 X1", "G93", "G94"])]
+    lines += _program(rng, rng.randint(1, 40)).splitlines()[6:-1]
+    text = "\n".join(lines) + "\n"
+    bulk = _end_state(text)
+    with monkeypatch.context() as patch:
+        _line_by_line(patch)
+        single = _end_state(text)
+    assert bulk == single

@@ -119,8 +119,9 @@ def run_in_bulk(interp: Any, entries: list[object], shapes: list[str | None], in
     if not plan[0] and mode != 10 and mode != 0:
         return index  # a modal arc or cycle: the general path
     limit = min(count, index + interp.bulk_window)
-    # the window: its lines up to the last with a G or F word are run one by one (usually only
-    # the first: G1 after an arc), the rest, plain coordinates, together
+    # the window: its lines up to the last with an F word, or with a G word that changes the
+    # motion mode after the first line, are run one by one; the rest, together (usually all
+    # of it: G1 after an arc, then plain coordinates)
     stop = index
     general = index
     later_g = False
@@ -132,11 +133,8 @@ def run_in_bulk(interp: Any, entries: list[object], shapes: list[str | None], in
         stop += 1
         if plan[3]:
             general = stop
-        elif plan[0]:
-            if stop == index + 1:
-                general = stop
-            else:
-                later_g = True
+        elif plan[0] and stop > index + 1:
+            later_g = True
     window = shapes[index:stop]
     # bytes: their translate is several times faster than str's
     tokens = "\n".join(entries[index:stop]).encode("ascii").translate(_WORD_SPACES).split()  # type: ignore[arg-type]
@@ -151,11 +149,17 @@ def run_in_bulk(interp: Any, entries: list[object], shapes: list[str | None], in
     except ValueError:
         return None  # a malformed number: reported by the general path
     general -= index
+    code = mode  # the motion mode of the lines run together when they start the window
+    if window[0] in _G_SHAPES:
+        code = _G_CODES.get(tokens[0])  # type: ignore[assignment]
+        if code is None:
+            general = max(general, 1)  # the loop stops there
     if later_g:
-        general = _general_part(window, tokens, mode, general)
+        general = _general_part(window, tokens, code, general)
     done = _lines(interp, window[:general], tokens, values, index) if general else index
     if done == index + general < stop:
-        done = _simple_lines(interp, window[general:], values, sum(map(len, window[:general])), done)  # type: ignore[arg-type]
+        at = sum(map(len, window[:general]))  # type: ignore[arg-type]
+        done = _simple_lines(interp, window[general:], values, at, done, None if general else code)
     if done < stop:
         interp.bulk_window = FIRST_WINDOW
     elif stop - index == interp.bulk_window and stop - index < _MAX_WINDOW:
@@ -177,11 +181,18 @@ def _general_part(window: list[str], tokens: list[bytes], mode: int, general: in
     return general
 
 
-def _simple_lines(interp: Any, window: list[str], values: tuple[float, ...], at: int, index: int) -> int:  # noqa: ANN401
-    """Run lines without F words whose G words, if any, are the motion mode in force (their
-    numbers from ``values[at]`` on): one motion mode (G0 or G1), one feed."""
+def _simple_lines(interp: Any, window: list[str], values: tuple[float, ...], at: int, index: int,  # noqa: ANN401
+                  code: int | None) -> int:
+    """Run lines without F words in one motion mode, G0 or G1, and one feed (their numbers
+    from ``values[at]`` on).
+
+    ``code``: the mode, set by the first line's G word (G1 after an arc); None: the mode in
+    force, the lines' G words (if any) repeat it.
+    """
     mode = interp.motion_mode
-    if mode != 0 and mode != 10 or mode == 10 and interp.feed <= 0.0:
+    if code is None:
+        code = mode
+    if code != 0 and code != 10 or code == 10 and interp.feed <= 0.0:
         return index  # the general path runs or reports them
     end = interp._pos_tuple if interp._pos_tuple_of is interp.pos else tuple(interp.pos)
     starts = [end]
@@ -198,7 +209,7 @@ def _simple_lines(interp: Any, window: list[str], values: tuple[float, ...], at:
         lines: Iterable[int] = range(index + 1, index + count + 1)
     else:
         lines = repeat(interp.call_line, count)
-    rapid = mode == 0
+    rapid = code == 0
     records = list(map(MotionFields, lines, repeat("rapid" if rapid else "line", count), starts, ends,
                        repeat(None if rapid else interp.feed), repeat("inch" if interp.inch else "mm"),
                        repeat(None), repeat(None), repeat(0), repeat(interp.path_control), repeat(False),
@@ -207,7 +218,11 @@ def _simple_lines(interp: Any, window: list[str], values: tuple[float, ...], at:
     for record in records:
         record.__class__ = motion_class
     interp.items += records
-    interp.previous_motion = mode
+    # as line by line: the mode before a line with a G word, else the line's own
+    interp.previous_motion = mode if count == 1 else code
+    if code != mode:
+        interp.motion_mode = code
+        interp.cycle_initial = None
     return _moved(interp, index + count, end)
 
 
