@@ -3,13 +3,14 @@
 :func:`table_text` gives exactly the text of formatting each motion with ``%``, row by row
 (``ROW``, ``ARC``): on programs of 10^5 motions the row-by-row formatting took about a quarter
 of the command's time. Here no row is formatted: the rows are joined from pieces that are
-each formatted once. A coordinate's piece (``" %10.4f"``) is looked up by the bits of the
-float (CAM programs have a few thousand distinct coordinates for 10^5 motions; the bits, not
-the float, are the key, since ``0.0 == -0.0`` but their texts differ), the kind, units and
-feed of a row make one piece looked up by their values, only the line number and the arcs'
-tails are formatted per row. Python's own iterators do the per-row work (``map``, ``zip``,
-``str.join``); numpy, which did it before, costs more to import (0.1-0.15 s) than the whole
-table takes now.
+each formatted once, in blocks of rows. A coordinate's piece (``" %10.4f"``) is looked up by
+its value (CAM programs have a few thousand distinct coordinates for 10^5 motions), or by the
+bits of the float in a block that holds a -0.0 (``0.0 == -0.0``, but their texts differ); an
+axis that does not move in a block has its piece repeated; the kind, units and feed of a row
+make one piece looked up by their values; only the line number and the arcs' tails are
+formatted per row. Python's own iterators do the per-row work (``map``, ``zip``, slice
+assignment, ``str.join``); numpy, which did it before, costs more to import (0.15-0.2 s CPU on
+the benchmark machine) than the whole table takes now.
 """
 
 from __future__ import annotations
