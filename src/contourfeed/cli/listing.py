@@ -106,12 +106,8 @@ def _rows(motions: Sequence, coordinates: _Coordinates, coordinate_bits: _Coordi
         bits = array("d", values).tobytes()
     except (TypeError, ValueError, OverflowError):  # not numbers: formatted (and reported) row by row
         return "".join(row_text(motion) + "\n" for motion in motions)
-    if _has_negative_zero(bits):  # keyed by the bits instead: slower, exact
-        keys: list[float] | list[int] = list(array("q", bits))
-        texts = coordinate_bits
-    else:
-        keys = values
-        texts = coordinates  # type: ignore[assignment]
+    signed = _negative_zero_axes(bits)  # these columns keyed by the bits instead: slower, exact
+    whole = array("q", bits) if signed else None
     kinds = list(map(_KIND, motions))
     tails = ["\n"] * count
     for k in compress(range(count), map(eq, kinds, repeat("arc"))):
@@ -121,7 +117,12 @@ def _rows(motions: Sequence, coordinates: _Coordinates, coordinate_bits: _Coordi
     pieces[0::_PIECES] = map(str.rjust, map(str, lines), repeat(6))  # "%6d" of an int
     pieces[1::_PIECES] = map(heads.__getitem__, zip(kinds, map(_UNIT, motions), feeds))
     for axis in range(6):
-        column = keys[axis::6]
+        if axis in signed:
+            column: list[float] | list[int] = list(whole[axis::6])  # type: ignore[index]
+            texts: dict[float, str] | dict[int, str] = coordinate_bits
+        else:
+            column = values[axis::6]
+            texts = coordinates
         if column == [column[0]] * count:  # an axis that does not move (A B C, Y in a G18 program)
             pieces[2 + axis::_PIECES] = [texts[column[0]]] * count
         else:
@@ -130,18 +131,22 @@ def _rows(motions: Sequence, coordinates: _Coordinates, coordinate_bits: _Coordi
     return "".join(pieces)  # type: ignore[arg-type]
 
 
-def _has_negative_zero(bits: bytes) -> bool:
-    """Whether the packed doubles ``bits`` hold a -0.0.
+def _negative_zero_axes(bits: bytes) -> set[int]:
+    """The columns (axes) of the packed rows of six doubles ``bits`` that hold a -0.0.
 
-    Its sign-and-exponent byte (0x80) is looked for among those bytes only: found in few other
-    doubles (negative ones below 2**-1007 in magnitude), and a search of all the bytes was
-    slow on the many zero bytes of 0.0.
+    Its sign-and-exponent byte (0x80) is looked for among those bytes of the column only: found
+    in few other doubles (negative ones below 2**-1007 in magnitude), and a search of all the
+    bytes was slow on the many zero bytes of 0.0.
     """
     high = 7 if sys.byteorder == "little" else 0
-    tops = bits[high::8]
-    at = tops.find(0x80)
-    while at >= 0:
-        if bits[8 * at:8 * at + 8] == _NEGATIVE_ZERO:
-            return True
-        at = tops.find(0x80, at + 1)
-    return False
+    axes = set()
+    for axis in range(6):
+        tops = bits[high + 8 * axis::48]
+        at = tops.find(0x80)
+        while at >= 0:
+            start = 48 * at + 8 * axis
+            if bits[start:start + 8] == _NEGATIVE_ZERO:
+                axes.add(axis)
+                break
+            at = tops.find(0x80, at + 1)
+    return axes
