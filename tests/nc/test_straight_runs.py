@@ -90,8 +90,15 @@ def test_file_with_crlf_and_comments(tmp_path, monkeypatch: pytest.MonkeyPatch) 
     assert interpret_file(path) == single
 
 
-def test_numbers_start_afresh_when_full(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(straight_runs, "_MAX_NUMBERS", 10)
+@pytest.mark.parametrize("bound", ["full", "direct"])
+def test_numbers_start_afresh_when_full(bound: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The cache of numbers emptied when full; converted without it (for a while) where a
+    window's numbers were mostly new."""
+    if bound == "full":
+        monkeypatch.setattr(straight_runs, "_MAX_NUMBERS", 10)
+    else:
+        monkeypatch.setattr(straight_runs, "_WARM_NUMBERS", 0)
+        monkeypatch.setattr(straight_runs, "_DIRECT_NUMBERS", 100)
     text = "G21 G1 F100\n" + "".join(f"X{k} Y{k / 3:.5f}\n" for k in range(500)) + "M2\n"
     bulk, single = _both(text, monkeypatch)
     assert bulk == single

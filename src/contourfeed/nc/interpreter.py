@@ -147,6 +147,7 @@ class Interpreter(ToolLengthMixin, ModalMixin, MotionMixin, ControlFlowMixin, Fa
         #: Lines per window of :func:`~contourfeed.nc.straight_runs.run_in_bulk` (adapts).
         self.bulk_window = FIRST_WINDOW
         self.bulk_numbers = Numbers()
+        self.bulk_direct = 0  # numbers to convert without bulk_numbers (see straight_runs._values)
         self.inch = False
         self.absolute = True
         self.arc_absolute = False

@@ -38,6 +38,10 @@ _MAX_WINDOW = 4096
 
 #: Distinct numbers kept by a :class:`Numbers` at most (then it starts afresh).
 _MAX_NUMBERS = 1 << 16
+#: Known numbers from which a window of mostly new ones says the program repeats few, and
+#: how many numbers are then converted without the cache.
+_WARM_NUMBERS = 4096
+_DIRECT_NUMBERS = 1 << 15
 
 
 class Numbers(dict):  # type: ignore[type-arg]
@@ -141,11 +145,8 @@ def run_in_bulk(interp: Any, entries: list[object], shapes: list[str | None], in
     # one number per letter of a shape: fewer tokens when a word has no number
     if len(tokens) != sum(map(len, window)):  # type: ignore[arg-type]
         return None
-    numbers = interp.bulk_numbers
-    if len(numbers) > _MAX_NUMBERS:
-        numbers.clear()
     try:
-        values = tuple(map(numbers.__getitem__, tokens))
+        values = _values(interp, tokens)
     except ValueError:
         return None  # a malformed number: reported by the general path
     general -= index
@@ -165,6 +166,25 @@ def run_in_bulk(interp: Any, entries: list[object], shapes: list[str | None], in
     elif stop - index == interp.bulk_window and stop - index < _MAX_WINDOW:
         interp.bulk_window *= 2
     return done
+
+
+def _values(interp: Any, tokens: list[bytes]) -> tuple[float, ...]:  # noqa: ANN401
+    """The numbers of a window, through the interpreter's :class:`Numbers` while it finds most
+    of them there; after a window where it did not, with a few thousand numbers known
+    (programs with 8 decimals: trochoidal.ngc repeats a third of its numbers), the next
+    :data:`_DIRECT_NUMBERS` are converted directly."""
+    direct = interp.bulk_direct
+    if direct > 0:
+        interp.bulk_direct = direct - len(tokens)
+        return tuple(map(float, tokens))
+    numbers = interp.bulk_numbers
+    if len(numbers) > _MAX_NUMBERS:
+        numbers.clear()
+    known = len(numbers)
+    values = tuple(map(numbers.__getitem__, tokens))
+    if known > _WARM_NUMBERS and 2 * (len(numbers) - known) > len(tokens):
+        interp.bulk_direct = _DIRECT_NUMBERS
+    return values
 
 
 def _general_part(window: list[str], tokens: list[bytes], mode: int, general: int) -> int:
