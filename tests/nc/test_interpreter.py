@@ -8,8 +8,8 @@ import pytest
 
 from contourfeed.errors import NCError, ResourceLimitError
 from contourfeed.nc import interpret
-from contourfeed.nc.fast_path import new_motion
 from contourfeed.nc.program import Motion, PathControl
+from contourfeed.nc.records import new_motion
 
 
 def motions(text: str) -> tuple[Motion, ...]:

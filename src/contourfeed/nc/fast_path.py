@@ -14,8 +14,7 @@ import re
 from contourfeed.nc.arcs import ArcError, center_from_offsets, center_from_radius
 from contourfeed.nc.codes import AXIS_INDEX, NORMALS, PLANE_AXES, PLANE_LETTERS
 from contourfeed.nc.program import Motion
-# new_motion and new_event are imported from here by the other mixins
-from contourfeed.nc.records import MotionFields, new_event, new_motion  # noqa: F401
+from contourfeed.nc.records import MotionFields, new_event, new_motion
 from contourfeed.nc.straight_runs import run_in_bulk
 
 _FAST_LINE = re.compile(r"(?:[gxyzabcfijkr][-+]?(?:\d+\.?\d*|\.\d+))+")

@@ -49,13 +49,14 @@ from contourfeed.nc.codes import (
     REJECTED_G,
     RS274_DEFAULT_TOOLS_MM,  # noqa: F401 - re-exported: the table of rs274 for callers and tests
 )
-from contourfeed.nc.fast_path import _FAST_CODES, _FAST_LETTERS, FastPathMixin, new_event
+from contourfeed.nc.fast_path import _FAST_CODES, _FAST_LETTERS, FastPathMixin
 from contourfeed.nc.lexer import raw_column
 from contourfeed.nc.modal import ModalMixin
 from contourfeed.nc.motion import MotionMixin
 from contourfeed.nc.parameters import ParameterError, Parameters
 from contourfeed.nc.tool_length import ZERO6
 from contourfeed.nc.program import Event, Motion, PathControl, Program
+from contourfeed.nc.records import new_event
 from contourfeed.nc.source import LineSource
 from contourfeed.nc.straight_runs import FIRST_WINDOW, Numbers
 from contourfeed.nc.tool_length import ToolLengthMixin

@@ -7,8 +7,8 @@ import math
 from contourfeed.nc.arcs import ArcError, center_from_offsets, center_from_radius
 from contourfeed.nc.blocks import Block
 from contourfeed.nc.codes import AXES, AXIS_INDEX, CYCLES, NORMALS, PLANE_AXES, PLANE_LETTERS, PLANE_OFFSETS
-from contourfeed.nc.fast_path import new_motion
 from contourfeed.nc.program import Motion
+from contourfeed.nc.records import new_motion
 
 
 class MotionMixin:

@@ -29,8 +29,8 @@ from collections.abc import Sequence
 
 from contourfeed.nc.blocks import Block
 from contourfeed.nc.codes import NORMALS
-from contourfeed.nc.fast_path import new_motion
 from contourfeed.nc.program import Event, Motion, Program
+from contourfeed.nc.records import new_motion
 
 #: How G5.2/G5.3 becomes motions: the exact curve, or the biarcs of LinuxCNC's task.
 NURBS_MODES = ("exact", "biarcs")

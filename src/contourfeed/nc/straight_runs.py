@@ -5,8 +5,10 @@ regular-expression match; on CAM programs of 10^5 lines the match, its groups an
 conversions of each line were most of the interpreter's time. Here a window of lines is read
 at once: each line's *shape* (its letters, the numbers deleted, kept by
 :class:`~contourfeed.nc.source.LineSource`) says which words it has, the numbers of all the
-lines come from one split of the joined text and one ``map(float, ...)``, and each end pose is
-picked from the previous one and the line's numbers by a precomputed ``itemgetter``.
+lines come from one split of the joined text and one ``map`` (through a cache of their texts,
+:class:`Numbers`), each end pose is picked from the previous one and the line's numbers by a
+precomputed ``itemgetter``, and the lines of one motion mode and feed become motions in one
+``map``.
 
 Only what the line-by-line loop would do the same way is done here: a shape with any other
 letter or order, a number ``float`` rejects, a G word other than G0/G1 as the regular
