@@ -49,14 +49,16 @@ from contourfeed.nc.codes import (
     REJECTED_G,
     RS274_DEFAULT_TOOLS_MM,  # noqa: F401 - re-exported: the table of rs274 for callers and tests
 )
-from contourfeed.nc.fast_path import _FAST_CODES, _FAST_LETTERS, FastPathMixin, new_event
+from contourfeed.nc.fast_path import _FAST_CODES, _FAST_LETTERS, FastPathMixin
 from contourfeed.nc.lexer import raw_column
 from contourfeed.nc.modal import ModalMixin
 from contourfeed.nc.motion import MotionMixin
 from contourfeed.nc.parameters import ParameterError, Parameters
 from contourfeed.nc.tool_length import ZERO6
 from contourfeed.nc.program import Event, Motion, PathControl, Program
+from contourfeed.nc.records import new_event
 from contourfeed.nc.source import LineSource
+from contourfeed.nc.straight_runs import FIRST_WINDOW, Numbers
 from contourfeed.nc.tool_length import ToolLengthMixin
 from contourfeed.nc.tool_table import ToolTable, as_tool_table
 from contourfeed.nc.var_file import ParameterFile
@@ -143,6 +145,10 @@ class Interpreter(ToolLengthMixin, ModalMixin, MotionMixin, ControlFlowMixin, Fa
         # motion's start shares it (fewer objects); any general block invalidates it
         self._pos_tuple: tuple[float, ...] = (0.0,) * 6
         self._pos_tuple_of: list[float] | None = self.pos
+        #: Lines per window of :func:`~contourfeed.nc.straight_runs.run_in_bulk` (adapts).
+        self.bulk_window = FIRST_WINDOW
+        self.bulk_numbers = Numbers()
+        self.bulk_direct = 0  # numbers to convert without bulk_numbers (see straight_runs._values)
         self.inch = False
         self.absolute = True
         self.arc_absolute = False
