@@ -347,3 +347,26 @@ def test_check_execution_measures_third_order_when_asked() -> None:
     limited = check_execution(machine, path, feed, segment, tool_feed=np.asarray(feeds),
                               third_order=resolve_limits(machine, J, None))
     assert limited.peaks["tool_jerk"].value == pytest.approx(0.01 / 0.02 / (J * STEP_TIME), rel=1e-9)
+
+
+def test_measurement_on_workers_is_the_one_pass(monkeypatch) -> None:  # noqa: ANN001
+    """measure_execution's chunks of servo steps on 1 or 2 processes (chunks made small): the
+    same peaks, place and time included (the first of equal peaks wins), as one pass."""
+    from contourfeed.execution import verify as verify_module
+    from contourfeed.execution.feedpoly import PiecewiseFeed
+    from contourfeed.execution.interpolator import execute
+    from contourfeed.machines import load_machine
+    from contourfeed.nc import interpret
+
+    text = _line_arc_program(0.1)
+    machine = load_machine("cartesian")
+    path, pieces, feeds = verify_module.build_verified_path(interpret(text), text, np.zeros(3))
+    feed = PiecewiseFeed(np.array([p.s0 for p in pieces] + [pieces[-1].s1]), np.array([p.coefficients for p in pieces]))
+    segment, line = np.array([p.segment for p in pieces]), np.array([p.line for p in pieces])
+    run = execute(feed, period=1e-4)
+    args = (machine, path, run, segment, line, np.asarray(feeds))
+    whole = verify_module.measure_execution(*args, jobs=1)
+    monkeypatch.setattr(verify_module, "CHUNK", 97)
+    assert run.s.size > 5 * 97
+    for jobs in (1, 2):
+        assert verify_module.measure_execution(*args, jobs=jobs) == whole

@@ -53,6 +53,7 @@ from contourfeed.machines.base import Machine
 from contourfeed.execution.cfpoly import feed_scale, find_cfpoly, from_program_units
 from contourfeed.nc.program import Event, Program
 from contourfeed.nc.setup import NCSetup
+from contourfeed.parallel.forking import available_cores, fork_map
 from contourfeed.path import Path
 from contourfeed.path.blend import Blend
 from contourfeed.path.build import build_path
@@ -282,7 +283,7 @@ _peak = largest
 
 def measure_execution(machine: Machine, path: Path, run: Execution, piece_segment: NDArray[np.int64],
                       piece_line: NDArray[np.int64], feed_limit: FloatArray, *, feed: PiecewiseFeed | None = None,
-                      third_order: ThirdOrderLimits | None = None) -> dict[str, LimitPeak]:
+                      third_order: ThirdOrderLimits | None = None, jobs: int = 0) -> dict[str, LimitPeak]:
     """The largest utilisation of every limit over the servo steps of an execution.
 
     Parameters
@@ -302,6 +303,9 @@ def measure_execution(machine: Machine, path: Path, run: Execution, piece_segmen
         Tool jerk and force-rate limits: adds ``tool_jerk`` and ``actuator_force_rate``
         (:func:`contourfeed.execution.rates.measure_third_order`, inside the pieces and the
         steps at their boundaries).
+    jobs : int
+        Worker processes for the chunks of servo steps (0: every core, 1: none); the peaks are
+        the same with any number (:func:`contourfeed.parallel.forking.fork_map`).
 
     Returns
     -------
@@ -317,8 +321,14 @@ def measure_execution(machine: Machine, path: Path, run: Execution, piece_segmen
         if name not in worst or peak.value > worst[name].value:
             worst[name] = peak
 
-    for start in range(0, run.s.size, CHUNK):
-        part = slice(start, start + CHUNK)
+    def chunk_peaks(index: int) -> dict[str, LimitPeak]:
+        part = slice(index * CHUNK, (index + 1) * CHUNK)
+        found: dict[str, LimitPeak] = {}
+
+        def keep(name: str, peak: LimitPeak) -> None:
+            if name not in found or peak.value > found[name].value:
+                found[name] = peak
+
         s, sd, sdd, t = run.s[part], run.sd[part], run.sdd[part], run.t[part]
         k = np.minimum(run.part[part], piece_segment.size - 1)
         seg = piece_segment[k]
@@ -343,6 +353,17 @@ def measure_execution(machine: Machine, path: Path, run: Execution, piece_segmen
         keep("actuator_force", _peak(np.abs(tau) / np.asarray(lim.force), names, lines, s, t))
         if lim.acceleration is not None:
             keep("actuator_acceleration", _peak(np.abs(qdd) / np.asarray(lim.acceleration), names, lines, s, t))
+        return found
+
+    # the chunks on every core, their peaks taken in step order (the first of equal peaks wins,
+    # as in one pass)
+    chunks = -(-run.s.size // CHUNK)
+    found: list[dict[str, LimitPeak]] = [{}] * chunks
+    for index, peaks in fork_map(chunk_peaks, chunks, jobs or available_cores()):
+        found[index] = peaks
+    for peaks in found:
+        for name, peak in peaks.items():
+            keep(name, peak)
     if third_order is not None and third_order.active:
         if feed is None:
             raise ConfigurationError("measure_execution: third-order limits need the executed feed (feed=)")
