@@ -111,7 +111,9 @@ def test_cli_options_and_errors(tmp_path: Path) -> None:
     assert third["jerk_limit"] == [500.0, 500.0, 500.0, None, None, None]
     assert third["force_rate_limit"] == [300000.0] * 6
     for args, message in ((["--jerk", "5,a"], "--jerk '5,a'"), (["--jerk", "1,2"], "--jerk '1,2'"),
-                          (["--force-rate", "1,2"], "force rate: expected 1 or 6"),
+                          (["--force-rate", "1,2"], "force rate: expected 1 or 6 positive values (N/s), one per "
+                                                    "actuator of hexaglide (slider 1,"),
+                          (["--force-rate", "1,2"], "from --force-rate or limits.force_rate; got [1.0, 2.0]"),
                           (["--force-rate", "-3"], "--force-rate '-3'")):
         out = tmp_path / "out.ngc"
         bad = _cli(["optimize", str(PAPER), *args, "-o", str(out)], tmp_path)

@@ -55,7 +55,8 @@ def resolve_limits(machine: Machine, jerk: float | list[float] | FloatArray | No
     if jerk is not None:
         value = np.atleast_1d(np.asarray(jerk, dtype=float))
         if value.size not in (1, 3, 6) or not np.all(value > 0) or np.any(np.isnan(value)):
-            raise ConfigurationError(f"jerk: expected 1, 3 or 6 positive values (X Y Z [A B C]), got {value.tolist()}")
+            raise ConfigurationError(f"jerk: expected 1, 3 or 6 positive values (X Y Z [A B C]) from --jerk or "
+                                     f"limits.jerk; got {value.tolist()}")
         out_jerk = np.full(6, np.inf)
         out_jerk[:3] = value[:3] if value.size > 1 else value[0]
         if value.size == 6:
@@ -64,7 +65,9 @@ def resolve_limits(machine: Machine, jerk: float | list[float] | FloatArray | No
     if force_rate is not None:
         value = np.atleast_1d(np.asarray(force_rate, dtype=float))
         if value.size not in (1, n) or not np.all(value > 0) or np.any(np.isnan(value)):
-            raise ConfigurationError(f"force rate: expected 1 or {n} positive values (N/s), got {value.tolist()}")
+            raise ConfigurationError(
+                f"force rate: expected 1 or {n} positive values (N/s), one per actuator of {machine.name} "
+                f"({', '.join(machine.actuator_names)}), from --force-rate or limits.force_rate; got {value.tolist()}")
         out_rate = np.broadcast_to(value, (n,)).astype(float)
     return ThirdOrderLimits(out_jerk, out_rate)
 
