@@ -66,3 +66,76 @@ def test_a_daemon_process_runs_the_pieces_itself() -> None:
         assert queue.get(timeout=60) is True
     finally:
         process.join(timeout=60)
+
+
+def test_in_process_blocks_run_the_pieces_here() -> None:
+    from contourfeed.parallel.forking import in_process
+
+    with in_process():
+        assert not can_fork()
+        assert {pid for _, (pid, _) in fork_map(_piece, 6, 2)} == {os.getpid()}
+    assert can_fork()
+
+
+def test_a_batch_job_fits_in_its_own_process(monkeypatch) -> None:  # noqa: ANN001
+    """A batch's job never forks (the batch uses the cores; a forked child would keep a Dask
+    worker's connections open after the worker is killed)."""
+    from contourfeed.batch import jobs
+    from contourfeed.parallel import forking
+
+    seen: list[bool] = []
+
+    def fake_run(job, limits, row):  # noqa: ANN001, ANN202
+        seen.append(forking.can_fork())
+        return row, {}, {}
+
+    monkeypatch.setattr(jobs, "_run", fake_run)
+
+    class _Design:
+        name, values, error = "d", {}, None
+
+    class _Job:
+        program, design = "p.ngc", _Design()
+
+    jobs.run_job(_Job())  # type: ignore[arg-type]
+    assert seen == [False] and forking.can_fork()
+
+
+_ORPHAN_SCRIPT = """
+import os, sys, time
+from contourfeed.parallel.forking import fork_map
+def piece(i):
+    print(os.getpid(), flush=True)
+    time.sleep(120)
+    return i
+for _ in fork_map(piece, 2, 2):
+    pass
+"""
+
+
+def test_workers_end_with_a_killed_caller(tmp_path) -> None:  # noqa: ANN001
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    def running(pid: int) -> bool:
+        try:
+            with open(f"/proc/{pid}/stat") as stat:
+                return stat.read().split()[2] != "Z"
+        except FileNotFoundError:
+            return False
+
+    with subprocess.Popen([sys.executable, "-c", _ORPHAN_SCRIPT], stdout=subprocess.PIPE, text=True) as caller:
+        try:
+            workers = [int(caller.stdout.readline()) for _ in range(2)]  # type: ignore[union-attr]
+            assert all(running(pid) for pid in workers)
+        finally:
+            caller.send_signal(signal.SIGKILL)
+            caller.wait(timeout=30)
+    deadline = time.monotonic() + 30
+    alive = workers
+    while alive and time.monotonic() < deadline:
+        alive = [pid for pid in alive if running(pid)]
+        time.sleep(0.1)
+    assert not alive, f"workers {alive} outlived their caller"

@@ -21,6 +21,7 @@ from typing import Any
 
 from contourfeed.batch import pipeline
 from contourfeed.errors import ContourfeedError, InfeasibleError
+from contourfeed.parallel.forking import in_process
 
 #: Row columns every batch and sweep table has, in order (method columns and varied keys follow).
 BASE_COLUMNS = ("program", "design", "status", "duration_s", "feed_duration_s", "verification",
@@ -184,7 +185,8 @@ def run_job(job: Job, limits: Any = None) -> Outcome:
             raise _DesignError(job.design.error)
         if limits is not None and limits.error:
             raise _DesignError(limits.error)
-        row, report, files = _run(job, limits, row)
+        with in_process():  # one program per worker: the batch uses the cores
+            row, report, files = _run(job, limits, row)
     except InfeasibleError as error:
         row.update(status="infeasible", error=_untemporary(error.format()))
     except _DesignError as error:

@@ -8,16 +8,22 @@ piece is the same as in the calling process: the same code runs on the same data
 caller makes each piece a function of its index alone (no state carried from piece to piece).
 
 Forking needs a platform that forks (Linux, macOS) and a process allowed to have children
-(not a daemon, such as a Dask worker under its nanny); without either, or with one job, the
-pieces run here one after the other. A worker that fails, or dies, hands its pieces back:
-they run here, where a genuine error is raised as the caller's own.
+(not a daemon, such as a Dask worker under its nanny) outside an :func:`in_process` block (a
+batch's job: the batch itself uses the cores, and a forked child would hold the worker's
+connections open); otherwise, or with one job, the pieces run here one after the other. A
+worker that fails, or dies, hands its pieces back: they run here, where a genuine error is
+raised as the caller's own. A worker ends with the process that forked it (Linux), so a
+caller killed in the middle leaves none behind.
 """
 
 from __future__ import annotations
 
 import multiprocessing
 import os
+import signal
+import sys
 from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from typing import TypeVar
@@ -26,6 +32,9 @@ T = TypeVar("T")
 
 #: The function of the current :func:`fork_map` (the forked workers inherit it).
 _TASK: Callable[[int], object] | None = None
+
+#: Depth of the :func:`in_process` blocks being run.
+_IN_PROCESS = 0
 
 
 class _Failed:
@@ -41,7 +50,34 @@ def available_cores() -> int:
 
 def can_fork() -> bool:
     """True where :func:`fork_map` can use worker processes here."""
-    return "fork" in multiprocessing.get_all_start_methods() and not multiprocessing.current_process().daemon
+    return (_IN_PROCESS == 0 and "fork" in multiprocessing.get_all_start_methods()
+            and not multiprocessing.current_process().daemon)
+
+
+@contextmanager
+def in_process() -> Iterator[None]:
+    """Every :func:`fork_map` inside the block runs its pieces here (a batch's jobs: one
+    program per worker process, each on its own core)."""
+    global _IN_PROCESS
+    _IN_PROCESS += 1
+    try:
+        yield
+    finally:
+        _IN_PROCESS -= 1
+
+
+def _end_with(parent: int) -> None:
+    """Initializer of a forked worker: the kernel ends it when its parent ends (Linux's
+    PR_SET_PDEATHSIG), and it ends at once if the parent is gone already."""
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL))  # PR_SET_PDEATHSIG = 1
+        except (OSError, AttributeError):
+            pass
+    if os.getppid() != parent:
+        os._exit(1)
 
 
 def _call(index: int) -> tuple[int, object]:
@@ -79,7 +115,8 @@ def fork_map(function: Callable[[int], T], count: int, jobs: int) -> Iterator[tu
     previous, _TASK = _TASK, function
     pending: set[int] = set(range(count))
     try:
-        pool = ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("fork"))
+        pool = ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("fork"),
+                                   initializer=_end_with, initargs=(os.getpid(),))
     except (OSError, ValueError):
         pool = None
     try:
