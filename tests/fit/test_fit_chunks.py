@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 import reference_fit
 from fit_reference import acceleration_problem, force_problem
-from test_fit_fast import assert_same_fit
+from test_fit_fast import assert_same_fit, reference_program_fit
 
 from contourfeed.output import fit as fast_fit
 from contourfeed.output import fit_chunks
@@ -52,15 +52,7 @@ def test_machine_fit_on_two_workers_is_the_serial_and_the_previous_fit(raster_re
     serial = fit_program_feed(raster_result, FitOptions(jobs=1))
     parallel = fit_program_feed(raster_result, FitOptions(jobs=2))
     assert_same_fit(parallel.fit, serial.fit)
-    check = type(serial.checker)(raster_result.machine, raster_result.path, grid, signs=serial.checker.signs)
-    bnd = np.empty(grid.s.size)
-    bf = serial.boundary_feed
-    bnd[:-1] = bf[:, 0]
-    bnd[-1] = bf[-1, 1]
-    bnd[1:-1] = np.minimum(bnd[1:-1], bf[:-1, 1])
-    old = reference_fit.fit_feed(grid.s, raster_result.profile.sd ** 2, check, boundary=np.minimum(bnd, 1e150) ** 2,
-                                 blocks=np.asarray(grid.segment_start, dtype=np.int64))
-    assert_same_fit(serial.fit, old)
+    assert_same_fit(serial.fit, reference_program_fit(serial))
 
 
 @pytest.mark.parametrize("seed", range(4))

@@ -73,6 +73,21 @@ def test_single_part_duration_and_horner_as_before() -> None:
     assert np.array_equal(feedpoly.polyval_sigma(many[:, None, :], x), reference_feedpoly.polyval_sigma(many[:, None, :], x))
 
 
+def reference_program_fit(feed):  # noqa: ANN001, ANN201
+    """The per-part reference fit of a ProgramFeed's optimum, with a fresh checker of the same
+    machine, path, grid and Coulomb signs and the same step-1 boundary and block boundaries."""
+    result = feed.result
+    grid = result.grid
+    check = type(feed.checker)(result.machine, result.path, grid, signs=feed.checker.signs)
+    bnd = np.empty(grid.s.size)
+    bf = feed.boundary_feed
+    bnd[:-1] = bf[:, 0]
+    bnd[-1] = bf[-1, 1]
+    bnd[1:-1] = np.minimum(bnd[1:-1], bf[:-1, 1])
+    return reference_fit.fit_feed(grid.s, result.profile.sd ** 2, check, boundary=np.minimum(bnd, 1e150) ** 2,
+                                  blocks=np.asarray(grid.segment_start, dtype=np.int64))
+
+
 RASTER = """G21 G90 G64 P0.01
 G0 X-20 Y-5 Z2
 G1 Z-1 F3000
@@ -103,17 +118,7 @@ def test_machine_checker_as_before(raster_result) -> None:  # noqa: ANN001
     from contourfeed.output.program_fit import fit_program_feed
 
     new = fit_program_feed(raster_result)
-    grid = raster_result.grid
-    v = raster_result.profile.sd ** 2
-    check = type(new.checker)(raster_result.machine, raster_result.path, grid, signs=new.checker.signs)
-    bnd = np.empty(grid.s.size)
-    bf = new.boundary_feed
-    bnd[:-1] = bf[:, 0]
-    bnd[-1] = bf[-1, 1]
-    bnd[1:-1] = np.minimum(bnd[1:-1], bf[:-1, 1])
-    old = reference_fit.fit_feed(grid.s, v, check, boundary=np.minimum(bnd, 1e150) ** 2,
-                                 blocks=np.asarray(grid.segment_start, dtype=np.int64))
-    assert_same_fit(new.fit, old)
+    assert_same_fit(new.fit, reference_program_fit(new))
 
 
 def test_restrict_as_before() -> None:
