@@ -42,7 +42,6 @@ from dataclasses import dataclass
 
 import highspy
 import numpy as np
-import scipy.sparse as sparse
 from numpy.typing import NDArray
 
 from contourfeed.errors import FeedProfileError
@@ -358,6 +357,8 @@ def _solve_lp(layout: _Layout, rows: _Rows, objective: FloatArray, v: FloatArray
 
     Rows are added lazily: the LP of the chosen rows is solved, every row is evaluated at its
     solution and the broken ones join, until none is broken (most rows never bind)."""
+    import scipy.sparse as sparse  # here: only the jerk-limited fit needs it (0.25 s to import)
+
     n = layout.size
     lo = np.full(n, -highspy.kHighsInf)
     hi = np.full(n, highspy.kHighsInf)

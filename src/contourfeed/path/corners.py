@@ -52,7 +52,6 @@ from dataclasses import dataclass, replace
 from typing import Literal
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from contourfeed.errors import GeometryError
 from contourfeed.path.blend import Blend, polynomial_derivatives
@@ -254,6 +253,8 @@ def _point_polyline_distance(points: FloatArray, polyline: FloatArray) -> FloatA
     Exact projection onto the edges next to each point's 4 nearest vertices (a k-d tree);
     for the densely sampled, smooth polylines used here the nearest edge is always among them.
     """
+    from scipy.spatial import cKDTree  # here: scipy.spatial takes about 0.5 s to import
+
     if len(polyline) == 2:
         candidates = np.zeros((len(points), 1), dtype=np.int64)
     else:
@@ -276,6 +277,8 @@ def _programmed_samples(seg: Segment, s0: float, s1: float) -> FloatArray:
 
 def _nearest_on_blend(blend: Blend, points: FloatArray, u_grid: FloatArray, q_grid: FloatArray) -> FloatArray:
     """Exact distance (Newton-refined) from points (P, 3) to the blend curve."""
+    from scipy.spatial import cKDTree
+
     nearest_distance, nearest = cKDTree(q_grid).query(points)
     u = u_grid[nearest]
     coefficients = blend.coefficients[:, :3]

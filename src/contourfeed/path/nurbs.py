@@ -22,17 +22,24 @@ scipy's BSpline, LinuxCNC's ``nurbs_point`` formula and an exact circle.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-from scipy.interpolate import BSpline, PPoly
 
 from contourfeed.errors import GeometryError, SourceLocation
 from contourfeed.path.arclength import ArcLengthTable
 from contourfeed.path.segments import FloatArray, Segment, SegmentInfo
 
+if TYPE_CHECKING:
+    from scipy.interpolate import PPoly
+
 
 def piecewise_polynomial(knots: FloatArray, control: FloatArray, degree: int) -> PPoly:
     """The B-spline of ``control`` (M, D) on ``knots`` (M + degree + 1,) as one PPoly of D
     components (scipy converts one component at a time)."""
+    # imported here: scipy.interpolate takes about 0.5 s to import, and only NURBS need it
+    from scipy.interpolate import BSpline, PPoly
+
     parts = [PPoly.from_spline(BSpline(knots, control[:, j], degree)) for j in range(control.shape[1])]
     return PPoly(np.stack([part.c for part in parts], axis=-1), parts[0].x)
 
@@ -73,7 +80,7 @@ class Nurbs(Segment):
         homogeneous = np.concatenate([control * weights[:, None], weights[:, None]], axis=1)  # (M, 7)
         curve = piecewise_polynomial(knots, homogeneous, degree)
         self._derivs = (curve, curve.derivative(1), curve.derivative(2))
-        xyzw = PPoly(curve.c[..., [0, 1, 2, 6]], curve.x)  # what the speed needs
+        xyzw = type(curve)(curve.c[..., [0, 1, 2, 6]], curve.x)  # what the speed needs
         self._speed_terms = (xyzw, xyzw.derivative(1))
         where = SourceLocation(info.source, info.line)
         stationary = GeometryError(

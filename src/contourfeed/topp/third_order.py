@@ -92,7 +92,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import highspy
-import scipy.sparse as sparse
 from numpy.typing import NDArray
 
 from contourfeed.topp.constraints import ConstraintRows
@@ -279,6 +278,8 @@ class _WarmStart:
 
     def solve(self, lp: _LP, grad: FloatArray, lo: FloatArray, hi: FloatArray) -> FloatArray | None:
         """Minimise grad . v on the rows and the box [lo, hi]; None if HiGHS finds no optimum."""
+        import scipy.sparse as sparse  # here: only jerk-limited problems need it (0.25 s to import)
+
         n = lp.n
         sc = np.where(lp.v0 > 0.0, lp.v0, np.maximum(hi, 1.0))
         if lp.parts:

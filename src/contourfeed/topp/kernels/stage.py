@@ -347,16 +347,24 @@ def sqrt_projection(al, be, cs, ga, end, which):
     if not ub < np.inf:
         ub = 1e12
     n_scan = 64
+    # best_hi and best_lo: the first and the last admissible scan point (j = n_scan is x = 0).
+    # The points are pure evaluations, so each end is searched from its own side: the first
+    # admissible point from the top, the last one from x = 0 up (mostly x = 0 itself), which
+    # gives the same pair as a full scan after a few evaluations instead of n_scan + 1.
     best_hi = -1
-    best_lo = -1
     for j in range(n_scan + 1):
         x = 0.0 if j == n_scan else ub * 0.5**j
         if _nonempty(al, be, cs, ga, end, x, which):
-            if best_hi < 0:
-                best_hi = j
-            best_lo = j
+            best_hi = j
+            break
     if best_hi < 0:
         return 1.0, -1.0
+    best_lo = best_hi
+    for j in range(n_scan, best_hi, -1):
+        x = 0.0 if j == n_scan else ub * 0.5**j
+        if _nonempty(al, be, cs, ga, end, x, which):
+            best_lo = j
+            break
     x_hi = 0.0 if best_hi == n_scan else ub * 0.5**best_hi
     if best_hi > 0:
         lo, hi = x_hi, ub * 0.5 ** (best_hi - 1)
