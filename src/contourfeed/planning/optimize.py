@@ -21,6 +21,7 @@ import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -65,9 +66,9 @@ STAGES = ("parse", "path", "grid", "dynamics", "solve")
 Progress = Callable[[str], None]
 
 
-@dataclass(frozen=True)
-class BlockDuration:
-    """Time spent in one program block (motion) or event (dwell).
+class BlockDuration(NamedTuple):
+    """Time spent in one program block (motion) or event (dwell); a named tuple (a program
+    has one per block, created anew by every solve: a frozen dataclass took 0.4 s per 100k).
 
     Attributes
     ----------
@@ -597,7 +598,7 @@ def optimize_prepared(
         message, location = _infeasible_location(profile, path, grid, source)
         per_block = np.zeros(len(program.motions))
     motions = program.motions
-    durations = [BlockDuration(m.line, m.kind, float(t)) for m, t in zip(motions, per_block)]
+    durations = [BlockDuration(m.line, m.kind, t) for m, t in zip(motions, per_block.tolist())]
     durations += [BlockDuration(item.line, "dwell", float(item.seconds))
                   for item in program.items if not isinstance(item, Motion) and item.kind == "dwell"]
     timing["total_s"] = time.perf_counter() - started

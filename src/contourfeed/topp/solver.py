@@ -188,10 +188,14 @@ class _Problem:
         self.v_start = v_start
         self.v_end = v_end
 
-    def passes(self, cap: FloatArray, relax: bool = False):
-        """Backward then forward pass: klo, khi, stage, flags, code, where, v."""
+    def passes(self, cap: FloatArray, relax: bool = False, known: FloatArray | None = None):
+        """Backward then forward pass: klo, khi, stage, flags, code, where, v.
+
+        ``known``: the projections ``stage[:, :4]`` of a complete earlier pass on the same rows
+        without ``relax`` (see :func:`kernels.backward_pass`)."""
         klo, khi, stage, flags, code, where = kernels.backward_pass(
-            self.rows, self.layout, self.delta, cap, self.v_end, relax)
+            self.rows, self.layout, self.delta, cap, self.v_end, relax,
+            None if known is None else np.ascontiguousarray(known))
         if code != kernels.OK:
             return klo, khi, stage, flags, code, where, np.zeros(cap.size)
         v, code = kernels.forward_pass(self.rows, self.layout, self.delta, klo, khi,
@@ -487,6 +491,8 @@ def solve(
     fail = lambda msg, k, row: _infeasible(s, bf, mvc, msg, Location(k, float(s[k]), row), names)  # noqa: E731
 
     klo, khi, stage, flags, code, where, v = problem.passes(cap)
+    # the projections of a complete pass serve every later pass on these rows
+    projections = stage[:, :4] if code == kernels.OK else None
     viscous = code != kernels.OK and bool(np.any(rows.c != 0.0))
     gap = 0.0  # optimality lost at most (relative), where the exact viscous sets decide
     if viscous:
@@ -544,7 +550,8 @@ def solve(
                            Location(k, float(s[k]), "none"), names, status="failed")
     v = np.maximum(v, 0.0)
     if np.any(rows.c != 0.0) and (not viscous or gap > GAP_TOL):
-        v, khi, gap = _certify_viscous(s, rows, boundary, delta, cap, v, klo, khi, viscous, gap)
+        v, khi, gap = _certify_viscous(s, rows, boundary, delta, cap, v, klo, khi, viscous, gap,
+                                       projections=projections)
     sd, u, t, k = kernels.profile_arrays(v, delta)
     active = _active(rows, u, v, cap)
     if k >= 0:
@@ -573,7 +580,7 @@ EXACT_MAX_INTERVALS = 40
 
 def _certify_viscous(s, rows: ConstraintRows, boundary: BoundaryConditions, delta: FloatArray,
                      cap: FloatArray, v: FloatArray, klo: FloatArray, khi: FloatArray,
-                     exact: bool, gap: float):
+                     exact: bool, gap: float, projections: FloatArray | None = None):
     """Certify a profile of a problem with viscous rows, or improve and bound it.
 
     1. Speed bounds: the greedy profile of a lattice relaxation of the linear relaxation
@@ -590,6 +597,9 @@ def _certify_viscous(s, rows: ConstraintRows, boundary: BoundaryConditions, delt
        that meets every row is kept; its gap to the lower bound (and, with the exact sets, to
        theirs, ``gap`` on input) is the bound on the time lost.
 
+    ``projections``: ``stage[:, :4]`` of the main passes on ``rows`` (complete), reused by the
+    passes with caps in step 3.
+
     Returns
     -------
     v, khi, gap : the profile, its controllable tops and its gap (0: certified).
@@ -597,14 +607,21 @@ def _certify_viscous(s, rows: ConstraintRows, boundary: BoundaryConditions, delt
     n = delta.size
     hp = half_planes(rows, delta)
     top = None
+    bad = np.ones(n, dtype=bool)
     for _ in range(RELAXATION_ROUNDS):  # further rounds only while the certificate fails
         relaxed = _linear_relaxation(rows, v, top)
         passes = _Problem(relaxed, delta, cap, v[0], v[-1]).passes(cap, relax=True)
         if passes[4] != kernels.OK:  # the relaxation is infeasible only by rounding: no bound
             return v, khi, (gap if exact else np.inf)
         top = np.maximum(passes[6], v) if top is None else np.clip(passes[6], v, top)
-        bad = viscous_sets.uncertified_intervals(hp.alpha, hp.beta, hp.csq, hp.gamma, hp.end,
-                                                 v, _certificate_ranges(delta, v, top), top)
+        # Every round's bounds hold for every feasible profile, so an interval certified in one
+        # round stays certified (the induction needs each interval's condition for the values
+        # of a faster profile, which lie within every round's ranges): later rounds check only
+        # the intervals no round has certified yet.
+        still = np.flatnonzero(bad)
+        ranges = _certificate_ranges(delta, v, top, None if still.size == n else still)
+        bad[still] = viscous_sets.uncertified_intervals(hp.alpha, hp.beta, hp.csq, hp.gamma, hp.end, v,
+                                                        ranges, top, still)
         if not exact and not np.any(bad):
             return v, khi, 0.0
     gap = gap if exact else np.inf
@@ -636,7 +653,7 @@ def _certify_viscous(s, rows: ConstraintRows, boundary: BoundaryConditions, delt
         points = points[(points > 0) & (points < n)]
         caps = cap.copy()
         caps[points] = np.minimum(cap[points], guide.sd[points] ** 2)
-        _, khi_c, *_, code, _, v_c = _Problem(rows, delta, caps, v[0], v[-1]).passes(caps)
+        _, khi_c, *_, code, _, v_c = _Problem(rows, delta, caps, v[0], v[-1]).passes(caps, known=projections)
         if code == kernels.OK:
             better(v_c, khi_c)
     gap = min(gap, gap_of(v))
@@ -647,13 +664,15 @@ def _certify_viscous(s, rows: ConstraintRows, boundary: BoundaryConditions, delt
     return v, khi, gap
 
 
-def _certificate_ranges(delta: FloatArray, v: FloatArray, top: FloatArray) -> FloatArray:
+def _certificate_ranges(delta: FloatArray, v: FloatArray, top: FloatArray,
+                        at: NDArray[np.int64] | None = None) -> FloatArray:
     """Smallest v_k of any profile faster than ``v``, shape (N + 1,) ((m/s)^2).
 
     ``top`` bounds every feasible profile's speeds componentwise, so a profile with
     w_k <= x takes at least T(top) with top_k replaced by x (only the two intervals at k
     change); where that exceeds T(v), no faster profile has w_k <= x.  Bisection in sqrt(x),
-    vectorised over k, kept one step on the safe (low) side.
+    vectorised over k, kept one step on the safe (low) side.  With ``at`` (grid indices) only
+    those entries are computed (bitwise the same values; the others are 0).
     """
     n = delta.size
     w = np.sqrt(np.maximum(top, 0.0))
@@ -667,6 +686,17 @@ def _certificate_ranges(delta: FloatArray, v: FloatArray, top: FloatArray) -> Fl
     d_left = np.concatenate([[0.0], delta])
     d_right = np.concatenate([delta, [0.0]])
     own = (np.concatenate([[0.0], base]) + np.concatenate([base, [0.0]]))
+    if at is not None:  # every step below is elementwise in k
+        out = np.zeros(n + 1)
+        out[at] = _ranges_bisection(t_top, t_v, left[at], right[at], d_left[at], d_right[at], own[at],
+                                    w[at], v[at])
+        return out
+    return _ranges_bisection(t_top, t_v, left, right, d_left, d_right, own, w, v)
+
+
+def _ranges_bisection(t_top: float, t_v: float, left: FloatArray, right: FloatArray, d_left: FloatArray,
+                      d_right: FloatArray, own: FloatArray, w: FloatArray, v: FloatArray) -> FloatArray:
+    """The bisection of :func:`_certificate_ranges` on the given points (arrays of one shape)."""
 
     def t_with(p: FloatArray) -> FloatArray:
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
@@ -674,7 +704,7 @@ def _certificate_ranges(delta: FloatArray, v: FloatArray, top: FloatArray) -> Fl
             b = np.where(d_right > 0, 2.0 * d_right / (p + right), 0.0)
             return t_top - own + a + b  # inf where a stop at k meets a stop next to it
 
-    lo, hi = np.zeros(n + 1), w.copy()
+    lo, hi = np.zeros(w.size), w.copy()
     slower = t_with(lo) > t_v  # else even a stop at k need not be slower: x* = 0
     for _ in range(60):
         mid = 0.5 * (lo + hi)

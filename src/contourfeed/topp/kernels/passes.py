@@ -25,7 +25,7 @@ from contourfeed.topp.kernels.stage import (
 
 
 @njit(cache=True)
-def backward_pass(rows, layout, delta, cap, v_end, relax=False):
+def backward_pass(rows, layout, delta, cap, v_end, relax=False, known=None):
     """Controllable sets K_k = [klo_k, khi_k]: speeds from which the end can be reached.
 
     Fills the folded bounds of the rows (``rows[6]``, :func:`fold_bounds`) on the way: the
@@ -34,6 +34,9 @@ def backward_pass(rows, layout, delta, cap, v_end, relax=False):
     K_N = {v_end}; K_k is the projection onto v of P_k with v' restricted to K_k+1 and v to
     v <= cap_k (:func:`stage_backward`).  With ``relax`` the non-lattice constraints are
     dropped (a relaxation whose greedy profile bounds the optimum from above in speed).
+    ``known`` (N, 4), optional: ``stage[:, :4]`` of an earlier pass on the same rows and grid
+    without ``relax`` (the projections of the intervals with sqrt terms depend on nothing
+    else, and cost most of the pass): taken instead of computed again.
 
     Returns
     -------
@@ -69,8 +72,11 @@ def backward_pass(rows, layout, delta, cap, v_end, relax=False):
         if relax and not sq:
             _relax(al, be, cs, ga)
         if sq:
-            plo, phi, qlo, qhi = stage_projections(al, be, cs, ga, end, sq, pu, qu, pl, ql)
-            stage[k, 0], stage[k, 1], stage[k, 2], stage[k, 3] = qlo, qhi, plo, phi
+            if known is not None and not relax:
+                stage[k, 0], stage[k, 1], stage[k, 2], stage[k, 3] = known[k, 0], known[k, 1], known[k, 2], known[k, 3]
+            else:
+                plo, phi, qlo, qhi = stage_projections(al, be, cs, ga, end, sq, pu, qu, pl, ql)
+                stage[k, 0], stage[k, 1], stage[k, 2], stage[k, 3] = qlo, qhi, plo, phi
         st = stage[k]
         lo, hi, ok, at, x_lo, x_hi = stage_backward_at(
             al, be, cs, ga, end, sq, st[0], st[1], st[2], st[3], klo[k + 1], khi[k + 1], cap[k],
