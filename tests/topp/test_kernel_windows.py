@@ -65,3 +65,28 @@ def test_reruns_are_bitwise_the_full_passes(seed: int) -> None:
     for got, want in zip(out[:3], (klo_c, khi_c, v_c)):
         np.testing.assert_array_equal(got, want)
     assert not np.array_equal(v_c, v)
+
+
+@pytest.mark.parametrize("seed", [2, 5, 8])
+def test_backward_pass_with_known_projections_is_bitwise_the_same(seed: int) -> None:
+    """The projections of the viscous intervals taken from an earlier pass (``known``) give the
+    sets, stage arrays and flags of a pass that computes them, also with lowered caps."""
+    s, rows, *_ = random_problem(seed, n=120, viscous=True)
+    delta = np.diff(s)
+    rows_t, layout, _ = rows_tuple(rows, fold=False)
+    cap = np.full(s.size, np.inf)
+    first = kernels.backward_pass(rows_t, layout, delta, cap, 0.0, False)
+    assert first[4] == kernels.OK and np.all(first[3] & 1)  # every interval has viscous terms
+    v, _ = kernels.forward_pass(rows_t, layout, delta, first[0], first[1], 0.0, first[2], False)
+    cap_low = cap.copy()
+    cap_low[s.size // 3: s.size // 2] = 0.6 * v[s.size // 3: s.size // 2]
+    for caps in (cap, cap_low):
+        plain = kernels.backward_pass(rows_t, layout, delta, caps, 0.0, False)
+        known = kernels.backward_pass(rows_t, layout, delta, caps, 0.0, False,
+                                      np.ascontiguousarray(first[2][:, :4]))
+        for got, want in zip(known, plain):
+            np.testing.assert_array_equal(got, want)
+    # the projections are what the pass would compute: wrong ones would change the sets
+    wrong = np.ascontiguousarray(first[2][:, :4] * 0.5)
+    changed = kernels.backward_pass(rows_t, layout, delta, cap, 0.0, False, wrong)
+    assert not np.array_equal(changed[1], first[1])

@@ -119,3 +119,23 @@ def test_two_sided_scan_with_a_projection_away_from_zero() -> None:
         upper = rng.uniform(0.5, 3, shape)
         rows = ConstraintRows(a, b, c, d, lower, upper, names=("r0", "r1"))
         _assert_same(rows, np.array([0.0, 0.01, 0.02]))
+
+
+def test_certificate_ranges_on_a_subset_are_the_full_ones() -> None:
+    """The certificate's speed ranges computed only at some grid points (its later rounds) are
+    bitwise the full computation's there."""
+    from contourfeed.topp.solver import _certificate_ranges
+
+    rng = np.random.default_rng(3)
+    n = 500
+    delta = rng.uniform(1e-4, 1e-3, n)
+    v = rng.uniform(0.0, 0.05, n + 1)
+    v[[0, 200, n]] = 0.0  # stops
+    top = v * rng.uniform(1.0, 1.0 + 1e-4, n + 1)  # close bounds: ranges well above 0
+    full = _certificate_ranges(delta, v, top)
+    at = np.sort(rng.choice(n + 1, size=60, replace=False))
+    part = _certificate_ranges(delta, v, top, at)
+    np.testing.assert_array_equal(part[at], full[at])
+    assert np.any(full[at] > 0.0)
+    rest = np.setdiff1d(np.arange(n + 1), at)
+    assert np.all(part[rest] == 0.0)
