@@ -36,7 +36,7 @@ def backward_pass(rows, layout, delta, cap, v_end, relax=False, known=None):
     dropped (a relaxation whose greedy profile bounds the optimum from above in speed).
     ``known`` (N, 4), optional: ``stage[:, :4]`` of an earlier pass on the same rows and grid
     without ``relax`` (the projections of the intervals with sqrt terms depend on nothing
-    else, and cost most of the pass): taken instead of computed again.
+    else; about half of a pass with viscous rows): taken instead of computed again.
 
     Returns
     -------
