@@ -92,3 +92,39 @@ def test_inside_utilisation_in_blocks_is_the_checkers(paper_path, monkeypatch) -
     want = checker(s[k] + h[k] * f, v[k] + dv[k] * f, (dv / (2 * h))[k]).reshape(n, frac.size)
     assert np.array_equal(got, want)
     assert got.max() > TOLERANCE  # a case with an excess between points
+
+
+def test_inside_utilisation_on_a_subset_is_its_rows(paper_path, monkeypatch) -> None:  # noqa: ANN001
+    """``intervals=``: the rows of the whole grid's result, to the last bit (blocks of 5)."""
+    from contourfeed.output import limits_check
+
+    result = optimize_prepared(paper_path, grid_spacing=COARSE)
+    monkeypatch.setattr(limits_check, "INSIDE_BLOCK", 5)
+    s, v = result.grid.s, result.profile.sd ** 2
+    u = np.diff(v) / (2 * np.diff(s))
+    frac = np.array([0.2, 0.7])
+    whole = limits_check.inside_utilisation(result.machine, result.path, result.grid, frac, v, u)
+    some = np.random.default_rng(4).choice(s.size - 1, size=17, replace=False)
+    got = limits_check.inside_utilisation(result.machine, result.path, result.grid, frac, v, u, intervals=some)
+    assert np.array_equal(got, whole[some])
+
+
+def test_refinement_rounds_reuse_only_unchanged_intervals(paper_path) -> None:  # noqa: ANN001
+    """Round after round, the points of RefinementRounds (which evaluates only the intervals that
+    changed) are those of the full check, and it evaluates fewer intervals than there are."""
+    from contourfeed.output.grid_refinement import RefinementRounds
+
+    rounds = RefinementRounds()
+    extra = np.zeros(0)
+    evaluated = []
+    for _ in range(MAX_LOCAL_REFINEMENTS):
+        result = optimize_prepared(paper_path, grid_spacing=COARSE, extra_grid_points=extra)
+        more = rounds.excess(result)
+        assert np.array_equal(more, between_grid_excess(result))
+        evaluated.append((rounds.evaluated, result.grid.s.size - 1))
+        if more.size == 0:
+            break
+        extra = np.concatenate([extra, more])
+    assert len(evaluated) >= 2
+    assert evaluated[0][0] == evaluated[0][1]  # the first round evaluates every interval
+    assert all(done < total for done, total in evaluated[1:])

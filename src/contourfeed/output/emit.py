@@ -36,7 +36,7 @@ from contourfeed.output.writer import MAX_LINE_LENGTH, AnnotatedProgram, write_a
 from contourfeed.path.grid import DEFAULT_SPACING
 from contourfeed.machines.base import Machine
 from contourfeed.nc.program import Program
-from contourfeed.output.grid_refinement import between_grid_excess
+from contourfeed.output.grid_refinement import RefinementRounds
 from contourfeed.planning.optimize import OptimizationResult, optimize_prepared, prepare_path
 from contourfeed.files import atomic_open, check_writable, write_text
 from contourfeed.output.program_fit import ProgramFeed, fit_program_feed
@@ -356,12 +356,13 @@ def optimize_and_emit(
     spacing = grid_spacing
     for attempt in range(refinements + 1):
         extra = np.zeros(0)
+        rounds = RefinementRounds()
         for _ in range(MAX_LOCAL_REFINEMENTS + 1):
             result = optimize_prepared(path, grid_spacing=spacing, extra_grid_points=extra, started=started,
                                        **grid_options).raise_for_status()  # type: ignore[arg-type]
             # under third-order limits the fit (output.c1_fit) keeps every limit between the
             # grid points itself, below the optimum where it must: no refinement
-            more = np.zeros(0) if result.third_order_limits is not None else between_grid_excess(result)
+            more = np.zeros(0) if result.third_order_limits is not None else rounds.excess(result)
             if more.size == 0:
                 break
             extra = np.concatenate([extra, more])

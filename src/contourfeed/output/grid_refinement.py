@@ -52,13 +52,65 @@ def between_grid_excess(result: OptimizationResult, *, threshold: float = THRESH
     ndarray (P,)
         Sorted; empty when the optimum keeps every limit between its points.
     """
-    grid = result.grid
-    s = grid.s
-    v = np.asarray(result.profile.sd, dtype=float) ** 2
-    h = np.diff(s)
-    u = np.diff(v) / (2.0 * h)
-    frac = (np.arange(samples) + 0.5) / samples
-    worst = inside_utilisation(result.machine, result.path, grid, frac, v, u,
-                               source=result.program.source).max(axis=1)
-    bad = np.flatnonzero(worst > threshold)
-    return np.sort((s[bad, None] + h[bad, None] * _SPLIT[None, :]).ravel())
+    return RefinementRounds(threshold=threshold, samples=samples).excess(result)
+
+
+class RefinementRounds:
+    """:func:`between_grid_excess` over the rounds of a local refinement.
+
+    Each round solves the refined grid again, but the optimum changes only near the points
+    added (and where that change propagates): an interval with the same end points, segment
+    and squared feed at both ends as in the round before has the same utilisation inside (it
+    depends on nothing else), so only the other intervals are evaluated.
+    """
+
+    def __init__(self, *, threshold: float = THRESHOLD, samples: int = SAMPLES) -> None:
+        self.threshold = threshold
+        self.frac = (np.arange(samples) + 0.5) / samples
+        self._last: tuple[FloatArray, NDArray[np.int64], FloatArray, FloatArray] | None = None
+        #: Intervals evaluated in the last round (for the benchmarks' accounts).
+        self.evaluated = 0
+
+    def excess(self, result: OptimizationResult) -> FloatArray:
+        """The points of :func:`between_grid_excess` for this round's optimum."""
+        grid = result.grid
+        s = grid.s
+        v = np.asarray(result.profile.sd, dtype=float) ** 2
+        h = np.diff(s)
+        u = np.diff(v) / (2.0 * h)
+        n = h.size
+        worst = np.empty(n)
+        todo = np.arange(n)
+        if self._last is not None:
+            same, earlier = self._unchanged(s, grid.segment, v)
+            worst[same] = self._last[3][earlier]
+            fresh = np.ones(n, dtype=bool)
+            fresh[same] = False
+            todo = np.flatnonzero(fresh)
+        if todo.size:
+            worst[todo] = inside_utilisation(result.machine, result.path, grid, self.frac, v, u,
+                                             source=result.program.source, intervals=todo).max(axis=1)
+        self.evaluated = int(todo.size)
+        self._last = (s, np.asarray(grid.segment, dtype=np.int64), v, worst)
+        bad = np.flatnonzero(worst > self.threshold)
+        return np.sort((s[bad, None] + h[bad, None] * _SPLIT[None, :]).ravel())
+
+    def _unchanged(self, s: FloatArray, segment: NDArray[np.int64],
+                   v: FloatArray) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+        """Intervals (and their index in the last round) equal to one of the last round's."""
+        assert self._last is not None
+        s0, seg0, v0, _ = self._last
+        n0 = s0.size - 1
+        k = np.arange(s.size - 1)
+        found = np.zeros(k.size, dtype=bool)
+        earlier = np.zeros(k.size, dtype=np.int64)
+        start = np.searchsorted(s0, s[:-1], side="left")
+        for offset in (0, 1):  # a repeated grid point (a join) starts two intervals
+            j = start + offset
+            ok = ~found & (j < n0)
+            jj = np.minimum(j, max(n0 - 1, 0))
+            ok &= (s0[jj] == s[:-1]) & (s0[jj + 1] == s[1:]) & (seg0[jj] == segment)
+            ok &= (v0[jj] == v[:-1]) & (v0[jj + 1] == v[1:])
+            earlier[ok] = jj[ok]
+            found |= ok
+        return k[found], earlier[found]

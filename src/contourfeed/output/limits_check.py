@@ -96,14 +96,21 @@ class LimitTerms:
         return out
 
 
-def interval_signs(machine: Machine, path: Path, grid: Grid, *, source: str | None = None) -> FloatArray:
+def interval_signs(machine: Machine, path: Path, grid: Grid, *, source: str | None = None,
+                   intervals: IntArray | None = None) -> FloatArray:
     """Sign of q'_j inside every interval (N, n), read at the interval's midpoint.
 
     The grid has points where q'_j = 0 (:func:`contourfeed.path.grid.insert_reversals`), so the
-    sign is constant inside an interval; the midpoint reads it away from the roots.
+    sign is constant inside an interval; the midpoint reads it away from the roots. With
+    ``intervals`` (K,) only those, (K, n).
     """
-    mid = 0.5 * (grid.s[:-1] + grid.s[1:])
-    dq = evaluate_points(machine, path, mid, grid.segment, source=source)["dq"]
+    if intervals is None:
+        mid = 0.5 * (grid.s[:-1] + grid.s[1:])
+        segment = grid.segment
+    else:
+        mid = 0.5 * (grid.s[intervals] + grid.s[intervals + 1])
+        segment = grid.segment[intervals]
+    dq = evaluate_points(machine, path, mid, segment, source=source)["dq"]
     return np.sign(dq)
 
 
@@ -112,7 +119,8 @@ INSIDE_BLOCK = 16384
 
 
 def inside_utilisation(machine: Machine, path: Path, grid: Grid, fractions: FloatArray, v: FloatArray,
-                       u: FloatArray, *, source: str | None = None) -> FloatArray:
+                       u: FloatArray, *, source: str | None = None,
+                       intervals: IntArray | None = None) -> FloatArray:
     """Largest utilisation (N, F) of a piecewise-linear squared feed at the points ``fractions``
     (F,) of every grid interval (strictly inside), as :class:`LimitChecker` gives it there.
 
@@ -124,28 +132,35 @@ def inside_utilisation(machine: Machine, path: Path, grid: Grid, fractions: Floa
         sd^2 at the grid points, (m/s)^2 (linear in s between them).
     u : ndarray (N,)
         sdd on every interval, m/s^2.
+    intervals : ndarray (K,) of int, optional
+        Only these intervals: the result is (K, F), row i for interval ``intervals[i]``, the
+        same values as their rows of the whole.
 
     Evaluated in blocks of :data:`INSIDE_BLOCK` intervals: the path dynamics of one block at a
     time, no grid-point terms (a check of the optimum between its grid points on a long path).
     """
     s = grid.s
-    n = grid.n_intervals
+    which = np.arange(grid.n_intervals) if intervals is None else np.asarray(intervals, dtype=np.int64)
     frac = np.asarray(fractions, dtype=float).reshape(-1)
-    signs = interval_signs(machine, path, grid, source=source)
+    signs = interval_signs(machine, path, grid, source=source, intervals=which)
     checker = LimitChecker.__new__(LimitChecker)  # only what terms() and the kernel need
     checker.machine, checker.path, checker.grid, checker.source = machine, path, grid, source
-    checker.signs, checker.feeds = signs, path.segment_feeds
+    checker.feeds = path.segment_feeds
     checker._limit_args = _limit_arguments(machine)
-    out = np.empty((n, frac.size))
-    for k0 in range(0, n, INSIDE_BLOCK):
-        k1 = min(n, k0 + INSIDE_BLOCK)
-        k = np.repeat(np.arange(k0, k1), frac.size)
-        at = np.tile(frac, k1 - k0)
+    out = np.empty((which.size, frac.size))
+    for i0 in range(0, which.size, INSIDE_BLOCK):
+        i1 = min(which.size, i0 + INSIDE_BLOCK)
+        k = np.repeat(which[i0:i1], frac.size)
+        at = np.tile(frac, i1 - i0)
         h = s[k + 1] - s[k]
-        store = _Store.of(checker.terms(s[k] + h * at, k))
+        # the block's signs, indexed by position in the block (terms() reads signs[interval])
+        checker.signs = signs[i0:i1]
+        local = np.repeat(np.arange(i1 - i0), frac.size)
+        terms = checker.terms(s[k] + h * at, local, segment=grid.segment[k])
+        store = _Store.of(terms)
         rows = np.arange(k.size, dtype=np.int64)
-        out[k0:k1] = checker._kernel(store, rows, np.full(k.size, -1, dtype=np.int64),
-                                     v[k] + (v[k + 1] - v[k]) * at, u[k]).reshape(k1 - k0, frac.size)
+        out[i0:i1] = checker._kernel(store, rows, np.full(k.size, -1, dtype=np.int64),
+                                     v[k] + (v[k + 1] - v[k]) * at, u[k]).reshape(i1 - i0, frac.size)
     return out
 
 
@@ -241,11 +256,12 @@ class LimitChecker:
         self._store = _Store(tuple(rows[: base + size] for rows in self._rows.arrays))
         self._window = (k0, k1)
 
-    def terms(self, s: FloatArray, interval: IntArray) -> LimitTerms:
-        """The path dynamics at s (K,), each with the geometry and sign of ``interval`` (K,)."""
+    def terms(self, s: FloatArray, interval: IntArray, *, segment: IntArray | None = None) -> LimitTerms:
+        """The path dynamics at s (K,), each with the geometry and sign of ``interval`` (K,)
+        (``segment`` (K,): the segments, when ``interval`` indexes the signs only)."""
         s = np.asarray(s, dtype=float)
         interval = np.asarray(interval, dtype=np.int64)
-        segment = self.grid.segment[interval]
+        segment = self.grid.segment[interval] if segment is None else np.asarray(segment, dtype=np.int64)
         values = evaluate_points(self.machine, self.path, s, segment, source=self.source)
         return LimitTerms(values["dq"], values["ddq"], values["m"], values["b"], values["g"],
                           self.signs[interval], self.feeds[segment])

@@ -21,6 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from contourfeed.output.qp_kernel import INFEASIBLE, OPTIMAL, solve_active_set
+
 _EPS = float(np.finfo(float).eps)
 
 
@@ -97,13 +99,37 @@ class DualActiveSetQP:
         # below this size (times 1 + sum |r|), d[q:] is rounding, see _dependent_tol
         self._dependent_scale = 10.0 * self.n * _EPS * J_norm
         self.y = -(self.J @ (self.J.T @ f))  # -H^-1 f
-        self.G = np.empty((0, self.n))
-        self.h = np.empty(0)
-        self.active: list[int] = []
-        self.lam = np.empty(0)
+        # the rows so far, normalised, in buffers that grow by doubling (rows are added often)
+        self._G = np.empty((0, self.n))
+        self._h = np.empty(0)
+        self._on = np.zeros(0, dtype=np.bool_)  # True for the active rows
+        self._m = 0
+        self._active = np.zeros(self.n, dtype=np.int64)
+        self._lam = np.zeros(self.n)
+        self._q = 0
         self.tol = feasibility_tol
         self.max_iter = max_iter
         self.infeasible = False
+
+    @property
+    def G(self) -> NDArray[np.float64]:
+        """The rows added so far, normalised to unit length, (m, n)."""
+        return self._G[: self._m]
+
+    @property
+    def h(self) -> NDArray[np.float64]:
+        """Their right-hand sides, (m,)."""
+        return self._h[: self._m]
+
+    @property
+    def active(self) -> list[int]:
+        """Indices of the active rows, in the order of the factorisation."""
+        return self._active[: self._q].tolist()
+
+    @property
+    def lam(self) -> NDArray[np.float64]:
+        """Multipliers of the active rows."""
+        return self._lam[: self._q].copy()
 
     def add(self, G: NDArray[np.float64], h: NDArray[np.float64]) -> None:
         """Add rows G y <= h (rows of zero norm must have h >= 0, else the problem is infeasible).
@@ -115,14 +141,23 @@ class DualActiveSetQP:
         """
         G = np.asarray(G, dtype=float).reshape(-1, self.n)
         h = np.asarray(h, dtype=float).reshape(-1)
-        norms = np.linalg.norm(G, axis=1)
+        norms = np.sqrt(np.add.reduce(G * G, axis=1))  # as np.linalg.norm(G, axis=1)
         if not (np.isfinite(norms).all() and np.isfinite(h).all()):  # NaN or inf in G: in norms
             raise ValueError("G and h must be finite")
         keep = norms > 0.0
-        if np.any(h[~keep] < -self.tol):
-            self.infeasible = True
-        self.G = np.vstack([self.G, G[keep] / norms[keep, None]])
-        self.h = np.concatenate([self.h, h[keep] / norms[keep]])
+        if not keep.all():
+            if np.any(h[~keep] < -self.tol):
+                self.infeasible = True
+            G, h, norms = G[keep], h[keep], norms[keep]
+        m, k = self._m, G.shape[0]
+        if m + k > self._h.size:
+            size = max(2 * self._h.size, m + k, 16)
+            self._G = np.concatenate([self._G[:m], np.empty((size - m, self.n))])
+            self._h = np.concatenate([self._h[:m], np.empty(size - m)])
+            self._on = np.concatenate([self._on[:m], np.zeros(size - m, dtype=np.bool_)])
+        self._G[m : m + k] = G / norms[:, None]
+        self._h[m : m + k] = h / norms
+        self._m = m + k
 
     def _dependent_tol(self, r_sum: float) -> float:
         """Size below which ``d[q:]`` is rounding: ``z = H^-1 (g - N' r)`` cancels terms of size
@@ -130,125 +165,21 @@ class DualActiveSetQP:
         relative error of a few eps; ||J|| = ||L^-1|| bounds |d| = |J' g| for a unit row g."""
         return self._dependent_scale * r_sum
 
-    def _append(self, d: NDArray[np.float64], q: int) -> None:
-        """Add the row with ``d = J' g`` as active row q: reflect ``d[q:]`` onto its first axis."""
-        J, R = self.J, self.R
-        d2 = d[q:]
-        if d2.size > 1:
-            norm = math.sqrt(float(d2 @ d2))
-            alpha = -norm if d2[0] >= 0.0 else norm
-            v = d2.copy()
-            v[0] -= alpha
-            vv = float(v @ v)
-            if vv > 0.0:
-                J2 = J[:, q:]
-                J2 -= (J2 @ v)[:, None] * (v * (2.0 / vv))
-        else:
-            alpha = float(d2[0])
-        R[:q, q] = d[:q]
-        R[q, q] = alpha
-        # inverse of [[R, d1], [0, alpha]]: [[R^-1, -R^-1 d1 / alpha], [0, 1 / alpha]]
-        self.Rinv[:q, q] = self.Rinv[:q, :q] @ d[:q] * (-1.0 / alpha)
-        self.Rinv[q, q] = 1.0 / alpha
-
-    def _remove(self, k: int, q: int) -> None:
-        """Drop active row k of q: delete column k of R and restore its triangle by Givens
-        rotations of rows k..q-1, applied to the same columns of J."""
-        J, R = self.J, self.R
-        R[:q, k : q - 1] = R[:q, k + 1 : q].copy()
-        R[:q, q - 1] = 0.0
-        for j in range(k, q - 1):
-            a, b = float(R[j, j]), float(R[j + 1, j])
-            if b == 0.0:
-                continue
-            rho = math.hypot(a, b)
-            rot = np.array([[a / rho, b / rho], [-b / rho, a / rho]])
-            R[j : j + 2, j : q - 1] = rot @ R[j : j + 2, j : q - 1]
-            R[j + 1, j] = 0.0
-            J[:, j : j + 2] = J[:, j : j + 2] @ rot.T
-        R[q - 1, :q] = 0.0
-        # R^-1 anew by back substitution (q <= n is tiny; R's diagonal is nonzero: each entry is
-        # a row's |d[q:]| above the dependence tolerance, or a hypot of such entries)
-        m = q - 1
-        Rinv = self.Rinv
-        Rinv[:q, :q] = 0.0
-        for i in range(m - 1, -1, -1):
-            Rinv[i, i] = 1.0 / R[i, i]
-            Rinv[i, i + 1 : m] = -(R[i, i + 1 : m] @ Rinv[i + 1 : m, i + 1 : m]) * Rinv[i, i]
-
     def solve(self) -> QPResult:
-        """Minimise over all rows added so far, from the previous solution."""
+        """Minimise over all rows added so far, from the previous solution (the active-set loop
+        is :func:`contourfeed.output.qp_kernel.solve_active_set`)."""
         if self.infeasible:
             return QPResult(None, "infeasible", 0)
-        y, G, h, J = self.y, self.G, self.h, self.J
-        active, lam = self.active, self.lam
-        n = self.n
-        held: list[int] = []  # dependent rows that hold to rounding while the active set stays
-        for iteration in range(self.max_iter):
-            violation = G @ y - h
-            if active:
-                violation[active] = -np.inf
-            if held:
-                violation[held] = -np.inf
-            p = int(np.argmax(violation)) if violation.size else -1
-            if p < 0 or violation[p] <= self.tol:
-                self.y, self.lam = y, lam
-                return QPResult(y.copy(), "optimal", iteration)
-            lam_p = 0.0
-            gp = G[p]
-            while True:  # raise the multiplier of row p until it is active
-                q = len(active)
-                slack = float(gp @ y - h[p])
-                d = J.T @ gp
-                r = self.Rinv[:q, :q] @ d[:q]
-                d2 = d[q:]
-                gz = float(d2 @ d2)  # g' z = |d[q:]|^2
-                abs_r = np.abs(r)
-                r_sum = 1.0 + float(abs_r.sum())
-                dependent = q == n or math.sqrt(gz) <= self._dependent_tol(r_sum)
-                # largest step keeping the active multipliers >= 0
-                t1, drop = np.inf, -1
-                pos = np.flatnonzero(r > 1e-14 * (1.0 + abs_r.max(initial=0.0)))
-                if pos.size:
-                    ratios = np.maximum(lam[pos], 0.0) / r[pos]
-                    j = int(np.argmin(ratios))
-                    t1, drop = float(ratios[j]), int(pos[j])
-                t2 = np.inf if dependent else slack / gz
-                if dependent and not np.isfinite(t1):
-                    # g_p = N' r with r <= 0, so every y with N y <= h_N has g_p y >= r' h_N: the
-                    # row is infeasible unless h_p reaches r' h_N (to the tolerance of each row
-                    # and the rounding of the sums). If it does and its violation is within the
-                    # same bound (the active rows' tolerance, amplified by r), it holds as far as
-                    # they do: it is passed over until the active set changes. Otherwise r is
-                    # not accurate enough to tell, and infeasible is the safe answer.
-                    h_act = h[active]
-                    gap = float(r @ h_act) - float(h[p])
-                    y_size = float(np.abs(y).max())
-                    slop = (self.tol * r_sum
-                            + 8.0 * q * _EPS * (abs(float(h[p])) + float(abs_r @ np.abs(h_act)) + r_sum * y_size))
-                    if lam_p == 0.0 and gap <= slop and slack <= slop:
-                        held.append(p)
-                        break
-                    self.infeasible = True
-                    self.y, self.lam = y, lam
-                    return QPResult(None, "infeasible", iteration)
-                t = min(t1, t2)
-                if not dependent:
-                    y = y - t * (J[:, q:] @ d2)
-                lam = np.maximum(lam - t * r, 0.0)
-                lam_p += t
-                held.clear()  # the active set changes
-                if t2 <= t1:
-                    self._append(d, q)
-                    active.append(p)
-                    lam = np.append(lam, lam_p)
-                    break
-                # partial step: drop the row whose multiplier reached zero, keep raising lam_p
-                self._remove(drop, q)
-                del active[drop]
-                lam = np.delete(lam, drop)
-        self.y, self.lam = y, lam
-        return QPResult(None, "max_iter", self.max_iter)
+        m = self._m
+        status, iterations, self._q = solve_active_set(
+            self.y, self._G[:m], self._h[:m], self.J, self.R, self.Rinv, self._active, self._on[:m], self._lam,
+            self._q, self.tol, self.max_iter, self._dependent_scale)
+        if status == OPTIMAL:
+            return QPResult(self.y.copy(), "optimal", iterations)
+        if status == INFEASIBLE:
+            self.infeasible = True
+            return QPResult(None, "infeasible", iterations)
+        return QPResult(None, "max_iter", iterations)
 
 
 def solve_qp(
