@@ -21,6 +21,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from contourfeed.errors import FeedProfileError
+from contourfeed.execution.feedpoly_kernel import duration_integrand, horner_points, stalls
 
 # Gauss-Legendre rule on [0, 1] for the part times (see part_durations).
 _GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(64)
@@ -38,6 +39,11 @@ def polyval_sigma(coefficients: NDArray[np.float64], sigma: NDArray[np.float64])
     sigma : (...) array
         Normalised parameter.
     """
+    if (type(sigma) is np.ndarray and sigma.ndim == 1 and sigma.dtype == np.float64
+            and type(coefficients) is np.ndarray and coefficients.ndim == 1 and coefficients.dtype == np.float64):
+        # one polynomial at many points (the fit's case, thousands of calls): compiled, the same
+        # operations
+        return horner_points(coefficients, sigma)
     shape = np.broadcast_shapes(coefficients.shape[:-1], np.shape(sigma))
     top = coefficients.shape[-1] - 1
     # the same operations as ``out = 0; out = out * sigma + c_k`` (0 * sigma + c_D = c_D),
@@ -73,43 +79,19 @@ _STALL_SIGMA = np.linspace(0.0, 1.0, 257)[1:-1]  # (255,)
 
 def part_duration(coefficients: NDArray[np.float64], length: float) -> float:
     """``PiecewiseFeed([0, length], coefficients[None]).part_durations()[0]`` for one part, to
-    the last bit, without building the feed (the fit asks for it once per part)."""
-    c = np.asarray(coefficients, dtype=float)
-    cl = tuple(float(x) for x in c)
-    if all(x == 0.0 for x in cl[2:]):
+    the last bit, without building the feed (the fit asks for it once per part; the stall scan
+    and the quadrature's terms are :mod:`contourfeed.execution.feedpoly_kernel`)."""
+    c = np.ascontiguousarray(coefficients, dtype=float)
+    if not c[2:].any():
         p0, p1 = c[0], c[:2].sum()
         if p0 >= 0 and p1 >= 0 and p0 + p1 > 0:
             return float(2.0 * length / (np.sqrt(max(p0, 0)) + np.sqrt(max(p1, 0))))
         return float("inf")
-    if _stalls_one(c, cl):
+    if stalls(c, _STALL_SIGMA):
         return float("inf")
-    value = polyval_sigma(c, _DUR_SIGMA)
-    if np.all(value > 0.0):
-        integrand = _DUR_WEIGHTS / np.sqrt(value)
-    else:
-        with np.errstate(divide="ignore", invalid="ignore"):
-            integrand = np.where(value > 0.0, _DUR_WEIGHTS / np.sqrt(np.where(value > 0.0, value, 1.0)), np.inf)
+    integrand = np.empty(_DUR_SIGMA.size)
+    duration_integrand(c, _DUR_SIGMA, _DUR_WEIGHTS, integrand)
     return float(length * integrand.sum())
-
-
-def _stalls_one(c: NDArray[np.float64], cl: tuple[float, ...]) -> bool:
-    """:meth:`PiecewiseFeed.stalls` of one part (the same operations on scalars)."""
-    value = polyval_sigma(c, _STALL_SIGMA)
-    scale = max(float(np.abs(value).max()), float(np.abs(c).sum())) * 1e-12
-    d1 = tuple(cl[k] * float(k) for k in range(1, len(cl)))
-    d2 = tuple(d1[k] * float(k) for k in range(1, len(d1)))
-    x = float(_STALL_SIGMA[int(np.argmin(value))])
-    for _ in range(8):
-        f1 = _horner_scalar(d1, x)
-        f2 = _horner_scalar(d2, x)
-        x = min(max(x - (f1 / f2 if f2 > 0 else 0.0), 1e-9), 1 - 1e-9)
-    start, end = cl[0], float(c.sum())
-    rest = (x <= 1e-9 and start <= scale and _horner_scalar(d1, 0.0) > 0) or (
-        x >= 1 - 1e-9 and end <= scale and _horner_scalar(d1, 1.0) < 0)
-    # Newton at a stop's simple zero (an end at rest, left with P' != 0): not a stall
-    low = float(value.min()) if rest else min(float(value.min()), _horner_scalar(cl, x))
-    return bool(low <= scale or (start <= scale and _horner_scalar(d1, 0.0) <= 0)
-                or (end <= scale and _horner_scalar(d1, 1.0) >= 0))
 
 
 def polyder_sigma(coefficients: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -487,14 +487,22 @@ class _Fitter:
         gs = (ss[gaps, None] + (ss[gaps + 1] - ss[gaps])[:, None] * frac[None, :]).ravel()
         a, L = g.s[i0], g.s[i1] - g.s[i0]
         s = a + gs * L
+        check = self._bound(s)
+        P = polyval_sigma(c, gs)
+        u_fit = polyval_sigma(polyder_sigma(c), gs) / (2 * L)
+        util_fit = check(P, u_fit)
+        tol = self.o.util_tol
+        # the allowed utilisation is at least 1: only points above 1 + tol can break it, and
+        # the optimum's own utilisation is needed at those alone
+        over = np.flatnonzero(util_fit > 1.0 + tol)
+        if over.size == 0:
+            return None
+        s, gs, util_fit = s[over], gs[over], util_fit[over]
         k = np.clip(np.searchsorted(g.s, s, side="right") - 1, i0, i1 - 1)
         v_opt = np.interp(s, g.s[i0 : i1 + 1], g.v[i0 : i1 + 1])
         u_opt = g.u[k]
-        check = self._bound(s)
-        allowed_g = np.maximum(check(v_opt, u_opt), 1.0)
-        P = polyval_sigma(c, gs)
-        u_fit = polyval_sigma(polyder_sigma(c), gs) / (2 * L)
-        bad = check(P, u_fit) > allowed_g + self.o.util_tol
+        allowed_g = np.maximum(self._bound(s)(v_opt, u_opt), 1.0)
+        bad = util_fit > allowed_g + tol
         if not np.any(bad):
             return None
         return s[bad], gs[bad], v_opt[bad], u_opt[bad], allowed_g[bad]
