@@ -137,3 +137,24 @@ def test_fit_progress_rises_to_one_and_changes_nothing() -> None:
     plain = fast_fit.fit_feed(p.s, p.v, p.check, boundary=p.boundary)
     assert seen and seen[-1] == 1.0 and all(0.0 <= a <= b <= 1.0 for a, b in zip(seen, seen[1:]))
     assert np.array_equal(with_progress.coefficients, plain.coefficients)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_many_part_durations_and_stalls_as_before(seed: int) -> None:
+    """PiecewiseFeed.part_durations and stalls (compiled per part, numpy's pairwise sum) against
+    the numpy reference, to the last bit: random parts with stops at the start, linear parts,
+    positive parts and parts that end at zero."""
+    rng = np.random.default_rng(seed)
+    k = 2500
+    c = rng.normal(size=(k, 6)) * 10.0 ** rng.uniform(-6, 0, (k, 6))
+    kind = rng.integers(0, 5, k)
+    c[kind == 0, 0] = 0.0
+    c[kind == 0, 1] = np.abs(c[kind == 0, 1])
+    c[kind == 1, 2:] = 0.0
+    c[kind == 2] = np.abs(c[kind == 2])
+    c[kind == 3, -1] = -c[kind == 3, :-1].sum(axis=1)
+    breaks = np.concatenate([[0.0], np.cumsum(10 ** rng.uniform(-5, -2, k))])
+    new, old = feedpoly.PiecewiseFeed(breaks, c), reference_feedpoly.PiecewiseFeed(breaks, c)
+    assert np.array_equal(new.stalls(), old.stalls())
+    assert 0 < old.stalls().sum() < k  # both kinds present
+    assert np.array_equal(new.part_durations(), old.part_durations())

@@ -21,7 +21,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from contourfeed.errors import FeedProfileError
-from contourfeed.execution.feedpoly_kernel import duration_integrand, horner_points, stalls
+from contourfeed.execution.feedpoly_kernel import duration_integrand, duration_integrand_many, horner_points, stalls, stalls_many
 
 # Gauss-Legendre rule on [0, 1] for the part times (see part_durations).
 _GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(64)
@@ -243,15 +243,13 @@ class PiecewiseFeed:
         sigma = 1 - tau^2 / 2), which makes it smooth, then by a 64-point Gauss-Legendre rule.
         A part whose P is not positive inside has infinite duration (the interpolator stalls).
         """
-        tau = _GL_NODES
-        sigma = np.concatenate([0.5 * tau**2, 1.0 - 0.5 * tau**2])  # (128,)
-        jac = np.concatenate([tau, tau])  # d sigma / d tau
-        weights = np.concatenate([_GL_WEIGHTS, _GL_WEIGHTS]) * jac
-        sums = np.empty(self.coefficients.shape[0])
+        # sigma (128,) and the weights times d sigma / d tau: _DUR_SIGMA, _DUR_WEIGHTS; the
+        # terms compiled (feedpoly_kernel), their sum numpy's (pairwise, row by row)
+        coefficients = np.ascontiguousarray(self.coefficients, dtype=float)
+        sums = np.empty(coefficients.shape[0])
         for rows in _row_blocks(sums.size):  # bounded temporaries on long programs (row by row)
-            value = polyval_sigma(self.coefficients[rows, None, :], sigma[None, :])  # (rows, 128)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                integrand = np.where(value > 0.0, weights / np.sqrt(np.where(value > 0.0, value, 1.0)), np.inf)
+            integrand = np.empty((rows.stop - rows.start, _DUR_SIGMA.size))
+            duration_integrand_many(coefficients[rows], _DUR_SIGMA, _DUR_WEIGHTS, integrand)
             sums[rows] = integrand.sum(axis=1)
         # A sample exactly at a stop (tau -> 0 has weight*jac -> 0) cannot occur: GL nodes are interior.
         durations = self.lengths * sums
@@ -275,8 +273,7 @@ class PiecewiseFeed:
         1e-12 of its largest value: a root or a touch), or a stop at the start that does not
         accelerate (P(0) = 0, P'(0) <= 0) or at the end that is approached with P'(1) >= 0."""
         out = np.empty(self.coefficients.shape[0], dtype=bool)
-        for rows in _row_blocks(out.size):  # bounded temporaries on long programs (row by row)
-            out[rows] = _stalls(self.coefficients[rows])
+        stalls_many(np.ascontiguousarray(self.coefficients, dtype=float), _STALL_SIGMA, out)
         return out
 
     def duration(self) -> float:
@@ -291,26 +288,3 @@ ROW_BLOCK = 8192
 
 def _row_blocks(count: int) -> list[slice]:
     return [slice(k, min(k + ROW_BLOCK, count)) for k in range(0, count, ROW_BLOCK)] or [slice(0, 0)]
-
-
-def _stalls(c: NDArray[np.float64]) -> NDArray[np.bool_]:
-    """:meth:`PiecewiseFeed.stalls` of the parts with coefficients c (K, 6)."""
-    d1, d2 = polyder_sigma(c), polyder_sigma(polyder_sigma(c))
-    sigma = np.broadcast_to(np.linspace(0.0, 1.0, 257)[1:-1], (c.shape[0], 255)).copy()
-    value = polyval_sigma(c[:, None, :], sigma)
-    scale = np.maximum(np.abs(value).max(axis=1), np.abs(c).sum(axis=1)) * 1e-12
-    # Newton on P' = 0 from the lowest sample of each part
-    x = sigma[np.arange(c.shape[0]), np.argmin(value, axis=1)]
-    for _ in range(8):
-        f1 = polyval_sigma(d1, x)
-        f2 = polyval_sigma(d2, x)
-        x = np.clip(x - np.where(f2 > 0, f1 / np.where(f2 > 0, f2, 1.0), 0.0), 1e-9, 1 - 1e-9)
-    start, end = c[:, 0], c.sum(axis=1)
-    # Newton at a stop's simple zero (an end at rest, left with P' != 0): not a stall
-    rest = (((x <= 1e-9) & (start <= scale) & (polyval_sigma(d1, np.zeros(c.shape[0])) > 0))
-            | ((x >= 1 - 1e-9) & (end <= scale) & (polyval_sigma(d1, np.ones(c.shape[0])) < 0)))
-    low = np.where(rest, value.min(axis=1), np.minimum(value.min(axis=1), polyval_sigma(c, x)))
-    bad = low <= scale
-    bad |= (start <= scale) & (polyval_sigma(d1, np.zeros(c.shape[0])) <= 0)
-    bad |= (end <= scale) & (polyval_sigma(d1, np.ones(c.shape[0])) >= 0)
-    return bad

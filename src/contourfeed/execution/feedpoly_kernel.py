@@ -80,3 +80,18 @@ def horner_points(c: np.ndarray, x: np.ndarray) -> np.ndarray:
     for i in range(x.size):
         out[i] = _horner(c, x[i])
     return out
+
+
+@njit(cache=True)
+def stalls_many(coefficients: np.ndarray, stall_sigma: np.ndarray, out: np.ndarray) -> None:
+    """out[i] = :func:`stalls` of part i, coefficients (K, D+1)."""
+    for i in range(coefficients.shape[0]):
+        out[i] = stalls(coefficients[i], stall_sigma)
+
+
+@njit(cache=True)
+def duration_integrand_many(coefficients: np.ndarray, sigma: np.ndarray, weights: np.ndarray,
+                            out: np.ndarray) -> None:
+    """out[i] = :func:`duration_integrand` of part i, (K, M) for coefficients (K, D+1)."""
+    for i in range(coefficients.shape[0]):
+        duration_integrand(coefficients[i], sigma, weights, out[i])
