@@ -33,7 +33,7 @@ from contourfeed.path.grid import Grid
 from contourfeed.dynamics.intervals import evaluate_points
 from contourfeed.machines.base import Machine
 from contourfeed.path import Path
-from contourfeed.output.limits_kernel import max_utilisation
+from contourfeed.output.limits_kernel import locate_samples, max_utilisation
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -313,37 +313,18 @@ class LimitChecker:
         """``check(v, u)`` at fixed samples s (M,) (and ``side``, see :meth:`__call__`): the
         samples are located (and evaluated where new) once, each call only computes the
         utilisation. The fit checks the same samples with many (v, u)."""
-        s = np.asarray(s, dtype=float).reshape(-1)
+        s = np.ascontiguousarray(s, dtype=float).reshape(-1)
         size = s.size
-        grid_s = self.grid.s
-        n_int = self.grid.n_intervals
-        first = np.empty(size, dtype=np.int64)
-        second = np.full(size, -1, dtype=np.int64)
+        first = np.zeros(size, dtype=np.int64)
+        second = np.empty(size, dtype=np.int64)
+        stored = np.empty(size, dtype=np.bool_)
         # grid points: both neighbouring intervals (node rows 0..N-1 start interval k, N..2N-1
-        # end interval k - N)
-        k = np.searchsorted(grid_s, s)
-        on_node = (k <= n_int) & (grid_s[np.minimum(k, n_int)] == s)
-        stored = on_node.copy()
-        nodes = np.flatnonzero(on_node)
-        if nodes.size:
-            kn = k[nodes]
-            right = np.minimum(kn, n_int - 1)  # node kn as the start of interval kn (N: use N-1's end)
-            left = np.maximum(kn - 1, 0)
-            idx_right = np.where(kn < n_int, right, n_int + (n_int - 1))
-            idx_left = np.where(kn > 0, n_int + left, right)
-            which = np.zeros(nodes.size, dtype=np.int64) if side is None else np.asarray(side).reshape(-1)[nodes]
-            first[nodes] = np.where(which < 0, idx_left, idx_right)
-            second[nodes] = np.where(which == 0, idx_left, -1)
-        rest = np.flatnonzero(~on_node)
-        miss = rest[:0]
-        if rest.size:
-            sr = s[rest]
-            j = np.clip(np.searchsorted(self._sub_sorted, sr), 0, self._sub_sorted.size - 1)
-            index = self._sub_order[j] - self._window[0] * self._ns  # row among the loaded samples
-            cached = (self._sub_sorted[j] == sr) & (index >= 0) & (index < (self._window[1] - self._window[0]) * self._ns)
-            hit, miss = rest[cached], rest[~cached]
-            first[hit] = self._sub_base + index[cached]
-            stored[hit] = True
+        # end interval k - N); precomputed sub-samples of the loaded window; the rest is missed
+        sides = np.zeros(0, dtype=np.int64) if side is None else np.ascontiguousarray(side, dtype=np.int64).reshape(-1)
+        k0, k1 = self._window
+        locate_samples(s, sides, self.grid.s, self._sub_sorted, self._sub_order, k0 * self._ns, (k1 - k0) * self._ns,
+                       self._sub_base, first, second, stored)
+        miss = np.flatnonzero(~stored)
         at = np.flatnonzero(stored)
         store, kernel = self._store, self._kernel
 

@@ -60,3 +60,40 @@ def max_utilisation(first, second, v, u, dq, ddq, m, b, g, sign, feed, speed, fo
 def empty_index(size: int) -> np.ndarray:
     """``second`` with no second row anywhere."""
     return np.full(size, -1, dtype=np.int64)
+
+
+@njit(cache=True)
+def locate_samples(s, side, grid_s, sub_sorted, sub_order, window_start, window_count, sub_base,
+                   first, second, stored):  # noqa: ANN001, ANN201
+    """The term rows of samples s (M,) for :meth:`LimitChecker.bind` (in place, (M,) each).
+
+    A grid point k gets the row of the interval to its right (rows 0..N-1) and/or the one to
+    its left (rows N..2N-1) by ``side`` (+1, -1, 0 both; an empty ``side`` is all 0); a
+    precomputed sub-sample of the loaded window gets ``sub_base`` plus its index there. Both
+    are ``stored``; other samples keep ``first`` as it was and ``second = -1``.
+    """
+    n_int = grid_s.size - 1
+    with_side = side.size > 0
+    for i in range(s.size):
+        x = s[i]
+        second[i] = -1
+        k = np.searchsorted(grid_s, x)
+        if k <= n_int and grid_s[min(k, n_int)] == x:
+            right = min(k, n_int - 1)
+            left = max(k - 1, 0)
+            idx_right = right if k < n_int else n_int + (n_int - 1)
+            idx_left = n_int + left if k > 0 else right
+            which = side[i] if with_side else 0
+            first[i] = idx_left if which < 0 else idx_right
+            if which == 0:
+                second[i] = idx_left
+            stored[i] = True
+            continue
+        stored[i] = False
+        if sub_sorted.size == 0:
+            continue
+        j = min(max(np.searchsorted(sub_sorted, x), 0), sub_sorted.size - 1)
+        index = sub_order[j] - window_start
+        if sub_sorted[j] == x and index >= 0 and index < window_count:
+            first[i] = sub_base + index
+            stored[i] = True
