@@ -33,6 +33,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from contourfeed.topp.kernels.certificate import uncertified
+
 FloatArray = NDArray[np.float64]
 Ranges = list[tuple[float, float]]
 
@@ -369,23 +371,6 @@ def duration_bound(delta: FloatArray, feasible_sets: list[Ranges]) -> float:
         return float(np.sum(np.where(total > 0, 2.0 * delta / np.where(total > 0, total, 1.0), np.inf)))
 
 
-def _parabola_extremes(qa: FloatArray, qb: FloatArray, w1: FloatArray, w2: FloatArray):
-    """min and max of qa w^2 + qb w over [w1, w2] (w2 may be +inf), elementwise."""
-    with np.errstate(invalid="ignore", over="ignore"):
-        f1 = qa * w1 * w1 + qb * w1
-        finite = np.isfinite(w2)
-        w2f = np.where(finite, w2, 0.0)
-        f2 = np.where(finite, qa * w2f * w2f + qb * w2f,
-                      np.where(qa > 0, np.inf, np.where(qa < 0, -np.inf,
-                                                        np.sign(qb) * np.inf)))
-        vert = np.where(qa != 0.0, -qb / np.where(qa != 0.0, 2.0 * qa, 1.0), -1.0)
-        inside = (vert > w1) & (vert < w2)
-        fv = np.where(inside, qa * vert * vert + qb * vert, np.nan)
-    lo = np.fmin(np.minimum(f1, f2), fv)
-    hi = np.fmax(np.maximum(f1, f2), fv)
-    return lo, hi
-
-
 def greedy_certified(al: FloatArray, be: FloatArray, cs: FloatArray, ga: FloatArray,
                      end: NDArray, v: FloatArray, klo: FloatArray, khi: FloatArray,
                      intervals: NDArray | None = None) -> bool:
@@ -426,23 +411,11 @@ def uncertified_intervals(al: FloatArray, be: FloatArray, cs: FloatArray, ga: Fl
     ndarray of bool, shape (len(intervals),)
         True on the intervals where some constraint meets none of the three conditions.
     """
-    k = np.arange(al.shape[0]) if intervals is None else np.asarray(intervals)
-    if k.size == 0:
-        return np.zeros(0, bool)
-    al, be, cs, ga = al[k], be[k], cs[k], ga[k]
-    e1 = (end == 1)[None, :]
-    c0 = np.where(e1, 0.0, cs)
-    c1 = np.where(e1, cs, 0.0)
-    sv0 = np.sqrt(np.maximum(v[k], 0.0))[:, None]
-    sv1 = np.sqrt(np.maximum(v[k + 1], 0.0))[:, None]
-    slo = np.sqrt(np.maximum(np.minimum(klo[k], v[k]), 0.0))[:, None]
-    shi = np.sqrt(np.maximum(khi[k + 1], v[k + 1]))[:, None]
-    f_v = al * sv0 * sv0 + c0 * sv0
-    h_v = be * sv1 * sv1 + c1 * sv1
-    f_min, _ = _parabola_extremes(al, c0, np.broadcast_to(slo, al.shape), np.broadcast_to(sv0, al.shape))
-    _, h_max = _parabola_extremes(be, c1, np.broadcast_to(sv1, al.shape), np.broadcast_to(shi, al.shape))
-    with np.errstate(invalid="ignore"):
-        tol = 1e-12 * (np.abs(f_v) + np.abs(h_v) + np.where(np.isfinite(ga), np.abs(ga), 0.0)) + 1e-300
-        ok = ((f_v <= f_min + tol) | (h_max <= h_v + tol) | (f_v + h_max <= ga + tol)
-              | ~(ga < np.inf))
-    return ~np.all(ok, axis=1)
+    k = np.arange(al.shape[0], dtype=np.int64) if intervals is None else np.asarray(intervals, dtype=np.int64)
+    out = np.empty(k.size, dtype=np.bool_)
+    if k.size:
+        # compiled, elementwise the numpy formulation (tests/topp/reference_certificate.py)
+        contiguous = lambda x: np.ascontiguousarray(x, dtype=float)  # noqa: E731
+        uncertified(contiguous(al), contiguous(be), contiguous(cs), contiguous(ga),
+                    np.ascontiguousarray(end, dtype=np.int64), contiguous(v), contiguous(klo), contiguous(khi), k, out)
+    return out

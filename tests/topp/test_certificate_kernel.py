@@ -1,0 +1,61 @@
+"""The compiled per-constraint certificate against its numpy formulation (reference_certificate).
+
+Both answer, per interval, whether some constraint meets none of the certificate's three
+conditions. Compared bitwise on random constraint arrays (zeros, infinite bounds and
+controllable tops, stops) and on every call the solver makes while it certifies seeded
+problems with viscous rows (the real inputs, with certified and uncertified intervals).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from contourfeed.topp import solve, viscous_sets
+
+from .problems import random_problem
+from .reference_certificate import uncertified_intervals as reference
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_random_constraints_as_the_numpy_formulation(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    n, m = int(rng.integers(1, 80)), int(rng.integers(1, 14))
+    al, be = rng.normal(size=(n, m)), rng.normal(size=(n, m))
+    cs = rng.normal(size=(n, m)) * (rng.random((n, m)) < 0.5)
+    ga = rng.normal(size=(n, m)) + 2.0
+    ga[rng.random((n, m)) < 0.1] = np.inf
+    al[rng.random((n, m)) < 0.2] = 0.0
+    be[rng.random((n, m)) < 0.2] = 0.0
+    end = rng.integers(0, 2, m)
+    v = np.abs(rng.normal(size=n + 1))
+    v[rng.random(n + 1) < 0.15] = 0.0
+    klo = v * rng.random(n + 1)
+    khi = v + np.abs(rng.normal(size=n + 1)) * (rng.random(n + 1) < 0.7)
+    khi[rng.random(n + 1) < 0.1] = np.inf
+    some = np.sort(rng.choice(n, size=max(1, n // 2), replace=False))
+    for intervals in (None, some):
+        want = reference(al, be, cs, ga, end, v, klo, khi, intervals)
+        got = viscous_sets.uncertified_intervals(al, be, cs, ga, end, v, klo, khi, intervals)
+        assert got.dtype == bool and np.array_equal(got, want)
+
+
+def test_the_solvers_certificate_calls_as_the_numpy_formulation(monkeypatch) -> None:  # noqa: ANN001
+    """Every certificate call of seeded viscous solves: the same answer as numpy, and both
+    outcomes occur (certified and uncertified intervals)."""
+    calls = []
+    compiled = viscous_sets.uncertified_intervals
+
+    def both(*args):  # noqa: ANN002, ANN202
+        got = compiled(*args)
+        calls.append((got, reference(*args)))
+        return got
+
+    monkeypatch.setattr(viscous_sets, "uncertified_intervals", both)
+    for seed in range(8):
+        s, rows = random_problem(seed, n=150, viscous=True)
+        solve(s, rows, curves=False)
+    assert calls
+    assert all(np.array_equal(got, want) for got, want in calls)
+    flags = np.concatenate([want for _, want in calls])
+    assert flags.any() and not flags.all()
