@@ -46,3 +46,27 @@ def uncertified_intervals(al, be, cs, ga, end, v, klo, khi, intervals=None):  # 
         ok = ((f_v <= f_min + tol) | (h_max <= h_v + tol) | (f_v + h_max <= ga + tol)
               | ~(ga < np.inf))
     return ~np.all(ok, axis=1)
+
+
+def linear_relaxation_arrays(rows, v, top=None):  # noqa: ANN001, ANN201
+    """The arrays (a, b, c, d, lower, upper) of ``solver._linear_relaxation`` in numpy."""
+    pair = lambda x: np.maximum(np.stack([x[:-1], x[1:]], axis=1), 0.0)[:, :, None]  # noqa: E731
+    x0 = np.maximum(pair(v), max(float(np.max(v)), 1.0) * 1e-12)
+    slope, offset = 0.5 / np.sqrt(x0), 0.5 * np.sqrt(x0)
+    if top is None:
+        chord = np.zeros_like(x0)
+    else:
+        with np.errstate(divide="ignore"):
+            x1 = pair(top)
+            chord = np.where((x1 > 0) & np.isfinite(x1), 1.0 / np.sqrt(np.where(x1 > 0, x1, 1.0)), 0.0)
+    c = rows.c
+    tangent_up, tangent_lo = c < 0.0, c > 0.0
+    no_c = np.zeros_like(c)
+    b_up = rows.b + np.where(tangent_up, c * slope, c * chord)
+    d_up = rows.d + np.where(tangent_up, c * offset, 0.0)
+    b_lo = rows.b + np.where(tangent_lo, c * slope, c * chord)
+    d_lo = rows.d + np.where(tangent_lo, c * offset, 0.0)
+    inf = np.full_like(c, np.inf)
+    cat = lambda x, y: np.concatenate([x, y], axis=2)  # noqa: E731
+    return (cat(rows.a, rows.a), cat(b_up, b_lo), cat(no_c, no_c), cat(d_up, d_lo),
+            cat(-inf, rows.lower), cat(rows.upper, inf))

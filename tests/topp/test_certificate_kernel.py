@@ -59,3 +59,34 @@ def test_the_solvers_certificate_calls_as_the_numpy_formulation(monkeypatch) -> 
     assert all(np.array_equal(got, want) for got, want in calls)
     flags = np.concatenate([want for _, want in calls])
     assert flags.any() and not flags.all()
+
+
+def test_linear_relaxation_as_the_numpy_formulation(monkeypatch) -> None:  # noqa: ANN001
+    """Every relaxation the certificate builds on seeded viscous problems (with and without
+    chords), and one with zero and infinite speed bounds: the numpy arrays, bitwise."""
+    from contourfeed.topp import solver
+
+    from .reference_certificate import linear_relaxation_arrays
+
+    calls = []
+    compiled = solver._linear_relaxation
+
+    def both(rows, v, top=None):  # noqa: ANN001, ANN202
+        got = compiled(rows, v, top)
+        calls.append((got, linear_relaxation_arrays(rows, v, top), top is None))
+        return got
+
+    monkeypatch.setattr(solver, "_linear_relaxation", both)
+    for seed in range(6):
+        s, rows = random_problem(seed, n=120, viscous=True)
+        solve(s, rows, curves=False)
+        v = np.abs(np.random.default_rng(seed).normal(size=s.size))
+        v[::7] = 0.0
+        top = v + 1.0
+        top[::5], top[1::9] = np.inf, 0.0
+        both(rows, v, top)
+    assert {without for *_, without in calls} == {True, False}
+    names = ("a", "b", "c", "d", "lower", "upper")
+    for got, want, _ in calls:
+        for name, array in zip(names, want):
+            assert np.array_equal(getattr(got, name), array), name

@@ -93,6 +93,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from contourfeed.errors import ConfigurationError
 from contourfeed.topp import kernels
+from contourfeed.topp.kernels.certificate import linear_relaxation_rows
 from contourfeed.topp.constraints import ConstraintRows
 from contourfeed.topp.curves import step_one
 from contourfeed.topp.halfplanes import (
@@ -734,25 +735,13 @@ def _linear_relaxation(rows: ConstraintRows, v: FloatArray,
     relaxed rows are linear; with their non-lattice rows as boxes their greedy profile bounds
     every feasible speed componentwise.
     """
-    pair = lambda x: np.maximum(np.stack([x[:-1], x[1:]], axis=1), 0.0)[:, :, None]  # noqa: E731
-    x0 = np.maximum(pair(v), max(float(np.max(v)), 1.0) * 1e-12)
-    slope, offset = 0.5 / np.sqrt(x0), 0.5 * np.sqrt(x0)
-    if top is None:
-        chord = np.zeros_like(x0)
-    else:
-        with np.errstate(divide="ignore"):
-            x1 = pair(top)
-            chord = np.where((x1 > 0) & np.isfinite(x1), 1.0 / np.sqrt(np.where(x1 > 0, x1, 1.0)), 0.0)
-    c = rows.c
-    tangent_up, tangent_lo = c < 0.0, c > 0.0  # the sides where the tangent is the estimate
-    no_c = np.zeros_like(c)
-    b_up = rows.b + np.where(tangent_up, c * slope, c * chord)
-    d_up = rows.d + np.where(tangent_up, c * offset, 0.0)
-    b_lo = rows.b + np.where(tangent_lo, c * slope, c * chord)
-    d_lo = rows.d + np.where(tangent_lo, c * offset, 0.0)
-    inf = np.full_like(c, np.inf)
-    cat = lambda x, y: np.concatenate([x, y], axis=2)  # noqa: E731
+    # compiled (kernels.certificate), elementwise the numpy formulation that
+    # tests/topp/reference_certificate.py keeps
+    floor = max(float(np.max(v)), 1.0) * 1e-12
+    arrays = linear_relaxation_rows(rows.a, rows.b, rows.c, rows.d, rows.lower, rows.upper,
+                                    np.ascontiguousarray(v, dtype=float), floor,
+                                    np.zeros(0) if top is None else np.ascontiguousarray(top, dtype=float),
+                                    top is not None)
     return ConstraintRows(
-        cat(rows.a, rows.a), cat(b_up, b_lo), cat(no_c, no_c), cat(d_up, d_lo),
-        cat(-inf, rows.lower), cat(rows.upper, inf),
+        *arrays,
         names=tuple(f"{n} (upper)" for n in rows.names) + tuple(f"{n} (lower)" for n in rows.names))

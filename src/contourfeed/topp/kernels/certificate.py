@@ -110,3 +110,45 @@ def uncertified(al: np.ndarray, be: np.ndarray, cs: np.ndarray, ga: np.ndarray, 
                 bad = True
                 break
         out[i] = bad
+
+
+@njit(cache=True)
+def linear_relaxation_rows(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray, lower: np.ndarray,
+                           upper: np.ndarray, v: np.ndarray, floor: float, top: np.ndarray, with_top: bool):
+    """The arrays (N, 2, 2R) of ``solver._linear_relaxation`` (upper sides, then lower sides),
+    elementwise its numpy operations.
+
+    a, b, c, d, lower, upper : (N, 2, R) rows; v (N + 1,) the profile (tangent points, at least
+    ``floor``); top (N + 1,) the speed bounds of the chords (unused without ``with_top``).
+    """
+    n, _, r = a.shape
+    a2 = np.empty((n, 2, 2 * r))
+    b2 = np.empty((n, 2, 2 * r))
+    c2 = np.zeros((n, 2, 2 * r))
+    d2 = np.empty((n, 2, 2 * r))
+    lo2 = np.empty((n, 2, 2 * r))
+    up2 = np.empty((n, 2, 2 * r))
+    for k in range(n):
+        for e in range(2):
+            x0 = _np_max(_np_max(v[k + e], 0.0), floor)
+            root = np.sqrt(x0)
+            slope, offset = 0.5 / root, 0.5 * root
+            chord = 0.0
+            if with_top:
+                x1 = _np_max(top[k + e], 0.0)
+                if x1 > 0 and math.isfinite(x1):
+                    chord = 1.0 / np.sqrt(x1)
+            for j in range(r):
+                cj = c[k, e, j]
+                a2[k, e, j] = a[k, e, j]
+                a2[k, e, r + j] = a[k, e, j]
+                # upper side (value <= upper): a lower estimate of c sqrt(x); lower side the opposite
+                b2[k, e, j] = b[k, e, j] + (cj * slope if cj < 0.0 else cj * chord)
+                d2[k, e, j] = d[k, e, j] + (cj * offset if cj < 0.0 else 0.0)
+                b2[k, e, r + j] = b[k, e, j] + (cj * slope if cj > 0.0 else cj * chord)
+                d2[k, e, r + j] = d[k, e, j] + (cj * offset if cj > 0.0 else 0.0)
+                lo2[k, e, j] = -np.inf
+                lo2[k, e, r + j] = lower[k, e, j]
+                up2[k, e, j] = upper[k, e, j]
+                up2[k, e, r + j] = np.inf
+    return a2, b2, c2, d2, lo2, up2
