@@ -478,8 +478,11 @@ class _Fitter:
         near = np.flatnonzero(util[order] > allowed[order] - 1e-3)
         if near.size == 0:
             return None
-        gaps = np.unique(np.concatenate([near - 1, near]))
-        gaps = gaps[(gaps >= 0) & (gaps < ss.size - 1)]
+        # the gaps on both sides of every near sample (sorted, each once), between distinct samples
+        side = np.zeros(ss.size + 1, dtype=bool)
+        side[near] = True
+        side[near + 1] = True
+        gaps = np.flatnonzero(side[1:-1])
         gaps = gaps[ss[gaps + 1] > ss[gaps]]
         if gaps.size == 0:
             return None

@@ -343,9 +343,10 @@ class LimitChecker:
         def check_mixed(v: FloatArray, u: FloatArray) -> FloatArray:
             self.evaluations += size
             v, u = prepared(v), prepared(u)
+            if at.size == 0:  # all on demand (the fit's gap points)
+                return kernel(extra_store, extra_rows, no_second, v, u)
             out = np.empty(size)
-            if at.size:
-                out[at] = kernel(store, first_at, second_at, v[at], u[at])
+            out[at] = kernel(store, first_at, second_at, v[at], u[at])
             if miss.size:
                 out[miss] = kernel(extra_store, extra_rows, no_second, v[miss], u[miss])
             return out
@@ -387,6 +388,12 @@ class _Extra:
 
     def rows(self, checker: LimitChecker, s: FloatArray) -> tuple[_Store, IntArray]:
         """The store and the rows of the samples s (evaluated now where not kept)."""
+        if self.s.size:  # the common case: every sample kept (prefetched): one search
+            j = np.searchsorted(self.s, s)
+            jc = np.minimum(j, self.s.size - 1)
+            if np.array_equal(self.s[jc], s):
+                assert self.store is not None
+                return self.store, self.row[jc]
         self.add(checker, s)
         assert self.store is not None
         return self.store, self.row[np.searchsorted(self.s, s)]
