@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from contourfeed.path.arclength import _NEWTON_ITERATIONS, _NEWTON_TOLERANCE, _NODES, _WEIGHTS
+from contourfeed.path.batch_kernel import blend_speed
 from contourfeed.path.blend import Blend
 from contourfeed.path.segments import FloatArray, HelicalArc, Line
 
@@ -87,11 +88,8 @@ class BlendBatch:
 
     def _speed(self, row: np.ndarray, u: FloatArray) -> FloatArray:
         """|q'_xyz(u)| for u (N, K) of blends row (N,)."""
-        c = self.velocity[row]  # (N, 5, 3)
-        xyz = [c[:, 0, j, None] * u + c[:, 1, j, None] for j in range(3)]
-        for k in range(2, 5):
-            xyz = [p * u + c[:, k, j, None] for j, p in enumerate(xyz)]
-        return np.sqrt(xyz[0] ** 2 + xyz[1] ** 2 + xyz[2] ** 2)
+        # compiled (batch_kernel): Horner per coordinate, the root of the sum of squares
+        return blend_speed(self.velocity, np.ascontiguousarray(row, dtype=np.int64), np.ascontiguousarray(u, dtype=float))
 
     def _integral(self, row: np.ndarray, a: FloatArray, b: FloatArray) -> FloatArray:
         half = 0.5 * (b - a)
