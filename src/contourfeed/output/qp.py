@@ -96,7 +96,9 @@ class DualActiveSetQP:
         self.Rinv = np.zeros((self.n, self.n))  # its inverse (upper triangular), for r = R^-1 d[:q]
         # ||L^-1||_F bounds the size of d = J' g for a unit row g (J has the norm of L^-1)
         J_norm = math.sqrt(float((Linv * Linv).sum()))
-        # below this size (times 1 + sum |r|), d[q:] is rounding, see _dependent_tol
+        # below this size times r_sum = 1 + sum |r_i|, d[q:] is rounding: z = H^-1 (g - N' r)
+        # cancels terms of size ||J|| (|g| + sum |r_i| |n_i|) with unit rows, each with a relative
+        # error of a few eps, and ||J|| = ||L^-1|| bounds |d| = |J' g| for a unit row g
         self._dependent_scale = 10.0 * self.n * _EPS * J_norm
         self.y = -(self.J @ (self.J.T @ f))  # -H^-1 f
         # the rows so far, normalised, in buffers that grow by doubling (rows are added often)
@@ -158,12 +160,6 @@ class DualActiveSetQP:
         self._G[m : m + k] = G / norms[:, None]
         self._h[m : m + k] = h / norms
         self._m = m + k
-
-    def _dependent_tol(self, r_sum: float) -> float:
-        """Size below which ``d[q:]`` is rounding: ``z = H^-1 (g - N' r)`` cancels terms of size
-        ||J|| (|g| + sum |r_i| |n_i|) with unit rows (``r_sum = 1 + sum |r_i|``), each with a
-        relative error of a few eps; ||J|| = ||L^-1|| bounds |d| = |J' g| for a unit row g."""
-        return self._dependent_scale * r_sum
 
     def solve(self) -> QPResult:
         """Minimise over all rows added so far, from the previous solution (the active-set loop
