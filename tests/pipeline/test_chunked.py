@@ -41,3 +41,24 @@ def test_chunked_equals_one_piece(chunk_intervals: int) -> None:
         assert whole.status == "feasible" and chunked.status == "feasible"
         assert chunked.duration >= whole.duration * (1 - whole.profile.optimality_gap) * (1 - 1e-12)
         assert chunked.duration == pytest.approx(whole.duration, rel=1e-4)
+
+
+def test_the_certificates_time_is_summed_over_chunks_and_sweeps(monkeypatch) -> None:  # noqa: ANN001
+    """timing["certificate_s"]: the sum of every chunk solve's certificate_s (backward and forward
+    sweeps), within solve_s."""
+    from contourfeed.planning import chunks
+
+    seen = []
+    solve_part = chunks._solve_part
+
+    def counted(*args):  # noqa: ANN002, ANN202
+        part = solve_part(*args)
+        seen.append(part.certificate_s)
+        return part
+
+    monkeypatch.setattr(chunks, "_solve_part", counted)
+    program = interpret(_program(), filename="chunks.ngc")
+    result = optimize_program(program, "hexaglide", chunk_intervals=97).raise_for_status()
+    assert len(seen) > 2 and sum(x > 0 for x in seen) >= 2
+    assert result.timing["certificate_s"] == pytest.approx(sum(seen), rel=1e-12)
+    assert 0.0 < result.timing["certificate_s"] <= result.timing["solve_s"]

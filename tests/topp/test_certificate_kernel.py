@@ -90,3 +90,17 @@ def test_linear_relaxation_as_the_numpy_formulation(monkeypatch) -> None:  # noq
     for got, want, _ in calls:
         for name, array in zip(names, want):
             assert np.array_equal(getattr(got, name), array), name
+
+
+def test_the_certificates_time_is_part_of_the_solve() -> None:
+    """FeedProfile.certificate_s: within the solve's wall time where there are viscous rows,
+    0 without them."""
+    import time
+
+    s, rows = random_problem(3, n=150, viscous=True)
+    started = time.perf_counter()
+    profile = solve(s, rows, curves=False)
+    wall = time.perf_counter() - started
+    assert 0.0 < profile.certificate_s <= wall
+    s, rows = random_problem(3, n=150, viscous=False)
+    assert solve(s, rows, curves=False).certificate_s == 0.0

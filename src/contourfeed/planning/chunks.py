@@ -21,6 +21,7 @@ holds unless gravity alone exceeds a force limit (then the program is infeasible
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -90,12 +91,14 @@ def solve_in_chunks(chunks: int, prepare: Prepare) -> tuple[FeedProfile, int]:
         Index of the infeasible chunk, -1 when optimal.
     """
     limit: list[float | None] = [None] * chunks  # v cap at each chunk's end
+    certificate_s = 0.0  # of every chunk solve, both sweeps
     for c in range(chunks - 1, 0, -1):
         s, rows, caps = prepare(c, True)
         part = _solve_part(s, rows, caps, 0.0, limit[c])
+        certificate_s += part.certificate_s
         del rows
         if not part.success:
-            return part, c
+            return replace(part, certificate_s=certificate_s), c
         limit[c - 1] = float(part.controllable[0]) ** 2
     if chunks == 1:
         s, rows, caps = prepare(0, True)
@@ -109,9 +112,10 @@ def solve_in_chunks(chunks: int, prepare: Prepare) -> tuple[FeedProfile, int]:
         if c > 0:  # arrived within chunk c's controllable set; clip rounding
             sd_start = min(sd_start, float(np.sqrt(limit[c - 1])))
         part = _solve_part(s, rows, caps, sd_start, limit[c])
+        certificate_s += part.certificate_s
         del rows
         if not part.success:
-            return part, c
+            return replace(part, certificate_s=certificate_s), c
         n = s.size - 1
         pieces.append(FeedProfile(
             s=s, sd=part.sd[: n + 1], sdd=part.sdd[:n], t=part.t[: n + 1] + t0, duration=0.0,
@@ -121,7 +125,7 @@ def solve_in_chunks(chunks: int, prepare: Prepare) -> tuple[FeedProfile, int]:
             optimality_gap=part.optimality_gap))
         t0 = float(part.t[n]) + t0
         sd_start = float(part.sd[n])
-    return _joined(pieces), -1
+    return replace(_joined(pieces), certificate_s=certificate_s), -1
 
 
 def _joined(pieces: list[FeedProfile]) -> FeedProfile:

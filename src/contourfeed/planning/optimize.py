@@ -573,6 +573,7 @@ def optimize_prepared(
     timing["dynamics_s"] = preparer.seconds
     lap("solve")
     timing["solve_s"] -= preparer.seconds
+    timing["certificate_s"] = profile.certificate_s  # part of solve_s
     source = program.source
     grid = preparer.grid(failed)
     third = None

@@ -76,6 +76,9 @@ class FeedProfile:
     optimality_gap : float
         Upper bound on ``(duration - optimum) / duration``: 0 when ``"optimal"``, the proven
         bound when ``"feasible"`` (``inf`` if none could be proven), ``inf`` otherwise.
+    certificate_s : float
+        Seconds of the solve spent certifying (or improving and bounding) a profile with
+        viscous rows (``solver._certify_viscous``); 0 without viscous rows. Part of the solve.
     """
 
     s: FloatArray
@@ -92,6 +95,7 @@ class FeedProfile:
     message: str
     location: Location | None = None
     optimality_gap: float = 0.0
+    certificate_s: float = 0.0
 
     @property
     def active(self) -> tuple[str, ...]:

@@ -85,6 +85,7 @@ Edge cases
 
 from __future__ import annotations
 
+import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
@@ -550,9 +551,12 @@ def solve(
         return _infeasible(s, bf, mvc, "no profile found that meets the viscous rows",
                            Location(k, float(s[k]), "none"), names, status="failed")
     v = np.maximum(v, 0.0)
+    certificate_s = 0.0
     if np.any(rows.c != 0.0) and (not viscous or gap > GAP_TOL):
+        certificate_started = time.perf_counter()
         v, khi, gap = _certify_viscous(s, rows, boundary, delta, cap, v, klo, khi, viscous, gap,
                                        projections=projections)
+        certificate_s = time.perf_counter() - certificate_started
     sd, u, t, k = kernels.profile_arrays(v, delta)
     active = _active(rows, u, v, cap)
     if k >= 0:
@@ -569,7 +573,7 @@ def solve(
         message="optimal feed of the discretised problem" if certified else
         f"feasible feed, {bound} (viscous rows that are not closed under componentwise max:"
         " the greedy profile is not certified)",
-        location=None, optimality_gap=0.0 if certified else gap,
+        location=None, optimality_gap=0.0 if certified else gap, certificate_s=certificate_s,
     )
 
 
