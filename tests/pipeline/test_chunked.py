@@ -62,3 +62,30 @@ def test_the_certificates_time_is_summed_over_chunks_and_sweeps(monkeypatch) -> 
     assert len(seen) > 2 and sum(x > 0 for x in seen) >= 2
     assert result.timing["certificate_s"] == pytest.approx(sum(seen), rel=1e-12)
     assert 0.0 < result.timing["certificate_s"] <= result.timing["solve_s"]
+
+
+def test_refinement_rounds_reuse_unchanged_chunks_bitwise() -> None:
+    """A round with a point added in one chunk: the chunks it leaves unchanged are taken from
+    the round before (ChunkReuse), and the profile is bitwise that of solving every chunk again
+    with the same boundaries."""
+    from contourfeed.planning.chunks import ChunkReuse
+    from contourfeed.planning.optimize import optimize_prepared, prepare_path
+
+    path = prepare_path(interpret(_program(), filename="chunks.ngc"), "hexaglide")
+    reuse = ChunkReuse()
+    first = optimize_prepared(path, chunk_intervals=97, chunk_reuse=reuse).raise_for_status()
+    s = first.grid.s
+    assert reuse.bounds_s is not None and reuse.bounds_s[0].size > 4  # several chunks
+    middle = reuse.bounds_s[0][reuse.bounds_s[0].size // 2]
+    k = int(np.searchsorted(s, middle)) + 5  # an interval inside the chunk after the middle boundary
+    extra = np.array([0.5 * (s[k] + s[k + 1])])
+    again = optimize_prepared(path, chunk_intervals=97, chunk_reuse=reuse, extra_grid_points=extra).raise_for_status()
+    assert reuse.reused > 0
+    fresh = ChunkReuse()
+    fresh.bounds_s = reuse.bounds_s
+    want = optimize_prepared(path, chunk_intervals=97, chunk_reuse=fresh, extra_grid_points=extra).raise_for_status()
+    assert fresh.reused == 0
+    assert np.array_equal(again.grid.s, want.grid.s)
+    assert np.array_equal(again.profile.sd, want.profile.sd)
+    assert np.array_equal(again.profile.t, want.profile.t)
+    assert again.grid.s.size == first.grid.s.size + 1

@@ -37,6 +37,7 @@ from contourfeed.path.grid import DEFAULT_SPACING
 from contourfeed.machines.base import Machine
 from contourfeed.nc.program import Program
 from contourfeed.output.grid_refinement import RefinementRounds
+from contourfeed.planning.chunks import ChunkReuse
 from contourfeed.planning.optimize import OptimizationResult, optimize_prepared, prepare_path
 from contourfeed.files import atomic_open, check_writable, write_text
 from contourfeed.output.program_fit import ProgramFeed, fit_program_feed
@@ -357,9 +358,10 @@ def optimize_and_emit(
     for attempt in range(refinements + 1):
         extra = np.zeros(0)
         rounds = RefinementRounds()
+        reuse = ChunkReuse()  # chunks a round leaves unchanged are not solved again
         for _ in range(MAX_LOCAL_REFINEMENTS + 1):
             result = optimize_prepared(path, grid_spacing=spacing, extra_grid_points=extra, started=started,
-                                       **grid_options).raise_for_status()  # type: ignore[arg-type]
+                                       chunk_reuse=reuse, **grid_options).raise_for_status()  # type: ignore[arg-type]
             # under third-order limits the fit (output.c1_fit) keeps every limit between the
             # grid points itself, below the optimum where it must: no refinement
             more = np.zeros(0) if result.third_order_limits is not None else rounds.excess(result)

@@ -37,6 +37,58 @@ Prepare = Callable[[int, bool], tuple[FloatArray, ConstraintRows, dict[int, floa
 """``prepare(chunk, first_time) -> (s (n+1,), rows (n intervals), caps {local index: sd})``."""
 
 
+class ChunkReuse:
+    """What the chunk solves of one optimisation leave for the next one of the same path on a
+    grid with points added (the rounds of a local refinement).
+
+    A chunk's solve depends on nothing but its grid (the rows and caps follow from it and the
+    path) and its two boundary values: the v bound at its end (backward sweep) and, forward, the
+    speed it starts with. Where a later round meets a chunk with the same grid, bitwise, and the
+    same boundary values, it takes the result kept here instead of preparing and solving the
+    chunk again. For this to happen the chunk boundaries must stay at the same grid points from
+    round to round: the preparer keeps the first round's (``bounds_s``) and maps them onto the
+    refined grid (an added point never falls on a grid point).
+    """
+
+    def __init__(self) -> None:
+        #: Chunk boundaries of the first round: their s (m) and their rank among equal s.
+        self.bounds_s: tuple[FloatArray, NDArray[np.int64]] | None = None
+        self._grids: dict[int, tuple[FloatArray, NDArray[np.int64]]] = {}
+        #: The refined grid (reversal points added) of every chunk solved, for the next round.
+        self.refined: dict[int, object] = {}
+        self._backward: dict[int, tuple[float | None, FeedProfile]] = {}
+        self._forward: dict[int, tuple[float, float | None, FeedProfile]] = {}
+        #: Chunk solves taken from the round before (both sweeps), in the last round.
+        self.reused = 0
+
+    def same_grid(self, c: int, s: FloatArray, segment: NDArray[np.int64]) -> bool:
+        """True where chunk c's grid is the one of the round before (and keeps it for the next)."""
+        kept = self._grids.get(c)
+        same = kept is not None and np.array_equal(kept[0], s) and np.array_equal(kept[1], segment)
+        if not same:
+            self._grids[c] = (s.copy(), segment.copy())
+            self._backward.pop(c, None)
+            self._forward.pop(c, None)
+        return same
+
+    def backward(self, c: int, end_cap: float | None) -> FeedProfile | None:
+        kept = self._backward.get(c)
+        return kept[1] if kept is not None and kept[0] == end_cap else None
+
+    def forward(self, c: int, sd_start: float, end_cap: float | None) -> FeedProfile | None:
+        kept = self._forward.get(c)
+        return kept[2] if kept is not None and kept[0] == sd_start and kept[1] == end_cap else None
+
+    def keep_backward(self, c: int, end_cap: float | None, part: FeedProfile) -> None:
+        # only what the next sweep reads (the controllable top at the chunk's start)
+        self._backward[c] = (end_cap, replace(part, sd=part.sd[:1], sdd=part.sdd[:0], t=part.t[:1],
+                                              controllable=part.controllable[:1], active_index=part.active_index[:1],
+                                              boundary_feed=part.boundary_feed[:0], max_velocity=part.max_velocity[:0]))
+
+    def keep_forward(self, c: int, sd_start: float, end_cap: float | None, part: FeedProfile) -> None:
+        self._forward[c] = (sd_start, end_cap, part)
+
+
 def with_virtual_end(s: FloatArray, rows: ConstraintRows, cap_v: float) -> tuple[FloatArray, ConstraintRows]:
     """Append the virtual interval that turns ``sd_end = 0`` into ``v_end <= cap_v``.
 
@@ -70,7 +122,7 @@ def _solve_part(s: FloatArray, rows: ConstraintRows, caps: dict[int, float], sd_
     return solve(s_ext, rows_ext, BoundaryConditions(sd_start, 0.0, caps), curves=False)
 
 
-def solve_in_chunks(chunks: int, prepare: Prepare) -> tuple[FeedProfile, int]:
+def solve_in_chunks(chunks: int, prepare: Prepare, reuse: ChunkReuse | None = None) -> tuple[FeedProfile, int]:
     """Time-optimal feed over ``chunks`` consecutive grid chunks (see the module docstring).
 
     Parameters
@@ -82,6 +134,12 @@ def solve_in_chunks(chunks: int, prepare: Prepare) -> tuple[FeedProfile, int]:
         called twice per chunk (backward, then forward sweep) and must return the same grid
         both times (``first_time`` lets it refine the grid once and keep it).
 
+    reuse : ChunkReuse, optional
+        The chunk solves of the round before on the same path (local refinement): chunks whose
+        grid and boundary values are unchanged are taken from there. ``prepare`` then has
+        ``chunk_grid(c) -> (s, segment)`` (the chunk's grid before any refinement of its own)
+        and ``adopt(c) -> s`` (takes the kept refined grid of chunk c, returns its s).
+
     Returns
     -------
     profile : FeedProfile
@@ -91,12 +149,23 @@ def solve_in_chunks(chunks: int, prepare: Prepare) -> tuple[FeedProfile, int]:
         Index of the infeasible chunk, -1 when optimal.
     """
     limit: list[float | None] = [None] * chunks  # v cap at each chunk's end
-    certificate_s = 0.0  # of every chunk solve, both sweeps
+    certificate_s = 0.0  # of every chunk solve run, both sweeps
+    same = [reuse is not None and reuse.same_grid(c, *prepare.chunk_grid(c))  # type: ignore[attr-defined]
+            for c in range(chunks)] if chunks > 1 else [False]
+    if reuse is not None:
+        reuse.reused = 0
     for c in range(chunks - 1, 0, -1):
-        s, rows, caps = prepare(c, True)
-        part = _solve_part(s, rows, caps, 0.0, limit[c])
-        certificate_s += part.certificate_s
-        del rows
+        part = reuse.backward(c, limit[c]) if same[c] else None  # type: ignore[union-attr]
+        if part is None:
+            s, rows, caps = prepare(c, True)
+            part = _solve_part(s, rows, caps, 0.0, limit[c])
+            certificate_s += part.certificate_s
+            del rows
+            if reuse is not None:
+                reuse.keep_backward(c, limit[c], part)
+        else:
+            prepare.adopt(c)  # type: ignore[attr-defined]
+            reuse.reused += 1  # type: ignore[union-attr]
         if not part.success:
             return replace(part, certificate_s=certificate_s), c
         limit[c - 1] = float(part.controllable[0]) ** 2
@@ -108,12 +177,19 @@ def solve_in_chunks(chunks: int, prepare: Prepare) -> tuple[FeedProfile, int]:
     sd_start = 0.0
     t0 = 0.0
     for c in range(chunks):
-        s, rows, caps = prepare(c, c == 0)
         if c > 0:  # arrived within chunk c's controllable set; clip rounding
             sd_start = min(sd_start, float(np.sqrt(limit[c - 1])))
-        part = _solve_part(s, rows, caps, sd_start, limit[c])
-        certificate_s += part.certificate_s
-        del rows
+        part = reuse.forward(c, sd_start, limit[c]) if same[c] else None  # type: ignore[union-attr]
+        if part is None:
+            s, rows, caps = prepare(c, c == 0)
+            part = _solve_part(s, rows, caps, sd_start, limit[c])
+            certificate_s += part.certificate_s
+            del rows
+            if reuse is not None:
+                reuse.keep_forward(c, sd_start, limit[c], part)
+        else:
+            s = prepare.adopt(c)  # type: ignore[attr-defined]
+            reuse.reused += 1  # type: ignore[union-attr]
         if not part.success:
             return replace(part, certificate_s=certificate_s), c
         n = s.size - 1

@@ -27,7 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from contourfeed.planning.block_times import block_durations
-from contourfeed.planning.chunks import DEFAULT_CHUNK_INTERVALS, solve_in_chunks
+from contourfeed.planning.chunks import DEFAULT_CHUNK_INTERVALS, ChunkReuse, solve_in_chunks
 from contourfeed.planning.corner_policy import CornerBound, CornerPolicy, corner_bounds
 from contourfeed.errors import (
     ConfigurationError,
@@ -229,6 +229,12 @@ def _infeasible_location(result: FeedProfile, path: Path, grid: Grid, source: st
     return text, SourceLocation(source, seg.line, 1)
 
 
+def _same_points(s: FloatArray, at: FloatArray, rank: NDArray[np.int64]) -> NDArray[np.int64]:
+    """Indices in grid s of the points with values ``at`` (the ``rank``-th of equal values): the
+    points of an earlier grid that s refines (added points never fall on a grid point)."""
+    return np.searchsorted(s, at, side="left") + rank
+
+
 class _ChunkPreparer:
     """Grid, rows and caps of one grid chunk at a time (see :mod:`contourfeed.planning.chunks`).
 
@@ -237,23 +243,43 @@ class _ChunkPreparer:
     """
 
     def __init__(self, machine: Machine, path: Path, grid: Grid, corners: tuple[CornerBound, ...],
-                 source: str | None, condition_limit: float | None, chunk_intervals: int) -> None:
+                 source: str | None, condition_limit: float | None, chunk_intervals: int,
+                 reuse: ChunkReuse | None = None) -> None:
         self.machine, self.path, self.base, self.source = machine, path, grid, source
         self.condition_limit = condition_limit
+        self.reuse = reuse
         n = grid.n_intervals
-        self.chunks = max(1, -(-n // max(int(chunk_intervals), 1)))
-        self.bounds = np.linspace(0, n, self.chunks + 1).round().astype(np.int64)
         points = np.array([int(grid.segment_start[c.point]) for c in corners], dtype=np.int64)
-        # A chunk must not start one interval before a stop: its backward solve from rest would
-        # see an interval without motion. Start it at the stop instead.
-        stops = set(points[[c.sd_max == 0.0 for c in corners]].tolist()) if points.size else set()
-        for i in range(1, self.chunks):
-            if int(self.bounds[i]) + 1 in stops and self.bounds[i] + 1 < self.bounds[i + 1]:
-                self.bounds[i] += 1
+        if reuse is not None and reuse.bounds_s is not None:
+            self.bounds = _same_points(grid.s, *reuse.bounds_s)  # the first round's boundaries
+        else:
+            chunks = max(1, -(-n // max(int(chunk_intervals), 1)))
+            self.bounds = np.linspace(0, n, chunks + 1).round().astype(np.int64)
+            # A chunk must not start one interval before a stop: its backward solve from rest
+            # would see an interval without motion. Start it at the stop instead.
+            stops = set(points[[c.sd_max == 0.0 for c in corners]].tolist()) if points.size else set()
+            for i in range(1, chunks):
+                if int(self.bounds[i]) + 1 in stops and self.bounds[i] + 1 < self.bounds[i + 1]:
+                    self.bounds[i] += 1
+            if reuse is not None:
+                at = grid.s[self.bounds]
+                reuse.bounds_s = (at, self.bounds - np.searchsorted(grid.s, at, side="left"))
+        self.chunks = self.bounds.size - 1
         self.cap_s = grid.s[points] if points.size else np.zeros(0)
         self.cap_v = np.array([c.sd_max for c in corners])
         self.refined: dict[int, Grid] = {}
         self.seconds = 0.0
+
+    def chunk_grid(self, c: int) -> tuple[FloatArray, NDArray[np.int64]]:
+        """Chunk c's grid before its reversal points: s (n+1,) and segment (n,)."""
+        a, b = int(self.bounds[c]), int(self.bounds[c + 1])
+        return self.base.s[a:b + 1], self.base.segment[a:b]
+
+    def adopt(self, c: int) -> FloatArray:
+        """Take chunk c's refined grid from the round before (its solve is reused); its s."""
+        assert self.reuse is not None
+        self.refined[c] = self.reuse.refined[c]
+        return self.refined[c].s
 
     def _evaluate(self, s: FloatArray, segment: NDArray[np.int64]) -> dict[str, FloatArray]:
         return evaluate_points(self.machine, self.path, s, segment, source=self.source,
@@ -277,6 +303,8 @@ class _ChunkPreparer:
             if split.size:
                 terms = terms.split(split, self._evaluate(roots, sub.segment[split]))
             self.refined[c] = refined
+            if self.reuse is not None:
+                self.reuse.refined[c] = refined
         else:
             refined = self.refined[c]
             terms = interval_terms(self.machine, self.path, refined, source=self.source,
@@ -525,6 +553,7 @@ def optimize_prepared(
     started: float | None = None,
     jerk: float | list[float] | FloatArray | None = None,
     force_rate: float | list[float] | FloatArray | None = None,
+    chunk_reuse: ChunkReuse | None = None,
 ) -> OptimizationResult:
     """The stages of :func:`optimize_program` from the grid on (grid, dynamics, solve) for a
     :func:`prepare_path` result.
@@ -540,6 +569,11 @@ def optimize_prepared(
     progress : callable, optional
     started : float, optional
         ``time.perf_counter()`` when the whole optimisation started (for ``timing["total_s"]``).
+    chunk_reuse : ChunkReuse, optional
+        Shared by the rounds of a local refinement (the same path, spacing and options, more
+        ``extra_grid_points`` each round): the chunk boundaries stay at the first round's grid
+        points, and a chunk whose grid and boundary values are unchanged is not solved again
+        (:class:`contourfeed.planning.chunks.ChunkReuse`; the same result, bitwise).
     """
     tick = progress or (lambda stage: None)
     started = time.perf_counter() if started is None else started
@@ -564,10 +598,10 @@ def optimize_prepared(
     lap("grid")
     tick("dynamics")
     preparer = _ChunkPreparer(machine, path, grid, corners, program.source, jacobian_condition_limit,
-                              chunk_intervals)
+                              chunk_intervals, chunk_reuse)
     tick("solve")  # dynamics and solve alternate per chunk (timed apart below)
     try:
-        profile, failed = solve_in_chunks(preparer.chunks, preparer)
+        profile, failed = solve_in_chunks(preparer.chunks, preparer, chunk_reuse)
     except KinematicsError as error:
         raise _with_column(error) from None
     timing["dynamics_s"] = preparer.seconds
