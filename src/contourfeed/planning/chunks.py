@@ -26,6 +26,7 @@ from dataclasses import replace
 import numpy as np
 from numpy.typing import NDArray
 
+from contourfeed.path.grid import Grid
 from contourfeed.topp import BoundaryConditions, ConstraintRows, FeedProfile, solve
 
 FloatArray = NDArray[np.float64]
@@ -55,7 +56,7 @@ class ChunkReuse:
         self.bounds_s: tuple[FloatArray, NDArray[np.int64]] | None = None
         self._grids: dict[int, tuple[FloatArray, NDArray[np.int64]]] = {}
         #: The refined grid (reversal points added) of every chunk solved, for the next round.
-        self.refined: dict[int, object] = {}
+        self.refined: dict[int, Grid] = {}
         self._backward: dict[int, tuple[float | None, FeedProfile]] = {}
         self._forward: dict[int, tuple[float, float | None, FeedProfile]] = {}
         #: Chunk solves taken from the round before (both sweeps), in the last round.
@@ -86,7 +87,9 @@ class ChunkReuse:
                                               boundary_feed=part.boundary_feed[:0], max_velocity=part.max_velocity[:0]))
 
     def keep_forward(self, c: int, sd_start: float, end_cap: float | None, part: FeedProfile) -> None:
-        self._forward[c] = (sd_start, end_cap, part)
+        # the step-1 curves are not computed in chunks (zeros): not kept
+        self._forward[c] = (sd_start, end_cap, replace(part, boundary_feed=part.boundary_feed[:0],
+                                                       max_velocity=part.max_velocity[:0]))
 
 
 def with_virtual_end(s: FloatArray, rows: ConstraintRows, cap_v: float) -> tuple[FloatArray, ConstraintRows]:
