@@ -101,16 +101,17 @@ def test_a_start_from_rest_with_a_small_slope_is_not_a_stall() -> None:
     assert PiecewiseFeed(np.array([0.0, 1.0]), np.array([[0.0, 0.0, 1.0, 0, 0, 0]])).stalls()[0]
 
 
-def test_restrict_many_is_restrict_row_by_row() -> None:
-    """The writer's chords restrict one part's polynomial to many sub-intervals at once: every
-    row equals restrict() to the last bit (including d**k as Python's pow rounds it)."""
-    from contourfeed.execution.feedpoly import restrict, restrict_many
+def test_restrict_rows_is_restrict_row_by_row() -> None:
+    """The writer's chords restrict the polynomials of many parts to many sub-intervals at once:
+    every row equals restrict() to the last bit (including d**k as Python's pow rounds it)."""
+    from contourfeed.execution.feedpoly import restrict, restrict_rows
 
     rng = np.random.default_rng(8)
     for i in range(400):
-        c = rng.normal(size=6) * 10.0 ** rng.uniform(-3, 8, 6)
+        c = rng.normal(size=(4, 6)) * 10.0 ** rng.uniform(-3, 8, (4, 6))
+        which = rng.integers(0, 4, 30)
         ab = np.sort(rng.uniform(0, 1, (30, 2)), axis=1)
         if i % 3 == 0:
             ab[:, 0] = 0.0
-        many = restrict_many(c, ab[:, 0], ab[:, 1])
-        assert np.array_equal(many, np.array([restrict(c, float(a), float(b)) for a, b in ab]))
+        many = restrict_rows(c[which], ab[:, 0], ab[:, 1])
+        assert np.array_equal(many, np.array([restrict(c[w], float(a), float(b)) for w, (a, b) in zip(which, ab)]))

@@ -120,3 +120,25 @@ def test_round_trip_inverse_forward_inverse(name: str) -> None:
     x = random_poses(machine, np.random.default_rng(4), 100, max_angle_deg=10.0)
     q = machine.inverse_kinematics(x)
     assert np.max(np.abs(machine.inverse_kinematics(forward_kinematics(machine, q)) - q)) < 1e-10
+
+
+@pytest.mark.parametrize("name", MACHINES + ("plug-in point mass",))
+def test_motion_and_forces_is_actuator_motion_and_inverse_dynamics(name: str, tmp_path_factory) -> None:
+    """Verification asks for the actuator motion and the forces in one call (the motion computed
+    once where the machine can): the same numbers, to the bit, as the two calls."""
+    from contourfeed.machines.base import motion_and_forces
+
+    if name == "plug-in point mass":
+        machine = load_machine("tests.machines.test_definitions:PointMassMachine")
+    else:
+        machine = _load(name, tmp_path_factory)
+    rng = np.random.default_rng(11)
+    x = random_poses(machine, rng, 50)
+    xd, xdd = rng.normal(size=(2, 50, 6)) * 0.3
+    qd, qdd, tau = motion_and_forces(machine, x, xd, xdd)
+    _, qd_ref, qdd_ref = machine.actuator_motion(x, xd, xdd)
+    assert np.array_equal(qd, qd_ref)
+    assert np.array_equal(qdd, qdd_ref)
+    assert np.array_equal(tau, machine.inverse_dynamics(x, xd, xdd, friction=False))
+    # and the friction is what inverse_dynamics adds on top
+    assert np.array_equal(machine.inverse_dynamics(x, xd, xdd), tau + machine.friction.force(qd_ref))

@@ -129,23 +129,31 @@ def restrict(coefficients: ArrayLike, sigma_a: float, sigma_b: float) -> NDArray
     return np.array(out, dtype=float)
 
 
-def restrict_many(coefficients: ArrayLike, sigma_a: ArrayLike, sigma_b: ArrayLike) -> NDArray[np.float64]:
-    """:func:`restrict` of one polynomial to many sub-intervals at once, (M, D+1): row i is
-    ``restrict(coefficients, sigma_a[i], sigma_b[i])`` to the last bit (the same IEEE
-    operations, elementwise)."""
-    work = [float(c) for c in np.asarray(coefficients, dtype=float)]
+def restrict_rows(coefficients: ArrayLike, sigma_a: ArrayLike, sigma_b: ArrayLike) -> NDArray[np.float64]:
+    """:func:`restrict` of many polynomials to a sub-interval each at once, (M, D+1): row i is
+    ``restrict(coefficients[i], sigma_a[i], sigma_b[i])`` to the last bit (the same IEEE
+    operations, elementwise; the writer's chords of all smoothing blocks).
+
+    Parameters
+    ----------
+    coefficients : ndarray (M, D+1)
+        One polynomial per row, lowest order first.
+    sigma_a, sigma_b : ndarray (M,)
+        Ends of each row's sub-interval in that polynomial's parameter.
+    """
+    work = np.array(coefficients, dtype=float, ndmin=2)
     a = np.asarray(sigma_a, dtype=float).reshape(-1)
-    d = np.asarray(sigma_b, dtype=float).reshape(-1) - a
-    d_list = d.tolist()
-    out = np.empty((a.size, len(work)))
+    d_list = (np.asarray(sigma_b, dtype=float).reshape(-1) - a).tolist()
+    degree = work.shape[1] - 1
+    out = np.empty((a.size, degree + 1))
     factorial = 1.0
-    for k in range(len(work)):
-        value = np.full(a.size, work[-1])
-        for j in range(len(work) - 2, -1, -1):
-            value = value * a + work[j]
+    for k in range(degree + 1):
+        value = work[:, -1].copy()
+        for j in range(work.shape[1] - 2, -1, -1):
+            value = value * a + work[:, j]
         # d**k with C's pow as Python computes it (numpy squares for k = 2: another rounding)
         out[:, k] = value / factorial * np.array([x**k for x in d_list])
-        work = [work[j + 1] * float(j + 1) for j in range(len(work) - 1)] if len(work) > 1 else [0.0]
+        work = work[:, 1:] * np.arange(1.0, work.shape[1]) if work.shape[1] > 1 else np.zeros((a.size, 1))
         factorial *= k + 1
     return out
 

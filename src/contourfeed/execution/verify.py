@@ -49,7 +49,7 @@ from contourfeed.execution.limits_header import read_third_order_header
 from contourfeed.execution.peaks import LimitPeak, largest
 from contourfeed.execution.rates import ThirdOrderMeasurement, measure_third_order
 from contourfeed.machines import load_machine
-from contourfeed.machines.base import Machine
+from contourfeed.machines.base import Machine, motion_and_forces
 from contourfeed.execution.cfpoly import feed_scale, find_cfpoly, from_program_units
 from contourfeed.nc.program import Event, Program
 from contourfeed.nc.setup import NCSetup
@@ -335,7 +335,7 @@ def measure_execution(machine: Machine, path: Path, run: Execution, piece_segmen
         x, dx, ddx = path.evaluate(s, seg)
         xd = dx * sd[:, None]
         xdd = ddx * (sd**2)[:, None] + dx * sdd[:, None]
-        _, qd, qdd = machine.actuator_motion(x, xd, xdd)
+        qd, qdd, rigid = motion_and_forces(machine, x, xd, xdd)
         # friction: viscous plus Coulomb with the sign of the actuator's motion; at rest (a stop,
         # sd = 0) the one-sided limit from the direction the path moves in (as the solver's rows)
         direction = qd
@@ -343,8 +343,7 @@ def measure_execution(machine: Machine, path: Path, run: Execution, piece_segmen
         if rest.size:
             direction = qd.copy()
             direction[rest] = machine.actuator_motion(x[rest], dx[rest], np.zeros_like(dx[rest]))[1]
-        tau = (machine.inverse_dynamics(x, xd, xdd, friction=False)
-               + friction.coulomb * np.sign(direction) + friction.viscous * qd)
+        tau = rigid + friction.coulomb * np.sign(direction) + friction.viscous * qd
         lines = piece_line[k]
         with np.errstate(divide="ignore", invalid="ignore"):
             tool = np.where(np.isfinite(feed_limit[seg]), sd / feed_limit[seg], 0.0)

@@ -174,6 +174,19 @@ class Machine(Protocol):
     ) -> FloatArray: ...
 
 
+def motion_and_forces(machine: Machine, x: FloatArray, xd: FloatArray,
+                      xdd: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Actuator speeds, accelerations and forces without friction, each (N, n), at poses x
+    (N, 6) with motions xd, xdd (N, 6): ``actuator_motion`` and ``inverse_dynamics(friction=False)``
+    (the same numbers). A machine with a method of this name (the built-in ones) computes the
+    actuator motion once for both; any other machine is asked twice."""
+    combined = getattr(machine, "motion_and_forces", None)
+    if combined is not None:
+        return combined(x, xd, xdd)
+    _, qd, qdd = machine.actuator_motion(x, xd, xdd)
+    return qd, qdd, machine.inverse_dynamics(x, xd, xdd, friction=False)
+
+
 def freeze_arrays(instance: object) -> None:
     """Make every numpy array attribute of a (frozen dataclass) machine read-only."""
     for name, value in vars(instance).items():

@@ -176,7 +176,25 @@ class Hexaglide:
         """
         x = as_poses(x)
         xd, xdd = np.asarray(xd, float), np.asarray(xdd, float)
-        offset, strut, points, _, qd, qdd = self._motion(x, xd, xdd)
+        motion = self._motion(x, xd, xdd)
+        tau = self._forces(x, xd, xdd, motion)
+        if friction:
+            tau = tau + self.friction.force(motion[4])
+        return tau
+
+    def motion_and_forces(self, x: FloatArray, xd: FloatArray,
+                          xdd: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Slider speeds, accelerations and forces without friction, each (..., N, 6): the
+        numbers of :meth:`actuator_motion` and ``inverse_dynamics(friction=False)``, the motion
+        computed once (see :func:`contourfeed.machines.base.motion_and_forces`)."""
+        x = as_poses(x)
+        xd, xdd = np.asarray(xd, float), np.asarray(xdd, float)
+        motion = self._motion(x, xd, xdd)
+        return motion[4], motion[5], self._forces(x, xd, xdd, motion)
+
+    def _forces(self, x: FloatArray, xd: FloatArray, xdd: FloatArray, motion) -> FloatArray:  # noqa: ANN001
+        """Slider forces without friction (..., N, 6) from :meth:`_motion`'s result."""
+        offset, strut, points, _, _, qdd = motion
         g = np.array([0.0, 0.0, -self.gravity])
         m = self.strut_mass
         # Strut loads at their ends (consistent mass of a uniform rod); slider end along X only.
@@ -186,10 +204,7 @@ class Hexaglide:
         force, moment = body_wrench_about_tcp(self.platform_from_tcp, x, xd, xdd, g)
         force = force + end_platform.sum(axis=-2)
         moment = moment + cross(offset, end_platform).sum(axis=-2)
-        tau = direct + project_wrench(self.name, x, self._twist_jacobian(offset, strut), force, moment)
-        if friction:
-            tau = tau + self.friction.force(qd)
-        return tau
+        return direct + project_wrench(self.name, x, self._twist_jacobian(offset, strut), force, moment)
 
     def path_terms(self, x: FloatArray, dx: FloatArray, ddx: FloatArray) -> dict[str, FloatArray]:
         """The path reduction's terms at N samples, compiled (see :mod:`.hexaglide_kernel`).

@@ -150,7 +150,25 @@ class Hexapod:
         """Strut forces tau (..., N, 6) in N (positive pushes the platform away from the base)."""
         x = as_poses(x)
         xd, xdd = np.asarray(xd, float), np.asarray(xdd, float)
-        offset, unit, length, points, qd, qdd, unit_accel = self._motion(x, xd, xdd)
+        motion = self._motion(x, xd, xdd)
+        tau = self._forces(x, xd, xdd, motion)
+        if friction:
+            tau = tau + self.friction.force(motion[4])
+        return tau
+
+    def motion_and_forces(self, x: FloatArray, xd: FloatArray,
+                          xdd: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Strut rates, accelerations and forces without friction, each (..., N, 6): the numbers
+        of :meth:`actuator_motion` and ``inverse_dynamics(friction=False)``, the motion computed
+        once (see :func:`contourfeed.machines.base.motion_and_forces`)."""
+        x = as_poses(x)
+        xd, xdd = np.asarray(xd, float), np.asarray(xdd, float)
+        motion = self._motion(x, xd, xdd)
+        return motion[4], motion[5], self._forces(x, xd, xdd, motion)
+
+    def _forces(self, x: FloatArray, xd: FloatArray, xdd: FloatArray, motion) -> FloatArray:  # noqa: ANN001
+        """Strut forces without friction (..., N, 6) from :meth:`_motion`'s result."""
+        offset, unit, length, points, _, _, unit_accel = motion
         g = np.array([0.0, 0.0, -self.gravity])
         cylinder = self.cylinder_mass * (self.cylinder_com * unit_accel - g)
         piston = self.piston_mass * (points.acceleration - self.piston_com * unit_accel - g)
@@ -161,10 +179,7 @@ class Hexapod:
         force, torque = body_wrench_about_tcp(self.platform_from_tcp, x, xd, xdd, g)
         force = force + at_joint.sum(axis=-2)
         torque = torque + cross(offset, at_joint).sum(axis=-2)
-        tau = project_wrench(self.name, x, self._twist_jacobian(offset, unit), force, torque)
-        if friction:
-            tau = tau + self.friction.force(qd)
-        return tau
+        return project_wrench(self.name, x, self._twist_jacobian(offset, unit), force, torque)
 
     @property
     def platform_from_tcp(self) -> RigidBody:

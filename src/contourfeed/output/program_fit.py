@@ -82,10 +82,14 @@ class ProgramFeed:
         s0, s1 = np.asarray(s0, dtype=float), np.asarray(s1, dtype=float)
         k0 = np.clip(s.searchsorted(s0, side="right") - 1, 0, s.size - 2)
         k1 = np.minimum(np.maximum(s.searchsorted(s1, side="left") - 1, k0), s.size - 2)
-        row = self._interval_min_feed
-        width = int((k1 - k0).max(initial=0)) + 1
-        index = np.minimum(k0[:, None] + np.arange(width)[None, :], k1[:, None])
-        return row[index].min(axis=1)
+        if s0.size == 0:
+            return np.empty(0)
+        # min over row[k0 : k1 + 1] of every range by one reduceat (ranges of any width, no
+        # (M, width) index array); the padding keeps k1 + 1 a valid index
+        padded = np.append(self._interval_min_feed, np.inf)
+        index = np.empty(2 * s0.size, dtype=np.int64)
+        index[0::2], index[1::2] = k0, k1 + 1
+        return np.minimum.reduceat(padded, index)[0::2]
 
 
 def fit_program_feed(result: OptimizationResult, options: FitOptions | None = None, *,

@@ -36,12 +36,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
 
 from contourfeed.errors import GeometryError, OutputError
-from contourfeed.execution.feedpoly import restrict, restrict_many
+from contourfeed.execution.feedpoly import restrict, restrict_rows
 from contourfeed.execution.cfpoly import feed_scale, format_cfpoly, format_cfpoly_rows, to_program_units
 from contourfeed.nc.program import Event, Motion
 from contourfeed.path.blend import Blend
@@ -61,9 +62,9 @@ MAX_LINE_LENGTH = 240
 CHORD_SHARE = 0.1
 
 
-@dataclass(frozen=True)
-class WrittenBlock:
-    """One motion block of the written program.
+class WrittenBlock(NamedTuple):
+    """One motion block of the written program (a named tuple: a CAM program writes hundreds of
+    thousands).
 
     Attributes
     ----------
@@ -198,9 +199,9 @@ class _Writer:
         self.units: str | None = None
         self.plane = "G17"
         self.programmed: float | None = None
-        self.rotary = any(np.any(np.abs(np.asarray(m.start[3:] + m.end[3:])) > 0) for m in self.motions)
-        self._blend_pieces: dict[int, list] = {}  # type: ignore[type-arg]
-        self._blend_chords: dict[int, list[tuple[FloatArray, FloatArray]]] = {}
+        self.rotary = any(abs(v) > 0 for m in self.motions for v in (*m.start[3:], *m.end[3:]))
+        # per smoothing block: its chords' (CFBLEND line or None, G1 line, s_start, s_end)
+        self._blend_lines: dict[int, list[tuple[str | None, str, float, float]]] = {}
         for text in header:
             self.lines.append(f"({text})")
 
@@ -275,7 +276,7 @@ class _Writer:
         if self.mode == "annotated":
             self._feed_comment(seg, units)
         if isinstance(seg, Blend):
-            self._blend(j, seg, offset, units, self._blend_pieces[j])
+            self._blend(j, seg)
             return
         pieces = self.pieces(j)
         if isinstance(seg, Nurbs):
@@ -356,61 +357,104 @@ class _Writer:
         return CHORD_SHARE * tolerance
 
     def _prepare_blends(self) -> None:
-        """The pieces of every smoothing block and their chords, all blocks in one search
-        (:func:`contourfeed.output.chords.blend_chords`)."""
-        segments, a, b, limit = [], [], [], []
+        """The pieces of every smoothing block, their chords (all blocks in one search,
+        :func:`contourfeed.output.chords.blend_chords`) and the chords' lines
+        (:meth:`_chord_lines`)."""
+        owners, a, b, limit = [], [], [], []
+        pieces = []
         for j, seg in enumerate(self.path.segments):
             if not isinstance(seg, Blend):
                 continue
             offset = float(self.path.offsets[j])
-            pieces = self.pieces(j)
-            self._blend_pieces[j] = pieces
-            for s_start, s_end, _, _ in pieces:
-                lo, hi = _local(s_start, s_end, offset, seg.length)
-                segments.append(j)
+            for piece in self.pieces(j):
+                lo, hi = _local(piece[0], piece[1], offset, seg.length)
+                owners.append(j)
+                pieces.append(piece)
                 a.append(lo)
                 b.append(hi)
                 limit.append(self._chord_limit(seg))
-        chords = blend_chords(self.path, np.array(segments, dtype=np.int64), np.array(a), np.array(b), np.array(limit))
-        for j, chord in zip(segments, chords):
-            self._blend_chords.setdefault(j, []).append(chord)
+        if not owners:
+            return
+        chords = blend_chords(self.path, np.array(owners, dtype=np.int64), np.array(a), np.array(b), np.array(limit))
+        self._chord_lines(owners, pieces, np.array(a), np.array(b), chords)
 
-    def _blend(self, j: int, seg: Blend, offset: float, units: str, pieces) -> None:  # noqa: ANN001
-        """The chords of a smoothing block, each piece's chords formatted together (the text
-        and the numbers of one chord at a time)."""
-        feed_units = "deg" if seg.rotary_only else units
-        for (s_start, s_end, part_c, bound), (cuts, ends) in zip(pieces, self._blend_chords.get(j, [])):
-            a, b = _local(s_start, s_end, offset, seg.length)
-            s0, s1 = cuts[:-1], cuts[1:]
-            count = s0.size
-            tails = [""] * count
-            shares = [""] * count
-            if part_c is not None:
-                with np.errstate(invalid="ignore", divide="ignore"):
-                    ta = np.where(s0 == a, 0.0, (s0 - a) / (b - a))
-                    tb = np.where(s1 == b, 1.0, (s1 - a) / (b - a))
-                coefficients = restrict_many(part_c, ta, tb)
-                whole = (ta == 0.0) & (tb == 1.0)
-                coefficients[whole] = part_c
-                tails = [" " + text for text in format_cfpoly_rows(to_program_units(coefficients, feed_units))]
-                sig0 = np.where(s0 == 0.0, 0.0, s0 / seg.length)
-                sig1 = np.where(s1 == seg.length, 1.0, s1 / seg.length)
-                shares = [f"(CFBLEND {x!r} {y!r})" for x, y in zip(sig0.tolist(), sig1.tolist())]
-            if self.mode == "annotated" and seg.feed is not None:
-                bounds = np.minimum(self.feed.min_boundary_feeds(offset + s0, offset + s1), seg.feed).tolist()
-            else:
-                bounds = [bound] * count
-            coordinates = self._coordinates_many(ends[1:], units)
-            for i in range(count):
-                if part_c is not None:
-                    self._emit(shares[i])
-                line = self._emit(f"G1 {coordinates[i]}{self._f_word(seg, bounds[i], units)}{tails[i]}")
-                self.blocks.append(WrittenBlock(line, "chord", j, offset + float(s0[i]), offset + float(s1[i]), seg.line))
+    def _chord_lines(self, owners: list[int], pieces: list, a: FloatArray, b: FloatArray,  # type: ignore[type-arg]
+                     chords: list[tuple[FloatArray, FloatArray]]) -> None:
+        """The text of every chord of every smoothing block, all chords at once (the numbers of
+        each as a piece at a time would give them, to the bit): per block, a list of
+        (CFBLEND line or None, G1 line, s_start, s_end along the path).
 
-    def _coordinates_many(self, poses: FloatArray, units: str) -> list[str]:
-        """:meth:`_coordinates` of poses (M, 6)."""
-        scale = unit_scale(units)
-        xyz = ((poses[:, :3] - self.path.origin) / scale).tolist()
+        Parameters
+        ----------
+        owners : list of int (P,)
+            The blend segment of each piece.
+        pieces : list (P,)
+            :meth:`pieces` entries (s_start, s_end, coefficients or None, feed bound or None).
+        a, b : ndarray (P,)
+            Local s (m) of each piece's ends on its segment.
+        chords : list of (cuts (n+1,), poses (n+1, 6)) (P,)
+        """
+        segments = self.path.segments
+        count = np.array([cuts.size - 1 for cuts, _ in chords], dtype=np.int64)
+        of = np.repeat(np.arange(len(chords)), count)
+        s0 = np.concatenate([cuts[:-1] for cuts, _ in chords])
+        s1 = np.concatenate([cuts[1:] for cuts, _ in chords])
+        ends = np.concatenate([poses[1:] for _, poses in chords])
+        blends = [segments[j] for j in owners]
+        units = [self._units_of(seg) for seg in blends]
+        feed_units = ["deg" if seg.rotary_only else u for seg, u in zip(blends, units)]
+        offset = np.array([float(self.path.offsets[j]) for j in owners])[of]
+        length = np.array([seg.length for seg in blends])[of]
+        with_c = np.array([piece[2] is not None for piece in pieces])
+        texts: list[str | None] = [None] * s0.size
+        shares: list[str | None] = [None] * s0.size
+        rows = np.flatnonzero(with_c[of])
+        if rows.size:
+            c = np.array([piece[2] if piece[2] is not None else np.zeros(6) for piece in pieces])[of[rows]]
+            ar, br, s0r, s1r = a[of[rows]], b[of[rows]], s0[rows], s1[rows]
+            with np.errstate(invalid="ignore", divide="ignore"):
+                ta = np.where(s0r == ar, 0.0, (s0r - ar) / (br - ar))
+                tb = np.where(s1r == br, 1.0, (s1r - ar) / (br - ar))
+            coefficients = restrict_rows(c, ta, tb)
+            whole = (ta == 0.0) & (tb == 1.0)
+            coefficients[whole] = c[whole]
+            squared = np.array([feed_scale(u) ** 2 for u in feed_units])[of[rows]]  # type: ignore[arg-type]
+            coefficients = coefficients * squared[:, None]
+            for i, text in zip(rows.tolist(), format_cfpoly_rows(coefficients)):
+                texts[i] = " " + text
+            with np.errstate(invalid="ignore", divide="ignore"):
+                sig0 = np.where(s0r == 0.0, 0.0, s0r / length[rows])
+                sig1 = np.where(s1r == length[rows], 1.0, s1r / length[rows])
+            for i, x, y in zip(rows.tolist(), sig0.tolist(), sig1.tolist()):
+                shares[i] = f"(CFBLEND {x!r} {y!r})"
+        bounds: list[float | None] = [pieces[p][3] for p in of.tolist()]
+        fed = np.array([self.mode == "annotated" and seg.feed is not None for seg in blends])[of]
+        if fed.any():
+            seg_feed = np.array([seg.feed if seg.feed is not None else np.inf for seg in blends])[of[fed]]
+            for i, value in zip(np.flatnonzero(fed).tolist(),
+                                np.minimum(self.feed.min_boundary_feeds(offset[fed] + s0[fed], offset[fed] + s1[fed]),
+                                           seg_feed).tolist()):
+                bounds[i] = value
+        scale = np.array([feed_scale(u) for u in feed_units])[of].tolist()  # type: ignore[arg-type]
+        coordinates = self._coordinates_rows(ends, np.array([unit_scale(u) for u in units])[of])
+        start, stop = (offset + s0).tolist(), (offset + s1).tolist()
+        lines = self._blend_lines
+        for i, j in enumerate(np.asarray(owners)[of].tolist()):
+            bound = bounds[i]
+            f_word = "" if bound is None else f" F{_number(floor_feed(bound * scale[i]), 3)}"
+            lines.setdefault(j, []).append((shares[i], f"G1 {coordinates[i]}{f_word}{texts[i] or ''}", start[i], stop[i]))
+
+    def _blend(self, j: int, seg: Blend) -> None:
+        """The chords of a smoothing block (their lines from :meth:`_chord_lines`)."""
+        for share, text, s_start, s_end in self._blend_lines.get(j, []):
+            if share is not None:
+                self._emit(share)
+            line = self._emit(text)
+            self.blocks.append(WrittenBlock(line, "chord", j, s_start, s_end, seg.line))
+
+    def _coordinates_rows(self, poses: FloatArray, scale: FloatArray) -> list[str]:
+        """:meth:`_coordinates` of poses (M, 6), row i in units of ``scale[i]`` m."""
+        xyz = ((poses[:, :3] - self.path.origin) / scale[:, None]).tolist()
         if not self.rotary:
             return [f"X{_number(x)} Y{_number(y)} Z{_number(z)}" for x, y, z in xyz]
         abc = np.degrees(poses[:, 3:]).tolist()
