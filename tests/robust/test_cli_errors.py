@@ -205,6 +205,23 @@ def test_keyboard_interrupt_is_status_130(
     assert capsys.readouterr().err == "interrupted\n"
 
 
+def test_closed_output_pipe_is_status_141_without_a_notice(tmp_path: Path) -> None:
+    """``contourfeed parse big.ngc | head -1``: the reader closes the pipe after one line; the
+    listing stops quietly with the status of a command ended by SIGPIPE (128 + 13), not with
+    the internal-error notice (status 3) it gave before."""
+    program = tmp_path / "long.ngc"
+    program.write_text("G21 G90 G1 F600\n" + "".join(f"X{i % 97}.5 Y{i % 89}.25\n" for i in range(20000)) + "M2\n")
+    env = {**os.environ, "PYTHONPATH": str(REPO / "src")}
+    with subprocess.Popen([sys.executable, "-m", "contourfeed", "parse", str(program)], stdout=subprocess.PIPE,
+                          stderr=subprocess.PIPE, env=env, cwd=tmp_path) as run:
+        assert run.stdout is not None and run.stderr is not None
+        assert run.stdout.readline().split()[:2] == [b"line", b"kind"]
+        run.stdout.close()  # far more than a pipe's buffer is still to come
+        status = run.wait(timeout=120)
+        error = run.stderr.read()
+    assert (status, error) == (141, b"")
+
+
 USAGE = [
     (["frobnicate"], "No such command 'frobnicate'"),
     (["parse"], "Missing argument 'PROGRAM'"),

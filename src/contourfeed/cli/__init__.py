@@ -35,6 +35,20 @@ COMMANDS: dict[str, str] = {
 
 EXIT_USER_ERROR = 2
 EXIT_BUG = 3
+#: The reader of the standard output went away (``contourfeed parse big.ngc | head``): the
+#: status a shell reports for a command ended by SIGPIPE, 128 + 13, with nothing on stderr.
+EXIT_BROKEN_PIPE = 141
+
+
+def _discard_stdout() -> None:
+    """Point the standard output at /dev/null: its reader is gone, and the flush at exit would
+    otherwise fail once more ("Exception ignored ... BrokenPipeError")."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError):  # no file descriptor (a replaced sys.stdout): nothing to flush
+        pass
 
 
 class _ContourfeedGroup(click.Group):
@@ -65,6 +79,10 @@ class _ContourfeedGroup(click.Group):
         except KeyboardInterrupt:
             click.echo("interrupted", err=True)
             ctx.exit(130)
+        except BrokenPipeError:
+            # the output's reader closed it (a pipe into head, a closed viewer): not a bug
+            _discard_stdout()
+            ctx.exit(EXIT_BROKEN_PIPE)
         except Exception as error:  # noqa: BLE001 - the last line of defence
             if debug:
                 import traceback  # only here: 5 ms of every start-up otherwise
@@ -115,7 +133,10 @@ def run() -> None:
         try:
             sys.stdout.flush()
             sys.stderr.flush()
-        except Exception:  # noqa: BLE001 - e.g. a closed pipe: the usual exit reports it
+        except BrokenPipeError:  # the listing's reader went away after the command ended
+            _discard_stdout()
+            os._exit(EXIT_BROKEN_PIPE)
+        except Exception:  # noqa: BLE001 - the usual exit reports it
             sys.exit(status)
         os._exit(status)
     sys.exit(status)

@@ -36,6 +36,7 @@ import os
 import re
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import NamedTuple
 from pathlib import Path as FilePath
 
 import numpy as np
@@ -50,7 +51,7 @@ from contourfeed.execution.peaks import LimitPeak, largest
 from contourfeed.execution.rates import ThirdOrderMeasurement, measure_third_order
 from contourfeed.machines import load_machine
 from contourfeed.machines.base import Machine, motion_and_forces
-from contourfeed.execution.cfpoly import feed_scale, find_cfpoly, from_program_units
+from contourfeed.execution.cfpoly import feed_scale, find_cfpoly
 from contourfeed.nc.program import Event, Program
 from contourfeed.nc.setup import NCSetup
 from contourfeed.parallel.forking import available_cores, fork_map
@@ -120,8 +121,7 @@ class Verification:
                 **({} if self.third_order is None else {"third_order": self.third_order.to_json_dict()})}
 
 
-@dataclass(frozen=True)
-class _Piece:
+class _Piece(NamedTuple):
     segment: int
     line: int
     s0: float
@@ -148,14 +148,18 @@ def _annotations(text: str, source: str) -> tuple[dict[int, tuple[float, ...]], 
     feeds: dict[int, float] = {}
     pending: tuple[float, float] | None = None
     for number, content in enumerate(text.splitlines(), start=1):
-        match = _BLEND.search(content)
+        if "(" not in content:
+            continue
+        # the keywords' regular expressions only where the line holds them (case-insensitive)
+        low = content.lower()
+        match = _BLEND.search(content) if "cfblend" in low else None
         if match is not None:
             try:
                 pending = (float(match.group(1)), float(match.group(2)))
             except ValueError:
                 raise NCError("CFBLEND needs two numbers", location=SourceLocation(source, number, match.start() + 1)) from None
             continue
-        feed = _FEED.search(content)
+        feed = _FEED.search(content) if "cffeed" in low else None
         if feed is not None:
             try:
                 feeds[number] = float(feed.group(1))
@@ -190,8 +194,11 @@ def build_verified_path(program: Program, text: str, origin: FloatArray) -> tupl
     motions = program.motions
     segments: list[Segment | None] = []
     # per piece: segment index, line, where on the segment (shares of a blend, or the whole
-    # segment: None), SI coefficients
-    placed: list[tuple[int, int, tuple[float, float] | None, FloatArray]] = []
+    # segment: None), the block's share of its polynomial (None: all of it); the CFPOLY
+    # coefficients and their units' squared feed scale, converted to SI together at the end
+    placed: list[tuple[int, int, tuple[float, float] | None, tuple[float, float] | None]] = []
+    written: list[tuple[float, ...]] = []
+    squared_scale: list[float] = []
     limits: list[float] = []
     blend_at: list[int] = []  # segment index of each smoothing block
     ends: list[tuple[tuple[FloatArray, FloatArray, FloatArray], tuple[FloatArray, FloatArray, FloatArray]]] = []
@@ -236,10 +243,12 @@ def build_verified_path(program: Program, text: str, origin: FloatArray) -> tupl
             blend_at.append(index)
             segments.append(None)
             limits.append(limit)
+            square = feed_scale(units) ** 2  # type: ignore[arg-type]
             for k in group:
                 chord = raw_segments[k]
-                c = from_program_units(polys[chord.line], units)  # type: ignore[arg-type]
-                placed.append((index, chord.line, blend_lines[chord.line], c))
+                placed.append((index, chord.line, blend_lines[chord.line], None))
+                written.append(polys[chord.line])
+                squared_scale.append(square)
             j = group[-1] + 1
             continue
         # a block that is several motions (a G5.2 NURBS read as LinuxCNC's biarcs, G5, G5.1)
@@ -247,13 +256,22 @@ def build_verified_path(program: Program, text: str, origin: FloatArray) -> tupl
         group = j + 1
         while group < len(raw_segments) and raw_segments[group].line == line and line not in blend_lines:
             group += 1
-        c = from_program_units(polys[line], units)  # type: ignore[arg-type]
+        square = feed_scale(units) ** 2  # type: ignore[arg-type]
+        if group == j + 1:  # the common case: one motion, all of the polynomial
+            placed.append((len(segments), line, None, None))
+            written.append(polys[line])
+            squared_scale.append(square)
+            segments.append(seg)
+            limits.append(limit)
+            j = group
+            continue
         lengths = np.array([raw_segments[k].length for k in range(j, group)])
         shares = np.concatenate([[0.0], np.cumsum(lengths) / lengths.sum()])
         shares[-1] = 1.0
         for k in range(j, group):
-            a, b = float(shares[k - j]), float(shares[k - j + 1])
-            placed.append((len(segments), line, None, c if group == j + 1 else restrict(c, a, b)))
+            placed.append((len(segments), line, None, (float(shares[k - j]), float(shares[k - j + 1]))))
+            written.append(polys[line])
+            squared_scale.append(square)
             segments.append(raw_segments[k])
             limits.append(limit)
         j = group
@@ -263,10 +281,14 @@ def build_verified_path(program: Program, text: str, origin: FloatArray) -> tupl
             segments[index] = blend
     path = Path(segments, origin, raw.skipped, source, join_tolerance=1e-7)  # type: ignore[arg-type]
     # the pieces' ends on the path's own offsets
-    offsets = path.offsets
+    offsets = path.offsets.tolist()
+    # from_program_units of every piece at once (the same division, row by row)
+    coefficients = np.array(written, dtype=float).reshape(-1, 6) / np.array(squared_scale)[:, None]
     pieces = []
-    for index, line, share, c in placed:
-        lo, hi = float(offsets[index]), float(offsets[index + 1])
+    for (index, line, share, part), c in zip(placed, coefficients):
+        if part is not None:
+            c = restrict(c, part[0], part[1])
+        lo, hi = offsets[index], offsets[index + 1]
         if share is None:
             s0, s1 = lo, hi
         else:
