@@ -47,6 +47,40 @@ def test_jobs_change_nothing_in_the_output(tmp_path: Path, monkeypatch) -> None:
     assert b"verification: ok" in outputs[0]
 
 
+def test_writer_on_both_cores_writes_the_same_text(tmp_path: Path, monkeypatch) -> None:  # noqa: ANN001
+    """The writer's chord search and chord text in worker processes (chunks made small so that
+    this program has many): the output the same byte for byte with 1 and 2 jobs, and the same
+    as with the default chunk sizes (each chord is a function of its own piece alone)."""
+    from contourfeed.output import chords, writer
+
+    program = tmp_path / "raster.ngc"
+    program.write_text(_raster())
+
+    def output(name: str, jobs: str) -> bytes:
+        out = tmp_path / f"{name}.ngc"
+        assert main(["optimize", "-q", str(program), "-o", str(out), "--jobs", jobs]) == 0
+        return out.read_bytes()
+
+    default = output("default", "1")
+    monkeypatch.setattr(chords, "CHUNK_PIECES", 4)
+    monkeypatch.setattr(chords, "MIN_FORK_CHUNKS", 2)
+    monkeypatch.setattr(writer, "TEXT_CHUNK", 16)
+    forked = []
+    real_fork_map = writer.fork_map
+
+    def counting(function, count, jobs):  # noqa: ANN001, ANN202
+        forked.append((count, jobs))
+        return real_fork_map(function, count, jobs)
+
+    monkeypatch.setattr(writer, "fork_map", counting)
+    serial = output("serial", "1")
+    parallel = output("parallel", "2")
+    assert forked[-1][0] > 2 and forked[-1][1] == 2  # the last run formatted its chords in chunks on 2 jobs
+    assert serial == default
+    assert parallel == default
+    assert default.count(b"(CFBLEND") > 100
+
+
 def test_jobs_must_be_positive(tmp_path: Path, capsys) -> None:  # noqa: ANN001
     program = tmp_path / "part.ngc"
     program.write_text(PROGRAM)

@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from contourfeed.parallel.forking import fork_map
 from contourfeed.path import Path
 
 FloatArray = NDArray[np.float64]
@@ -31,9 +32,12 @@ MAX_CHORDS = 4096
 #: Pieces searched together.
 CHUNK_PIECES = 512
 
+#: Fewest chunks worth worker processes (below, forking costs more than it saves).
+MIN_FORK_CHUNKS = 8
+
 
 def blend_chords(path: Path, segment: NDArray[np.int64], a: FloatArray, b: FloatArray,
-                 limit: FloatArray) -> list[tuple[FloatArray, FloatArray]]:
+                 limit: FloatArray, *, jobs: int = 1) -> list[tuple[FloatArray, FloatArray]]:
     """Chord ends of every piece.
 
     Parameters
@@ -45,17 +49,26 @@ def blend_chords(path: Path, segment: NDArray[np.int64], a: FloatArray, b: Float
         Local s (m) of the piece's ends on its segment.
     limit : ndarray (P,)
         Largest distance (m) of the curve from a chord, times 2 (see the module notes).
+    jobs : int
+        Worker processes for the chunks (:func:`contourfeed.parallel.forking.fork_map`; the
+        same chords with any number).
 
     Returns
     -------
     list of (cuts, poses)
         Per piece: local s of the chord ends (n+1,) and the poses there (n+1, 6).
     """
-    out: list[tuple[FloatArray, FloatArray]] = []
-    for k in range(0, len(segment), CHUNK_PIECES):
-        part = slice(k, k + CHUNK_PIECES)
-        out.extend(_search(path, segment[part], a[part], b[part], limit[part]))
-    return out
+    count = -(-len(segment) // CHUNK_PIECES)
+
+    def chunk(k: int) -> list[tuple[FloatArray, FloatArray]]:
+        part = slice(k * CHUNK_PIECES, (k + 1) * CHUNK_PIECES)
+        return _search(path, segment[part], a[part], b[part], limit[part])
+
+    # the chunks on every core (each chunk's search is the same in any process)
+    found: list[list[tuple[FloatArray, FloatArray]]] = [[]] * count
+    for k, chords in fork_map(chunk, count, jobs if count >= MIN_FORK_CHUNKS else 1):
+        found[k] = chords
+    return [chords for part in found for chords in part]
 
 
 def _search(path: Path, segment: NDArray[np.int64], a: FloatArray, b: FloatArray,

@@ -217,7 +217,7 @@ def _verified(result: OptimizationResult, name: str, period: float, fit_options:
     timing["fit_s"], clock = now - clock, now
     tick("write", 0.0)
     header = _header(result)
-    draft = write_annotated(feed, header=header)
+    draft = write_annotated(feed, header=header, jobs=fit_options.jobs if fit_options is not None else 0)
     lines = draft.text.split("\n")
     nurbs = any(m.kind == "nurbs" for m in result.program.motions)
     pending = (_PENDING,) + ((_THIRD_PENDING,) if result.third_order is not None else ()) + \

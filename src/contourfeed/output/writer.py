@@ -52,6 +52,7 @@ from contourfeed.path.nurbs import Nurbs, bezier_pieces
 from contourfeed.path.segments import HelicalArc, Line, Segment
 from contourfeed.output.chords import blend_chords
 from contourfeed.output.program_fit import ProgramFeed
+from contourfeed.parallel.forking import available_cores, fork_map
 
 FloatArray = NDArray[np.float64]
 
@@ -60,6 +61,9 @@ MAX_LINE_LENGTH = 240
 
 #: Share of the blend tolerance a chord may deviate from its smoothing block.
 CHORD_SHARE = 0.1
+
+#: Chords whose text is formatted together (one piece of work for a core).
+TEXT_CHUNK = 32768
 
 
 class WrittenBlock(NamedTuple):
@@ -188,8 +192,9 @@ def _plane(normal: FloatArray, line: int) -> tuple[str, int, int, bool]:
 
 
 class _Writer:
-    def __init__(self, feed: ProgramFeed, header: tuple[str, ...], mode: str = "annotated") -> None:
+    def __init__(self, feed: ProgramFeed, header: tuple[str, ...], mode: str = "annotated", jobs: int = 0) -> None:
         self.mode = mode
+        self.jobs = jobs or available_cores()
         self.feed = feed
         self.result = feed.result
         self.path = self.result.path
@@ -375,7 +380,8 @@ class _Writer:
                 limit.append(self._chord_limit(seg))
         if not owners:
             return
-        chords = blend_chords(self.path, np.array(owners, dtype=np.int64), np.array(a), np.array(b), np.array(limit))
+        chords = blend_chords(self.path, np.array(owners, dtype=np.int64), np.array(a), np.array(b), np.array(limit),
+                              jobs=self.jobs)
         self._chord_lines(owners, pieces, np.array(a), np.array(b), chords)
 
     def _chord_lines(self, owners: list[int], pieces: list, a: FloatArray, b: FloatArray,  # type: ignore[type-arg]
@@ -406,9 +412,11 @@ class _Writer:
         offset = np.array([float(self.path.offsets[j]) for j in owners])[of]
         length = np.array([seg.length for seg in blends])[of]
         with_c = np.array([piece[2] is not None for piece in pieces])
-        texts: list[str | None] = [None] * s0.size
-        shares: list[str | None] = [None] * s0.size
         rows = np.flatnonzero(with_c[of])
+        rank = np.full(s0.size, -1, dtype=np.int64)  # row of each chord in ``coefficients``
+        rank[rows] = np.arange(rows.size)
+        coefficients = np.empty((0, 6))
+        sig0 = sig1 = np.empty(0)
         if rows.size:
             c = np.array([piece[2] if piece[2] is not None else np.zeros(6) for piece in pieces])[of[rows]]
             ar, br, s0r, s1r = a[of[rows]], b[of[rows]], s0[rows], s1[rows]
@@ -420,13 +428,9 @@ class _Writer:
             coefficients[whole] = c[whole]
             squared = np.array([feed_scale(u) ** 2 for u in feed_units])[of[rows]]  # type: ignore[arg-type]
             coefficients = coefficients * squared[:, None]
-            for i, text in zip(rows.tolist(), format_cfpoly_rows(coefficients)):
-                texts[i] = " " + text
             with np.errstate(invalid="ignore", divide="ignore"):
                 sig0 = np.where(s0r == 0.0, 0.0, s0r / length[rows])
                 sig1 = np.where(s1r == length[rows], 1.0, s1r / length[rows])
-            for i, x, y in zip(rows.tolist(), sig0.tolist(), sig1.tolist()):
-                shares[i] = f"(CFBLEND {x!r} {y!r})"
         bounds: list[float | None] = [pieces[p][3] for p in of.tolist()]
         fed = np.array([self.mode == "annotated" and seg.feed is not None for seg in blends])[of]
         if fed.any():
@@ -436,13 +440,39 @@ class _Writer:
                                            seg_feed).tolist()):
                 bounds[i] = value
         scale = np.array([feed_scale(u) for u in feed_units])[of].tolist()  # type: ignore[arg-type]
-        coordinates = self._coordinates_rows(ends, np.array([unit_scale(u) for u in units])[of])
+        unit = np.array([unit_scale(u) for u in units])[of]
+        total = s0.size
+
+        def texts(k: int) -> list[tuple[str | None, str]]:
+            """(CFBLEND line or None, G1 line) of the chords of text chunk k."""
+            lo, hi = k * TEXT_CHUNK, min((k + 1) * TEXT_CHUNK, total)
+            ranks = rank[lo:hi]
+            with_poly = ranks[ranks >= 0]
+            polys = iter(format_cfpoly_rows(coefficients[with_poly]) if with_poly.size else [])
+            shares = iter(zip(sig0[with_poly].tolist(), sig1[with_poly].tolist()))
+            coordinates = self._coordinates_rows(ends[lo:hi], unit[lo:hi])
+            out = []
+            for i, r in zip(range(lo, hi), ranks.tolist()):
+                bound = bounds[i]
+                f_word = "" if bound is None else f" F{_number(floor_feed(bound * scale[i]), 3)}"
+                if r < 0:
+                    out.append((None, f"G1 {coordinates[i - lo]}{f_word}"))
+                    continue
+                x, y = next(shares)
+                out.append((f"(CFBLEND {x!r} {y!r})", f"G1 {coordinates[i - lo]}{f_word} {next(polys)}"))
+            return out
+
+        # the text of many chords on every core (the same strings in any worker: pure formatting)
+        count = -(-total // TEXT_CHUNK)
+        written: list[list[tuple[str | None, str]]] = [[]] * count
+        for k, found in fork_map(texts, count, self.jobs):
+            written[k] = found
         start, stop = (offset + s0).tolist(), (offset + s1).tolist()
         lines = self._blend_lines
+        chord_texts = (item for chunk in written for item in chunk)
         for i, j in enumerate(np.asarray(owners)[of].tolist()):
-            bound = bounds[i]
-            f_word = "" if bound is None else f" F{_number(floor_feed(bound * scale[i]), 3)}"
-            lines.setdefault(j, []).append((shares[i], f"G1 {coordinates[i]}{f_word}{texts[i] or ''}", start[i], stop[i]))
+            share, text = next(chord_texts)
+            lines.setdefault(j, []).append((share, text, start[i], stop[i]))
 
     def _blend(self, j: int, seg: Blend) -> None:
         """The chords of a smoothing block (their lines from :meth:`_chord_lines`)."""
@@ -494,7 +524,7 @@ class _Writer:
         return AnnotatedProgram("\n".join(self.lines) + "\n", tuple(self.blocks))
 
 
-def write_annotated(feed: ProgramFeed, *, header: tuple[str, ...] = ()) -> AnnotatedProgram:
+def write_annotated(feed: ProgramFeed, *, header: tuple[str, ...] = (), jobs: int = 0) -> AnnotatedProgram:
     """The annotated program of a fitted feed (see the module notes).
 
     Parameters
@@ -503,12 +533,15 @@ def write_annotated(feed: ProgramFeed, *, header: tuple[str, ...] = ()) -> Annot
         From :func:`contourfeed.output.program_fit.fit_program_feed`.
     header : tuple of str
         Comment lines for the top of the program (without parentheses).
+    jobs : int
+        Worker processes for the chords of the smoothing blocks (0: every core; the same text
+        with any number).
 
     Returns
     -------
     AnnotatedProgram
     """
-    return _Writer(feed, tuple(h.replace("(", "[").replace(")", "]") for h in header)).run()
+    return _Writer(feed, tuple(h.replace("(", "[").replace(")", "]") for h in header), jobs=jobs).run()
 
 
 def write_segments(feed: ProgramFeed, *, header: tuple[str, ...] = ()) -> AnnotatedProgram:
