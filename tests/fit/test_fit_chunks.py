@@ -52,7 +52,8 @@ def test_machine_fit_on_two_workers_is_the_serial_and_the_previous_fit(raster_re
     serial = fit_program_feed(raster_result, FitOptions(jobs=1))
     parallel = fit_program_feed(raster_result, FitOptions(jobs=2))
     assert_same_fit(parallel.fit, serial.fit)
-    assert_same_fit(serial.fit, reference_program_fit(serial))
+    python = fit_program_feed(raster_result, FitOptions(jobs=2, compiled_round=False))
+    assert_same_fit(python.fit, reference_program_fit(python))
 
 
 @pytest.mark.parametrize("seed", range(4))

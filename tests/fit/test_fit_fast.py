@@ -30,6 +30,24 @@ def assert_same_fit(new, old) -> None:  # noqa: ANN001
     assert new.duration_optimal == old.duration_optimal
 
 
+def assert_close_fit(new, old, rel: float = 1e-12, coefficient_rel: float = 1e-14) -> None:  # noqa: ANN001
+    """The same parts (breaks, blocks) with numbers equal up to rounding: each part's
+    coefficients within ``coefficient_rel`` of its largest one (measured: 2e-19 on the rasters
+    of tests/fit/test_fit_round_kernel.py; a change of the fit's weights shows at 1e-12), its
+    time within ``rel`` relative, its utilisation within ``rel``; the optimum's time per part
+    is computed alike."""
+    assert len(new.parts) == len(old.parts)
+    assert np.array_equal(new.breaks, old.breaks)
+    assert [p.block for p in new.parts] == [p.block for p in old.parts]
+    assert [p.time_optimal for p in new.parts] == [p.time_optimal for p in old.parts]
+    scale = np.abs(old.coefficients).max(axis=1, keepdims=True)
+    assert np.all(np.abs(new.coefficients - old.coefficients) <= coefficient_rel * scale)
+    assert np.allclose([p.time for p in new.parts], [p.time for p in old.parts], rtol=rel, atol=0.0)
+    assert np.allclose([p.max_utilization for p in new.parts], [p.max_utilization for p in old.parts],
+                       rtol=0.0, atol=rel)
+    assert new.duration == pytest.approx(old.duration, rel=rel)
+
+
 @pytest.mark.parametrize("seed", range(6))
 def test_acceleration_problems_as_before(seed: int) -> None:
     p = acceleration_problem(seed, n=200)
@@ -113,11 +131,12 @@ def raster_result():  # noqa: ANN201
 
 
 def test_machine_checker_as_before(raster_result) -> None:  # noqa: ANN001
-    """The fit of a small raster with the Hexaglide's limit check: the same parts as the
-    per-part reference with the same checker (gap points prefetched in batches or not)."""
+    """The fit of a small raster with the Hexaglide's limit check, every part in the Python
+    rounds: the same parts as the per-part reference with the same checker (gap points
+    prefetched in batches or not), to the last bit."""
     from contourfeed.output.program_fit import fit_program_feed
 
-    new = fit_program_feed(raster_result)
+    new = fit_program_feed(raster_result, fast_fit.FitOptions(compiled_round=False))
     assert_same_fit(new.fit, reference_program_fit(new))
 
 

@@ -58,6 +58,7 @@ from numpy.typing import ArrayLike, NDArray
 from contourfeed.errors import FeedProfileError
 from contourfeed.execution.feedpoly import PiecewiseFeed, part_duration, polyder_sigma, polyval_sigma
 from contourfeed.output.fit_kernels import interval_excess
+from contourfeed.output.fit_round_kernel import DONE, first_round
 from contourfeed.output.fit_chunks import default_jobs, fit_chunks
 from contourfeed.output.fit_grid import FitGrid, prepare_fit_grid
 from contourfeed.output.qp import DualActiveSetQP
@@ -94,6 +95,11 @@ class FitOptions:
     jobs : int
         Worker processes for the chunks of a long path (0: every core this process may use;
         1: none). The result is the same with any number (:mod:`contourfeed.output.fit_chunks`).
+    compiled_round : bool
+        With the machine's limit checker, try each part's first round compiled
+        (:mod:`contourfeed.output.fit_round_kernel`; the parts it cannot finish take the
+        rounds here). False: every part in the Python rounds (the reference's numbers to the
+        last bit).
     """
 
     max_time_loss: float = 0.005
@@ -105,6 +111,7 @@ class FitOptions:
     min_fraction: float = 0.01
     max_rounds: int = 30
     jobs: int = 0
+    compiled_round: bool = True
 
 
 @dataclass(frozen=True)
@@ -539,6 +546,26 @@ class _Fitter:
         sign = np.where(u_cur > u_good, 1.0, -1.0)
         return sign, lo
 
+    def _compiled_part(self, i0: int, i1: int, v0: float) -> tuple[NDArray[np.float64], float, float] | None:
+        """:meth:`fit_part` when its first round finishes the part, compiled
+        (:func:`contourfeed.output.fit_round_kernel.first_round`); None when the part needs the
+        Python rounds (or the checker is not the machine's)."""
+        view = getattr(self.check, "kernel_view", None)
+        if view is None or not self.o.compiled_round:
+            return None
+        g, o = self.g, self.o
+        (start, count, base, sub_sorted, sub_order, extra_s, extra_row, store, extra, limits) = view()
+        try:
+            status, c, util = first_round(i0, i1, float(v0), g.s, g.v, g.u, self.sub_s, self.sub_v, self.node_right,
+                                          self.node_left, self.sub_allowed, _BUBBLE, float(o.damping),
+                                          float(o.min_fraction), float(o.util_tol), start, count, base, sub_sorted,
+                                          sub_order, extra_s, extra_row, store, extra, limits)
+        except np.linalg.LinAlgError:  # not positive definite: the Python round says so
+            return None
+        if status != DONE:
+            return None
+        return c, _part_duration(c, float(g.s[i1] - g.s[i0])), float(util)
+
     # -- gap points of many parts in one batch -------------------------------------------
 
     #: Gap points per batch of :meth:`_prefetch`.
@@ -626,7 +653,9 @@ class _Fitter:
                 done.append((i0, i1, c, _part_duration(c, L), util))
                 start_value = float(polyval_sigma(c, np.float64(1.0)))
                 continue
-            result = self.fit_part(i0, i1, start_value)
+            result = self._compiled_part(i0, i1, start_value)
+            if result is None:
+                result = self.fit_part(i0, i1, start_value)
             if result is not None:
                 c, time, util = result
                 t_opt = self._time_optimal(i0, i1)

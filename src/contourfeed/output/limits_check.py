@@ -292,6 +292,19 @@ class LimitChecker:
         if rest.size:
             self._extra.add(self, rest)
 
+    def kernel_view(self) -> tuple:  # type: ignore[type-arg]
+        """What a compiled caller needs to locate and check samples as :meth:`bind` does
+        (:func:`contourfeed.output.fit_round_kernel.first_round`): the loaded window (start and
+        count of its sub-samples), the store's base row, the sorted sub-samples and their
+        order, the samples kept from on-demand evaluation (sorted keys, their rows), the stored
+        terms, the kept terms and the machine's limits. Arrays are the checker's own: read only."""
+        k0, k1 = self._window
+        extra = self._extra
+        empty = tuple(np.empty((0,) + a.shape[1:]) for a in self._store.arrays)
+        return (k0 * self._ns, (k1 - k0) * self._ns, self._sub_base, self._sub_sorted, self._sub_order,
+                extra.s, extra.row, self._store.arrays, extra.store.arrays if extra.store is not None else empty,
+                self._limit_args)
+
     def forget(self) -> None:
         """Drop the samples evaluated on demand (the precomputed ones stay): the fit does so at
         the start of every chunk, so that a chunk's result does not depend on the batches
