@@ -53,6 +53,40 @@ def test_a_worker_that_dies_loses_nothing() -> None:
     assert got == {i: (i, i * i) for i in range(8)}
 
 
+def test_started_function_runs_in_a_worker_while_the_caller_goes_on(tmp_path) -> None:  # noqa: ANN001
+    """``start(f).result()``: f's result from a forked worker, computed while the caller did
+    its own work (the worker waits for the caller's mark before it returns)."""
+    import time
+
+    from contourfeed.parallel.forking import start
+
+    mark = tmp_path / "caller-went-on"
+
+    def function() -> tuple[int, float]:
+        deadline = time.monotonic() + 60
+        while not mark.exists() and time.monotonic() < deadline:
+            time.sleep(0.01)
+        return os.getpid(), float(np.sum(DATA))
+
+    started = start(function)
+    mark.write_text("x")  # the caller's own work
+    pid, value = started.result()
+    assert pid != os.getpid() and value == float(np.sum(DATA)) and mark.exists()
+
+
+def test_started_function_that_fails_raises_the_callers_own_error() -> None:
+    from contourfeed.parallel.forking import in_process, start
+
+    def function() -> int:
+        raise ValueError("bad input")
+
+    with pytest.raises(ValueError, match="bad input"):
+        start(function).result()
+    with in_process():  # no worker: the function runs at result(), here
+        assert start(os.getpid).result() == os.getpid()
+    start(lambda: 1).cancel()  # nothing waits for an unwanted result
+
+
 def _in_daemon(queue) -> None:  # noqa: ANN001
     queue.put({pid for _, (pid, _) in fork_map(_piece, 4, 2)} == {os.getpid()})
 

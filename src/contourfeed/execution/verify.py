@@ -54,7 +54,7 @@ from contourfeed.machines.base import Machine, motion_and_forces
 from contourfeed.execution.cfpoly import feed_scale, find_cfpoly
 from contourfeed.nc.program import Event, Program
 from contourfeed.nc.setup import NCSetup
-from contourfeed.parallel.forking import available_cores, fork_map
+from contourfeed.parallel.forking import Deferred, available_cores, fork_map, start
 from contourfeed.path import Path
 from contourfeed.path.blend import Blend
 from contourfeed.path.build import build_path
@@ -140,7 +140,10 @@ def header_origin(text: str) -> FloatArray | None:
         return None
 
 
-def _annotations(text: str, source: str) -> tuple[dict[int, tuple[float, ...]], dict[int, tuple[float, float]], dict[int, float]]:
+_Annotations = tuple[dict[int, tuple[float, ...]], dict[int, tuple[float, float]], dict[int, float]]
+
+
+def _annotations(text: str, source: str) -> _Annotations:
     """CFPOLY per line, CFBLEND shares per motion line (the comment line before it), and the
     programmed feed in force at every line that changes it."""
     polys = {c.line: c.coefficients for c in find_cfpoly(text, file=source)}
@@ -177,7 +180,8 @@ def _programmed_feed(lines: list[int], feeds: dict[int, float], line: int) -> fl
     return feeds[lines[k - 1]] if k else None
 
 
-def build_verified_path(program: Program, text: str, origin: FloatArray) -> tuple[Path, list[_Piece], list[float]]:
+def build_verified_path(program: Program, text: str, origin: FloatArray, *,
+                        annotations: Deferred[_Annotations] | None = None) -> tuple[Path, list[_Piece], list[float]]:
     """The path as written (smoothing blocks rebuilt from CFBLEND chords) and its feed pieces.
 
     Two passes: the first takes the written blocks in order and notes each smoothing block's
@@ -185,11 +189,13 @@ def build_verified_path(program: Program, text: str, origin: FloatArray) -> tupl
     (:meth:`Blend.many`, as the optimisation builds them) and places the pieces on the path.
 
     Returns the path, the pieces (segment, line, s range, SI coefficients) and, per segment,
-    the programmed feed (m/s; inf for rapids).
+    the programmed feed (m/s; inf for rapids). ``annotations``: the text's annotations being
+    read in a worker (:func:`contourfeed.parallel.forking.start` of :func:`_annotations`),
+    default read here.
     """
     source = program.source
     raw = build_path(program, origin)
-    polys, blend_lines, feeds = _annotations(text, source)
+    polys, blend_lines, feeds = annotations.result() if annotations is not None else _annotations(text, source)
     feed_lines = sorted(feeds)
     motions = program.motions
     segments: list[Segment | None] = []
@@ -477,8 +483,13 @@ def verify_program(
     tools = nc_setup.tools if nc_setup is not None else None
     parameters = nc_setup.parameters if nc_setup is not None else None
     nurbs = nc_setup.nurbs if nc_setup is not None else "exact"
-    parsed = interpret(text, filename=source, tools=tools, parameters=parameters, nurbs=nurbs)
-    path, pieces, feed_limits = build_verified_path(parsed, text, origin)
+    # the comments are read on another core while the program is interpreted and its path built
+    annotations = start(lambda: _annotations(text, source))
+    try:
+        parsed = interpret(text, filename=source, tools=tools, parameters=parameters, nurbs=nurbs)
+        path, pieces, feed_limits = build_verified_path(parsed, text, origin, annotations=annotations)
+    finally:
+        annotations.cancel()  # after an error; nothing once the result is in
     if not pieces:
         raise NCError("the program has no motion of non-zero length", location=SourceLocation(source, 1, 1))
     breaks = np.array([p.s0 for p in pieces] + [pieces[-1].s1])

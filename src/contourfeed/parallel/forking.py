@@ -14,6 +14,10 @@ connections open); otherwise, or with one job, the pieces run here one after the
 worker that fails, or dies, hands its pieces back: they run here, where a genuine error is
 raised as the caller's own. A worker ends with the process that forked it (Linux), so a
 caller killed in the middle leaves none behind.
+
+:func:`start` runs one function in a forked worker while the caller goes on with other work
+(verification reads the output's comments while it interprets the program), with the same
+rules: no worker where forking is not possible, a failed worker's function run again here.
 """
 
 from __future__ import annotations
@@ -26,7 +30,7 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
-from typing import TypeVar
+from typing import Generic, TypeVar
 
 T = TypeVar("T")
 
@@ -139,3 +143,61 @@ def fork_map(function: Callable[[int], T], count: int, jobs: int) -> Iterator[tu
         _TASK = previous
         if pool is not None:
             pool.shutdown(wait=True, cancel_futures=True)
+
+
+class Deferred(Generic[T]):
+    """``function()`` running in a forked worker while the caller goes on (:func:`start`)."""
+
+    def __init__(self, function: Callable[[], T]) -> None:
+        global _TASK
+        self._function = function
+        self._pool: ProcessPoolExecutor | None = None
+        self._future: Future[tuple[int, object]] | None = None
+        if not can_fork():
+            return
+        previous, _TASK = _TASK, lambda index: function()
+        try:
+            # the worker is forked inside submit (the fork start method launches its workers
+            # at the first submit), so it inherits _TASK as set here
+            self._pool = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("fork"),
+                                             initializer=_end_with, initargs=(os.getpid(),))
+            self._future = self._pool.submit(_call, 0)
+        except (OSError, ValueError, RuntimeError):
+            self._close()
+        finally:
+            _TASK = previous
+
+    def _close(self) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+        self._pool, self._future = None, None
+
+    def cancel(self) -> None:
+        """The result is no longer wanted (the caller failed): the worker is left to end on its
+        own, without waiting; nothing after :meth:`result`."""
+        if self._pool is not None:
+            self._pool.shutdown(wait=False, cancel_futures=True)
+        self._pool, self._future = None, None
+
+    def result(self) -> T:
+        """The function's result: the worker's, or computed here (no worker, or the worker
+        failed or died: a genuine error is raised here as the caller's own)."""
+        future, value = self._future, None
+        try:
+            if future is not None:
+                try:
+                    _, value = future.result()
+                except BrokenProcessPool:
+                    value = _Failed()
+        finally:
+            self._close()
+        if future is None or isinstance(value, _Failed):
+            return self._function()
+        return value  # type: ignore[return-value]
+
+
+def start(function: Callable[[], T]) -> Deferred[T]:
+    """Start ``function()`` in a forked worker (one core more for the caller's next steps);
+    ``.result()`` waits for it. Where forking is not possible (see :func:`can_fork`) the
+    function runs at ``.result()``, here."""
+    return Deferred(function)
