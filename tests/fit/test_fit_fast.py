@@ -30,22 +30,27 @@ def assert_same_fit(new, old) -> None:  # noqa: ANN001
     assert new.duration_optimal == old.duration_optimal
 
 
-def assert_close_fit(new, old, rel: float = 1e-12, coefficient_rel: float = 1e-14) -> None:  # noqa: ANN001
-    """The same parts (breaks, blocks) with numbers equal up to rounding: each part's
-    coefficients within ``coefficient_rel`` of its largest one (measured: 2e-19 on the rasters
-    of tests/fit/test_fit_round_kernel.py; a change of the fit's weights shows at 1e-12), its
-    time within ``rel`` relative, its utilisation within ``rel``; the optimum's time per part
-    is computed alike."""
+def assert_close_fit(new, old) -> None:  # noqa: ANN001
+    """The same parts (breaks, blocks, the optimum's time per part) with numbers equal up to
+    rounding amplified by a part's active QP rows. Measured on the rasters of
+    tests/fit/test_fit_round_kernel.py (compiled rounds against the Python rounds), and with
+    the fit's weight exponent changed from -1.5 to -1.45 in the compiled rounds only:
+
+    - coefficients, relative to each part's largest: 3.1e-9 (changed weight: 6.0e-4), bound 1e-7;
+    - part times, relative: 1.7e-12 (6.0e-7), bound 1e-10;
+    - part utilisations: 1.4e-10 (6.7e-7), bound 1e-8;
+    - the fit's duration, relative: 2.7e-14 (4.6e-9), bound 1e-12.
+    """
     assert len(new.parts) == len(old.parts)
     assert np.array_equal(new.breaks, old.breaks)
     assert [p.block for p in new.parts] == [p.block for p in old.parts]
     assert [p.time_optimal for p in new.parts] == [p.time_optimal for p in old.parts]
     scale = np.abs(old.coefficients).max(axis=1, keepdims=True)
-    assert np.all(np.abs(new.coefficients - old.coefficients) <= coefficient_rel * scale)
-    assert np.allclose([p.time for p in new.parts], [p.time for p in old.parts], rtol=rel, atol=0.0)
+    assert np.all(np.abs(new.coefficients - old.coefficients) <= 1e-7 * scale)
+    assert np.allclose([p.time for p in new.parts], [p.time for p in old.parts], rtol=1e-10, atol=0.0)
     assert np.allclose([p.max_utilization for p in new.parts], [p.max_utilization for p in old.parts],
-                       rtol=0.0, atol=rel)
-    assert new.duration == pytest.approx(old.duration, rel=rel)
+                       rtol=0.0, atol=1e-8)
+    assert new.duration == pytest.approx(old.duration, rel=1e-12)
 
 
 @pytest.mark.parametrize("seed", range(6))

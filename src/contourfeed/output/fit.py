@@ -558,7 +558,8 @@ class _Fitter:
         try:
             status, c, util = first_round(i0, i1, float(v0), g.s, g.v, g.u, self.sub_s, self.sub_v, self.node_right,
                                           self.node_left, self.sub_allowed, _BUBBLE, float(o.damping),
-                                          float(o.min_fraction), float(o.util_tol), start, count, base, sub_sorted,
+                                          float(o.min_fraction), float(o.util_tol), int(o.max_rounds), start, count,
+                                          base, sub_sorted,
                                           sub_order, extra_s, extra_row, store, extra, limits)
         except np.linalg.LinAlgError:  # not positive definite: the Python round says so
             return None

@@ -9,8 +9,9 @@ and its cost is numpy's overhead on arrays of a few dozen values, about 0.6 ms p
 
 :func:`first_round` is that first round in one compiled function: the same sample, weights,
 rows and QP (the Goldfarb-Idnani kernel of :mod:`contourfeed.output.qp_kernel`), the same
-end-value pinning, excess search, limit kernel and gap points. It accepts the part only when
-the round finishes it (no excess, no sample over its allowed utilisation, no gap point over
+end-value pinning, excess search, limit kernel and gap points, and the rounds that only add
+rows P <= v_opt between samples (the QP resumed from its state, as the Python rounds do; the
+most common second round). It accepts the part only when these rounds finish it (no excess, no sample over its allowed utilisation, no gap point over
 ``1 + util_tol`` and its optimum's utilisation there, every gap point's dynamics already
 evaluated); otherwise it says so and
 the part is fitted by the Python rounds from the start. So a part it accepts keeps every check
@@ -131,7 +132,7 @@ def _utilisation(s, side, grid_s, sub_sorted, sub_order, window_start, window_co
 
 @njit(cache=True)
 def first_round(i0, i1, v0, s, v, u, sub_s, sub_v, node_right, node_left, sub_allowed, bubble,
-                damping, min_fraction, util_tol, window_start, window_count, sub_base, sub_sorted, sub_order,
+                damping, min_fraction, util_tol, max_rounds, window_start, window_count, sub_base, sub_sorted, sub_order,
                 extra_s, extra_row, store, extra, limits):  # noqa: ANN001, ANN201
     """The first round of ``_Fitter.fit_part(i0, i1, v0)`` (see the module notes).
 
@@ -149,7 +150,7 @@ def first_round(i0, i1, v0, s, v, u, sub_s, sub_v, node_right, node_left, sub_al
         Allowed utilisation of node k with interval k and of node k+1 with interval k.
     bubble : ndarray (4, 6)
         ``fit._BUBBLE``.
-    damping, min_fraction, util_tol : float
+    damping, min_fraction, util_tol : float; max_rounds : int
         :class:`contourfeed.output.fit.FitOptions`.
     window_start, window_count, sub_base, sub_sorted, sub_order, store
         The checker's stored terms (``LimitChecker.kernel_view``).
@@ -258,8 +259,10 @@ def first_round(i0, i1, v0, s, v, u, sub_s, sub_v, node_right, node_left, sub_al
     for i in range(size):
         if sig[i] > 0 and sig[i] < 1:
             interior += 1
-    G = np.empty((2 * interior, nb))
-    h = np.empty(2 * interior)
+    # the rows, with room for the rows P <= v_opt between samples that the rounds add
+    capacity = 2 * interior + 4 * n_int + 16
+    G = np.empty((capacity, nb))
+    h = np.empty(capacity)
     row = 0
     for i in range(size):
         if not (sig[i] > 0 and sig[i] < 1):
@@ -276,25 +279,60 @@ def first_round(i0, i1, v0, s, v, u, sub_s, sub_v, node_right, node_left, sub_al
         h[row] = (target[i] - lin[i] - 1e-12) / norm
         h[row + interior] = (lin[i] - min_fraction * target[i]) / norm
         row += 1
+    m = 2 * interior
     R = np.zeros((nb, nb))
     Rinv = np.zeros((nb, nb))
     active = np.zeros(nb, dtype=np.int64)
-    on = np.zeros(2 * interior, dtype=np.bool_)
+    on = np.zeros(capacity, dtype=np.bool_)
     lam = np.zeros(nb)
-    status, _, _ = solve_active_set(y, G, h, J, R, Rinv, active, on, lam, 0, 1e-12, 500, dependent)
-    if status != OPTIMAL:
-        return FALLBACK, c, 0.0
-    for d in range(degree + 1):
-        term = 0.0
-        for j in range(nb):
-            term += bubble[j, d] * y[j]
-        base = v0 / vs if d == 0 else dlin if d == 1 else 0.0
-        c[d] = vs * (base + term)
-    c[0] = v0
-    _pin_end(c, v1)
-    # exact P <= v_opt between samples
+    q = 0
     sub = np.ascontiguousarray(sig[n_nodes:].reshape(n_int, ns))
-    if interval_excess(c, sub, np.ascontiguousarray(sig[:n_nodes]), np.ascontiguousarray(v[i0:i1 + 1]), vs).size:
+    sig_nodes = np.ascontiguousarray(sig[:n_nodes])
+    v_nodes = np.ascontiguousarray(v[i0:i1 + 1])
+    finished = False
+    for _ in range(max_rounds):
+        status, _, q = solve_active_set(y, G[:m], h[:m], J, R, Rinv, active, on[:m], lam, q, 1e-12, 500, dependent)
+        if status != OPTIMAL:
+            return FALLBACK, c, 0.0
+        for d in range(degree + 1):
+            term = 0.0
+            for j in range(nb):
+                term += bubble[j, d] * y[j]
+            base = v0 / vs if d == 0 else dlin if d == 1 else 0.0
+            c[d] = vs * (base + term)
+        c[0] = v0
+        _pin_end(c, v1)
+        # exact P <= v_opt between samples: where it is broken, a row there and another round
+        excess = interval_excess(c, sub, sig_nodes, v_nodes, vs)
+        if excess.size == 0:
+            finished = True
+            break
+        if m + excess.size > capacity:
+            return FALLBACK_EXCESS, c, 0.0
+        for x in excess:
+            k = np.searchsorted(sig_nodes, x, side="right") - 1
+            k = min(max(k, 0), n_int - 1)
+            v_e = ((v_nodes[k + 1] - v_nodes[k]) / (sig_nodes[k + 1] - sig_nodes[k]) * (x - sig_nodes[k])
+                   + v_nodes[k]) / vs
+            lin_e = (v0 * (1 - x) + v1 * x) / vs
+            norm = 0.0
+            power = 1.0
+            for j in range(nb):
+                G[m, j] = 0.0
+            for d in range(degree + 1):
+                for j in range(nb):
+                    G[m, j] += power * bubble[j, d]
+                power *= x
+            for j in range(nb):
+                norm += G[m, j] * G[m, j]
+            norm = math.sqrt(norm)
+            if not norm > 0.0:
+                return FALLBACK_EXCESS, c, 0.0
+            for j in range(nb):
+                G[m, j] /= norm
+            h[m] = (v_e - lin_e - 1e-12) / norm
+            m += 1
+    if not finished:
         return FALLBACK_EXCESS, c, 0.0
     # the limits on the sample
     dc = np.empty(degree)

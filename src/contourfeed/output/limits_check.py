@@ -228,6 +228,7 @@ class LimitChecker:
             self._load_intervals(0, n_int)
         # samples evaluated on demand (gap points, probes), kept while they are asked again
         self._extra = _Extra()
+        self._no_extra: tuple[FloatArray, ...] | None = None  # kernel_view's terms when none are kept
         self._limit_args = _limit_arguments(machine)
         self.evaluations = 0
 
@@ -300,10 +301,14 @@ class LimitChecker:
         terms, the kept terms and the machine's limits. Arrays are the checker's own: read only."""
         k0, k1 = self._window
         extra = self._extra
-        empty = tuple(np.empty((0,) + a.shape[1:]) for a in self._store.arrays)
+        if extra.store is None:
+            if self._no_extra is None:
+                self._no_extra = tuple(np.empty((0,) + a.shape[1:]) for a in self._store.arrays)
+            kept = self._no_extra
+        else:
+            kept = extra.store.arrays
         return (k0 * self._ns, (k1 - k0) * self._ns, self._sub_base, self._sub_sorted, self._sub_order,
-                extra.s, extra.row, self._store.arrays, extra.store.arrays if extra.store is not None else empty,
-                self._limit_args)
+                extra.s, extra.row, self._store.arrays, kept, self._limit_args)
 
     def forget(self) -> None:
         """Drop the samples evaluated on demand (the precomputed ones stay): the fit does so at
