@@ -36,10 +36,10 @@ def assert_close_fit(new, old) -> None:  # noqa: ANN001
     tests/fit/test_fit_round_kernel.py (compiled rounds against the Python rounds), and with
     the fit's weight exponent changed from -1.5 to -1.45 in the compiled rounds only:
 
-    - coefficients, relative to each part's largest: 3.1e-9 (changed weight: 6.0e-4), bound 1e-7;
-    - part times, relative: 1.7e-12 (6.0e-7), bound 1e-10;
+    - coefficients, relative to each part's largest: 9.0e-9 (changed weight: 6.0e-4), bound 1e-7;
+    - part times, relative: 8.6e-12 (6.0e-7), bound 1e-10;
     - part utilisations: 1.4e-10 (6.7e-7), bound 1e-8;
-    - the fit's duration, relative: 2.7e-14 (4.6e-9), bound 1e-12.
+    - the fit's duration, relative: 2.9e-13 (4.6e-9), bound 1e-11.
     """
     assert len(new.parts) == len(old.parts)
     assert np.array_equal(new.breaks, old.breaks)
@@ -50,7 +50,7 @@ def assert_close_fit(new, old) -> None:  # noqa: ANN001
     assert np.allclose([p.time for p in new.parts], [p.time for p in old.parts], rtol=1e-10, atol=0.0)
     assert np.allclose([p.max_utilization for p in new.parts], [p.max_utilization for p in old.parts],
                        rtol=0.0, atol=1e-8)
-    assert new.duration == pytest.approx(old.duration, rel=1e-12)
+    assert new.duration == pytest.approx(old.duration, rel=1e-11)
 
 
 @pytest.mark.parametrize("seed", range(6))

@@ -1,11 +1,12 @@
 """The compiled first round of a part's fit (``output.fit_round_kernel``) against the Python
 rounds it stands in for.
 
-A part the kernel accepts is one the Python rounds finish in their first round; the kernel
-then computes the same numbers up to rounding (its sums run in loop order, numpy's matrix
-products through BLAS). On a raster with the Hexaglide's limit check and on a long generated
-CAM raster: the same parts, coefficients within 1e-12 of each part's largest, times within
-1e-12 relative, and most parts taken by the kernel (else the test would not test it).
+A part the kernel accepts is one the Python rounds finish with the rounds it runs (rows between
+samples, sddot rows from the probe); it then computes the same numbers up to rounding (its sums
+run in loop order, numpy's matrix products through BLAS, amplified by nearly dependent active
+rows). On a small raster with the Hexaglide's limit check and on two generated CAM rasters: the
+same parts, the numbers within the bounds of ``assert_close_fit`` (measured there), and most
+parts taken by the kernel (else the test would not test it).
 """
 
 from __future__ import annotations
@@ -54,10 +55,9 @@ def test_compiled_round_is_the_python_round(result, monkeypatch) -> None:  # noq
     compiled = fit_program_feed(result, FitOptions(jobs=1))
     python = fit_program_feed(result, FitOptions(jobs=1, compiled_round=False))
     done = np.mean(np.array(taken) == fit_round_kernel.DONE)
-    # parts finished by the kernel: most where the feed is the programmed one; where the
-    # acceleration or a stop shapes it, many parts need a row between samples, found by the
-    # kernel's excess search and added by the Python rounds
-    assert len(taken) >= 18 and done >= {41: 0.2, 525: 0.8}.get(len(compiled.fit.parts), 0.5)
+    # parts finished by the kernel (measured: 14 of 18, 410 of 418, 221 of 232; the fast
+    # raster's include parts that needed sddot rows from the probe)
+    assert len(taken) >= 18 and done >= 0.75
     assert_close_fit(compiled.fit, python.fit)
     # and the fitted feed keeps the fit's contract: time and utilisation per part
     loss = FitOptions().max_time_loss

@@ -9,9 +9,10 @@ and its cost is numpy's overhead on arrays of a few dozen values, about 0.6 ms p
 
 :func:`first_round` is that first round in one compiled function: the same sample, weights,
 rows and QP (the Goldfarb-Idnani kernel of :mod:`contourfeed.output.qp_kernel`), the same
-end-value pinning, excess search, limit kernel and gap points, and the rounds that only add
-rows P <= v_opt between samples (the QP resumed from its state, as the Python rounds do; the
-most common second round). It accepts the part only when these rounds finish it (no excess, no sample over its allowed utilisation, no gap point over
+end-value pinning, excess search, limit kernel and gap points, and the rounds that add rows:
+P <= v_opt between samples, and the sddot bound where a sample breaks a limit (bracketed by
+bisection, as ``_Fitter._probe``), the QP resumed from its state as the Python rounds do. It
+accepts the part only when these rounds finish it (no excess, no sample over its allowed utilisation, no gap point over
 ``1 + util_tol`` and its optimum's utilisation there, every gap point's dynamics already
 evaluated); otherwise it says so and
 the part is fitted by the Python rounds from the start. So a part it accepts keeps every check
@@ -127,6 +128,71 @@ def _utilisation(s, side, grid_s, sub_sorted, sub_order, window_start, window_co
         max_utilisation(rows, np.full(miss, -1, dtype=np.int64), v[missed], u[missed], dq, ddq, m, b, g, sign, feed,
                         speed, force, acceleration, viscous, coulomb, part)
         out[missed] = part
+    return out
+
+
+@njit(cache=True)
+def _normalise_row(G, h, m, bound):  # noqa: ANN001, ANN202
+    """Row m of G (unnormalised) with right-hand side ``bound``, normalised as
+    ``DualActiveSetQP.add`` does; False for a zero row (the Python rounds handle it)."""
+    norm = 0.0
+    for j in range(G.shape[1]):
+        norm += G[m, j] * G[m, j]
+    norm = math.sqrt(norm)
+    if not norm > 0.0:
+        return False
+    for j in range(G.shape[1]):
+        G[m, j] /= norm
+    h[m] = bound / norm
+    return True
+
+
+@njit(cache=True)
+def _probe(s, side, P, u_cur, v_opt, u_opt, allowed, util_tol, grid_s, sub_sorted, sub_order, window_start,
+           window_count, sub_base, extra_s, extra_row, store, extra, limits):  # noqa: ANN001, ANN202
+    """``_Fitter._probe``: rows (2, K) of the sign and the admissible sddot bound at the K
+    samples, bracketed by bisection between a known good sddot and the current (bad) one;
+    empty where no good one is known (or a sample is not evaluated)."""
+    k = s.size
+    u_good = np.empty(k)
+    for i in range(k):
+        if v_opt[i] > 0:
+            u_good[i] = min(max(P[i] / v_opt[i], 0.0), 1.0) * u_opt[i]
+        else:
+            u_good[i] = 0.0
+    limit = allowed + 0.5 * util_tol
+    util = _utilisation(s, side, grid_s, sub_sorted, sub_order, window_start, window_count, sub_base,
+                        extra_s, extra_row, P, u_good, store, extra, limits)
+    if util.size == 0 or not np.all(np.isfinite(util)):
+        return np.empty((0, 0))
+    ok = util <= limit
+    if not np.all(ok):
+        zero = np.zeros(k)
+        util0 = _utilisation(s, side, grid_s, sub_sorted, sub_order, window_start, window_count, sub_base,
+                             extra_s, extra_row, P, zero, store, extra, limits)
+        if not np.all(np.isfinite(util0)):
+            return np.empty((0, 0))
+        for i in range(k):
+            if not ok[i]:
+                if not util0[i] <= limit[i]:
+                    return np.empty((0, 0))
+                u_good[i] = 0.0
+    lo, hi = u_good.copy(), u_cur.copy()
+    for _ in range(50):
+        mid = 0.5 * (lo + hi)
+        util = _utilisation(s, side, grid_s, sub_sorted, sub_order, window_start, window_count, sub_base,
+                            extra_s, extra_row, P, mid, store, extra, limits)
+        if not np.all(np.isfinite(util)):
+            return np.empty((0, 0))
+        for i in range(k):
+            if util[i] <= limit[i]:
+                lo[i] = mid[i]
+            else:
+                hi[i] = mid[i]
+    out = np.empty((2, k))
+    for i in range(k):
+        out[0, i] = 1.0 if u_cur[i] > u_good[i] else -1.0
+        out[1, i] = lo[i]
     return out
 
 
@@ -260,7 +326,7 @@ def first_round(i0, i1, v0, s, v, u, sub_s, sub_v, node_right, node_left, sub_al
         if sig[i] > 0 and sig[i] < 1:
             interior += 1
     # the rows, with room for the rows P <= v_opt between samples that the rounds add
-    capacity = 2 * interior + 4 * n_int + 16
+    capacity = 4 * interior + 8 * n_int + 32
     G = np.empty((capacity, nb))
     h = np.empty(capacity)
     row = 0
@@ -289,6 +355,16 @@ def first_round(i0, i1, v0, s, v, u, sub_s, sub_v, node_right, node_left, sub_al
     sub = np.ascontiguousarray(sig[n_nodes:].reshape(n_int, ns))
     sig_nodes = np.ascontiguousarray(sig[:n_nodes])
     v_nodes = np.ascontiguousarray(v[i0:i1 + 1])
+    side = np.zeros(size, dtype=np.int64)
+    for i in range(size):
+        if s_d[i] == a:
+            side[i] = 1
+        elif s_d[i] == b_end:
+            side[i] = -1
+    dc = np.empty(degree)
+    P = np.empty(size)
+    u_fit = np.empty(size)
+    util = np.empty(0)
     finished = False
     for _ in range(max_rounds):
         status, _, q = solve_active_set(y, G[:m], h[:m], J, R, Rinv, active, on[:m], lam, q, 1e-12, 500, dependent)
@@ -304,58 +380,77 @@ def first_round(i0, i1, v0, s, v, u, sub_s, sub_v, node_right, node_left, sub_al
         _pin_end(c, v1)
         # exact P <= v_opt between samples: where it is broken, a row there and another round
         excess = interval_excess(c, sub, sig_nodes, v_nodes, vs)
-        if excess.size == 0:
+        if excess.size:
+            if m + excess.size > capacity:
+                return FALLBACK_EXCESS, c, 0.0
+            for x in excess:
+                k = np.searchsorted(sig_nodes, x, side="right") - 1
+                k = min(max(k, 0), n_int - 1)
+                v_e = ((v_nodes[k + 1] - v_nodes[k]) / (sig_nodes[k + 1] - sig_nodes[k]) * (x - sig_nodes[k])
+                       + v_nodes[k]) / vs
+                lin_e = (v0 * (1 - x) + v1 * x) / vs
+                power = 1.0
+                for j in range(nb):
+                    G[m, j] = 0.0
+                for d in range(degree + 1):
+                    for j in range(nb):
+                        G[m, j] += power * bubble[j, d]
+                    power *= x
+                if not _normalise_row(G, h, m, v_e - lin_e - 1e-12):
+                    return FALLBACK_EXCESS, c, 0.0
+                m += 1
+            continue
+        # the limits on the sample: where broken, sddot rows from the admissible bound there
+        for d in range(degree):
+            dc[d] = c[d + 1] * float(d + 1)
+        for i in range(size):
+            P[i] = _horner(c, sig[i])
+            u_fit[i] = _horner(dc, sig[i]) / (2 * L)
+        util = _utilisation(s_d, side, s, sub_sorted, sub_order, window_start, window_count, sub_base,
+                            extra_s, extra_row, P, u_fit, store, extra, limits)
+        if util.size == 0:
+            return FALLBACK_UNEVALUATED, c, 0.0
+        n_bad = 0
+        for i in range(size):
+            if not math.isfinite(util[i]):
+                return FALLBACK_SAMPLE, c, 0.0
+            if util[i] > allowed[i] + util_tol:
+                n_bad += 1
+        if n_bad == 0:
             finished = True
             break
-        if m + excess.size > capacity:
-            return FALLBACK_EXCESS, c, 0.0
-        for x in excess:
-            k = np.searchsorted(sig_nodes, x, side="right") - 1
-            k = min(max(k, 0), n_int - 1)
-            v_e = ((v_nodes[k + 1] - v_nodes[k]) / (sig_nodes[k + 1] - sig_nodes[k]) * (x - sig_nodes[k])
-                   + v_nodes[k]) / vs
-            lin_e = (v0 * (1 - x) + v1 * x) / vs
-            norm = 0.0
+        if m + n_bad > capacity:
+            return FALLBACK_SAMPLE, c, 0.0
+        bad = np.empty(n_bad, dtype=np.int64)
+        at = 0
+        for i in range(size):
+            if util[i] > allowed[i] + util_tol:
+                bad[at] = i
+                at += 1
+        probed = _probe(s_d[bad], side[bad], P[bad], u_fit[bad], v_d[bad], u_opt[bad], allowed[bad], util_tol,
+                        s, sub_sorted, sub_order, window_start, window_count, sub_base, extra_s, extra_row,
+                        store, extra, limits)
+        if probed.size == 0:
+            return FALLBACK_SAMPLE, c, 0.0
+        for r in range(n_bad):
+            sign, bound = probed[0, r], probed[1, r]
+            x = sig[bad[r]]
             power = 1.0
             for j in range(nb):
                 G[m, j] = 0.0
-            for d in range(degree + 1):
+            for d in range(degree):  # dphi: the bubble basis' derivative
                 for j in range(nb):
-                    G[m, j] += power * bubble[j, d]
+                    G[m, j] += power * (bubble[j, d + 1] * float(d + 1))
                 power *= x
             for j in range(nb):
-                norm += G[m, j] * G[m, j]
-            norm = math.sqrt(norm)
-            if not norm > 0.0:
-                return FALLBACK_EXCESS, c, 0.0
-            for j in range(nb):
-                G[m, j] /= norm
-            h[m] = (v_e - lin_e - 1e-12) / norm
+                G[m, j] *= sign
+            if not _normalise_row(G, h, m, sign * (2 * L * bound / vs - dlin)):
+                return FALLBACK_SAMPLE, c, 0.0
             m += 1
     if not finished:
-        return FALLBACK_EXCESS, c, 0.0
-    # the limits on the sample
-    dc = np.empty(degree)
-    for d in range(degree):
-        dc[d] = c[d + 1] * float(d + 1)
-    P = np.empty(size)
-    u_fit = np.empty(size)
-    side = np.zeros(size, dtype=np.int64)
-    for i in range(size):
-        P[i] = _horner(c, sig[i])
-        u_fit[i] = _horner(dc, sig[i]) / (2 * L)
-        if s_d[i] == a:
-            side[i] = 1
-        elif s_d[i] == b_end:
-            side[i] = -1
-    util = _utilisation(s_d, side, s, sub_sorted, sub_order, window_start, window_count, sub_base,
-                        extra_s, extra_row, P, u_fit, store, extra, limits)
-    if util.size == 0:
-        return FALLBACK_UNEVALUATED, c, 0.0
+        return FALLBACK, c, 0.0
     util_max = -np.inf
     for i in range(size):
-        if not math.isfinite(util[i]) or util[i] > allowed[i] + util_tol:
-            return FALLBACK_SAMPLE, c, 0.0
         util_max = max(util_max, util[i])
     # the gaps next to near-active samples: 3 points each, none may go above 1 + util_tol
     order = np.argsort(sig, kind="mergesort")
