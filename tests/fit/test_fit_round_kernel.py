@@ -44,14 +44,14 @@ def test_compiled_round_is_the_python_round(result, monkeypatch) -> None:  # noq
     from contourfeed.output.program_fit import fit_program_feed
 
     taken = []
-    real = fit_round_kernel.first_round
+    real = fit_round_kernel.fit_rounds
 
     def counting(*args):  # noqa: ANN002, ANN202
         found = real(*args)
         taken.append(int(found[0]))  # DONE or why not
         return found
 
-    monkeypatch.setattr(fast_fit, "first_round", counting)
+    monkeypatch.setattr(fast_fit, "fit_rounds", counting)
     compiled = fit_program_feed(result, FitOptions(jobs=1))
     python = fit_program_feed(result, FitOptions(jobs=1, compiled_round=False))
     done = np.mean(np.array(taken) == fit_round_kernel.DONE)
@@ -71,7 +71,7 @@ def test_a_part_the_kernel_cannot_finish_falls_back(result, monkeypatch) -> None
     from contourfeed.output.program_fit import fit_program_feed
     from test_fit_fast import assert_same_fit
 
-    monkeypatch.setattr(fast_fit, "first_round", lambda *args: (fit_round_kernel.FALLBACK, np.zeros(6), 0.0))
+    monkeypatch.setattr(fast_fit, "fit_rounds", lambda *args: (fit_round_kernel.FALLBACK, np.zeros(6), 0.0))
     fallen = fit_program_feed(result, FitOptions(jobs=1))
     python = fit_program_feed(result, FitOptions(jobs=1, compiled_round=False))
     assert_same_fit(fallen.fit, python.fit)

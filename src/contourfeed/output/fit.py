@@ -58,7 +58,7 @@ from numpy.typing import ArrayLike, NDArray
 from contourfeed.errors import FeedProfileError
 from contourfeed.execution.feedpoly import PiecewiseFeed, part_duration, polyder_sigma, polyval_sigma
 from contourfeed.output.fit_kernels import interval_excess
-from contourfeed.output.fit_round_kernel import DONE, first_round
+from contourfeed.output.fit_round_kernel import DONE, fit_rounds
 from contourfeed.output.fit_chunks import default_jobs, fit_chunks
 from contourfeed.output.fit_grid import FitGrid, prepare_fit_grid
 from contourfeed.output.qp import DualActiveSetQP
@@ -548,19 +548,16 @@ class _Fitter:
 
     def _compiled_part(self, i0: int, i1: int, v0: float) -> tuple[NDArray[np.float64], float, float] | None:
         """:meth:`fit_part` when its first round finishes the part, compiled
-        (:func:`contourfeed.output.fit_round_kernel.first_round`); None when the part needs the
+        (:func:`contourfeed.output.fit_round_kernel.fit_rounds`); None when the part needs the
         Python rounds (or the checker is not the machine's)."""
         view = getattr(self.check, "kernel_view", None)
         if view is None or not self.o.compiled_round:
             return None
         g, o = self.g, self.o
-        (start, count, base, sub_sorted, sub_order, extra_s, extra_row, store, extra, limits) = view()
         try:
-            status, c, util = first_round(i0, i1, float(v0), g.s, g.v, g.u, self.sub_s, self.sub_v, self.node_right,
-                                          self.node_left, self.sub_allowed, _BUBBLE, float(o.damping),
-                                          float(o.min_fraction), float(o.util_tol), int(o.max_rounds), start, count,
-                                          base, sub_sorted,
-                                          sub_order, extra_s, extra_row, store, extra, limits)
+            status, c, util = fit_rounds(i0, i1, float(v0), g.s, g.v, g.u, self.sub_s, self.sub_v, self.node_right,
+                                         self.node_left, self.sub_allowed, _BUBBLE, float(o.damping),
+                                         float(o.min_fraction), float(o.util_tol), int(o.max_rounds), view())
         except np.linalg.LinAlgError:  # not positive definite: the Python round says so
             return None
         if status != DONE:

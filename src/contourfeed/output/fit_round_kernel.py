@@ -7,7 +7,7 @@ near-active samples; anything found adds rows or points and starts another round
 programs nearly every part (98 % of the 15 000-block raster's) is done after the first round,
 and its cost is numpy's overhead on arrays of a few dozen values, about 0.6 ms per part.
 
-:func:`first_round` is that first round in one compiled function: the same sample, weights,
+:func:`fit_rounds` is that first round in one compiled function: the same sample, weights,
 rows and QP (the Goldfarb-Idnani kernel of :mod:`contourfeed.output.qp_kernel`), the same
 end-value pinning, excess search, limit kernel and gap points, and the rounds that add rows:
 P <= v_opt between samples, and the sddot bound where a sample breaks a limit (bracketed by
@@ -33,7 +33,7 @@ from contourfeed.output.fit_kernels import interval_excess
 from contourfeed.output.limits_kernel import locate_samples, max_utilisation
 from contourfeed.output.qp_kernel import OPTIMAL, solve_active_set
 
-#: :func:`first_round` finished the part: the coefficients and the largest utilisation hold.
+#: :func:`fit_rounds` finished the part: the coefficients and the largest utilisation hold.
 DONE = 0
 #: The part needs the Python rounds, because: the QP (a zero row, not optimal) ...
 FALLBACK = 1
@@ -84,10 +84,11 @@ def _pin_end(c, value):  # noqa: ANN001, ANN202
 
 
 @njit(cache=True)
-def _utilisation(s, side, grid_s, sub_sorted, sub_order, window_start, window_count, sub_base,
-                 extra_s, extra_row, v, u, store, extra, limits):  # noqa: ANN001, ANN202
+def _utilisation(s, side, grid_s, checker, v, u):  # noqa: ANN001, ANN202
     """Largest utilisation per sample as ``LimitChecker.bind(s, side)(v, u)`` gives it, or an
-    empty array when a sample is neither stored nor among the evaluated extra samples."""
+    empty array when a sample is neither stored nor among the evaluated extra samples
+    (``checker``: ``LimitChecker.kernel_view()``)."""
+    window_start, window_count, sub_base, sub_sorted, sub_order, extra_s, extra_row, store, extra, limits = checker
     n = s.size
     first = np.zeros(n, dtype=np.int64)
     second = np.empty(n, dtype=np.int64)
@@ -148,8 +149,7 @@ def _normalise_row(G, h, m, bound):  # noqa: ANN001, ANN202
 
 
 @njit(cache=True)
-def _probe(s, side, P, u_cur, v_opt, u_opt, allowed, util_tol, grid_s, sub_sorted, sub_order, window_start,
-           window_count, sub_base, extra_s, extra_row, store, extra, limits):  # noqa: ANN001, ANN202
+def _probe(s, side, P, u_cur, v_opt, u_opt, allowed, util_tol, grid_s, checker):  # noqa: ANN001, ANN202
     """``_Fitter._probe``: rows (2, K) of the sign and the admissible sddot bound at the K
     samples, bracketed by bisection between a known good sddot and the current (bad) one;
     empty where no good one is known (or a sample is not evaluated)."""
@@ -161,15 +161,13 @@ def _probe(s, side, P, u_cur, v_opt, u_opt, allowed, util_tol, grid_s, sub_sorte
         else:
             u_good[i] = 0.0
     limit = allowed + 0.5 * util_tol
-    util = _utilisation(s, side, grid_s, sub_sorted, sub_order, window_start, window_count, sub_base,
-                        extra_s, extra_row, P, u_good, store, extra, limits)
+    util = _utilisation(s, side, grid_s, checker, P, u_good)
     if util.size == 0 or not np.all(np.isfinite(util)):
         return np.empty((0, 0))
     ok = util <= limit
     if not np.all(ok):
         zero = np.zeros(k)
-        util0 = _utilisation(s, side, grid_s, sub_sorted, sub_order, window_start, window_count, sub_base,
-                             extra_s, extra_row, P, zero, store, extra, limits)
+        util0 = _utilisation(s, side, grid_s, checker, P, zero)
         if not np.all(np.isfinite(util0)):
             return np.empty((0, 0))
         for i in range(k):
@@ -180,8 +178,7 @@ def _probe(s, side, P, u_cur, v_opt, u_opt, allowed, util_tol, grid_s, sub_sorte
     lo, hi = u_good.copy(), u_cur.copy()
     for _ in range(50):
         mid = 0.5 * (lo + hi)
-        util = _utilisation(s, side, grid_s, sub_sorted, sub_order, window_start, window_count, sub_base,
-                            extra_s, extra_row, P, mid, store, extra, limits)
+        util = _utilisation(s, side, grid_s, checker, P, mid)
         if not np.all(np.isfinite(util)):
             return np.empty((0, 0))
         for i in range(k):
@@ -197,10 +194,86 @@ def _probe(s, side, P, u_cur, v_opt, u_opt, allowed, util_tol, grid_s, sub_sorte
 
 
 @njit(cache=True)
-def first_round(i0, i1, v0, s, v, u, sub_s, sub_v, node_right, node_left, sub_allowed, bubble,
-                damping, min_fraction, util_tol, max_rounds, window_start, window_count, sub_base, sub_sorted, sub_order,
-                extra_s, extra_row, store, extra, limits):  # noqa: ANN001, ANN201
-    """The first round of ``_Fitter.fit_part(i0, i1, v0)`` (see the module notes).
+def _dense_sample(i0, i1, s, v, u, sub_s, sub_v, node_right, node_left, sub_allowed):  # noqa: ANN001, ANN202
+    """``_Fitter._samples`` and the optimum's sddot there: s, v_opt, u_opt and the allowed
+    utilisation (size,) each, the part's nodes first, then the sub-samples interval by interval."""
+    ns = sub_s.shape[1]
+    n_nodes, n_int = i1 - i0 + 1, i1 - i0
+    size = n_nodes + n_int * ns
+    s_d = np.empty(size)
+    v_d = np.empty(size)
+    allowed = np.empty(size)
+    u_opt = np.empty(size)
+    for k in range(n_nodes):
+        s_d[k] = s[i0 + k]
+        v_d[k] = v[i0 + k]
+        u_opt[k] = u[min(i0 + k, i1 - 1)]  # a node with the interval to its right
+        allowed[k] = 1.0
+    for k in range(n_int):
+        allowed[k] = node_right[i0 + k]
+    for k in range(n_int):
+        allowed[k + 1] = max(allowed[k + 1], node_left[i0 + k])
+    for k in range(n_int):
+        for j in range(ns):
+            at = n_nodes + k * ns + j
+            s_d[at] = sub_s[i0 + k, j]
+            v_d[at] = sub_v[i0 + k, j]
+            u_opt[at] = u[i0 + k]
+            allowed[at] = sub_allowed[i0 + k, j]
+    return s_d, v_d, u_opt, allowed
+
+
+@njit(cache=True)
+def _basis(sig, bubble):  # noqa: ANN001, ANN202
+    """The bubble basis at sig (size,): (size, 4), ``fit._phi``."""
+    nb, degree = bubble.shape[0], bubble.shape[1] - 1
+    phi = np.zeros((sig.size, nb))
+    for i in range(sig.size):
+        x = sig[i]
+        power = 1.0
+        for d in range(degree + 1):
+            for j in range(nb):
+                phi[i, j] += power * bubble[j, d]
+            power *= x
+    return phi
+
+
+@njit(cache=True)
+def _normal_equations(phi, lin, target, u_opt, n_nodes, L, vs, damping):  # noqa: ANN001, ANN202
+    """The damped, weighted normal equations (H (4, 4), f (4,)) of ``_Fitter.fit_part``: weights
+    on the sub-samples, growing where the feed is low (dt ~ v^-3/2 dv) and where it changes fast."""
+    size, nb = phi.shape
+    w = np.zeros(size)
+    total = 0.0
+    for i in range(n_nodes, size):
+        low = max(target[i], 1e-3) ** -1.5
+        fast = 1.0 + 2.0 * abs(u_opt[i]) * L / vs
+        w[i] = low * fast
+        total += w[i]
+    w /= total
+    H = np.zeros((nb, nb))
+    f = np.zeros(nb)
+    for i in range(size):
+        if w[i] == 0.0:
+            continue
+        r = lin[i] - target[i]
+        for j in range(nb):
+            wj = phi[i, j] * w[i]
+            f[j] += wj * r
+            for k in range(nb):
+                H[j, k] += wj * phi[i, k]
+    trace = 0.0
+    for j in range(nb):
+        trace += H[j, j]
+    for j in range(nb):
+        H[j, j] += damping * trace / nb + 1e-14
+    return H, f
+
+
+@njit(cache=True)
+def fit_rounds(i0, i1, v0, s, v, u, sub_s, sub_v, node_right, node_left, sub_allowed, bubble,
+               damping, min_fraction, util_tol, max_rounds, checker):  # noqa: ANN001, ANN201
+    """The rounds of ``_Fitter.fit_part(i0, i1, v0)`` that add rows only (see the module notes).
 
     Parameters
     ----------
@@ -218,12 +291,9 @@ def first_round(i0, i1, v0, s, v, u, sub_s, sub_v, node_right, node_left, sub_al
         ``fit._BUBBLE``.
     damping, min_fraction, util_tol : float; max_rounds : int
         :class:`contourfeed.output.fit.FitOptions`.
-    window_start, window_count, sub_base, sub_sorted, sub_order, store
-        The checker's stored terms (``LimitChecker.kernel_view``).
-    extra_s, extra_row, extra
-        Its samples evaluated on demand (sorted keys, their rows, their terms).
-    limits : tuple of ndarray
-        The machine's limits in the kernel's order.
+    checker : tuple
+        ``LimitChecker.kernel_view()``: the stored terms, the samples evaluated on demand and
+        the machine's limits.
 
     Returns
     -------
@@ -249,65 +319,15 @@ def first_round(i0, i1, v0, s, v, u, sub_s, sub_v, node_right, node_left, sub_al
         if v[k] > vs:
             vs = v[k]
     vs = max(vs, 1e-300)
-    # the dense sample: nodes, then the sub-samples interval by interval
-    s_d = np.empty(size)
-    v_d = np.empty(size)
-    allowed = np.empty(size)
-    u_opt = np.empty(size)
-    for k in range(n_nodes):
-        s_d[k] = s[i0 + k]
-        v_d[k] = v[i0 + k]
-        u_opt[k] = u[min(i0 + k, i1 - 1)]
-        allowed[k] = 1.0
-    for k in range(n_int):
-        allowed[k] = node_right[i0 + k]
-    for k in range(n_int):
-        allowed[k + 1] = max(allowed[k + 1], node_left[i0 + k])
-    for k in range(n_int):
-        for j in range(ns):
-            at = n_nodes + k * ns + j
-            s_d[at] = sub_s[i0 + k, j]
-            v_d[at] = sub_v[i0 + k, j]
-            u_opt[at] = u[i0 + k]
-            allowed[at] = sub_allowed[i0 + k, j]
+    s_d, v_d, u_opt, allowed = _dense_sample(i0, i1, s, v, u, sub_s, sub_v, node_right, node_left, sub_allowed)
     sig = (s_d - a) / L
     sig[0], sig[n_int] = 0.0, 1.0
     # least squares in the bubble basis around the linear part
     dlin = (v1 - v0) / vs
-    phi = np.zeros((size, nb))
-    for i in range(size):
-        x = sig[i]
-        power = 1.0
-        for d in range(degree + 1):
-            for j in range(nb):
-                phi[i, j] += power * bubble[j, d]
-            power *= x
+    phi = _basis(sig, bubble)
     lin = (v0 * (1 - sig) + v1 * sig) / vs
     target = v_d / vs
-    w = np.zeros(size)
-    total = 0.0
-    for i in range(n_nodes, size):
-        low = max(target[i], 1e-3) ** -1.5
-        fast = 1.0 + 2.0 * abs(u_opt[i]) * L / vs
-        w[i] = low * fast
-        total += w[i]
-    w /= total
-    H = np.zeros((nb, nb))
-    f = np.zeros(nb)
-    for i in range(size):
-        if w[i] == 0.0:
-            continue
-        r = lin[i] - target[i]
-        for j in range(nb):
-            wj = phi[i, j] * w[i]
-            f[j] += wj * r
-            for k in range(nb):
-                H[j, k] += wj * phi[i, k]
-    trace = 0.0
-    for j in range(nb):
-        trace += H[j, j]
-    for j in range(nb):
-        H[j, j] += damping * trace / nb + 1e-14
+    H, f = _normal_equations(phi, lin, target, u_opt, n_nodes, L, vs, damping)
     # the QP state as DualActiveSetQP builds it
     for j in range(nb):
         if not H[j, j] > 0.0:
@@ -406,8 +426,7 @@ def first_round(i0, i1, v0, s, v, u, sub_s, sub_v, node_right, node_left, sub_al
         for i in range(size):
             P[i] = _horner(c, sig[i])
             u_fit[i] = _horner(dc, sig[i]) / (2 * L)
-        util = _utilisation(s_d, side, s, sub_sorted, sub_order, window_start, window_count, sub_base,
-                            extra_s, extra_row, P, u_fit, store, extra, limits)
+        util = _utilisation(s_d, side, s, checker, P, u_fit)
         if util.size == 0:
             return FALLBACK_UNEVALUATED, c, 0.0
         n_bad = 0
@@ -427,9 +446,7 @@ def first_round(i0, i1, v0, s, v, u, sub_s, sub_v, node_right, node_left, sub_al
             if util[i] > allowed[i] + util_tol:
                 bad[at] = i
                 at += 1
-        probed = _probe(s_d[bad], side[bad], P[bad], u_fit[bad], v_d[bad], u_opt[bad], allowed[bad], util_tol,
-                        s, sub_sorted, sub_order, window_start, window_count, sub_base, extra_s, extra_row,
-                        store, extra, limits)
+        probed = _probe(s_d[bad], side[bad], P[bad], u_fit[bad], v_d[bad], u_opt[bad], allowed[bad], util_tol, s, checker)
         if probed.size == 0:
             return FALLBACK_SAMPLE, c, 0.0
         for r in range(n_bad):
@@ -452,7 +469,16 @@ def first_round(i0, i1, v0, s, v, u, sub_s, sub_v, node_right, node_left, sub_al
     util_max = -np.inf
     for i in range(size):
         util_max = max(util_max, util[i])
-    # the gaps next to near-active samples: 3 points each, none may go above 1 + util_tol
+    return _gap_check(c, dc, sig, util, allowed, i0, i1, s, v, u, util_tol, checker), c, util_max
+
+
+@njit(cache=True)
+def _gap_check(c, dc, sig, util, allowed, i0, i1, s, v, u, util_tol, checker):  # noqa: ANN001, ANN202
+    """``_Fitter._gap_points`` when it finds nothing to add: 3 points in each gap next to a
+    near-active sample (utilisation above its allowed one - 1e-3), none above 1 + util_tol or,
+    where one is, above the optimum's own utilisation there (at least 1). DONE, or why not."""
+    size = sig.size
+    a, L, b_end = s[i0], s[i1] - s[i0], s[i1]
     order = np.argsort(sig, kind="mergesort")
     ss = sig[order]
     mark = np.zeros(size + 1, dtype=np.bool_)
@@ -465,7 +491,7 @@ def first_round(i0, i1, v0, s, v, u, sub_s, sub_v, node_right, node_left, sub_al
         if mark[k + 1] and ss[k + 1] > ss[k]:
             count += 1
     if count == 0:
-        return DONE, c, util_max
+        return DONE
     gs = np.empty(3 * count)
     at = 0
     for k in range(size - 1):
@@ -484,18 +510,17 @@ def first_round(i0, i1, v0, s, v, u, sub_s, sub_v, node_right, node_left, sub_al
             side_gap[i] = 1
         elif s_gap[i] == b_end:
             side_gap[i] = -1
-    util_gap = _utilisation(s_gap, side_gap, s, sub_sorted, sub_order, window_start, window_count, sub_base,
-                            extra_s, extra_row, P_gap, u_gap, store, extra, limits)
+    util_gap = _utilisation(s_gap, side_gap, s, checker, P_gap, u_gap)
     if util_gap.size == 0:
-        return FALLBACK_UNEVALUATED, c, 0.0
+        return FALLBACK_UNEVALUATED
     over = 0
     for i in range(gs.size):
         if not math.isfinite(util_gap[i]):
-            return FALLBACK_SAMPLE, c, 0.0
+            return FALLBACK_SAMPLE
         if util_gap[i] > 1.0 + util_tol:
             over += 1
     if over == 0:
-        return DONE, c, util_max
+        return DONE
     # where the fit goes above 1 + util_tol, the optimum's own utilisation there is allowed
     # (at least 1): the optimum's squared feed interpolated as np.interp does, its sddot
     s_over = np.empty(over)
@@ -520,13 +545,12 @@ def first_round(i0, i1, v0, s, v, u, sub_s, sub_v, node_right, node_left, sub_al
             slope = (v[k + 1] - v[k]) / (s[k + 1] - s[k])
             v_over[at] = slope * (x - s[k]) + v[k]
         at += 1
-    optimum = _utilisation(s_over, side_over, s, sub_sorted, sub_order, window_start, window_count, sub_base,
-                           extra_s, extra_row, v_over, u_over, store, extra, limits)
+    optimum = _utilisation(s_over, side_over, s, checker, v_over, u_over)
     if optimum.size == 0:
-        return FALLBACK_UNEVALUATED, c, 0.0
+        return FALLBACK_UNEVALUATED
     for i in range(over):
         if not math.isfinite(optimum[i]):
-            return FALLBACK_SAMPLE, c, 0.0
+            return FALLBACK_SAMPLE
         if fit_over[i] > max(optimum[i], 1.0) + util_tol:
-            return FALLBACK_GAP, c, 0.0
-    return DONE, c, util_max
+            return FALLBACK_GAP
+    return DONE

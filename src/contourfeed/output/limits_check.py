@@ -295,7 +295,7 @@ class LimitChecker:
 
     def kernel_view(self) -> tuple:  # type: ignore[type-arg]
         """What a compiled caller needs to locate and check samples as :meth:`bind` does
-        (:func:`contourfeed.output.fit_round_kernel.first_round`): the loaded window (start and
+        (:func:`contourfeed.output.fit_round_kernel.fit_rounds`): the loaded window (start and
         count of its sub-samples), the store's base row, the sorted sub-samples and their
         order, the samples kept from on-demand evaluation (sorted keys, their rows), the stored
         terms, the kept terms and the machine's limits. Arrays are the checker's own: read only."""
