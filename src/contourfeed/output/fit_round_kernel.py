@@ -29,7 +29,7 @@ import math
 import numpy as np
 from numba import njit
 
-from contourfeed.output.fit_kernels import interval_excess
+from contourfeed.output.fit_kernels import _horner, interval_excess
 from contourfeed.output.limits_kernel import locate_samples, max_utilisation
 from contourfeed.output.qp_kernel import OPTIMAL, solve_active_set
 
@@ -48,14 +48,6 @@ FALLBACK_UNEVALUATED = 5
 
 _EPS = float(np.finfo(float).eps)
 _GAP_FRACTIONS = (0.25, 0.5, 0.75)
-
-
-@njit(cache=True)
-def _horner(c, x):  # noqa: ANN001, ANN202
-    out = c[c.size - 1]
-    for k in range(c.size - 2, -1, -1):
-        out = out * x + c[k]
-    return out
 
 
 @njit(cache=True)
