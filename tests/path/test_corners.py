@@ -415,29 +415,3 @@ def test_q_runs_stop_where_the_vertices_step_back_along_the_chord() -> None:
     merged = merge_collinear(path)
     assert [(s.info.block, s.info.last_block) for s in merged.segments] == [(i, j) for i, j in _reference_runs(path)]
     assert [(s.info.block, s.info.last_block) for s in merged.segments] == [(0, 1), (2, 2), (3, 5)]
-
-
-def test_blend_batch_speed_is_the_numpy_formula() -> None:
-    """BlendBatch's compiled speed |q'_xyz(u)| against the numpy formula it replaced (Horner per
-    coordinate, root of the sum of squares), bitwise, on the blends of a CAM polyline."""
-    from contourfeed.path.batch import BlendBatch
-
-    radius, count = 5.0, 60
-    phi = np.linspace(0, count * 0.01, count + 1)
-    pts = np.c_[radius * np.cos(phi), radius * np.sin(phi), 0.3 * phi]
-    control = PathControl("G64", 0.001, 0.0)
-    motions = tuple(Motion(k + 1, "line", (*pts[k], 0, 0, 0), (*pts[k + 1], 0, 0, 0), 900.0, "mm",
-                           path_control=control) for k in range(count))
-    blends = [seg for seg in smooth_corners(build_path(Program("cam.ngc", motions))).segments
-              if isinstance(seg, Blend)]
-    batch = BlendBatch(blends)
-    rng = np.random.default_rng(5)
-    row = rng.integers(0, len(blends), 300)
-    u = rng.random((300, 7))
-    c = batch.velocity[row]
-    xyz = [c[:, 0, j, None] * u + c[:, 1, j, None] for j in range(3)]
-    for k in range(2, 5):
-        xyz = [p * u + c[:, k, j, None] for j, p in enumerate(xyz)]
-    want = np.sqrt(xyz[0] ** 2 + xyz[1] ** 2 + xyz[2] ** 2)
-    assert np.array_equal(batch._speed(row, u), want)
-    assert np.all(want > 0)

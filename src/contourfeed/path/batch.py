@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from contourfeed.path.arclength import _NEWTON_ITERATIONS, _NEWTON_TOLERANCE, _NODES, _WEIGHTS
-from contourfeed.path.batch_kernel import blend_speed
+from contourfeed.path.batch_kernel import blend_evaluate
 from contourfeed.path.blend import Blend
 from contourfeed.path.segments import FloatArray, HelicalArc, Line
 
@@ -70,7 +70,7 @@ class HelixBatch:
 
 
 class BlendBatch:
-    """All untrimmed blends of a path: vectorised Newton inversion of their arc-length tables."""
+    """All untrimmed blends of a path: their polynomials and arc-length tables as arrays."""
 
     def __init__(self, blends: list[Blend]) -> None:
         self.coefficients = np.array([seg.coefficients for seg in blends]).reshape(-1, 6, 6)
@@ -84,52 +84,14 @@ class BlendBatch:
             self.breaks[r, : panels[r] + 1] = seg._table.breaks
             self.cumulative[r, : panels[r] + 1] = seg._table.cumulative
         self.length = np.array([seg._table.length for seg in blends], dtype=float)
-        self._steps = int(np.ceil(np.log2(width))) + 1
-
-    def _speed(self, row: np.ndarray, u: FloatArray) -> FloatArray:
-        """|q'_xyz(u)| for u (N, K) of blends row (N,)."""
-        # compiled (batch_kernel): Horner per coordinate, the root of the sum of squares
-        return blend_speed(self.velocity, np.ascontiguousarray(row, dtype=np.int64), np.ascontiguousarray(u, dtype=float))
-
-    def _integral(self, row: np.ndarray, a: FloatArray, b: FloatArray) -> FloatArray:
-        half = 0.5 * (b - a)
-        nodes = (0.5 * (a + b))[:, None] + half[:, None] * _NODES[None, :]
-        return half * (self._speed(row, nodes) @ _WEIGHTS)
-
-    def parameter(self, row: np.ndarray, s: FloatArray) -> FloatArray:
-        """Polynomial parameter u at arc length s (N,) of blends row (N,)."""
-        s = np.clip(s, 0.0, self.length[row])
-        lo = np.zeros(len(s), dtype=np.int64)
-        hi = self.panels[row].copy()
-        for _ in range(self._steps):  # binary search: cumulative[lo] <= s < cumulative[hi]
-            mid = (lo + hi) // 2
-            below = self.cumulative[row, mid] <= s
-            lo = np.where(below & (mid > lo), mid, lo)
-            hi = np.where(below, hi, mid)
-        t_lo, t_hi = self.breaks[row, lo], self.breaks[row, lo + 1]
-        s_lo, s_hi = self.cumulative[row, lo], self.cumulative[row, lo + 1]
-        t = t_lo + (s - s_lo) / (s_hi - s_lo) * (t_hi - t_lo)
-        tolerance = _NEWTON_TOLERANCE * self.length[row]
-        active = np.arange(len(s))
-        for _ in range(_NEWTON_ITERATIONS):  # Newton on the samples not yet converged
-            r, a = row[active], t[active]
-            residual = s_lo[active] + self._integral(r, t_lo[active], a) - s[active]
-            t[active] = np.clip(a - residual / self._speed(r, a[:, None])[:, 0], t_lo[active], t_hi[active])
-            active = active[np.abs(residual) > tolerance[active]]
-            if active.size == 0:
-                break
-        return t
 
     def evaluate(self, row: np.ndarray, s: FloatArray) -> Evaluation:
-        u = self.parameter(row, s)
-        k = np.arange(6)
-        powers = u[:, None] ** k
-        d_powers = k * u[:, None] ** np.maximum(k - 1, 0)
-        dd_powers = k * (k - 1) * u[:, None] ** np.maximum(k - 2, 0)
-        c = self.coefficients[row]
-        q = np.einsum("nk,nkd->nd", powers, c)
-        dq = np.einsum("nk,nkd->nd", d_powers, c)
-        ddq = np.einsum("nk,nkd->nd", dd_powers, c)
-        speed2 = np.einsum("ij,ij->i", dq[:, :3], dq[:, :3])[:, None]
-        along = np.einsum("ij,ij->i", dq[:, :3], ddq[:, :3])[:, None] / speed2
-        return q, dq / np.sqrt(speed2), (ddq - dq * along) / speed2
+        """Pose, x' and x'' (N, 6) at arc length s (N,) of blends ``row`` (N,), compiled
+        (:func:`~contourfeed.path.batch_kernel.blend_evaluate`)."""
+        m = len(s)
+        x, dx, ddx = np.empty((m, 6)), np.empty((m, 6)), np.empty((m, 6))
+        blend_evaluate(self.coefficients, self.velocity, self.breaks, self.cumulative, self.panels,
+                       self.length, np.ascontiguousarray(row, dtype=np.int64),
+                       np.ascontiguousarray(s, dtype=float), _NODES, _WEIGHTS, _NEWTON_ITERATIONS,
+                       _NEWTON_TOLERANCE, x, dx, ddx)
+        return x, dx, ddx
