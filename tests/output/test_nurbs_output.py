@@ -138,3 +138,31 @@ def test_biarcs_option_gives_an_output_linuxcnc_runs_as_verified(tmp_path: Path)
     assert "G5.2" not in text and "biarcs of G5.2" not in text  # plain G1/G2/G3, run as written
     checked = _cli("verify", str(out), "--json")
     assert checked.returncode == 0 and json.loads(checked.stdout)["ok"] is True
+
+
+#: A quadratic NURBS (L3) whose first knot span is straight (control points on Y = 100):
+#: LinuxCNC's task builds its biarcs from tangents that are equal there, and its biarc formula
+#: divides 0 by 0 (``nc.splines.biarc``), so the task gets no finite point.
+STRAIGHT_START = PROGRAM.read_text().replace("L4", "L3")
+
+
+@pytest.mark.rs274
+def test_a_nurbs_linuxcncs_task_cannot_run_still_gets_its_output(tmp_path: Path, rs274: str) -> None:
+    """The biarc run is information only: where LinuxCNC's task cannot run the G5.2 at all, the
+    output verified on the exact curve is still written, and the header, the report and a
+    warning say why the biarcs cannot run (the error names the output's line)."""
+    source = tmp_path / "straight.ngc"
+    source.write_text(STRAIGHT_START)
+    assert _cli("parse", "--nurbs", "biarcs", str(source)).returncode != 0  # the program itself, too
+    out, report = tmp_path / "straight_cf.ngc", tmp_path / "report.json"
+    run = _cli("optimize", str(source), "-o", str(out), "--report", str(report), "-q")
+    assert run.returncode == 0, run.stderr
+    assert "cannot run this G5.2 as biarcs" in run.stderr
+    error = json.loads(report.read_text())["linuxcnc_biarcs_error"]
+    assert re.match(rf"{re.escape(str(out))}:\d+:1: error: .*not finite", error), error
+    header = [text for text in out.read_text().splitlines()[:8] if "biarcs of G5.2" in text]
+    assert len(header) == 1 and header[0].startswith("(on LinuxCNC's biarcs of G5.2: not runnable, ")
+    assert header[0].count("(") == 1 and header[0].count(")") == 1  # one comment, rs274 reads it
+    assert run_rs274(out)[0] == 0
+    checked = _cli("verify", str(out), "--json")
+    assert checked.returncode == 0 and json.loads(checked.stdout)["ok"] is True

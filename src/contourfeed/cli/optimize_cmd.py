@@ -218,6 +218,9 @@ def command(program: str, machine_name: str, origin: str | None, corner_feed: fl
     if not result.certified_optimal:  # a feed that meets every limit, optimality bounded
         click.echo(f"{program}: warning: {result.message}", err=True)
     biarcs = None if emitted is None else emitted.biarc_verification
+    if emitted is not None and emitted.biarc_error is not None:
+        click.echo(f"{output_path}: warning: LinuxCNC 2.9's task cannot run this G5.2 as biarcs "
+                   f"({emitted.biarc_error}); the output is verified on the exact NURBS", err=True)
     if biarcs is not None and not biarcs.ok:
         worst = max(biarcs.peaks.items(), key=lambda item: item[1].value)
         click.echo(f"{output_path}: warning: LinuxCNC 2.9 runs G5.2 as biarcs, along which this feed reaches "

@@ -28,7 +28,7 @@ from pathlib import Path as FilePath
 
 import numpy as np
 
-from contourfeed.errors import OutputError
+from contourfeed.errors import GeometryError, NCError, OutputError
 from contourfeed.execution.interpolator import DEFAULT_PERIOD, execute
 from contourfeed.execution.limits_header import format_third_order_header
 from contourfeed.output.fit import FitOptions
@@ -88,6 +88,9 @@ class EmittedProgram:
         For a program with G5.2/G5.3 NURBS (written back as G5.2, optimised and verified on the
         exact curve): the same output executed along the biarcs LinuxCNC 2.9's task runs for
         them (``verify --nurbs biarcs``); information only, it does not stop the output.
+    biarc_error : str or None
+        Why LinuxCNC 2.9's task cannot run the output's G5.2 as biarcs at all (its biarc
+        construction gives no finite point, e.g. for a straight NURBS); information only.
     """
 
     feed: ProgramFeed
@@ -99,6 +102,7 @@ class EmittedProgram:
     timing: dict[str, float] = field(default_factory=dict)
     local_points: int = 0
     biarc_verification: Verification | None = None
+    biarc_error: str | None = None
 
     def report(self) -> dict[str, object]:
         """Entries for the report JSON: ``verification``, ``fit``, ``output`` and ``timing``
@@ -107,6 +111,8 @@ class EmittedProgram:
         fit = self.feed.fit
         biarcs = {} if self.biarc_verification is None else {
             "verification_on_linuxcnc_biarcs": self.biarc_verification.to_json_dict()}
+        if self.biarc_error is not None:
+            biarcs = {"linuxcnc_biarcs_error": self.biarc_error}
         return {
             "timing": dict(self.timing),
             "verification": self.verification.to_json_dict(),
@@ -202,9 +208,10 @@ OutputProgress = Callable[[str, float], None]
 
 def _verified(result: OptimizationResult, name: str, period: float, fit_options: FitOptions | None,
               progress: OutputProgress | None = None
-              ) -> tuple[ProgramFeed, AnnotatedProgram, Verification, dict[str, float], Verification | None]:
+              ) -> tuple[ProgramFeed, AnnotatedProgram, Verification, dict[str, float], Verification | str | None]:
     """Fit, write the annotated text (with its verdict line) and verify it; the wall times; for
-    a program with NURBS also the verification along LinuxCNC's biarcs (its own verdict line)."""
+    a program with NURBS also the verification along LinuxCNC's biarcs (its own verdict line),
+    or why LinuxCNC's task cannot run them (a message)."""
     tick = progress or (lambda stage, fraction: None)
     timing: dict[str, float] = {}
     clock = time.perf_counter()
@@ -236,10 +243,16 @@ def _verified(result: OptimizationResult, name: str, period: float, fit_options:
     if nurbs:
         from contourfeed.nc.setup import NCSetup
 
-        biarcs = verify_program(name, result.machine, origin=result.path.origin, period=period, text=text,
-                                nc_setup=NCSetup(nurbs="biarcs"))
-        peaks = ", ".join(f"{name} {peak.value:.4f} [line {peak.line}]" for name, peak in biarcs.peaks.items())
-        line = f"(on LinuxCNC's biarcs of G5.2: {'ok' if biarcs.ok else 'FAILED'}; max utilisation {peaks})"
+        try:
+            biarcs = verify_program(name, result.machine, origin=result.path.origin, period=period, text=text,
+                                    nc_setup=NCSetup(nurbs="biarcs"))
+        except (NCError, GeometryError) as error:  # the exact curve is verified; this is information
+            biarcs = error.format()
+            message = biarcs.replace("(", "[").replace(")", "]")  # no nested parentheses in a comment
+            line = f"(on LinuxCNC's biarcs of G5.2: not runnable, {message})"
+        else:
+            peaks = ", ".join(f"{name} {peak.value:.4f} [line {peak.line}]" for name, peak in biarcs.peaks.items())
+            line = f"(on LinuxCNC's biarcs of G5.2: {'ok' if biarcs.ok else 'FAILED'}; max utilisation {peaks})"
         # a comment line rs274 reads (at most MAX_LINE_LENGTH characters)
         text = text.replace(_BIARCS_PENDING, line if len(line) <= MAX_LINE_LENGTH else line[:MAX_LINE_LENGTH - 1] + ")", 1)
     timing["verify_s"] = time.perf_counter() - clock
@@ -257,7 +270,7 @@ def emit_program(
     period: float = DEFAULT_PERIOD,
     fit_options: FitOptions | None = None,
     progress: OutputProgress | None = None,
-    _prepared: tuple[ProgramFeed, AnnotatedProgram, Verification, dict[str, float], Verification | None] | None = None,
+    _prepared: tuple[ProgramFeed, AnnotatedProgram, Verification, dict[str, float], Verification | str | None] | None = None,
 ) -> EmittedProgram:
     """Fit, write, verify and save the output of an optimisation.
 
@@ -317,7 +330,8 @@ def emit_program(
                      actuators=np.array(names), ok=np.array(verification.ok))
         files = (csv_path, targets[1])
     return EmittedProgram(feed=feed, annotated=annotated, verification=verification, files=files, result=result,
-                          timing=timing, biarc_verification=biarcs)
+                          timing=timing, biarc_verification=biarcs if isinstance(biarcs, Verification) else None,
+                          biarc_error=biarcs if isinstance(biarcs, str) else None)
 
 
 def optimize_and_emit(
@@ -380,4 +394,4 @@ def optimize_and_emit(
         started = time.perf_counter()
     emitted = emit_program(result, out, fmt=fmt, force=force, period=period, _prepared=prepared)
     return EmittedProgram(emitted.feed, emitted.annotated, emitted.verification, emitted.files, result, attempt,
-                          emitted.timing, int(extra.size), emitted.biarc_verification)
+                          emitted.timing, int(extra.size), emitted.biarc_verification, emitted.biarc_error)
