@@ -1,4 +1,4 @@
-"""x''' of lines, arcs (circular, helical, spiral) and blends against differences of the exact x''."""
+"""x''' of lines, arcs (circular, helical, spiral), blends and exact NURBS against differences of the exact x''."""
 
 from __future__ import annotations
 
@@ -78,7 +78,7 @@ def test_an_unsupported_segment_is_a_clear_error() -> None:
     from contourfeed.path.segments import Segment
 
     class Other(Segment):
-        # a segment kind without a third derivative (as the exact NURBS today)
+        # a segment kind without a third derivative
         pass
 
     other = Other()
@@ -104,3 +104,53 @@ def test_batched_evaluation_equals_the_segments_own() -> None:
                            for j, x in zip(seg, s)])
         assert np.abs(batched - single).max() <= 1e-13 * max(1.0, float(np.abs(single).max()))
     assert (paper._batch_kind == 2).any() and (_path()._batch_kind == 3).any()
+
+
+def _nurbs(degree: int, weights: list[float]):  # noqa: ANN202
+    from contourfeed.path.nurbs import Nurbs, linuxcnc_knots
+    from contourfeed.path.segments import SegmentInfo
+
+    count = len(weights)
+    control = np.zeros((count, 6))
+    rng = np.random.default_rng(degree)
+    control[:, 0] = np.linspace(0.0, 0.12, count)
+    control[:, 1] = rng.uniform(-0.03, 0.03, count)
+    control[:, 2] = np.linspace(0.0, 0.01, count)
+    control[:, 5] = np.linspace(0.0, 0.3, count)  # C turns with the curve: carried along in q
+    info = SegmentInfo(block=0, line=1, kind="nurbs", feed=0.1)
+    return Nurbs(control, np.array(weights), linuxcnc_knots(count, degree + 1), degree, info)
+
+
+@pytest.mark.parametrize(("degree", "weights"), [(2, [1, 2, 0.5, 1, 3, 1]), (3, [1, 0.7, 1.5, 1, 2, 1, 1]),
+                                                 (4, [1, 1, 1, 1, 1, 1])])
+def test_nurbs_match_differences_of_x2(degree: int, weights: list[float]) -> None:
+    """The exact NURBS: a rational quadratic has A''' = 0 but C''' != 0 (the quotient rule's
+    W terms), a non-rational quartic its own A''' alone; inside every knot span (the curve is
+    only C^(degree - 1) at its knots)."""
+    curve = _nurbs(degree, weights)
+    t = curve._table
+    spans = np.unique(curve.knots)
+    s_knots = t.s_of_t(spans[(spans > spans[0]) & (spans < spans[-1])]) if spans.size > 2 else np.zeros(0)
+    edges = np.concatenate([[0.0], s_knots, [curve.length]])
+    h = 1e-4 * float(np.diff(edges).min())
+    s = np.concatenate([np.linspace(a + 3 * h, b - 3 * h, 5) for a, b in zip(edges[:-1], edges[1:])])
+    exact = segment_third_derivative(curve, s)
+    numeric = _difference(curve, s, h)
+    scale = float(np.abs(numeric).max())
+    assert scale > 1.0
+    assert np.abs(exact - numeric).max() <= 1e-6 * scale, np.abs(exact - numeric).max() / scale
+    assert np.abs(exact[:, 5]).max() > 1e-3 * scale  # the rotary column is checked too
+
+
+def test_a_rational_circle_has_x3_minus_tangent_over_r_squared() -> None:
+    from contourfeed.path.nurbs import Nurbs
+    from contourfeed.path.segments import SegmentInfo
+
+    radius = 0.05
+    control = np.zeros((3, 6))
+    control[:, :2] = [(radius, 0), (radius, radius), (0, radius)]
+    arc = Nurbs(control, np.array([1, np.sqrt(0.5), 1]), np.array([0, 0, 0, 1, 1, 1], dtype=float), 2,
+                SegmentInfo(block=0, line=1, kind="nurbs", feed=0.1))
+    s = np.linspace(0, arc.length, 9)
+    _, dx, _ = arc.evaluate(s)
+    assert np.allclose(segment_third_derivative(arc, s), -dx / radius**2, rtol=0, atol=1e-9)

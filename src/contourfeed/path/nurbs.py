@@ -9,6 +9,8 @@ C = A / W and its parameter derivatives follow by the quotient rule,
 
     C' = (A' - W' C) / W,        C'' = (A'' - 2 W' C' - W'' C) / W,
 
+and, for the tool jerk, C''' = (A''' - 3 W' C'' - 3 W'' C' - W''' C) / W,
+
 and the arc-length parameterisation is the blend's (:mod:`contourfeed.path.arclength`): a table
 of the cumulative length by Gauss-Legendre quadrature of |C'_xyz| on panels that end on the
 knots, and Newton's method for t(s); then x' = C' / |C'_xyz| and
@@ -28,7 +30,7 @@ import numpy as np
 
 from contourfeed.errors import GeometryError, SourceLocation
 from contourfeed.path.arclength import ArcLengthTable
-from contourfeed.path.segments import FloatArray, Segment, SegmentInfo
+from contourfeed.path.segments import ZERO_LENGTH, FloatArray, Segment, SegmentInfo
 
 if TYPE_CHECKING:
     from scipy.interpolate import PPoly
@@ -60,7 +62,7 @@ class Nurbs(Segment):
     info : SegmentInfo
     """
 
-    __slots__ = ("control", "weights", "knots", "degree", "info", "length", "_table", "_offset", "_derivs",
+    __slots__ = ("control", "weights", "knots", "degree", "info", "length", "_table", "_offset", "_span", "_derivs",
                  "_speed_terms")
 
     def __init__(self, control: FloatArray, weights: FloatArray, knots: FloatArray, degree: int,
@@ -96,6 +98,7 @@ class Nurbs(Segment):
         if not float(speed.min()) > 1e-9 * self.length / (t1 - t0):
             raise stationary
         self._offset = 0.0
+        self._span = (-np.inf, np.inf)  # the parameter range of a knot span's part
 
     def derivatives(self, t: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
         """C(t), C'(t), C''(t) in the NURBS parameter: 3 x (N, 6)."""
@@ -107,6 +110,17 @@ class Nurbs(Segment):
         ddx = (dda[:, :6] - 2.0 * dw * dx - ddw * x) / w
         return x, dx, ddx
 
+    def third_derivative(self, t: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """C'(t), C''(t) and C'''(t) in the NURBS parameter, 3 x (N, 6): the quotient rule once
+        more, C''' = (A''' - 3 W' C'' - 3 W'' C' - W''' C) / W, with A''' the homogeneous
+        spline's third derivative (exact like the others; zero below degree 3)."""
+        t = np.asarray(t, dtype=float).reshape(-1)
+        x, dx, ddx = self.derivatives(t)
+        ddda = self._derivs[0].derivative(3)(t) if self.degree >= 3 else np.zeros((t.size, 7))
+        w, dw, ddw = (polynomial(t)[:, 6:] for polynomial in self._derivs)
+        dddx = (ddda[:, :6] - 3.0 * dw * ddx - 3.0 * ddw * dx - ddda[:, 6:] * x) / w
+        return dx, ddx, dddx
+
     def _speed(self, t: FloatArray) -> FloatArray:
         """|C'_xyz| at t (any shape): C' from A and A' alone (C'' is not needed here)."""
         t = np.asarray(t, dtype=float)
@@ -117,7 +131,8 @@ class Nurbs(Segment):
 
     def parameter(self, s: FloatArray) -> FloatArray:
         """The NURBS parameter t (N,) at local arc length s (N,)."""
-        return self._table.t_of_s(np.asarray(s, dtype=float).reshape(-1) + self._offset)
+        t = self._table.t_of_s(np.asarray(s, dtype=float).reshape(-1) + self._offset)
+        return np.clip(t, *self._span)
 
     def evaluate(self, s: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
         x, dx, ddx = self.derivatives(self.parameter(s))
@@ -144,6 +159,37 @@ class Nurbs(Segment):
         part._offset = self._offset + s0
         part.length = s1 - s0
         return part
+
+    def knot_spans(self) -> list[Nurbs]:
+        """This curve cut at its inner knots: one part per knot span it covers (itself when it
+        covers one). Inside a span the curve is one rational polynomial; at a knot of
+        multiplicity m it is only C^(degree - m), so a quadratic's curvature (and any degree's
+        x''') may jump there: a join that a jerk-limited path must see. Each part evaluates its
+        own span's polynomial up to both its ends (one-sided at the knots) and keeps its
+        parameter inside the span."""
+        t0, t1 = (float(t) for t in self.parameter(np.array([0.0, self.length])))
+        inner = np.unique(self.knots)
+        inner = inner[(inner > t0) & (inner < t1)]
+        if inner.size == 0:
+            return [self]
+        bounds = np.concatenate([[t0], inner, [t1]])
+        cuts = np.concatenate([[0.0], self._table.s_of_t(inner) - self._offset, [self.length]])
+        parts = []
+        for k in range(inner.size + 1):
+            if not cuts[k + 1] - cuts[k] > ZERO_LENGTH:
+                continue
+            part = self.trimmed(float(cuts[k]), float(cuts[k + 1]))
+            middle = 0.5 * (bounds[k] + bounds[k + 1])
+            part._derivs = tuple(_one_span(polynomial, middle) for polynomial in self._derivs)
+            part._speed_terms = tuple(_one_span(polynomial, middle) for polynomial in self._speed_terms)
+            part._span = (float(bounds[k]), float(bounds[k + 1]))
+            parts.append(part)
+        return parts
+
+def _one_span(polynomial: PPoly, t: float) -> PPoly:
+    """The piece of ``polynomial`` on the interval that holds ``t``, extrapolated beyond it."""
+    k = int(np.clip(np.searchsorted(polynomial.x, t, side="right") - 1, 0, polynomial.c.shape[1] - 1))
+    return type(polynomial)(polynomial.c[:, k : k + 1], polynomial.x[k : k + 2])
 
 
 def insert_knot(knots: FloatArray, control: FloatArray, degree: int, u: float) -> tuple[FloatArray, FloatArray]:

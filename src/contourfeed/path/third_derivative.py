@@ -16,9 +16,11 @@ x''' besides the x' and x'' every segment gives.
   products over x, y, z; the rotary components are carried along in q).  For the arc,
   u is the angle phi: ``q' = k e_r + r e_t + p n``, ``q'' = 2 k e_t - r e_r``,
   ``q''' = -3 k e_r - r e_t`` (r = r0 + k phi, p the pitch per rad); the orientation is
-  linear in s and has no third derivative.  For the blend, u is the quintic's own parameter.
+  linear in s and has no third derivative.  For the blend, u is the quintic's own parameter;
+  for the exact NURBS (G5.2/G5.3) its knot parameter, with the rational curve's q'''
+  (:meth:`~contourfeed.path.nurbs.Nurbs.third_derivative`).
 
-Other segment kinds (the exact NURBS) raise :class:`~contourfeed.errors.GeometryError`.
+Other segment kinds raise :class:`~contourfeed.errors.GeometryError`.
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ from numpy.typing import NDArray
 
 from contourfeed.errors import GeometryError, SourceLocation
 from contourfeed.path.blend import Blend
+from contourfeed.path.nurbs import Nurbs
 from contourfeed.path.path import Path
 from contourfeed.path.segments import HelicalArc, Line, Segment
 
@@ -84,6 +87,8 @@ def segment_third_derivative(segment: Segment, s: FloatArray) -> FloatArray:
         return _arc(segment, s)
     if isinstance(segment, Blend):
         return _blend(segment, s)
+    if isinstance(segment, Nurbs):
+        return curve_third_derivative(*segment.third_derivative(segment.parameter(s)))
     raise GeometryError(f"jerk limits need x''' of the path; a {segment.kind} segment "
                         f"({type(segment).__name__}, block {segment.block}) does not provide it",
                         location=SourceLocation(segment.info.source, segment.line))

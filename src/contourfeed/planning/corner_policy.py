@@ -40,6 +40,7 @@ import numpy as np
 from contourfeed.errors import ConfigurationError
 from contourfeed.nc.program import Event, Motion, Program
 from contourfeed.path import DEFAULT_BLEND_TOLERANCE, Join, Path, Segment, classify_joins, smooth_corners
+from contourfeed.path.nurbs import Nurbs
 
 
 @dataclass(frozen=True)
@@ -152,12 +153,26 @@ def _stop_points(path: Path, stop_after: np.ndarray) -> np.ndarray:
     return points[(points > 0) & (points < len(path))]
 
 
+def nurbs_knot_spans(path: Path) -> Path:
+    """``path`` with every exact NURBS cut at its inner knots (:meth:`Nurbs.knot_spans`): under
+    jerk or force-rate limits a knot is a join like a block end, so that a curvature jump there
+    is smoothed or stopped at, and no part of the output straddles a knot."""
+    if not any(isinstance(seg, Nurbs) for seg in path.segments):
+        return path
+    segments = [part for seg in path.segments
+                for part in (seg.knot_spans() if isinstance(seg, Nurbs) else (seg,))]
+    return Path(segments, path.origin, path.skipped, path.source)
+
+
 def smooth_program_path(path: Path, program: Program, policy: CornerPolicy) -> Path:
     """Replace the corners the program (and ``policy``) wants smoothed by smoothing blocks.
 
     The path is smoothed piecewise between stopping events, so that neither a smoothing block
-    nor a G64 Q merge crosses one.
+    nor a G64 Q merge crosses one. Under jerk or force-rate limits its NURBS are cut at their
+    knots first (:func:`nurbs_knot_spans`).
     """
+    if policy.curvature_continuous:
+        path = nurbs_knot_spans(path)
     if policy.exact_stop:
         return path
     stop_after = np.array(sorted({stop.before_motion for stop in stops(program)}), dtype=np.int64)
@@ -210,9 +225,11 @@ def corner_bounds(path: Path, program: Program, policy: CornerPolicy) -> tuple[C
         if not policy.blend_rapids and (before.kind == "rapid" or after.kind == "rapid"):
             add(point, 0.0, "rapid", join.angle)
         mode = before.info.control.mode
-        if policy.exact_stop or mode == "G61.1":
+        inside_block = before.info.block == after.info.block and before.info.last_block == after.info.last_block
+        if (policy.exact_stop or mode == "G61.1") and not inside_block:
             # exact stop: the motion stops at the end of every programmed segment (a smoothing
-            # block never follows a G61.1 block, so every join here is a block end)
+            # block never follows a G61.1 block, so every join here is a block end, but for
+            # the knots of a NURBS, inside its block)
             add(point, 0.0, "exact stop" if policy.exact_stop else "G61.1", join.angle)
         elif join.kind == "corner":
             add(point, policy.corner_speed, mode if mode != "G64" else "corner", join.angle)
