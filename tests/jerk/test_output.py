@@ -34,3 +34,21 @@ def test_the_output_keeps_jerk_force_rate_force_speed_and_feed(tmp_path, mode, o
     assert emitted.result.duration == pytest.approx(optimum, abs=2e-4)
     assert check.duration_s == pytest.approx(executed, abs=2e-3)
     assert check.duration_s >= emitted.result.duration  # never faster than the optimum
+
+
+def test_a_cam_raster_under_a_jerk_limit_is_verified(tmp_path) -> None:
+    """A CAM raster (benchmarks/cam_end_to_end.py, 300 passes' worth: 1 076 lines of 0.1-0.5 mm
+    G1 blocks under G64 P0.01) whose blends meet where they use up a line. Before the junction
+    tangent was written (tests/output/test_blend_junctions.py) the rebuilt blends broke the jerk
+    limit by 34 % (tool jerk 1.3360); now every utilisation is within 1.001, jerk binding."""
+    from benchmarks.cam_end_to_end import raster_program
+
+    program = tmp_path / "raster.ngc"
+    program.write_text(raster_program(300))
+    out = tmp_path / "out.ngc"
+    emitted = optimize_and_emit(program, out, "hexaglide", jerk=500.0)
+    kinds = [seg.kind for seg in emitted.result.path.segments]
+    assert sum(a == b == "blend" for a, b in zip(kinds, kinds[1:])) >= 10
+    peaks = verify_program(out, "hexaglide").max_utilization
+    assert max(peaks.values()) <= TOLERANCE
+    assert peaks["tool_jerk"] >= 0.99

@@ -57,7 +57,7 @@ from contourfeed.nc.setup import NCSetup
 from contourfeed.parallel.forking import Deferred, available_cores, fork_map, start
 from contourfeed.path import Path
 from contourfeed.path.blend import Blend
-from contourfeed.path.build import build_path
+from contourfeed.path.build import build_path, unit_scale
 from contourfeed.path.segments import Segment, SegmentInfo
 
 FloatArray = NDArray[np.float64]
@@ -68,7 +68,7 @@ TOLERANCE = 1.001
 #: Steps per model evaluation (bounds the scratch memory).
 CHUNK = 32768
 
-_BLEND = re.compile(r"\(\s*cfblend\s+(\S+)\s+(\S+)\s*\)", re.IGNORECASE)
+_BLEND = re.compile(r"\(\s*cfblend\s+(\S+)\s+(\S+)((?:\s+\S+){6})?\s*\)", re.IGNORECASE)
 _FEED = re.compile(r"\(\s*cffeed\s+(\S+)\s*\)", re.IGNORECASE)
 _ORIGIN = re.compile(r"\(\s*cforigin\s+(\S+)\s+(\S+)\s+(\S+)\s*\)", re.IGNORECASE)
 
@@ -140,16 +140,17 @@ def header_origin(text: str) -> FloatArray | None:
         return None
 
 
-_Annotations = tuple[dict[int, tuple[float, ...]], dict[int, tuple[float, float]], dict[int, float]]
+_Annotations = tuple[dict[int, tuple[float, ...]], dict[int, tuple[float, ...]], dict[int, float]]
 
 
 def _annotations(text: str, source: str) -> _Annotations:
-    """CFPOLY per line, CFBLEND shares per motion line (the comment line before it), and the
+    """CFPOLY per line, CFBLEND shares per motion line (the comment line before it; with the
+    junction tangent, 6 more numbers, where a smoothing block follows another), and the
     programmed feed in force at every line that changes it."""
     polys = {c.line: c.coefficients for c in find_cfpoly(text, file=source)}
-    blends: dict[int, tuple[float, float]] = {}
+    blends: dict[int, tuple[float, ...]] = {}
     feeds: dict[int, float] = {}
-    pending: tuple[float, float] | None = None
+    pending: tuple[float, ...] | None = None
     for number, content in enumerate(text.splitlines(), start=1):
         if "(" not in content:
             continue
@@ -158,9 +159,11 @@ def _annotations(text: str, source: str) -> _Annotations:
         match = _BLEND.search(content) if "cfblend" in low else None
         if match is not None:
             try:
-                pending = (float(match.group(1)), float(match.group(2)))
+                pending = (float(match.group(1)), float(match.group(2)),
+                           *(float(v) for v in (match.group(3) or "").split()))
             except ValueError:
-                raise NCError("CFBLEND needs two numbers", location=SourceLocation(source, number, match.start() + 1)) from None
+                raise NCError("CFBLEND needs two numbers (and the junction tangent, six)",
+                              location=SourceLocation(source, number, match.start() + 1)) from None
             continue
         feed = _FEED.search(content) if "cffeed" in low else None
         if feed is not None:
@@ -172,6 +175,18 @@ def _annotations(text: str, source: str) -> _Annotations:
             blends[number] = pending
             pending = None
     return polys, blends, feeds
+
+
+def _junction_tangent(share: tuple[float, ...], units: str, source: str, line: int) -> FloatArray:
+    """x' (6,) in m, rad at the start of a smoothing block that follows another, from its
+    first ``(CFBLEND 0.0 sigma1 tx ty tz ta tb tc)`` (a, b, c in degrees per program unit)."""
+    if len(share) != 8:
+        raise NCError("the first chord of a smoothing block right after another one needs the junction "
+                      "tangent in its CFBLEND: (CFBLEND 0.0 sigma1 tx ty tz ta tb tc)",
+                      location=SourceLocation(source, line, 1))
+    tangent = np.array(share[2:], dtype=float)
+    tangent[3:] = np.radians(tangent[3:]) / unit_scale(units)
+    return tangent
 
 
 def _programmed_feed(lines: list[int], feeds: dict[int, float], line: int) -> float | None:
@@ -242,6 +257,12 @@ def build_verified_path(program: Program, text: str, origin: FloatArray, *,
             else:
                 x0, dx0, ddx0 = segments[-1].ends()
             x1, dx1, ddx1 = after.ends()
+            if blend_lines.get(after.line, (1.0,))[0] == 0.0:
+                # another smoothing block follows: the used-up line between them, with the
+                # tangent its first CFBLEND gives, curvature 0
+                dx1, ddx1 = dx1.copy(), np.zeros_like(ddx1)
+                dx1[0] = _junction_tangent(blend_lines[after.line], motions[after.info.block].units, source,
+                                           after.line)
             infos.append(SegmentInfo(block=seg.info.block, line=line, kind="blend", feed=seg.feed,
                                      last_block=raw_segments[group[-1]].info.block, source=source))
             ends.append(((x0[1], dx0[1], ddx0[1]), (x1[0], dx1[0], ddx1[0])))

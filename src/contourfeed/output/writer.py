@@ -11,7 +11,11 @@ one NC block per fitted part:
   ``(CFBLEND sigma0 sigma1)``: the share [sigma0, sigma1] of the blend's arc length it stands
   for. The blend itself is determined by the blocks on both sides (their end points, tangents
   and curvatures, :class:`contourfeed.path.blend.Blend`), so a reader that knows the format
-  (``contourfeed verify``) rebuilds the exact smoothing block from its neighbours;
+  (``contourfeed verify``) rebuilds the exact smoothing block from its neighbours. Where two
+  blends meet (the line between two corners used up by their blends, curvature 0 there), no
+  block stands between them: the first chord of the second one is preceded by
+  ``(CFBLEND 0.0 sigma1 tx ty tz ta tb tc)``, the tangent x' at the junction (x, y, z a unit
+  vector; a, b, c in degrees per program length unit);
 - every motion block, rapids included, carries exactly one ``(CFPOLY c0 .. c5)`` comment
   (:mod:`contourfeed.execution.cfpoly`): the squared feed in (program units per minute)^2 over the
   block's normalised arc length (for a chord: over its share of the blend, for a rotary-only
@@ -442,6 +446,7 @@ class _Writer:
         scale = np.array([feed_scale(u) for u in feed_units])[of].tolist()  # type: ignore[arg-type]
         unit = np.array([unit_scale(u) for u in units])[of]
         total = s0.size
+        junction = self._junction_tangents(owners, units, of, s0, with_c)
 
         def texts(k: int) -> list[tuple[str | None, str]]:
             """(CFBLEND line or None, G1 line) of the chords of text chunk k."""
@@ -459,7 +464,7 @@ class _Writer:
                     out.append((None, f"G1 {coordinates[i - lo]}{f_word}"))
                     continue
                 x, y = next(shares)
-                out.append((f"(CFBLEND {x!r} {y!r})", f"G1 {coordinates[i - lo]}{f_word} {next(polys)}"))
+                out.append((f"(CFBLEND {x!r} {y!r}{junction.get(i, '')})", f"G1 {coordinates[i - lo]}{f_word} {next(polys)}"))
             return out
 
         # the text of many chords on every core (the same strings in any worker: pure formatting)
@@ -473,6 +478,21 @@ class _Writer:
         for i, j in enumerate(np.asarray(owners)[of].tolist()):
             share, text = next(chord_texts)
             lines.setdefault(j, []).append((share, text, start[i], stop[i]))
+
+    def _junction_tangents(self, owners: list[int], units: list[str], of: NDArray[np.int64], s0: FloatArray,
+                           with_c: NDArray[np.bool_]) -> dict[int, str]:
+        """The tangent words of the chords (by index) that start a smoothing block right after
+        another one: its x' there, in the output's units (see the module notes)."""
+        segments = self.path.segments
+        follows = np.array([j > 0 and isinstance(segments[j - 1], Blend) for j in owners])
+        chosen = np.flatnonzero(follows[of] & (s0 == 0.0) & with_c[of])
+        out = {}
+        for i in chosen.tolist():
+            p = int(of[i])
+            tangent = segments[owners[p]].ends()[1][0].copy()
+            tangent[3:] = np.degrees(tangent[3:]) * unit_scale(units[p])  # rad/m -> deg per unit
+            out[i] = "".join(f" {float(v)!r}" for v in tangent)
+        return out
 
     def _blend(self, j: int, seg: Blend) -> None:
         """The chords of a smoothing block (their lines from :meth:`_chord_lines`)."""
