@@ -49,6 +49,7 @@ from contourfeed.execution.feedpoly import polyder_sigma, polyval_sigma
 from contourfeed.machines.base import Machine
 from contourfeed.output.limits_check import LimitTerms
 from contourfeed.output.third_order_check import ThirdOrderTerms
+from contourfeed.parallel.forking import available_cores, fork_map
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -298,10 +299,13 @@ def _sample_rows(problem: C1Problem, layout: _Layout, samples: _Samples) -> tupl
 
 
 def _rest_rows(problem: C1Problem, layout: _Layout, s_grid: FloatArray, first_interval: IntArray,
-               last_interval: IntArray) -> tuple[list[FloatArray], list[IntArray], list[FloatArray]]:
+               last_interval: IntArray, path_ends: tuple[bool, bool] = (True, True)
+               ) -> tuple[list[FloatArray], list[IntArray], list[FloatArray]]:
     """At every stop the acceleration step into and out of it: |A_r| |G / 2| <= REST_STEP_TIME
     limit_r (half that each at a stop inside the path) for every third-order row (A: its coefficient of sddd; the step of sddot is an
-    sddd of step / dt), and at least half that (G > 0 out of a stop, < 0 into it)."""
+    sddd of step / dt), and at least half that (G > 0 out of a stop, < 0 into it).
+    ``path_ends``: whether the first and the last node are the path's own start and end (a
+    stretch between stops of :func:`fit_c1` ends at stops inside the path)."""
     out_c: list[FloatArray] = []
     out_j: list[IntArray] = []
     out_r: list[FloatArray] = []
@@ -316,7 +320,7 @@ def _rest_rows(problem: C1Problem, layout: _Layout, s_grid: FloatArray, first_in
             a = np.abs(terms.A[0])  # the row's coefficient of sddd: tool x', force m
             # at a stop inside the path the acceleration steps from the arriving value to the
             # leaving one at once: half the allowance each
-            share = 1.0 if k in (0, n) else 0.5
+            share = 1.0 if (k == 0 and path_ends[0]) or (k == n and path_ends[1]) else 0.5
             with np.errstate(divide="ignore"):
                 bound = share * REST_STEP_TIME * terms.limit / a
             step = float(2.0 * np.min(bound)) if bound.size else np.inf
@@ -429,14 +433,45 @@ def _utilisation(machine: Machine, second: LimitTerms, third: ThirdOrderTerms, P
 
 
 def fit_c1(s: FloatArray, v: FloatArray, forced: NDArray[np.bool_], problem: C1Problem, util_tol: float = 1e-6,
-           min_length: float = MIN_PART_LENGTH) -> tuple[IntArray, FloatArray, float]:
+           min_length: float = MIN_PART_LENGTH, jobs: int = 1) -> tuple[IntArray, FloatArray, float]:
     """The LP fit of the module notes on the grid ``s`` (N+1,) of the optimum ``v`` (N+1,).
 
     Parts join at the nodes of :func:`part_nodes` (``forced`` (N+1,): nodes that must be
     joins). Returns those nodes (P+1,), the coefficients (P, 6) of every part's P(sigma) and
     the largest utilisation on the final check.
+
+    The stretches between stops are separate LPs, fitted on ``jobs`` worker processes (0: every
+    core) when the path has more than ``PARALLEL_NODES`` nodes: at a stop P = 0 and its in- and
+    out-slopes are unknowns of their own, so no row and no term of the objective couples the
+    two sides (the LP is the sum of theirs). Each one is smaller, so its simplex is faster.
     """
     nodes = part_nodes(s, v, forced, min_length)
+    stops = np.flatnonzero(v[nodes[1:-1]] == 0.0) + 1  # positions in ``nodes``
+    bounds = np.concatenate([[0], stops, [nodes.size - 1]])
+
+    def stretch(k: int) -> tuple[FloatArray, float]:
+        local = nodes[bounds[k]: bounds[k + 1] + 1]
+        a, b = int(local[0]), int(local[-1])
+        shifted = C1Problem(problem.machine, lambda x, interval: problem.limits(x, interval + a),
+                            lambda x, interval: problem.third(x, interval + a))
+        return _fit_stretch(s[a:b + 1], v[a:b + 1], local - a, shifted, util_tol, (a == 0, b == s.size - 1))
+
+    count = bounds.size - 1
+    workers = (jobs or available_cores()) if nodes.size > PARALLEL_NODES else 1
+    results = dict(fork_map(stretch, count, workers))
+    coef = np.concatenate([results[k][0] for k in range(count)])
+    return nodes, coef, max(results[k][1] for k in range(count))
+
+
+#: Nodes above which the stretches between stops are fitted on several cores.
+PARALLEL_NODES = 2000
+
+
+def _fit_stretch(s: FloatArray, v: FloatArray, nodes: IntArray, problem: C1Problem, util_tol: float,
+                 path_ends: tuple[bool, bool]) -> tuple[FloatArray, float]:
+    """:func:`fit_c1` on one stretch (``nodes`` (P+1,) its part nodes, stops at most at its
+    ends; ``path_ends``: which of its ends are the path's): the coefficients (P, 6) and the
+    largest utilisation of the final check."""
     S, V = s[nodes], v[nodes]
     layout = _Layout(S, V)
     first_interval, last_interval = nodes[:-1], nodes[1:] - 1
@@ -445,7 +480,7 @@ def fit_c1(s: FloatArray, v: FloatArray, forced: NDArray[np.bool_], problem: C1P
     sampled = _sample_rows(problem, layout, samples)
     rows.extend((sampled[0][:2], sampled[1][:2], sampled[2][:2]), chosen=True)  # P <= v, P >= MIN_FRACTION v
     rows.extend((sampled[0][2:], sampled[1][2:], sampled[2][2:]))
-    rows.extend(_rest_rows(problem, layout, S, first_interval, last_interval), chosen=True)
+    rows.extend(_rest_rows(problem, layout, S, first_interval, last_interval, path_ends), chosen=True)
     objective = _objective(layout, samples)
     checks = _samples(s, v, nodes, CHECK_SAMPLES, "mid")
     second, third = problem.limits(checks.s, checks.grid_interval), problem.third(checks.s, checks.grid_interval)
@@ -468,7 +503,7 @@ def fit_c1(s: FloatArray, v: FloatArray, forced: NDArray[np.bool_], problem: C1P
         bad = (util > 1.0 + util_tol) | faster
         worst = float(np.max(util))
         if not np.any(bad):
-            return nodes, coef, worst
+            return coef, worst
         # every check point with a breach becomes a row sample
         rows.extend(_sample_rows(problem, layout, checks.take(np.flatnonzero(bad))), chosen=True)
     raise FeedProfileError(f"the fit with continuous acceleration still breaks a limit by {worst - 1.0:.3g} "

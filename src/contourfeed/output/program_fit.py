@@ -171,7 +171,8 @@ def _fit_continuous_acceleration(result: OptimizationResult, checker: LimitCheck
     def third_terms(x: FloatArray, interval: NDArray[np.int64]):  # noqa: ANN202
         return rows.terms(x, grid.segment[original(interval)])
 
-    nodes, coef, worst = fit_c1(s, vv, forced, C1Problem(machine, limit_terms, third_terms), options.util_tol)
+    nodes, coef, worst = fit_c1(s, vv, forced, C1Problem(machine, limit_terms, third_terms), options.util_tol,
+                                jobs=options.jobs)
     S, V = s[nodes], vv[nodes]
     for i in range(coef.shape[0] - 1):
         coef[i] = _pin_end(coef[i], float(coef[i + 1, 0]))
