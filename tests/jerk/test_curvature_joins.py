@@ -84,3 +84,51 @@ def test_without_limits_the_joins_are_kept() -> None:
     assert result.third_order is None
     assert not any(c.reason == "curvature jump" for c in result.corners)
     assert sum(1 for j in classify_joins(result.path) if j.kind == "c2") == 2
+
+
+def _arcspiral_tail(ncfiles) -> str:  # noqa: ANN001
+    """The inner end of LinuxCNC's arcspiral.ngc (G20, F24, G64 without P): 56 arcs whose radius
+    shrinks by 0.002 in per block; where a join is tangent within 0.02 mm the curvature jumps."""
+    import re
+
+    lines = (ncfiles / "arcspiral.ngc").read_text().splitlines()
+    x, y = re.search(r"x(\S+)\s*y(\S+)", lines[878]).groups()
+    return "\n".join(["g20 g64", "g0 z1", f"g0 x{x} y{y}", "g1 z-.1 f24", "g2 " + lines[879], *lines[880:935],
+                      "m2", ""])
+
+
+@pytest.mark.rs274
+def test_a_transition_is_long_enough_for_the_written_digits(tmp_path, linuxcnc_ncfiles) -> None:  # noqa: ANN001
+    """Sized for the jerk alone, these transitions were 58-82 nm long: rebuilt from the written
+    arcs (their ends to 1e-10 in), their x''' moved by 60 e / L^3 and the output broke the jerk
+    limit 46 times (18 times on the whole program). Now each trims at least transition_floor
+    (5.4 um at F24) and the output is verified."""
+    from contourfeed.execution.verify import TOLERANCE
+    from contourfeed.output.emit import optimize_and_emit
+    from contourfeed.path.corners import transition_floor
+
+    program = tmp_path / "arcspiral_tail.ngc"
+    program.write_text(_arcspiral_tail(linuxcnc_ncfiles))
+    emitted = optimize_and_emit(program, tmp_path / "out.ngc", "hexaglide", jerk=500.0, force=True)
+    transitions = emitted.result.curvature_joins()["transitions"]
+    assert len(transitions) >= 3
+    floor = transition_floor(24 * 0.0254 / 60, 500.0)
+    assert floor == pytest.approx(5.4e-6, rel=0.02)
+    assert all(t["s_end_m"] - t["s_start_m"] >= 2 * floor * (1 - 1e-9) for t in transitions)
+    assert emitted.verification.ok and max(emitted.verification.max_utilization.values()) <= TOLERANCE
+
+
+def test_a_transition_the_neighbours_cannot_hold_is_a_stop() -> None:
+    """Where the shares of the neighbours allow less than transition_floor, the join is left
+    as it is (the caller stops there): two arcs of 10 and 9.99 mm at 1 m/s."""
+    from contourfeed.path.corners import transition_floor
+
+    text = "G21 G90 G17 G64 P0.05\nG1 X0 Y10 F60000\nG2 X10 Y0 I0 J-10\nG2 X0.01 Y-9.99 I-9.99 J0\nM2\n"
+    path = build_path(interpret(text), ORIGIN)
+    assert [j.kind for j in classify_joins(path)][-1] == "c2"
+    feed = 1.0  # m/s, the program's F60000 mm/min
+    for jerk, expect in ((5e4, True), (1.0, False)):  # floors 0.12 mm and 4.2 mm, a quarter arc 3.9 mm
+        floor = transition_floor(feed, jerk)
+        smooth = smooth_corners(path, None, smooth_curvature_jumps=True, transition_jerk=jerk)
+        made = [seg for seg in smooth.segments if seg.info.transition]
+        assert bool(made) is expect, (jerk, floor)

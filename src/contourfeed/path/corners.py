@@ -74,6 +74,20 @@ _SAMPLES = 257
 _MIN_TRIM = 1e-12
 TRANSITION_MARGIN = 8.0
 """A transition sized for a jerk limit J takes 8 F^3 dk / J from each neighbour (average jerk J / 16 at F)."""
+WRITTEN_ROUNDING = 0.5e-10 * 0.0254
+"""Half the last digit of a written coordinate in m (the output writes 1e-10 program units;
+inches are the coarser unit). A transition rebuilt from written neighbours has its end points
+moved by this, which moves its x''' by up to 60 e / L^3 (the quintic's end shape functions)."""
+ROUNDING_SHARE = 1e-3
+"""The share of the jerk limit that this rounding may take at the programmed feed."""
+
+
+def transition_floor(feed: float, jerk: float) -> float:
+    """The shortest trim (m) of a curvature-jump transition at programmed feed ``feed`` (m/s)
+    under the jerk limit ``jerk`` (m/s^3): 60 WRITTEN_ROUNDING F^3 / L^3 <= ROUNDING_SHARE J.
+    Shorter transitions (a spiral of arcs at F24 in/min got 58 nm ones) are only as exact as
+    the output's last digit: their rebuilt x''' broke the limit 18 to 46 times."""
+    return feed * (60.0 * WRITTEN_ROUNDING / (ROUNDING_SHARE * jerk)) ** (1.0 / 3.0)
 
 JoinKind = Literal["smooth", "c2", "corner"]
 
@@ -466,8 +480,10 @@ def smooth_corners(
         ``TRANSITION_MARGIN F^3 dk / transition_jerk`` from each neighbour (F the lower
         programmed feed in m/s, dk the curvature jump in 1/m; a curvature ramped over a
         length 2 d at feed F makes a jerk of about F^3 dk / (2 d) on average, a few times that
-        at the quintic's steepest), so that a high limit barely changes the path; default (or
-        for rapids): as long as the tolerance allows.
+        at the quintic's steepest), so that a high limit barely changes the path, but at
+        least :func:`transition_floor` (a shorter one would be only as exact as the output's
+        last digit; where the neighbours or the tolerance do not allow that, no transition:
+        the caller stops there); default (or for rapids): as long as the tolerance allows.
 
     Returns
     -------
@@ -512,13 +528,18 @@ def smooth_corners(
             line_corners.append((join.index, join.angle, tol))
             continue
         cap = np.inf
+        floor = 0.0
         feeds = [f for f in (before.feed, after.feed) if f is not None]
         if transition and transition_jerk is not None and feeds:
-            cap = max(TRANSITION_MARGIN * min(feeds) ** 3 * join.curvature_jump / transition_jerk, 10.0 * _MIN_TRIM)
+            floor = transition_floor(min(feeds), transition_jerk)
+            cap = max(TRANSITION_MARGIN * min(feeds) ** 3 * join.curvature_jump / transition_jerk, floor,
+                      10.0 * _MIN_TRIM)
         designed = design_blend(before, after, tol, transition, cap)
         if designed is None:
             continue
         blend, d = designed
+        if d < floor:  # the neighbours or the tolerance allow only a transition too short to write: stop
+            continue
         blends[join.index] = blend
         trim_end[join.index] = d
         trim_start[join.index + 1] = d
