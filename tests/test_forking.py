@@ -139,7 +139,9 @@ _ORPHAN_SCRIPT = """
 import os, sys, time
 from contourfeed.parallel.forking import fork_map
 def piece(i):
-    print(os.getpid(), flush=True)
+    # one write of a whole line (atomic on a pipe): print() writes the number and the newline
+    # apart when stdout is unbuffered (PYTHONUNBUFFERED), and two workers interleaved them
+    os.write(1, f"{os.getpid()}\\n".encode())
     time.sleep(120)
     return i
 for _ in fork_map(piece, 2, 2):
