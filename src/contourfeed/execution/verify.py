@@ -68,7 +68,9 @@ TOLERANCE = 1.001
 #: Steps per model evaluation (bounds the scratch memory).
 CHUNK = 32768
 
-_BLEND = re.compile(r"\(\s*cfblend\s+(\S+)\s+(\S+)((?:\s+\S+){6})?\s*\)", re.IGNORECASE)
+_BLEND = re.compile(r"\(\s*cfblend\s+(\S+)\s+(\S+)\s*\)", re.IGNORECASE)
+#: The first CFBLEND of a smoothing block right after another one: the junction tangent too.
+_BLEND_TANGENT = re.compile(r"\(\s*cfblend\s+(\S+)\s+(\S+)((?:\s+\S+){6})\s*\)", re.IGNORECASE)
 _FEED = re.compile(r"\(\s*cffeed\s+(\S+)\s*\)", re.IGNORECASE)
 _ORIGIN = re.compile(r"\(\s*cforigin\s+(\S+)\s+(\S+)\s+(\S+)\s*\)", re.IGNORECASE)
 
@@ -156,11 +158,12 @@ def _annotations(text: str, source: str) -> _Annotations:
             continue
         # the keywords' regular expressions only where the line holds them (case-insensitive)
         low = content.lower()
-        match = _BLEND.search(content) if "cfblend" in low else None
+        match = (_BLEND.search(content) or _BLEND_TANGENT.search(content)) if "cfblend" in low else None
         if match is not None:
             try:
-                pending = (float(match.group(1)), float(match.group(2)),
-                           *(float(v) for v in (match.group(3) or "").split()))
+                pending = (float(match.group(1)), float(match.group(2)))
+                if match.re is _BLEND_TANGENT:
+                    pending += tuple(float(v) for v in match.group(3).split())
             except ValueError:
                 raise NCError("CFBLEND needs two numbers (and the junction tangent, six)",
                               location=SourceLocation(source, number, match.start() + 1)) from None
