@@ -34,10 +34,15 @@ def test_without_limits_nothing_changes(today) -> None:
 def test_very_high_limits_return_todays_optimum(today) -> None:
     high = optimize_program(PAPER, "hexaglide", jerk=1e12, force_rate=1e15)
     assert high.third_order["unchanged"] is True
-    # the two curvature jumps became transitions sized for the limit: 8 F^3 dk / J = 3e-9 m
+    # the two curvature jumps became transitions sized for the limit (8 F^3 dk / J = 3e-9 m),
+    # but as long as the written digits need (transition_floor: 1.4 um at F200000 mm/min)
+    from contourfeed.path.corners import transition_floor
+
     transitions = high.report()["third_order"]["curvature_joins"]["transitions"]
     assert len(transitions) == 2
-    assert all(t["s_end_m"] - t["s_start_m"] < 1e-8 for t in transitions)
+    floor = transition_floor(200.0 / 60.0, 1e12)
+    assert floor == pytest.approx(1.4e-6, rel=0.02)
+    assert all(t["s_end_m"] - t["s_start_m"] == pytest.approx(2 * floor, rel=1e-9) for t in transitions)
     assert abs(high.duration - today.duration) <= 1e-6 * today.duration
     assert high.status == today.status
 
