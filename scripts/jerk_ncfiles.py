@@ -19,16 +19,14 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "src"))
+sys.path.insert(0, str(REPO / "scripts"))
 
-from contourfeed.errors import ContourfeedError, NCError  # noqa: E402
+from output_ncfiles import FOLDER, read_example  # noqa: E402
+
+from contourfeed.errors import ContourfeedError  # noqa: E402
 from contourfeed.machines import load_machine  # noqa: E402
-from contourfeed.nc import interpret_file  # noqa: E402
-from contourfeed.nc.codes import RS274_DEFAULT_TOOL_TABLE_MM  # noqa: E402
-from contourfeed.nc.rs274_frontend import interpret_rs274  # noqa: E402
 from contourfeed.output.emit import optimize_and_emit  # noqa: E402
 from contourfeed.planning.placement import fit_program  # noqa: E402
-
-FOLDER = Path("/usr/share/linuxcnc/ncfiles")
 
 
 def _option(argv: list[str], name: str, default: float) -> float:
@@ -44,10 +42,7 @@ def main(argv: list[str]) -> int:
         path = FOLDER / name
         started = time.perf_counter()
         try:
-            try:
-                program = interpret_file(path, filename=str(path), tools=RS274_DEFAULT_TOOL_TABLE_MM)
-            except NCError:
-                program = interpret_rs274(path, filename=str(path))
+            program, _ = read_example(path)
             placed, origin, _ = fit_program(program, machine.working_volume)
             with tempfile.TemporaryDirectory() as folder:
                 emitted = optimize_and_emit(placed, Path(folder) / "out.ngc", machine, origin=origin, jerk=jerk,

@@ -34,16 +34,20 @@ from contourfeed.planning.placement import fit_program  # noqa: E402
 FOLDER = Path("/usr/share/linuxcnc/ncfiles")
 
 
-def run(path: Path, machine, placed_in_volume: bool = True) -> dict[str, object]:  # noqa: ANN001
-    started = time.perf_counter()
-    frontend = "built-in"
+def read_example(path: Path):  # noqa: ANN201
+    """A LinuxCNC example program and its front end ("built-in", or "rs274" where the built-in
+    interpreter declines it)."""
     try:
         # rs274's default tool table (lengths and diameters), so that G43 and G41/G42 D mean
         # the same to both interpreters
-        program = interpret_file(path, filename=str(path), tools=RS274_DEFAULT_TOOL_TABLE_MM)
+        return interpret_file(path, filename=str(path), tools=RS274_DEFAULT_TOOL_TABLE_MM), "built-in"
     except NCError:  # probing, threading, lathe cycles: LinuxCNC's own interpreter
-        program = interpret_rs274(path, filename=str(path))
-        frontend = "rs274"
+        return interpret_rs274(path, filename=str(path)), "rs274"
+
+
+def run(path: Path, machine, placed_in_volume: bool = True) -> dict[str, object]:  # noqa: ANN001
+    started = time.perf_counter()
+    program, frontend = read_example(path)
     if placed_in_volume:
         placed, origin, scale = fit_program(program, machine.working_volume)
     else:
